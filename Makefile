@@ -1,0 +1,32 @@
+# One entry point. Every target bootstraps .venv itself from constraints.txt.
+PYTHON ?= python3
+VENV   ?= .venv
+PY     := $(VENV)/bin/python
+PIP    := $(PY) -m pip --disable-pip-version-check
+STAMP  := $(VENV)/.arcdrive-installed
+PKGS   := protocol twin service clients
+PYTEST_ARGS ?=
+
+.PHONY: install demo test bench clean
+
+$(STAMP): constraints.txt $(foreach p,$(PKGS),$(p)/pyproject.toml)
+	$(PYTHON) -m venv $(VENV)
+	$(PIP) install -q -c constraints.txt setuptools wheel
+	$(PIP) install -q -c constraints.txt --no-build-isolation $(foreach p,$(PKGS),-e ./$(p))
+	$(PIP) install -q -c constraints.txt pytest hypothesis pytest-timeout
+	touch $(STAMP)
+
+install: $(STAMP)
+	@echo "arcdrive installed: $(VENV)/bin/arcdrive"
+
+demo: $(STAMP)
+	$(VENV)/bin/arcdrive demo
+
+test: $(STAMP)
+	$(PY) -m pytest $(PYTEST_ARGS)
+
+bench: $(STAMP)
+	$(VENV)/bin/arcdrive bench
+
+clean:
+	rm -rf $(VENV) .pytest_cache .hypothesis
