@@ -1,0 +1,70 @@
+"""``arcdrive`` command line: a thin dispatcher over library calls.
+
+Every subcommand lives in ``arcdrive.clients.commands.<module>`` and is imported lazily.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import importlib.util
+import sys
+from collections.abc import Sequence
+
+from arcdrive.protocol.errors import ArcdriveError
+
+# subcommand -> (module under arcdrive.clients.commands, one-line help)
+COMMANDS: dict[str, tuple[str, str]] = {
+    "experiment": ("experiment", "run the paper's experiments (or close-loop) on the twin"),
+    "bench": ("bench", "print controller, twin and codec cost figures"),
+    "demo": ("demo", "the main job: twin, daemon and client on loopback"),
+    "analyze": ("analyze", "fit a model to measured data, trace and add what it lacks"),
+    "serve": ("serve", "run the drive-controller daemon"),
+    "twin": ("twin", "serve the digital twin over zenoh or as a virtual CAN drive"),
+    "move": ("move", "command a trajectory on a running daemon"),
+    "stop": ("stop", "stop the motion on a running daemon"),
+    "status": ("status", "print a running daemon's status"),
+    "record": ("record", "record telemetry and estimates to a file"),
+    "monitor": ("monitor", "stream telemetry and estimates to rerun"),
+}
+
+
+def _available() -> dict[str, tuple[str, str]]:
+    found = {}
+    for name, (module, text) in COMMANDS.items():
+        if importlib.util.find_spec(f"arcdrive.clients.commands.{module}") is not None:
+            found[name] = (module, text)
+    return found
+
+
+def build_parser(argv: Sequence[str]) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="arcdrive", description="precision motion control of linear motors")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    available = _available()
+    wanted = next((a for a in argv if not a.startswith("-")), None)
+    for name, (module, text) in available.items():
+        if name == wanted:
+            mod = importlib.import_module(f"arcdrive.clients.commands.{module}")
+            mod.register(sub)
+        else:
+            sub.add_parser(name, help=text, add_help=False)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(argv)
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 2
+    try:
+        return int(args.func(args))
+    except ArcdriveError as err:
+        print(f"arcdrive {args.command}: {err}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())
