@@ -1,0 +1,1 @@
+"""arcdrive controller service: control laws, trajectories, drive backends and identification."""

@@ -1,0 +1,12 @@
+"""What a control law returns each sample."""
+from __future__ import annotations
+
+from typing import NamedTuple
+
+
+class Command(NamedTuple):
+    u_V: float          # the control input to apply
+    e_m: float          # tracking error e = y - y_d (eq. 12)
+    p_mps: float        # p = e' + k1 e (eq. 12); for PID the measured e'
+    u_a_V: float        # model compensation (DCARC u_a of eq. 20; PID feedforward)
+    u_s_V: float        # feedback part (DCARC u_s of eq. 38; PID's PID terms)

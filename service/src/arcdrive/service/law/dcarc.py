@@ -1,0 +1,150 @@
+"""Desired Compensation Adaptive Robust Control (Sec. 4, implemented as in Sec. 5.3).
+
+    e = y - y_d,  p = e' + k1 e                                   (12)
+    u = u_a + u_s,  u_a = -phi_d^T theta_hat                      (20)
+    u_s = -k_s' p,  k_s' from eq. (38)
+    theta_hat update: eq. (31) (velocity-free), then projection eq. (29)
+
+e' is measured as the paper does: the difference of two positions over T_s. It enters u_s only;
+the estimates never use it (Remark 2).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import NamedTuple
+
+from arcdrive.protocol.errors import ConfigError
+from arcdrive.service.law.command import Command
+from arcdrive.service.law.projection import project
+from arcdrive.service.law.regressor import (
+    PAPER_HARMONICS, PAPER_PITCH_M, ExtraBasis, parameter_names, phi_d)
+from arcdrive.service.law.robust import RobustGains, h_bound, ks_prime, norm
+from arcdrive.service.trajectory.base import TrajectorySample
+
+# eq. (34): bounds; Sec. 5.3: initial estimates (theta5(0) = 0, NOTES.md item 3) and rates.
+THETA_MIN = tuple(1e-2 * v for v in (1, 15, 5, -7, -7, -7, -7, -7, -7, -100))
+THETA_MAX = tuple(1e-2 * v for v in (10, 35, 9, 7, 7, 7, 7, 7, 7, 100))
+THETA0 = (0.05, 0.25, 0.06, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+GAMMA_DCARC1 = (25.0, 10.0, 10.0, 500.0, 500.0, 500.0, 500.0, 100.0, 100.0, 1200.0)
+GAMMA_DCARC2 = (25.0, 10.0, 10.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1200.0)
+
+
+@dataclass(frozen=True, slots=True)
+class DcarcConfig:
+    k1_per_s: float = 400.0                                # k1 of eq. (12)
+    robust: RobustGains = field(default_factory=RobustGains)
+    theta_min: tuple[float, ...] = THETA_MIN
+    theta_max: tuple[float, ...] = THETA_MAX
+    theta0: tuple[float, ...] = THETA0
+    gamma: tuple[float, ...] = GAMMA_DCARC1                # diagonal of Gamma
+    sample_period_s: float = 0.4e-3                        # Delta T
+    pitch_m: float = PAPER_PITCH_M
+    harmonics: tuple[int, ...] = PAPER_HARMONICS
+    extras: tuple[ExtraBasis, ...] = ()
+
+    def __post_init__(self) -> None:
+        n = 4 + 2 * len(self.harmonics)
+        for name in ("theta_min", "theta_max", "theta0", "gamma"):
+            if len(getattr(self, name)) != n:
+                raise ConfigError(f"dcarc.{name} has {len(getattr(self, name))} entries; "
+                                  f"{n} are needed for harmonics {self.harmonics}")
+        lo, hi = self.all_min, self.all_max
+        for i, (l, h, t0, g) in enumerate(zip(lo, hi, self.all_theta0, self.all_gamma)):
+            if not l < h:
+                raise ConfigError(f"dcarc theta_min[{i}] = {l} must be below theta_max[{i}] = {h}")
+            if not l <= t0 <= h:
+                raise ConfigError(f"dcarc theta0[{i}] = {t0} lies outside [{l}, {h}]")
+            if g < 0:
+                raise ConfigError(f"dcarc gamma[{i}] = {g}; adaptation rates must be >= 0")
+        if self.k1_per_s <= 0 or self.sample_period_s <= 0:
+            raise ConfigError("dcarc: k1_per_s and sample_period_s must be > 0")
+
+    @property
+    def all_min(self) -> tuple[float, ...]:
+        return self.theta_min + tuple(e.theta_min for e in self.extras)
+
+    @property
+    def all_max(self) -> tuple[float, ...]:
+        return self.theta_max + tuple(e.theta_max for e in self.extras)
+
+    @property
+    def all_theta0(self) -> tuple[float, ...]:
+        return self.theta0 + tuple(e.theta0 for e in self.extras)
+
+    @property
+    def all_gamma(self) -> tuple[float, ...]:
+        return self.gamma + tuple(e.rate for e in self.extras)
+
+    @classmethod
+    def dcarc1(cls, **changes) -> "DcarcConfig":
+        """DCARC1: adapts the ripple weights (Sec. 5.3)."""
+        return cls(gamma=GAMMA_DCARC1, **changes)
+
+    @classmethod
+    def dcarc2(cls, **changes) -> "DcarcConfig":
+        """DCARC2: the same law with Gamma = 0 on the ripple weights (Sec. 5.3)."""
+        return cls(gamma=GAMMA_DCARC2, **changes)
+
+    def with_extras(self, extras: tuple[ExtraBasis, ...]) -> "DcarcConfig":
+        return replace(self, extras=tuple(extras))
+
+
+class DcarcState(NamedTuple):
+    theta: tuple[float, ...]          # theta_hat after the last update
+    y_prev_m: float                   # last measured position (for the velocity difference)
+    e_prev_m: float | None            # e at the previous sample (None before the first)
+    phi_prev: tuple[float, ...]       # phi_d at the previous sample
+
+
+class Dcarc:
+    """The DCARC law: ``step(state, y_m, ref) -> (state, Command)``, no I/O, no clock."""
+
+    def __init__(self, config: DcarcConfig | None = None) -> None:
+        self.config = cfg = config or DcarcConfig()
+        self._lo, self._hi = list(cfg.all_min), list(cfg.all_max)
+        self._gamma = list(cfg.all_gamma)
+        # ||theta_M|| of eq. (25): the size of the parameter box
+        self._theta_range_norm = norm([h - l for l, h in zip(self._lo, self._hi)])
+        self.names = parameter_names(cfg.harmonics, cfg.extras)
+
+    def phi(self, ref: TrajectorySample) -> list[float]:
+        c = self.config
+        return phi_d(ref.t_s, ref.y_m, ref.v_mps, ref.a_mps2, c.pitch_m, c.harmonics, c.extras)
+
+    def initial_state(self, y0_m: float) -> DcarcState:
+        return DcarcState(tuple(self.config.all_theta0), y0_m, None, ())
+
+    def update(self, theta: tuple[float, ...], phi0: list[float] | tuple[float, ...], e0: float,
+               phi1: list[float], e1: float) -> list[float]:
+        """Eq. (31) over one sample [t0, t1], then eq. (29).
+
+        With e taken linear over the sample and the integrals by the trapezoid rule:
+            k1 int(phi e) dt  ~  k1 T (phi0 e0 + phi1 e1) / 2
+            [phi e]_t0^t1     =  phi1 e1 - phi0 e0
+            int(phi' e) dt    ~  (phi1 - phi0) (e0 + e1) / 2
+        The last form integrates phi' exactly, so steps of y_d'' (point-to-point moves) are
+        handled without a derivative of the trajectory.
+        """
+        k1_half_t = 0.5 * self.config.k1_per_s * self.config.sample_period_s
+        e_mean = 0.5 * (e0 + e1)
+        raw = [
+            th + g * (k1_half_t * (p0 * e0 + p1 * e1) + (p1 * e1 - p0 * e0) - (p1 - p0) * e_mean)
+            for th, g, p0, p1 in zip(theta, self._gamma, phi0, phi1)
+        ]
+        return project(raw, self._lo, self._hi)
+
+    def step(self, state: DcarcState, y_m: float, ref: TrajectorySample) -> tuple[DcarcState, Command]:
+        cfg = self.config
+        e = y_m - ref.y_m
+        e_dot = (y_m - state.y_prev_m) / cfg.sample_period_s - ref.v_mps
+        p = e_dot + cfg.k1_per_s * e                                     # eq. (12)
+        phi = self.phi(ref)
+        if state.e_prev_m is None:
+            theta = list(state.theta)
+        else:
+            theta = self.update(state.theta, state.phi_prev, state.e_prev_m, phi, e)
+        u_a = -sum(f * t for f, t in zip(phi, theta))                    # eq. (20)
+        h = h_bound(self._theta_range_norm, norm(phi), cfg.robust.delta_d_V)
+        u_s = -ks_prime(p, h, cfg.robust) * p                            # eq. (38)
+        new_state = DcarcState(tuple(theta), y_m, e, tuple(phi))
+        return new_state, Command(u_a + u_s, e, p, u_a, u_s)

@@ -1,0 +1,68 @@
+"""PID with fixed feedforward, the paper's baseline (eq. 37, gains from eq. 36).
+
+    u = theta1(0) y_d'' + theta2(0) y' + theta3(0) S_f(y') - K_p e - K_i int(e) dt - K_d e'
+
+y' is the measured velocity (difference of two positions over T_s), as on the rig.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import NamedTuple
+
+from arcdrive.protocol.errors import ConfigError
+from arcdrive.service.law.command import Command
+from arcdrive.service.law.regressor import s_f
+from arcdrive.service.trajectory.base import TrajectorySample
+
+
+def pole_placement_gains(pole_rad_s: float, mass: float) -> tuple[float, float, float]:
+    """(K_p, K_i, K_d) that put all three roots of eq. (36) at -pole for inertia ``mass``."""
+    return 3.0 * pole_rad_s ** 2 * mass, pole_rad_s ** 3 * mass, 3.0 * pole_rad_s * mass
+
+
+@dataclass(frozen=True, slots=True)
+class PidConfig:
+    k_p_V_per_m: float = 5.4e3           # poles at -300 for theta1 = 0.02 (NOTES.md item 5)
+    k_i_V_per_m_s: float = 5.4e5
+    k_d_V_per_mps: float = 18.0
+    mass_ff: float = 0.05                # theta1(0), V/(m/s^2)
+    viscous_ff: float = 0.25             # theta2(0), V/(m/s)
+    coulomb_ff: float = 0.06             # theta3(0), V
+    sample_period_s: float = 0.4e-3
+
+    def __post_init__(self) -> None:
+        if min(self.k_p_V_per_m, self.k_i_V_per_m_s, self.k_d_V_per_mps) < 0 or self.sample_period_s <= 0:
+            raise ConfigError("pid: gains must be >= 0 and sample_period_s > 0")
+
+    @classmethod
+    def from_poles(cls, pole_rad_s: float, mass: float = 0.02, **changes) -> "PidConfig":
+        kp, ki, kd = pole_placement_gains(pole_rad_s, mass)
+        return cls(k_p_V_per_m=kp, k_i_V_per_m_s=ki, k_d_V_per_mps=kd, **changes)
+
+
+class PidState(NamedTuple):
+    integral_m_s: float
+    y_prev_m: float
+    e_prev_m: float | None
+
+
+class Pid:
+    """``step(state, y_m, ref) -> (state, Command)``, no I/O, no clock."""
+
+    def __init__(self, config: PidConfig | None = None) -> None:
+        self.config = config or PidConfig()
+
+    def initial_state(self, y0_m: float) -> PidState:
+        return PidState(0.0, y0_m, None)
+
+    def step(self, state: PidState, y_m: float, ref: TrajectorySample) -> tuple[PidState, Command]:
+        c = self.config
+        e = y_m - ref.y_m
+        v = (y_m - state.y_prev_m) / c.sample_period_s
+        e_dot = v - ref.v_mps
+        integral = state.integral_m_s
+        if state.e_prev_m is not None:
+            integral += 0.5 * (e + state.e_prev_m) * c.sample_period_s   # trapezoid
+        u_ff = c.mass_ff * ref.a_mps2 + c.viscous_ff * v + c.coulomb_ff * s_f(v)
+        u_fb = -c.k_p_V_per_m * e - c.k_i_V_per_m_s * integral - c.k_d_V_per_mps * e_dot
+        return PidState(integral, y_m, e), Command(u_ff + u_fb, e, e_dot, u_ff, u_fb)

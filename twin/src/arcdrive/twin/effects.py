@@ -1,0 +1,131 @@
+"""Forces outside the controller's design model (eq. 7), switched on only by the twin's config.
+
+Each effect is a frozen dataclass; additive ones give ``force_V(x_m, v_mps, t_s)`` with the sign
+of an applied force (a positive value pushes towards +x, like u). The controller never sees these
+objects: they exist to test whether adaptation, the robust term and the analyzer cope with, or
+find, what nobody declared.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from arcdrive.protocol.errors import ConfigError
+
+
+def _check(name: str, **values: float) -> None:
+    for key, value in values.items():
+        if not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise ConfigError(f"effect {name}.{key} = {value!r}; a finite number is required")
+
+
+@dataclass(frozen=True, slots=True)
+class CableSpring:
+    """Cable carrier pulling the stage back towards its rest point: F = -k (x - x_c)."""
+
+    stiffness_V_per_m: float
+    centre_m: float = 0.0
+
+    def __post_init__(self) -> None:
+        _check("cable_spring", stiffness_V_per_m=self.stiffness_V_per_m, centre_m=self.centre_m)
+
+    def force_V(self, x_m: float, v_mps: float, t_s: float) -> float:
+        return -self.stiffness_V_per_m * (x_m - self.centre_m)
+
+
+@dataclass(frozen=True, slots=True)
+class PositionPeriodic:
+    """A position-periodic force of any period (e.g. a second magnet track, a cogging slot)."""
+
+    period_m: float
+    amplitude_V: float
+    phase_rad: float = 0.0
+
+    def __post_init__(self) -> None:
+        _check("position_periodic", period_m=self.period_m, amplitude_V=self.amplitude_V,
+               phase_rad=self.phase_rad)
+        if self.period_m <= 0:
+            raise ConfigError(f"effect position_periodic.period_m = {self.period_m}; must be > 0")
+
+    def force_V(self, x_m: float, v_mps: float, t_s: float) -> float:
+        return self.amplitude_V * math.sin(2.0 * math.pi * x_m / self.period_m + self.phase_rad)
+
+
+@dataclass(frozen=True, slots=True)
+class TimePeriodic:
+    """A time-periodic disturbance (e.g. a pump or a fan on the machine base)."""
+
+    frequency_hz: float
+    amplitude_V: float
+    phase_rad: float = 0.0
+
+    def __post_init__(self) -> None:
+        _check("time_periodic", frequency_hz=self.frequency_hz, amplitude_V=self.amplitude_V,
+               phase_rad=self.phase_rad)
+        if self.frequency_hz <= 0:
+            raise ConfigError(f"effect time_periodic.frequency_hz = {self.frequency_hz}; must be > 0")
+
+    def force_V(self, x_m: float, v_mps: float, t_s: float) -> float:
+        return self.amplitude_V * math.sin(2.0 * math.pi * self.frequency_hz * t_s + self.phase_rad)
+
+
+@dataclass(frozen=True, slots=True)
+class Disturbance:
+    """The declared lumped disturbance Delta(t) of eq. (4): a constant plus an optional step."""
+
+    offset_V: float = 0.0
+    step_V: float = 0.0
+    step_time_s: float = 0.0
+
+    def __post_init__(self) -> None:
+        _check("disturbance", offset_V=self.offset_V, step_V=self.step_V, step_time_s=self.step_time_s)
+
+    def force_V(self, x_m: float, v_mps: float, t_s: float) -> float:
+        return self.offset_V + (self.step_V if t_s >= self.step_time_s else 0.0)
+
+
+@dataclass(frozen=True, slots=True)
+class FrictionAsymmetry:
+    """Direction-dependent friction: Coulomb (and stiction) and viscous levels are raised by the
+    deltas when moving towards +x and lowered by them when moving towards -x."""
+
+    coulomb_delta_V: float = 0.0
+    viscous_delta_V_per_mps: float = 0.0
+
+    def __post_init__(self) -> None:
+        _check("friction_asymmetry", coulomb_delta_V=self.coulomb_delta_V,
+               viscous_delta_V_per_mps=self.viscous_delta_V_per_mps)
+
+
+@dataclass(frozen=True, slots=True)
+class PayloadStep:
+    """A payload added (or removed, if negative) at a given time: M -> M + delta."""
+
+    time_s: float
+    mass_delta_V_per_mps2: float
+
+    def __post_init__(self) -> None:
+        _check("payload_step", time_s=self.time_s, mass_delta_V_per_mps2=self.mass_delta_V_per_mps2)
+
+
+@dataclass(frozen=True, slots=True)
+class Effects:
+    """Every undeclared effect the twin applies. Empty by default: the twin is then exactly the
+    declared stage (eqs. 1-4 with Stribeck friction, ripple, quantization)."""
+
+    additive: tuple[CableSpring | PositionPeriodic | TimePeriodic | Disturbance, ...] = ()
+    friction_asymmetry: FrictionAsymmetry | None = None
+    payload_steps: tuple[PayloadStep, ...] = field(default_factory=tuple)
+
+    def mass_V_per_mps2(self, base: float, t_s: float) -> float:
+        mass = base
+        for step in self.payload_steps:
+            if t_s >= step.time_s:
+                mass += step.mass_delta_V_per_mps2
+        if mass <= 0:
+            raise ConfigError(f"payload_step makes the mass {mass} <= 0 at t = {t_s} s")
+        return mass
+
+    @property
+    def empty(self) -> bool:
+        return not self.additive and self.friction_asymmetry is None and not self.payload_steps

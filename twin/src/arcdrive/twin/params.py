@@ -1,0 +1,128 @@
+"""Declared parameters of the stage: what the controller's design model (eq. 7) could know.
+
+Units follow the paper (NOTES.md item 9): the input u is in volts, so mass is in V/(m/s^2),
+viscous friction in V/(m/s) and every force in V.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from arcdrive.protocol.errors import ConfigError
+
+
+@dataclass(frozen=True, slots=True)
+class FrictionParams:
+    """Stribeck friction with stiction (eq. 3, sign as NOTES.md item 2: friction opposes motion).
+
+    F_f(v) = B v + [f_c + (f_s - f_c) exp(-|v / v_s|^xi)] sgn(v) while sliding; while stuck the
+    stage holds as long as |net applied force| <= f_s.
+    """
+
+    viscous_V_per_mps: float = 0.25      # B, identified value eq. (32)
+    coulomb_V: float = 0.06              # f_c, the level A_f of eq. (32)
+    stiction_V: float = 0.08             # f_s >= f_c: breakaway level (not given by the paper)
+    stribeck_velocity_mps: float = 0.005  # v_s: velocity scale of the Stribeck dip
+    stribeck_exponent: float = 2.0       # xi: shape of the dip (Gaussian for 2)
+
+    def __post_init__(self) -> None:
+        _finite(self, "viscous_V_per_mps", "coulomb_V", "stiction_V",
+                "stribeck_velocity_mps", "stribeck_exponent")
+        if self.viscous_V_per_mps < 0 or self.coulomb_V < 0:
+            raise ConfigError("friction: viscous_V_per_mps and coulomb_V must be >= 0")
+        if self.stiction_V < self.coulomb_V:
+            raise ConfigError(
+                f"friction.stiction_V = {self.stiction_V} is below coulomb_V = {self.coulomb_V}; "
+                "stiction must be >= the Coulomb level")
+        if self.stribeck_velocity_mps <= 0 or self.stribeck_exponent <= 0:
+            raise ConfigError("friction: stribeck_velocity_mps and stribeck_exponent must be > 0")
+
+
+# Default ripple: (harmonic, sin amplitude V, cos amplitude V). Peak about 0.04 V, i.e. two thirds
+# of the Coulomb level, each coefficient well inside the paper's bounds of +-0.07 V (eq. 34);
+# the 1st harmonic dominates and the 3rd and 5th are the next (Sec. 5.1, Fig. 2).
+DEFAULT_RIPPLE: tuple[tuple[int, float, float], ...] = (
+    (1, 0.025, -0.010),
+    (3, 0.012, 0.008),
+    (5, -0.006, 0.004),
+)
+
+
+@dataclass(frozen=True, slots=True)
+class RippleParams:
+    """Force ripple F_r(x) = sum_k a_k sin(k w x) + b_k cos(k w x), w = 2 pi / P (eq. 5)."""
+
+    pitch_m: float = 0.060                                      # P, magnet pitch
+    harmonics: tuple[tuple[int, float, float], ...] = DEFAULT_RIPPLE
+
+    def __post_init__(self) -> None:
+        _finite(self, "pitch_m")
+        if self.pitch_m <= 0:
+            raise ConfigError(f"ripple.pitch_m = {self.pitch_m}; a positive pitch in m is required")
+        for entry in self.harmonics:
+            if len(entry) != 3 or int(entry[0]) != entry[0] or entry[0] < 1:
+                raise ConfigError(f"ripple.harmonics entry {entry!r}: expected [order>=1, sin_V, cos_V]")
+            if not all(math.isfinite(float(v)) for v in entry[1:]):
+                raise ConfigError(f"ripple.harmonics entry {entry!r} holds a non-finite amplitude")
+
+    def force_V(self, x_m: float) -> float:
+        w = 2.0 * math.pi / self.pitch_m
+        return sum(a * math.sin(k * w * x_m) + b * math.cos(k * w * x_m) for k, a, b in self.harmonics)
+
+
+@dataclass(frozen=True, slots=True)
+class TwinOptions:
+    """Sampling, sensing and actuation details; each optional effect is off at its default."""
+
+    sample_period_s: float = 0.4e-3            # T_s, Sec. 5.3
+    encoder_resolution_m: float = 1e-6         # 1 um after quadrature, Sec. 5.1
+    stroke_min_m: float = -0.2                 # hard end stops: a 0.4 m stroke centred on 0
+    stroke_max_m: float = 0.2
+    input_limit_V: float | None = None         # saturation of u, off when None
+    computation_delay_samples: int = 0         # 0 or 1: u computed at k applied from k+1
+    current_loop_tau_s: float = 0.0            # first-order current-loop lag, off when 0
+    noise_std_m: float = 0.0                   # seeded Gaussian position noise before quantization
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        _finite(self, "sample_period_s", "encoder_resolution_m", "stroke_min_m", "stroke_max_m",
+                "current_loop_tau_s", "noise_std_m")
+        if self.sample_period_s <= 0 or self.encoder_resolution_m <= 0:
+            raise ConfigError("options: sample_period_s and encoder_resolution_m must be > 0")
+        if not self.stroke_min_m < self.stroke_max_m:
+            raise ConfigError(
+                f"options: stroke_min_m = {self.stroke_min_m} must be below stroke_max_m = {self.stroke_max_m}")
+        if self.input_limit_V is not None and not (math.isfinite(self.input_limit_V) and self.input_limit_V > 0):
+            raise ConfigError(f"options.input_limit_V = {self.input_limit_V}; a positive volt limit or none")
+        if self.computation_delay_samples not in (0, 1):
+            raise ConfigError(
+                f"options.computation_delay_samples = {self.computation_delay_samples}; accepted: 0 or 1")
+        if self.current_loop_tau_s < 0 or self.noise_std_m < 0:
+            raise ConfigError("options: current_loop_tau_s and noise_std_m must be >= 0")
+
+
+@dataclass(frozen=True, slots=True)
+class StageParams:
+    """The stage as the paper identified it with the 20 lb payload (eq. 32)."""
+
+    mass_V_per_mps2: float = 0.06              # M, 0.02 without the payload
+    friction: FrictionParams = field(default_factory=FrictionParams)
+    ripple: RippleParams = field(default_factory=RippleParams)
+    options: TwinOptions = field(default_factory=TwinOptions)
+
+    def __post_init__(self) -> None:
+        _finite(self, "mass_V_per_mps2")
+        if self.mass_V_per_mps2 <= 0:
+            raise ConfigError(f"mass_V_per_mps2 = {self.mass_V_per_mps2}; a positive mass is required")
+
+    @classmethod
+    def unloaded(cls, **changes) -> "StageParams":
+        """The stage with the payload removed (M = 0.02, Sec. 5.3)."""
+        return cls(mass_V_per_mps2=0.02, **changes)
+
+
+def _finite(obj: object, *names: str) -> None:
+    for name in names:
+        value = getattr(obj, name)
+        if not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise ConfigError(f"{type(obj).__name__}.{name} = {value!r}; a finite number is required")
