@@ -7,6 +7,13 @@ exceptions still catch it (``except ValueError`` catches a bad trajectory reques
      ├── ConfigError(ValueError)          a config key, value or file is not acceptable
      ├── TrajectoryError(ValueError)      an infeasible or malformed trajectory request
      ├── DecodeError(ValueError)          bytes that are not a valid message (see codec errors)
+     │    ├── WrongLength                 too short, too long, or not the size the header declares
+     │    ├── UnknownMessageType          a message type id this schema does not define
+     │    ├── UnsupportedVersion          a schema version this library cannot read
+     │    ├── NonFiniteValue              NaN or ±inf where a finite number is required
+     │    ├── OutOfRange                  a number, enum value or flag bit outside its range
+     │    ├── InconsistentFields          fields each valid but contradicting one another
+     │    └── InvalidText                 a text field that is not canonical ASCII/UTF-8
      ├── EncodeError(ValueError)          a message that cannot be put on the wire as given
      ├── DriveFault(RuntimeError)         the drive or the control loop entered a fault state
      ├── CommandRejected(ValueError)      a command that was validated and refused
@@ -60,3 +67,32 @@ class TransportError(ArcdriveError, OSError):
 
 class TransportTimeout(TransportError, TimeoutError):
     """Nothing arrived from the transport within the allowed time."""
+
+
+
+class WrongLength(DecodeError):
+    """The byte string is shorter or longer than the message it claims to be."""
+
+
+class UnknownMessageType(DecodeError):
+    """The header names a message type id that this schema does not define."""
+
+
+class UnsupportedVersion(DecodeError):
+    """The header names a schema version that this library cannot decode."""
+
+
+class NonFiniteValue(DecodeError):
+    """A float field holds NaN or an infinity; every float on the wire must be finite."""
+
+
+class OutOfRange(DecodeError):
+    """A number, enum value or flag bit lies outside the range the specification allows."""
+
+
+class InconsistentFields(DecodeError):
+    """Fields that are each valid but contradict one another (count vs length, value vs bounds)."""
+
+
+class InvalidText(DecodeError):
+    """A text field that is not valid, canonically padded ASCII or UTF-8 of the allowed form."""
