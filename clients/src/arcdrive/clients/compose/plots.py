@@ -1,0 +1,66 @@
+"""PNG plots of experiment runs: tracking errors (as the paper's Figs. 3-7) and estimates."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from arcdrive.clients.compose.simulate import Run  # noqa: E402
+
+
+def plot_tracking(name: str, runs: dict[str, Run], out_dir: Path) -> Path:
+    fig, axes = plt.subplots(len(runs) + 1, 1, figsize=(9, 2.2 * (len(runs) + 1)), sharex=True)
+    first = next(iter(runs.values()))
+    axes[0].plot(first.t_s, first.y_d_m * 1e3, "k", lw=0.8)
+    axes[0].set_ylabel("y_d (mm)")
+    axes[0].set_title(f"{name}: tracking error")
+    for ax, (law, run) in zip(axes[1:], runs.items()):
+        ax.plot(run.t_s, run.e_m * 1e6, lw=0.6)
+        ax.set_ylabel(f"{law} e (um)")
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("t (s)")
+    fig.tight_layout()
+    path = out_dir / f"{name}_tracking.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_estimates(name: str, law: str, run: Run, out_dir: Path) -> Path | None:
+    if run.theta is None:
+        return None
+    n = run.theta.shape[1]
+    cols = 2
+    rows = (n + 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(10, 1.8 * rows), sharex=True)
+    for i, ax in enumerate(axes.flat):
+        if i >= n:
+            ax.axis("off")
+            continue
+        label, unit = run.theta_names[i]
+        ax.plot(run.t_s, run.theta[:, i], lw=0.8)
+        ax.axhline(run.theta_min[i], color="r", ls="--", lw=0.6)
+        ax.axhline(run.theta_max[i], color="r", ls="--", lw=0.6)
+        ax.set_ylabel(f"{label} ({unit})", fontsize=7)
+        ax.tick_params(labelsize=7)
+    fig.suptitle(f"{name}: {law} parameter estimates (dashed: projection bounds, eq. 34)")
+    fig.tight_layout()
+    path = out_dir / f"{name}_{law}_estimates.png"
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def write_plots(runs: dict[str, dict[str, Run]], out_dir: Path) -> list[Path]:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for name, by_law in runs.items():
+        paths.append(plot_tracking(name, by_law, out_dir))
+        for law, run in by_law.items():
+            p = plot_estimates(name, law, run, out_dir)
+            if p is not None:
+                paths.append(p)
+    return paths

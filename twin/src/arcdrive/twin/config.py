@@ -1,0 +1,139 @@
+"""Twin configuration from TOML (or an equivalent dict): declared stage and undeclared effects.
+
+    [stage]
+    mass_V_per_mps2 = 0.06                  # M; 0.02 without the 20 lb payload
+    [friction]                               # eq. (3), friction opposing motion
+    viscous_V_per_mps = 0.25
+    coulomb_V = 0.06
+    stiction_V = 0.08
+    stribeck_velocity_mps = 0.005
+    stribeck_exponent = 2.0
+    [ripple]                                 # eq. (5)
+    pitch_m = 0.060
+    harmonics = [[1, 0.025, -0.010], [3, 0.012, 0.008], [5, -0.006, 0.004]]  # [order, sin_V, cos_V]
+    [options]
+    sample_period_s = 0.0004
+    encoder_resolution_m = 1e-6
+    stroke_min_m = -0.2
+    stroke_max_m = 0.2
+    input_limit_V = 5.0                      # omit for no saturation
+    computation_delay_samples = 0            # 0 or 1
+    current_loop_tau_s = 0.0                 # 0 = ideal current loop
+    noise_std_m = 0.0
+    seed = 0
+    [[effects]]                              # undeclared: the controller never sees these
+    kind = "position_periodic"               # see EFFECT_KINDS for every kind and its keys
+    period_m = 0.0237
+    amplitude_V = 0.01
+
+Every section and key is optional; an unknown one is an error that names it and lists what is
+accepted. Effect keys match case-insensitively (``amplitude_v`` is ``amplitude_V``).
+"""
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from arcdrive.protocol.errors import ConfigError
+from arcdrive.twin.effects import (
+    CableSpring, Disturbance, Effects, FrictionAsymmetry, PayloadStep, PositionPeriodic, TimePeriodic)
+from arcdrive.twin.params import FrictionParams, RippleParams, StageParams, TwinOptions
+
+EFFECT_KINDS: dict[str, type] = {
+    "cable_spring": CableSpring,
+    "position_spring": CableSpring,        # the analyzer's name for the same family
+    "position_periodic": PositionPeriodic,
+    "time_periodic": TimePeriodic,
+    "friction_asymmetry": FrictionAsymmetry,
+    "payload_step": PayloadStep,
+    "disturbance": Disturbance,
+}
+_SECTIONS = {"stage", "friction", "ripple", "options", "effects"}
+
+
+def load_twin_config(source: str | Path | dict[str, Any]) -> tuple[StageParams, Effects]:
+    """Parse a twin config file (path) or an already-parsed dict into (StageParams, Effects)."""
+    if isinstance(source, dict):
+        data = source
+    else:
+        path = Path(source)
+        try:
+            data = tomllib.loads(path.read_text())
+        except FileNotFoundError as err:
+            raise ConfigError(f"twin config {path}: no such file") from err
+        except tomllib.TOMLDecodeError as err:
+            raise ConfigError(f"twin config {path}: not valid TOML ({err})") from err
+    unknown = set(data) - _SECTIONS
+    if unknown:
+        raise ConfigError(f"twin config: unknown section(s) {sorted(unknown)}; accepted: {sorted(_SECTIONS)}")
+    friction = _build(FrictionParams, data.get("friction", {}), "friction")
+    ripple_data = dict(data.get("ripple", {}))
+    if "harmonics" in ripple_data:
+        ripple_data["harmonics"] = tuple(tuple(h) for h in ripple_data["harmonics"])
+    ripple = _build(RippleParams, ripple_data, "ripple")
+    options = _build(TwinOptions, data.get("options", {}), "options")
+    stage = dict(data.get("stage", {}))
+    params = _build(StageParams, {**stage, "friction": friction, "ripple": ripple, "options": options}, "stage",
+                    allowed={"mass_V_per_mps2"} | {"friction", "ripple", "options"})
+    effects = effects_from_list(data.get("effects", []))
+    return params, effects
+
+
+def effects_from_list(items: list[dict[str, Any]]) -> Effects:
+    """[{kind = ..., key = value, ...}, ...] -> Effects."""
+    additive, asym, steps = [], None, []
+    for i, item in enumerate(items):
+        item = dict(item)
+        kind = item.pop("kind", None)
+        if kind not in EFFECT_KINDS:
+            raise ConfigError(f"effects[{i}].kind = {kind!r}; accepted: {sorted(EFFECT_KINDS)}")
+        effect = _build(EFFECT_KINDS[kind], _match_case(EFFECT_KINDS[kind], item, f"effects[{i}] ({kind})"),
+                        f"effects[{i}] ({kind})")
+        if isinstance(effect, FrictionAsymmetry):
+            if asym is not None:
+                raise ConfigError(f"effects[{i}]: friction_asymmetry given twice; give it once")
+            asym = effect
+        elif isinstance(effect, PayloadStep):
+            steps.append(effect)
+        else:
+            additive.append(effect)
+    return Effects(tuple(additive), asym, tuple(steps))
+
+
+def parse_effect_spec(spec: str) -> dict[str, Any]:
+    """``KIND:key=value,key=value`` (the CLI form) -> {kind: KIND, key: value, ...}."""
+    kind, _, rest = spec.partition(":")
+    out: dict[str, Any] = {"kind": kind.strip()}
+    for pair in filter(None, (p.strip() for p in rest.split(","))):
+        key, eq, value = pair.partition("=")
+        if not eq:
+            raise ConfigError(f"effect spec {spec!r}: {pair!r} is not key=value")
+        try:
+            out[key.strip()] = float(value)
+        except ValueError as err:
+            raise ConfigError(f"effect spec {spec!r}: {key.strip()} = {value!r} is not a number") from err
+    return out
+
+
+def _match_case(cls: type, item: dict[str, Any], where: str) -> dict[str, Any]:
+    fields = {f.name.lower(): f.name for f in dataclasses.fields(cls)}
+    out = {}
+    for key, value in item.items():
+        name = fields.get(key.lower())
+        if name is None:
+            raise ConfigError(f"{where}: unknown key {key!r}; accepted: {sorted(fields.values())}")
+        out[name] = value
+    return out
+
+
+def _build(cls: type, values: dict[str, Any], where: str, allowed: set[str] | None = None):
+    names = allowed or {f.name for f in dataclasses.fields(cls)}
+    unknown = set(values) - names
+    if unknown:
+        raise ConfigError(f"{where}: unknown key(s) {sorted(unknown)}; accepted: {sorted(names)}")
+    try:
+        return cls(**values)
+    except TypeError as err:
+        raise ConfigError(f"{where}: {err}") from err
