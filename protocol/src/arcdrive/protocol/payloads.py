@@ -14,6 +14,7 @@ from arcdrive.protocol.enums import (
 )
 from arcdrive.protocol.errors import DecodeError
 from arcdrive.protocol.fields import Ascii, Enum, Flags, Int, Micro, Real, Record, Sub
+from arcdrive.protocol.fastpath import TelemetryArray
 from arcdrive.protocol.shapes import Array, Fixed, Text
 
 T = MessageType
@@ -146,7 +147,7 @@ CODECS: dict[MessageType, Fixed | Array | Text] = {
     T.RESET_ESTIMATES: _empty(m.ResetEstimates),
     T.CLEAR_FAULT: _empty(m.ClearFault),
     T.EMERGENCY_STOP: _empty(m.EmergencyStop),
-    T.TELEMETRY: Array(L.TELEMETRY_HEAD, Record(m.Telemetry, (), _telemetry_check), "samples",
+    T.TELEMETRY: TelemetryArray(L.TELEMETRY_HEAD, Record(m.Telemetry, (), _telemetry_check), "samples",
                        L.TELEMETRY_SAMPLE, SAMPLE, 1, X.TELEMETRY_N_MAX),
     T.ESTIMATES: Array(L.ESTIMATES_HEAD, Record(m.Estimates, (_time(),), _estimates_check),
                        "theta", L.THETA_ENTRY, THETA, 1, X.THETA_MAX),

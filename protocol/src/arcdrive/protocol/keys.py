@@ -1,0 +1,112 @@
+"""Zenoh key expressions, all in one table: ``arcdrive/<axis>/<suffix>``.
+
+Several axes (and the hosts that run them) share one zenoh network; an axis name is unique
+on it. Keys are plain strings: this module does not import zenoh.
+"""
+import re
+from typing import NamedTuple
+
+from arcdrive.protocol.enums import MessageType as T
+from arcdrive.protocol.errors import ConfigError
+
+ROOT = "arcdrive"
+AXIS_PATTERN = re.compile(r"[a-z0-9_-]{1,32}")
+
+
+class KeySpec(NamedTuple):
+    suffix: str
+    role: str  # "pub" (daemon publishes), "sub" (daemon subscribes), "queryable" (daemon answers)
+    types: frozenset[T]  # message types allowed as payload (requests, for a queryable)
+    replies: frozenset[T] = frozenset()  # for a queryable: the typed replies it may send
+
+
+_TRAJECTORY = frozenset({T.SINUSOID, T.MOVE, T.MOVE_SEQUENCE, T.HOLD, T.STOP})
+_CONTROL = frozenset({T.ENABLE, T.DISABLE, T.SELECT_LAW, T.RESET_ESTIMATES, T.CLEAR_FAULT,
+                      T.EMERGENCY_STOP})
+
+KEYS: dict[str, KeySpec] = {
+    "telemetry": KeySpec("telemetry", "pub", frozenset({T.TELEMETRY})),
+    "estimates": KeySpec("estimates", "pub", frozenset({T.ESTIMATES})),
+    "status": KeySpec("status", "pub", frozenset({T.STATUS})),
+    "heartbeat": KeySpec("heartbeat", "pub", frozenset({T.HEARTBEAT})),
+    "events": KeySpec("events", "pub", frozenset({T.EVENT})),
+    "cmd_trajectory": KeySpec("cmd/trajectory", "sub", _TRAJECTORY),
+    "cmd_control": KeySpec("cmd/control", "sub", _CONTROL),
+    "query": KeySpec("query", "queryable", frozenset({T.QUERY}),
+                     frozenset({T.STATUS, T.CONFIG_REPLY, T.ESTIMATES, T.ERROR_REPLY})),
+    "drive_command": KeySpec("drive/command", "pub", frozenset({T.DRIVE_COMMAND})),
+    "drive_feedback": KeySpec("drive/feedback", "sub", frozenset({T.DRIVE_FEEDBACK})),
+}
+
+
+def check_axis(axis: str) -> str:
+    """The axis name itself, or ConfigError saying what is accepted."""
+    if not isinstance(axis, str) or not AXIS_PATTERN.fullmatch(axis):
+        raise ConfigError(f"axis name {axis!r} is not accepted: use 1 to 32 characters of "
+                          "a-z, 0-9, '_' or '-' (e.g. 'x', 'lab2-y')")
+    return axis
+
+
+def key(name: str, axis: str) -> str:
+    """The key expression of table entry ``name`` for ``axis``."""
+    try:
+        spec = KEYS[name]
+    except KeyError:
+        raise ConfigError(f"no key named {name!r}; known: {', '.join(KEYS)}") from None
+    return f"{ROOT}/{check_axis(axis)}/{spec.suffix}"
+
+
+def wildcard(name: str) -> str:
+    """The key expression matching entry ``name`` of every axis (``arcdrive/*/telemetry``)."""
+    return key(name, "x").replace("/x/", "/*/", 1)
+
+
+def parse(key_expr: str) -> tuple[str, str]:
+    """``(axis, name)`` of a concrete key; ConfigError if it is not in the table."""
+    parts = key_expr.split("/", 2) if isinstance(key_expr, str) else []
+    if len(parts) == 3 and parts[0] == ROOT and AXIS_PATTERN.fullmatch(parts[1]):
+        for name, spec in KEYS.items():
+            if spec.suffix == parts[2]:
+                return parts[1], name
+    raise ConfigError(f"{key_expr!r} is not an arcdrive key; expected {ROOT}/<axis>/<suffix> "
+                      f"with suffix one of: {', '.join(s.suffix for s in KEYS.values())}")
+
+
+def key_telemetry(axis: str) -> str:
+    return key("telemetry", axis)
+
+
+def key_estimates(axis: str) -> str:
+    return key("estimates", axis)
+
+
+def key_status(axis: str) -> str:
+    return key("status", axis)
+
+
+def key_heartbeat(axis: str) -> str:
+    return key("heartbeat", axis)
+
+
+def key_events(axis: str) -> str:
+    return key("events", axis)
+
+
+def key_cmd_trajectory(axis: str) -> str:
+    return key("cmd_trajectory", axis)
+
+
+def key_cmd_control(axis: str) -> str:
+    return key("cmd_control", axis)
+
+
+def key_query(axis: str) -> str:
+    return key("query", axis)
+
+
+def key_drive_command(axis: str) -> str:
+    return key("drive_command", axis)
+
+
+def key_drive_feedback(axis: str) -> str:
+    return key("drive_feedback", axis)
