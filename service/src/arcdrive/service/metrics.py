@@ -63,7 +63,7 @@ def rest_mask(t_s: np.ndarray, at_rest: np.ndarray, settle_s: float) -> np.ndarr
     for i, rest in enumerate(at_rest):
         if rest:
             start = t_s[i] if start is None else start
-            mask[i] = t_s[i] - start >= settle_s
+            mask[i] = t_s[i] - start >= settle_s - 1e-9   # sample times are not exact in binary
         else:
             start = None
     return mask

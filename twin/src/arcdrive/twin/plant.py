@@ -23,15 +23,16 @@ _NO_EFFECTS = Effects()
 
 
 class PlantState(NamedTuple):
-    t_s: float           # time at the start of the next sample
+    k: int               # samples elapsed; the next sample starts at t = k T_s (exact, no drift)
     x_m: float           # true position (not quantized)
     v_mps: float         # true velocity; exactly 0.0 means stuck
-    force_V: float       # force delivered by the current loop at t_s
+    force_V: float       # force the current loop delivers at the start of the next sample
     u_queued_V: float    # command waiting out the computation delay (0 when there is none)
 
 
-def initial_state(x0_m: float = 0.0, t0_s: float = 0.0) -> PlantState:
-    return PlantState(t0_s, x0_m, 0.0, 0.0, 0.0)
+def initial_state(x0_m: float = 0.0) -> PlantState:
+    """At rest at ``x0_m``, at t = 0."""
+    return PlantState(0, x0_m, 0.0, 0.0, 0.0)
 
 
 def ripple_terms(params: StageParams) -> tuple[tuple[float, float, float], ...]:
@@ -84,7 +85,7 @@ def advance(state: PlantState, u_V: float, params: StageParams, effects: Effects
         u_now, queued = state.u_queued_V, u_V
     else:
         u_now, queued = u_V, 0.0
-    t0 = state.t_s
+    t0 = state.k * opt.sample_period_s
     tau = opt.current_loop_tau_s
     i0 = state.force_V if tau > 0.0 else u_now
 
@@ -129,7 +130,7 @@ def advance(state: PlantState, u_V: float, params: StageParams, effects: Effects
         x, v = opt.stroke_min_m, max(v, 0.0)
     elif x >= opt.stroke_max_m:
         x, v = opt.stroke_max_m, min(v, 0.0)
-    return PlantState(t0 + opt.sample_period_s, x, v, drive(opt.sample_period_s), queued)
+    return PlantState(state.k + 1, x, v, drive(opt.sample_period_s), queued)
 
 
 def _rk4(acc, x: float, v: float, t: float, h: float) -> tuple[float, float]:

@@ -33,6 +33,11 @@ class Stage:
     def sample_period_s(self) -> float:
         return self.params.options.sample_period_s
 
+    @property
+    def t_s(self) -> float:
+        """Time of the present state (start of the next sample)."""
+        return self.state.k * self.params.options.sample_period_s
+
     def read_m(self) -> float:
         """Encoder reading of the present position, in metres (whole counts)."""
         opt = self.params.options
