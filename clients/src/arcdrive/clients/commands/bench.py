@@ -1,0 +1,21 @@
+"""``arcdrive bench``: print the cost figures (``--json`` for one object)."""
+from __future__ import annotations
+
+import argparse
+import json
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("bench", help="controller step cost, twin real-time factor, codecs")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--quick", action="store_true", help="fewer samples (a smoke run, not for the record)")
+    p.set_defaults(func=_run)
+
+
+def _run(args: argparse.Namespace) -> int:
+    from arcdrive.clients.compose.bench import run_all
+    from arcdrive.clients.compose.bench_report import format_bench
+
+    figures = run_all(quick=args.quick)
+    print(json.dumps(figures, indent=2) if args.json else format_bench(figures))
+    return 0

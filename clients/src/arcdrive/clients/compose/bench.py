@@ -1,0 +1,115 @@
+"""Cost figures for ``arcdrive bench``: controller step, twin real-time factor, and (when those
+packages provide them) codecs, analysis and the timed loop.
+
+Every figure is measured beside a baseline in the same invocation, because this machine is
+shared and noisy: a ratio to a trivial Python step moves far less than a time does.
+"""
+from __future__ import annotations
+
+import math
+import platform
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from arcdrive.service.law import Controller, make_law
+from arcdrive.service.trajectory import Sine
+from arcdrive.twin import Stage, StageParams
+
+
+def _percentiles(ns: list[int]) -> dict:
+    a = np.asarray(ns, dtype=float) / 1e3
+    return {"p50_us": float(np.percentile(a, 50)), "p99_us": float(np.percentile(a, 99)),
+            "mean_us": float(a.mean())}
+
+
+def _timed(step: Callable[[int], None], n: int) -> list[int]:
+    clock = time.perf_counter_ns
+    out = [0] * n
+    for k in range(n):
+        t0 = clock()
+        step(k)
+        out[k] = clock() - t0
+    return out
+
+
+def controller_steps(steps: int = 20_000) -> dict:
+    """Per-law step cost in a real closed loop on the twin (only the law is timed)."""
+    ts = 0.4e-3
+    traj = Sine(duration_s=steps * ts + 1.0)
+    refs = [traj.sample(k * ts) for k in range(steps)]
+    result: dict = {}
+
+    def baseline_law(k: int, y: list[float]) -> None:      # u = -k_p e: the cheapest law there is
+        y[1] = -5.4e3 * (y[0] - refs[k].y_m)
+
+    for name in ("baseline_P", "PID", "DCARC1", "DCARC2"):
+        stage = Stage(StageParams())
+        y = [stage.read_m(), 0.0]
+        if name == "baseline_P":
+            def step(k, y=y):
+                baseline_law(k, y)
+        else:
+            ctrl = Controller(make_law(name), y[0])
+
+            def step(k, y=y, ctrl=ctrl):
+                y[1] = ctrl.step(y[0], refs[k]).u_V
+        clock = time.perf_counter_ns
+        ns = [0] * steps
+        for k in range(steps):
+            t0 = clock()
+            step(k)
+            ns[k] = clock() - t0
+            y[0] = stage.step(y[1])
+        result[name] = _percentiles(ns)
+    base = result["baseline_P"]["p50_us"]
+    for name in ("PID", "DCARC1", "DCARC2"):
+        result[name]["p50_ratio_to_baseline"] = result[name]["p50_us"] / base
+    return result
+
+
+def twin_rate(steps: int = 20_000) -> dict:
+    """Real-time factor of the twin (T_s over the cost of one sample), against a frictionless
+    mass integrated by explicit Euler as the baseline plant."""
+    stage = Stage(StageParams())
+    u = [0.2 * math.sin(4.0 * k * 0.4e-3) + 0.05 for k in range(steps)]
+    twin_ns = _timed(lambda k: stage.step(u[k]), steps)
+    state = [0.0, 0.0]
+
+    def euler(k: int) -> None:
+        state[0] += 0.4e-3 * state[1]
+        state[1] += 0.4e-3 * u[k] / 0.06
+    base_ns = _timed(euler, steps)
+    twin, base = _percentiles(twin_ns), _percentiles(base_ns)
+    return {
+        "twin": twin, "baseline_euler_mass": base,
+        "real_time_factor_p50": 400.0 / twin["p50_us"],
+        "real_time_factor_mean": 400.0 / twin["mean_us"],
+        "cost_ratio_to_baseline_p50": twin["p50_us"] / base["p50_us"],
+    }
+
+
+def optional(module: str, **kwargs) -> dict | None:
+    """Figures from another package's bench module, when it has one."""
+    import importlib
+
+    try:
+        mod = importlib.import_module(module)
+    except ImportError:
+        return None
+    return mod.run(**kwargs)
+
+
+def run_all(quick: bool = False) -> dict:
+    steps = 5_000 if quick else 20_000
+    out = {
+        "machine": {"python": platform.python_version(), "processor": platform.processor() or platform.machine(),
+                    "cpus": __import__("os").cpu_count()},
+        "controller_step": controller_steps(steps),
+        "twin": twin_rate(steps),
+    }
+    codec = optional("arcdrive.protocol.bench", repeats=200 if quick else 2000)
+    if codec is not None:
+        out["protocol"] = codec
+    return out
