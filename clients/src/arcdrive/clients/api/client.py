@@ -1,0 +1,395 @@
+"""``DriveClient``: commands, queries and stream subscriptions of one axis, over zenoh.
+
+    with DriveClient("x", ZenohOptions.resolve(["tcp/127.0.0.1:7447"])) as drive:
+        drive.enable()
+        result = drive.move_p2p(0.1, v_max_m_s=0.5, a_max_m_s2=5.0, wait=True)
+        print(result.report.final_e_m)
+
+Every command waits for the daemon's Event that names it (message type and header seq) and
+returns it when accepted; a rejection raises ``CommandRejected`` carrying the ``Reason`` name,
+silence raises ``TransportTimeout``. Sequence numbers start at a random value per key so that
+two clients commanding one axis cannot take each other's answers.
+"""
+from __future__ import annotations
+
+import queue
+import secrets
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import zenoh
+
+from arcdrive.protocol import keys
+from arcdrive.protocol.codec import decode, encode, message_type
+from arcdrive.protocol.enums import ControlLaw, EventKind, Fault, MessageType, QueryTopic
+from arcdrive.protocol.errors import (
+    CommandRejected, DecodeError, DriveFault, TransportError, TransportTimeout,
+)
+from arcdrive.protocol.header import SEQ_MAX
+from arcdrive.protocol.messages import (
+    ClearFault, ConfigReply, Disable, EmergencyStop, Enable, ErrorReply, Estimates, Event, Hold,
+    Move, MoveSequence, Query, ResetEstimates, SelectLaw, Sinusoid, Status, Stop, Telemetry,
+)
+from arcdrive.clients.api.completion import CompletionTracker, MoveReport, Trajectory
+from arcdrive.clients.api.session import ZenohOptions, open_session
+
+REPLY_TIMEOUT_S = 2.0  # default wait for an Event or a query reply
+TELEMETRY_STALE_S = 2.0  # while waiting for completion: no telemetry this long is an error
+_TRAJECTORY_TYPES = keys.KEYS["cmd_trajectory"].types
+_EXPECTED_STREAM = {"telemetry": Telemetry, "estimates": Estimates, "events": Event,
+                    "status": Status}
+
+
+@dataclass(frozen=True, slots=True)
+class MoveResult:
+    """A trajectory command the daemon accepted, and (with ``wait``) how it went."""
+
+    seq: int  # header seq the command was sent with
+    accepted: Event  # the COMMAND_ACCEPTED event
+    report: MoveReport | None = None  # None unless waited for
+
+
+class Subscription:
+    """A decoded stream: ``callback(seq, message)`` on zenoh's thread. Close it, or use ``with``.
+
+    Payloads that do not decode, or decode to a message not of this stream, are counted in
+    ``rejected`` (the latest error kept in ``last_error``), never passed on. An exception the
+    callback raises is kept in ``callback_error`` and does not stop the stream.
+    """
+
+    def __init__(self, session: zenoh.Session, key_expr: str, expected: type,
+                 callback: Callable[[int, Any], None]) -> None:
+        self.key_expr, self.rejected = key_expr, 0
+        self.last_error: DecodeError | None = None
+        self.callback_error: BaseException | None = None
+        self._expected, self._callback = expected, callback
+        self._sub = session.declare_subscriber(key_expr, self._on_sample)
+
+    def _on_sample(self, sample: zenoh.Sample) -> None:
+        try:
+            env = decode(sample.payload.to_bytes())
+            if not isinstance(env.message, self._expected):
+                raise DecodeError(f"{type(env.message).__name__} on {self.key_expr}, where only "
+                                  f"{self._expected.__name__} is published")
+        except DecodeError as err:
+            self.rejected += 1
+            self.last_error = err
+            return
+        try:
+            self._callback(env.seq, env.message)
+        except Exception as err:  # a broken consumer must not kill zenoh's thread
+            self.callback_error = err
+
+    def close(self) -> None:
+        self._sub.undeclare()
+
+    def __enter__(self) -> Subscription:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+class _Matched:
+    """Whether the daemon's end of a publisher/querier exists, as an Event to wait on."""
+
+    def __init__(self, entity: zenoh.Publisher | zenoh.Querier) -> None:
+        self.event = threading.Event()
+        self._listener = entity.declare_matching_listener(self._on_status)
+        if entity.matching_status.matching:
+            self.event.set()
+
+    def _on_status(self, status: zenoh.MatchingStatus) -> None:
+        (self.event.set if status.matching else self.event.clear)()
+
+    def close(self) -> None:
+        self._listener.undeclare()
+
+
+class DriveClient:
+    """A remote client of one axis of ``arcdrive serve``. Use it as a context manager."""
+
+    def __init__(self, axis: str = "x", zenoh_options: ZenohOptions | None = None, *,
+                 reply_timeout_s: float = REPLY_TIMEOUT_S) -> None:
+        self.axis = keys.check_axis(axis)
+        self.reply_timeout_s = reply_timeout_s
+        self._options = zenoh_options or ZenohOptions.resolve()
+        self._session: zenoh.Session | None = None
+        self._closers: list[Callable[[], None]] = []
+        self._publishers: dict[str, tuple[zenoh.Publisher, _Matched]] = {}
+        self._seq = {name: secrets.randbelow(SEQ_MAX + 1) for name in ("cmd_trajectory",
+                                                                       "cmd_control", "query")}
+        self._lock = threading.Lock()
+        self._event_queues: list[queue.Queue] = []
+
+    # -- lifetime -------------------------------------------------------------------------
+    def __enter__(self) -> DriveClient:
+        self._session = open_session(self._options)
+        try:
+            events = Subscription(self._session, keys.key_events(self.axis), Event, self._on_event)
+            self._closers.append(events.close)
+            for name in ("cmd_trajectory", "cmd_control"):
+                pub = self._session.declare_publisher(keys.key(name, self.axis))
+                matched = _Matched(pub)
+                self._closers += [pub.undeclare, matched.close]
+                self._publishers[name] = (pub, matched)
+            self._querier = self._session.declare_querier(keys.key_query(self.axis))
+            self._querier_matched = _Matched(self._querier)
+            self._closers += [self._querier.undeclare, self._querier_matched.close]
+        except BaseException:
+            self.close()
+            raise
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Undeclare everything this client declared and close its session."""
+        while self._closers:
+            self._closers.pop()()
+        if self._session is not None:
+            self._session.close()
+            self._session = None
+
+    @property
+    def session(self) -> zenoh.Session:
+        if self._session is None:
+            raise TransportError("DriveClient is not open: use it as `with DriveClient(...) as c`")
+        return self._session
+
+    # -- streams --------------------------------------------------------------------------
+    def subscribe(self, stream: str, callback: Callable[[int, Any], None]) -> Subscription:
+        """Decoded ``stream`` ("telemetry", "estimates", "events", "status") of this axis."""
+        if stream not in _EXPECTED_STREAM:
+            raise TransportError(f"no stream {stream!r}; use one of {', '.join(_EXPECTED_STREAM)}")
+        return Subscription(self.session, keys.key(stream, self.axis), _EXPECTED_STREAM[stream],
+                            callback)
+
+    def subscribe_telemetry(self, callback: Callable[[int, Telemetry], None]) -> Subscription:
+        return self.subscribe("telemetry", callback)
+
+    def subscribe_estimates(self, callback: Callable[[int, Estimates], None]) -> Subscription:
+        return self.subscribe("estimates", callback)
+
+    def _on_event(self, seq: int, event: Event) -> None:
+        with self._lock:
+            for q in self._event_queues:
+                q.put(("event", event))
+
+    def _listen_events(self, q: queue.Queue) -> Callable[[], None]:
+        with self._lock:
+            self._event_queues.append(q)
+
+        def stop() -> None:
+            with self._lock:
+                self._event_queues.remove(q)
+        return stop
+
+    # -- commands -------------------------------------------------------------------------
+    def command(self, message: Any, timeout_s: float | None = None) -> tuple[int, Event]:
+        """Send one command; ``(seq, accepted event)``, CommandRejected or TransportTimeout."""
+        type_id = message_type(message)
+        name = "cmd_trajectory" if type_id in _TRAJECTORY_TYPES else "cmd_control"
+        if type_id not in keys.KEYS[name].types:
+            raise TransportError(f"{type(message).__name__} is not a command")
+        timeout_s = self.reply_timeout_s if timeout_s is None else timeout_s
+        pub, matched = self._publishers[name]
+        deadline = time.monotonic() + timeout_s
+        if not matched.event.wait(timeout_s):
+            raise TransportTimeout(
+                f"no daemon subscribes to {pub.key_expr} (waited {timeout_s:g} s): is "
+                f"`arcdrive serve` running for axis {self.axis!r} on the endpoint you connect to?")
+        seq = self._next_seq(name)
+        q: queue.Queue = queue.Queue()
+        stop = self._listen_events(q)
+        try:
+            pub.put(encode(message, seq))
+            while True:
+                remaining = deadline - time.monotonic()
+                try:
+                    _, item = q.get(timeout=remaining) if remaining > 0 else q.get_nowait()
+                except queue.Empty:
+                    raise TransportTimeout(
+                        f"the daemon sent no COMMAND_ACCEPTED/REJECTED for {type_id.name} "
+                        f"seq {seq} within {timeout_s:g} s") from None
+                if _answers(item, type_id, seq):
+                    break
+        finally:
+            stop()
+        if item.kind == EventKind.COMMAND_REJECTED:
+            raise CommandRejected(
+                f"the daemon rejected {type_id.name} (seq {seq}): {item.reason.name}"
+                + (f": {item.text}" if item.text else ""), reason=item.reason.name)
+        return seq, item
+
+    def _next_seq(self, name: str) -> int:
+        with self._lock:
+            seq = self._seq[name]
+            self._seq[name] = (seq + 1) & SEQ_MAX
+        return seq
+
+    def move(self, trajectory: Trajectory, *, wait: bool = False, timeout_s: float | None = None,
+             wait_timeout_s: float | None = None) -> MoveResult:
+        """Command a trajectory; with ``wait``, block until it ends and report it.
+
+        ``wait_timeout_s`` bounds the wait for completion (default: twice the nominal duration
+        plus 5 s). A fault raised meanwhile raises DriveFault.
+        """
+        if not wait:
+            seq, event = self.command(trajectory, timeout_s)
+            return MoveResult(seq, event)
+        watch = _Watch()
+        with self.subscribe_telemetry(watch.on_telemetry):
+            stop_events = self._listen_events(watch.queue)
+            try:
+                seq, event = self.command(trajectory, timeout_s)
+                t0, y_d0 = watch.snapshot()
+                tracker = CompletionTracker(trajectory, y_d0)
+                limit = (2.0 * tracker.expected_s + 5.0) if wait_timeout_s is None else wait_timeout_s
+                report = watch.until_done(tracker, t0, seq, limit, keys.key_telemetry(self.axis))
+            finally:
+                stop_events()
+        return MoveResult(seq, event, report)
+
+    def move_sine(self, amplitude_m: float, omega_rad_s: float, offset_m: float = 0.0,
+                  duration_s: float = 10.0, **kw: Any) -> MoveResult:
+        """y_d = offset_m + amplitude_m·sin(omega_rad_s·t) for duration_s, then hold."""
+        return self.move(Sinusoid(float(amplitude_m), float(omega_rad_s), float(offset_m),
+                                  float(duration_s)), **kw)
+
+    def move_p2p(self, target_m: float, v_max_m_s: float, a_max_m_s2: float,
+                 dwell_s: float = 0.0, **kw: Any) -> MoveResult:
+        """Rest-to-rest move to target_m within the velocity and acceleration limits."""
+        return self.move(Move(float(target_m), float(v_max_m_s), float(a_max_m_s2),
+                              float(dwell_s)), **kw)
+
+    def move_sequence(self, moves: tuple[Move, ...], **kw: Any) -> MoveResult:
+        return self.move(MoveSequence(tuple(moves)), **kw)
+
+    def stop(self, **kw: Any) -> MoveResult:
+        """Stop the running trajectory with its deceleration limit, then hold."""
+        return self.move(Stop(), **kw)
+
+    def hold(self) -> Event:
+        return self.command(Hold())[1]
+
+    def enable(self) -> Event:
+        return self.command(Enable())[1]
+
+    def disable(self) -> Event:
+        return self.command(Disable())[1]
+
+    def select_law(self, law: ControlLaw | str) -> Event:
+        if isinstance(law, str):
+            try:
+                law = ControlLaw[law.upper()]
+            except KeyError:
+                raise CommandRejected(f"no control law {law!r}; use one of "
+                                      + ", ".join(m.name for m in ControlLaw), "invalid") from None
+        return self.command(SelectLaw(law))[1]
+
+    def reset_estimates(self) -> Event:
+        return self.command(ResetEstimates())[1]
+
+    def clear_fault(self) -> Event:
+        return self.command(ClearFault())[1]
+
+    def emergency_stop(self) -> Event:
+        return self.command(EmergencyStop())[1]
+
+    # -- queries --------------------------------------------------------------------------
+    def query(self, topic: QueryTopic, timeout_s: float | None = None) -> Status | ConfigReply | Estimates:
+        """Ask the axis' queryable; the typed reply, CommandRejected (ErrorReply) or timeout."""
+        timeout_s = self.reply_timeout_s if timeout_s is None else timeout_s
+        deadline = time.monotonic() + timeout_s
+        key_expr = keys.key_query(self.axis)
+        if not self._querier_matched.event.wait(timeout_s):
+            raise TransportTimeout(f"no daemon answers queries on {key_expr} (waited {timeout_s:g} "
+                                   f"s): is `arcdrive serve` running for axis {self.axis!r}?")
+        seq = self._next_seq("query")
+        remaining = max(deadline - time.monotonic(), 0.05)
+        replies = list(self.session.get(key_expr, payload=encode(Query(topic), seq),
+                                        timeout=remaining))
+        if not replies:
+            raise TransportTimeout(f"no reply to the {topic.name} query on {key_expr} within "
+                                   f"{timeout_s:g} s")
+        reply = replies[0]
+        raw = reply.ok.payload if reply.ok is not None else reply.err.payload
+        try:
+            message = decode(raw.to_bytes()).message
+        except DecodeError as err:
+            if reply.ok is None:
+                raise CommandRejected(f"the {topic.name} query failed: "
+                                      f"{raw.to_bytes()[:200]!r}", "internal") from err
+            raise TransportError(f"the reply to the {topic.name} query does not decode: {err}") from err
+        if isinstance(message, ErrorReply):
+            raise CommandRejected(f"the daemon refused the {topic.name} query: {message.reason.name}"
+                                  + (f": {message.text}" if message.text else ""),
+                                  reason=message.reason.name)
+        expected = {QueryTopic.STATUS: Status, QueryTopic.CONFIG: ConfigReply,
+                    QueryTopic.ESTIMATES: Estimates}[topic]
+        if not isinstance(message, expected):
+            raise TransportError(f"the {topic.name} query was answered with "
+                                 f"{type(message).__name__}, not {expected.__name__}")
+        return message
+
+    def status(self, timeout_s: float | None = None) -> Status:
+        return self.query(QueryTopic.STATUS, timeout_s)  # type: ignore[return-value]
+
+    def config(self, timeout_s: float | None = None) -> ConfigReply:
+        return self.query(QueryTopic.CONFIG, timeout_s)  # type: ignore[return-value]
+
+    def estimates(self, timeout_s: float | None = None) -> Estimates:
+        return self.query(QueryTopic.ESTIMATES, timeout_s)  # type: ignore[return-value]
+
+
+def _answers(event: Event, type_id: MessageType, seq: int) -> bool:
+    return (event.kind in (EventKind.COMMAND_ACCEPTED, EventKind.COMMAND_REJECTED)
+            and event.command == type_id and event.command_seq == seq)
+
+
+class _Watch:
+    """Telemetry and events of one waited-for move, merged in one queue in arrival order."""
+
+    def __init__(self) -> None:
+        self.queue: queue.Queue = queue.Queue()
+        self._latest: tuple[float | None, float | None] = (None, None)
+
+    def on_telemetry(self, seq: int, telemetry: Telemetry) -> None:
+        last = telemetry.samples[-1]
+        self._latest = (last.t_s, last.y_d_m)
+        self.queue.put(("telemetry", telemetry))
+
+    def snapshot(self) -> tuple[float | None, float | None]:
+        """(t_s, y_d) of the newest sample received so far: samples up to it predate acceptance."""
+        return self._latest
+
+    def until_done(self, tracker: CompletionTracker, t0: float | None, seq: int,
+                   limit_s: float, key_expr: str) -> MoveReport:
+        deadline = time.monotonic() + limit_s
+        while True:
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                raise TransportTimeout(f"the trajectory (seq {seq}) had not ended after "
+                                       f"{limit_s:g} s; raise --wait-timeout-s if it is that long")
+            try:
+                tag, item = self.queue.get(timeout=min(remaining, TELEMETRY_STALE_S))
+            except queue.Empty:
+                if remaining > TELEMETRY_STALE_S:
+                    raise TransportTimeout(f"no telemetry on {key_expr} for {TELEMETRY_STALE_S:g} s "
+                                           "while waiting for the trajectory to end") from None
+                continue
+            if tag == "telemetry":
+                for sample in item.samples:
+                    if (t0 is None or sample.t_s > t0) and tracker.feed(sample):
+                        return tracker.report(completed=True)
+            elif item.kind == EventKind.FAULT_RAISED:
+                raise DriveFault(f"fault raised during the trajectory (seq {seq}): "
+                                 f"{Fault(item.faults)!r}" + (f": {item.text}" if item.text else ""))
+            elif (item.kind == EventKind.COMMAND_ACCEPTED and item.command in _TRAJECTORY_TYPES
+                  and item.command_seq != seq):
+                return tracker.report(completed=False)

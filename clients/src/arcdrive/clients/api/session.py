@@ -1,0 +1,91 @@
+"""Zenoh sessions for remote clients: config layered as arguments over environment over file.
+
+A client runs in zenoh ``client`` mode by default: it listens on nothing, gossips with no one
+and reaches the daemon (or a router) only through the endpoints it is given, so a CLI never
+opens a port or wanders onto another network. Multicast scouting is off unless a config file
+turns it on.
+"""
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import zenoh
+
+from arcdrive.protocol.errors import ConfigError, TransportError
+
+DEFAULT_CONNECT = ("tcp/127.0.0.1:7447",)  # where ``arcdrive serve`` listens by default
+ENV_CONNECT = "ARCDRIVE_CONNECT"  # comma-separated endpoints
+ENV_ZENOH_CONFIG = "ARCDRIVE_ZENOH_CONFIG"  # path of a zenoh JSON5 config file
+CONNECT_TIMEOUT_S = 2.0  # how long ``open_session`` tries the endpoints before giving up
+
+
+@dataclass(frozen=True, slots=True)
+class ZenohOptions:
+    """Where a client finds the daemon. Empty fields fall back to environment, then file."""
+
+    connect: tuple[str, ...] = ()  # endpoints, e.g. ("tcp/127.0.0.1:7447",)
+    config_file: Path | None = None  # a zenoh JSON5 config; its keys are the base layer
+    mode: str | None = None  # "client" (default) or "peer"
+    connect_timeout_s: float = CONNECT_TIMEOUT_S
+
+    @classmethod
+    def resolve(cls, connect: Sequence[str] = (), config_file: str | Path | None = None,
+                mode: str | None = None, env: Mapping[str, str] | None = None,
+                connect_timeout_s: float = CONNECT_TIMEOUT_S) -> ZenohOptions:
+        """Arguments over environment (ARCDRIVE_CONNECT, ARCDRIVE_ZENOH_CONFIG) over file."""
+        env = os.environ if env is None else env
+        endpoints = tuple(connect)
+        if not endpoints and env.get(ENV_CONNECT, "").strip():
+            endpoints = tuple(e.strip() for e in env[ENV_CONNECT].split(",") if e.strip())
+        path = config_file if config_file is not None else env.get(ENV_ZENOH_CONFIG) or None
+        if mode not in (None, "client", "peer"):
+            raise ConfigError(f"zenoh mode {mode!r} is not accepted; use 'client' or 'peer'")
+        return cls(endpoints, Path(path) if path else None, mode, connect_timeout_s)
+
+
+def build_config(options: ZenohOptions) -> zenoh.Config:
+    """The zenoh.Config of ``options``; ConfigError naming the file or key that is wrong."""
+    if options.config_file is not None:
+        if not options.config_file.is_file():
+            raise ConfigError(f"zenoh config file {options.config_file} does not exist; "
+                              "pass an existing JSON5 file or drop --zenoh-config")
+        try:
+            config = zenoh.Config.from_file(str(options.config_file))
+        except zenoh.ZError as err:
+            raise ConfigError(f"zenoh config file {options.config_file} is not valid: {err}") from err
+    else:
+        config = zenoh.Config()
+        _insert(config, "scouting/multicast/enabled", False)
+        _insert(config, "scouting/gossip/enabled", False)
+    from_file = options.config_file is not None
+    if options.mode is not None or not from_file:
+        _insert(config, "mode", options.mode or "client")
+    if options.connect or not from_file:
+        _insert(config, "connect/endpoints", list(options.connect or DEFAULT_CONNECT))
+    _insert(config, "connect/timeout_ms", int(options.connect_timeout_s * 1000))
+    return config
+
+
+def _insert(config: zenoh.Config, key: str, value: object) -> None:
+    try:
+        config.insert_json5(key, json.dumps(value))
+    except zenoh.ZError as err:
+        raise ConfigError(f"zenoh config key {key} = {value!r} is not accepted: {err}") from err
+
+
+def open_session(options: ZenohOptions) -> zenoh.Session:
+    """An open session; TransportError (not a zenoh error) if no endpoint answers."""
+    config = build_config(options)
+    try:
+        return zenoh.open(config)
+    except zenoh.ZError as err:
+        try:
+            where = ", ".join(config.get_json("connect/endpoints")) or "no endpoint"
+        except (zenoh.ZError, TypeError):
+            where = "the configured endpoints"
+        raise TransportError(f"cannot reach a zenoh peer at {where}: {err}. Is `arcdrive serve` "
+                             "running there? Pass its endpoint with --connect tcp/HOST:PORT") from err

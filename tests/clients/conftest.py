@@ -1,0 +1,82 @@
+"""Fixtures of the remote-client tests: one loopback port per test, a fake daemon, leak checks.
+
+Ports 17500-17599 belong to these tests; each test takes the next one so that a session left
+lingering by one test can never answer another.
+"""
+from __future__ import annotations
+
+import itertools
+import os
+import subprocess
+import sys
+import threading
+from collections.abc import Iterator
+from pathlib import Path
+
+import psutil
+import pytest
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+from fake_daemon import FakeDaemon  # noqa: E402
+
+_PORTS = itertools.count(17500)
+VENV_BIN = Path(sys.executable).parent
+ARCDRIVE = str(VENV_BIN / "arcdrive")
+
+
+@pytest.fixture
+def port() -> Iterator[int]:
+    """A fresh loopback port; the test fails if a socket of this process still uses it after."""
+    p = next(_PORTS)
+    if p > 17599:
+        raise RuntimeError("the clients tests ran out of their ports 17500-17599")
+    yield p
+    open_sockets = [c for c in psutil.Process().net_connections("tcp")
+                    if p in (c.laddr.port if c.laddr else None, c.raddr.port if c.raddr else None)
+                    and c.status != psutil.CONN_TIME_WAIT]
+    assert not open_sockets, f"a zenoh session on port {p} was left open: {open_sockets}"
+
+
+@pytest.fixture
+def endpoint(port: int) -> str:
+    return f"tcp/127.0.0.1:{port}"
+
+
+@pytest.fixture
+def daemon(port: int) -> Iterator[FakeDaemon]:
+    with FakeDaemon(port) as d:
+        yield d
+
+
+@pytest.fixture(autouse=True)
+def no_leaks() -> Iterator[None]:
+    """Fail a test that leaves a child process or a Python thread of its own running."""
+    before = {t.ident for t in threading.enumerate()}
+    yield
+    me = psutil.Process()
+    children = me.children(recursive=True)
+    for child in children:  # end them (by pid) so one leak does not cascade, then fail
+        child.kill()
+    # zenoh's own runtime threads show up as dummy "pyo3-closure" threads once they have run a
+    # callback; they belong to the process-wide zenoh runtime, not to the test.
+    threads = [t for t in threading.enumerate() if t.ident not in before and t.is_alive()
+               and not isinstance(t, threading._DummyThread)]
+    assert not children, f"test left child processes running: {[c.pid for c in children]}"
+    assert not threads, f"test left threads running: {[t.name for t in threads]}"
+
+
+def cli_env() -> dict[str, str]:
+    env = dict(os.environ)
+    env.pop("ARCDRIVE_CONNECT", None)
+    env.pop("ARCDRIVE_ZENOH_CONFIG", None)
+    env["PYTHONUNBUFFERED"] = "1"
+    env["CI"] = "true"  # rerun: no usage analytics from tests
+    return env
+
+
+def run_cli(*args: str, timeout_s: float = 60.0) -> subprocess.CompletedProcess:
+    """``arcdrive ARGS`` as a child process; killed (by pid) if it outlives ``timeout_s``."""
+    return subprocess.run([ARCDRIVE, *args], capture_output=True, text=True, timeout=timeout_s,
+                          env=cli_env(), stdin=subprocess.DEVNULL)
