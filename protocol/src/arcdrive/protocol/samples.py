@@ -1,0 +1,56 @@
+"""One representative instance of every message, for benchmarks, examples and smoke tests."""
+import math
+
+from arcdrive.protocol import messages as m
+from arcdrive.protocol.enums import (
+    ControlLaw, DriveState, EventKind, Fault, MessageType, QueryTopic, Reason, SampleFlags,
+)
+from arcdrive.protocol.limits import TELEMETRY_N_DEFAULT
+
+
+def telemetry(n: int = TELEMETRY_N_DEFAULT, period_s: float = 1 / 2500, cycle0: int = 0) -> m.Telemetry:
+    """n samples of a 10 mm, 1 Hz sinusoid tracked with a small error."""
+    samples = []
+    for k in range(n):
+        t = (cycle0 + k) * period_s
+        y_d = 0.01 * math.sin(2 * math.pi * t)
+        e = 2e-6 * math.cos(2 * math.pi * t)
+        samples.append(m.TelemetrySample(cycle0 + k, t, y_d, y_d + e, e, 0.1 * math.cos(t),
+                                         50 * e, SampleFlags.ENABLED | SampleFlags.TRAJECTORY_ACTIVE))
+    return m.Telemetry(tuple(samples))
+
+
+def estimates() -> m.Estimates:
+    return m.Estimates(1.5, tuple(m.ThetaEntry(name, unit, 0.5, -1.0, 2.0)
+                                  for name, unit in m.PAPER_THETA))
+
+
+def all_messages() -> dict[str, m.Message]:
+    move = m.Move(0.02, 0.1, 1.0, 0.25)
+    return {
+        "Sinusoid": m.Sinusoid(0.01, 2 * math.pi, 0.0, 10.0),
+        "Move": move,
+        "MoveSequence": m.MoveSequence((move, m.Move(-0.02, 0.2, 2.0), m.Move(0.0, 0.1, 1.0))),
+        "Hold": m.Hold(),
+        "Stop": m.Stop(),
+        "Enable": m.Enable(),
+        "Disable": m.Disable(),
+        "SelectLaw": m.SelectLaw(ControlLaw.DCARC2),
+        "ResetEstimates": m.ResetEstimates(),
+        "ClearFault": m.ClearFault(),
+        "EmergencyStop": m.EmergencyStop(),
+        "Telemetry": telemetry(),
+        "Estimates": estimates(),
+        "Status": m.Status(12.5, DriveState.OPERATION_ENABLED, Fault.NONE, ControlLaw.DCARC1,
+                           m.LoopStats(0.0004, 1.2e-5, 1, 0, 31250)),
+        "Heartbeat": m.Heartbeat(12.5, DriveState.OPERATION_ENABLED, Fault.NONE),
+        "DriveCommand": m.DriveCommand(1234, 0x000F, 0.104321),
+        "DriveFeedback": m.DriveFeedback(1234, 0x0237, 10_250),
+        "Event": m.Event(3.0, EventKind.COMMAND_REJECTED, Reason.OUT_OF_STROKE,
+                         command=MessageType.MOVE, command_seq=17,
+                         text="target 0.3 m outside stroke [-0.05, 0.05] m"),
+        "Query": m.Query(QueryTopic.STATUS),
+        "ConfigReply": m.ConfigReply((m.ConfigEntry("stroke.max_m", 0.05, "m"),
+                                      m.ConfigEntry("loop.period_s", 0.0004, "s"))),
+        "ErrorReply": m.ErrorReply(Reason.UNSUPPORTED, MessageType.QUERY, 9, "no such topic"),
+    }
