@@ -1,0 +1,52 @@
+"""Daemon configuration, validated at start (``load_config``). Format (every key optional
+except at least one axis; units in the names):
+
+    [loop]
+    period_s = 0.0004            # T_s
+    clock = "realtime"           # or "lockstep": each cycle waits for the drive's answer
+    lockstep_timeout_s = 0.05    # lockstep: no answer within this = a missed cycle
+    cpu = 1                      # optional: pin the loop thread (os.sched_setaffinity)
+    fifo_priority = 50           # optional: SCHED_FIFO when permitted, else a log line
+    spin_s = 0.0                 # busy-wait before each deadline (costs a core)
+
+    [zenoh]
+    mode = "peer"                # or "client"
+    listen = ["tcp/127.0.0.1:17400"]
+    connect = ["tcp/127.0.0.1:17401"]
+    multicast_scouting = false
+
+    [stream]
+    telemetry_batch = 50         # samples per Telemetry message
+    estimates_rate_hz = 100.0    # >= 100
+    status_rate_hz = 10.0
+    queue_size = 1024            # publisher queue; a full queue drops and counts
+
+    [axes.x]                     # one table per axis; the name is the key's <axis>
+    law = "DCARC1"               # DCARC1 | DCARC2 | PID
+    record_path = "x.csv"        # optional: telemetry rows, flushed per batch
+    [axes.x.drive]
+    backend = "zenoh"            # inprocess | zenoh | can
+    interface = "virtual"        # can: python-can interface (socketcan, virtual, udp_multicast)
+    channel = "arcdrive"         # can: can0 / a virtual bus name / a multicast group
+    port = 43100                 # can/udp_multicast only
+    node_id = 1                  # can: CiA 402 node id
+    [axes.x.safety]
+    stroke_min_m = -0.19
+    stroke_max_m = 0.19
+    u_limit_V = 10.0
+    watchdog_cycles = 3
+    v_max_mps = 2.0
+    a_max_mps2 = 50.0
+    omega_max_rad_s = 200.0
+    stop_decel_mps2 = 5.0
+    [axes.x.motion]
+    sine_ramp_s = 1.0
+    start_tolerance_m = 0.001
+"""
+from arcdrive.service.config.load import load_config
+from arcdrive.service.config.schema import (
+    AxisConfig, ClockMode, DaemonConfig, DriveConfig, LoopConfig, MotionConfig, SafetyConfig,
+    StreamConfig, ZenohConfig)
+
+__all__ = ["load_config", "AxisConfig", "ClockMode", "DaemonConfig", "DriveConfig", "LoopConfig",
+           "MotionConfig", "SafetyConfig", "StreamConfig", "ZenohConfig"]

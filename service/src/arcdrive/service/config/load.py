@@ -1,0 +1,134 @@
+"""Parse and validate a daemon config (TOML file or dict). Every error is a ConfigError naming
+the key, the value and what is accepted; unknown keys are errors."""
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from arcdrive.protocol import keys
+from arcdrive.protocol.errors import ConfigError
+from arcdrive.service.config.reader import Table
+from arcdrive.service.config.schema import (
+    AxisConfig, ClockMode, DaemonConfig, DriveConfig, LoopConfig, MotionConfig, SafetyConfig,
+    StreamConfig, ZenohConfig)
+from arcdrive.service.law import LAW_NAMES
+
+BACKENDS = ("inprocess", "zenoh", "can")
+
+
+def load_config(source: str | Path | dict[str, Any]) -> DaemonConfig:
+    if isinstance(source, dict):
+        data = source
+    else:
+        path = Path(source)
+        try:
+            data = tomllib.loads(path.read_text())
+        except OSError as err:
+            raise ConfigError(f"config file {path}: {err.strerror}; give a readable TOML file") from err
+        except tomllib.TOMLDecodeError as err:
+            raise ConfigError(f"config file {path} is not valid TOML: {err}") from err
+    top = Table(data, "")
+    cfg = DaemonConfig(axes=_axes(top.table("axes")), loop=_loop(top.table("loop")),
+                       zenoh=_zenoh(top.table("zenoh")), stream=_stream(top.table("stream")))
+    top.done()
+    _check_buses(cfg)
+    return cfg
+
+
+def _loop(t: Table) -> LoopConfig:
+    clock = t.choice("clock", [m.value for m in ClockMode], "realtime")
+    c = LoopConfig(period_s=t.real("period_s", 0.4e-3, lo=1e-4, hi=0.1),
+                   clock=ClockMode(clock),
+                   lockstep_timeout_s=t.real("lockstep_timeout_s", 0.05, lo=0.0, hi=10.0, lo_open=True),
+                   cpu=t.optional_int("cpu", lo=0, hi=1023),
+                   fifo_priority=t.optional_int("fifo_priority", lo=1, hi=99),
+                   spin_s=t.real("spin_s", 0.0, lo=0.0, hi=0.01))
+    t.done()
+    return c
+
+
+def _zenoh(t: Table) -> ZenohConfig:
+    c = ZenohConfig(mode=t.choice("mode", ("peer", "client"), "peer"),
+                    listen=t.strings("listen", ()), connect=t.strings("connect", ()),
+                    multicast_scouting=t.boolean("multicast_scouting", False))
+    t.done()
+    return c
+
+
+def _stream(t: Table) -> StreamConfig:
+    c = StreamConfig(telemetry_batch=t.integer("telemetry_batch", 50, lo=1, hi=250),
+                     estimates_rate_hz=t.real("estimates_rate_hz", 100.0, lo=100.0, hi=10000.0),
+                     status_rate_hz=t.real("status_rate_hz", 10.0, lo=0.1, hi=1000.0),
+                     queue_size=t.integer("queue_size", 1024, lo=8, hi=1_000_000))
+    t.done()
+    return c
+
+
+def _axes(t: Table) -> tuple[AxisConfig, ...]:
+    if not t.data:
+        raise ConfigError("axes is missing or empty; at least one [axes.<name>] table is required")
+    axes = []
+    for name in t.data:
+        try:
+            keys.check_axis(name)
+        except ConfigError as err:
+            raise ConfigError(f"axes.{name}: {err}") from None
+        axes.append(_axis(name, t.table(name)))
+    t.done()
+    return tuple(axes)
+
+
+def _axis(name: str, t: Table) -> AxisConfig:
+    a = AxisConfig(name=name, law=t.choice("law", LAW_NAMES, "DCARC1"),
+                   record_path=t.optional_text("record_path"),
+                   drive=_drive(t.table("drive")), safety=_safety(t.table("safety")),
+                   motion=_motion(t.table("motion")))
+    t.done()
+    return a
+
+
+def _drive(t: Table) -> DriveConfig:
+    c = DriveConfig(backend=t.choice("backend", BACKENDS, "inprocess"),
+                    interface=t.text("interface", "virtual"), channel=t.text("channel", "arcdrive"),
+                    port=t.optional_int("port", lo=1, hi=65535),
+                    node_id=t.integer("node_id", 1, lo=1, hi=127))
+    t.done()
+    return c
+
+
+def _safety(t: Table) -> SafetyConfig:
+    lo = t.real("stroke_min_m", -0.19, lo=-10.0, hi=10.0)
+    hi = t.real("stroke_max_m", 0.19, lo=-10.0, hi=10.0)
+    if not lo < hi:
+        raise ConfigError(f"{t.key('stroke_max_m')} = {hi!r} must be above stroke_min_m = {lo!r}")
+    c = SafetyConfig(stroke_min_m=lo, stroke_max_m=hi,
+                     u_limit_V=t.real("u_limit_V", 10.0, lo=0.0, hi=100.0, lo_open=True),
+                     watchdog_cycles=t.integer("watchdog_cycles", 3, lo=1, hi=10000),
+                     v_max_mps=t.real("v_max_mps", 2.0, lo=0.0, hi=100.0, lo_open=True),
+                     a_max_mps2=t.real("a_max_mps2", 50.0, lo=0.0, hi=1e4, lo_open=True),
+                     omega_max_rad_s=t.real("omega_max_rad_s", 200.0, lo=0.0, hi=7854.0, lo_open=True),
+                     stop_decel_mps2=t.real("stop_decel_mps2", 5.0, lo=0.0, hi=1e4, lo_open=True))
+    t.done()
+    return c
+
+
+def _motion(t: Table) -> MotionConfig:
+    c = MotionConfig(sine_ramp_s=t.real("sine_ramp_s", 1.0, lo=0.0, hi=100.0),
+                     start_tolerance_m=t.real("start_tolerance_m", 1e-3, lo=0.0, hi=1.0))
+    t.done()
+    return c
+
+
+def _check_buses(cfg: DaemonConfig) -> None:
+    # each CAN link produces its own SYNC, so two axes on one bus would step each other twice
+    seen: dict[tuple, str] = {}
+    for a in cfg.axes:
+        if a.drive.backend != "can":
+            continue
+        bus = (a.drive.interface, a.drive.channel, a.drive.port)
+        if bus in seen:
+            raise ConfigError(
+                f"axes.{a.name}.drive: bus {a.drive.interface}:{a.drive.channel} is already used by "
+                f"axis {seen[bus]!r}; this build accepts one axis per CAN bus (give another channel)")
+        seen[bus] = a.name

@@ -1,0 +1,88 @@
+"""The daemon's configuration: frozen dataclasses, SI units in the names.
+
+The file format and every key are documented in ``arcdrive.service.config`` (and the sample
+``deploy/axis-x.toml``). Undeclared plant effects never appear here: they belong to the twin.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+
+
+class ClockMode(str, Enum):
+    REALTIME = "realtime"    # absolute deadlines on the monotonic clock; the drive runs on its own
+    LOCKSTEP = "lockstep"    # each cycle waits for the drive's answer; deterministic, unpaced
+
+
+@dataclass(frozen=True, slots=True)
+class LoopConfig:
+    period_s: float = 0.4e-3              # T_s, Sec. 5.3
+    clock: ClockMode = ClockMode.REALTIME
+    lockstep_timeout_s: float = 0.05      # a lockstep cycle without an answer counts as missed
+    cpu: int | None = None                # pin the loop thread to this CPU (os.sched_setaffinity)
+    fifo_priority: int | None = None      # SCHED_FIFO priority 1-99 when permitted, else a log line
+    spin_s: float = 0.0                   # busy-wait this long before each deadline (0 = pure sleep)
+
+
+@dataclass(frozen=True, slots=True)
+class ZenohConfig:
+    mode: str = "peer"
+    listen: tuple[str, ...] = ()          # e.g. ("tcp/127.0.0.1:17400",)
+    connect: tuple[str, ...] = ()
+    multicast_scouting: bool = False      # off by default: never talk to the host's network
+
+
+@dataclass(frozen=True, slots=True)
+class StreamConfig:
+    telemetry_batch: int = 50             # samples per Telemetry message (the protocol's N)
+    estimates_rate_hz: float = 100.0
+    status_rate_hz: float = 10.0
+    queue_size: int = 1024                # publisher queue (items); full = dropped and counted
+
+
+@dataclass(frozen=True, slots=True)
+class DriveConfig:
+    backend: str = "inprocess"            # "inprocess" | "zenoh" | "can"
+    interface: str = "virtual"            # can: any python-can interface name
+    channel: str = "arcdrive"             # can: bus channel (can0, a virtual bus name, a group)
+    port: int | None = None               # can/udp_multicast: UDP port
+    node_id: int = 1                      # can: CiA 402 node id 1-127
+
+
+@dataclass(frozen=True, slots=True)
+class SafetyConfig:
+    stroke_min_m: float = -0.19           # soft stroke, checked on y and on every trajectory
+    stroke_max_m: float = 0.19
+    u_limit_V: float = 10.0               # |u| saturation
+    watchdog_cycles: int = 3              # missed feedback cycles before FEEDBACK_WATCHDOG
+    v_max_mps: float = 2.0                # moves above this are INFEASIBLE
+    a_max_mps2: float = 50.0
+    omega_max_rad_s: float = 200.0        # sinusoids faster than this are INFEASIBLE
+    stop_decel_mps2: float = 5.0          # deceleration of Stop
+
+
+@dataclass(frozen=True, slots=True)
+class MotionConfig:
+    sine_ramp_s: float = 1.0              # amplitude ramp of a Sinusoid (NOTES.md item 8)
+    start_tolerance_m: float = 1e-3       # a sinusoid must start within this of y_d
+
+
+@dataclass(frozen=True, slots=True)
+class AxisConfig:
+    name: str
+    law: str = "DCARC1"
+    record_path: str | None = None        # telemetry rows with sequence numbers, flushed per batch
+    drive: DriveConfig = field(default_factory=DriveConfig)
+    safety: SafetyConfig = field(default_factory=SafetyConfig)
+    motion: MotionConfig = field(default_factory=MotionConfig)
+
+
+@dataclass(frozen=True, slots=True)
+class DaemonConfig:
+    axes: tuple[AxisConfig, ...]
+    loop: LoopConfig = field(default_factory=LoopConfig)
+    zenoh: ZenohConfig = field(default_factory=ZenohConfig)
+    stream: StreamConfig = field(default_factory=StreamConfig)
+
+    def axis(self, name: str) -> AxisConfig:
+        return next(a for a in self.axes if a.name == name)

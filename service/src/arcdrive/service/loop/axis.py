@@ -1,0 +1,231 @@
+"""One axis, one cycle at a time: feedback in, drive command out. Sans-IO (no clock, no bus).
+
+Per cycle: read the feedback (watchdog, statusword, stroke), apply queued commands (stateful
+checks), run the law while the drive is in OPERATION_ENABLED and nothing is faulted, guard and
+saturate u, and choose the controlword that walks the CiA 402 state machine toward the target.
+Force is applied only in OPERATION_ENABLED with no fault; every other path sends u = 0.
+"""
+from __future__ import annotations
+
+import math
+
+from arcdrive.protocol import messages as m
+from arcdrive.protocol.can import cia402
+from arcdrive.protocol.enums import ControlLaw, DriveState, EventKind, Fault, Reason
+from arcdrive.protocol.enums import SampleFlags as F
+from arcdrive.protocol.codec import TYPE_OF
+from arcdrive.protocol.errors import CommandRejected, DecodeError, TrajectoryError
+from arcdrive.service.config import AxisConfig
+from arcdrive.service.law import Controller, make_law
+from arcdrive.service.loop.refs import Decel, HoldAt, Segment
+from arcdrive.service.safety.validate import reason_of, reject, validate
+from arcdrive.service.trajectory import Move, MoveSequence, Sine, Stroke
+
+ENABLED, DISABLED = DriveState.OPERATION_ENABLED, DriveState.SWITCH_ON_DISABLED
+RESET_WINDOW_CYCLES = 50   # cycles a drive gets to leave FAULT after a fault reset
+
+
+class AxisCore:
+    def __init__(self, cfg: AxisConfig, period_s: float) -> None:
+        self.cfg, self.period_s = cfg, period_s
+        self.law = ControlLaw[cfg.law]
+        self.controller = Controller(make_law(cfg.law, sample_period_s=period_s))
+        self.stroke = Stroke(cfg.safety.stroke_min_m, cfg.safety.stroke_max_m)
+        self.drive_state = DriveState.NOT_READY
+        self.target = DISABLED
+        self.faults = Fault.NONE
+        self.y_m: float | None = None
+        self.ref = None                       # last TrajectorySample used
+        self.segment: Segment | None = None
+        self.closed = False                   # the law is running (OPERATION_ENABLED, no fault)
+        self.missed = 0                       # consecutive cycles without feedback
+        self.armed = False                    # watchdog armed by the first feedback
+        self.saturated_cycles = 0
+        self.events: list[m.Event] = []       # drained by the runner
+        self._prev_cw = 0
+        self._reset_left = 0
+        self._last_sample: m.TelemetrySample | None = None
+
+    # ---- state -------------------------------------------------------------------------------
+    @property
+    def state(self) -> DriveState:
+        return DriveState.FAULT if self.faults else self.drive_state
+
+    def raise_fault(self, fault: Fault, t_s: float, text: str) -> None:
+        if fault & ~self.faults:
+            self.faults |= fault
+            self.events.append(m.Event(t_s, EventKind.FAULT_RAISED, faults=fault, text=text[:200]))
+        self._open_loop()
+
+    def _open_loop(self) -> None:
+        self.closed, self.segment, self.target = False, None, DISABLED
+
+    # ---- commands ----------------------------------------------------------------------------
+    def safe_stop(self) -> None:
+        """Zero force and walk the drive to SWITCH_ON_DISABLED from the next cycle on."""
+        self._open_loop()
+
+    @property
+    def stopped(self) -> bool:
+        """Safe to leave: the drive reports disabled (or cannot be reached at all)."""
+        return self.drive_state in (DISABLED, DriveState.NOT_READY, DriveState.FAULT) or self.missed > 0
+
+    def apply(self, msg: object, seq: int, t_s: float, n: int) -> None:
+        """Apply one command (already decoded and validated statelessly); answer with an Event."""
+        kind = TYPE_OF.get(type(msg))
+        try:
+            validate(msg, self.cfg.safety)
+            self._apply(msg, n)
+        except (CommandRejected, TrajectoryError) as err:
+            reason = reason_of(err) if isinstance(err, CommandRejected) else Reason.INFEASIBLE
+            self.events.append(m.Event(t_s, EventKind.COMMAND_REJECTED, reason=reason,
+                                       command=kind, command_seq=seq, text=str(err)[:200]))
+            return
+        self.events.append(m.Event(t_s, EventKind.COMMAND_ACCEPTED, command=kind, command_seq=seq))
+
+    def _apply(self, msg: object, n: int) -> None:
+        if isinstance(msg, m.EmergencyStop):
+            self.raise_fault(Fault.EMERGENCY_STOP, n * self.period_s, "emergency stop")
+        elif isinstance(msg, m.ClearFault):
+            if self.faults or self.drive_state is DriveState.FAULT:
+                self.events.append(m.Event(n * self.period_s, EventKind.FAULT_CLEARED,
+                                           faults=self.faults or Fault.DRIVE_FAULT))
+            self.faults, self._reset_left = Fault.NONE, RESET_WINDOW_CYCLES
+            self._open_loop()                 # back to disabled: never straight to motion
+        elif isinstance(msg, m.Disable):
+            self._open_loop()
+        elif isinstance(msg, m.Enable):
+            self._not_faulted()
+            self.target = ENABLED
+        elif isinstance(msg, m.SelectLaw):
+            if self.target is ENABLED or self.drive_state is ENABLED:
+                raise reject(Reason.NOT_ALLOWED_IN_STATE, "SelectLaw is accepted only while disabled")
+            self.law = ControlLaw(msg.law)
+            self.controller = Controller(make_law(self.law.name, sample_period_s=self.period_s))
+        elif isinstance(msg, m.ResetEstimates):
+            self.controller.reset(self.y_m if self.y_m is not None else 0.0)
+        else:
+            self._trajectory(msg, n)
+
+    def _not_faulted(self) -> None:
+        if self.faults:
+            raise reject(Reason.FAULT_ACTIVE, f"faults {self.faults!r} are active; clear them first")
+
+    def _trajectory(self, msg: object, n: int) -> None:
+        self._not_faulted()
+        if self.target is not ENABLED:
+            raise reject(Reason.NOT_ALLOWED_IN_STATE, f"{type(msg).__name__} needs an enabled "
+                                                      f"axis; the axis is {self.state.name}")
+        ref = self.ref if self.closed and self.ref is not None else None
+        y_d = ref.y_m if ref is not None else (self.y_m or 0.0)
+        moving = ref is not None and (ref.v_mps != 0.0 or ref.a_mps2 != 0.0)
+        if isinstance(msg, m.Hold):
+            traj = HoldAt(y_d)
+        elif isinstance(msg, m.Stop):
+            traj = Decel(y_d, ref.v_mps if ref else 0.0, self.cfg.safety.stop_decel_mps2)
+        elif moving:
+            raise reject(Reason.BUSY, "the axis is moving; send Stop or Hold before a new trajectory")
+        elif isinstance(msg, m.Sinusoid):
+            if abs(msg.offset_m - y_d) > self.cfg.motion.start_tolerance_m:
+                raise reject(Reason.INFEASIBLE, f"Sinusoid offset_m = {msg.offset_m!r} is "
+                             f"{abs(msg.offset_m - y_d):.3g} m from y_d = {y_d:.6g} m; accepted: "
+                             f"within {self.cfg.motion.start_tolerance_m} m (Move there first)")
+            traj = Sine(msg.amplitude_m, msg.omega_rad_s, msg.offset_m, msg.duration_s,
+                        self.cfg.motion.sine_ramp_s).checked(self.stroke)
+        else:
+            moves = (msg,) if isinstance(msg, m.Move) else msg.moves
+            traj = MoveSequence(y_d, [Move(v.target_m, v.v_max_m_s, v.a_max_m_s2, v.dwell_s)
+                                      for v in moves], initial_dwell_s=0.0, stroke=self.stroke)
+        self.segment = Segment(traj, n, self.period_s)
+
+    # ---- the cycle ---------------------------------------------------------------------------
+    def cycle(self, n: int, fb: m.DriveFeedback | None,
+              commands: list[tuple[object, int]] = ()) -> m.DriveCommand:
+        """One control cycle at grid index n: feedback, then ``(command, seq)`` pairs, then u."""
+        t_s = n * self.period_s
+        flags = F.NONE
+        if fb is None:
+            if self.armed:
+                self.missed += 1
+                flags |= F.FEEDBACK_STALE
+                if self.missed >= self.cfg.safety.watchdog_cycles:
+                    self.raise_fault(Fault.FEEDBACK_WATCHDOG, t_s,
+                                     f"no drive feedback for {self.missed} cycles")
+        else:
+            self._feedback(fb, t_s)
+        for msg, seq in commands:
+            self.apply(msg, seq, t_s, n)
+        u, e, p, y_d = 0.0, 0.0, 0.0, self.y_m if self.y_m is not None else 0.0
+        if self.state is ENABLED and self.target is ENABLED and self.y_m is not None:
+            if not self.closed:               # close the loop at the current position
+                self.controller.reset(self.y_m)
+                self.closed = True
+                if self.segment is None:
+                    self.segment = Segment(HoldAt(self.y_m), n, self.period_s)
+            if self.segment is None:          # Disable/Enable cycles keep y_d where it was
+                self.segment = Segment(HoldAt(self.ref.y_m if self.ref else self.y_m), n,
+                                       self.period_s)
+            self.ref = ref = self.segment.sample(n)
+            cmd = self.controller.step(self.y_m, ref)
+            u, e, p, y_d = cmd.u_V, cmd.e_m, cmd.p_mps, ref.y_m
+            if not all(map(math.isfinite, (u, e, p))):
+                self.raise_fault(Fault.NON_FINITE_INPUT, t_s, f"the law returned u = {u!r}")
+                u, e, p = 0.0, 0.0, 0.0
+            else:
+                limit = self.cfg.safety.u_limit_V
+                if abs(u) > limit:
+                    u = math.copysign(limit, u)
+                    flags |= F.SATURATED
+                    self.saturated_cycles += 1
+                flags |= F.ENABLED
+                if self.segment.active(n):
+                    flags |= F.TRAJECTORY_ACTIVE
+        elif self.closed:
+            self.closed = False
+        if self.faults:
+            flags |= F.FAULT
+        self._last_sample = m.TelemetrySample(n & 0xFFFF_FFFF, t_s, y_d, self.y_m or 0.0, e, u, p,
+                                              flags)
+        return m.DriveCommand(seq=n & 0xFFFF, controlword=self._controlword(), u_v=u)
+
+    def _feedback(self, fb: m.DriveFeedback, t_s: float) -> None:
+        self.missed, self.armed = 0, True
+        try:
+            self.drive_state = cia402.state_of(fb.statusword)
+        except DecodeError as err:
+            self.raise_fault(Fault.DRIVE_FAULT, t_s, str(err))
+            return
+        self.y_m = fb.y_m
+        if self.drive_state not in (DriveState.FAULT, DriveState.FAULT_REACTION_ACTIVE):
+            self._reset_left = 0
+        elif self._reset_left <= 0:
+            self.raise_fault(Fault.DRIVE_FAULT, t_s, "the drive reports FAULT")
+        if not self.stroke.min_m <= self.y_m <= self.stroke.max_m:
+            self.raise_fault(Fault.STROKE_LIMIT, t_s, f"y = {self.y_m:.6g} m is outside the soft "
+                             f"stroke [{self.stroke.min_m}, {self.stroke.max_m}] m")
+
+    def _controlword(self) -> int:
+        target = ENABLED if self.target is ENABLED and not self.faults else DISABLED
+        if self.drive_state is DriveState.FAULT and self._reset_left > 0 and not self.faults:
+            self._reset_left -= 1
+            cw = 0 if self._prev_cw & cia402.CW_FAULT_RESET else cia402.CW_FAULT_RESET
+        elif self.drive_state in (DriveState.FAULT, DriveState.NOT_READY,
+                                  DriveState.FAULT_REACTION_ACTIVE):
+            cw = cia402.CW_DISABLE_VOLTAGE
+        else:
+            cw = cia402.controlword_toward(self.drive_state, target)
+        self._prev_cw = cw
+        return cw
+
+    @property
+    def last_sample(self) -> m.TelemetrySample | None:
+        return self._last_sample
+
+    def estimates(self, t_s: float) -> m.Estimates | None:
+        theta = self.controller.theta
+        law = self.controller.law
+        if theta is None:
+            return None
+        lo, hi = law.config.all_min, law.config.all_max
+        return m.Estimates(t_s, tuple(m.ThetaEntry(name, unit, float(v), float(a), float(b))
+                                      for (name, unit), v, a, b in zip(law.names, theta, lo, hi)))

@@ -1,0 +1,68 @@
+"""The small reference generators the loop needs besides the commanded trajectories: hold a
+position, decelerate to rest (Stop), and end a finite trajectory in a hold."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from arcdrive.service.trajectory import Trajectory, TrajectorySample
+
+
+@dataclass(frozen=True, slots=True)
+class HoldAt:
+    y_m: float
+    duration_s: float = math.inf
+
+    def sample(self, t_s: float) -> TrajectorySample:
+        return TrajectorySample(t_s, self.y_m, 0.0, 0.0, True)
+
+    def extent_m(self) -> tuple[float, float]:
+        return self.y_m, self.y_m
+
+
+@dataclass(frozen=True, slots=True)
+class Decel:
+    """From (y0, v0) at constant deceleration to rest, then hold."""
+
+    y0_m: float
+    v0_mps: float
+    decel_mps2: float
+
+    @property
+    def duration_s(self) -> float:
+        return abs(self.v0_mps) / self.decel_mps2
+
+    def sample(self, t_s: float) -> TrajectorySample:
+        a = -math.copysign(self.decel_mps2, self.v0_mps) if self.v0_mps else 0.0
+        t = min(max(t_s, 0.0), self.duration_s)
+        y = self.y0_m + self.v0_mps * t + 0.5 * a * t * t
+        if t_s >= self.duration_s:
+            return TrajectorySample(t_s, y, 0.0, 0.0, True)
+        return TrajectorySample(t_s, y, self.v0_mps + a * t, a, False)
+
+    def extent_m(self) -> tuple[float, float]:
+        end = self.sample(self.duration_s).y_m
+        return min(self.y0_m, end), max(self.y0_m, end)
+
+
+class Segment:
+    """A trajectory started at grid index ``start_n``; after its duration it holds its end."""
+
+    def __init__(self, trajectory: Trajectory, start_n: int, period_s: float) -> None:
+        self.trajectory, self.start_n, self.period_s = trajectory, start_n, period_s
+        self.n_end = start_n + math.ceil(trajectory.duration_s / period_s - 1e-9) \
+            if math.isfinite(trajectory.duration_s) else None
+        self._end: TrajectorySample | None = None
+
+    def sample(self, n: int) -> TrajectorySample:
+        """y_d at grid index n; time since start is (n - start_n) T exactly, as in a batch run."""
+        t = (n - self.start_n) * self.period_s
+        if self.n_end is not None and n >= self.n_end:
+            if self._end is None:
+                end = self.trajectory.sample(self.trajectory.duration_s)
+                self._end = TrajectorySample(0.0, end.y_m, 0.0, 0.0, True)
+            return self._end._replace(t_s=t)
+        return self.trajectory.sample(t)
+
+    def active(self, n: int) -> bool:
+        return (self.n_end is None or n < self.n_end) and not isinstance(self.trajectory, HoldAt)

@@ -1,0 +1,144 @@
+"""The timed loop: every axis, every cycle, against absolute deadlines (or in lockstep).
+
+Real time: each cycle starts at t0 + n T; it takes the newest feedback (no wait), runs the
+axis, sends the command. An overrun skips to the next future deadline (``timing.Schedule``).
+Lockstep: no deadlines; each cycle waits (up to ``lockstep_timeout_s``) for the feedback that
+answers the previous command, so the twin advances exactly one T_s per cycle.
+
+Streams leave through the ``Outbox`` (bounded, never blocking, drops counted). Every exit path
+(stop request, fault, exception) ends with u = 0 and the drive disabled.
+"""
+from __future__ import annotations
+
+import dataclasses
+import queue
+import threading
+from dataclasses import dataclass, field
+
+from arcdrive.protocol import messages as m
+from arcdrive.protocol.enums import SampleFlags
+from arcdrive.service.config import ClockMode, LoopConfig, StreamConfig
+from arcdrive.service.drive.base import DriveLink
+from arcdrive.service.loop.axis import AxisCore
+from arcdrive.service.loop.clock import Clock
+from arcdrive.service.loop.timing import Schedule, TimingReport, TimingStats
+from arcdrive.service.streaming.outbox import Outbox
+
+STOP_CYCLES_MAX = 50        # cycles the safe stop may take to see the drive disabled
+COMMANDS_PER_CYCLE = 8      # more wait for the next cycle, so a flood cannot stall the loop
+
+
+@dataclass
+class AxisSlot:
+    core: AxisCore
+    link: DriveLink
+    inbox: queue.SimpleQueue = field(default_factory=queue.SimpleQueue)   # (command, seq)
+    sent_seq: int | None = None
+    batch: list = field(default_factory=list)
+
+
+class ControlLoop:
+    def __init__(self, axes: list[AxisSlot], cfg: LoopConfig, clock: Clock,
+                 outbox: Outbox | None = None, stream: StreamConfig | None = None) -> None:
+        self.axes, self.cfg, self.clock, self.outbox = axes, cfg, clock, outbox
+        self.stream = stream or StreamConfig()
+        self.stats = TimingStats(cfg.period_s)
+        self.n = 0
+        self.lockstep = cfg.clock is ClockMode.LOCKSTEP
+        self.running = threading.Event()      # set once the first cycle has run
+        self._est_every = max(1, int(1.0 / (self.stream.estimates_rate_hz * cfg.period_s)))
+        self._status_every = max(1, round(1.0 / (self.stream.status_rate_hz * cfg.period_s)))
+
+    def run(self, stop: threading.Event, max_cycles: int | None = None) -> TimingReport:
+        """Run until ``stop`` is set (or ``max_cycles``), then stop safely; return the timing."""
+        sched = Schedule(self.cfg.period_s, self.clock.now_s())
+        stopping = 0
+        try:
+            while True:
+                if not stopping and (stop.is_set() or (max_cycles is not None and self.n >= max_cycles)):
+                    for slot in self.axes:
+                        slot.core.safe_stop()
+                    stopping = 1
+                if not self.lockstep:
+                    self.clock.sleep_until(sched.deadline_s)
+                    self.stats.start(self.clock.now_s(), sched.deadline_s)
+                    self.n = sched.n
+                else:
+                    self.stats.start(self.clock.now_s(), self.clock.now_s())
+                self._cycle(self.n)
+                if self.lockstep:
+                    self.n += 1
+                else:
+                    skipped = sched.finish(self.clock.now_s())
+                    self.stats.end(skipped)
+                    if skipped:
+                        self._flag_overrun()
+                if stopping:
+                    if all(s.core.stopped for s in self.axes) or stopping >= STOP_CYCLES_MAX:
+                        break
+                    stopping += 1
+                self.running.set()
+        except BaseException:
+            for slot in self.axes:
+                slot.link.disable(self.n + 1)
+            raise
+        finally:
+            self._flush()
+        return self.stats.report()
+
+    def _cycle(self, n: int) -> None:
+        timeout = self.cfg.lockstep_timeout_s if self.lockstep else 0.0
+        for slot in self.axes:
+            core = slot.core
+            fb = None
+            if slot.sent_seq is not None:
+                fb = slot.link.receive(timeout, slot.sent_seq if self.lockstep else None)
+                if fb is None and core.armed:
+                    self.stats.missed_feedback += 1
+            commands = []
+            while not slot.inbox.empty() and len(commands) < COMMANDS_PER_CYCLE:
+                commands.append(slot.inbox.get_nowait())
+            cmd = core.cycle(n, fb, commands)
+            slot.link.send(cmd)
+            slot.sent_seq = cmd.seq
+            self._stream(slot, n)
+
+    def _stream(self, slot: AxisSlot, n: int) -> None:
+        core, name = slot.core, slot.core.cfg.name
+        slot.batch.append(core.last_sample)
+        out = self.outbox
+        if len(slot.batch) >= self.stream.telemetry_batch:
+            if out is not None:
+                out.offer("telemetry", name, m.Telemetry(tuple(slot.batch)))
+            slot.batch = []
+        if out is None:
+            core.events.clear()
+            return
+        while core.events:
+            out.offer("events", name, core.events.pop(0))
+        if n % self._est_every == 0:
+            est = core.estimates(n * self.cfg.period_s)
+            if est is not None:
+                out.offer("estimates", name, est)
+        if n % self._status_every == 0:
+            out.offer("status", name, self.status(core))
+
+    def status(self, core: AxisCore) -> m.Status:
+        return m.Status(t_s=self.n * self.cfg.period_s, state=core.state, faults=core.faults,
+                        law=core.law, stats=self.stats.loop_stats())
+
+    def _flag_overrun(self) -> None:
+        for slot in self.axes:
+            if slot.batch:
+                s = slot.batch[-1]
+                slot.batch[-1] = dataclasses.replace(s, flags=s.flags | SampleFlags.OVERRUN)
+
+    def _flush(self) -> None:
+        for slot in self.axes:
+            name = slot.core.cfg.name
+            if self.outbox is not None:
+                while slot.core.events:
+                    self.outbox.offer("events", name, slot.core.events.pop(0))
+                if slot.batch:
+                    self.outbox.offer("telemetry", name, m.Telemetry(tuple(slot.batch)))
+            slot.batch = []
