@@ -1,0 +1,52 @@
+"""``arcdrive analyze``: fit a model to measured data, trace and add what it lacks.
+
+    arcdrive analyze DATA --columns time=COL,position=COL,input=COL[,reference=COL]
+                     [--model MODEL.toml | --model emps] [--json] [--report DIR]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser("analyze", help="fit a model to measured data, trace and add what it lacks",
+                              description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("data", metavar="DATA", help="a recording or any CSV file with a header line")
+    p.add_argument("--columns", required=True,
+                   help="ROLE=COLUMN[*SCALE] for time, position, input (and reference), e.g. "
+                        "time=t_s,position=pos_um*1e-6,input=u_V")
+    p.add_argument("--model", default=None,
+                   help="a model TOML file, or a bundled model name (dcarc, emps); default: the paper's eq. (7)")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument("--report", metavar="DIR", default=None, help="write PNG plots and a Markdown summary to DIR")
+    p.set_defaults(func=run)
+
+
+def _finite(x):
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    if isinstance(x, dict):
+        return {k: _finite(v) for k, v in x.items()}
+    if isinstance(x, list):
+        return [_finite(v) for v in x]
+    return x
+
+
+def run(args: argparse.Namespace) -> int:
+    from arcdrive.service.ident import analyze, load, load_model, parse_columns
+    from arcdrive.service.ident.text import format_report
+
+    result = analyze(load(args.data, parse_columns(args.columns)), load_model(args.model))
+    if args.json:
+        print(json.dumps(_finite(result.to_dict()), indent=2))
+    else:
+        print(format_report(result), end="")
+    if args.report:
+        from arcdrive.service.ident.report import write_report
+
+        paths = write_report(result, args.report)
+        if not args.json:
+            print(f"report: {', '.join(str(p) for p in paths)}")
+    return 0

@@ -1,0 +1,21 @@
+"""Close the loop with measured data: fit a base model, trace what its residual holds, add it.
+
+Sans-IO: arrays in, numbers out (numpy + scipy). Plots live in ``report`` and are imported
+only when asked for. See README.md beside this file for the model-file format and the method.
+
+    rec = load("run.csv", parse_columns("time=t,position=x,input=u"))
+    result = analyze(rec, load_model("emps"))
+    result.to_dict()          # base, effects, final, holdout
+    effect_basis(result)      # accepted effects as controller basis functions
+"""
+from .analysis import AnalysisResult, Effect, analyze, evaluate_base
+from .basis import Basis, effect_basis
+from .catalogue import FAMILIES
+from .model import KINDS, ModelSpec, bundled_models, load_model, parse_model
+from .recording import Recording, from_arrays, load, load_csv, parse_columns
+
+__all__ = [
+    "AnalysisResult", "Basis", "Effect", "FAMILIES", "KINDS", "ModelSpec", "Recording", "analyze",
+    "bundled_models", "effect_basis", "evaluate_base", "from_arrays", "load", "load_csv", "load_model",
+    "parse_columns", "parse_model",
+]

@@ -1,0 +1,42 @@
+"""The catalogue of effect families the tracer searches, by kind.
+
+| kind               | columns added to Φ                      | parameters found from the data         |
+|--------------------|-----------------------------------------|----------------------------------------|
+| position_periodic  | sin, cos of 2π y / P                    | period_m (0.5 mm .. travel/2), amplitude |
+| time_periodic      | sin, cos of 2π f t                      | frequency_hz (2/T .. 0.9 cutoff), amplitude |
+| position_spring    | y (and 1 without an offset)             | stiffness_per_m, centre_m              |
+| friction_asymmetry | abs(v) (and abs(S_f) without an offset) | per-direction viscous / Coulomb        |
+| stribeck           | S_f(v) exp(-(v/v_s)^2)                  | velocity_scale_mps, excess             |
+| input_delay        | none: the target becomes u(t - delay)   | delay_s (1 sample .. 50 ms)            |
+| parameter_drift    | ÿ H(t - t0) or H(t - t0)                | time_s, parameter (mass/offset), change|
+
+Each family is an object with ``kind``, ``search(prep, spec, state) -> Candidate | None`` (its
+best candidate against the current model) and ``describe(candidate, coef, theta) -> params``.
+"""
+from __future__ import annotations
+
+from typing import Any, Protocol
+
+from .candidate import Candidate, State
+from .dynamics import InputDelay, ParameterDrift, PositionSpring
+from .friction import FrictionAsymmetry, Stribeck
+from .model import ModelSpec
+from .periodic import PositionPeriodic, TimePeriodic
+from .preprocess import Prepared
+
+
+class Family(Protocol):
+    kind: str
+
+    def search(self, prep: Prepared, spec: ModelSpec, state: State) -> Candidate | None: ...
+
+    def describe(self, cand: Candidate, coef: dict[str, float], theta: dict[str, float]) -> dict[str, Any]: ...
+
+
+FAMILIES: dict[str, Family] = {
+    f.kind: f
+    for f in (PositionPeriodic(), TimePeriodic(), PositionSpring(), FrictionAsymmetry(), Stribeck(),
+              InputDelay(), ParameterDrift())
+}
+# families that can only be added once (a second copy is collinear with the first)
+ONCE = frozenset({"position_spring", "friction_asymmetry", "input_delay", "stribeck"})

@@ -1,0 +1,105 @@
+"""Effect families periodic in position (a ripple the model lacks) or in time (a vibration).
+
+Both are found the same way: the residual's spectrum (against a uniform position grid, or
+against time) gives the strongest peaks, each peak is refined by a bounded 1-D minimizer of
+the fit-part RSS, and the best becomes the candidate. The search correction counts the
+independent frequencies in the scanned band: (f_max - f_min) × span, span being the travel
+(or the duration) of the fitting part.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .candidate import Candidate, State, filtered, scan_refine
+from .model import ModelSpec
+from .preprocess import Prepared
+from .regress import unit_of
+from .spectrum import amplitude_spectrum, position_grid, top_peaks
+
+PEAKS = 3  # spectral peaks refined per family and round
+MIN_PERIOD_M = 0.5e-3
+
+
+@dataclass(frozen=True, slots=True)
+class PositionPeriodic:
+    """A force periodic in position, any period from 0.5 mm to half the travel."""
+
+    kind: str = "position_periodic"
+
+    def search(self, prep: Prepared, spec: ModelSpec, state: State) -> Candidate | None:
+        y = prep.y[state.fit]
+        travel = float(np.ptp(y))
+        min_period = max(MIN_PERIOD_M, 4.0 * travel / y.size)
+        if travel < 4.0 * min_period:
+            return None
+        f_lo, f_hi = 2.0 / travel, 1.0 / min_period
+        centres, values = position_grid(y, state.residual, min_period / 4.0)
+        freq, amp = amplitude_spectrum(values, centres[1] - centres[0])
+        m = max(1, int(np.ceil((f_hi - f_lo) * travel)))
+        unit = unit_of(spec, "")
+
+        def build(f: float, exact: bool) -> Candidate:
+            if exact:
+                phase = 2.0 * np.pi * f * prep.y_raw
+                cols = np.column_stack([filtered(prep, np.sin(phase)), filtered(prep, np.cos(phase))])
+            else:
+                phase = 2.0 * np.pi * f * prep.y
+                cols = np.column_stack([np.sin(phase), np.cos(phase)])
+            return Candidate(self.kind, 1.0 / f, ("sin", "cos"), (unit, unit), cols, m)
+
+        best = None
+        half = 0.75 / travel
+        for f0 in top_peaks(freq, amp, f_lo, f_hi, PEAKS):
+            grid = np.array([max(f0 - half, f_lo), f0, min(f0 + half, f_hi)])
+            cand = scan_refine(build, state, grid)
+            if best is None or cand.rss < best.rss:
+                best = cand
+        return best
+
+    def describe(self, cand: Candidate, coef: dict[str, float], theta: dict[str, float]) -> dict[str, float]:
+        s, c = coef["sin"], coef["cos"]
+        return {"period_m": cand.value, "amplitude": float(np.hypot(s, c)), "phase_rad": float(np.arctan2(c, s)),
+                "sin": s, "cos": c}
+
+
+@dataclass(frozen=True, slots=True)
+class TimePeriodic:
+    """A force periodic in time (a vibration, a supply hum): any frequency below the cutoff."""
+
+    kind: str = "time_periodic"
+
+    def search(self, prep: Prepared, spec: ModelSpec, state: State) -> Candidate | None:
+        t = prep.t[state.fit]
+        span = float(t[-1] - t[0])
+        f_lo = 2.0 / span
+        f_hi = min(0.9 * spec.cutoff_hz, 0.4 * prep.fs_decimated_hz)
+        if f_hi <= f_lo:
+            return None
+        freq, amp = amplitude_spectrum(state.residual, 1.0 / prep.fs_decimated_hz)
+        m = max(1, int(np.ceil((f_hi - f_lo) * span)))
+        unit = unit_of(spec, "")
+
+        def build(f: float, exact: bool) -> Candidate:
+            if exact:
+                phase = 2.0 * np.pi * f * prep.t_full
+                cols = np.column_stack([filtered(prep, np.sin(phase)), filtered(prep, np.cos(phase))])
+            else:
+                phase = 2.0 * np.pi * f * prep.t
+                cols = np.column_stack([np.sin(phase), np.cos(phase)])
+            return Candidate(self.kind, f, ("sin", "cos"), (unit, unit), cols, m)
+
+        best = None
+        half = 0.75 / span
+        for f0 in top_peaks(freq, amp, f_lo, f_hi, PEAKS):
+            grid = np.array([max(f0 - half, f_lo), f0, min(f0 + half, f_hi)])
+            cand = scan_refine(build, state, grid)
+            if best is None or cand.rss < best.rss:
+                best = cand
+        return best
+
+    def describe(self, cand: Candidate, coef: dict[str, float], theta: dict[str, float]) -> dict[str, float]:
+        s, c = coef["sin"], coef["cos"]
+        return {"frequency_hz": cand.value, "amplitude": float(np.hypot(s, c)), "phase_rad": float(np.arctan2(c, s)),
+                "sin": s, "cos": c}

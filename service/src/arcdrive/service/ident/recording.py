@@ -1,0 +1,138 @@
+"""A recording to analyse, and the CSV loader that makes one.
+
+A recording is four aligned signals: time, measured position, the input that drove the
+plant, and optionally the position reference. Names and units in the file are the user's;
+``parse_columns`` maps them (``time=COL,position=COL,input=COL[,reference=COL]``), each with
+an optional scale factor to SI (``position=pos_um*1e-6``, ``time=t_ms*0.001``).
+
+Loaders are small functions ``(path, mapping) -> Recording`` registered in ``LOADERS`` by file
+suffix, so another format (the ``arcdrive record`` file) can be added beside CSV.
+"""
+from __future__ import annotations
+
+import csv
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from arcdrive.protocol.errors import AnalysisError, ConfigError
+
+ROLES = ("time", "position", "input", "reference")
+REQUIRED = ("time", "position", "input")
+MAX_JITTER = 0.05  # largest accepted |dt - median dt| / median dt
+
+
+@dataclass(frozen=True, slots=True)
+class Column:
+    """One role's source: a column name and the factor that brings it to SI units."""
+
+    name: str
+    scale: float = 1.0
+
+
+@dataclass(frozen=True, slots=True)
+class Recording:
+    """Aligned, uniformly sampled signals. ``input`` is in the model's input unit (V or N)."""
+
+    time_s: np.ndarray
+    position_m: np.ndarray
+    input: np.ndarray
+    reference_m: np.ndarray | None = None
+    source: str = ""
+
+    @property
+    def sample_rate_hz(self) -> float:
+        return float(1.0 / np.median(np.diff(self.time_s)))
+
+    def __len__(self) -> int:
+        return int(self.time_s.size)
+
+
+def parse_columns(text: str) -> dict[str, Column]:
+    """``"time=t,position=x*1e-3,input=u"`` -> {role: Column}. Raises ConfigError."""
+    mapping: dict[str, Column] = {}
+    for item in filter(None, (part.strip() for part in text.split(","))):
+        role, sep, source = item.partition("=")
+        role = role.strip()
+        if not sep or not source.strip():
+            raise ConfigError(f"--columns item {item!r}: expected ROLE=COLUMN[*SCALE], e.g. position=pos_m")
+        if role not in ROLES:
+            raise ConfigError(f"--columns role {role!r} is not known; accepted roles: {', '.join(ROLES)}")
+        name, star, scale_text = source.strip().partition("*")
+        scale = 1.0
+        if star:
+            try:
+                scale = float(scale_text)
+            except ValueError as err:
+                raise ConfigError(f"--columns {role}: scale {scale_text!r} is not a number") from err
+        mapping[role] = Column(name.strip(), scale)
+    missing = [r for r in REQUIRED if r not in mapping]
+    if missing:
+        raise ConfigError(f"--columns lacks {', '.join(missing)}; required roles: {', '.join(REQUIRED)}")
+    return mapping
+
+
+def from_arrays(
+    time_s: np.ndarray,
+    position_m: np.ndarray,
+    input: np.ndarray,
+    reference_m: np.ndarray | None = None,
+    source: str = "arrays",
+) -> Recording:
+    """Check and wrap arrays: equal length, finite, time increasing and uniformly sampled."""
+    arrays = [np.asarray(a, dtype=float) for a in (time_s, position_m, input)]
+    ref = None if reference_m is None else np.asarray(reference_m, dtype=float)
+    n = arrays[0].size
+    if any(a.ndim != 1 or a.size != n for a in arrays) or (ref is not None and ref.shape != (n,)):
+        raise AnalysisError(f"{source}: time, position, input (and reference) must be 1-D of equal length")
+    if n < 200:
+        raise AnalysisError(f"{source}: {n} samples is too short to analyse; need at least 200")
+    for role, a in zip(("time", "position", "input"), arrays):
+        if not np.all(np.isfinite(a)):
+            raise AnalysisError(f"{source}: the {role} column holds non-finite values (NaN or inf)")
+    dt = np.diff(arrays[0])
+    if np.any(dt <= 0):
+        raise AnalysisError(f"{source}: time must increase strictly (first bad sample {int(np.argmax(dt <= 0)) + 1})")
+    med = float(np.median(dt))
+    jitter = float(np.max(np.abs(dt - med)) / med)
+    if jitter > MAX_JITTER:
+        raise AnalysisError(
+            f"{source}: sampling is not uniform (jitter {jitter:.1%} of the {med:g} s period, "
+            f"at most {MAX_JITTER:.0%} accepted); resample it first"
+        )
+    return Recording(arrays[0], arrays[1], arrays[2], ref, source)
+
+
+def load_csv(path: str | Path, mapping: Mapping[str, Column]) -> Recording:
+    """Read a CSV file with a header line; the columns named in ``mapping`` are used."""
+    path = Path(path)
+    try:
+        with path.open(newline="") as handle:
+            header = [h.strip() for h in next(csv.reader(handle))]
+    except (OSError, StopIteration, UnicodeDecodeError) as err:
+        raise AnalysisError(f"{path}: cannot read a CSV header ({err or 'empty file'})") from err
+    index = {}
+    for role, col in mapping.items():
+        if col.name not in header:
+            raise ConfigError(f"--columns {role}={col.name}: no such column in {path.name}; it has: {', '.join(header)}")
+        index[role] = header.index(col.name)
+    try:
+        data = np.loadtxt(path, delimiter=",", skiprows=1, usecols=list(index.values()), ndmin=2)
+    except ValueError as err:
+        raise AnalysisError(f"{path}: a value is not a number ({err})") from err
+    cols = {role: data[:, k] * mapping[role].scale for k, role in enumerate(index)}
+    return from_arrays(cols["time"], cols["position"], cols["input"], cols.get("reference"), str(path))
+
+
+LOADERS: dict[str, Callable[[str | Path, Mapping[str, Column]], Recording]] = {".csv": load_csv, ".txt": load_csv}
+
+
+def load(path: str | Path, mapping: Mapping[str, Column]) -> Recording:
+    """Pick the loader by file suffix (CSV today)."""
+    suffix = Path(path).suffix.lower()
+    loader = LOADERS.get(suffix)
+    if loader is None:
+        raise AnalysisError(f"{path}: no reader for {suffix or 'files without a suffix'}; readable: {', '.join(LOADERS)}")
+    return loader(path, mapping)

@@ -1,0 +1,91 @@
+"""The tracer: find, without being told, which catalogued effects the residual holds.
+
+Greedy forward selection. Each round every family proposes its best candidate against the
+current model; candidates are tried largest RSS drop first, and the first one that is
+
+1. significant: nested F-test p-value (AR(1) effective sample count, Bonferroni over the
+   family's search) below ``spec.alpha``, and
+2. useful out of sample: fitted on the fitting part, it lowers the residual rms on the
+   held-out part (the last ``holdout_fraction`` of the record) by ``min_holdout_gain``,
+
+is accepted and its columns join the model. The search stops when no candidate qualifies or
+after ``max_effects``. On data that hold only the base model and noise, nothing qualifies.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .candidate import Candidate, State, residual_with
+from .catalogue import FAMILIES, ONCE
+from .model import ModelSpec
+from .preprocess import Prepared
+from .regress import Design, lstsq, rms
+from .stats import Significance, nested_f_test
+
+
+@dataclass(frozen=True, slots=True)
+class Accepted:
+    """An accepted effect: its candidate, how much it explained, and how sure we are."""
+
+    label: str  # column prefix in the final design, e.g. "position_periodic_1"
+    candidate: Candidate
+    explained_fraction: float  # its RSS drop over the base model's fit-part RSS
+    significance: Significance
+    holdout_gain: float  # fractional drop of the held-out rms it brought
+
+
+@dataclass(frozen=True, slots=True)
+class Rejected:
+    kind: str
+    value: float
+    reason: str
+
+
+def holdout_rms(X: np.ndarray, target: np.ndarray, fit: np.ndarray) -> float:
+    """Fit on the fitting part, report the rms residual on the held-out part."""
+    theta = lstsq(X[fit], target[fit])
+    return rms(target[~fit] - X[~fit] @ theta)
+
+
+def trace(prep: Prepared, spec: ModelSpec, base: Design) -> tuple[list[Accepted], list[Rejected], State]:
+    """Run the greedy search; returns the accepted effects, the last round's rejects, the final state."""
+    state = State.make(base, prep.u, prep.fit)
+    rss_base = state.rss
+    n = int(prep.fit.sum())
+    accepted: list[Accepted] = []
+    rejected: list[Rejected] = []
+    for _ in range(spec.max_effects):
+        used = {a.candidate.kind for a in accepted}
+        kinds = [k for k in spec.search if not (k in ONCE and k in used)]
+        proposals = [c for k in kinds if (c := FAMILIES[k].search(prep, spec, state)) is not None]
+        proposals.sort(key=lambda c: c.rss)
+        current_holdout = holdout_rms(state.design.X, state.target, prep.fit)
+        rejected = []
+        choice = None
+        for cand in proposals:
+            if not cand.rss < state.rss:
+                rejected.append(Rejected(cand.kind, cand.value, "explains nothing new"))
+                continue
+            sig = nested_f_test(state.rss, cand.rss, n, state.design.X.shape[1], cand.q,
+                                residual_with(state, cand.columns, cand.target), cand.m_search)
+            if sig.p_value > spec.alpha:
+                rejected.append(Rejected(cand.kind, cand.value, f"not significant (p = {sig.p_value:.3g})"))
+                continue
+            target = state.target if cand.target is None else cand.target
+            X = np.column_stack([state.design.X, cand.columns])
+            gain = 1.0 - holdout_rms(X, target, prep.fit) / current_holdout
+            if gain < spec.min_holdout_gain:
+                rejected.append(Rejected(cand.kind, cand.value, f"held-out rms drops only {gain:.2%}"))
+                continue
+            choice = (cand, sig, gain)
+            break
+        if choice is None:
+            break
+        cand, sig, gain = choice
+        label = f"{cand.kind}_{sum(a.candidate.kind == cand.kind for a in accepted) + 1}"
+        accepted.append(Accepted(label, cand, (state.rss - cand.rss) / rss_base, sig, gain))
+        design = state.design.extend(tuple(f"{label}.{nm}" for nm in cand.names), cand.units, cand.columns)
+        state = State.make(design, state.target if cand.target is None else cand.target, prep.fit)
+    return accepted, rejected, state
