@@ -7,6 +7,7 @@ shared and noisy: a ratio to a trivial Python step moves far less than a time do
 from __future__ import annotations
 
 import math
+import os
 import platform
 import time
 from collections.abc import Callable
@@ -101,11 +102,21 @@ def optional(module: str, **kwargs) -> dict | None:
     return mod.run(**kwargs)
 
 
+def _cpu_model() -> str:
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
 def run_all(quick: bool = False) -> dict:
     steps = 5_000 if quick else 20_000
     out = {
-        "machine": {"python": platform.python_version(), "processor": platform.processor() or platform.machine(),
-                    "cpus": __import__("os").cpu_count()},
+        "machine": {"python": platform.python_version(), "processor": _cpu_model(), "cpus": os.cpu_count()},
         "controller_step": controller_steps(steps),
         "twin": twin_rate(steps),
     }
