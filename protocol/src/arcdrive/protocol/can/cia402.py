@@ -148,17 +148,18 @@ def controlword_toward(state: DriveState, target: DriveState) -> int:
     Supported targets: SWITCH_ON_DISABLED, READY_TO_SWITCH_ON, SWITCHED_ON, OPERATION_ENABLED.
     From FAULT it is a fault reset (send 0 first so bit 7 rises).
     """
+    if target not in _REACHABLE:
+        raise CommandRejected(f"controlword_toward: {target!r} is not a target a controlword "
+                              "can reach; use SWITCH_ON_DISABLED, READY_TO_SWITCH_ON, "
+                              "SWITCHED_ON or OPERATION_ENABLED")
     if state is DriveState.FAULT:
         return CW_FAULT_RESET
-    if target is DriveState.SWITCH_ON_DISABLED:
+    if target is DriveState.SWITCH_ON_DISABLED or state is DriveState.QUICK_STOP_ACTIVE:
         return CW_DISABLE_VOLTAGE
-    if target is DriveState.READY_TO_SWITCH_ON:
+    if state is DriveState.SWITCH_ON_DISABLED or target is DriveState.READY_TO_SWITCH_ON:
         return CW_SHUTDOWN
-    if target is DriveState.SWITCHED_ON:
-        return CW_SHUTDOWN if state is DriveState.SWITCH_ON_DISABLED else CW_SWITCH_ON
-    if target is DriveState.OPERATION_ENABLED:
-        if state in (DriveState.SWITCH_ON_DISABLED, DriveState.QUICK_STOP_ACTIVE):
-            return CW_SHUTDOWN if state is DriveState.SWITCH_ON_DISABLED else CW_DISABLE_VOLTAGE
-        return CW_ENABLE_OPERATION
-    raise CommandRejected(f"controlword_toward: {target!r} is not a target a controlword can reach; "
-                     "use SWITCH_ON_DISABLED, READY_TO_SWITCH_ON, SWITCHED_ON or OPERATION_ENABLED")
+    return CW_SWITCH_ON if target is DriveState.SWITCHED_ON else CW_ENABLE_OPERATION
+
+
+_REACHABLE = (DriveState.SWITCH_ON_DISABLED, DriveState.READY_TO_SWITCH_ON,
+              DriveState.SWITCHED_ON, DriveState.OPERATION_ENABLED)

@@ -1,0 +1,26 @@
+"""bench.run returns percentiles per message type and the telemetry CPU share."""
+import pytest
+
+from arcdrive.protocol import bench
+from arcdrive.protocol.errors import ConfigError
+from arcdrive.protocol.payloads import CODECS
+
+
+def test_run_reports_every_type_with_ordered_percentiles():
+    r = bench.run(5)
+    names = {c.cls.__name__ for c in CODECS.values()}
+    assert set(r["encode_us"]) == names and set(r["decode_us"]) == names
+    for table in (r["encode_us"], r["decode_us"]):
+        for p in table.values():
+            assert 0 < p["p50"] <= p["p99"]
+    t50 = r["telemetry"][50]
+    assert t50["messages_per_s"] == 50.0
+    assert t50["encode_cpu_percent"] == pytest.approx(t50["encode_us"]["p50"] * 50 / 1e4)
+    assert t50["encode_cpu_percent"] < 5.0  # the issue's target for streaming at 2.5 kHz
+    assert r["repeats"] == 5
+
+
+@pytest.mark.parametrize("bad", [0, -1, 1.5, True, "3"])
+def test_run_rejects_bad_repeats(bad):
+    with pytest.raises(ConfigError, match="positive int"):
+        bench.run(bad)
