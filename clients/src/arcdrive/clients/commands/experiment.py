@@ -17,11 +17,15 @@ def register(sub: argparse._SubParsersAction) -> None:
                        help="run only these scenarios (repeatable; default all)")
     paper.add_argument("--sine-duration-s", type=float, default=None, help="length of the sinusoid runs (10 s)")
     paper.set_defaults(func=_paper)
-    try:
-        from arcdrive.clients.compose import close_loop
-    except ImportError:
-        return
-    close_loop.register(kinds)
+    loop = kinds.add_parser("close-loop", help="run DCARC1 with undeclared effects, analyze, add what was found, rerun")
+    loop.add_argument("--effect", action="append", default=[], metavar="KIND:key=value,...",
+                      help="an undeclared twin effect, e.g. position_periodic:period_m=0.0237,amplitude_v=0.01 "
+                           "(repeatable; kinds: cable_spring, position_periodic, time_periodic, "
+                           "friction_asymmetry, payload_step, disturbance)")
+    loop.add_argument("--duration-s", type=float, default=10.0, help="length of each run (10 s)")
+    loop.add_argument("--json", action="store_true", help="print one JSON object")
+    loop.add_argument("--keep", type=Path, help="keep the recording of the first run in this folder")
+    loop.set_defaults(func=_close_loop)
 
 
 def _paper(args: argparse.Namespace) -> int:
@@ -41,3 +45,14 @@ def _paper(args: argparse.Namespace) -> int:
             print(f"plot: {path}")
     bounds_ok = all(r["theta_within_bounds"] is not False for s in results["scenarios"].values() for r in s.values())
     return 0 if bounds_ok else 1
+
+
+def _close_loop(args: argparse.Namespace) -> int:
+    from arcdrive.clients.compose.close_loop import run_close_loop
+    from arcdrive.clients.compose.table import format_close_loop
+
+    if args.keep:
+        args.keep.mkdir(parents=True, exist_ok=True)
+    result = run_close_loop(args.effect, args.duration_s, workdir=args.keep).to_dict()
+    print(json.dumps(result, indent=2) if args.json else format_close_loop(result))
+    return 0 if result["after"]["theta_within_bounds"] else 1

@@ -36,3 +36,23 @@ def format_results(results: dict) -> str:
         lines.append(row)
         lines.append("")
     return "\n".join(lines)
+
+
+def format_close_loop(result: dict) -> str:
+    lines = ["effects found in the first run (from its telemetry only):"]
+    if not result["effects"]:
+        lines.append("  no significant unmodelled effect")
+    for e in result["effects"]:
+        params = ", ".join(f"{k}={_fmt(v) if isinstance(v, float) else v}" for k, v in e["params"].items())
+        lines.append(f"  {e['kind']}: {params}; explains {e['explained_fraction']:.1%}, p = {e['p_value']:.2g}")
+    for a in result["added"]:
+        lines.append(f"  added to the regressor: {a['name']} theta0 {a['theta0']:.4g} in "
+                     f"[{a['theta_min']:.4g}, {a['theta_max']:.4g}] {a['unit']}, rate {a['rate']:.4g}")
+    for s in result["not_added"]:
+        lines.append(f"  not added: {s}")
+    lines += ["", f"{'index':<13}{'before':>10}{'after':>10}"]
+    for key, label in ROWS[:-1]:
+        lines.append(f"{label:<13}{_fmt(result['before'][key]):>10}{_fmt(result['after'][key]):>10}")
+    lines.append(f"{'theta in box':<13}{_fmt(result['before']['theta_within_bounds']):>10}"
+                 f"{_fmt(result['after']['theta_within_bounds']):>10}")
+    return "\n".join(lines)
