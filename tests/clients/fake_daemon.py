@@ -98,18 +98,26 @@ class FakeDaemon:
         self._subs = [s.declare_subscriber(keys.key_cmd_trajectory(a), self._on_command),
                       s.declare_subscriber(keys.key_cmd_control(a), self._on_command)]
         self._queryable = s.declare_queryable(keys.key_query(a), self._on_query)
-        self._matching = self._tel.declare_matching_listener(
-            lambda st: self.subscriber_seen.set() if st.matching else self.subscriber_seen.clear())
+        self.estimates_subscriber_seen = threading.Event()
+        self._matching = [
+            pub.declare_matching_listener(
+                lambda st, ev=ev: ev.set() if st.matching else ev.clear())
+            for pub, ev in ((self._tel, self.subscriber_seen),
+                            (self._est, self.estimates_subscriber_seen))]
         return self
 
     def __exit__(self, *exc: object) -> None:
         self.stop_loop()
-        self._matching.undeclare()
+        for listener in self._matching:
+            listener.undeclare()
         self.session.close()
 
-    def wait_for_telemetry_subscriber(self, timeout_s: float = 5.0) -> None:
+    def wait_for_telemetry_subscriber(self, timeout_s: float = 5.0, estimates: bool = False) -> None:
+        """Block until a client subscribes to telemetry (and estimates): an event, not a sleep."""
         if not self.subscriber_seen.wait(timeout_s):
             raise TimeoutError(f"nobody subscribed to telemetry within {timeout_s} s")
+        if estimates and not self.estimates_subscriber_seen.wait(timeout_s):
+            raise TimeoutError(f"nobody subscribed to estimates within {timeout_s} s")
 
     # -- the loop ---------------------------------------------------------------------------
     def start_loop(self) -> None:

@@ -1,0 +1,56 @@
+"""The options every remote command shares, and the exit codes they return.
+
+    --axis NAME            axis (default: $ARCDRIVE_AXIS, else "x")
+    --connect ENDPOINT     zenoh endpoint of the daemon or a router; repeatable
+                           (default: $ARCDRIVE_CONNECT, else tcp/127.0.0.1:7447)
+    --zenoh-config FILE    zenoh JSON5 config as the base layer (default: $ARCDRIVE_ZENOH_CONFIG)
+    --timeout-s T          wait for an answer (event or reply), s
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+from arcdrive.protocol.errors import (
+    ArcdriveError, CommandRejected, DriveFault, TransportTimeout,
+)
+from arcdrive.clients.api.client import REPLY_TIMEOUT_S, DriveClient
+from arcdrive.clients.api.session import ZenohOptions
+
+EXIT_OK = 0
+EXIT_INCOMPLETE = 1  # a waited-for trajectory was superseded, or a recording had gaps (--fail-on-gap)
+EXIT_ERROR = 2  # any other arcdrive error (bad option, unreachable daemon): as cli.main
+EXIT_REJECTED = 3  # the daemon refused the command or query with a typed Reason
+EXIT_TIMEOUT = 4  # no answer in time
+EXIT_FAULT = 5  # a fault was raised while waiting
+
+
+def add_connection_args(parser: argparse.ArgumentParser) -> None:
+    g = parser.add_argument_group("connection")
+    g.add_argument("--axis", default=os.environ.get("ARCDRIVE_AXIS", "x"),
+                   help="axis name (default: $ARCDRIVE_AXIS or x)")
+    g.add_argument("--connect", action="append", default=[], metavar="ENDPOINT",
+                   help="zenoh endpoint, e.g. tcp/127.0.0.1:7447; repeatable "
+                        "(default: $ARCDRIVE_CONNECT or tcp/127.0.0.1:7447)")
+    g.add_argument("--zenoh-config", metavar="FILE", default=None,
+                   help="zenoh JSON5 config file (default: $ARCDRIVE_ZENOH_CONFIG)")
+    g.add_argument("--timeout-s", type=float, default=REPLY_TIMEOUT_S, metavar="T",
+                   help=f"wait this long for the daemon's answer (default {REPLY_TIMEOUT_S:g})")
+
+
+def client_from_args(args: argparse.Namespace) -> DriveClient:
+    options = ZenohOptions.resolve(args.connect, args.zenoh_config)
+    return DriveClient(args.axis, options, reply_timeout_s=args.timeout_s)
+
+
+def exit_code_of(command: str, err: ArcdriveError) -> int:
+    """Print the error as ``arcdrive CMD: ...`` and return its exit code."""
+    print(f"arcdrive {command}: {err}", file=sys.stderr)
+    if isinstance(err, CommandRejected):
+        return EXIT_REJECTED
+    if isinstance(err, TransportTimeout):
+        return EXIT_TIMEOUT
+    if isinstance(err, DriveFault):
+        return EXIT_FAULT
+    return EXIT_ERROR

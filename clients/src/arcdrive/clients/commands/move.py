@@ -1,0 +1,85 @@
+"""``arcdrive move sine|p2p``: command a trajectory on a running daemon and report it.
+
+    arcdrive move sine [--amplitude-m 0.05 --omega-rad-s 4 --offset-m 0 --duration-s 10]
+    arcdrive move p2p --to X --vmax V --amax A [--dwell-s D]
+
+Waits for the daemon's COMMAND_ACCEPTED / COMMAND_REJECTED event; with ``--wait`` also for the
+trajectory to end, then prints the final position and error. Exit codes: see
+``arcdrive.clients.api.cli_args`` (3 rejected, 4 timeout, 5 fault, 1 superseded).
+"""
+from __future__ import annotations
+
+import argparse
+
+from arcdrive.protocol.errors import ArcdriveError
+from arcdrive.protocol.messages import Move, Sinusoid
+from arcdrive.clients.api.cli_args import (
+    EXIT_INCOMPLETE, EXIT_OK, add_connection_args, client_from_args, exit_code_of,
+)
+from arcdrive.clients.api.client import MoveResult
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser("move", help="command a trajectory on a running daemon",
+                                   description=__doc__,
+                                   formatter_class=argparse.RawDescriptionHelpFormatter)
+    kinds = parser.add_subparsers(dest="kind", metavar="KIND", required=True)
+    sine = kinds.add_parser("sine", help="y_d = offset + A sin(ω t) for a duration, then hold")
+    sine.add_argument("--amplitude-m", type=float, default=0.05, help="A, m (default 0.05)")
+    sine.add_argument("--omega-rad-s", type=float, default=4.0, help="ω, rad/s (default 4)")
+    sine.add_argument("--offset-m", type=float, default=0.0, help="offset, m (default 0)")
+    sine.add_argument("--duration-s", type=float, default=10.0, help="duration, s (default 10)")
+    p2p = kinds.add_parser("p2p", help="rest-to-rest move within v_max and a_max")
+    p2p.add_argument("--to", type=float, required=True, metavar="X", help="target, m")
+    p2p.add_argument("--vmax", type=float, required=True, metavar="V", help="v_max, m/s")
+    p2p.add_argument("--amax", type=float, required=True, metavar="A", help="a_max, m/s²")
+    p2p.add_argument("--dwell-s", type=float, default=0.0, metavar="D",
+                     help="rest at the target afterwards, s (default 0)")
+    for p in (sine, p2p):
+        p.add_argument("--enable", action="store_true", help="send Enable first")
+        p.add_argument("--wait", action="store_true", help="wait for the trajectory to end")
+        p.add_argument("--wait-timeout-s", type=float, default=None, metavar="T",
+                       help="give up waiting after T s (default: 2 × nominal duration + 5)")
+        add_connection_args(p)
+        p.set_defaults(func=run)
+
+
+def trajectory_of(args: argparse.Namespace) -> Sinusoid | Move:
+    if args.kind == "sine":
+        return Sinusoid(args.amplitude_m, args.omega_rad_s, args.offset_m, args.duration_s)
+    return Move(args.to, args.vmax, args.amax, args.dwell_s)
+
+
+def describe(t: Sinusoid | Move) -> str:
+    if isinstance(t, Sinusoid):
+        return (f"sine {t.offset_m:+.6f} m + {t.amplitude_m:.6f} m · sin({t.omega_rad_s:g} rad/s · t)"
+                f" for {t.duration_s:g} s")
+    return (f"p2p to {t.target_m:+.6f} m (v_max {t.v_max_m_s:g} m/s, a_max {t.a_max_m_s2:g} m/s², "
+            f"dwell {t.dwell_s:g} s)")
+
+
+def report_lines(result: MoveResult) -> list[str]:
+    r = result.report
+    if r is None:
+        return []
+    how = "completed" if r.completed else "superseded by another trajectory"
+    return [f"{how} after {r.duration_s:.4f} s of loop time ({r.samples} samples): "
+            f"y = {r.final_y_m:+.6f} m, y_d = {r.final_y_d_m:+.6f} m, "
+            f"e = {r.final_e_m * 1e6:+.3f} µm, max |e| = {r.max_abs_e_m * 1e6:.3f} µm"]
+
+
+def run(args: argparse.Namespace) -> int:
+    try:
+        trajectory = trajectory_of(args)
+        with client_from_args(args) as drive:
+            if args.enable:
+                drive.enable()
+            result = drive.move(trajectory, wait=args.wait, wait_timeout_s=args.wait_timeout_s)
+    except ArcdriveError as err:
+        return exit_code_of("move", err)
+    print(f"{describe(trajectory)}: accepted (seq {result.seq})")
+    for line in report_lines(result):
+        print(line)
+    if result.report is not None and not result.report.completed:
+        return EXIT_INCOMPLETE
+    return EXIT_OK

@@ -1,0 +1,117 @@
+"""``arcdrive record``: write telemetry and estimates of a running daemon to CSV files.
+
+    arcdrive record --out run.csv [--duration-s T | --samples N] [--fail-on-gap] [--progress]
+
+Writes ``run.csv`` (one line per control cycle), ``run.estimates.csv`` (one line per θ̂
+message) and, at the end, ``run.summary.json``; the columns are documented in
+``arcdrive.clients.recording``. Every sequence gap is reported on stderr as it is found, with
+the missing seq range and the missing cycles; the summary (samples, batches, gaps, duration)
+goes to stdout. Without --duration-s or --samples it records until Ctrl-C (or SIGTERM). It
+exits 4 if no telemetry arrives for --idle-timeout-s, and with --fail-on-gap 1 after a gap.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import signal
+import sys
+
+from arcdrive.protocol.errors import ArcdriveError
+from arcdrive.clients.api.cli_args import (
+    EXIT_INCOMPLETE, EXIT_OK, EXIT_TIMEOUT, add_connection_args, client_from_args, exit_code_of,
+)
+from arcdrive.clients.recording import RecordWriter, summary_path
+from arcdrive.clients.recording.session import IDLE_TIMEOUT_S, Recorder, Summary
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser("record", help="record telemetry and estimates to a file",
+                                   description=__doc__,
+                                   formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", required=True, metavar="FILE", help="telemetry CSV to write")
+    until = parser.add_mutually_exclusive_group()
+    until.add_argument("--duration-s", type=float, metavar="T", help="record T s of wall time")
+    until.add_argument("--samples", type=int, metavar="N", help="record N samples")
+    parser.add_argument("--idle-timeout-s", type=float, default=IDLE_TIMEOUT_S, metavar="T",
+                        help=f"give up after T s without telemetry (default {IDLE_TIMEOUT_S:g})")
+    parser.add_argument("--fail-on-gap", action="store_true", help="exit 1 if any batch was lost")
+    parser.add_argument("--progress", action="store_true",
+                        help="print a line per batch once it is on disk")
+    add_connection_args(parser)
+    parser.set_defaults(func=run)
+
+
+def summary_lines(s: Summary, writer: RecordWriter) -> list[str]:
+    est = (f"{s.estimates} estimates in {writer.estimates_path}" if s.estimates
+           else "no estimates")
+    lines = [f"recorded {s.samples} samples in {s.batches} batches to {writer.path} ({est})",
+             f"loop time {s.loop_duration_s:.4f} s"
+             + (f" ({s.t_first_s:.4f} .. {s.t_last_s:.4f} s)" if s.t_first_s is not None else "")
+             + f", wall time {s.wall_s:.2f} s, ended by {s.ended_by}"]
+    if s.gaps:
+        lines.append(f"gaps: {len(s.gaps)} ({s.missing_batches} batches, "
+                     f"{sum(s.missing_cycles)} samples missing): "
+                     + "; ".join(str(g) for g in s.gaps))
+    else:
+        lines.append("gaps: 0")
+    if s.discontinuities:
+        lines.append(f"discontinuities: {len(s.discontinuities)}: "
+                     + "; ".join(str(d) for d in s.discontinuities))
+    if s.estimate_gaps:
+        lines.append(f"estimate gaps: {len(s.estimate_gaps)}: "
+                     + "; ".join(str(g) for g in s.estimate_gaps))
+    if s.rejected_payloads or s.estimates_skipped:
+        lines.append(f"ignored: {s.rejected_payloads} payloads that did not decode, "
+                     f"{s.estimates_skipped} estimates with other θ names")
+    return lines
+
+
+def summary_json(s: Summary, writer: RecordWriter) -> dict:
+    return {
+        "telemetry_file": str(writer.path), "estimates_file": str(writer.estimates_path)
+        if s.estimates else None, "samples": s.samples, "batches": s.batches,
+        "estimates": s.estimates, "loop_time_first_s": s.t_first_s, "loop_time_last_s": s.t_last_s,
+        "loop_duration_s": s.loop_duration_s, "wall_s": s.wall_s, "ended_by": s.ended_by,
+        "gaps": [{"first_seq": g.first, "last_seq": g.last, "batches": g.count,
+                  "samples": m} for g, m in zip(s.gaps, s.missing_cycles)],
+        "estimate_gaps": [{"first_seq": g.first, "last_seq": g.last, "messages": g.count}
+                          for g in s.estimate_gaps],
+        "discontinuities": [{"expected_seq": d.expected, "got_seq": d.got}
+                            for d in s.discontinuities],
+        "theta_units": writer.theta_units, "rejected_payloads": s.rejected_payloads,
+    }
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.samples is not None and args.samples <= 0:
+        print("arcdrive record: --samples must be > 0", file=sys.stderr)
+        return 2
+
+    def progress(seq: int, total: int) -> None:
+        print(f"batch seq {seq} on disk, {total} samples", flush=True)
+
+    try:
+        with client_from_args(args) as drive, RecordWriter(args.out) as writer:
+            recorder = Recorder(drive, writer, samples=args.samples, duration_s=args.duration_s,
+                                idle_timeout_s=args.idle_timeout_s,
+                                on_gap=lambda text: print(text, file=sys.stderr, flush=True),
+                                on_batch=progress if args.progress else lambda seq, total: None)
+            previous = signal.signal(signal.SIGTERM, lambda *_: recorder.stop())
+            try:
+                summary = recorder.run()
+            except KeyboardInterrupt:
+                summary = recorder.summary
+                summary.ended_by = "interrupt"
+            finally:
+                signal.signal(signal.SIGTERM, previous)
+            summary_path(writer.path).write_text(json.dumps(summary_json(summary, writer), indent=1))
+            print("\n".join(summary_lines(summary, writer)), flush=True)
+    except ArcdriveError as err:
+        return exit_code_of("record", err)
+    if summary.ended_by == "idle":
+        print(f"arcdrive record: no telemetry for {args.idle_timeout_s:g} s on axis "
+              f"{args.axis!r}; is the daemon running and its loop started?", file=sys.stderr)
+        return EXIT_TIMEOUT
+    if args.fail_on_gap and (summary.gaps or summary.discontinuities):
+        return EXIT_INCOMPLETE
+    return EXIT_OK

@@ -1,0 +1,73 @@
+"""``arcdrive status``: ask a running daemon's queryable for its status (and more).
+
+    arcdrive status [--config] [--estimates] [--json]
+
+A typed error reply prints its Reason and exits 3; no reply in --timeout-s exits 4.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+
+from arcdrive.protocol.enums import ControlLaw, DriveState, Fault
+from arcdrive.protocol.errors import ArcdriveError
+from arcdrive.protocol.messages import ConfigReply, Estimates, Status
+from arcdrive.clients.api.cli_args import EXIT_OK, add_connection_args, client_from_args, exit_code_of
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser("status", help="print a running daemon's status",
+                                   description=__doc__,
+                                   formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--config", action="store_true", help="also print the daemon's config")
+    parser.add_argument("--estimates", action="store_true", help="also print θ̂ with its bounds")
+    parser.add_argument("--json", action="store_true", help="print one JSON object instead")
+    add_connection_args(parser)
+    parser.set_defaults(func=run)
+
+
+def status_dict(s: Status) -> dict:
+    return {"t_s": s.t_s, "state": DriveState(s.state).name, "faults": _faults(s.faults),
+            "law": ControlLaw(s.law).name, "period_s": s.stats.period_s,
+            "jitter_s": s.stats.jitter_s, "overruns": s.stats.overruns,
+            "missed_feedback": s.stats.missed_feedback, "cycles": s.stats.cycles}
+
+
+def _faults(faults: Fault) -> list[str]:
+    return [f.name for f in Fault if f and f in Fault(faults)]
+
+
+def text_lines(s: Status, config: ConfigReply | None, est: Estimates | None) -> list[str]:
+    d = status_dict(s)
+    lines = [f"state {d['state']}, law {d['law']}, faults {', '.join(d['faults']) or 'none'}",
+             f"loop: t = {s.t_s:.4f} s, {s.stats.cycles} cycles, period {s.stats.period_s * 1e6:.1f} µs, "
+             f"jitter {s.stats.jitter_s * 1e6:.1f} µs, {s.stats.overruns} overruns, "
+             f"{s.stats.missed_feedback} missed feedback"]
+    if config is not None:
+        lines += [f"  {e.key} = {e.value:g} {e.unit}".rstrip() for e in config.entries]
+    if est is not None:
+        lines += [f"  θ̂ {e.name:<8} = {e.value:+.6g} {e.unit:<10} in [{e.min:+.6g}, {e.max:+.6g}]"
+                  for e in est.theta]
+    return lines
+
+
+def run(args: argparse.Namespace) -> int:
+    try:
+        with client_from_args(args) as drive:
+            status = drive.status()
+            config = drive.config() if args.config else None
+            est = drive.estimates() if args.estimates else None
+    except ArcdriveError as err:
+        return exit_code_of("status", err)
+    if args.json:
+        out = {"axis": args.axis, "status": status_dict(status)}
+        if config is not None:
+            out["config"] = {e.key: {"value": e.value, "unit": e.unit} for e in config.entries}
+        if est is not None:
+            out["estimates"] = {"t_s": est.t_s, "theta": [
+                {"name": e.name, "unit": e.unit, "value": e.value, "min": e.min, "max": e.max}
+                for e in est.theta]}
+        print(json.dumps(out))
+    else:
+        print(f"axis {args.axis}: " + "\n".join(text_lines(status, config, est)))
+    return EXIT_OK

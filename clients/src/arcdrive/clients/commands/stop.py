@@ -1,0 +1,45 @@
+"""``arcdrive stop``: stop the running trajectory (its own deceleration limit), then hold.
+
+    arcdrive stop [--wait] [--disable] [--emergency]
+
+``--disable`` then ramps the force to zero and disables the drive; ``--emergency`` sends an
+EmergencyStop instead (zero force now, raises a fault to clear afterwards).
+"""
+from __future__ import annotations
+
+import argparse
+
+from arcdrive.protocol.errors import ArcdriveError
+from arcdrive.clients.api.cli_args import EXIT_OK, add_connection_args, client_from_args, exit_code_of
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser("stop", help="stop the motion on a running daemon",
+                                   description=__doc__,
+                                   formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--wait", action="store_true", help="wait until the axis holds")
+    parser.add_argument("--disable", action="store_true", help="then disable the drive")
+    parser.add_argument("--emergency", action="store_true",
+                        help="EmergencyStop: zero force at once (a fault to clear afterwards)")
+    add_connection_args(parser)
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    try:
+        with client_from_args(args) as drive:
+            if args.emergency:
+                drive.emergency_stop()
+                print("emergency stop: accepted")
+                return EXIT_OK
+            result = drive.stop(wait=args.wait)
+            print(f"stop: accepted (seq {result.seq})")
+            if result.report is not None:
+                r = result.report
+                print(f"holding at y_d = {r.final_y_d_m:+.6f} m, y = {r.final_y_m:+.6f} m")
+            if args.disable:
+                drive.disable()
+                print("disable: accepted")
+    except ArcdriveError as err:
+        return exit_code_of("stop", err)
+    return EXIT_OK

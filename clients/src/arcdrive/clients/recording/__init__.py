@@ -1,0 +1,35 @@
+"""``arcdrive record`` files: telemetry CSV + estimates CSV, written one batch per write.
+
+Telemetry file ``FILE`` (a header line, then one line per control cycle):
+
+    seq      header seq of the Telemetry batch the sample came in (u32, +1 per batch)
+    cycle    loop cycle counter (u32, wraps)
+    t_s      loop time of the sample, s
+    y_d_m    desired position y_d, m
+    y_m      measured position y, m
+    e_m      tracking error e = y - y_d (Xu & Yao 2000, eq. 11), m
+    u_v      control input u sent to the drive, V
+    p_m_s    p = ė + k1·e (eq. 12), m/s
+    flags    SampleFlags bits (1 enabled, 2 saturated, 4 projection active, 8 feedback stale,
+             16 trajectory active, 32 fault, 64 overrun)
+
+Estimates file ``FILE`` with ``.estimates.csv`` in place of its suffix (created at the first
+Estimates): ``seq,t_s`` then, for each θ̂_i in message order, ``<name>,<name>_min,<name>_max``
+(θ̂_i and its projection bounds, eq. 9; units in the summary file).
+
+Summary ``.summary.json`` beside them, written at a clean exit: counts, every gap, units.
+
+Each batch is formatted first and written with a single write(2) on an unbuffered file, so a
+kill -9 loses at most the batch being received, never leaves half a line, and every line in
+the file is a complete sample. ``arcdrive analyze FILE --columns time=t_s,position=y_m,input=u_v``
+reads the telemetry file as it is.
+"""
+from arcdrive.clients.recording.format import (
+    ESTIMATES_SUFFIX, SUMMARY_SUFFIX, TELEMETRY_COLUMNS, estimates_path, summary_path,
+)
+from arcdrive.clients.recording.gaps import Discontinuity, Gap, SeqTracker
+from arcdrive.clients.recording.reader import read_csv
+from arcdrive.clients.recording.writer import RecordWriter
+
+__all__ = ["Discontinuity", "ESTIMATES_SUFFIX", "Gap", "RecordWriter", "SUMMARY_SUFFIX",
+           "SeqTracker", "TELEMETRY_COLUMNS", "estimates_path", "read_csv", "summary_path"]

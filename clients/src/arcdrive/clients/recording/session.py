@@ -1,0 +1,138 @@
+"""One recording run: telemetry and estimates from a DriveClient into a RecordWriter.
+
+The zenoh callbacks only enqueue; this class writes from the caller's thread, so the files
+have one writer and a batch is on disk (one write(2)) before the next one is looked at.
+"""
+from __future__ import annotations
+
+import queue
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from arcdrive.protocol.messages import Estimates, Telemetry
+from arcdrive.clients.api.client import DriveClient
+from arcdrive.clients.recording.gaps import Discontinuity, Gap, SeqTracker
+from arcdrive.clients.recording.writer import RecordWriter
+
+IDLE_TIMEOUT_S = 5.0
+
+
+@dataclass
+class Summary:
+    samples: int = 0
+    batches: int = 0
+    estimates: int = 0
+    estimates_skipped: int = 0
+    gaps: list[Gap] = field(default_factory=list)
+    missing_cycles: list[int] = field(default_factory=list)  # per gap, from the cycle counter
+    discontinuities: list[Discontinuity] = field(default_factory=list)
+    estimate_gaps: list[Gap] = field(default_factory=list)
+    rejected_payloads: int = 0
+    t_first_s: float | None = None
+    t_last_s: float | None = None
+    wall_s: float = 0.0
+    ended_by: str = ""  # "samples", "duration", "idle", "interrupt"
+
+    @property
+    def loop_duration_s(self) -> float:
+        if self.t_first_s is None or self.t_last_s is None:
+            return 0.0
+        return self.t_last_s - self.t_first_s
+
+    @property
+    def missing_batches(self) -> int:
+        return sum(g.count for g in self.gaps)
+
+
+class Recorder:
+    """``run()`` records until ``samples`` samples, ``duration_s`` of wall time, or an idle
+    stretch of ``idle_timeout_s``; ``stop()`` (from a signal handler) ends it early."""
+
+    def __init__(self, drive: DriveClient, writer: RecordWriter, *, samples: int | None = None,
+                 duration_s: float | None = None, idle_timeout_s: float = IDLE_TIMEOUT_S,
+                 on_gap: Callable[[str], None] = lambda text: None,
+                 on_batch: Callable[[int, int], None] = lambda seq, total: None) -> None:
+        self.drive, self.writer = drive, writer
+        self.samples_max, self.duration_s, self.idle_timeout_s = samples, duration_s, idle_timeout_s
+        self.on_gap, self.on_batch = on_gap, on_batch
+        self.summary = Summary()
+        self._queue: queue.Queue = queue.Queue()
+        self._stopped = False
+        self._tel_seq, self._est_seq = SeqTracker(), SeqTracker()
+        self._last_cycle: int | None = None
+
+    def stop(self) -> None:
+        self._stopped = True
+        self._queue.put(("stop", 0, None))
+
+    def run(self) -> Summary:
+        s = self.summary
+        start = time.monotonic()
+        deadline = start + self.duration_s if self.duration_s is not None else None
+        with self.drive.subscribe_telemetry(lambda q, m: self._queue.put(("tel", q, m))) as tel, \
+                self.drive.subscribe_estimates(lambda q, m: self._queue.put(("est", q, m))) as est:
+            try:
+                s.ended_by = self._loop(deadline)
+            finally:
+                s.wall_s = time.monotonic() - start
+                s.rejected_payloads = tel.rejected + est.rejected
+        return s
+
+    def _loop(self, deadline: float | None) -> str:
+        idle_until = time.monotonic() + self.idle_timeout_s
+        while not self._stopped:
+            now = time.monotonic()
+            if deadline is not None and now >= deadline:
+                return "duration"
+            wait = idle_until - now if deadline is None else min(idle_until, deadline) - now
+            try:
+                kind, seq, msg = self._queue.get(timeout=max(wait, 0.0))
+            except queue.Empty:
+                if time.monotonic() >= idle_until:
+                    return "idle"
+                continue
+            if kind == "tel":
+                idle_until = time.monotonic() + self.idle_timeout_s
+                if self._telemetry(seq, msg):
+                    return "samples"
+            elif kind == "est":
+                self._estimates(seq, msg)
+        return "interrupt"
+
+    def _telemetry(self, seq: int, tel: Telemetry) -> bool:
+        s = self.summary
+        jump = self._tel_seq.feed(seq)
+        first = tel.samples[0]
+        if isinstance(jump, Gap):
+            s.gaps.append(jump)
+            missing = (first.cycle - self._last_cycle - 1) % (1 << 32) if self._last_cycle is not None else 0
+            s.missing_cycles.append(missing)
+            self.on_gap(f"gap: telemetry {jump}, {missing} samples (cycles "
+                        f"{(self._last_cycle or 0) + 1}..{first.cycle - 1}, loop time "
+                        f"{s.t_last_s:.4f}..{first.t_s:.4f} s)")
+        elif isinstance(jump, Discontinuity):
+            s.discontinuities.append(jump)
+            self.on_gap(f"discontinuity: telemetry {jump}")
+        limit = None if self.samples_max is None else self.samples_max - s.samples
+        n = self.writer.write_telemetry(seq, tel, limit)
+        s.samples += n
+        s.batches += 1
+        last = tel.samples[n - 1] if n else first
+        self._last_cycle = last.cycle
+        if s.t_first_s is None:
+            s.t_first_s = first.t_s
+        s.t_last_s = last.t_s
+        self.on_batch(seq, s.samples)
+        return self.samples_max is not None and s.samples >= self.samples_max
+
+    def _estimates(self, seq: int, est: Estimates) -> None:
+        s = self.summary
+        jump = self._est_seq.feed(seq)
+        if isinstance(jump, Gap):
+            s.estimate_gaps.append(jump)
+            self.on_gap(f"gap: estimates {jump}")
+        if self.writer.write_estimates(seq, est):
+            s.estimates += 1
+        else:
+            s.estimates_skipped += 1
