@@ -25,14 +25,36 @@ def _percentiles(ns: list[int]) -> dict:
             "mean_us": float(a.mean())}
 
 
-def _timed(step: Callable[[int], None], n: int) -> list[int]:
+def _timed(step: Callable[[int], None], n: int, after: Callable[[int], None] | None = None) -> list[int]:
+    """ns spent in ``step(k)`` for k < n; ``after(k)`` runs untimed between steps."""
     clock = time.perf_counter_ns
     out = [0] * n
     for k in range(n):
         t0 = clock()
         step(k)
         out[k] = clock() - t0
+        if after is not None:
+            after(k)
     return out
+
+
+class _Loop:
+    """Law and twin in closed loop; only the law's step is timed."""
+
+    def __init__(self, law_name: str, refs: list) -> None:
+        self.stage = Stage(StageParams())
+        self.refs = refs
+        self.y, self.u = self.stage.read_m(), 0.0
+        self.ctrl = None if law_name == "baseline_P" else Controller(make_law(law_name), self.y)
+
+    def law(self, k: int) -> None:
+        if self.ctrl is None:          # u = -K_p e: the cheapest law there is
+            self.u = -5.4e3 * (self.y - self.refs[k].y_m)
+        else:
+            self.u = self.ctrl.step(self.y, self.refs[k]).u_V
+
+    def plant(self, k: int) -> None:
+        self.y = self.stage.step(self.u)
 
 
 def controller_steps(steps: int = 20_000) -> dict:
@@ -41,29 +63,9 @@ def controller_steps(steps: int = 20_000) -> dict:
     traj = Sine(duration_s=steps * ts + 1.0)
     refs = [traj.sample(k * ts) for k in range(steps)]
     result: dict = {}
-
-    def baseline_law(k: int, y: list[float]) -> None:      # u = -k_p e: the cheapest law there is
-        y[1] = -5.4e3 * (y[0] - refs[k].y_m)
-
     for name in ("baseline_P", "PID", "DCARC1", "DCARC2"):
-        stage = Stage(StageParams())
-        y = [stage.read_m(), 0.0]
-        if name == "baseline_P":
-            def step(k, y=y):
-                baseline_law(k, y)
-        else:
-            ctrl = Controller(make_law(name), y[0])
-
-            def step(k, y=y, ctrl=ctrl):
-                y[1] = ctrl.step(y[0], refs[k]).u_V
-        clock = time.perf_counter_ns
-        ns = [0] * steps
-        for k in range(steps):
-            t0 = clock()
-            step(k)
-            ns[k] = clock() - t0
-            y[0] = stage.step(y[1])
-        result[name] = _percentiles(ns)
+        loop = _Loop(name, refs)
+        result[name] = _percentiles(_timed(loop.law, steps, loop.plant))
     base = result["baseline_P"]["p50_us"]
     for name in ("PID", "DCARC1", "DCARC2"):
         result[name]["p50_ratio_to_baseline"] = result[name]["p50_us"] / base
