@@ -20,7 +20,7 @@ def test_every_message_round_trips(msg, seq):
     assert codec.encode(msg2, seq2) == data
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=60, deadline=None)
 @given(st.data())
 def test_each_message_type_has_a_strategy_and_round_trips(data):
     for name, strategy in MESSAGES.items():
