@@ -9,11 +9,11 @@ PYTEST_ARGS ?=
 
 .PHONY: install demo test bench clean
 
-$(STAMP): constraints.txt $(foreach p,$(PKGS),$(p)/pyproject.toml)
+$(STAMP): Makefile constraints.txt $(foreach p,$(PKGS),$(p)/pyproject.toml)
 	$(PYTHON) -m venv $(VENV)
 	$(PIP) install -q -c constraints.txt setuptools wheel
 	$(PIP) install -q -c constraints.txt --no-build-isolation $(foreach p,$(PKGS),-e ./$(p))
-	$(PIP) install -q -c constraints.txt pytest hypothesis pytest-timeout
+	$(PIP) install -q -c constraints.txt pytest hypothesis pytest-timeout cantools canopen python-can
 	touch $(STAMP)
 
 install: $(STAMP)
