@@ -1,0 +1,93 @@
+"""``arcdrive monitor``: stream a running daemon's telemetry and θ̂ to rerun.
+
+    arcdrive monitor [--spawn | --connect-viewer URL | --save FILE.rrd]
+                     [--duration-s T | --samples N] [--pitch-m 0.06]
+
+Logs e, u, y/y_d, every θ̂_i with its bounds, and the ripple estimate Â_rᵀS_r(x) against
+position, with a blueprint that lays them out (entity paths: ``arcdrive.clients.monitor``).
+``--spawn`` (the default) starts a local viewer, ``--connect-viewer`` streams to a running one
+(e.g. rerun+http://127.0.0.1:9876/proxy), ``--save`` writes an .rrd. Note that ``--connect``
+is the zenoh endpoint of the daemon, as in every remote command.
+"""
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+
+import rerun as rr
+
+from arcdrive.protocol.errors import ArcdriveError, ConfigError
+from arcdrive.clients.api.cli_args import (
+    EXIT_OK, EXIT_TIMEOUT, add_connection_args, client_from_args, exit_code_of,
+)
+from arcdrive.clients.monitor.blueprint import build_blueprint
+from arcdrive.clients.monitor.ripple import PITCH_M
+from arcdrive.clients.monitor.session import IDLE_TIMEOUT_S, Monitor
+from arcdrive.clients.monitor.sink import RerunSink
+
+APPLICATION_ID = "arcdrive_monitor"
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser("monitor", help="stream telemetry and estimates to rerun",
+                                   description=__doc__,
+                                   formatter_class=argparse.RawDescriptionHelpFormatter)
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--spawn", action="store_true", help="spawn a local viewer (default)")
+    where.add_argument("--connect-viewer", metavar="URL", help="stream to a running viewer")
+    where.add_argument("--save", metavar="FILE", help="write an .rrd file instead")
+    until = parser.add_mutually_exclusive_group()
+    until.add_argument("--duration-s", type=float, metavar="T", help="stop after T s of wall time")
+    until.add_argument("--samples", type=int, metavar="N", help="stop after N samples")
+    parser.add_argument("--idle-timeout-s", type=float, default=IDLE_TIMEOUT_S, metavar="T",
+                        help=f"stop after T s without telemetry (default {IDLE_TIMEOUT_S:g})")
+    parser.add_argument("--pitch-m", type=float, default=PITCH_M,
+                        help=f"magnet pitch P of S_r(x), m (default {PITCH_M:g})")
+    add_connection_args(parser)
+    parser.set_defaults(func=run)
+
+
+def open_recording(args: argparse.Namespace) -> rr.RecordingStream:
+    rec = rr.RecordingStream(APPLICATION_ID, recording_id=f"{APPLICATION_ID}_{args.axis}")
+    blueprint = build_blueprint()
+    try:
+        if args.save:
+            rec.save(args.save, default_blueprint=blueprint)
+        elif args.connect_viewer:
+            rec.connect_grpc(args.connect_viewer, default_blueprint=blueprint)
+        else:
+            rec.spawn(default_blueprint=blueprint)
+    except Exception as err:  # rerun raises plain RuntimeError/OSError for a bad sink
+        raise ConfigError(f"cannot open the rerun sink: {err}") from err
+    return rec
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.pitch_m <= 0:
+        print("arcdrive monitor: --pitch-m must be > 0", file=sys.stderr)
+        return 2
+    try:
+        with client_from_args(args) as drive:
+            rec = open_recording(args)
+            try:
+                sink = RerunSink(rec, pitch_m=args.pitch_m)
+                monitor = Monitor(drive, sink, samples=args.samples, duration_s=args.duration_s,
+                                  idle_timeout_s=args.idle_timeout_s,
+                                  on_text=lambda text: print(text, file=sys.stderr, flush=True))
+                previous = signal.signal(signal.SIGTERM, lambda *_: monitor.stop())
+                try:
+                    ended = monitor.run()
+                except KeyboardInterrupt:
+                    ended = "interrupt"
+                finally:
+                    signal.signal(signal.SIGTERM, previous)
+            finally:
+                rec.flush()
+                rec.disconnect()
+    except ArcdriveError as err:
+        return exit_code_of("monitor", err)
+    print(f"monitored {sink.samples_logged} samples in {sink.batches_logged} batches, "
+          f"{sink.estimates_logged} estimates, "
+          f"{len(monitor.gaps)} gaps; ended by {ended}" + (f"; saved {args.save}" if args.save else ""))
+    return EXIT_TIMEOUT if ended == "idle" and sink.samples_logged == 0 else EXIT_OK

@@ -1,0 +1,118 @@
+"""One monitoring run: a DriveClient's streams into a RerunSink, batched as they queue up.
+
+The zenoh callbacks only enqueue. The loop takes whatever has queued since its last pass
+(up to ``DRAIN_MAX`` messages) and hands it to the sink in one call per kind, so a slow
+pass makes the next one bigger rather than letting the queue grow.
+"""
+from __future__ import annotations
+
+import queue
+import time
+from collections.abc import Callable
+
+from arcdrive.protocol.enums import EventKind, Fault
+from arcdrive.protocol.messages import Event
+from arcdrive.clients.api.client import DriveClient
+from arcdrive.clients.monitor.sink import RerunSink
+from arcdrive.clients.recording.gaps import Gap, SeqTracker
+
+DRAIN_MAX = 200
+IDLE_TIMEOUT_S = 5.0
+
+
+class Monitor:
+    def __init__(self, drive: DriveClient, sink: RerunSink, *, samples: int | None = None,
+                 duration_s: float | None = None, idle_timeout_s: float = IDLE_TIMEOUT_S,
+                 on_text: Callable[[str], None] = lambda text: None) -> None:
+        self.drive, self.sink = drive, sink
+        self.samples_max, self.duration_s, self.idle_timeout_s = samples, duration_s, idle_timeout_s
+        self.on_text = on_text
+        self.gaps: list[Gap] = []
+        self.ended_by = ""
+        self._queue: queue.Queue = queue.Queue()
+        self._stopped = False
+        self._seq = {"tel": SeqTracker(), "est": SeqTracker()}
+        self._last_t: float | None = None
+
+    def stop(self) -> None:
+        self._stopped = True
+        self._queue.put(("stop", 0, None))
+
+    def run(self) -> str:
+        put = self._queue.put
+        with self.drive.subscribe_telemetry(lambda q, m: put(("tel", q, m))), \
+                self.drive.subscribe_estimates(lambda q, m: put(("est", q, m))), \
+                self.drive.subscribe("events", lambda q, m: put(("ev", q, m))):
+            self.ended_by = self._loop()
+        return self.ended_by
+
+    def _loop(self) -> str:
+        start = time.monotonic()
+        deadline = None if self.duration_s is None else start + self.duration_s
+        idle_until = start + self.idle_timeout_s
+        while not self._stopped:
+            now = time.monotonic()
+            if deadline is not None and now >= deadline:
+                return "duration"
+            limit = idle_until if deadline is None else min(idle_until, deadline)
+            try:
+                items = [self._queue.get(timeout=max(limit - now, 0.0))]
+            except queue.Empty:
+                if time.monotonic() >= idle_until:
+                    return "idle"
+                continue
+            while len(items) < DRAIN_MAX:
+                try:
+                    items.append(self._queue.get_nowait())
+                except queue.Empty:
+                    break
+            if any(kind == "tel" for kind, _, _ in items):
+                idle_until = time.monotonic() + self.idle_timeout_s
+            if self._handle(items):
+                return "samples"
+        return "interrupt"
+
+    def _handle(self, items: list) -> bool:
+        telemetry, estimates = [], []
+        for kind, seq, msg in items:
+            if kind in self._seq:
+                jump = self._seq[kind].feed(seq)
+                if jump is not None:
+                    if isinstance(jump, Gap):
+                        self.gaps.append(jump)
+                    what = "telemetry" if kind == "tel" else "estimates"
+                    self._say(f"{what}: {jump}")
+            if kind == "tel":
+                telemetry.append(msg)
+                self._last_t = msg.samples[-1].t_s
+            elif kind == "est":
+                estimates.append(msg)
+            elif kind == "ev":
+                self._event(msg)
+        done = False
+        if self.samples_max is not None and telemetry:
+            room = self.samples_max - self.sink.samples_logged
+            kept = []
+            for tel in telemetry:
+                if room <= 0:
+                    break
+                kept.append(tel if len(tel.samples) <= room else type(tel)(tel.samples[:room]))
+                room -= len(kept[-1].samples)
+            telemetry, done = kept, room <= 0
+        self.sink.telemetry(telemetry)
+        self.sink.estimates(estimates)
+        return done
+
+    def _event(self, ev: Event) -> None:
+        if ev.kind == EventKind.FAULT_RAISED:
+            self._say(f"fault raised: {Fault(ev.faults)!r} {ev.text}", "ERROR", ev.t_s)
+        elif ev.kind == EventKind.FAULT_CLEARED:
+            self._say(f"fault cleared {ev.text}", "INFO", ev.t_s)
+        else:
+            what = "accepted" if ev.kind == EventKind.COMMAND_ACCEPTED else f"rejected ({ev.reason.name})"
+            name = ev.command.name if ev.command is not None else "?"
+            self._say(f"{name} seq {ev.command_seq} {what} {ev.text}".rstrip(), "INFO", ev.t_s)
+
+    def _say(self, text: str, level: str = "WARN", t_s: float | None = None) -> None:
+        self.sink.text(t_s if t_s is not None else self._last_t, text, level)
+        self.on_text(text)

@@ -1,0 +1,60 @@
+"""``arcdrive monitor --save``: a valid .rrd holding exactly the θ̂ series that were published."""
+from __future__ import annotations
+
+import subprocess
+
+import numpy as np
+import pytest
+
+from arcdrive.clients.monitor.ripple import RIPPLE_NAMES, ripple_force, ripple_regressor
+from conftest import VENV_BIN, CliProcess, cli_env
+from fake_daemon import PERIOD_S
+from rrd_read import entities, scalar_series
+
+RERUN = str(VENV_BIN / "rerun")
+
+
+def test_monitor_saves_an_rrd_that_verifies_and_holds_the_estimates(daemon, endpoint, tmp_path):
+    rrd = tmp_path / "monitor.rrd"
+    with CliProcess("monitor", "--save", str(rrd), "--idle-timeout-s", "1",
+                    "--connect", endpoint) as cli:
+        daemon.wait_for_telemetry_subscriber(estimates=True)
+        daemon.publish_batches(10, drop=frozenset({6}))
+        assert cli.wait(60) == 0, cli.lines
+    assert "monitored 450 samples in 9 batches, 5 estimates, 1 gaps" in cli.lines["stdout"][-1]
+    assert any("telemetry: seq 6 missing" in line for line in cli.lines["stderr"])
+
+    verify = subprocess.run([RERUN, "rrd", "verify", str(rrd)], capture_output=True, text=True,
+                            timeout=60, env=cli_env(), stdin=subprocess.DEVNULL)
+    assert verify.returncode == 0, verify.stderr
+
+    series = scalar_series(rrd)
+    published = [est for _, est in daemon.published_estimates]
+    assert len(published) == 5
+    t_pub = np.array([est.t_s for est in published])
+    for i, entry in enumerate(published[0].theta):
+        t, v = series[f"/theta/{entry.name}"]
+        assert np.allclose(t, t_pub, rtol=0, atol=1e-9)
+        expected = np.array([[e.theta[i].value, e.theta[i].min, e.theta[i].max] for e in published])
+        assert np.array_equal(v, expected), entry.name
+
+    t_e, e = series["/tracking/e"]
+    kept = np.array([c for c in range(500) if not 300 <= c < 350])
+    assert np.allclose(t_e, kept * PERIOD_S, rtol=0, atol=1e-9)
+    assert e.shape == (450, 1)
+    assert series["/position/y"][1].shape == (450, 2)
+    assert series["/input/u"][1].shape == (450, 1)
+    assert "/ripple/curve" in entities(rrd) and "/events" in entities(rrd)
+    t_r, r = series["/ripple/at_y"]  # from the first estimates on, with the latest Â_r
+    assert len(t_r) > 0 and t_r[0] > t_pub[0]
+
+
+def test_ripple_regressor_follows_the_paper_order():
+    x = np.array([0.0, 0.015, 0.01])
+    s = ripple_regressor(x)
+    w = 2 * np.pi / 0.06
+    assert np.allclose(s[1], [np.sin(w * 0.015), np.cos(w * 0.015), np.sin(3 * w * 0.015),
+                              np.cos(3 * w * 0.015), np.sin(5 * w * 0.015), np.cos(5 * w * 0.015)])
+    a = np.arange(1.0, 7.0)
+    assert ripple_force(a, x) == pytest.approx(s @ a)
+    assert RIPPLE_NAMES == ("A_r1s", "A_r1c", "A_r3s", "A_r3c", "A_r5s", "A_r5c")
