@@ -1,6 +1,8 @@
 """The DBC (cantools) and the EDS (canopen) agree bit for bit with the Python layouts."""
 import struct
 
+import cantools  # installed by make with the test tools: a missing one must fail, not skip
+import canopen
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -11,8 +13,6 @@ from arcdrive.protocol import messages as m
 from arcdrive.protocol.can import frames
 from arcdrive.protocol.can.files import dbc_path, eds_path
 
-cantools = pytest.importorskip("cantools")
-canopen = pytest.importorskip("canopen")
 DB = cantools.database.load_file(str(dbc_path()))
 RPDO = DB.get_message_by_name("RPDO1_Node1")
 TPDO = DB.get_message_by_name("TPDO1_Node1")
