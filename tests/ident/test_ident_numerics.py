@@ -1,0 +1,94 @@
+"""Hand-checkable pieces: differences, filters, the F-test, the spectra, the candidate score."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy import signal
+
+from arcdrive.service.ident import ModelSpec, from_arrays
+from arcdrive.service.ident.candidate import State, rss_with
+from arcdrive.service.ident.preprocess import antialias, auto_decimation, central_differences, prepare
+from arcdrive.service.ident.regress import Design, relative_error
+from arcdrive.service.ident.spectrum import position_spectrum, time_spectrum
+from arcdrive.service.ident.stats import lag1_autocorrelation, nested_f_test
+
+
+def test_central_differences_are_exact_on_a_parabola():
+    dt = 0.01
+    t = np.arange(20) * dt
+    v, a = central_differences(3.0 * t**2 + 2.0 * t, dt)
+    np.testing.assert_allclose(v[1:-1], 6.0 * t[1:-1] + 2.0, rtol=1e-10)
+    np.testing.assert_allclose(a[1:-1], 6.0, rtol=1e-8)
+
+
+@pytest.mark.parametrize("q", [2, 5, 10])
+def test_antialias_has_unit_dc_gain_and_its_edge_at_0_8_nyquist(q):
+    sos = antialias(q)
+    w, h = signal.sosfreqz(sos, worN=np.pi * np.array([0.0, 0.4 / q, 0.8 / q, 1.2 / q]))
+    assert abs(h[0]) == pytest.approx(1.0, abs=1e-9)
+    assert abs(h[1]) == pytest.approx(1.0, rel=0.006)  # inside the 0.05 dB ripple band
+    assert abs(h[2]) == pytest.approx(1.0, rel=0.006)  # the ripple band's edge
+    assert abs(h[3]) < 0.01
+
+
+def test_auto_decimation_and_zoh_shift():
+    assert auto_decimation(2500.0, 100.0) == 10 and auto_decimation(1000.0, 100.0) == 4
+    fs = 2500.0
+    t = np.arange(5000) / fs
+    u = np.sin(2 * np.pi * 2.0 * t)
+    rec = from_arrays(t, np.zeros_like(t), u)
+    held = prepare(rec, ModelSpec(input_hold="zoh"))
+    plain = prepare(rec, ModelSpec(input_hold="sample"))
+    # half a sample later: u(t - T/2). Both went through the same filters (passband ripple
+    # 0.6 % at most), so their difference is the shift alone, up to 1 % of it
+    w = 2 * np.pi * 2.0
+    inner = slice(20, -20)
+    shift = np.sin(w * (held.t - 0.5 / fs)) - np.sin(w * held.t)
+    np.testing.assert_allclose((held.u - plain.u)[inner], shift[inner], atol=0.01 * w * 0.5 / fs)
+    np.testing.assert_allclose(plain.u[inner], np.sin(w * plain.t[inner]), rtol=0, atol=0.006)
+
+
+def test_f_test_matches_a_hand_calculation():
+    rng = np.random.default_rng(0)
+    white = rng.normal(size=4000)
+    assert abs(lag1_autocorrelation(white)) < 0.05
+    # white residual: n_eff ≈ n; F = ((10 - 8)/2) / (8 / (100 - 3 - 2)) = 11.875
+    sig = nested_f_test(10.0, 8.0, 100, 3, 2, np.array([1.0, -1.0] * 50), m_search=1)
+    assert sig.rho == 0.0 and sig.n_eff == 100.0
+    assert sig.f_stat == pytest.approx(11.875)
+    from scipy import stats
+
+    assert sig.p_raw == pytest.approx(stats.f.sf(11.875, 2, 95))
+    # Bonferroni over 40 candidates
+    assert nested_f_test(10.0, 8.0, 100, 3, 2, np.array([1.0, -1.0] * 50), 40).p_value == pytest.approx(40 * sig.p_raw)
+    # an AR(1) residual with ρ = 0.5 counts as n (1 - 0.5)/(1 + 0.5) = n/3 samples
+    e = np.zeros(20000)
+    for i in range(1, e.size):
+        e[i] = 0.5 * e[i - 1] + rng.normal()
+    ar = nested_f_test(10.0, 8.0, 20000, 3, 2, e, 1)
+    assert ar.n_eff == pytest.approx(20000 / 3, rel=0.05)
+    assert ar.f_stat == pytest.approx(((2.0 / 2) / (8.0 / 19995)) * ar.n_eff / 20000)
+
+
+def test_candidate_score_equals_a_direct_refit():
+    rng = np.random.default_rng(1)
+    n = 500
+    X = np.column_stack([np.ones(n), rng.normal(size=n)])
+    c = rng.normal(size=(n, 2))
+    y = X @ [1.0, 2.0] + c @ [0.5, -0.3] + 0.1 * rng.normal(size=n)
+    fit = np.arange(n) < 350
+    state = State.make(Design(("a", "b"), ("", ""), X), y, fit)
+    full = np.column_stack([X, c])[fit]
+    theta, *_ = np.linalg.lstsq(full, y[fit], rcond=None)
+    assert rss_with(state, c) == pytest.approx(float(np.sum((y[fit] - full @ theta) ** 2)), rel=1e-9)
+    assert relative_error(np.array([3.0, 4.0]), np.array([0.3, 0.4])) == pytest.approx(0.1)
+
+
+def test_spectra_show_a_sinusoid_at_its_period_and_amplitude():
+    t = np.arange(20000) / 500.0
+    y = 0.2 * np.sin(2 * np.pi * 0.13 * t)
+    r = 0.01 * np.sin(2 * np.pi * y / 0.007) + 0.004 * np.sin(2 * np.pi * 11.0 * t)
+    (f, a), = position_spectrum(y, r).peaks(1, f_lo=1.0)
+    assert 1.0 / f == pytest.approx(0.007, rel=0.01) and a == pytest.approx(0.01, rel=0.15)
+    (f, a), = time_spectrum(r - 0.01 * np.sin(2 * np.pi * y / 0.007), 500.0).peaks(1, f_lo=0.5)
+    assert f == pytest.approx(11.0, rel=0.005) and a == pytest.approx(0.004, rel=0.05)

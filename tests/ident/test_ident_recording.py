@@ -1,0 +1,58 @@
+"""The CSV reader and the --columns mapping."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from arcdrive.protocol.errors import AnalysisError, ConfigError
+from arcdrive.service.ident import from_arrays, load, parse_columns
+
+
+def _write(path, header, rows):
+    path.write_text(",".join(header) + "\n" + "\n".join(",".join(f"{v:.9g}" for v in r) for r in rows) + "\n")
+
+
+def test_columns_mapping_with_scales():
+    m = parse_columns("time=t_ms*0.001, position=pos_um*1e-6,input=u")
+    assert (m["time"].name, m["time"].scale) == ("t_ms", 0.001)
+    assert (m["position"].name, m["position"].scale) == ("pos_um", 1e-6)
+    assert m["input"].scale == 1.0 and "reference" not in m
+
+
+@pytest.mark.parametrize(("text", "word"), [("time=t,position=x", "input"), ("time=t,position=x,input=u,speed=v", "speed"),
+                                            ("time=t,position=x,input", "ROLE=COLUMN"), ("time=t*k,position=x,input=u", "'k'")])
+def test_bad_columns_mapping(text, word):
+    with pytest.raises(ConfigError, match=word):
+        parse_columns(text)
+
+
+def test_csv_reader_maps_names_and_units(tmp_path):
+    n = 300
+    t_ms = np.arange(n) * 0.4
+    rows = np.column_stack([np.sin(t_ms), t_ms, 2 * t_ms, 1000 * np.cos(t_ms)])
+    path = tmp_path / "run.csv"
+    _write(path, ["u_V", "t_ms", "ref_mm", "pos_um"], rows)
+    rec = load(path, parse_columns("time=t_ms*0.001,position=pos_um*1e-6,input=u_V,reference=ref_mm*0.001"))
+    assert rec.sample_rate_hz == pytest.approx(2500.0)
+    np.testing.assert_allclose(rec.position_m, 1e-3 * np.cos(t_ms), atol=1e-12)
+    np.testing.assert_allclose(rec.reference_m, 2e-3 * t_ms, rtol=1e-8)
+    np.testing.assert_allclose(rec.input, np.sin(t_ms), atol=1e-8)
+
+
+def test_csv_reader_names_the_missing_column(tmp_path):
+    path = tmp_path / "run.csv"
+    _write(path, ["a", "b", "c"], np.ones((300, 3)))
+    with pytest.raises(ConfigError, match=r"position=x.*it has: a, b, c"):
+        load(path, parse_columns("time=a,position=x,input=c"))
+
+
+def test_unknown_suffix_and_bad_signals(tmp_path):
+    with pytest.raises(AnalysisError, match="no reader"):
+        load(tmp_path / "run.mat", parse_columns("time=a,position=b,input=c"))
+    t = np.arange(500) * 1e-3
+    with pytest.raises(AnalysisError, match="non-finite"):
+        from_arrays(t, np.r_[np.nan, np.zeros(499)], np.zeros(500))
+    with pytest.raises(AnalysisError, match="not uniform"):
+        from_arrays(t * (1 + 0.5 * (t > 0.25)), np.zeros(500), np.zeros(500))
+    with pytest.raises(AnalysisError, match="increase"):
+        from_arrays(t[::-1], np.zeros(500), np.zeros(500))
