@@ -136,7 +136,7 @@ class AxisCore:
             moves = (msg,) if isinstance(msg, m.Move) else msg.moves
             traj = MoveSequence(y_d, [Move(v.target_m, v.v_max_m_s, v.a_max_m_s2, v.dwell_s)
                                       for v in moves], initial_dwell_s=0.0, stroke=self.stroke)
-        self.segment = Segment(traj, n, self.period_s)
+        self.segment = Segment(traj, self.period_s)
 
     # ---- the cycle ---------------------------------------------------------------------------
     def cycle(self, n: int, fb: m.DriveFeedback | None,
@@ -161,9 +161,9 @@ class AxisCore:
                 self.controller.reset(self.y_m)
                 self.closed = True
                 if self.segment is None:
-                    self.segment = Segment(HoldAt(self.y_m), n, self.period_s)
+                    self.segment = Segment(HoldAt(self.y_m), self.period_s)
             if self.segment is None:          # Disable/Enable cycles keep y_d where it was
-                self.segment = Segment(HoldAt(self.ref.y_m if self.ref else self.y_m), n,
+                self.segment = Segment(HoldAt(self.ref.y_m if self.ref else self.y_m),
                                        self.period_s)
             self.ref = ref = self.segment.sample(n)
             cmd = self.controller.step(self.y_m, ref)
@@ -212,6 +212,8 @@ class AxisCore:
         elif self.drive_state in (DriveState.FAULT, DriveState.NOT_READY,
                                   DriveState.FAULT_REACTION_ACTIVE):
             cw = cia402.CW_DISABLE_VOLTAGE
+        elif self.drive_state is DriveState.READY_TO_SWITCH_ON and target is ENABLED:
+            cw = cia402.CW_SWITCH_ON          # via SWITCHED_ON, each step of the walk visible
         else:
             cw = cia402.controlword_toward(self.drive_state, target)
         self._prev_cw = cw

@@ -46,16 +46,21 @@ class Decel:
 
 
 class Segment:
-    """A trajectory started at grid index ``start_n``; after its duration it holds its end."""
+    """A trajectory that starts at the first cycle that samples it (so one accepted while the
+    drive is still being enabled loses no samples); after its duration it holds its end."""
 
-    def __init__(self, trajectory: Trajectory, start_n: int, period_s: float) -> None:
-        self.trajectory, self.start_n, self.period_s = trajectory, start_n, period_s
-        self.n_end = start_n + math.ceil(trajectory.duration_s / period_s - 1e-9) \
-            if math.isfinite(trajectory.duration_s) else None
+    def __init__(self, trajectory: Trajectory, period_s: float) -> None:
+        self.trajectory, self.period_s = trajectory, period_s
+        self.start_n: int | None = None
+        self.n_end: int | None = None
         self._end: TrajectorySample | None = None
 
     def sample(self, n: int) -> TrajectorySample:
         """y_d at grid index n; time since start is (n - start_n) T exactly, as in a batch run."""
+        if self.start_n is None:
+            self.start_n = n
+            d = self.trajectory.duration_s
+            self.n_end = n + math.ceil(d / self.period_s - 1e-9) if math.isfinite(d) else None
         t = (n - self.start_n) * self.period_s
         if self.n_end is not None and n >= self.n_end:
             if self._end is None:

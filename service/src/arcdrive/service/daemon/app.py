@@ -1,0 +1,158 @@
+"""The drive-controller daemon: config → drive links, axis cores, the timed loop in its own
+thread, command intake, streams and the queryable on one zenoh session.
+
+    with Daemon(load_config("axis-x.toml")) as d:   # start(): READY once the loop runs
+        d.wait()                                     # until stop() (a signal handler calls it)
+
+``stop()`` is the one way out: the loop walks every drive to disabled with u = 0, the last
+telemetry is flushed to the recorders, then the publisher, the links and the session close.
+"""
+from __future__ import annotations
+
+import logging
+import threading
+from typing import Any
+
+from arcdrive.protocol.enums import QueryTopic
+from arcdrive.protocol.errors import TransportError
+from arcdrive.service.config import DaemonConfig
+from arcdrive.service.daemon.intake import Intake
+from arcdrive.service.daemon.query import QueryServer
+from arcdrive.service.daemon.session import open_session
+from arcdrive.service.drive import open_drive
+from arcdrive.service.loop import realtime
+from arcdrive.service.loop.axis import AxisCore
+from arcdrive.service.loop.clock import Clock, MonotonicClock
+from arcdrive.service.loop.runner import AxisSlot, ControlLoop
+from arcdrive.service.loop.timing import TimingReport
+from arcdrive.service.streaming.outbox import Outbox
+from arcdrive.service.streaming.publisher import Publisher, Sink
+from arcdrive.service.streaming.recorder import Recorder
+from arcdrive.service.streaming.zenoh_sink import ZenohSink
+
+log = logging.getLogger("arcdrive.daemon")
+
+
+class Daemon:
+    def __init__(self, cfg: DaemonConfig, *, plants: dict[str, Any] | None = None,
+                 clock: Clock | None = None, sinks: list[Sink] | None = None,
+                 links: dict[str, Any] | None = None) -> None:
+        self.cfg = cfg
+        self._plants, self._links_in = plants or {}, links or {}
+        self.clock = clock or MonotonicClock(cfg.loop.spin_s)
+        self._extra_sinks = list(sinks or [])
+        self.stop_event = threading.Event()
+        self.done = threading.Event()
+        self.report: TimingReport | None = None
+        self.error: BaseException | None = None
+        self.session = None
+        self.slots: dict[str, AxisSlot] = {}
+        self._opened: list = []
+
+    # ---- lifecycle ---------------------------------------------------------------------------
+    def start(self) -> "Daemon":
+        try:
+            self._start()
+        except BaseException:
+            self._close()
+            raise
+        return self
+
+    def _start(self) -> None:
+        cfg = self.cfg
+        self.session = open_session(cfg.zenoh)
+        for a in cfg.axes:
+            link = self._links_in.get(a.name) or open_drive(a, session=self.session,
+                                                            plant=self._plants.get(a.name))
+            self._opened.append(link)
+            self.slots[a.name] = AxisSlot(AxisCore(a, cfg.loop.period_s), link)
+        self.outbox = Outbox(cfg.stream.queue_size)
+        sinks: list[Sink] = [ZenohSink(self.session)] + self._extra_sinks
+        sinks += [Recorder(a.name, a.record_path) for a in cfg.axes if a.record_path]
+        self.publisher = Publisher(self.outbox, sinks).start()
+        self.loop = ControlLoop(list(self.slots.values()), cfg.loop, self.clock, self.outbox,
+                                cfg.stream)
+        self.intake = Intake(self.slots, self.outbox, lambda: self.loop.n * cfg.loop.period_s)
+        self.intake.subscribe(self.session)
+        self.query = QueryServer(self.session, cfg, self._answer)
+        self._thread = threading.Thread(target=self._run_loop, name="arcdrive-loop", daemon=True)
+        self._thread.start()
+        log.info("daemon started", extra={"axes": [a.name for a in cfg.axes],
+                                          "clock": cfg.loop.clock.value,
+                                          "period_s": cfg.loop.period_s})
+
+    def _run_loop(self) -> None:
+        try:
+            done = realtime.apply(self.cfg.loop.cpu, self.cfg.loop.fifo_priority)
+            log.info("loop thread settings", extra=done)
+            self.report = self.loop.run(self.stop_event)
+        except BaseException as err:  # noqa: BLE001 - reported, and the drives are disabled
+            self.error = err
+            log.exception("control loop failed; drives disabled")
+        finally:
+            self.done.set()
+
+    def wait_running(self, timeout_s: float) -> bool:
+        """True once the loop has run its first cycle."""
+        return self.loop.running.wait(timeout_s)
+
+    def wait(self, timeout_s: float | None = None) -> bool:
+        return self.done.wait(timeout_s)
+
+    def stop(self, timeout_s: float = 10.0) -> TimingReport | None:
+        self.stop_event.set()
+        if getattr(self, "_thread", None) is not None:
+            self._thread.join(timeout_s)
+            if self._thread.is_alive():
+                log.error("loop thread did not stop within %.1f s; disabling drives directly", timeout_s)
+        self._close()
+        if self.report is not None:
+            r = self.report
+            log.info("daemon stopped", extra={"cycles": r.cycles, "rate_hz": round(r.rate_hz, 1),
+                                              "overruns": r.overruns,
+                                              "dropped": self.outbox.dropped})
+        return self.report
+
+    def _close(self) -> None:
+        for name in ("intake", "query"):
+            obj = getattr(self, name, None)
+            if obj is not None:
+                obj.close()
+        if getattr(self, "publisher", None) is not None:
+            self.publisher.close()
+            self.publisher = None
+        for link in self._opened:
+            if self._thread_alive():
+                link.disable()
+            try:
+                link.close()
+            except (OSError, TransportError):
+                pass
+        self._opened = []
+        if self.session is not None:
+            self.session.close()
+            self.session = None
+
+    def _thread_alive(self) -> bool:
+        return getattr(self, "_thread", None) is not None and self._thread.is_alive()
+
+    def __enter__(self) -> "Daemon":
+        return self.start()
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop()
+
+    # ---- in-process access (composer, tests) -------------------------------------------------
+    def submit(self, axis: str, message: object, seq: int = 0) -> bool:
+        return self.intake.submit(axis, message, seq)
+
+    def core(self, axis: str) -> AxisCore:
+        return self.slots[axis].core
+
+    def _answer(self, axis: str, topic: QueryTopic) -> object:
+        core = self.slots[axis].core
+        if topic is QueryTopic.STATUS:
+            return self.loop.status(core)
+        if topic is QueryTopic.ESTIMATES:
+            return core.estimates(self.loop.n * self.cfg.loop.period_s)
+        return None

@@ -1,0 +1,96 @@
+"""Command intake: bytes from the command keys → decoded, checked, queued for the loop.
+
+Never trusts its input: anything that does not decode, is not a command for that key, or
+fails the stateless checks is counted and answered with a COMMAND_REJECTED event; nothing
+raises into zenoh. What the state allows is decided by the loop when it applies the command.
+"""
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable
+
+from arcdrive.protocol import codec, keys
+from arcdrive.protocol.codec import TYPE_OF
+from arcdrive.protocol.enums import EventKind, MessageType, Reason
+from arcdrive.protocol.errors import CommandRejected, DecodeError
+from arcdrive.protocol.header import HEADER, HEADER_SIZE
+from arcdrive.protocol.messages import Event
+from arcdrive.service.loop.runner import AxisSlot
+from arcdrive.service.safety.validate import reason_of, validate
+from arcdrive.service.streaming.outbox import Outbox
+
+
+class Intake:
+    def __init__(self, slots: dict[str, AxisSlot], outbox: Outbox | None,
+                 now_s: Callable[[], float]) -> None:
+        self.slots, self.outbox, self.now_s = slots, outbox, now_s
+        self.received = self.malformed = self.rejected = 0
+        self._lock = threading.Lock()
+        self._subs: list = []
+
+    def subscribe(self, session) -> None:
+        for axis in self.slots:
+            for name in ("cmd_trajectory", "cmd_control"):
+                self._subs.append(session.declare_subscriber(
+                    keys.key(name, axis),
+                    lambda sample, axis=axis, name=name: self.on_bytes(
+                        axis, name, sample.payload.to_bytes())))
+
+    def on_bytes(self, axis: str, key_name: str, data: bytes) -> None:
+        with self._lock:
+            self.received += 1
+        try:
+            env = codec.decode(data)
+        except DecodeError as err:
+            with self._lock:
+                self.malformed += 1
+            command, seq = _peek(data)
+            self._reject(axis, Reason.MALFORMED, str(err), command, seq)
+            return
+        kind = TYPE_OF.get(type(env.message))
+        if kind not in keys.KEYS[key_name].types:
+            self._reject(axis, Reason.UNKNOWN_COMMAND, f"{kind.name if kind else '?'} is not "
+                         f"accepted on {keys.key(key_name, axis)}", kind, env.seq)
+            return
+        self.submit(axis, env.message, env.seq)
+
+    def submit(self, axis: str, message: object, seq: int = 0) -> bool:
+        """Check and queue one command (the in-process entry, and the end of ``on_bytes``)."""
+        slot = self.slots.get(axis)
+        if slot is None:
+            return False
+        try:
+            validate(message, slot.core.cfg.safety)
+        except CommandRejected as err:
+            self._reject(axis, reason_of(err), str(err), TYPE_OF.get(type(message)), seq)
+            return False
+        slot.inbox.put((message, seq))
+        return True
+
+    def _reject(self, axis: str, reason: Reason, text: str, command: MessageType | None,
+                seq: int) -> None:
+        with self._lock:
+            self.rejected += 1
+        if self.outbox is not None and axis in self.slots:
+            self.outbox.offer("events", axis, Event(
+                max(self.now_s(), 0.0), EventKind.COMMAND_REJECTED, reason=reason,
+                command=command, command_seq=seq, text=text.encode()[:200].decode(errors="ignore")))
+
+    def close(self) -> None:
+        for sub in self._subs:
+            try:
+                sub.undeclare()
+            except Exception:  # noqa: BLE001 - a closed session already undeclared it
+                pass
+        self._subs = []
+
+
+def _peek(data: bytes) -> tuple[MessageType | None, int]:
+    """Type and seq from a header that may be garbage: for the rejection event only."""
+    if len(data) < HEADER_SIZE:
+        return None, 0
+    type_id, _, _, seq = HEADER.unpack_from(data)
+    try:
+        return MessageType(type_id), seq
+    except ValueError:
+        return None, seq

@@ -1,0 +1,64 @@
+"""A drive (the twin node, or a drive gateway) over zenoh: DriveCommand published on the
+protocol's drive/command key, DriveFeedback taken from drive/feedback. The session belongs to
+the caller (one per process); this link only declares its publisher and subscriber."""
+from __future__ import annotations
+
+import threading
+
+import zenoh
+
+from arcdrive.protocol import codec, keys
+from arcdrive.protocol.errors import DecodeError
+from arcdrive.protocol.messages import DriveCommand, DriveFeedback
+from arcdrive.service.drive.base import DriveLink
+
+
+class ZenohDrive(DriveLink):
+    name = "zenoh"
+
+    def __init__(self, session: zenoh.Session, axis: str) -> None:
+        self.malformed = 0
+        self._seq = 0
+        self._latest: DriveFeedback | None = None
+        self._cond = threading.Condition()
+        self._pub = session.declare_publisher(keys.key_drive_command(axis), express=True,
+                                              priority=zenoh.Priority.REAL_TIME)
+        self._sub = session.declare_subscriber(keys.key_drive_feedback(axis), self._on_feedback)
+        self._closed = False
+
+    def _on_feedback(self, sample: zenoh.Sample) -> None:
+        try:
+            msg = codec.decode(sample.payload.to_bytes()).message
+        except DecodeError:
+            self.malformed += 1
+            return
+        if type(msg) is not DriveFeedback:
+            self.malformed += 1
+            return
+        with self._cond:
+            self._latest = msg
+            self._cond.notify()
+
+    def send(self, command: DriveCommand) -> None:
+        self._seq = (self._seq + 1) & 0xFFFF_FFFF
+        self._pub.put(codec.encode(command, self._seq))
+
+    def receive(self, timeout_s: float, seq: int | None = None) -> DriveFeedback | None:
+        with self._cond:
+            if seq is None:
+                ok = self._latest is not None or (
+                    timeout_s > 0 and self._cond.wait_for(lambda: self._latest is not None, timeout_s))
+            else:
+                ok = self._cond.wait_for(
+                    lambda: self._latest is not None and self._latest.seq == seq, timeout_s)
+            fb, self._latest = (self._latest, None) if ok else (None, self._latest)
+        return fb
+
+    def close(self) -> None:
+        if not self._closed:
+            self._closed = True
+            for entity in (self._sub, self._pub):
+                try:
+                    entity.undeclare()
+                except zenoh.ZError:
+                    pass

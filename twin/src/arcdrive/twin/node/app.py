@@ -1,0 +1,144 @@
+"""``arcdrive twin --config twin.toml``: the twin's own TOML (stage, friction, ripple, options,
+effects: see ``arcdrive.twin.config``) plus a [node] table saying how it is served:
+
+    [node]
+    axis = "x"                     # the protocol's <axis>
+    transport = "zenoh"            # or "can"
+    clock = "lockstep"             # zenoh: "lockstep" (one T_s per command) or "realtime"
+    x0_m = 0.0                     # initial position
+    [node.zenoh]
+    mode = "peer"
+    listen = ["tcp/127.0.0.1:17400"]
+    connect = []
+    [node.can]
+    interface = "virtual"          # any python-can interface
+    channel = "arcdrive"
+    port = 43100                   # udp_multicast only
+    node_id = 1
+
+Undeclared effects are configured here only, never in the daemon's config.
+"""
+from __future__ import annotations
+
+import threading
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from arcdrive.protocol import keys
+from arcdrive.protocol.errors import ConfigError
+from arcdrive.twin.config import load_twin_config
+from arcdrive.twin.node.drive import VirtualDrive
+from arcdrive.twin.params import StageParams
+from arcdrive.twin.effects import Effects
+from arcdrive.twin.stage import Stage
+
+_NODE_KEYS = {"axis", "transport", "clock", "x0_m", "zenoh", "can"}
+_ZENOH_KEYS = {"mode", "listen", "connect"}
+_CAN_KEYS = {"interface", "channel", "port", "node_id"}
+
+
+@dataclass(frozen=True, slots=True)
+class NodeConfig:
+    axis: str = "x"
+    transport: str = "zenoh"
+    clock: str = "lockstep"
+    x0_m: float = 0.0
+    zenoh_mode: str = "peer"
+    listen: tuple[str, ...] = ()
+    connect: tuple[str, ...] = ()
+    can_interface: str = "virtual"
+    can_channel: str = "arcdrive"
+    can_port: int | None = None
+    node_id: int = 1
+
+
+def _table(data: Any, where: str, accepted: set[str]) -> dict:
+    if not isinstance(data, dict):
+        raise ConfigError(f"{where} = {data!r}; a table is required")
+    for k in data:
+        if k not in accepted:
+            raise ConfigError(f"{where}.{k} is not a known key; accepted: {', '.join(sorted(accepted))}")
+    return data
+
+
+def _choice(t: dict, where: str, key: str, accepted: tuple, default: Any) -> Any:
+    v = t.get(key, default)
+    if v not in accepted:
+        raise ConfigError(f"{where}.{key} = {v!r}; accepted: {', '.join(map(repr, accepted))}")
+    return v
+
+
+def _strings(t: dict, where: str, key: str) -> tuple[str, ...]:
+    v = t.get(key, [])
+    if not isinstance(v, list) or not all(isinstance(s, str) and s for s in v):
+        raise ConfigError(f"{where}.{key} = {v!r}; a list of endpoint strings is accepted")
+    return tuple(v)
+
+
+def parse_node(data: Any) -> NodeConfig:
+    n = _table(data, "node", _NODE_KEYS)
+    z = _table(n.get("zenoh", {}), "node.zenoh", _ZENOH_KEYS)
+    c = _table(n.get("can", {}), "node.can", _CAN_KEYS)
+    axis = keys.check_axis(n.get("axis", "x"))
+    x0 = n.get("x0_m", 0.0)
+    if isinstance(x0, bool) or not isinstance(x0, (int, float)) or abs(x0) > 10:
+        raise ConfigError(f"node.x0_m = {x0!r}; a number in [-10, 10] m is accepted")
+    port, node_id = c.get("port"), c.get("node_id", 1)
+    if port is not None and (not isinstance(port, int) or not 1 <= port <= 65535):
+        raise ConfigError(f"node.can.port = {port!r}; an integer in [1, 65535] is accepted")
+    if isinstance(node_id, bool) or not isinstance(node_id, int) or not 1 <= node_id <= 127:
+        raise ConfigError(f"node.can.node_id = {node_id!r}; an integer in [1, 127] is accepted")
+    for key in ("interface", "channel"):
+        if not isinstance(c.get(key, "x"), str) or not c.get(key, "x"):
+            raise ConfigError(f"node.can.{key} = {c.get(key)!r}; a non-empty string is accepted")
+    return NodeConfig(axis=axis, transport=_choice(n, "node", "transport", ("zenoh", "can"), "zenoh"),
+                      clock=_choice(n, "node", "clock", ("lockstep", "realtime"), "lockstep"),
+                      x0_m=float(x0), zenoh_mode=_choice(z, "node.zenoh", "mode",
+                                                         ("peer", "client"), "peer"),
+                      listen=_strings(z, "node.zenoh", "listen"),
+                      connect=_strings(z, "node.zenoh", "connect"),
+                      can_interface=c.get("interface", "virtual"),
+                      can_channel=c.get("channel", "arcdrive"), can_port=port, node_id=node_id)
+
+
+def load_node_config(source: str | Path | dict) -> tuple[StageParams, Effects, NodeConfig]:
+    if isinstance(source, dict):
+        data = dict(source)
+    else:
+        try:
+            data = tomllib.loads(Path(source).read_text())
+        except OSError as err:
+            raise ConfigError(f"twin config {source}: {err.strerror}; give a readable TOML file") from err
+        except tomllib.TOMLDecodeError as err:
+            raise ConfigError(f"twin config {source} is not valid TOML: {err}") from err
+    node = parse_node(data.pop("node", {}))
+    params, effects = load_twin_config(data)
+    return params, effects, node
+
+
+def serve(params: StageParams, effects: Effects, node: NodeConfig, stop: threading.Event,
+          ready: threading.Event | None = None) -> VirtualDrive:
+    """Serve until ``stop`` is set; ``ready`` is set once the node answers. Returns the drive."""
+    drive = VirtualDrive(Stage(params, effects, x0_m=node.x0_m))
+    if node.transport == "zenoh":
+        import zenoh
+
+        from arcdrive.twin.node.zenoh_node import ZenohTwinNode, zenoh_config
+        with zenoh.open(zenoh_config(node.zenoh_mode, node.listen, node.connect)) as session, \
+                ZenohTwinNode(session, node.axis, drive, lockstep=node.clock == "lockstep"):
+            if ready is not None:
+                ready.set()
+            stop.wait()
+    else:
+        import can
+
+        from arcdrive.twin.node.can_node import CanTwinNode
+        extra = {"port": node.can_port} if node.can_port is not None else {}
+        with CanTwinNode(can.Bus(interface=node.can_interface, channel=node.can_channel, **extra),
+                         drive, node.node_id):
+            if ready is not None:
+                ready.set()
+            stop.wait()
+    return drive
