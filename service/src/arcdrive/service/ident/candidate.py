@@ -8,7 +8,7 @@ model cannot already explain).
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy import optimize
@@ -85,8 +85,6 @@ def rss_with(state: State, columns: np.ndarray, target: np.ndarray | None = None
 
 def scored(state: State, cand: Candidate) -> Candidate:
     """The candidate with its fit-part RSS filled in."""
-    from dataclasses import replace
-
     return replace(cand, rss=rss_with(state, cand.columns, cand.target))
 
 

@@ -36,7 +36,9 @@ class PositionSpring:
     def search(self, prep: Prepared, spec: ModelSpec, state: State) -> Candidate | None:
         names, units, cols = ["stiffness"], [unit_of(spec, "m")], [filtered(prep, prep.y_raw)]
         if "offset" not in state.design.names:
-            names.append("preload"), units.append(unit_of(spec, "")), cols.append(np.ones(prep.n))
+            names.append("preload")
+            units.append(unit_of(spec, ""))
+            cols.append(np.ones(prep.n))
         return scored(state, Candidate(self.kind, float("nan"), tuple(names), tuple(units), np.column_stack(cols), 1))
 
     def describe(self, cand: Candidate, coef: dict[str, float], theta: dict[str, float]) -> dict[str, float]:

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .candidate import Candidate, State, scan_refine
+from .candidate import Candidate, State, scan_refine, scored
 from .model import ModelSpec
 from .preprocess import Prepared
 from .regress import coulomb_shape, unit_of
@@ -33,12 +33,10 @@ class FrictionAsymmetry:
     def search(self, prep: Prepared, spec: ModelSpec, state: State) -> Candidate | None:
         names, units, cols = ["abs_v"], [unit_of(spec, "m/s")], [prep.decimate(prep.lowpass(np.abs(prep.v_f)))]
         if "offset" not in state.design.names and spec.coulomb != "none":
-            names.append("abs_coulomb"), units.append(unit_of(spec, ""))
+            names.append("abs_coulomb")
+            units.append(unit_of(spec, ""))
             cols.append(prep.decimate(prep.lowpass(np.abs(coulomb_shape(spec, prep.v_f)))))
-        cand = Candidate(self.kind, float("nan"), tuple(names), tuple(units), np.column_stack(cols), 1)
-        from .candidate import scored
-
-        return scored(state, cand)
+        return scored(state, Candidate(self.kind, float("nan"), tuple(names), tuple(units), np.column_stack(cols), 1))
 
     def describe(self, cand: Candidate, coef: dict[str, float], theta: dict[str, float]) -> dict[str, float]:
         dv = coef["abs_v"]

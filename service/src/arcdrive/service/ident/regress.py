@@ -38,23 +38,20 @@ def unit_of(spec: ModelSpec, per: str) -> str:
 
 def base_design(spec: ModelSpec, prep: Prepared) -> Design:
     """Mass, viscous, Coulomb, ripple harmonics (sin, cos) and offset, as ``spec`` declares."""
-    names: list[str] = []
-    units: list[str] = []
-    cols: list[np.ndarray] = []
+    terms: list[tuple[str, str, np.ndarray]] = []
     if spec.mass:
-        names.append("mass"), units.append(unit_of(spec, "m/s^2")), cols.append(prep.a)
+        terms.append(("mass", unit_of(spec, "m/s^2"), prep.a))
     if spec.viscous:
-        names.append("viscous"), units.append(unit_of(spec, "m/s")), cols.append(prep.v)
+        terms.append(("viscous", unit_of(spec, "m/s"), prep.v))
     if spec.coulomb != "none":
-        names.append("coulomb"), units.append(unit_of(spec, ""))
-        cols.append(prep.decimate(prep.lowpass(coulomb_shape(spec, prep.v_f))))
+        terms.append(("coulomb", unit_of(spec, ""), prep.decimate(prep.lowpass(coulomb_shape(spec, prep.v_f)))))
     for k in spec.ripple_harmonics:
         phase = 2.0 * np.pi * k * prep.y_raw / spec.ripple_pitch_m
         for label, fn in (("s", np.sin), ("c", np.cos)):
-            names.append(f"ripple_{k}{label}"), units.append(unit_of(spec, ""))
-            cols.append(prep.decimate(prep.lowpass(fn(phase))))
+            terms.append((f"ripple_{k}{label}", unit_of(spec, ""), prep.decimate(prep.lowpass(fn(phase)))))
     if spec.offset:
-        names.append("offset"), units.append(unit_of(spec, "")), cols.append(np.ones(prep.n))
+        terms.append(("offset", unit_of(spec, ""), np.ones(prep.n)))
+    names, units, cols = zip(*terms)
     return Design(tuple(names), tuple(units), np.column_stack(cols))
 
 
