@@ -13,7 +13,7 @@ from arcdrive.protocol import codec, keys
 from arcdrive.protocol.codec import TYPE_OF
 from arcdrive.protocol.enums import EventKind, MessageType, Reason
 from arcdrive.protocol.errors import CommandRejected, DecodeError
-from arcdrive.protocol.header import HEADER, HEADER_SIZE
+from arcdrive.protocol.header import HEADER, HEADER_SIZE, SCHEMA_VERSION
 from arcdrive.protocol.messages import Event
 from arcdrive.service.loop.runner import AxisSlot
 from arcdrive.service.safety.validate import reason_of, validate
@@ -89,8 +89,7 @@ def _peek(data: bytes) -> tuple[MessageType | None, int]:
     """Type and seq from a header that may be garbage: for the rejection event only."""
     if len(data) < HEADER_SIZE:
         return None, 0
-    type_id, _, _, seq = HEADER.unpack_from(data)
-    try:
-        return MessageType(type_id), seq
-    except ValueError:
-        return None, seq
+    type_id, version, _, seq = HEADER.unpack_from(data)
+    if version != SCHEMA_VERSION or type_id not in MessageType._value2member_map_:
+        return None, 0                          # not even a header of ours: no seq to echo
+    return MessageType(type_id), seq

@@ -1,0 +1,65 @@
+"""The daemon config is validated at start; each error names the key, the value and what
+would be accepted."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from arcdrive.protocol.errors import ConfigError
+from arcdrive.service.config import ClockMode, load_config
+from arcdrive.twin.node.app import load_node_config
+
+DEPLOY = Path(__file__).resolve().parents[2] / "deploy"
+
+
+@pytest.mark.parametrize("data, words", [
+    ({"axes": {"x": {"law": "LQR"}}}, ["axes.x.law", "'LQR'", "DCARC1"]),
+    ({"axes": {"x": {"safety": {"u_limit_V": -1}}}}, ["axes.x.safety.u_limit_V", "-1", "(0.0, 100.0]"]),
+    ({"axes": {"x": {"safety": {"watchdog_cycles": 2.5}}}}, ["watchdog_cycles", "2.5", "integer"]),
+    ({"axes": {"x": {"drive": {"backend": "serial"}}}}, ["axes.x.drive.backend", "'serial'", "'can'"]),
+    ({"axes": {"x": {"safety": {"stroke_min_m": 0.1, "stroke_max_m": 0.0}}}}, ["stroke_max_m", "0.0"]),
+    ({"loop": {"clock": "fast"}, "axes": {"x": {}}}, ["loop.clock", "'fast'", "'lockstep'"]),
+    ({"loop": {"period_s": 0.0}, "axes": {"x": {}}}, ["loop.period_s", "0.0", "[0.0001, 0.1]"]),
+    ({"loop": {"perod_s": 0.001}, "axes": {"x": {}}}, ["loop.perod_s", "not a known key", "period_s"]),
+    ({"axes": {}}, ["axes", "at least one"]),
+    ({"axes": {"X Axis": {}}}, ["axes.X Axis", "a-z"]),
+    ({"axes": {"x": {"drive": {"backend": "can"}}, "y": {"drive": {"backend": "can"}}}},
+     ["axes.y.drive", "already used", "another channel"]),
+    ({"stream": {"estimates_rate_hz": 50.0}, "axes": {"x": {}}}, ["estimates_rate_hz", "50.0", "[100.0"]),
+])
+def test_every_error_names_key_value_and_what_is_accepted(data, words):
+    with pytest.raises(ConfigError) as err:
+        load_config(data)
+    for w in words:
+        assert w in str(err.value), f"{w!r} missing from: {err.value}"
+
+
+def test_a_file_that_is_not_toml_is_a_config_error(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[loop\nperiod_s = ")
+    with pytest.raises(ConfigError, match="not valid TOML"):
+        load_config(bad)
+    with pytest.raises(ConfigError, match="readable"):
+        load_config(tmp_path / "missing.toml")
+
+
+def test_the_deployed_samples_load():
+    cfg = load_config(DEPLOY / "axis-x.toml")
+    assert cfg.loop.clock is ClockMode.REALTIME and cfg.loop.period_s == 0.0004
+    assert [a.name for a in cfg.axes] == ["x"] and cfg.axes[0].drive.backend == "zenoh"
+    params, effects, node = load_node_config(DEPLOY / "twin-x.toml")
+    assert node.axis == "x" and node.clock == "lockstep"
+    assert params.mass_V_per_mps2 == 0.06
+
+
+def test_the_twin_node_table_is_validated_too():
+    with pytest.raises(ConfigError, match="node.transport = 'usb'"):
+        load_node_config({"node": {"transport": "usb"}})
+    with pytest.raises(ConfigError, match="node.can.node_id = 300"):
+        load_node_config({"node": {"can": {"node_id": 300}}})
+
+
+def test_the_unit_file_is_a_notify_service_with_a_watchdog():
+    unit = (DEPLOY / "arcdrive.service").read_text()
+    assert "Type=notify" in unit and "WatchdogSec=" in unit and "arcdrive serve --config" in unit
