@@ -57,3 +57,13 @@ def test_pulses_excite_a_lag_the_estimation_run_barely_shows(emps_result, emps_p
     est = [e for e in emps_result.effects if e.kind == "input_delay"]
     assert not est or est[0].explained_fraction < 0.5 * first.explained_fraction
     assert pulses.final_parts.holdout_relative_error < 0.5 * pulses.base_parts.holdout_relative_error
+
+
+def test_final_model_also_generalizes_to_the_pulses_run(emps_result, emps_estimation, emps_pulses):
+    from arcdrive.service.ident import evaluate
+
+    same = evaluate(emps_result, emps_estimation)  # rebuilt columns give back the fitted figures
+    assert same["final_relative_error"] == pytest.approx(emps_result.final.relative_error, rel=1e-9)
+    assert same["base_relative_error"] == pytest.approx(emps_result.base.relative_error, rel=1e-9)
+    other = evaluate(emps_result, emps_pulses)  # parameters frozen from the estimation run
+    assert other["final_relative_error"] < 0.8 * other["base_relative_error"]

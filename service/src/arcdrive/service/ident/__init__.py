@@ -8,7 +8,7 @@ only when asked for. See README.md beside this file for the model-file format an
     result.to_dict()          # base, effects, final, holdout
     effect_basis(result)      # accepted effects as controller basis functions
 """
-from .analysis import AnalysisResult, Effect, analyze, evaluate_base
+from .analysis import AnalysisResult, Effect, analyze, evaluate, evaluate_base
 from .basis import Basis, effect_basis
 from .catalogue import FAMILIES
 from .model import KINDS, ModelSpec, bundled_models, load_model, parse_model
@@ -16,6 +16,6 @@ from .recording import Recording, from_arrays, load, load_csv, parse_columns
 
 __all__ = [
     "AnalysisResult", "Basis", "Effect", "FAMILIES", "KINDS", "ModelSpec", "Recording", "analyze",
-    "bundled_models", "effect_basis", "evaluate_base", "from_arrays", "load", "load_csv", "load_model",
+    "bundled_models", "effect_basis", "evaluate", "evaluate_base", "from_arrays", "load", "load_csv", "load_model",
     "parse_columns", "parse_model",
 ]

@@ -153,6 +153,20 @@ def analyze(rec: Recording, spec: ModelSpec | None = None) -> AnalysisResult:
 
 def evaluate_base(result: AnalysisResult, rec: Recording) -> float:
     """Relative error of the base model fitted in ``result`` on another recording (a validation run)."""
+    return evaluate(result, rec)["base_relative_error"]
+
+
+def evaluate(result: AnalysisResult, rec: Recording) -> dict[str, float]:
+    """Both fitted models of ``result``, parameters frozen, on another recording (a validation
+    run): relative error and rms of the base and of the final model."""
     prep = prepare(rec, result.spec)
     design = base_design(result.spec, prep)
-    return relative_error(prep.u, prep.u - design.X @ result.base.theta)
+    r_base = prep.u - design.X @ result.base.theta
+    X, target = design.X, prep.u
+    for acc in result.accepted:
+        cols, new_target = FAMILIES[acc.candidate.kind].columns_on(prep, result.spec, acc.candidate, design.names)
+        X = np.column_stack([X, cols])
+        target = target if new_target is None else new_target
+    r_final = target - X @ result.final.theta
+    return {"base_relative_error": relative_error(prep.u, r_base), "base_residual_rms": rms(r_base),
+            "final_relative_error": relative_error(target, r_final), "final_residual_rms": rms(r_final)}

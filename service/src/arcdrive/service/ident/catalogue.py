@@ -11,11 +11,15 @@
 | parameter_drift    | ÿ H(t - t0) or H(t - t0)                | time_s, parameter (mass/offset), change|
 
 Each family is an object with ``kind``, ``search(prep, spec, state) -> Candidate | None`` (its
-best candidate against the current model) and ``describe(candidate, coef, theta) -> params``.
+best candidate against the current model), ``describe(candidate, coef, theta) -> params``, and
+``columns_on(prep, spec, candidate, names) -> (columns, target or None)``, the candidate's exact
+columns on any prepared record (the same record, or a validation run).
 """
 from __future__ import annotations
 
 from typing import Any, Protocol
+
+import numpy as np
 
 from .candidate import Candidate, State
 from .dynamics import InputDelay, ParameterDrift, PositionSpring
@@ -31,6 +35,9 @@ class Family(Protocol):
     def search(self, prep: Prepared, spec: ModelSpec, state: State) -> Candidate | None: ...
 
     def describe(self, cand: Candidate, coef: dict[str, float], theta: dict[str, float]) -> dict[str, Any]: ...
+
+    def columns_on(self, prep: Prepared, spec: ModelSpec, cand: Candidate,
+                   names: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray | None]: ...
 
 
 FAMILIES: dict[str, Family] = {

@@ -13,7 +13,7 @@ possible step time, for each of the two parameters.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -27,6 +27,11 @@ DRIFT_GRID = 60
 MAX_DELAY_S = 0.05
 
 
+def _delayed(prep: Prepared, delay_s: float) -> np.ndarray:
+    """The filtered input as it acts ``delay_s`` later, decimated: the target u(t - δ)."""
+    return prep.decimate(np.interp(prep.t_full - delay_s, prep.t_full, prep.u_f))
+
+
 @dataclass(frozen=True, slots=True)
 class PositionSpring:
     """A force proportional to position (a cable, a spring, a flexure)."""
@@ -34,12 +39,16 @@ class PositionSpring:
     kind: str = "position_spring"
 
     def search(self, prep: Prepared, spec: ModelSpec, state: State) -> Candidate | None:
-        names, units, cols = ["stiffness"], [unit_of(spec, "m")], [filtered(prep, prep.y_raw)]
+        names, units = ["stiffness"], [unit_of(spec, "m")]
         if "offset" not in state.design.names:
             names.append("preload")
             units.append(unit_of(spec, ""))
-            cols.append(np.ones(prep.n))
-        return scored(state, Candidate(self.kind, float("nan"), tuple(names), tuple(units), np.column_stack(cols), 1))
+        cand = Candidate(self.kind, float("nan"), tuple(names), tuple(units), np.zeros((prep.n, 0)), 1)
+        return scored(state, replace(cand, columns=self.columns_on(prep, spec, cand, state.design.names)[0]))
+
+    def columns_on(self, prep: Prepared, spec: ModelSpec, cand: Candidate, names: tuple[str, ...]):
+        cols = [filtered(prep, prep.y_raw)] + ([np.ones(prep.n)] if "preload" in cand.names else [])
+        return np.column_stack(cols), None
 
     def describe(self, cand: Candidate, coef: dict[str, float], theta: dict[str, float]) -> dict[str, float]:
         k = coef["stiffness"]
@@ -63,12 +72,15 @@ class InputDelay:
 
         def build(delay: float, exact: bool) -> Candidate:
             if exact:
-                target = prep.decimate(np.interp(prep.t_full - delay, prep.t_full, prep.u_f))
+                target = _delayed(prep, delay)
             else:
                 target = np.interp(prep.t - delay, prep.t, prep.u)
             return Candidate(self.kind, delay, (), (), no_columns(prep.n), grid.size, target=target)
 
         return scan_refine(build, state, grid, log=True)
+
+    def columns_on(self, prep: Prepared, spec: ModelSpec, cand: Candidate, names: tuple[str, ...]):
+        return no_columns(prep.n), _delayed(prep, cand.value)
 
     def describe(self, cand: Candidate, coef: dict[str, float], theta: dict[str, float]) -> dict[str, float]:
         return {"delay_s": cand.value}
@@ -100,6 +112,10 @@ class ParameterDrift:
             if best is None or cand.rss < best.rss:
                 best = cand
         return best
+
+    def columns_on(self, prep: Prepared, spec: ModelSpec, cand: Candidate, names: tuple[str, ...]):
+        base = prep.a if cand.variant == "mass" else np.ones(prep.n)
+        return (base * (prep.t >= cand.value))[:, None], None
 
     def describe(self, cand: Candidate, coef: dict[str, float], theta: dict[str, float]) -> dict[str, float]:
         before = theta.get(cand.variant, 0.0)

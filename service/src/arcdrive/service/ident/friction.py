@@ -12,7 +12,7 @@ the velocity scale v_s found by a log scan and a bounded minimizer.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -31,12 +31,19 @@ class FrictionAsymmetry:
     kind: str = "friction_asymmetry"
 
     def search(self, prep: Prepared, spec: ModelSpec, state: State) -> Candidate | None:
-        names, units, cols = ["abs_v"], [unit_of(spec, "m/s")], [prep.decimate(prep.lowpass(np.abs(prep.v_f)))]
+        names, units = ["abs_v"], [unit_of(spec, "m/s")]
         if "offset" not in state.design.names and spec.coulomb != "none":
             names.append("abs_coulomb")
             units.append(unit_of(spec, ""))
+        cand = Candidate(self.kind, float("nan"), tuple(names), tuple(units), np.zeros((prep.n, 0)), 1)
+        cols, _ = self.columns_on(prep, spec, cand, state.design.names)
+        return scored(state, Candidate(self.kind, float("nan"), tuple(names), tuple(units), cols, 1))
+
+    def columns_on(self, prep: Prepared, spec: ModelSpec, cand: Candidate, names: tuple[str, ...]):
+        cols = [prep.decimate(prep.lowpass(np.abs(prep.v_f)))]
+        if "abs_coulomb" in cand.names:
             cols.append(prep.decimate(prep.lowpass(np.abs(coulomb_shape(spec, prep.v_f)))))
-        return scored(state, Candidate(self.kind, float("nan"), tuple(names), tuple(units), np.column_stack(cols), 1))
+        return np.column_stack(cols), None
 
     def describe(self, cand: Candidate, coef: dict[str, float], theta: dict[str, float]) -> dict[str, float]:
         dv = coef["abs_v"]
@@ -55,11 +62,16 @@ class Stribeck:
 
     kind: str = "stribeck"
 
+    @staticmethod
+    def shape(spec: ModelSpec, v: np.ndarray) -> np.ndarray:
+        """The declared Coulomb shape; the sign form when no Coulomb term is declared."""
+        return np.sign(v) if spec.coulomb == "none" else coulomb_shape(spec, v)
+
+    def columns_on(self, prep: Prepared, spec: ModelSpec, cand: Candidate, names: tuple[str, ...]):
+        col = prep.decimate(prep.lowpass(self.shape(spec, prep.v_f) * np.exp(-np.square(prep.v_f / cand.value))))
+        return col[:, None], None
+
     def search(self, prep: Prepared, spec: ModelSpec, state: State) -> Candidate | None:
-        if spec.coulomb == "none":
-            shape = lambda v: np.sign(v)  # noqa: E731 - no Coulomb declared: use the sign form
-        else:
-            shape = lambda v: coulomb_shape(spec, v)  # noqa: E731
         vmax = float(np.percentile(np.abs(prep.v[state.fit]), 99))
         if vmax <= 0:
             return None
@@ -67,11 +79,12 @@ class Stribeck:
         unit = unit_of(spec, "")
 
         def build(vs: float, exact: bool) -> Candidate:
+            cand = Candidate(self.kind, vs, ("excess",), (unit,), np.zeros((prep.n, 0)), grid.size)
             if exact:
-                col = prep.decimate(prep.lowpass(shape(prep.v_f) * np.exp(-np.square(prep.v_f / vs))))
+                cols, _ = self.columns_on(prep, spec, cand, state.design.names)
             else:
-                col = shape(prep.v) * np.exp(-np.square(prep.v / vs))
-            return Candidate(self.kind, vs, ("excess",), (unit,), col[:, None], grid.size)
+                cols = (self.shape(spec, prep.v) * np.exp(-np.square(prep.v / vs)))[:, None]
+            return replace(cand, columns=cols)
 
         return scan_refine(build, state, grid, log=True)
 

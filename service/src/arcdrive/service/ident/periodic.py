@@ -22,6 +22,11 @@ PEAKS = 3  # spectral peaks refined per family and round
 MIN_PERIOD_M = 0.5e-3
 
 
+def _sin_cos_filtered(prep: Prepared, cycles: np.ndarray) -> np.ndarray:
+    phase = 2.0 * np.pi * cycles
+    return np.column_stack([filtered(prep, np.sin(phase)), filtered(prep, np.cos(phase))])
+
+
 @dataclass(frozen=True, slots=True)
 class PositionPeriodic:
     """A force periodic in position, any period from 0.5 mm to half the travel."""
@@ -42,8 +47,7 @@ class PositionPeriodic:
 
         def build(f: float, exact: bool) -> Candidate:
             if exact:
-                phase = 2.0 * np.pi * f * prep.y_raw
-                cols = np.column_stack([filtered(prep, np.sin(phase)), filtered(prep, np.cos(phase))])
+                cols = _sin_cos_filtered(prep, f * prep.y_raw)
             else:
                 phase = 2.0 * np.pi * f * prep.y
                 cols = np.column_stack([np.sin(phase), np.cos(phase)])
@@ -57,6 +61,9 @@ class PositionPeriodic:
             if best is None or cand.rss < best.rss:
                 best = cand
         return best
+
+    def columns_on(self, prep: Prepared, spec: ModelSpec, cand: Candidate, names: tuple[str, ...]):
+        return _sin_cos_filtered(prep, prep.y_raw / cand.value), None
 
     def describe(self, cand: Candidate, coef: dict[str, float], theta: dict[str, float]) -> dict[str, float]:
         s, c = coef["sin"], coef["cos"]
@@ -83,8 +90,7 @@ class TimePeriodic:
 
         def build(f: float, exact: bool) -> Candidate:
             if exact:
-                phase = 2.0 * np.pi * f * prep.t_full
-                cols = np.column_stack([filtered(prep, np.sin(phase)), filtered(prep, np.cos(phase))])
+                cols = _sin_cos_filtered(prep, f * prep.t_full)
             else:
                 phase = 2.0 * np.pi * f * prep.t
                 cols = np.column_stack([np.sin(phase), np.cos(phase)])
@@ -98,6 +104,9 @@ class TimePeriodic:
             if best is None or cand.rss < best.rss:
                 best = cand
         return best
+
+    def columns_on(self, prep: Prepared, spec: ModelSpec, cand: Candidate, names: tuple[str, ...]):
+        return _sin_cos_filtered(prep, cand.value * prep.t_full), None
 
     def describe(self, cand: Candidate, coef: dict[str, float], theta: dict[str, float]) -> dict[str, float]:
         s, c = coef["sin"], coef["cos"]
