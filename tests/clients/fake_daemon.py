@@ -152,6 +152,8 @@ class FakeDaemon:
     def _sample(self) -> TelemetrySample:
         t = self.cycle * PERIOD_S
         flags = SampleFlags.ENABLED if self.enabled else SampleFlags.NONE
+        if self.faults:
+            flags |= SampleFlags.FAULT
         if self._traj is not None:
             t0, planned = self._traj
             if t - t0 >= planned.duration_s:

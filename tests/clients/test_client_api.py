@@ -12,7 +12,7 @@ from arcdrive.protocol.messages import Telemetry
 
 
 def client(endpoint: str, **kw) -> DriveClient:
-    return DriveClient("x", ZenohOptions.resolve([endpoint], env={}), **kw)
+    return DriveClient("x", ZenohOptions.resolve([endpoint], env={}, connect_timeout_s=0.3), **kw)
 
 
 def test_p2p_move_is_accepted_completes_and_is_reported(daemon, endpoint):
@@ -27,7 +27,7 @@ def test_p2p_move_is_accepted_completes_and_is_reported(daemon, endpoint):
     assert report.final_y_d_m == pytest.approx(0.05, abs=1e-12)
     assert report.final_e_m == pytest.approx(1e-6)
     # 0.05 m at 0.5 m/s, 5 m/s²: triangle-free trapezoid, 0.1 s cruise + 0.1 s ramps = 0.2 s
-    assert report.duration_s == pytest.approx(0.2, abs=0.03)
+    assert report.duration_s == pytest.approx(0.2, abs=0.001)
 
 
 def test_rejection_carries_the_typed_reason(daemon, endpoint):

@@ -45,8 +45,16 @@ def test_monitor_saves_an_rrd_that_verifies_and_holds_the_estimates(daemon, endp
     assert series["/position/y"][1].shape == (450, 2)
     assert series["/input/u"][1].shape == (450, 1)
     assert "/ripple/curve" in entities(rrd) and "/events" in entities(rrd)
-    t_r, r = series["/ripple/at_y"]  # from the first estimates on, with the latest Â_r
-    assert len(t_r) > 0 and t_r[0] > t_pub[0]
+    # Â_rᵀS_r(y) of every sample from the first Estimates on, each with the newest Â_r whose
+    # t_s is not after the sample's, whatever order the two keys arrived in
+    t_r, r = series["/ripple/at_y"]
+    y_at = dict(zip(np.round(t_e, 9), series["/position/y"][1][:, 0]))
+    assert np.allclose(t_r, t_e[t_e >= t_pub[0] - 1e-9], rtol=0, atol=1e-9)
+    a_r = np.array([[e.value for e in est.theta if e.name in RIPPLE_NAMES] for est in published])
+    k = np.searchsorted(t_pub, t_r + 1e-9, side="right") - 1
+    y = np.array([y_at[round(t, 9)] for t in t_r])
+    expected = np.einsum("ij,ij->i", ripple_regressor(y), a_r[k])
+    assert np.allclose(r[:, 0], expected, rtol=0, atol=1e-15)
 
 
 def test_ripple_regressor_follows_the_paper_order():

@@ -4,7 +4,7 @@
     --connect ENDPOINT     zenoh endpoint of the daemon or a router; repeatable
                            (default: $ARCDRIVE_CONNECT, else tcp/127.0.0.1:7447)
     --zenoh-config FILE    zenoh JSON5 config as the base layer (default: $ARCDRIVE_ZENOH_CONFIG)
-    --timeout-s T          wait for an answer (event or reply), s
+    --timeout-s T          wait for the connection, and for each answer (event or reply), s
 """
 from __future__ import annotations
 
@@ -36,11 +36,13 @@ def add_connection_args(parser: argparse.ArgumentParser) -> None:
     g.add_argument("--zenoh-config", metavar="FILE", default=None,
                    help="zenoh JSON5 config file (default: $ARCDRIVE_ZENOH_CONFIG)")
     g.add_argument("--timeout-s", type=float, default=REPLY_TIMEOUT_S, metavar="T",
-                   help=f"wait this long for the daemon's answer (default {REPLY_TIMEOUT_S:g})")
+                   help="wait this long to connect and for each answer of the daemon "
+                        f"(default {REPLY_TIMEOUT_S:g})")
 
 
 def client_from_args(args: argparse.Namespace) -> DriveClient:
-    options = ZenohOptions.resolve(args.connect, args.zenoh_config)
+    options = ZenohOptions.resolve(args.connect, args.zenoh_config,
+                                   connect_timeout_s=args.timeout_s)
     return DriveClient(args.axis, options, reply_timeout_s=args.timeout_s)
 
 

@@ -38,6 +38,7 @@ from arcdrive.clients.api.session import ZenohOptions, open_session
 
 REPLY_TIMEOUT_S = 2.0  # default wait for an Event or a query reply
 TELEMETRY_STALE_S = 2.0  # while waiting for completion: no telemetry this long is an error
+CLOCK_AGREEMENT_S = 5.0  # an event t_s this close to the newest sample's is on the loop clock
 _TRAJECTORY_TYPES = keys.KEYS["cmd_trajectory"].types
 _EXPECTED_STREAM = {"telemetry": Telemetry, "estimates": Estimates, "events": Event,
                     "status": Status}
@@ -248,6 +249,11 @@ class DriveClient:
             try:
                 seq, event = self.command(trajectory, timeout_s)
                 t0, y_d0 = watch.snapshot()
+                # zenoh orders messages within a key, not across keys: the event may come
+                # before or after the telemetry of its cycle. Its t_s is loop time: when it is
+                # near the newest sample's, it marks acceptance better than arrival order.
+                if t0 is not None and abs(event.t_s - t0) < CLOCK_AGREEMENT_S:
+                    t0 = event.t_s
                 tracker = CompletionTracker(trajectory, y_d0)
                 limit = (2.0 * tracker.expected_s + 5.0) if wait_timeout_s is None else wait_timeout_s
                 report = watch.until_done(tracker, t0, seq, limit, keys.key_telemetry(self.axis))
@@ -386,6 +392,10 @@ class _Watch:
             if tag == "telemetry":
                 for sample in item.samples:
                     if (t0 is None or sample.t_s > t0) and tracker.feed(sample):
+                        if tracker.faulted:
+                            raise DriveFault(f"the drive faulted during the trajectory (seq {seq}) "
+                                             f"at t = {sample.t_s:.4f} s; see `arcdrive status`, "
+                                             "then clear the fault")
                         return tracker.report(completed=True)
             elif item.kind == EventKind.FAULT_RAISED:
                 raise DriveFault(f"fault raised during the trajectory (seq {seq}): "

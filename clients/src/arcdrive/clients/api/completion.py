@@ -4,7 +4,8 @@ The protocol has no "trajectory finished" event: the loop sets ``SampleFlags.TRA
 while a trajectory runs. A move is complete at the first sample, after the command was
 accepted, whose flag is clear once the flag has been seen set; if it is never seen set (a move
 of zero length, or a daemon that does not set the flag), once the loop time since acceptance
-exceeds the trajectory's own nominal duration.
+exceeds the trajectory's own nominal duration. A sample flagged FAULT ends the wait too, as a
+fault (``faulted``), whether or not the FAULT_RAISED event has arrived yet.
 """
 from __future__ import annotations
 
@@ -65,6 +66,7 @@ class CompletionTracker:
         self._max_abs_e = 0.0
         self._n = 0
         self.done = False
+        self.faulted = False
 
     def feed(self, sample: TelemetrySample) -> bool:
         """Take one sample (in time order); returns ``done``."""
@@ -76,7 +78,9 @@ class CompletionTracker:
         self._last = sample
         self._max_abs_e = max(self._max_abs_e, abs(sample.e_m))
         active = bool(sample.flags & SampleFlags.TRAJECTORY_ACTIVE)
-        if active:
+        if sample.flags & SampleFlags.FAULT:
+            self.faulted = self.done = True
+        elif active:
             self._seen_active = True
         elif self._seen_active or sample.t_s - self._t0 >= self.expected_s:
             self.done = True

@@ -82,6 +82,7 @@ def run(args: argparse.Namespace) -> int:
                     ended = "interrupt"
                 finally:
                     signal.signal(signal.SIGTERM, previous)
+                    sink.close()
             finally:
                 rec.flush()
                 rec.disconnect()

@@ -73,35 +73,40 @@ class Monitor:
         return "interrupt"
 
     def _handle(self, items: list) -> bool:
-        telemetry, estimates = [], []
+        """Hand ``items`` to the sink in arrival order, each run of one kind in one call, so
+        every sample's ripple value uses the Â_r that had arrived before it."""
+        run_kind, run = "", []
         for kind, seq, msg in items:
             if kind in self._seq:
                 jump = self._seq[kind].feed(seq)
                 if jump is not None:
                     if isinstance(jump, Gap):
                         self.gaps.append(jump)
-                    what = "telemetry" if kind == "tel" else "estimates"
-                    self._say(f"{what}: {jump}")
-            if kind == "tel":
-                telemetry.append(msg)
-                self._last_t = msg.samples[-1].t_s
-            elif kind == "est":
-                estimates.append(msg)
-            elif kind == "ev":
+                    self._say(f"{'telemetry' if kind == 'tel' else 'estimates'}: {jump}")
+            if kind == "ev":
                 self._event(msg)
-        done = False
-        if self.samples_max is not None and telemetry:
-            room = self.samples_max - self.sink.samples_logged
-            kept = []
-            for tel in telemetry:
-                if room <= 0:
-                    break
-                kept.append(tel if len(tel.samples) <= room else type(tel)(tel.samples[:room]))
-                room -= len(kept[-1].samples)
-            telemetry, done = kept, room <= 0
-        self.sink.telemetry(telemetry)
-        self.sink.estimates(estimates)
-        return done
+                continue
+            if kind == "tel":
+                if self.samples_max is not None:
+                    room = self.samples_max - self.sink.samples_logged - sum(len(t.samples) for t in run
+                                                                             if run_kind == "tel")
+                    if room <= 0:
+                        break
+                    if len(msg.samples) > room:
+                        msg = type(msg)(msg.samples[:room])
+                self._last_t = msg.samples[-1].t_s
+            if kind != run_kind:
+                self._flush(run_kind, run)
+                run_kind, run = kind, []
+            run.append(msg)
+        self._flush(run_kind, run)
+        return self.samples_max is not None and self.sink.samples_logged >= self.samples_max
+
+    def _flush(self, kind: str, run: list) -> None:
+        if kind == "tel":
+            self.sink.telemetry(run)
+        elif kind == "est":
+            self.sink.estimates(run)
 
     def _event(self, ev: Event) -> None:
         if ev.kind == EventKind.FAULT_RAISED:

@@ -3,16 +3,24 @@
 A per-sample ``rr.log`` costs ~90 µs, more than a 2.5 kHz loop leaves; ``send_columns`` sends a
 whole batch (or several queued batches joined) per entity in one call. The curve of the ripple
 estimate over position changes only with θ̂, so it is logged at most ``curve_rate_hz``.
+
+Zenoh keeps order within a key, not across keys: an Estimates can arrive before or after the
+telemetry of the same instant. So Â_rᵀS_r(y) of a sample is computed once an Estimates at or
+after its time has arrived, with the newest Â_r whose t_s ≤ the sample's t_s (``close()``
+settles the rest with the newest one); samples older than the first Estimates get none.
 """
 from __future__ import annotations
 
+import bisect
 from collections.abc import Sequence
 
 import numpy as np
 import rerun as rr
 
 from arcdrive.protocol.messages import Estimates, Telemetry
-from arcdrive.clients.monitor.ripple import PITCH_M, RIPPLE_NAMES, position_grid, ripple_force
+from arcdrive.clients.monitor.ripple import (
+    PITCH_M, RIPPLE_NAMES, position_grid, ripple_force, ripple_regressor,
+)
 
 TIMELINE = "loop_time"
 PATHS = {
@@ -20,6 +28,7 @@ PATHS = {
     "ripple_curve": "/ripple/curve", "events": "/events", "theta": "/theta/{name}",
 }
 _GREY = [150, 150, 150]
+PENDING_MAX = 25_000  # samples (10 s at 2.5 kHz) held back at most for their Â_r
 
 
 class RerunSink:
@@ -29,7 +38,11 @@ class RerunSink:
                  curve_rate_hz: float = 10.0) -> None:
         self.rec, self.pitch_m = recording, pitch_m
         self._curve_period_s = 1.0 / curve_rate_hz
-        self._a_r: np.ndarray | None = None  # latest Â_r, in RIPPLE_NAMES order
+        self._a_r: np.ndarray | None = None  # newest Â_r (by t_s), in RIPPLE_NAMES order
+        self._hist_t: list[float] = []  # t_s of the Â_r in _hist_a, increasing
+        self._hist_a: list[np.ndarray] = []
+        self._pending: list[np.ndarray] = []  # (n, 2) arrays of [t_s, y] awaiting their Â_r
+        self._t_seen = -np.inf  # newest sample time seen
         self._theta_styled: set[str] = set()
         self._last_curve_t: float | None = None
         self._y_lo = self._y_hi = None
@@ -52,9 +65,9 @@ class RerunSink:
         send(PATHS["e"], time, rr.Scalars.columns(scalars=cols[:, 3]))
         send(PATHS["u"], time, rr.Scalars.columns(scalars=cols[:, 4]))
         send(PATHS["position"], time, rr.Scalars.columns(scalars=cols[:, 1:3]).partition([2] * len(t)))
-        if self._a_r is not None:
-            send(PATHS["ripple_at_y"], time,
-                 rr.Scalars.columns(scalars=ripple_force(self._a_r, y, self.pitch_m)))
+        self._pending.append(cols[:, :2])
+        self._t_seen = max(self._t_seen, float(t[-1]))
+        self._resolve()
         lo, hi = float(y.min()), float(y.max())
         self._y_lo = lo if self._y_lo is None else min(lo, self._y_lo)
         self._y_hi = hi if self._y_hi is None else max(hi, self._y_hi)
@@ -84,11 +97,43 @@ class RerunSink:
             self.rec.send_columns(path, [rr.TimeColumn(TIMELINE, duration=times)],
                                   rr.Scalars.columns(scalars=np.array(rows, dtype=np.float64))
                                   .partition([3] * len(rows)))
-        last = {e.name: e.value for e in items[-1].theta}
-        if all(n in last for n in RIPPLE_NAMES):
-            self._a_r = np.array([last[n] for n in RIPPLE_NAMES])
-            self._maybe_curve(items[-1].t_s)
+        for est in items:
+            values = {e.name: e.value for e in est.theta}
+            if all(n in values for n in RIPPLE_NAMES):
+                k = bisect.bisect_right(self._hist_t, est.t_s)
+                self._hist_t.insert(k, est.t_s)
+                self._hist_a.insert(k, np.array([values[n] for n in RIPPLE_NAMES]))
+        if self._hist_t:
+            self._a_r = self._hist_a[-1]
+            self._maybe_curve(self._hist_t[-1])
+        self._resolve()
         self.estimates_logged += len(items)
+
+    def _resolve(self, final: bool = False) -> None:
+        """Send Â_rᵀS_r(y) for the pending samples whose Â_r is known (all of them if final)."""
+        if not self._pending or not self._hist_t:
+            return
+        ty = np.concatenate(self._pending)
+        settled = np.ones(len(ty), bool) if final else ty[:, 0] <= self._hist_t[-1]
+        if len(ty) > PENDING_MAX:  # Estimates stopped coming: settle with the newest Â_r
+            settled[:] = True
+        self._pending = [ty[~settled]] if not settled.all() else []
+        ty = ty[settled]
+        k = np.searchsorted(np.asarray(self._hist_t), ty[:, 0], side="right") - 1
+        ty, k = ty[k >= 0], k[k >= 0]
+        if len(ty):
+            a = np.stack(self._hist_a)[k]  # (n, 6): each sample's own Â_r
+            force = np.einsum("ij,ij->i", ripple_regressor(ty[:, 1], self.pitch_m), a)
+            self.rec.send_columns(PATHS["ripple_at_y"], [rr.TimeColumn(TIMELINE, duration=ty[:, 0])],
+                                  rr.Scalars.columns(scalars=force))
+        # samples still to come are later than every one seen; pending ones are later still
+        needed = self._pending[0][0, 0] if self._pending else self._t_seen
+        keep = max(bisect.bisect_right(self._hist_t, needed) - 1, 0)
+        del self._hist_t[:keep], self._hist_a[:keep]
+
+    def close(self) -> None:
+        """Settle the samples still waiting for their Â_r; call before the stream ends."""
+        self._resolve(final=True)
 
     def _maybe_curve(self, t_s: float) -> None:
         if self._last_curve_t is not None and t_s - self._last_curve_t < self._curve_period_s:

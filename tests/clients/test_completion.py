@@ -1,0 +1,50 @@
+"""CompletionTracker and the nominal durations, on synthetic samples (sans-IO)."""
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from arcdrive.clients.api.completion import CompletionTracker, nominal_duration_s, p2p_duration_s
+from arcdrive.protocol.enums import SampleFlags as F
+from arcdrive.protocol.messages import Move, MoveSequence, Sinusoid, TelemetrySample
+
+
+def sample(k: int, flags: F, y_d: float = 0.0, e: float = 0.0) -> TelemetrySample:
+    return TelemetrySample(k, k * 0.0004, y_d, y_d + e, e, 0.0, 0.0, flags)
+
+
+def test_p2p_duration_trapezoid_and_triangle():
+    assert p2p_duration_s(0.05, 0.5, 5.0) == pytest.approx(0.2)  # 0.1 cruise + 2 × 0.05 ramps
+    assert p2p_duration_s(-0.01, 1.0, 1.0) == pytest.approx(2 * math.sqrt(0.01))  # triangle
+    assert p2p_duration_s(0.0, 1.0, 1.0) == 0.0
+
+
+def test_nominal_duration_of_each_trajectory():
+    assert nominal_duration_s(Sinusoid(0.05, 4.0, 0.0, 7.5), None) == 7.5
+    seq = MoveSequence((Move(0.05, 0.5, 5.0, 0.1), Move(0.0, 0.5, 5.0, 0.0)))
+    assert nominal_duration_s(seq, 0.0) == pytest.approx(0.2 + 0.1 + 0.2)
+    assert nominal_duration_s(Move(0.05, 0.5, 5.0, 0.3), None) == 0.3  # start unknown: dwell only
+
+
+def test_done_when_the_active_flag_clears_after_being_set():
+    tr = CompletionTracker(Move(0.05, 0.5, 5.0), 0.0)
+    assert not tr.feed(sample(0, F.ENABLED))  # not yet started: not done, 0.2 s not elapsed
+    assert not tr.feed(sample(1, F.ENABLED | F.TRAJECTORY_ACTIVE, e=3e-6))
+    assert not tr.feed(sample(2, F.ENABLED | F.TRAJECTORY_ACTIVE, e=-5e-6))
+    assert tr.feed(sample(3, F.ENABLED, y_d=0.05, e=1e-6))
+    r = tr.report()
+    assert r.completed and r.samples == 4 and r.max_abs_e_m == 5e-6 and r.final_e_m == 1e-6
+    assert r.duration_s == pytest.approx(3 * 0.0004)
+
+
+def test_done_by_elapsed_time_when_the_flag_never_shows():
+    tr = CompletionTracker(Sinusoid(0.01, 1.0, 0.0, 0.002), None)
+    assert not any(tr.feed(sample(k, F.ENABLED)) for k in range(5))  # 0 … 1.6 ms
+    assert tr.feed(sample(5, F.ENABLED))  # 2.0 ms elapsed
+
+
+def test_a_fault_flag_ends_it_as_a_fault():
+    tr = CompletionTracker(Move(0.05, 0.5, 5.0), 0.0)
+    tr.feed(sample(0, F.ENABLED | F.TRAJECTORY_ACTIVE))
+    assert tr.feed(sample(1, F.FAULT)) and tr.faulted
