@@ -48,3 +48,13 @@ def test_a_fault_flag_ends_it_as_a_fault():
     tr = CompletionTracker(Move(0.05, 0.5, 5.0), 0.0)
     tr.feed(sample(0, F.ENABLED | F.TRAJECTORY_ACTIVE))
     assert tr.feed(sample(1, F.FAULT)) and tr.faulted
+
+
+def test_unknown_start_is_taken_from_the_first_sample():
+    # accepted before any telemetry reached the client: the first sample after acceptance
+    # tells where the move starts, so an idle first sample is not mistaken for the end
+    tr = CompletionTracker(Move(0.05, 0.5, 5.0))
+    assert not tr.feed(sample(0, F.ENABLED))
+    assert tr.expected_s == pytest.approx(0.2)
+    assert not tr.feed(sample(1, F.ENABLED | F.TRAJECTORY_ACTIVE))
+    assert tr.feed(sample(2, F.ENABLED, y_d=0.05))

@@ -33,7 +33,9 @@ from arcdrive.protocol.messages import (
     ClearFault, ConfigReply, Disable, EmergencyStop, Enable, ErrorReply, Estimates, Event, Hold,
     Move, MoveSequence, Query, ResetEstimates, SelectLaw, Sinusoid, Status, Stop, Telemetry,
 )
-from arcdrive.clients.api.completion import CompletionTracker, MoveReport, Trajectory
+from arcdrive.clients.api.completion import (
+    CompletionTracker, MoveReport, Trajectory, nominal_duration_s,
+)
 from arcdrive.clients.api.session import ZenohOptions, open_session
 
 REPLY_TIMEOUT_S = 2.0  # default wait for an Event or a query reply
@@ -248,15 +250,14 @@ class DriveClient:
             stop_events = self._listen_events(watch.queue)
             try:
                 seq, event = self.command(trajectory, timeout_s)
-                t0, y_d0 = watch.snapshot()
-                # zenoh orders messages within a key, not across keys: the event may come
-                # before or after the telemetry of its cycle. Its t_s is loop time: when it is
-                # near the newest sample's, it marks acceptance better than arrival order.
-                if t0 is not None and abs(event.t_s - t0) < CLOCK_AGREEMENT_S:
-                    t0 = event.t_s
-                tracker = CompletionTracker(trajectory, y_d0)
-                limit = (2.0 * tracker.expected_s + 5.0) if wait_timeout_s is None else wait_timeout_s
-                report = watch.until_done(tracker, t0, seq, limit, keys.key_telemetry(self.axis))
+                tracker = CompletionTracker(trajectory)
+                limit = wait_timeout_s
+                if limit is None:
+                    _, y_d_now = watch.snapshot()
+                    expected = nominal_duration_s(trajectory, y_d_now if y_d_now is not None
+                                                  else _farthest_start(trajectory))
+                    limit = 2.0 * expected + 5.0
+                report = watch.until_done(tracker, event, seq, limit, keys.key_telemetry(self.axis))
             finally:
                 stop_events()
         return MoveResult(seq, event, report)
@@ -353,6 +354,13 @@ class DriveClient:
         return self.query(QueryTopic.ESTIMATES, timeout_s)  # type: ignore[return-value]
 
 
+def _farthest_start(trajectory: Trajectory) -> float:
+    """For a timeout bound before any telemetry: assume the move starts a metre away."""
+    moves = getattr(trajectory, "moves", (trajectory,))
+    target = getattr(moves[0], "target_m", 0.0)
+    return target - 1.0
+
+
 def _answers(event: Event, type_id: MessageType, seq: int) -> bool:
     return (event.kind in (EventKind.COMMAND_ACCEPTED, EventKind.COMMAND_REJECTED)
             and event.command == type_id and event.command_seq == seq)
@@ -371,11 +379,21 @@ class _Watch:
         self.queue.put(("telemetry", telemetry))
 
     def snapshot(self) -> tuple[float | None, float | None]:
-        """(t_s, y_d) of the newest sample received so far: samples up to it predate acceptance."""
+        """(t_s, y_d) of the newest sample received so far, None before any."""
         return self._latest
 
-    def until_done(self, tracker: CompletionTracker, t0: float | None, seq: int,
+    def until_done(self, tracker: CompletionTracker, accepted: Event, seq: int,
                    limit_s: float, key_expr: str) -> MoveReport:
+        """Feed the tracker the samples after acceptance until it is done.
+
+        Zenoh orders messages within a key, not across keys: the event may arrive before or
+        after the telemetry of its own cycle. Its t_s is loop time, so samples are taken from
+        ``accepted.t_s`` on, whatever their arrival; if that t_s is far from the samples' (not
+        the loop clock), from the newest sample that had arrived with the event.
+        """
+        t_arrived, _ = self.snapshot()
+        t0: float | None = None
+        clock_checked = False
         deadline = time.monotonic() + limit_s
         while True:
             remaining = deadline - time.monotonic()
@@ -390,6 +408,11 @@ class _Watch:
                                            "while waiting for the trajectory to end") from None
                 continue
             if tag == "telemetry":
+                if not clock_checked:
+                    clock_checked = True
+                    first = item.samples[0].t_s if t_arrived is None else t_arrived
+                    t0 = (accepted.t_s if abs(accepted.t_s - first) < CLOCK_AGREEMENT_S
+                          else t_arrived)
                 for sample in item.samples:
                     if (t0 is None or sample.t_s > t0) and tracker.feed(sample):
                         if tracker.faulted:

@@ -58,8 +58,10 @@ class MoveReport:
 class CompletionTracker:
     """Feed it samples after acceptance; ``done`` turns True once the trajectory has ended."""
 
-    def __init__(self, command: Trajectory, y_d_start_m: float | None) -> None:
-        self.expected_s = nominal_duration_s(command, y_d_start_m)
+    def __init__(self, command: Trajectory, y_d_start_m: float | None = None) -> None:
+        """``y_d_start_m``: y_d when the command was accepted; None takes the first sample's."""
+        self._command = command
+        self.expected_s = None if y_d_start_m is None else nominal_duration_s(command, y_d_start_m)
         self._t0: float | None = None
         self._seen_active = False
         self._last: TelemetrySample | None = None
@@ -74,6 +76,8 @@ class CompletionTracker:
             return True
         if self._t0 is None:
             self._t0 = sample.t_s
+            if self.expected_s is None:
+                self.expected_s = nominal_duration_s(self._command, sample.y_d_m)
         self._n += 1
         self._last = sample
         self._max_abs_e = max(self._max_abs_e, abs(sample.e_m))
