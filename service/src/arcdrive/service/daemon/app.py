@@ -10,6 +10,7 @@ telemetry is flushed to the recorders, then the publisher, the links and the ses
 from __future__ import annotations
 
 import logging
+import sys
 import threading
 from typing import Any
 
@@ -60,6 +61,9 @@ class Daemon:
 
     def _start(self) -> None:
         cfg = self.cfg
+        # process-wide: a busy thread (publisher, zenoh callbacks) hands the GIL to the loop
+        # within this time instead of Python's default 5 ms
+        sys.setswitchinterval(cfg.loop.gil_switch_s)
         self.session = open_session(cfg.zenoh)
         for a in cfg.axes:
             link = self._links_in.get(a.name) or open_drive(a, session=self.session,

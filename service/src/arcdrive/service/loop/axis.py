@@ -43,6 +43,7 @@ class AxisCore:
         self.saturated_cycles = 0
         self.events: list[m.Event] = []       # drained by the runner
         self._prev_cw = 0
+        self._y_prev: float | None = None
         self._reset_left = 0
         self._last_sample: m.TelemetrySample | None = None
 
@@ -148,6 +149,10 @@ class AxisCore:
             if self.armed:
                 self.missed += 1
                 flags |= F.FEEDBACK_STALE
+                if self.y_m is not None and self._y_prev is not None:
+                    # the law differences y over one T_s: hand it the position extrapolated
+                    # with the last measured velocity, not a frozen one (a false stop)
+                    self.y_m, self._y_prev = 2.0 * self.y_m - self._y_prev, self.y_m
                 if self.missed >= self.cfg.safety.watchdog_cycles:
                     self.raise_fault(Fault.FEEDBACK_WATCHDOG, t_s,
                                      f"no drive feedback for {self.missed} cycles")
@@ -195,7 +200,7 @@ class AxisCore:
         except DecodeError as err:
             self.raise_fault(Fault.DRIVE_FAULT, t_s, str(err))
             return
-        self.y_m = fb.y_m
+        self._y_prev, self.y_m = self.y_m, fb.y_m
         if self.drive_state not in (DriveState.FAULT, DriveState.FAULT_REACTION_ACTIVE):
             self._reset_left = 0
         elif self._reset_left <= 0:

@@ -87,7 +87,7 @@ class ControlLoop:
         return self.stats.report()
 
     def _cycle(self, n: int) -> None:
-        timeout = self.cfg.lockstep_timeout_s if self.lockstep else 0.0
+        timeout = self.cfg.lockstep_timeout_s if self.lockstep else self.cfg.feedback_wait_s
         for slot in self.axes:
             core = slot.core
             fb = None

@@ -1,0 +1,73 @@
+"""The CAN rig shared by the in-process test and the private-namespace run: the twin as a
+virtual CiA 402 drive and the daemon's CAN link on one python-can bus, a sinusoid in lockstep.
+
+Run as a script (inside ``unshare -n``) it prints one JSON line with the results.
+"""
+from __future__ import annotations
+
+import json
+import sys
+import threading
+
+import can
+import numpy as np
+
+from arcdrive.protocol import messages as m
+from arcdrive.protocol.enums import DriveState
+from arcdrive.protocol.enums import SampleFlags as F
+from arcdrive.service.config import load_config
+from arcdrive.service.daemon.app import Daemon
+from arcdrive.service.metrics import indices
+from arcdrive.service.streaming.publisher import MemorySink
+from arcdrive.twin import Stage
+from arcdrive.twin.node.can_node import CanTwinNode
+from arcdrive.twin.node.drive import VirtualDrive
+
+
+class WalkingDrive(VirtualDrive):
+    """The twin's drive, remembering every state it passed through."""
+
+    def __init__(self, stage):
+        super().__init__(stage)
+        self.walk = [self.state]
+
+    def command(self, cmd):
+        super().command(cmd)
+        if self.state is not self.walk[-1]:
+            self.walk.append(self.state)
+
+
+def run(interface: str, channel: str, port: int | None, duration_s: float, zenoh_port: int,
+        clock: str = "lockstep", sdo_check=None) -> dict:
+    extra = {"port": port} if port is not None else {}
+    drive_cfg = {"backend": "can", "interface": interface, "channel": channel, **extra}
+    cfg = load_config({"loop": {"clock": clock},
+                       "zenoh": {"listen": [f"tcp/127.0.0.1:{zenoh_port}"]},
+                       "stream": {"queue_size": 100000}, "axes": {"x": {"drive": drive_cfg}}})
+    drive = WalkingDrive(Stage())
+    sink = MemorySink()
+    n = round(duration_s / cfg.loop.period_s)
+    with CanTwinNode(can.Bus(interface=interface, channel=channel, **extra), drive, 1) as node:
+        d = Daemon(cfg, sinks=[sink]).start()
+        try:
+            d.submit("x", m.Enable(), 1)
+            d.submit("x", m.Sinusoid(0.05, 4.0, 0.0, duration_s), 2)
+            done = sink.wait_for(lambda s: sum(1 for t in s.of("telemetry") for x in t.samples
+                                               if x.flags & F.TRAJECTORY_ACTIVE) >= n, 120)
+            sdo = sdo_check() if sdo_check is not None else None
+        finally:
+            report = d.stop()
+        run_ = [x for t in sink.of("telemetry") for x in t.samples
+                if x.flags & F.TRAJECTORY_ACTIVE][:n]
+        idx = indices(np.array([x.t_s for x in run_]), np.array([x.e_m for x in run_]),
+                      np.array([x.u_v for x in run_])).as_dict() if len(run_) > 2 else None
+        return {"done": done, "walk": [s.name for s in drive.walk], "indices": idx,
+                "final_state": drive.state.name, "last_u_V": drive.last_applied_V,
+                "syncs": node.syncs, "rate_hz": report.rate_hz, "sdo": sdo}
+
+
+if __name__ == "__main__":
+    port, zport = int(sys.argv[1]), int(sys.argv[2])
+    result = run("udp_multicast", "239.74.163.2", port, float(sys.argv[3]), zport)
+    assert DriveState.OPERATION_ENABLED.name in result["walk"]
+    print(json.dumps(result))

@@ -1,0 +1,92 @@
+"""Daemon + CAN (the protocol's raw CiA 402 frames) + the twin as a virtual drive."""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import canopen
+import pytest
+
+from arcdrive.clients.compose.simulate import run_closed_loop
+from arcdrive.protocol.can import cia402
+from arcdrive.protocol.can.files import eds_path
+from arcdrive.protocol.enums import DriveState
+from arcdrive.service.law import Controller, make_law
+from arcdrive.service.trajectory import Sine
+from arcdrive.twin import Stage
+
+from can_rig import run
+
+WALK = ["SWITCH_ON_DISABLED", "READY_TO_SWITCH_ON", "SWITCHED_ON", "OPERATION_ENABLED"]
+HERE = Path(__file__).resolve().parent
+
+
+def reference(duration_s):
+    return run_closed_loop(Controller(make_law("DCARC1")), Stage(),
+                           Sine(duration_s=duration_s)).indices().as_dict()
+
+
+def check(result, duration_s):
+    assert result["done"], result
+    assert result["walk"][:4] == WALK
+    assert result["final_state"] == "SWITCH_ON_DISABLED" and result["last_u_V"] == 0.0
+    ref = reference(duration_s)
+    for key in ("e_M_um", "L2e_um", "L2u_V", "c_u"):
+        assert result["indices"][key] == pytest.approx(ref[key], rel=0.05), key
+
+
+@pytest.mark.slow
+def test_virtual_bus_state_machine_sdo_and_sinusoid():
+    channel = "arcdrive-test-can-1"
+    net = canopen.Network()
+    net.connect(interface="virtual", channel=channel)
+    try:
+        remote = net.add_node(1, str(eds_path()))
+
+        def sdo_check():
+            return {"statusword": int.from_bytes(remote.sdo.upload(0x6041, 0), "little"),
+                    "position": int.from_bytes(remote.sdo.upload(0x6064, 0), "little",
+                                               signed=True),
+                    "mode": int.from_bytes(remote.sdo.upload(0x6060, 0), "little")}
+
+        result = run("virtual", channel, None, 2.0, 17430, sdo_check=sdo_check)
+    finally:
+        net.disconnect()
+    check(result, 2.0)
+    sdo = result["sdo"]
+    assert cia402.state_of(sdo["statusword"]) is DriveState.OPERATION_ENABLED
+    assert sdo["mode"] == cia402.MODES_OF_OPERATION_CST and abs(sdo["position"]) <= 50_000
+
+
+def _unshare_ok() -> str | None:
+    if shutil.which("unshare") is None or shutil.which("ip") is None:
+        return "unshare or ip is not installed"
+    r = subprocess.run(["unshare", "-n", "true"], capture_output=True)
+    return None if r.returncode == 0 else f"unshare -n is not permitted: {r.stderr.decode().strip()}"
+
+
+@pytest.mark.slow
+@pytest.mark.netns
+def test_udp_multicast_in_a_private_namespace():
+    reason = _unshare_ok()
+    if reason:
+        pytest.skip(reason)
+    setup = ("ip link set lo up && ip link set lo multicast on && "
+             "ip route add 224.0.0.0/4 dev lo && exec \"$0\" \"$@\"")
+    env = dict(os.environ, PYTHONPATH=str(HERE) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    proc = subprocess.Popen(["unshare", "-n", "sh", "-c", setup, sys.executable,
+                             str(HERE / "can_rig.py"), "43100", "17431", "2.0"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
+                            start_new_session=True)
+    try:
+        out, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, 9)
+            proc.communicate()
+    assert proc.returncode == 0, err.decode()[-2000:]
+    check(json.loads(out.decode().strip().splitlines()[-1]), 2.0)
