@@ -65,7 +65,8 @@ def test_status_timeout_is_a_transport_timeout(daemon, endpoint):
 
 
 def test_no_daemon_is_a_transport_error(port):
-    with pytest.raises(TransportError, match="arcdrive serve"):
+    with pytest.raises(TransportError, match=rf"cannot reach a zenoh peer at tcp/127.0.0.1:{port}:.*"
+                                             r"Is `arcdrive serve` running"):
         with client(f"tcp/127.0.0.1:{port}"):
             pass
 

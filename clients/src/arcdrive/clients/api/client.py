@@ -24,9 +24,9 @@ import zenoh
 
 from arcdrive.protocol import keys
 from arcdrive.protocol.codec import decode, encode, message_type
-from arcdrive.protocol.enums import ControlLaw, EventKind, Fault, MessageType, QueryTopic
+from arcdrive.protocol.enums import ControlLaw, EventKind, MessageType, QueryTopic
 from arcdrive.protocol.errors import (
-    CommandRejected, DecodeError, DriveFault, TransportError, TransportTimeout,
+    CommandRejected, DecodeError, TransportError, TransportTimeout,
 )
 from arcdrive.protocol.header import SEQ_MAX
 from arcdrive.protocol.messages import (
@@ -37,10 +37,10 @@ from arcdrive.clients.api.completion import (
     CompletionTracker, MoveReport, Trajectory, nominal_duration_s,
 )
 from arcdrive.clients.api.session import ZenohOptions, open_session
+from arcdrive.clients.api.streams import Matched, Subscription
+from arcdrive.clients.api.watch import Watch
 
 REPLY_TIMEOUT_S = 2.0  # default wait for an Event or a query reply
-TELEMETRY_STALE_S = 2.0  # while waiting for completion: no telemetry this long is an error
-CLOCK_AGREEMENT_S = 5.0  # an event t_s this close to the newest sample's is on the loop clock
 _TRAJECTORY_TYPES = keys.KEYS["cmd_trajectory"].types
 _EXPECTED_STREAM = {"telemetry": Telemetry, "estimates": Estimates, "events": Event,
                     "status": Status}
@@ -55,63 +55,6 @@ class MoveResult:
     report: MoveReport | None = None  # None unless waited for
 
 
-class Subscription:
-    """A decoded stream: ``callback(seq, message)`` on zenoh's thread. Close it, or use ``with``.
-
-    Payloads that do not decode, or decode to a message not of this stream, are counted in
-    ``rejected`` (the latest error kept in ``last_error``), never passed on. An exception the
-    callback raises is kept in ``callback_error`` and does not stop the stream.
-    """
-
-    def __init__(self, session: zenoh.Session, key_expr: str, expected: type,
-                 callback: Callable[[int, Any], None]) -> None:
-        self.key_expr, self.rejected = key_expr, 0
-        self.last_error: DecodeError | None = None
-        self.callback_error: BaseException | None = None
-        self._expected, self._callback = expected, callback
-        self._sub = session.declare_subscriber(key_expr, self._on_sample)
-
-    def _on_sample(self, sample: zenoh.Sample) -> None:
-        try:
-            env = decode(sample.payload.to_bytes())
-            if not isinstance(env.message, self._expected):
-                raise DecodeError(f"{type(env.message).__name__} on {self.key_expr}, where only "
-                                  f"{self._expected.__name__} is published")
-        except DecodeError as err:
-            self.rejected += 1
-            self.last_error = err
-            return
-        try:
-            self._callback(env.seq, env.message)
-        except Exception as err:  # a broken consumer must not kill zenoh's thread
-            self.callback_error = err
-
-    def close(self) -> None:
-        self._sub.undeclare()
-
-    def __enter__(self) -> Subscription:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
-
-
-class _Matched:
-    """Whether the daemon's end of a publisher/querier exists, as an Event to wait on."""
-
-    def __init__(self, entity: zenoh.Publisher | zenoh.Querier) -> None:
-        self.event = threading.Event()
-        self._listener = entity.declare_matching_listener(self._on_status)
-        if entity.matching_status.matching:
-            self.event.set()
-
-    def _on_status(self, status: zenoh.MatchingStatus) -> None:
-        (self.event.set if status.matching else self.event.clear)()
-
-    def close(self) -> None:
-        self._listener.undeclare()
-
-
 class DriveClient:
     """A remote client of one axis of ``arcdrive serve``. Use it as a context manager."""
 
@@ -122,7 +65,7 @@ class DriveClient:
         self._options = zenoh_options or ZenohOptions.resolve()
         self._session: zenoh.Session | None = None
         self._closers: list[Callable[[], None]] = []
-        self._publishers: dict[str, tuple[zenoh.Publisher, _Matched]] = {}
+        self._publishers: dict[str, tuple[zenoh.Publisher, Matched]] = {}
         self._seq = {name: secrets.randbelow(SEQ_MAX + 1) for name in ("cmd_trajectory",
                                                                        "cmd_control", "query")}
         self._lock = threading.Lock()
@@ -136,11 +79,11 @@ class DriveClient:
             self._closers.append(events.close)
             for name in ("cmd_trajectory", "cmd_control"):
                 pub = self._session.declare_publisher(keys.key(name, self.axis))
-                matched = _Matched(pub)
+                matched = Matched(pub)
                 self._closers += [pub.undeclare, matched.close]
                 self._publishers[name] = (pub, matched)
             self._querier = self._session.declare_querier(keys.key_query(self.axis))
-            self._querier_matched = _Matched(self._querier)
+            self._querier_matched = Matched(self._querier)
             self._closers += [self._querier.undeclare, self._querier_matched.close]
         except BaseException:
             self.close()
@@ -245,7 +188,7 @@ class DriveClient:
         if not wait:
             seq, event = self.command(trajectory, timeout_s)
             return MoveResult(seq, event)
-        watch = _Watch()
+        watch = Watch()
         with self.subscribe_telemetry(watch.on_telemetry):
             stop_events = self._listen_events(watch.queue)
             try:
@@ -364,65 +307,3 @@ def _farthest_start(trajectory: Trajectory) -> float:
 def _answers(event: Event, type_id: MessageType, seq: int) -> bool:
     return (event.kind in (EventKind.COMMAND_ACCEPTED, EventKind.COMMAND_REJECTED)
             and event.command == type_id and event.command_seq == seq)
-
-
-class _Watch:
-    """Telemetry and events of one waited-for move, merged in one queue in arrival order."""
-
-    def __init__(self) -> None:
-        self.queue: queue.Queue = queue.Queue()
-        self._latest: tuple[float | None, float | None] = (None, None)
-
-    def on_telemetry(self, seq: int, telemetry: Telemetry) -> None:
-        last = telemetry.samples[-1]
-        self._latest = (last.t_s, last.y_d_m)
-        self.queue.put(("telemetry", telemetry))
-
-    def snapshot(self) -> tuple[float | None, float | None]:
-        """(t_s, y_d) of the newest sample received so far, None before any."""
-        return self._latest
-
-    def until_done(self, tracker: CompletionTracker, accepted: Event, seq: int,
-                   limit_s: float, key_expr: str) -> MoveReport:
-        """Feed the tracker the samples after acceptance until it is done.
-
-        Zenoh orders messages within a key, not across keys: the event may arrive before or
-        after the telemetry of its own cycle. Its t_s is loop time, so samples are taken from
-        ``accepted.t_s`` on, whatever their arrival; if that t_s is far from the samples' (not
-        the loop clock), from the newest sample that had arrived with the event.
-        """
-        t_arrived, _ = self.snapshot()
-        t0: float | None = None
-        clock_checked = False
-        deadline = time.monotonic() + limit_s
-        while True:
-            remaining = deadline - time.monotonic()
-            if remaining <= 0:
-                raise TransportTimeout(f"the trajectory (seq {seq}) had not ended after "
-                                       f"{limit_s:g} s; raise --wait-timeout-s if it is that long")
-            try:
-                tag, item = self.queue.get(timeout=min(remaining, TELEMETRY_STALE_S))
-            except queue.Empty:
-                if remaining > TELEMETRY_STALE_S:
-                    raise TransportTimeout(f"no telemetry on {key_expr} for {TELEMETRY_STALE_S:g} s "
-                                           "while waiting for the trajectory to end") from None
-                continue
-            if tag == "telemetry":
-                if not clock_checked:
-                    clock_checked = True
-                    first = item.samples[0].t_s if t_arrived is None else t_arrived
-                    t0 = (accepted.t_s if abs(accepted.t_s - first) < CLOCK_AGREEMENT_S
-                          else t_arrived)
-                for sample in item.samples:
-                    if (t0 is None or sample.t_s > t0) and tracker.feed(sample):
-                        if tracker.faulted:
-                            raise DriveFault(f"the drive faulted during the trajectory (seq {seq}) "
-                                             f"at t = {sample.t_s:.4f} s; see `arcdrive status`, "
-                                             "then clear the fault")
-                        return tracker.report(completed=True)
-            elif item.kind == EventKind.FAULT_RAISED:
-                raise DriveFault(f"fault raised during the trajectory (seq {seq}): "
-                                 f"{Fault(item.faults)!r}" + (f": {item.text}" if item.text else ""))
-            elif (item.kind == EventKind.COMMAND_ACCEPTED and item.command in _TRAJECTORY_TYPES
-                  and item.command_seq != seq):
-                return tracker.report(completed=False)

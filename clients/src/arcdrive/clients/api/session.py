@@ -84,8 +84,9 @@ def open_session(options: ZenohOptions) -> zenoh.Session:
         return zenoh.open(config)
     except zenoh.ZError as err:
         try:
-            where = ", ".join(config.get_json("connect/endpoints")) or "no endpoint"
-        except (zenoh.ZError, TypeError):
+            where = ", ".join(json.loads(config.get_json("connect/endpoints"))) or "no endpoint"
+        except (zenoh.ZError, TypeError, ValueError):
             where = "the configured endpoints"
-        raise TransportError(f"cannot reach a zenoh peer at {where}: {err}. Is `arcdrive serve` "
+        raise TransportError(f"cannot reach a zenoh peer at {where}: {str(err).rstrip('. ')}. "
+                             "Is `arcdrive serve` "
                              "running there? Pass its endpoint with --connect tcp/HOST:PORT") from err

@@ -1,0 +1,77 @@
+"""Waiting for a commanded trajectory to end: telemetry and events merged in one queue."""
+from __future__ import annotations
+
+import queue
+import time
+
+from arcdrive.protocol import keys
+from arcdrive.protocol.enums import EventKind, Fault
+from arcdrive.protocol.errors import DriveFault, TransportTimeout
+from arcdrive.protocol.messages import Event, Telemetry
+from arcdrive.clients.api.completion import CompletionTracker, MoveReport
+
+TELEMETRY_STALE_S = 2.0  # while waiting for completion: no telemetry this long is an error
+CLOCK_AGREEMENT_S = 5.0  # an event t_s this close to the samples' is on the loop clock
+_TRAJECTORY_TYPES = keys.KEYS["cmd_trajectory"].types
+
+
+class Watch:
+    """Telemetry and events of one waited-for move, merged in one queue in arrival order."""
+
+    def __init__(self) -> None:
+        self.queue: queue.Queue = queue.Queue()
+        self._latest: tuple[float | None, float | None] = (None, None)
+
+    def on_telemetry(self, seq: int, telemetry: Telemetry) -> None:
+        last = telemetry.samples[-1]
+        self._latest = (last.t_s, last.y_d_m)
+        self.queue.put(("telemetry", telemetry))
+
+    def snapshot(self) -> tuple[float | None, float | None]:
+        """(t_s, y_d) of the newest sample received so far, None before any."""
+        return self._latest
+
+    def until_done(self, tracker: CompletionTracker, accepted: Event, seq: int,
+                   limit_s: float, key_expr: str) -> MoveReport:
+        """Feed the tracker the samples after acceptance until it is done.
+
+        Zenoh orders messages within a key, not across keys: the event may arrive before or
+        after the telemetry of its own cycle. Its t_s is loop time, so samples are taken from
+        ``accepted.t_s`` on, whatever their arrival; if that t_s is far from the samples' (not
+        the loop clock), from the newest sample that had arrived with the event.
+        """
+        t_arrived, _ = self.snapshot()
+        t0: float | None = None
+        clock_checked = False
+        deadline = time.monotonic() + limit_s
+        while True:
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                raise TransportTimeout(f"the trajectory (seq {seq}) had not ended after "
+                                       f"{limit_s:g} s; raise --wait-timeout-s if it is that long")
+            try:
+                tag, item = self.queue.get(timeout=min(remaining, TELEMETRY_STALE_S))
+            except queue.Empty:
+                if remaining > TELEMETRY_STALE_S:
+                    raise TransportTimeout(f"no telemetry on {key_expr} for {TELEMETRY_STALE_S:g} s "
+                                           "while waiting for the trajectory to end") from None
+                continue
+            if tag == "telemetry":
+                if not clock_checked:
+                    clock_checked = True
+                    first = item.samples[0].t_s if t_arrived is None else t_arrived
+                    t0 = (accepted.t_s if abs(accepted.t_s - first) < CLOCK_AGREEMENT_S
+                          else t_arrived)
+                for sample in item.samples:
+                    if (t0 is None or sample.t_s > t0) and tracker.feed(sample):
+                        if tracker.faulted:
+                            raise DriveFault(f"the drive faulted during the trajectory (seq {seq}) "
+                                             f"at t = {sample.t_s:.4f} s; see `arcdrive status`, "
+                                             "then clear the fault")
+                        return tracker.report(completed=True)
+            elif item.kind == EventKind.FAULT_RAISED:
+                raise DriveFault(f"fault raised during the trajectory (seq {seq}): "
+                                 f"{Fault(item.faults)!r}" + (f": {item.text}" if item.text else ""))
+            elif (item.kind == EventKind.COMMAND_ACCEPTED and item.command in _TRAJECTORY_TYPES
+                  and item.command_seq != seq):
+                return tracker.report(completed=False)
