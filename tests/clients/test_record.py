@@ -82,3 +82,26 @@ def test_seq_tracker(seqs, expected):
     tracker = SeqTracker()
     found = [r for r in map(tracker.feed, seqs) if r is not None]
     assert found == expected
+
+
+def test_record_sigterm_ends_with_the_summary(daemon, endpoint, tmp_path):
+    out = tmp_path / "term.csv"
+    with CliProcess("record", "--out", str(out), "--progress", "--connect", endpoint) as cli:
+        daemon.wait_for_telemetry_subscriber(estimates=True)
+        daemon.publish_batches(3)
+        cli.wait_line("batch seq 2 on disk, 150 samples")
+        cli.proc.terminate()  # SIGTERM, by pid
+        assert cli.wait(30) == 0, cli.lines
+    assert "recorded 150 samples in 3 batches" in "\n".join(cli.lines["stdout"])
+    summary = json.loads((tmp_path / "term.summary.json").read_text())
+    assert summary["ended_by"] == "interrupt" and summary["gaps"] == []
+
+
+def test_record_duration_stops_by_wall_time(daemon, endpoint, tmp_path):
+    daemon.start_loop()
+    with CliProcess("record", "--out", str(tmp_path / "d.csv"), "--duration-s", "0.5",
+                    "--connect", endpoint) as cli:
+        assert cli.wait(30) == 0, cli.lines
+    text = "\n".join(cli.lines["stdout"])
+    assert "ended by duration" in text and "gaps: 0" in text
+    assert len(read_csv(tmp_path / "d.csv")["t_s"]) > 0

@@ -49,7 +49,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def open_recording(args: argparse.Namespace) -> rr.RecordingStream:
-    rec = rr.RecordingStream(APPLICATION_ID, recording_id=f"{APPLICATION_ID}_{args.axis}")
+    rec = rr.RecordingStream(APPLICATION_ID)  # a fresh recording id per run
     blueprint = build_blueprint()
     try:
         if args.save:
