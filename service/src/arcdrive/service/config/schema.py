@@ -22,7 +22,7 @@ class LoopConfig:
     cpu: int | None = None                # pin the loop thread to this CPU (os.sched_setaffinity)
     fifo_priority: int | None = None      # SCHED_FIFO priority 1-99 when permitted, else a log line
     spin_s: float = 0.0                   # busy-wait this long before each deadline (0 = pure sleep)
-    feedback_wait_s: float = 0.2e-3       # realtime: wait this long for late feedback before
+    feedback_wait_s: float = 0.0       # realtime: wait this long for late feedback before
                                           # counting the cycle as missed (the watchdog's unit)
     gil_switch_s: float = 1e-4            # sys.setswitchinterval: how long another thread may
                                           # hold the GIL before the loop thread gets it

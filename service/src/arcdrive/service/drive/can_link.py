@@ -29,8 +29,9 @@ class CanDrive(DriveLink):
         self.node_id = node_id
         self._tpdo = frames.tpdo1_id(node_id)
         self._rpdo = frames.rpdo1_id(node_id)
-        self.bus = bus or open_bus(interface, channel, port,
-                                   can_filters=[{"can_id": self._tpdo, "can_mask": 0x7FF}])
+        # no bus filters: python-can's recv(timeout=0) gives up on the first frame a filter
+        # drops (udp_multicast loops our own RPDO/SYNC back), hiding a TPDO queued behind it
+        self.bus = bus or open_bus(interface, channel, port)
         self._sync = can.Message(arbitration_id=frames.SYNC_COB_ID, data=b"", is_extended_id=False)
         self.malformed = 0
         self._closed = False

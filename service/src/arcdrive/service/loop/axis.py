@@ -149,7 +149,8 @@ class AxisCore:
             if self.armed:
                 self.missed += 1
                 flags |= F.FEEDBACK_STALE
-                if self.y_m is not None and self._y_prev is not None:
+                if self.closed and self._y_prev is not None and \
+                        self.missed < self.cfg.safety.watchdog_cycles:
                     # the law differences y over one T_s: hand it the position extrapolated
                     # with the last measured velocity, not a frozen one (a false stop)
                     self.y_m, self._y_prev = 2.0 * self.y_m - self._y_prev, self.y_m

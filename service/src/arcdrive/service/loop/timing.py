@@ -54,6 +54,10 @@ class TimingReport:
 class TimingStats:
     def __init__(self, period_s: float) -> None:
         self.period_s = period_s
+        self.reset()
+
+    def reset(self) -> None:
+        """Start counting afresh (a benchmark measuring the steady state only)."""
         self.cycles = self.overruns = self.skipped = self.missed_feedback = 0
         self.first_s: float | None = None
         self.last_s: float | None = None

@@ -4,7 +4,8 @@ effects: see ``arcdrive.twin.config``) plus a [node] table saying how it is serv
     [node]
     axis = "x"                     # the protocol's <axis>
     transport = "zenoh"            # or "can"
-    clock = "lockstep"             # zenoh: "lockstep" (one T_s per command) or "realtime"
+    clock = "lockstep"             # "lockstep": one T_s per command / SYNC; "realtime": zenoh
+                                   # runs its own clock (ZOH), CAN holds through late SYNCs
     x0_m = 0.0                     # initial position
     [node.zenoh]
     mode = "peer"
@@ -137,7 +138,7 @@ def serve(params: StageParams, effects: Effects, node: NodeConfig, stop: threadi
         from arcdrive.twin.node.can_node import CanTwinNode
         extra = {"port": node.can_port} if node.can_port is not None else {}
         with CanTwinNode(can.Bus(interface=node.can_interface, channel=node.can_channel, **extra),
-                         drive, node.node_id):
+                         drive, node.node_id, realtime=node.clock == "realtime"):
             if ready is not None:
                 ready.set()
             stop.wait()

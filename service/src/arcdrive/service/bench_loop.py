@@ -1,0 +1,125 @@
+"""Loop benchmark: the real-time loop at 2.5 kHz against a twin in another process, and the
+lockstep cycle rate, over zenoh (loopback) or CAN (udp_multicast inside a private network
+namespace, never on the host's interfaces).
+
+    run(60.0, "zenoh") -> {"realtime": {...rate, jitter, overruns...}, "lockstep": {...}}
+
+The twin is started as ``arcdrive twin`` in a subprocess (this module never imports the twin),
+the axis is enabled and follows the paper's sinusoid for the whole run, so the law is loaded.
+``python -m arcdrive.service.bench_loop DURATION TRANSPORT`` prints the dict as JSON.
+"""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from arcdrive.protocol import messages as m
+from arcdrive.protocol.errors import TransportError
+from arcdrive.service.config import load_config
+from arcdrive.service.daemon.app import Daemon
+
+ZENOH_PORT = 17490
+CAN_PORT = 43190
+GROUP = "239.74.163.2"
+NETNS_SETUP = ("ip link set lo up && ip link set lo multicast on && "
+               "ip route add 224.0.0.0/4 dev lo && exec \"$0\" \"$@\"")
+
+
+def _twin(tmp: Path, transport: str, clock: str) -> subprocess.Popen:
+    node = (f'[node]\naxis = "x"\ntransport = "zenoh"\nclock = "{clock}"\n'
+            f'[node.zenoh]\nconnect = ["tcp/127.0.0.1:{ZENOH_PORT}"]\n') if transport == "zenoh" \
+        else (f'[node]\naxis = "x"\ntransport = "can"\nclock = "{clock}"\n[node.can]\ninterface = "udp_multicast"\n'
+              f'channel = "{GROUP}"\nport = {CAN_PORT}\n')
+    (tmp / "twin.toml").write_text(node)
+    p = subprocess.Popen([sys.executable, "-m", "arcdrive.clients.cli", "twin", "--config",
+                          str(tmp / "twin.toml")], stderr=subprocess.PIPE, start_new_session=True)
+    line = p.stderr.readline().decode()
+    if "ready" not in line:
+        os.killpg(p.pid, signal.SIGKILL)
+        raise TransportError(f"the twin did not start: {line}")
+    return p
+
+
+def _measure(transport: str, clock: str, duration_s: float, twin_clock: str,
+             cpu: int | None, fifo_priority: int | None) -> dict:
+    drive = {"backend": "zenoh"} if transport == "zenoh" else {
+        "backend": "can", "interface": "udp_multicast", "channel": GROUP, "port": CAN_PORT}
+    rt = {k: v for k, v in (("cpu", cpu), ("fifo_priority", fifo_priority)) if v is not None}
+    cfg = load_config({"loop": {"clock": clock, **rt},
+                       "zenoh": {"listen": [f"tcp/127.0.0.1:{ZENOH_PORT}"]},
+                       "axes": {"x": {"drive": drive, "safety": {"watchdog_cycles": 10000}}}})
+    with tempfile.TemporaryDirectory() as tmp:
+        d = Daemon(cfg).start()
+        twin = None
+        try:
+            twin = _twin(Path(tmp), transport, twin_clock)
+            d.submit("x", m.Enable())
+            d.submit("x", m.Sinusoid(0.05, 4.0, 0.0, duration_s + 10.0))
+            time.sleep(0.5)                                    # connect, enable, settle
+            d.loop.stats.reset()                               # measure the steady state only
+            n0 = d.loop.n
+            time.sleep(duration_s)
+            report, missed, n = d.loop.stats.report(), d.loop.stats.missed_feedback, d.loop.n - n0
+        finally:
+            d.stop()
+            if twin is not None:
+                os.killpg(twin.pid, signal.SIGTERM)
+                twin.wait(10)
+    out = {"cycles": report.cycles, "rate_hz": round(report.rate_hz, 1),
+           "missed_feedback_fraction": round(missed / max(report.cycles, 1), 5),
+           "faults": int(d.core("x").faults)}
+    if clock == "realtime":
+        out.update(jitter_p50_us=round(report.jitter_p50_s * 1e6, 1),
+                   jitter_p99_us=round(report.jitter_p99_s * 1e6, 1),
+                   jitter_max_us=round(report.jitter_max_s * 1e6, 1),
+                   overrun_fraction=round(report.overrun_fraction, 5), skipped=report.skipped)
+    else:
+        out["rate_hz"] = round(n / duration_s, 1)
+    return out
+
+
+def _in_netns(duration_s: float, twin_clock: str, cpu: int | None,
+              fifo_priority: int | None) -> dict:
+    if shutil.which("unshare") is None:
+        raise TransportError("the CAN benchmark needs unshare -n (udp_multicast stays off the "
+                             "host's interfaces); unshare is not installed")
+    r = subprocess.run(["unshare", "-n", "sh", "-c", NETNS_SETUP, sys.executable, "-m",
+                        "arcdrive.service.bench_loop", str(duration_s), "can-inside", twin_clock,
+                        str(cpu), str(fifo_priority)],
+                       capture_output=True, timeout=4 * duration_s + 120)
+    if r.returncode != 0:
+        raise TransportError(f"CAN benchmark in a private namespace failed: {r.stderr.decode()[-800:]}")
+    return json.loads(r.stdout.decode().strip().splitlines()[-1])
+
+
+def run(duration_s: float, transport: str, twin_clock: str = "realtime", cpu: int | None = 1,
+        fifo_priority: int | None = 50) -> dict:
+    """Real-time loop statistics over ``duration_s`` and the lockstep cycle rate (≤ 10 s).
+
+    ``cpu`` / ``fifo_priority`` pin the loop thread and ask for SCHED_FIFO (each falls back with
+    a log line where not permitted; None leaves it alone)."""
+    if transport == "can":
+        return _in_netns(duration_s, twin_clock, cpu, fifo_priority)
+    kind = "can" if transport == "can-inside" else "zenoh"
+    if kind == "zenoh" and transport != "zenoh":
+        raise ValueError(f"transport = {transport!r}; accepted: 'zenoh', 'can'")
+    return {"transport": "udp_multicast (private netns)" if kind == "can" else "zenoh (loopback)",
+            "twin_clock": twin_clock,
+            "loop_thread": {"cpu": cpu, "fifo_priority": fifo_priority},
+            "realtime": _measure(kind, "realtime", duration_s, twin_clock, cpu, fifo_priority),
+            "lockstep": _measure(kind, "lockstep", min(duration_s, 10.0), "lockstep", cpu,
+                                 fifo_priority)}
+
+
+if __name__ == "__main__":
+    args = sys.argv[1:] + [None] * 5
+    opt = [None if a in (None, "None") else int(a) for a in args[3:5]]
+    print(json.dumps(run(float(args[0]), args[1], args[2] or "realtime",
+                         *([1, 50] if args[3] is None else opt))))
