@@ -12,6 +12,8 @@ def _fmt(value) -> str:
         return "-"
     if isinstance(value, bool):
         return "yes" if value else "NO"
+    if abs(value) < 1e-6:
+        return "0"
     return f"{value:.3g}" if abs(value) < 1000 else f"{value:.0f}"
 
 
@@ -55,4 +57,19 @@ def format_close_loop(result: dict) -> str:
         lines.append(f"{label:<13}{_fmt(result['before'][key]):>10}{_fmt(result['after'][key]):>10}")
     lines.append(f"{'theta in box':<13}{_fmt(result['before']['theta_within_bounds']):>10}"
                  f"{_fmt(result['after']['theta_within_bounds']):>10}")
+    return "\n".join(lines)
+
+
+def format_demo(result: dict) -> str:
+    lines = [f"{'index':<13}{'sinusoid':>10}{'p2p':>10}"]
+    for key, label in ROWS:
+        lines.append(f"{label:<13}" + "".join(
+            f"{_fmt(result[seg][key]) if result[seg] else '-':>10}" for seg in ("sine", "p2p")))
+    loop = result["loop"]
+    lines += ["", "loop statistics (daemon status): " + ", ".join(
+        f"{k} {_fmt(v) if isinstance(v, float) else v}" for k, v in loop.items())]
+    rec = result["recorded"]
+    lines += [f"recorded {rec['samples']} samples, {rec['gaps']} gaps; monitor logged {result['monitor_samples']}",
+              f"telemetry: {result['telemetry_file']}", f"estimates: {result['estimates_file']}",
+              f"rerun:     {result['rrd_file']}  (open with: .venv/bin/rerun {result['rrd_file']})"]
     return "\n".join(lines)

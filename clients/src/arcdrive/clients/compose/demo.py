@@ -1,0 +1,172 @@
+"""The main job (``make demo``): on loopback, with zenoh's embedded peer mode and no router,
+1. start the twin as a zenoh node, 2. start the daemon, 3. as a client, record telemetry and
+estimates, stream them to a rerun .rrd, and command the paper's sinusoid, then a fast
+point-to-point move. Print the indices of each and the loop statistics; name the files left.
+
+``clock = "lockstep"`` (default) advances the twin by exactly T_s per cycle, so the indices
+repeat the in-process experiment; ``"realtime"`` runs daemon and twin on their own clocks.
+"""
+from __future__ import annotations
+
+import socket
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from arcdrive.clients.api.client import DriveClient
+from arcdrive.clients.api.session import ZenohOptions
+from arcdrive.clients.compose.processes import ManagedProcess
+from arcdrive.clients.recording import RecordWriter, read_csv
+from arcdrive.clients.recording.session import Recorder
+from arcdrive.protocol.enums import SampleFlags
+from arcdrive.service.metrics import indices
+
+AXIS = "x"
+SINE = {"amplitude_m": 0.05, "omega_rad_s": 4.0, "offset_m": 0.0}
+P2P = {"target_m": 0.1, "v_max_m_s": 1.0, "a_max_m_s2": 12.0, "dwell_s": 1.0}
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def write_configs(out: Path, endpoint: str, clock: str) -> tuple[Path, Path]:
+    axis, twin = out / "daemon.toml", out / "twin.toml"
+    axis.write_text(f'''# written by arcdrive demo
+[loop]
+clock = "{clock}"
+[zenoh]
+listen = ["{endpoint}"]
+[axes.{AXIS}]
+law = "DCARC1"
+[axes.{AXIS}.drive]
+backend = "zenoh"
+''')
+    twin.write_text(f'''# written by arcdrive demo: the default stage, no undeclared effects
+[node]
+axis = "{AXIS}"
+transport = "zenoh"
+clock = "{clock}"
+[node.zenoh]
+connect = ["{endpoint}"]
+''')
+    return axis, twin
+
+
+@dataclass
+class _Background:
+    """A recorder or monitor running in a thread of the demo process."""
+
+    thread: threading.Thread
+    stop: callable
+
+
+def _start_recorder(drive: DriveClient, path: Path) -> tuple[_Background, Recorder, threading.Event]:
+    first = threading.Event()
+    writer = RecordWriter(path)
+    writer.__enter__()
+    recorder = Recorder(drive, writer, idle_timeout_s=30.0, on_batch=lambda seq, total: first.set())
+
+    def run() -> None:
+        try:
+            recorder.run()
+        finally:
+            writer.__exit__(None, None, None)
+    thread = threading.Thread(target=run, name="demo-record")
+    thread.start()
+    return _Background(thread, recorder.stop), recorder, first
+
+
+def _start_monitor(drive: DriveClient, rrd: Path):
+    from arcdrive.clients.commands.monitor import open_recording
+    from arcdrive.clients.monitor.session import Monitor
+    from arcdrive.clients.monitor.sink import RerunSink
+
+    class Args:
+        save, connect_viewer = str(rrd), None
+    rec = open_recording(Args)
+    sink = RerunSink(rec)
+    monitor = Monitor(drive, sink, idle_timeout_s=30.0)
+
+    def run() -> None:
+        try:
+            monitor.run()
+        finally:
+            sink.close()
+            rec.flush()
+            rec.disconnect()
+    thread = threading.Thread(target=run, name="demo-monitor")
+    thread.start()
+    return _Background(thread, monitor.stop), sink
+
+
+def segment_indices(data: dict, which: int) -> dict | None:
+    """Indices over the ``which``-th contiguous run of TRAJECTORY_ACTIVE samples."""
+    active = (data["flags"].astype(int) & int(SampleFlags.TRAJECTORY_ACTIVE)) != 0
+    edges = np.flatnonzero(np.diff(np.r_[0, active.astype(int), 0]))
+    runs = list(zip(edges[::2], edges[1::2]))
+    if which >= len(runs):
+        return None
+    a, b = runs[which]
+    t = data["t_s"][a:b]
+    y_d = data["y_d_m"][a:b]
+    rest = np.r_[False, np.diff(y_d) == 0.0]
+    return indices(t, data["e_m"][a:b], data["u_v"][a:b], rest).as_dict() | {"samples": int(b - a),
+                                                                              "duration_s": float(t[-1] - t[0])}
+
+
+def run_demo(out: Path, clock: str = "lockstep", sine_duration_s: float = 10.0, say=print) -> dict:
+    out.mkdir(parents=True, exist_ok=True)
+    endpoint = f"tcp/127.0.0.1:{free_port()}"
+    daemon_cfg, twin_cfg = write_configs(out, endpoint, clock)
+    telemetry, rrd = out / "telemetry.csv", out / "demo.rrd"
+    say(f"daemon and twin on {endpoint} ({clock}); logs in {out}")
+    with ManagedProcess(["serve", "--config", str(daemon_cfg)], out / "serve.log", '"msg": "ready"'), \
+            ManagedProcess(["twin", "--config", str(twin_cfg)], out / "twin.log", f"twin {AXIS} ready"):
+        options = ZenohOptions.resolve([endpoint])
+        with DriveClient(AXIS, options) as drive, DriveClient(AXIS, options) as rec_drive, \
+                DriveClient(AXIS, options) as mon_drive:
+            recorder_bg, recorder, first = _start_recorder(rec_drive, telemetry)
+            monitor_bg, sink = _start_monitor(mon_drive, rrd)
+            try:
+                if not first.wait(30.0):
+                    raise TimeoutError("no telemetry from the daemon within 30 s")
+                drive.select_law("DCARC1")
+                drive.enable()
+                say(f"sinusoid 0.05 sin 4t for {sine_duration_s:g} s ...")
+                sine = drive.move_sine(**SINE, duration_s=sine_duration_s, wait=True)
+                say("point-to-point to +0.1 m at 1 m/s, 12 m/s^2 ...")
+                p2p = drive.move_p2p(**P2P, wait=True)
+                status = drive.status()
+                drive.stop(wait=True)
+                drive.disable()
+            finally:
+                recorder_bg.stop()              # the record is complete: everything it kept is on disk
+                recorder_bg.thread.join(30.0)
+                deadline = time.monotonic() + 10.0
+                while sink.samples_logged < recorder.summary.samples and time.monotonic() < deadline:
+                    time.sleep(0.05)            # bounded: let the monitor log what the record holds
+                monitor_bg.stop()
+                monitor_bg.thread.join(30.0)
+    data = read_csv(telemetry)
+    stats = status.stats
+    return {
+        "clock": clock,
+        "sine": segment_indices(data, 0), "p2p": segment_indices(data, 1),
+        "sine_report": _report(sine), "p2p_report": _report(p2p),
+        "loop": {k: getattr(stats, k) for k in stats.__dataclass_fields__},
+        "recorded": {"samples": recorder.summary.samples, "gaps": len(recorder.summary.gaps)},
+        "telemetry_file": str(telemetry), "estimates_file": str(recorder.writer.estimates_path),
+        "rrd_file": str(rrd), "monitor_samples": sink.samples_logged,
+    }
+
+
+def _report(result) -> dict | None:
+    r = result.report
+    return None if r is None else {"completed": r.completed, "duration_s": r.duration_s,
+                                   "final_e_um": r.final_e_m * 1e6, "max_abs_e_um": r.max_abs_e_m * 1e6}
