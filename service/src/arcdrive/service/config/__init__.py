@@ -32,6 +32,15 @@ except at least one axis; units in the names):
     channel = "arcdrive"         # can: can0 / a virtual bus name / a multicast group
     port = 43100                 # can/udp_multicast only
     node_id = 1                  # can: CiA 402 node id
+    [axes.x.drive.faults]        # optional: injected link faults (tests, soak; drive/FAULTS.md)
+    loss_p = 0.0                 # probability a feedback frame is lost, [0, 1]
+    max_consecutive_loss = 0     # > 0: random losses stop after this many in a row
+    delay_cycles = 0             # every feedback frame arrives this many cycles late
+    duplicate_p = 0.0            # a frame arrives again after its successor
+    reorder_p = 0.0              # a frame arrives after its successor
+    corrupt_p = 0.0              # 1-3 bytes of a frame flipped (the codec rejects most)
+    command_loss_p = 0.0         # a DriveCommand never leaves
+    seed = 0                     # the faults are a deterministic function of the seed
     [axes.x.safety]
     stroke_min_m = -0.19
     stroke_max_m = 0.19

@@ -12,6 +12,7 @@ from arcdrive.service.config.reader import Table
 from arcdrive.service.config.schema import (
     AxisConfig, ClockMode, DaemonConfig, DriveConfig, LoopConfig, MotionConfig, SafetyConfig,
     StreamConfig, ZenohConfig)
+from arcdrive.service.drive.faults import FaultPlan
 from arcdrive.service.law import LAW_NAMES
 
 BACKENDS = ("inprocess", "zenoh", "can")
@@ -94,7 +95,19 @@ def _drive(t: Table) -> DriveConfig:
     c = DriveConfig(backend=t.choice("backend", BACKENDS, "inprocess"),
                     interface=t.text("interface", "virtual"), channel=t.text("channel", "arcdrive"),
                     port=t.optional_int("port", lo=1, hi=65535),
-                    node_id=t.integer("node_id", 1, lo=1, hi=127))
+                    node_id=t.integer("node_id", 1, lo=1, hi=127),
+                    faults=_faults(t.table("faults")) if "faults" in t.data else None)
+    t.done()
+    return c
+
+
+def _faults(t: Table) -> FaultPlan:
+    """[axes.<n>.drive.faults]: probabilities in [0, 1], documented in drive/FAULTS.md."""
+    p = {k: t.real(k, 0.0, lo=0.0, hi=1.0) for k in
+         ("loss_p", "duplicate_p", "reorder_p", "corrupt_p", "command_loss_p")}
+    c = FaultPlan(delay_cycles=t.integer("delay_cycles", 0, lo=0, hi=1000),
+                  seed=t.integer("seed", 0, lo=0, hi=2**63 - 1),
+                  max_consecutive_loss=t.integer("max_consecutive_loss", 0, lo=0, hi=10000), **p)
     t.done()
     return c
 

@@ -8,6 +8,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from enum import Enum
 
+from arcdrive.service.drive.faults import FaultPlan
+
 
 class ClockMode(str, Enum):
     REALTIME = "realtime"    # absolute deadlines on the monotonic clock; the drive runs on its own
@@ -51,6 +53,7 @@ class DriveConfig:
     channel: str = "arcdrive"             # can: bus channel (can0, a virtual bus name, a group)
     port: int | None = None               # can/udp_multicast: UDP port
     node_id: int = 1                      # can: CiA 402 node id 1-127
+    faults: FaultPlan | None = None       # [drive.faults]: injected link faults (tests, soak)
 
 
 @dataclass(frozen=True, slots=True)
