@@ -62,10 +62,15 @@ def no_leaks() -> Iterator[None]:
     children = me.children(recursive=True)
     for child in children:  # end them (by pid) so one leak does not cascade, then fail
         child.kill()
-    # zenoh's own runtime threads show up as dummy "pyo3-closure" threads once they have run a
-    # callback; they belong to the process-wide zenoh runtime, not to the test.
-    threads = [t for t in threading.enumerate() if t.ident not in before and t.is_alive()
-               and not isinstance(t, threading._DummyThread)]
+    # zenoh's runtime threads show up as dummy threads once they have run a callback: they
+    # belong to the process-wide runtime, not to the test. zenoh-python also runs callbacks on
+    # "pyo3-closure" threads that end shortly after their session closes: give them 5 s.
+    new = [t for t in threading.enumerate() if t.ident not in before and t.is_alive()
+           and not isinstance(t, threading._DummyThread)]
+    for t in new:
+        if "pyo3-closure" in t.name:
+            t.join(timeout=5.0)
+    threads = [t for t in new if t.is_alive()]
     assert not children, f"test left child processes running: {[c.pid for c in children]}"
     assert not threads, f"test left threads running: {[t.name for t in threads]}"
 

@@ -43,7 +43,7 @@ connect = ["{endpoint}"]
             twin.wait_line("twin x ready", 30, stream="stderr")
             yield endpoint
             twin.proc.terminate()  # SIGTERM to the twin alone, by pid
-            assert twin.wait(20) == 0, twin.lines
+            assert twin.wait(20) == 0, "\n".join(twin.lines["stderr"])
         serve.proc.terminate()
         assert serve.wait(20) == 0, serve.lines["stderr"][-5:]
 

@@ -40,9 +40,12 @@ def test_record_reports_every_gap_and_writes_exactly_what_arrived(daemon, endpoi
     assert summary["samples"] == 800 and summary["batches"] == 16
     assert summary["theta_units"]["M"] == "V*s^2/m"
 
+    # one Estimates after every odd batch; all up to the last sample (batch 18) are kept, and
+    # the one after batch 19 may have overtaken the telemetry (zenoh orders keys separately)
     est = read_csv(tmp_path / "run.estimates.csv")
-    assert est["seq"][0] == 0  # one Estimates per 2 batches, all delivered
-    for row, k in enumerate(est["seq"][:3]):
+    assert list(est["seq"][:9]) == list(range(9)) and len(est["seq"]) <= 10
+    assert est["t_s"][8] == pytest.approx(899 * PERIOD_S) and data["t_s"][-1] == pytest.approx(949 * PERIOD_S)
+    for row, k in enumerate(est["seq"]):
         for i, entry in enumerate(theta_at(int(k))):
             assert est[entry.name][row] == entry.value
             assert est[f"{entry.name}_min"][row] == entry.min

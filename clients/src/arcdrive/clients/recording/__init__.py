@@ -15,7 +15,9 @@ Telemetry file ``FILE`` (a header line, then one line per control cycle):
 
 Estimates file ``FILE`` with ``.estimates.csv`` in place of its suffix (created at the first
 Estimates): ``seq,t_s`` then, for each θ̂_i in message order, ``<name>,<name>_min,<name>_max``
-(θ̂_i and its projection bounds, eq. 9; units in the summary file).
+(θ̂_i and its projection bounds, eq. 9; units in the summary file). A run that ends by
+--samples or --duration-s holds every estimate up to the last sample's t_s (and possibly a few
+after it that arrived early: zenoh orders each key, not the two together).
 
 Summary ``.summary.json`` beside them, written at a clean exit: counts, every gap, units.
 

@@ -16,6 +16,7 @@ from arcdrive.clients.recording.gaps import Discontinuity, Gap, SeqTracker
 from arcdrive.clients.recording.writer import RecordWriter
 
 IDLE_TIMEOUT_S = 5.0
+SETTLE_S = 0.5  # after the last sample: wait at most this long for its estimates
 
 
 @dataclass
@@ -74,6 +75,8 @@ class Recorder:
                 self.drive.subscribe_estimates(lambda q, m: self._queue.put(("est", q, m))) as est:
             try:
                 s.ended_by = self._loop(deadline)
+                if s.ended_by in ("samples", "duration"):
+                    self._settle_estimates()
             finally:
                 s.wall_s = time.monotonic() - start
                 s.rejected_payloads = tel.rejected + est.rejected
@@ -99,6 +102,25 @@ class Recorder:
             elif kind == "est":
                 self._estimates(seq, msg)
         return "interrupt"
+
+    def _settle_estimates(self) -> None:
+        """Zenoh orders each key, not the two together: estimates of the recorded span may
+        still be in flight. Take those with t_s up to the last sample's, until one at or past
+        it arrives (or ``SETTLE_S`` passes), so the estimates cover the telemetry's whole span."""
+        t_last = self.summary.t_last_s
+        if t_last is None:
+            return
+        deadline = time.monotonic() + SETTLE_S
+        while not self._stopped and (remaining := deadline - time.monotonic()) > 0:
+            try:
+                kind, seq, msg = self._queue.get(timeout=remaining)
+            except queue.Empty:
+                return
+            if kind == "est":
+                if msg.t_s <= t_last:
+                    self._estimates(seq, msg)
+                if msg.t_s >= t_last:
+                    return
 
     def _telemetry(self, seq: int, tel: Telemetry) -> bool:
         s = self.summary
