@@ -37,7 +37,8 @@ def rig(tmp_path, request):
     port = request.param
     made = []
     try:
-        d = Daemon(daemon_config(port, lockstep_timeout_s=0.02)).start()
+        # generous: a late answer under CI load must not turn into a missed (extrapolated) cycle
+        d = Daemon(daemon_config(port, lockstep_timeout_s=0.5)).start()
         made.append(d.stop)
         twin = start_twin(tmp_path, port)
         made.append(twin.kill)

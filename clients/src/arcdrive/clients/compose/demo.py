@@ -40,6 +40,7 @@ def write_configs(out: Path, endpoint: str, clock: str) -> tuple[Path, Path]:
     axis.write_text(f'''# written by arcdrive demo
 [loop]
 clock = "{clock}"
+lockstep_timeout_s = 0.5     # lockstep: a late answer on a busy machine is waited for, not missed
 [zenoh]
 listen = ["{endpoint}"]
 [axes.{AXIS}]
