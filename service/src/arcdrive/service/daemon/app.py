@@ -9,6 +9,7 @@ telemetry is flushed to the recorders, then the publisher, the links and the ses
 """
 from __future__ import annotations
 
+import dataclasses
 import logging
 import sys
 import threading
@@ -26,6 +27,7 @@ from arcdrive.service.loop.axis import AxisCore
 from arcdrive.service.loop.clock import Clock, MonotonicClock
 from arcdrive.service.loop.runner import AxisSlot, ControlLoop
 from arcdrive.service.loop.timing import TimingReport
+from arcdrive.service.streaming.logsink import LogSink
 from arcdrive.service.streaming.outbox import Outbox
 from arcdrive.service.streaming.publisher import Publisher, Sink
 from arcdrive.service.streaming.recorder import Recorder
@@ -64,6 +66,7 @@ class Daemon:
         # process-wide: a busy thread (publisher, zenoh callbacks) hands the GIL to the loop
         # within this time instead of Python's default 5 ms
         sys.setswitchinterval(cfg.loop.gil_switch_s)
+        log.info("config loaded", extra={"config": loggable_config(cfg)})
         self.session = open_session(cfg.zenoh)
         for a in cfg.axes:
             link = self._links_in.get(a.name) or open_drive(a, session=self.session,
@@ -72,13 +75,15 @@ class Daemon:
             self.slots[a.name] = AxisSlot(AxisCore(a, cfg.loop.period_s), link)
         self.outbox = Outbox(cfg.stream.queue_size)
         sinks: list[Sink] = [ZenohSink(self.session)] + self._extra_sinks
-        sinks += [Recorder(a.name, a.record_path) for a in cfg.axes if a.record_path]
+        self.recorders = [Recorder(a.name, a.record_path, cfg.stream.telemetry_batch)
+                          for a in cfg.axes if a.record_path]
+        sinks += self.recorders + [LogSink(lambda axis: self.slots[axis].core.state)]
         self.publisher = Publisher(self.outbox, sinks).start()
         self.loop = ControlLoop(list(self.slots.values()), cfg.loop, self.clock, self.outbox,
                                 cfg.stream)
         self.intake = Intake(self.slots, self.outbox, lambda: self.loop.n * cfg.loop.period_s)
         self.intake.subscribe(self.session)
-        self.query = QueryServer(self.session, cfg, self._answer)
+        self.query = QueryServer(self.session, cfg, self._answer, self.counters)
         self._thread = threading.Thread(target=self._run_loop, name="arcdrive-loop", daemon=True)
         self._thread.start()
         log.info("daemon started", extra={"axes": [a.name for a in cfg.axes],
@@ -153,6 +158,22 @@ class Daemon:
     def core(self, axis: str) -> AxisCore:
         return self.slots[axis].core
 
+    def counters(self, axis: str) -> dict[str, float]:
+        """What the daemon refused, lost or had injected, for the CONFIG reply's ``count.*``."""
+        link = self.slots[axis].link
+        out: dict[str, float] = {f"intake_{k}": v for k, v in self.intake.counters().items()}
+        out["feedback_malformed"] = getattr(link, "malformed", 0)
+        out["query_answered"] = self.query.answered if getattr(self, "query", None) else 0
+        out["query_malformed"] = self.query.malformed if getattr(self, "query", None) else 0
+        out["outbox_dropped"] = self.outbox.dropped
+        for r in getattr(self, "recorders", ()):
+            if r.axis == axis:
+                out["recorder_rows"], out["recorder_gaps"] = r.rows, r.gap_count
+        out["faults_injected"] = getattr(link, "injected_total", 0)
+        for kind, n in (getattr(link, "injected", None) or {}).items():
+            out[f"fault_{kind}"] = n
+        return out
+
     def _answer(self, axis: str, topic: QueryTopic) -> object:
         core = self.slots[axis].core
         if topic is QueryTopic.STATUS:
@@ -160,3 +181,12 @@ class Daemon:
         if topic is QueryTopic.ESTIMATES:
             return core.estimates(self.loop.n * self.cfg.loop.period_s)
         return None
+
+
+def loggable_config(cfg: DaemonConfig) -> dict[str, Any]:
+    """The applied config for the log: loop, stream and axes in full; of [zenoh] only where it
+    connects (credentials and certificates, if any, stay out of the log)."""
+    out = {k: dataclasses.asdict(getattr(cfg, k)) for k in ("loop", "stream")}
+    out["axes"] = [dataclasses.asdict(a) for a in cfg.axes]
+    out["zenoh"] = {k: getattr(cfg.zenoh, k, None) for k in ("mode", "listen", "connect")}
+    return out

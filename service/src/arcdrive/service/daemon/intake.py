@@ -3,10 +3,17 @@
 Never trusts its input: anything that does not decode, is not a command for that key, or
 fails the stateless checks is counted and answered with a COMMAND_REJECTED event; nothing
 raises into zenoh. What the state allows is decided by the loop when it applies the command.
+
+The loop takes at most ``COMMANDS_PER_CYCLE`` commands a cycle; a client that sends faster
+than that finds the axis' queue full at ``INBOX_MAX`` and is answered BUSY (counted), so a
+flood costs bounded memory and cannot stall the loop. Rejection events beyond
+``REJECT_EVENTS_PER_S`` a second are counted but not published, so a flood of garbage cannot
+crowd telemetry out of the publisher's queue.
 """
 from __future__ import annotations
 
 import threading
+import time
 from collections.abc import Callable
 
 from arcdrive.protocol import codec, keys
@@ -19,12 +26,17 @@ from arcdrive.service.loop.runner import AxisSlot
 from arcdrive.service.safety.validate import reason_of, validate
 from arcdrive.service.streaming.outbox import Outbox
 
+INBOX_MAX = 256               # queued commands per axis; the loop drains 8 a cycle (20,000/s)
+REJECT_EVENTS_PER_S = 500     # rejection events published per second at most; all are counted
+
 
 class Intake:
     def __init__(self, slots: dict[str, AxisSlot], outbox: Outbox | None,
                  now_s: Callable[[], float]) -> None:
         self.slots, self.outbox, self.now_s = slots, outbox, now_s
-        self.received = self.malformed = self.rejected = 0
+        self.received = self.malformed = self.rejected = self.busy = 0
+        self.events_suppressed = 0            # rejections counted but not published
+        self._window_s, self._window_events = 0.0, 0
         self._lock = threading.Lock()
         self._subs: list = []
 
@@ -64,6 +76,13 @@ class Intake:
         except CommandRejected as err:
             self._reject(axis, reason_of(err), str(err), TYPE_OF.get(type(message)), seq)
             return False
+        if slot.inbox.qsize() >= INBOX_MAX:
+            with self._lock:
+                self.busy += 1
+            self._reject(axis, Reason.BUSY, f"{INBOX_MAX} commands are already queued for axis "
+                         f"{axis}; send fewer (the loop takes 8 per cycle)",
+                         TYPE_OF.get(type(message)), seq)
+            return False
         slot.inbox.put((message, seq))
         return True
 
@@ -71,10 +90,23 @@ class Intake:
                 seq: int) -> None:
         with self._lock:
             self.rejected += 1
+            now = time.monotonic()
+            if now - self._window_s >= 1.0:
+                self._window_s, self._window_events = now, 0
+            self._window_events += 1
+            if self._window_events > REJECT_EVENTS_PER_S:
+                self.events_suppressed += 1
+                return
         if self.outbox is not None and axis in self.slots:
             self.outbox.offer("events", axis, Event(
                 max(self.now_s(), 0.0), EventKind.COMMAND_REJECTED, reason=reason,
                 command=command, command_seq=seq, text=text.encode()[:200].decode(errors="ignore")))
+
+    def counters(self) -> dict[str, int]:
+        with self._lock:
+            return {"received": self.received, "malformed": self.malformed,
+                    "rejected": self.rejected, "busy": self.busy,
+                    "events_suppressed": self.events_suppressed}
 
     def close(self) -> None:
         for sub in self._subs:
