@@ -2,7 +2,7 @@
 
 The daemon and the twin run lockstep (each cycle waits for the twin's answer), as processes in
 their own process groups; every step waits on output or events, and both are stopped with
-SIGTERM (the daemon's safe stop) and then checked to have exited cleanly.
+SIGTERM (the daemon first: its safe stop needs the twin) and then checked to have exited cleanly.
 """
 from __future__ import annotations
 
@@ -42,10 +42,12 @@ connect = ["{endpoint}"]
         with CliProcess("twin", "--config", str(tmp_path / "twin.toml")) as twin:
             twin.wait_line("twin x ready", 30, stream="stderr")
             yield endpoint
-            twin.proc.terminate()  # SIGTERM to the twin alone, by pid
+            # the daemon first, while the twin still answers: its safe stop walks the drive to
+            # disabled at 0 V; then the twin, which no drive command can reach any more
+            serve.proc.terminate()  # SIGTERM, by pid
+            assert serve.wait(20) == 0, serve.lines["stderr"][-5:]
+            twin.proc.terminate()
             assert twin.wait(20) == 0, "\n".join(twin.lines["stderr"])
-        serve.proc.terminate()
-        assert serve.wait(20) == 0, serve.lines["stderr"][-5:]
 
 
 def test_remote_commands_against_the_real_daemon(rig, tmp_path):
