@@ -163,6 +163,7 @@ class Daemon:
         link = self.slots[axis].link
         out: dict[str, float] = {f"intake_{k}": v for k, v in self.intake.counters().items()}
         out["feedback_malformed"] = getattr(link, "malformed", 0)
+        out["feedback_stale"] = getattr(link, "stale", 0)
         out["query_answered"] = self.query.answered if getattr(self, "query", None) else 0
         out["query_malformed"] = self.query.malformed if getattr(self, "query", None) else 0
         out["outbox_dropped"] = self.outbox.dropped

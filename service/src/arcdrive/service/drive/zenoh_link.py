@@ -1,6 +1,13 @@
 """A drive (the twin node, or a drive gateway) over zenoh: DriveCommand published on the
 protocol's drive/command key, DriveFeedback taken from drive/feedback. The session belongs to
-the caller (one per process); this link only declares its publisher and subscriber."""
+the caller (one per process); this link only declares its publisher and subscriber.
+
+Freshness: zenoh numbers each feedback message (header seq, +1 per message of the publisher).
+A frame whose seq is not newer than the last one taken (a duplicate, or one overtaken by its
+successor) is dropped and counted ``stale``: handed to the loop it would be an old position
+presented as new, and the law's velocity difference would kick u to its limit (FAULTS.md).
+A seq more than ``RESTART_WINDOW`` behind is a restarted publisher (a new twin) and is taken.
+"""
 from __future__ import annotations
 
 import threading
@@ -12,13 +19,24 @@ from arcdrive.protocol.errors import DecodeError
 from arcdrive.protocol.messages import DriveCommand, DriveFeedback
 from arcdrive.service.drive.base import DriveLink
 
+RESTART_WINDOW = 1024     # header seqs: further behind than this is a new publisher
+
+
+def is_fresh(seq: int, last: int | None) -> bool:
+    """``seq`` is newer than ``last`` (mod 2**32), or so far behind that the publisher restarted."""
+    if last is None:
+        return True
+    ahead = (seq - last) & 0xFFFF_FFFF
+    return 0 < ahead < (1 << 31) or (last - seq) & 0xFFFF_FFFF > RESTART_WINDOW
+
 
 class ZenohDrive(DriveLink):
     name = "zenoh"
 
     def __init__(self, session: zenoh.Session, axis: str) -> None:
-        self.malformed = 0
+        self.malformed = self.stale = 0
         self._seq = 0
+        self._last_rx: int | None = None
         self._latest: DriveFeedback | None = None
         self._cond = threading.Condition()
         self._pub = session.declare_publisher(keys.key_drive_command(axis), express=True,
@@ -28,14 +46,19 @@ class ZenohDrive(DriveLink):
 
     def _on_feedback(self, sample: zenoh.Sample) -> None:
         try:
-            msg = codec.decode(sample.payload.to_bytes()).message
+            env = codec.decode(sample.payload.to_bytes())
         except DecodeError:
             self.malformed += 1
             return
+        msg = env.message
         if type(msg) is not DriveFeedback:
             self.malformed += 1
             return
         with self._cond:
+            if not is_fresh(env.seq, self._last_rx):
+                self.stale += 1
+                return
+            self._last_rx = env.seq
             self._latest = msg
             self._cond.notify()
 
