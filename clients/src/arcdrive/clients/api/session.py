@@ -16,6 +16,7 @@ from pathlib import Path
 import zenoh
 
 from arcdrive.protocol.errors import ConfigError, TransportError
+from arcdrive.protocol.zenoh_settings import zenoh_settings
 
 DEFAULT_CONNECT = ("tcp/127.0.0.1:7447",)  # where ``arcdrive serve`` listens by default
 ENV_CONNECT = "ARCDRIVE_CONNECT"  # comma-separated endpoints
@@ -59,14 +60,14 @@ def build_config(options: ZenohOptions) -> zenoh.Config:
             raise ConfigError(f"zenoh config file {options.config_file} is not valid: {err}") from err
     else:
         config = zenoh.Config()
-        _insert(config, "scouting/multicast/enabled", False)
-        _insert(config, "scouting/gossip/enabled", False)
     from_file = options.config_file is not None
-    if options.mode is not None or not from_file:
-        _insert(config, "mode", options.mode or "client")
-    if options.connect or not from_file:
-        _insert(config, "connect/endpoints", list(options.connect or DEFAULT_CONNECT))
-    _insert(config, "connect/timeout_ms", int(options.connect_timeout_s * 1000))
+    settings = zenoh_settings(mode=options.mode, connect=options.connect or None,
+                              connect_timeout_s=options.connect_timeout_s, from_file=from_file,
+                              default_mode="client")
+    if not from_file and not options.connect:
+        settings["connect/endpoints"] = list(DEFAULT_CONNECT)
+    for key, value in settings.items():
+        _insert(config, key, value)
     return config
 
 

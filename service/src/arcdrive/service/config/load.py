@@ -8,6 +8,7 @@ from typing import Any
 
 from arcdrive.protocol import keys
 from arcdrive.protocol.errors import ConfigError
+from arcdrive.protocol.zenoh_settings import check_exposure, zenoh_settings
 from arcdrive.service.config.reader import Table
 from arcdrive.service.config.schema import (
     AxisConfig, ClockMode, DaemonConfig, DriveConfig, LoopConfig, MotionConfig, SafetyConfig,
@@ -52,11 +53,31 @@ def _loop(t: Table) -> LoopConfig:
 
 
 def _zenoh(t: Table) -> ZenohConfig:
-    c = ZenohConfig(mode=t.choice("mode", ("peer", "client"), "peer"),
-                    listen=t.strings("listen", ()), connect=t.strings("connect", ()),
-                    multicast_scouting=t.boolean("multicast_scouting", False))
+    def given(name: str, value: Any) -> Any:
+        return value if name in t.data else None   # None: over a config_file the file's value stays
+    c = ZenohConfig(mode=given("mode", t.choice("mode", ("peer", "client"), "peer")),
+                    listen=given("listen", t.strings("listen", ())),
+                    connect=given("connect", t.strings("connect", ())),
+                    multicast_scouting=given("multicast_scouting",
+                                             t.boolean("multicast_scouting", False)),
+                    config_file=t.optional_text("config_file"),
+                    connect_timeout_s=t.real("connect_timeout_s", 5.0, lo=0.0, hi=3600.0, lo_open=True),
+                    allow_insecure=t.boolean("allow_insecure", False))
     t.done()
+    if c.config_file is None:       # with a file, the session checks the merged config
+        check_exposure(zenoh_settings_of(c).get, allow_insecure=c.allow_insecure)
+    elif not Path(c.config_file).is_file():
+        raise ConfigError(f"{t.key('config_file')} = {c.config_file!r} does not exist; give a "
+                          "readable zenoh JSON5 config file (see deploy/router.json5)")
     return c
+
+
+def zenoh_settings_of(c: ZenohConfig) -> dict[str, Any]:
+    """The [zenoh] table as zenoh config keys (``arcdrive.protocol.zenoh_settings``)."""
+    return zenoh_settings(mode=c.mode, listen=c.listen, connect=c.connect,
+                          multicast_scouting=c.multicast_scouting,
+                          connect_timeout_s=c.connect_timeout_s,
+                          from_file=c.config_file is not None, default_mode="peer")
 
 
 def _stream(t: Table) -> StreamConfig:

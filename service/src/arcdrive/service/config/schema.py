@@ -32,10 +32,14 @@ class LoopConfig:
 
 @dataclass(frozen=True, slots=True)
 class ZenohConfig:
-    mode: str = "peer"
-    listen: tuple[str, ...] = ()          # e.g. ("tcp/127.0.0.1:17400",)
-    connect: tuple[str, ...] = ()
-    multicast_scouting: bool = False      # off by default: never talk to the host's network
+    """None = not given: over ``config_file`` the file's value stays, else the default applies."""
+    mode: str | None = None               # "peer" (default) | "client" (behind a router)
+    listen: tuple[str, ...] | None = None  # default (): listen nowhere
+    connect: tuple[str, ...] | None = None  # default ()
+    multicast_scouting: bool | None = None  # default off: never talk to the host's network
+    config_file: str | None = None        # a zenoh JSON5 config (auth, TLS, ACL); keys above override it
+    connect_timeout_s: float = 5.0        # no endpoint answers within this: the start fails, loudly
+    allow_insecure: bool = False          # accept non-loopback endpoints without authentication
 
 
 @dataclass(frozen=True, slots=True)

@@ -7,10 +7,14 @@ effects: see ``arcdrive.twin.config``) plus a [node] table saying how it is serv
     clock = "lockstep"             # "lockstep": one T_s per command / SYNC; "realtime": zenoh
                                    # runs its own clock (ZOH), CAN holds through late SYNCs
     x0_m = 0.0                     # initial position
-    [node.zenoh]
-    mode = "peer"
+    [node.zenoh]                   # every key optional; none given = peer, no endpoints
+    mode = "peer"                  # or "client" (behind a router: routers do not broker peers)
     listen = ["tcp/127.0.0.1:17400"]
     connect = []
+    multicast_scouting = false
+    config_file = "twin.json5"     # a zenoh JSON5 config (auth, TLS); the keys above override it
+    connect_timeout_s = 5.0        # no endpoint answers within this: the twin fails to start
+    allow_insecure = false         # accept non-loopback endpoints without authentication
     [node.can]
     interface = "virtual"          # any python-can interface
     channel = "arcdrive"
@@ -29,6 +33,7 @@ from typing import Any
 
 from arcdrive.protocol import keys
 from arcdrive.protocol.errors import ConfigError
+from arcdrive.protocol.zenoh_settings import check_exposure, zenoh_settings
 from arcdrive.twin.config import load_twin_config
 from arcdrive.twin.node.drive import VirtualDrive
 from arcdrive.twin.params import StageParams
@@ -36,7 +41,8 @@ from arcdrive.twin.effects import Effects
 from arcdrive.twin.stage import Stage
 
 _NODE_KEYS = {"axis", "transport", "clock", "x0_m", "zenoh", "can"}
-_ZENOH_KEYS = {"mode", "listen", "connect"}
+_ZENOH_KEYS = {"mode", "listen", "connect", "multicast_scouting", "config_file",
+               "connect_timeout_s", "allow_insecure"}
 _CAN_KEYS = {"interface", "channel", "port", "node_id"}
 
 
@@ -46,9 +52,13 @@ class NodeConfig:
     transport: str = "zenoh"
     clock: str = "lockstep"
     x0_m: float = 0.0
-    zenoh_mode: str = "peer"
-    listen: tuple[str, ...] = ()
-    connect: tuple[str, ...] = ()
+    zenoh_mode: str | None = None          # None = not given ("peer", or the config file's)
+    listen: tuple[str, ...] | None = None
+    connect: tuple[str, ...] | None = None
+    multicast_scouting: bool | None = None
+    zenoh_config_file: str | None = None
+    connect_timeout_s: float = 5.0
+    allow_insecure: bool = False
     can_interface: str = "virtual"
     can_channel: str = "arcdrive"
     can_port: int | None = None
@@ -71,8 +81,10 @@ def _choice(t: dict, where: str, key: str, accepted: tuple, default: Any) -> Any
     return v
 
 
-def _strings(t: dict, where: str, key: str) -> tuple[str, ...]:
-    v = t.get(key, [])
+def _strings(t: dict, where: str, key: str) -> tuple[str, ...] | None:
+    if key not in t:
+        return None
+    v = t[key]
     if not isinstance(v, list) or not all(isinstance(s, str) and s for s in v):
         raise ConfigError(f"{where}.{key} = {v!r}; a list of endpoint strings is accepted")
     return tuple(v)
@@ -94,14 +106,42 @@ def parse_node(data: Any) -> NodeConfig:
     for key in ("interface", "channel"):
         if not isinstance(c.get(key, "x"), str) or not c.get(key, "x"):
             raise ConfigError(f"node.can.{key} = {c.get(key)!r}; a non-empty string is accepted")
+    zenoh = _zenoh_keys(z)
     return NodeConfig(axis=axis, transport=_choice(n, "node", "transport", ("zenoh", "can"), "zenoh"),
                       clock=_choice(n, "node", "clock", ("lockstep", "realtime"), "lockstep"),
-                      x0_m=float(x0), zenoh_mode=_choice(z, "node.zenoh", "mode",
-                                                         ("peer", "client"), "peer"),
-                      listen=_strings(z, "node.zenoh", "listen"),
-                      connect=_strings(z, "node.zenoh", "connect"),
+                      x0_m=float(x0), **zenoh,
                       can_interface=c.get("interface", "virtual"),
                       can_channel=c.get("channel", "arcdrive"), can_port=port, node_id=node_id)
+
+
+def _zenoh_keys(z: dict) -> dict[str, Any]:
+    w = "node.zenoh"
+    for key in ("multicast_scouting", "allow_insecure"):
+        if key in z and not isinstance(z[key], bool):
+            raise ConfigError(f"{w}.{key} = {z[key]!r}; true or false is accepted")
+    timeout = z.get("connect_timeout_s", 5.0)
+    if isinstance(timeout, bool) or not isinstance(timeout, (int, float)) or not 0 < timeout <= 3600:
+        raise ConfigError(f"{w}.connect_timeout_s = {timeout!r}; a number in (0, 3600] s is accepted")
+    path = z.get("config_file")
+    if path is not None and (not isinstance(path, str) or not Path(path).is_file()):
+        raise ConfigError(f"{w}.config_file = {path!r} does not exist; give a readable zenoh "
+                          "JSON5 config file")
+    flags = dict(zenoh_mode=_choice(z, w, "mode", ("peer", "client"), "peer") if "mode" in z else None,
+                 listen=_strings(z, w, "listen"), connect=_strings(z, w, "connect"),
+                 multicast_scouting=z.get("multicast_scouting"), zenoh_config_file=path,
+                 connect_timeout_s=float(timeout), allow_insecure=z.get("allow_insecure", False))
+    if path is None:                # with a file, the session checks the merged config
+        check_exposure(zenoh_settings_of(NodeConfig(**flags)).get,
+                       allow_insecure=flags["allow_insecure"], where=w)
+    return flags
+
+
+def zenoh_settings_of(node: NodeConfig) -> dict[str, Any]:
+    """[node.zenoh] as zenoh config keys (``arcdrive.protocol.zenoh_settings``)."""
+    return zenoh_settings(mode=node.zenoh_mode, listen=node.listen, connect=node.connect,
+                          multicast_scouting=node.multicast_scouting,
+                          connect_timeout_s=node.connect_timeout_s,
+                          from_file=node.zenoh_config_file is not None)
 
 
 def load_node_config(source: str | Path | dict) -> tuple[StageParams, Effects, NodeConfig]:
@@ -124,10 +164,9 @@ def serve(params: StageParams, effects: Effects, node: NodeConfig, stop: threadi
     """Serve until ``stop`` is set; ``ready`` is set once the node answers. Returns the drive."""
     drive = VirtualDrive(Stage(params, effects, x0_m=node.x0_m))
     if node.transport == "zenoh":
-        import zenoh
-
-        from arcdrive.twin.node.zenoh_node import ZenohTwinNode, zenoh_config
-        with zenoh.open(zenoh_config(node.zenoh_mode, node.listen, node.connect)) as session, \
+        from arcdrive.twin.node.zenoh_node import ZenohTwinNode, open_session
+        with open_session(zenoh_settings_of(node), node.zenoh_config_file,
+                          allow_insecure=node.allow_insecure, axis=node.axis) as session, \
                 ZenohTwinNode(session, node.axis, drive, lockstep=node.clock == "lockstep"):
             if ready is not None:
                 ready.set()

@@ -8,27 +8,54 @@ feedback every sample.
 from __future__ import annotations
 
 import json
+import logging
 import threading
+from collections.abc import Mapping
+from typing import Any
 
 import zenoh
 
 from arcdrive.protocol import codec, keys
-from arcdrive.protocol.errors import DecodeError
+from arcdrive.protocol.errors import ConfigError, DecodeError, TransportError
+from arcdrive.protocol.zenoh_settings import check_exposure
 from arcdrive.protocol.messages import DriveCommand
 from arcdrive.twin.node.drive import VirtualDrive
 from arcdrive.twin.node.pacer import run_paced
 
+log = logging.getLogger("arcdrive.twin")
 
-def zenoh_config(mode: str = "peer", listen=(), connect=(), multicast_scouting: bool = False):
-    conf = zenoh.Config()
-    conf.insert_json5("mode", json.dumps(mode))
-    if listen:
-        conf.insert_json5("listen/endpoints", json.dumps(list(listen)))
-    if connect:
-        conf.insert_json5("connect/endpoints", json.dumps(list(connect)))
-    conf.insert_json5("scouting/multicast/enabled", json.dumps(multicast_scouting))
-    conf.insert_json5("scouting/gossip/enabled", json.dumps(multicast_scouting))
+
+def zenoh_config(settings: Mapping[str, Any], config_file: str | None = None, *,
+                 allow_insecure: bool = False, where: str = "node.zenoh") -> zenoh.Config:
+    """``config_file`` (JSON5) as the base, ``settings`` (``zenoh_settings``) over it, then the
+    exposure check on the merged result (ConfigError, or warnings that are logged)."""
+    try:
+        conf = zenoh.Config.from_file(config_file) if config_file else zenoh.Config()
+    except zenoh.ZError as err:
+        raise ConfigError(f"{where}.config_file = {config_file!r} is not a valid zenoh JSON5 "
+                          f"config: {err}") from err
+    for key, value in settings.items():
+        try:
+            conf.insert_json5(key, json.dumps(value))
+        except zenoh.ZError as err:
+            raise ConfigError(f"{where}: {key} = {value!r} is not accepted: {err}") from err
+    for warning in check_exposure(lambda k: json.loads(conf.get_json(k)), where=where,
+                                  allow_insecure=allow_insecure, source=config_file or ""):
+        log.warning(warning)
     return conf
+
+
+def open_session(settings: Mapping[str, Any], config_file: str | None = None, *,
+                 allow_insecure: bool = False, axis: str = "x") -> zenoh.Session:
+    """An open session; TransportError if it cannot connect within connect/timeout_ms."""
+    conf = zenoh_config(settings, config_file, allow_insecure=allow_insecure)
+    try:
+        return zenoh.open(conf)
+    except zenoh.ZError as err:
+        raise TransportError(f"twin {axis}: zenoh session did not open (connect "
+                             f"{json.loads(conf.get_json('connect/endpoints'))}): "
+                             f"{str(err).split(' at /')[0]}; check the endpoints, the router "
+                             "and the credentials of node.zenoh.config_file") from err
 
 
 class ZenohTwinNode:
@@ -38,6 +65,9 @@ class ZenohTwinNode:
         self.malformed = 0
         self._seq = 0
         self._stop = threading.Event()
+        # held while a callback or the clock publishes, so close() never undeclares the
+        # publisher under a put in flight (zenoh-python raises "Already borrowed" then)
+        self._io = threading.Lock()
         self._thread: threading.Thread | None = None
         self._pub = session.declare_publisher(keys.key_drive_feedback(axis), express=True,
                                               priority=zenoh.Priority.REAL_TIME)
@@ -62,14 +92,20 @@ class ZenohTwinNode:
             self._tick()
 
     def _tick(self) -> None:
-        fb = self.drive.sample()
-        self._seq = (self._seq + 1) & 0xFFFF_FFFF
-        self._pub.put(codec.encode(fb, self._seq))
+        with self._io:
+            if self._stop.is_set():
+                return
+            fb = self.drive.sample()
+            self._seq = (self._seq + 1) & 0xFFFF_FFFF
+            self._pub.put(codec.encode(fb, self._seq))
 
     def close(self) -> None:
         self._stop.set()
         if self._thread is not None:
             self._thread.join(2.0)
+        with self._io:      # waits out a put in flight; later ticks see _stop and return
+            pass
+        # undeclare outside the lock: a callback blocked on it would stall the undeclare
         for entity in (self._sub, self._pub):
             try:
                 entity.undeclare()

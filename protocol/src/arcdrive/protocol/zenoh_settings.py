@@ -1,0 +1,151 @@
+"""Zenoh settings as plain data, shared by the daemon, the twin and the clients, and the check
+that refuses an endpoint beyond loopback without authentication. Standard library only.
+
+    s = zenoh_settings(mode="peer", listen=["tcp/127.0.0.1:17400"], connect_timeout_s=5.0)
+    # {"mode": "peer", "listen/endpoints": [...], "connect/endpoints": [], ...}
+    for key, value in s.items():
+        config.insert_json5(key, json.dumps(value))      # on zenoh.Config() or .from_file(path)
+    check_exposure(lambda k: json.loads(config.get_json(k)), allow_insecure=False)
+
+A value left ``None`` is not set: over a JSON5 file the file's own value stays; with no file
+the safe default applies (listen nowhere, connect nowhere, no multicast or gossip scouting).
+``connect_timeout_s`` also sets ``connect/exit_on_failure``: a session that cannot connect
+(unreachable, wrong password, refused certificate) fails to open instead of opening silently
+with no peers, which is what a zenoh peer does by default.
+"""
+from __future__ import annotations
+
+import ipaddress
+from collections.abc import Callable, Iterable, Sequence
+from typing import Any
+
+from arcdrive.protocol.errors import ConfigError
+
+MODES = ("peer", "client")  # what arcdrive's own processes accept; the router is a separate command
+NETWORK_PROTOCOLS = ("tcp", "udp", "tls", "quic", "ws")  # endpoints of the form proto/host:port
+LOCAL_PROTOCOLS = ("unixsock-stream", "unixpipe", "vsock", "serial")  # never reachable by IP
+TLS_PROTOCOLS = ("tls", "quic")  # links that mutual TLS authenticates
+
+
+def zenoh_settings(*, mode: str | None = None, listen: Sequence[str] | None = None,
+                   connect: Sequence[str] | None = None, multicast_scouting: bool | None = None,
+                   connect_timeout_s: float | None = None, from_file: bool = False,
+                   default_mode: str = "peer") -> dict[str, Any]:
+    """Zenoh config key -> JSON value. With ``from_file`` only the given values are set."""
+    out: dict[str, Any] = {}
+
+    def put(key: str, value: Any, default: Any) -> None:
+        if value is not None:
+            out[key] = value
+        elif not from_file:
+            out[key] = default
+
+    if mode is not None and mode not in MODES:
+        raise ConfigError(f"zenoh mode = {mode!r}; accepted: 'peer', 'client'")
+    put("mode", mode, default_mode)
+    put("listen/endpoints", None if listen is None else list(listen), [])
+    put("connect/endpoints", None if connect is None else list(connect), [])
+    put("scouting/multicast/enabled", multicast_scouting, False)
+    put("scouting/gossip/enabled", multicast_scouting, False)
+    if connect_timeout_s is not None:
+        if not 0.0 < connect_timeout_s <= 3600.0:
+            raise ConfigError(f"zenoh connect_timeout_s = {connect_timeout_s!r}; "
+                              "a number of seconds in (0, 3600] is accepted")
+        out["connect/timeout_ms"] = int(round(connect_timeout_s * 1000))
+        out["connect/exit_on_failure"] = True
+    return out
+
+
+def split_endpoint(endpoint: str) -> tuple[str, str]:
+    """(protocol, host) of ``proto/host:port[?meta][#config]``; host "" for local links."""
+    proto, _, address = endpoint.partition("/")
+    address = address.split("#", 1)[0].split("?", 1)[0]
+    if proto in LOCAL_PROTOCOLS:
+        return proto, ""
+    if address.startswith("["):
+        host = address[1:address.find("]")] if "]" in address else address[1:]
+    else:
+        host = address.rsplit(":", 1)[0] if ":" in address else address
+    return proto, host
+
+
+def is_loopback(endpoint: str) -> bool:
+    """True for 127.0.0.0/8, ::1, ``localhost`` and local (non-IP) links; False otherwise,
+    including 0.0.0.0, [::] and every other host name."""
+    proto, host = split_endpoint(endpoint)
+    if proto in LOCAL_PROTOCOLS:
+        return True
+    if proto not in NETWORK_PROTOCOLS:
+        return False
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
+
+
+def exposed(endpoints: Iterable[str]) -> list[str]:
+    return [e for e in endpoints if not is_loopback(e)]
+
+
+def _endpoints(value: Any, mode: str) -> list[str]:
+    # zenoh's listen/connect endpoints are a list, or a table by mode ({"peer": [...], ...})
+    if isinstance(value, dict):
+        value = value.get(mode, [])
+    return [e for e in (value or []) if isinstance(e, str)]
+
+
+def _set(value: Any) -> bool:
+    return value not in (None, "", [], {})
+
+
+def check_exposure(get: Callable[[str], Any], *, allow_insecure: bool,
+                   where: str = "zenoh", source: str = "") -> list[str]:
+    """Refuse (ConfigError) endpoints beyond loopback that nothing authenticates.
+
+    ``get(key)`` returns the JSON value of the effective zenoh config at a slash path (None if
+    unset). A listening endpoint beyond loopback needs ``transport/auth/usrpwd/dictionary_file``
+    (every link) or mutual TLS (``transport/link/tls``: enable_mtls, root_ca_certificate,
+    listen_certificate, listen_private_key; tls/ and quic/ links only). A connecting one needs
+    usrpwd ``user`` and ``password``, or mutual TLS with connect_certificate and
+    connect_private_key. ``allow_insecure`` lets them through with a warning. Returns warnings.
+    """
+    mode = get("mode") or "peer"
+    usrpwd = get("transport/auth/usrpwd") or {}
+    tls = get("transport/link/tls") or {}
+    mtls = bool(tls.get("enable_mtls")) and _set(tls.get("root_ca_certificate"))
+    sides = {
+        "listen": (_set(usrpwd.get("dictionary_file")),
+                   mtls and _set(tls.get("listen_certificate")) and _set(tls.get("listen_private_key"))),
+        "connect": (_set(usrpwd.get("user")) and _set(usrpwd.get("password")),
+                    mtls and _set(tls.get("connect_certificate")) and _set(tls.get("connect_private_key"))),
+    }
+    warnings: list[str] = []
+    for side, (by_password, by_certificate) in sides.items():
+        endpoints = _endpoints(get(f"{side}/endpoints"), mode)
+        bare = [e for e in exposed(endpoints)
+                if not (by_password or (by_certificate and split_endpoint(e)[0] in TLS_PROTOCOLS))]
+        if not bare:
+            continue
+        key = f"{where}.{side}" + (f" (over {where}.config_file {source})" if source else "")
+        if allow_insecure:
+            warnings.append(f"{key} = {endpoints!r}: {', '.join(bare)} is not loopback and not "
+                            f"authenticated; allowed only because {where}.allow_insecure = true")
+            continue
+        need = ("transport/auth/usrpwd dictionary_file" if side == "listen"
+                else "transport/auth/usrpwd user and password")
+        cert = ("listen_certificate and listen_private_key" if side == "listen"
+                else "connect_certificate and connect_private_key")
+        raise ConfigError(
+            f"{key} = {endpoints!r}: {', '.join(bare)} is reachable beyond loopback and nothing "
+            f"authenticates it, so anyone who reaches it could command the axis. Accepted: "
+            f"loopback endpoints (127.0.0.0/8, [::1], localhost); or {where}.config_file = a zenoh "
+            f"JSON5 config with {need}, or mutual TLS (transport/link/tls enable_mtls = true, "
+            f"root_ca_certificate, {cert}) on tls/ endpoints; or {where}.allow_insecure = true "
+            "(a trusted, isolated network only)")
+    if _endpoints(get("listen/endpoints"), mode) and exposed(_endpoints(get("listen/endpoints"), mode)) \
+            and not (get("access_control") or {}).get("enabled"):
+        warnings.append(f"{where}: listening beyond loopback with access_control disabled: every "
+                        "authenticated identity may command (see deploy/router.json5 for an ACL)")
+    return warnings
