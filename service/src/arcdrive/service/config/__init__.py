@@ -11,11 +11,14 @@ except at least one axis; units in the names):
     feedback_wait_s = 0.0        # realtime: grace for late feedback before a cycle counts missed
     gil_switch_s = 0.0001        # sys.setswitchinterval: GIL hand-over latency to the loop
 
-    [zenoh]
-    mode = "peer"                # or "client"
-    listen = ["tcp/127.0.0.1:17400"]
-    connect = ["tcp/127.0.0.1:17401"]
+    [zenoh]                      # a key not given: the config_file's value, else the default
+    mode = "peer"                # or "client": behind a router (routers forward for clients)
+    listen = ["tcp/127.0.0.1:17400"]   # default []: listen nowhere
+    connect = ["tcp/127.0.0.1:17401"]  # default []
     multicast_scouting = false
+    config_file = "daemon.json5" # optional zenoh JSON5 config (usrpwd, TLS, ACL); keys above override it
+    connect_timeout_s = 5.0      # connect: no endpoint answers (or auth refused) in this -> start fails
+    allow_insecure = false       # endpoints beyond loopback need usrpwd or mutual TLS unless true
 
     [stream]
     telemetry_batch = 50         # samples per Telemetry message

@@ -1,0 +1,112 @@
+"""``arcdrive router --config deploy/router.json5``: a zenoh router from a JSON5 config.
+
+The config is the one zenohd would take (listen endpoints, ``transport/auth/usrpwd``,
+``transport/link/tls``, ``access_control``); this command opens it as a zenoh session in
+router mode, logs one JSON line per event, tells systemd READY=1 (then WATCHDOG=1 while the
+session is open) and ends cleanly on SIGTERM or SIGINT. Like the daemon, it refuses to listen
+beyond loopback unless the config authenticates (usrpwd dictionary or mutual TLS), or
+``--allow-insecure`` is given.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import signal
+import threading
+from pathlib import Path
+
+PING_S = 1.0  # WATCHDOG=1 period; the unit's WatchdogSec must be several times this
+
+log = logging.getLogger("arcdrive.router")
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser("router", help="run a zenoh router from a JSON5 config")
+    p.add_argument("--config", required=True, help="zenoh JSON5 config, see deploy/router.json5")
+    p.add_argument("--allow-insecure", action="store_true",
+                   help="listen beyond loopback without authentication (isolated networks only)")
+    p.add_argument("--log-level", default="INFO", choices=("DEBUG", "INFO", "WARNING", "ERROR"))
+    p.set_defaults(func=main)
+
+
+def router_config(path: str | Path, allow_insecure: bool = False):
+    """The zenoh.Config of ``path`` in router mode, checked; ConfigError names what is wrong."""
+    import zenoh
+
+    from arcdrive.protocol.errors import ConfigError
+    from arcdrive.protocol.zenoh_settings import check_exposure
+
+    if not Path(path).is_file():
+        raise ConfigError(f"--config {path}: no such file; give the router's JSON5 config "
+                          "(deploy/router.json5)")
+    try:
+        conf = zenoh.Config.from_file(str(path))
+        conf.insert_json5("mode", json.dumps("router"))
+    except zenoh.ZError as err:
+        raise ConfigError(f"--config {path} is not a valid zenoh JSON5 config: {err}") from err
+    for warning in check_exposure(lambda k: json.loads(conf.get_json(k)), where="router",
+                                  allow_insecure=allow_insecure, source=str(path)):
+        log.warning(warning)
+    return conf
+
+
+def main(args: argparse.Namespace) -> int:
+    import zenoh
+
+    from arcdrive.protocol.errors import TransportError
+    from arcdrive.service.daemon import jsonlog
+    from arcdrive.service.daemon.notify import Notifier
+
+    jsonlog.setup(getattr(logging, args.log_level))
+    zenoh.init_log_from_env_or("error")  # zenoh's own log (RUST_LOG) for auth/TLS failures
+    conf = router_config(args.config, args.allow_insecure)
+    stop = threading.Event()
+    previous = {s: signal.signal(s, lambda signum, frame: stop.set())
+                for s in (signal.SIGTERM, signal.SIGINT)}
+    notifier = Notifier()
+    try:
+        try:
+            session = zenoh.open(conf)
+        except zenoh.ZError as err:
+            raise TransportError(f"router did not start: {str(err).split(' at /')[0]}; check "
+                                 "the listen endpoints (port in use?) and the certificate "
+                                 "paths of --config") from err
+        with session:
+            listener = _watch_transports(session)
+            acl = json.loads(conf.get_json("access_control/enabled"))
+            log.info("router ready", extra={
+                "zid": str(session.info.zid()), "config": str(args.config),
+                "listen": json.loads(conf.get_json("listen/endpoints")),
+                "usrpwd": json.loads(conf.get_json("transport/auth/usrpwd/dictionary_file")) is not None,
+                "mtls": bool(json.loads(conf.get_json("transport/link/tls/enable_mtls"))),
+                "access_control": bool(acl)})
+            notifier.ready()
+            while not stop.wait(PING_S):
+                if session.is_closed():
+                    raise TransportError("the router's zenoh session closed on its own")
+                notifier.watchdog()
+            notifier.stopping()
+            log.info("router stopping", extra={"signal": True})
+            if listener is not None:
+                listener.undeclare()
+    finally:
+        for s, h in previous.items():
+            signal.signal(s, h)
+        notifier.close()
+    log.info("router stopped")
+    return 0
+
+
+def _watch_transports(session):
+    """Log each session that opens or closes through the router (who connected, as what)."""
+    import zenoh
+
+    def on_event(event) -> None:
+        t = event.transport
+        log.info("session opened" if event.kind == zenoh.SampleKind.PUT else "session closed",
+                 extra={"zid": str(t.zid), "whatami": str(t.whatami)})
+    try:
+        return session.info.declare_transport_events_listener(on_event)
+    except (AttributeError, zenoh.ZError):  # older zenoh-python: no transport events
+        return None
