@@ -34,11 +34,12 @@ def daemon_config(port, **loop):
 @pytest.fixture
 def rig(tmp_path, request):
     """Daemon (this process) listening on the port, twin subprocess and client connecting."""
-    port = request.param
+    # (port, lockstep timeout): the comparison with the in-process run waits long, so that a late
+    # answer under CI load is not a missed (extrapolated) cycle; the fault tests need it short
+    port, timeout_s = request.param if isinstance(request.param, tuple) else (request.param, 0.02)
     made = []
     try:
-        # generous: a late answer under CI load must not turn into a missed (extrapolated) cycle
-        d = Daemon(daemon_config(port, lockstep_timeout_s=0.5)).start()
+        d = Daemon(daemon_config(port, lockstep_timeout_s=timeout_s)).start()
         made.append(d.stop)
         twin = start_twin(tmp_path, port)
         made.append(twin.kill)
@@ -51,7 +52,7 @@ def rig(tmp_path, request):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("rig", [17410], indirect=True)
+@pytest.mark.parametrize("rig", [(17410, 0.5)], indirect=True)
 def test_lockstep_sinusoid_over_zenoh_matches_the_in_process_run(rig):
     d, twin, client = rig
     assert client.wait_for(accepted(client.send(m.Enable())), 10)
