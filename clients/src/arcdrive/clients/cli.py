@@ -22,6 +22,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "twin": ("twin", "serve the digital twin over zenoh or as a virtual CAN drive"),
     "move": ("move", "command a trajectory on a running daemon"),
     "stop": ("stop", "stop the motion on a running daemon"),
+    "control": ("control", "enable, disable, clear fault, select law, reset estimates, e-stop"),
     "status": ("status", "print a running daemon's status"),
     "record": ("record", "record telemetry and estimates to a file"),
     "monitor": ("monitor", "stream telemetry and estimates to rerun"),

@@ -1,0 +1,32 @@
+"""``arcdrive control`` against the fake daemon: each action reaches it, refusals exit 3."""
+from __future__ import annotations
+
+import pytest
+
+from arcdrive.clients.cli import main
+from arcdrive.protocol.enums import ControlLaw
+from arcdrive.protocol.messages import ClearFault, Disable, EmergencyStop, Enable, ResetEstimates, SelectLaw
+
+
+@pytest.mark.parametrize("action, message", [
+    ("enable", Enable()), ("disable", Disable()), ("clear-fault", ClearFault()),
+    ("reset-estimates", ResetEstimates()), ("emergency-stop", EmergencyStop()),
+])
+def test_each_action_is_sent_and_accepted(daemon, endpoint, capsys, action, message):
+    assert main(["control", action, "--connect", endpoint]) == 0
+    assert capsys.readouterr().out.strip() == f"{action}: accepted"
+    assert daemon.commands[-1] == message
+
+
+def test_select_law_and_its_refusal_while_enabled(daemon, endpoint, capsys):
+    assert main(["control", "law", "DCARC2", "--connect", endpoint]) == 0
+    assert daemon.commands[-1] == SelectLaw(ControlLaw.DCARC2)
+    assert main(["control", "enable", "--connect", endpoint]) == 0
+    rc = main(["control", "law", "PID", "--connect", endpoint])
+    assert rc == 3 and "NOT_ALLOWED_IN_STATE" in capsys.readouterr().err
+
+
+def test_law_needs_its_argument(daemon, endpoint, capsys):
+    assert main(["control", "law", "--connect", endpoint]) == 2
+    assert main(["control", "enable", "PID", "--connect", endpoint]) == 2
+    assert daemon.commands == []
