@@ -19,7 +19,7 @@ from arcdrive.protocol import codec, keys
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.enums import DriveState, EventKind, SampleFlags
 from arcdrive.protocol.errors import TransportError, TransportTimeout
-from conftest import (Proc, client_json5, daemon_toml, router_json5, run_cli, twin_toml,
+from deploy_rig import (Proc, client_json5, daemon_toml, router_json5, run_cli, twin_toml,
                       write_json)
 
 USERS = {"daemon": "d-pw", "twin": "t-pw", "operator": "o-pw", "viewer": "v-pw"}

@@ -18,7 +18,7 @@ from arcdrive.protocol.zenoh_settings import check_exposure, is_loopback, zenoh_
 from arcdrive.service.config import load_config
 from arcdrive.service.daemon.session import zenoh_config
 from arcdrive.twin.node.app import load_node_config
-from conftest import DEPLOY, daemon_toml, run_cli, write_json
+from deploy_rig import DEPLOY, daemon_toml, run_cli, write_json
 
 
 @pytest.mark.parametrize("endpoint,loop", [

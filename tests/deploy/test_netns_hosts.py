@@ -19,7 +19,7 @@ import pytest
 
 from arcdrive.clients.recording import read_csv
 from arcdrive.protocol.enums import SampleFlags
-from conftest import Proc, client_json5, daemon_toml, router_json5, twin_toml
+from deploy_rig import Proc, client_json5, daemon_toml, router_json5, twin_toml
 
 PORT = 17670
 HOSTS = {"r": "10.77.0.1", "d": "10.77.0.2", "c": "10.77.0.3"}
@@ -69,6 +69,7 @@ def hosts():
         assert not any(ns in leftover for ns in made), leftover
 
 
+@pytest.mark.netns
 def test_two_axes_tracked_across_three_hosts(hosts, tmp_path, certs, shipped_acl):
     endpoint = f"tls/{HOSTS['r']}:{PORT}"
     router = router_json5(tmp_path / "router.json5", [endpoint], certs=certs, mtls=True,

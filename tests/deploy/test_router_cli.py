@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import socket
 
-from conftest import Proc, router_json5
+from deploy_rig import Proc, router_json5
 
 
 def test_router_notifies_systemd_and_stops_on_sigterm(tmp_path, port):

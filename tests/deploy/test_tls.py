@@ -11,7 +11,7 @@ import subprocess
 
 import pytest
 
-from conftest import DEPLOY, Proc, client_json5, daemon_toml, router_json5, run_cli
+from deploy_rig import DEPLOY, Proc, client_json5, daemon_toml, router_json5, run_cli
 
 
 @pytest.fixture(scope="module")
