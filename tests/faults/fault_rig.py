@@ -172,7 +172,8 @@ def start_twin(tmp: Path, port: int, clock: str = "realtime", name: str = "twin"
 
 
 def daemon_toml(tmp: Path, *, listen=(), connect=(), mode="peer", clock="realtime",
-                record: Path | None = None, extra: str = "", faults: str = "") -> Path:
+                record: Path | None = None, extra: str = "", faults: str = "",
+                watchdog_cycles: int = 3) -> Path:
     cfg = tmp / "axis.toml"
     rec = f'record_path = "{record}"\n' if record else ""
     cfg.write_text(f"""
@@ -187,6 +188,8 @@ connect = {json.dumps(list(connect))}
 queue_size = 4096
 [axes.x]
 {rec}
+[axes.x.safety]
+watchdog_cycles = {watchdog_cycles}
 [axes.x.drive]
 backend = "zenoh"
 {faults}
@@ -210,7 +213,7 @@ class Client:
         self.session = zenoh.open(zconf(connect=connect, mode=mode))
         self.cond = threading.Condition()
         self.got: dict[str, list] = {k: [] for k in ("telemetry", "events", "status")}
-        self.seq = 0
+        self.seq = 3_000_000_000          # far from the seqs a fuzzer's payloads carry
         self.pubs = {n: self.session.declare_publisher(
             keys.key(n, "x"), congestion_control=zenoh.CongestionControl.BLOCK)
             for n in ("cmd_trajectory", "cmd_control", "drive_feedback")}
@@ -243,15 +246,16 @@ class Client:
 
     def command(self, msg, timeout_s: float = 10.0):
         """Send and wait for the event answering it; returns it (accepted or rejected)."""
-        seq = self.send(msg)
-        ev = []
-        ok = self.wait_for(lambda g: (ev := [e for e in g["events"] if e.command_seq == seq and
-                                             e.kind in (EventKind.COMMAND_ACCEPTED,
-                                                        EventKind.COMMAND_REJECTED)]), timeout_s)
-        assert ok, f"no answer to {msg}"
+        seq, kind = self.send(msg), codec.message_type(msg)
+
+        def answers(e):
+            return e.command_seq == seq and e.command == kind and e.kind in (
+                EventKind.COMMAND_ACCEPTED, EventKind.COMMAND_REJECTED)
+
+        assert self.wait_for(lambda g: any(map(answers, g["events"])), timeout_s), \
+            f"no answer to {msg}"
         with self.cond:
-            return next(e for e in self.got["events"] if e.command_seq == seq and
-                        e.kind in (EventKind.COMMAND_ACCEPTED, EventKind.COMMAND_REJECTED))
+            return next(e for e in self.got["events"] if answers(e))
 
     def wait_for(self, predicate, timeout_s: float) -> bool:
         with self.cond:

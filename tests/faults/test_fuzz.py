@@ -65,7 +65,7 @@ def decodes_to(data: bytes):
 def test_10000_hostile_payloads_per_key_leave_the_daemon_up_and_counted(tmp_path):
     made = []
     try:
-        daemon = start_daemon(tmp_path, listen=[f"tcp/127.0.0.1:{PORT}"])
+        daemon = start_daemon(tmp_path, listen=[f"tcp/127.0.0.1:{PORT}"], watchdog_cycles=100)
         made.append(daemon.kill)
         twin = start_twin(tmp_path, PORT)
         made.append(twin.kill)
@@ -78,7 +78,9 @@ def test_10000_hostile_payloads_per_key_leave_the_daemon_up_and_counted(tmp_path
         expect = {"cmd": 0, "feedback": 0, "query": 0, "cmd_decoded": 0}
         t0 = time.monotonic()
         for name in ("cmd_trajectory", "cmd_control", "drive_feedback"):
-            for _ in range(CASES):
+            for i in range(CASES):
+                if name != "drive_feedback" and i % 100 == 0:
+                    time.sleep(0.055)                 # under intake's 2,000/s: all decoded
                 data = hostile(rng, pool)
                 kind = decodes_to(data)
                 if name == "drive_feedback":
@@ -103,6 +105,7 @@ def test_10000_hostile_payloads_per_key_leave_the_daemon_up_and_counted(tmp_path
             time.sleep(0.2)
         assert daemon.p.poll() is None, "the daemon died"
         assert delta("intake_received") == 2 * CASES          # every payload reached intake
+        assert delta("intake_flood_dropped") == 0
         assert delta("intake_malformed") == expect["cmd"]     # exactly the codec's refusals
         assert delta("intake_rejected") >= expect["cmd"]
         assert delta("feedback_malformed") == expect["feedback"]

@@ -46,7 +46,8 @@ def test_kill9_loses_at_most_one_batch_in_both_recorders(tmp_path):
     record = tmp_path / "daemon.csv"
     made = []
     try:
-        daemon = start_daemon(tmp_path, listen=[f"tcp/127.0.0.1:{PORT}"], record=record)
+        daemon = start_daemon(tmp_path, listen=[f"tcp/127.0.0.1:{PORT}"], record=record,
+                              watchdog_cycles=100)
         made.append(daemon.kill)
         twin = start_twin(tmp_path, PORT)
         made.append(twin.kill)

@@ -8,7 +8,9 @@ The loop takes at most ``COMMANDS_PER_CYCLE`` commands a cycle; a client that se
 than that finds the axis' queue full at ``INBOX_MAX`` and is answered BUSY (counted), so a
 flood costs bounded memory and cannot stall the loop. Rejection events beyond
 ``REJECT_EVENTS_PER_S`` a second are counted but not published, so a flood of garbage cannot
-crowd telemetry out of the publisher's queue.
+crowd telemetry out of the publisher's queue. Payloads beyond ``INTAKE_PER_S`` a second
+(burst ``INTAKE_BURST``) are counted and dropped before decoding: decoding and answering a
+flood in zenoh's callbacks would otherwise hold the GIL the loop thread needs.
 """
 from __future__ import annotations
 
@@ -28,6 +30,8 @@ from arcdrive.service.streaming.outbox import Outbox
 
 INBOX_MAX = 256               # queued commands per axis; the loop drains 8 a cycle (20,000/s)
 REJECT_EVENTS_PER_S = 500     # rejection events published per second at most; all are counted
+INTAKE_PER_S = 2000           # payloads decoded per second, burst INTAKE_BURST; beyond: counted
+INTAKE_BURST = 200            # and dropped undecoded, so a flood cannot take the loop's GIL time
 
 
 class Intake:
@@ -37,6 +41,8 @@ class Intake:
         self.received = self.malformed = self.rejected = self.busy = 0
         self.events_suppressed = 0            # rejections counted but not published
         self._window_s, self._window_events = 0.0, 0
+        self.flood_dropped = 0                # payloads beyond INTAKE_PER_S, never decoded
+        self._tokens, self._tokens_s = float(INTAKE_BURST), time.monotonic()
         self._lock = threading.Lock()
         self._subs: list = []
 
@@ -51,6 +57,13 @@ class Intake:
     def on_bytes(self, axis: str, key_name: str, data: bytes) -> None:
         with self._lock:
             self.received += 1
+            now = time.monotonic()
+            self._tokens = min(INTAKE_BURST, self._tokens + (now - self._tokens_s) * INTAKE_PER_S)
+            self._tokens_s = now
+            if self._tokens < 1.0:
+                self.flood_dropped += 1
+                return
+            self._tokens -= 1.0
         try:
             env = codec.decode(data)
         except DecodeError as err:
@@ -106,6 +119,7 @@ class Intake:
         with self._lock:
             return {"received": self.received, "malformed": self.malformed,
                     "rejected": self.rejected, "busy": self.busy,
+                    "flood_dropped": self.flood_dropped,
                     "events_suppressed": self.events_suppressed}
 
     def close(self) -> None:
