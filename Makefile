@@ -6,8 +6,9 @@ PIP    := $(PY) -m pip --disable-pip-version-check
 STAMP  := $(VENV)/.arcdrive-installed
 PKGS   := protocol twin service clients
 PYTEST_ARGS ?=
+DURATION ?= 120
 
-.PHONY: install demo test bench clean
+.PHONY: install demo test bench soak bench-tls clean
 
 $(STAMP): Makefile constraints.txt $(foreach p,$(PKGS),$(p)/pyproject.toml)
 	$(PYTHON) -m venv $(VENV)
@@ -27,6 +28,12 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(VENV)/bin/arcdrive bench
+
+bench-tls: $(STAMP)
+	$(PY) -m arcdrive.service.bench_tls
+
+soak: $(STAMP)
+	$(VENV)/bin/arcdrive soak --duration-s $(DURATION)
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis

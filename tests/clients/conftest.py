@@ -6,13 +6,8 @@ lingering by one test can never answer another.
 from __future__ import annotations
 
 import itertools
-import os
-import queue
-import signal
-import subprocess
 import sys
 import threading
-import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -25,8 +20,6 @@ sys.path.insert(0, str(HERE))
 from fake_daemon import FakeDaemon  # noqa: E402
 
 _PORTS = itertools.count(17500)
-VENV_BIN = Path(sys.executable).parent
-ARCDRIVE = str(VENV_BIN / "arcdrive")
 
 
 @pytest.fixture
@@ -73,77 +66,3 @@ def no_leaks() -> Iterator[None]:
     threads = [t for t in new if t.is_alive()]
     assert not children, f"test left child processes running: {[c.pid for c in children]}"
     assert not threads, f"test left threads running: {[t.name for t in threads]}"
-
-
-def cli_env() -> dict[str, str]:
-    env = dict(os.environ)
-    env.pop("ARCDRIVE_CONNECT", None)
-    env.pop("ARCDRIVE_ZENOH_CONFIG", None)
-    env["PYTHONUNBUFFERED"] = "1"
-    env["CI"] = "true"  # rerun: no usage analytics from tests
-    return env
-
-
-def run_cli(*args: str, timeout_s: float = 60.0) -> subprocess.CompletedProcess:
-    """``arcdrive ARGS`` as a child process; killed (by pid) if it outlives ``timeout_s``."""
-    return subprocess.run([ARCDRIVE, *args], capture_output=True, text=True, timeout=timeout_s,
-                          env=cli_env(), stdin=subprocess.DEVNULL)
-
-
-class CliProcess:
-    """``arcdrive ARGS`` running in its own process group, its output read line by line.
-
-    ``wait_line`` waits on the output itself (with a timeout), never on the clock. Leaving the
-    ``with`` block ends the process group if it is still running and joins the readers.
-    """
-
-    def __init__(self, *args: str) -> None:
-        self.args = args
-        self.lines: dict[str, list[str]] = {"stdout": [], "stderr": []}
-        self._queue: queue.Queue = queue.Queue()
-
-    def __enter__(self) -> CliProcess:
-        self.proc = subprocess.Popen([ARCDRIVE, *self.args], stdout=subprocess.PIPE,
-                                     stderr=subprocess.PIPE, stdin=subprocess.DEVNULL, text=True,
-                                     env=cli_env(), start_new_session=True)
-        self._readers = [threading.Thread(target=self._read, args=(name, stream), daemon=True,
-                                          name=f"cli-{name}")
-                         for name, stream in (("stdout", self.proc.stdout),
-                                              ("stderr", self.proc.stderr))]
-        for t in self._readers:
-            t.start()
-        return self
-
-    def _read(self, name: str, stream) -> None:
-        for line in stream:
-            self.lines[name].append(line.rstrip("\n"))
-            self._queue.put((name, line.rstrip("\n")))
-
-    def wait_line(self, fragment: str, timeout_s: float = 10.0, stream: str = "stdout") -> str:
-        deadline = time.monotonic() + timeout_s
-        while (remaining := deadline - time.monotonic()) > 0:
-            try:
-                name, line = self._queue.get(timeout=remaining)
-            except queue.Empty:
-                break
-            if name == stream and fragment in line:
-                return line
-        raise AssertionError(f"no {stream} line with {fragment!r} within {timeout_s} s; "
-                             f"got {self.lines}")
-
-    def wait(self, timeout_s: float = 30.0) -> int:
-        rc = self.proc.wait(timeout=timeout_s)
-        for t in self._readers:
-            t.join(timeout=5.0)
-        return rc
-
-    def kill9(self) -> int:
-        os.killpg(self.proc.pid, signal.SIGKILL)
-        return self.wait()
-
-    def __exit__(self, *exc: object) -> None:
-        if self.proc.poll() is None:
-            os.killpg(self.proc.pid, signal.SIGKILL)
-        self.wait()
-        self.proc.stdout.close()
-        self.proc.stderr.close()

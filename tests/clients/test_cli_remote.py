@@ -10,7 +10,7 @@ from arcdrive.clients.cli import main
 from arcdrive.protocol.enums import Fault, SampleFlags
 from arcdrive.protocol.errors import DriveFault
 from arcdrive.protocol.messages import Disable, Enable, Move, Sinusoid, Stop, Telemetry
-from conftest import run_cli
+from cli_rig import run_cli
 
 
 def test_move_p2p_process_is_accepted_completes_and_reports(daemon, endpoint):

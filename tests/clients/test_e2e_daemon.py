@@ -14,7 +14,7 @@ import pytest
 
 from arcdrive.protocol.messages import PAPER_THETA
 from arcdrive.clients.recording import read_csv
-from conftest import VENV_BIN, CliProcess, cli_env, run_cli
+from cli_rig import VENV_BIN, CliProcess, cli_env, run_cli
 from rrd_read import scalar_series
 
 

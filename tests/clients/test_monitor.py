@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from arcdrive.clients.monitor.ripple import RIPPLE_NAMES, ripple_force, ripple_regressor
-from conftest import VENV_BIN, CliProcess, cli_env
+from cli_rig import VENV_BIN, CliProcess, cli_env
 from fake_daemon import PERIOD_S
 from rrd_read import entities, scalar_series
 

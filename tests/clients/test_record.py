@@ -8,7 +8,7 @@ import pytest
 
 from arcdrive.clients.recording import SeqTracker, read_csv
 from arcdrive.clients.recording.gaps import Discontinuity, Gap
-from conftest import CliProcess
+from cli_rig import CliProcess
 from fake_daemon import PERIOD_S, theta_at
 
 

@@ -81,3 +81,18 @@ def test_pid_pole_placement_reproduces_paper_gains():
     c320 = PidConfig.from_poles(320, 0.02)
     assert (c300.k_p_V_per_m, c300.k_i_V_per_m_s, c300.k_d_V_per_mps) == pytest.approx((5.4e3, 5.4e5, 18))
     assert (c320.k_p_V_per_m, c320.k_i_V_per_m_s, c320.k_d_V_per_mps) == pytest.approx((6144, 655360, 19.2))
+
+
+@pytest.mark.parametrize("make, k1", [(lambda: Dcarc(DcarcConfig.dcarc1()), 400.0), (lambda: Pid(PidConfig()), 0.0)])
+def test_a_step_after_skipped_deadlines_differences_over_the_real_time(make, k1):
+    """Moving at 0.2 m/s: 0.2 T of travel in one T_s, or 0.6 T in 3 T_s when told dt = 3 T_s,
+    is the same measured velocity. (DCARC reports p = e' + k1 e, PID reports e'.)"""
+    ref = TrajectorySample(0.0, 0.0, 0.1, 0.0, False)
+    law = make()
+    _, one = law.step(law.initial_state(0.0), 0.2 * T, ref)
+    _, three = law.step(law.initial_state(0.0), 0.6 * T, ref, dt_s=3 * T)
+    _, untold = law.step(law.initial_state(0.0), 0.6 * T, ref)
+    e_dot = lambda c: c.p_mps - k1 * c.e_m
+    assert e_dot(one) == pytest.approx(0.1, rel=1e-12)       # 0.2 m/s measured - 0.1 desired
+    assert e_dot(three) == pytest.approx(0.1, rel=1e-12)
+    assert e_dot(untold) == pytest.approx(0.5, rel=1e-12)    # the glitch dt_s exists to avoid

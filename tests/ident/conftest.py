@@ -6,36 +6,14 @@ from pathlib import Path
 
 import pytest
 
-from _sim import Stage, simulate
+from _sim import simulate
+from ident_cases import CASES  # a conftest is not importable by name, so the cases live apart
 from arcdrive.service.ident import analyze, from_arrays
 
-EMPS = Path("/work/shared/data/emps")
+# shared/ lies beside the repository (CI clones it elsewhere and copies shared/ next to it)
+EMPS = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "emps"
 DURATION_S = 20.0
 
-# case id -> (stage, expected kind, the parameter to check, its true value)
-CASES: dict[str, tuple[Stage, str | None, str | None, float]] = {
-    "clean-a": (Stage(), None, None, 0.0),
-    "clean-b": (Stage(noise_v=0.004), None, None, 0.0),
-    "ripple-13.3mm": (Stage(pp_amp_v=0.01, pp_period_m=0.0133), "position_periodic", "period_m", 0.0133),
-    "ripple-4.7mm": (Stage(pp_amp_v=0.008, pp_period_m=0.0047), "position_periodic", "period_m", 0.0047),
-    "ripple-37mm": (Stage(pp_amp_v=0.01, pp_period_m=0.037), "position_periodic", "period_m", 0.037),
-    "vibration-2.7Hz": (Stage(tp_amp_v=0.01, tp_freq_hz=2.7), "time_periodic", "frequency_hz", 2.7),
-    "vibration-7.3Hz": (Stage(tp_amp_v=0.01, tp_freq_hz=7.3), "time_periodic", "frequency_hz", 7.3),
-    "vibration-47Hz": (Stage(tp_amp_v=0.006, tp_freq_hz=47.0), "time_periodic", "frequency_hz", 47.0),
-    "spring-0.2": (Stage(spring_v_per_m=0.2, spring_centre_m=0.05), "position_spring", "stiffness_per_m", 0.2),
-    "spring-0.5": (Stage(spring_v_per_m=0.5, spring_centre_m=-0.03), "position_spring", "stiffness_per_m", 0.5),
-    "spring-0.08": (Stage(spring_v_per_m=0.08), "position_spring", "stiffness_per_m", 0.08),
-    "asym-0.08": (Stage(asym_dB=0.08, asym_dA=0.01), "friction_asymmetry", "viscous_asymmetry", 0.08),
-    "asym-neg0.05": (Stage(asym_dB=-0.05), "friction_asymmetry", "viscous_asymmetry", -0.05),
-    "asym-0.15": (Stage(asym_dB=0.15), "friction_asymmetry", "viscous_asymmetry", 0.15),
-    "stribeck-10mm/s": (Stage(stribeck_v=0.03, stribeck_vs_mps=0.01), "stribeck", "velocity_scale_mps", 0.01),
-    "stribeck-25mm/s": (Stage(stribeck_v=0.05, stribeck_vs_mps=0.025), "stribeck", "velocity_scale_mps", 0.025),
-    "delay-1.2ms": (Stage(delay_s=0.0012), "input_delay", "delay_s", 0.0012),
-    "delay-3.2ms": (Stage(delay_s=0.0032), "input_delay", "delay_s", 0.0032),
-    "mass-step-6s": (Stage(drift_t_s=6.0, drift_dM=0.02), "parameter_drift", "time_s", 6.0),
-    "mass-step-11s": (Stage(drift_t_s=11.0, drift_dM=-0.015), "parameter_drift", "time_s", 11.0),
-    "offset-step-9s": (Stage(drift_t_s=9.0, drift_dd_v=0.01), "parameter_drift", "time_s", 9.0),
-}
 
 
 @pytest.fixture(scope="session")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from conftest import CASES
+from ident_cases import CASES
 
 pytestmark = pytest.mark.slow
 

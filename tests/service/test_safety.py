@@ -14,7 +14,7 @@ from arcdrive.protocol.header import HEADER, SCHEMA_VERSION
 from arcdrive.service.law import Command
 from arcdrive.twin import Stage
 
-from conftest import config, samples, scripted_run
+from loop_rig import config, samples, scripted_run
 
 SINE = m.Sinusoid(0.05, 4.0, 0.0, 1.0)
 S = DriveState
@@ -138,7 +138,7 @@ def test_emergency_stop_mid_move_zeroes_the_output_and_disables():
 
 def test_a_non_finite_law_output_is_caught_before_the_drive():
     def poison(intake, core):
-        core.controller.step = lambda y, ref: Command(math.nan, 0.0, 0.0, 0.0, 0.0)
+        core.controller.step = lambda y, ref, dt_s=None: Command(math.nan, 0.0, 0.0, 0.0, 0.0)
 
     slot, drive, items, _ = scripted_run(config(), Stage(), 400, actions={300: poison},
                                          commands=[m.Enable(), SINE])
@@ -149,7 +149,7 @@ def test_a_non_finite_law_output_is_caught_before_the_drive():
 
 
 def test_exception_path_sends_disable(monkeypatch):
-    from conftest import ScriptedDrive
+    from loop_rig import ScriptedDrive
 
     sent = []
     orig = ScriptedDrive.send

@@ -9,7 +9,7 @@ from arcdrive.service.loop.clock import FakeClock
 from arcdrive.service.loop.timing import Schedule, TimingStats
 from arcdrive.twin import Stage
 
-from conftest import config, inprocess_loop
+from loop_rig import config, inprocess_loop
 
 T = 0.4e-3
 

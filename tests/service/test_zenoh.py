@@ -120,6 +120,10 @@ def test_killing_the_twin_faults_within_3_cycles_until_cleared(rig, tmp_path):
     # a new twin, then ClearFault: disabled, not moving
     twin2 = start_twin(tmp_path, 17411, name="twin2")
     try:
+        # clear only once the new twin answers (its feedback reaches the daemon again)
+        n_before = len(client.samples())
+        assert client.wait_for(lambda g: any(not x.flags & F.FEEDBACK_STALE
+                                             for x in client.samples()[n_before:]), 20)
         assert client.wait_for(accepted(client.send(m.ClearFault())), 10)
         assert client.wait_for(lambda g: g["status"] and g["status"][-1].state
                                is DriveState.SWITCH_ON_DISABLED and not g["status"][-1].faults, 10)

@@ -26,6 +26,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "status": ("status", "print a running daemon's status"),
     "record": ("record", "record telemetry and estimates to a file"),
     "monitor": ("monitor", "stream telemetry and estimates to rerun"),
+    "soak": ("soak", "real-time run with injected faults; report what held"),
     "router": ("router", "run a zenoh router from a JSON5 config"),
 }
 

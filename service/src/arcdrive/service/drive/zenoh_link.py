@@ -6,11 +6,15 @@ Freshness: zenoh numbers each feedback message (header seq, +1 per message of th
 A frame whose seq is not newer than the last one taken (a duplicate, or one overtaken by its
 successor) is dropped and counted ``stale``: handed to the loop it would be an old position
 presented as new, and the law's velocity difference would kick u to its limit (FAULTS.md).
-A seq more than ``RESTART_WINDOW`` behind is a restarted publisher (a new twin) and is taken.
+A restarted publisher (a new twin) numbers from 1 again: a seq more than ``RESTART_WINDOW``
+behind is taken at once, and so is any frame that comes ``RESYNC_AFTER_S`` or more after the
+last one taken (duplicates and overtaken frames trail their originals by a cycle or two; a
+new twin starts after the old one has been silent for at least the watchdog's cycles).
 """
 from __future__ import annotations
 
 import threading
+import time
 
 import zenoh
 
@@ -20,6 +24,7 @@ from arcdrive.protocol.messages import DriveCommand, DriveFeedback
 from arcdrive.service.drive.base import DriveLink
 
 RESTART_WINDOW = 1024     # header seqs: further behind than this is a new publisher
+RESYNC_AFTER_S = 0.005    # 12.5 cycles of silence: whatever comes next starts a new stream
 
 
 def is_fresh(seq: int, last: int | None) -> bool:
@@ -35,6 +40,7 @@ class ZenohDrive(DriveLink):
 
     def __init__(self, session: zenoh.Session, axis: str) -> None:
         self.malformed = self.stale = 0
+        self._taken_at = 0.0
         self._seq = 0
         self._last_rx: int | None = None
         self._latest: DriveFeedback | None = None
@@ -55,9 +61,11 @@ class ZenohDrive(DriveLink):
             self.malformed += 1
             return
         with self._cond:
-            if not is_fresh(env.seq, self._last_rx):
+            now = time.monotonic()
+            if not is_fresh(env.seq, self._last_rx) and now - self._taken_at < RESYNC_AFTER_S:
                 self.stale += 1
                 return
+            self._taken_at = now
             self._last_rx = env.seq
             self._latest = msg
             self._cond.notify()

@@ -35,8 +35,9 @@ class Controller:
     def reset(self, y0_m: float) -> None:
         self.state = self.law.initial_state(y0_m)
 
-    def step(self, y_m: float, ref: TrajectorySample) -> Command:
-        self.state, command = self.law.step(self.state, y_m, ref)
+    def step(self, y_m: float, ref: TrajectorySample, dt_s: float | None = None) -> Command:
+        """``dt_s`` only when the time since the previous step was not one T_s."""
+        self.state, command = self.law.step(self.state, y_m, ref, dt_s)
         return command
 
     @property

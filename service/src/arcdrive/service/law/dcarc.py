@@ -115,7 +115,7 @@ class Dcarc:
         return DcarcState(tuple(self.config.all_theta0), y0_m, None, ())
 
     def update(self, theta: tuple[float, ...], phi0: list[float] | tuple[float, ...], e0: float,
-               phi1: list[float], e1: float) -> list[float]:
+               phi1: list[float], e1: float, dt_s: float | None = None) -> list[float]:
         """Eq. (31) over one sample [t0, t1], then eq. (29).
 
         With e taken linear over the sample and the integrals by the trapezoid rule:
@@ -125,7 +125,7 @@ class Dcarc:
         The last form integrates phi' exactly, so steps of y_d'' (point-to-point moves) are
         handled without a derivative of the trajectory.
         """
-        k1_half_t = 0.5 * self.config.k1_per_s * self.config.sample_period_s
+        k1_half_t = 0.5 * self.config.k1_per_s * (dt_s or self.config.sample_period_s)
         e_mean = 0.5 * (e0 + e1)
         raw = [
             th + g * (k1_half_t * (p0 * e0 + p1 * e1) + (p1 * e1 - p0 * e0) - (p1 - p0) * e_mean)
@@ -133,16 +133,20 @@ class Dcarc:
         ]
         return project(raw, self._lo, self._hi)
 
-    def step(self, state: DcarcState, y_m: float, ref: TrajectorySample) -> tuple[DcarcState, Command]:
+    def step(self, state: DcarcState, y_m: float, ref: TrajectorySample,
+             dt_s: float | None = None) -> tuple[DcarcState, Command]:
+        """``dt_s``: time since the previous step when it was not one T_s (a loop that skipped
+        deadlines); the velocity difference and the eq. (31) integral span that time."""
         cfg = self.config
+        dt = dt_s or cfg.sample_period_s
         e = y_m - ref.y_m
-        e_dot = (y_m - state.y_prev_m) / cfg.sample_period_s - ref.v_mps
+        e_dot = (y_m - state.y_prev_m) / dt - ref.v_mps
         p = e_dot + cfg.k1_per_s * e                                     # eq. (12)
         phi = self.phi(ref)
         if state.e_prev_m is None:
             theta = list(state.theta)
         else:
-            theta = self.update(state.theta, state.phi_prev, state.e_prev_m, phi, e)
+            theta = self.update(state.theta, state.phi_prev, state.e_prev_m, phi, e, dt_s)
         u_a = -sum(f * t for f, t in zip(phi, theta))                    # eq. (20)
         h = h_bound(self._theta_range_norm, norm(phi), cfg.robust.delta_d_V)
         u_s = -ks_prime(p, h, cfg.robust) * p                            # eq. (38)

@@ -55,14 +55,17 @@ class Pid:
     def initial_state(self, y0_m: float) -> PidState:
         return PidState(0.0, y0_m, None)
 
-    def step(self, state: PidState, y_m: float, ref: TrajectorySample) -> tuple[PidState, Command]:
+    def step(self, state: PidState, y_m: float, ref: TrajectorySample,
+             dt_s: float | None = None) -> tuple[PidState, Command]:
+        """``dt_s``: time since the previous step, when it was not one T_s."""
         c = self.config
+        dt = dt_s or c.sample_period_s
         e = y_m - ref.y_m
-        v = (y_m - state.y_prev_m) / c.sample_period_s
+        v = (y_m - state.y_prev_m) / dt
         e_dot = v - ref.v_mps
         integral = state.integral_m_s
         if state.e_prev_m is not None:
-            integral += 0.5 * (e + state.e_prev_m) * c.sample_period_s   # trapezoid
+            integral += 0.5 * (e + state.e_prev_m) * dt                  # trapezoid
         u_ff = c.mass_ff * ref.a_mps2 + c.viscous_ff * v + c.coulomb_ff * s_f(v)
         u_fb = -c.k_p_V_per_m * e - c.k_i_V_per_m_s * integral - c.k_d_V_per_mps * e_dot
         return PidState(integral, y_m, e), Command(u_ff + u_fb, e, e_dot, u_ff, u_fb)
