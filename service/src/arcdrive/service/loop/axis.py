@@ -23,7 +23,7 @@ from arcdrive.service.trajectory import Move, MoveSequence, Sine, Stroke
 
 ENABLED, DISABLED = DriveState.OPERATION_ENABLED, DriveState.SWITCH_ON_DISABLED
 RESET_WINDOW_CYCLES = 50   # cycles a drive gets to leave FAULT after a fault reset
-EXTRAPOLATE_MAX_CYCLES = 10  # missed feedback: the law is handed a prediction for at most 4 ms
+MAX_TICKS_SPAN = 1000        # a link's sample count beyond this (a restarted twin) is not used
 
 
 class AxisCore:
@@ -35,9 +35,8 @@ class AxisCore:
         self.drive_state = DriveState.NOT_READY
         self.target = DISABLED
         self.faults = Fault.NONE
-        self.y_m: float | None = None         # last *measured* position (telemetry, stroke check)
-        self.y_law: float | None = None       # what the law is handed: y_m, or a short prediction
-        self._v_mps: float | None = None      # velocity between the last two measurements
+        self.y_m: float | None = None         # last measured position
+        self._held = None                     # the law's last Command, held through missed cycles
         self.ref = None                       # last TrajectorySample used
         self.segment: Segment | None = None
         self.closed = False                   # the law is running (OPERATION_ENABLED, no fault)
@@ -145,22 +144,21 @@ class AxisCore:
 
     # ---- the cycle ---------------------------------------------------------------------------
     def cycle(self, n: int, fb: m.DriveFeedback | None,
-              commands: list[tuple[object, int]] = ()) -> m.DriveCommand:
-        """One control cycle at grid index n: feedback, then ``(command, seq)`` pairs, then u."""
+              commands: list[tuple[object, int]] = (), ticks: int | None = None) -> m.DriveCommand:
+        """One control cycle at grid index n: feedback, then ``(command, seq)`` pairs, then u.
+
+        ``ticks``: stage samples between this feedback and the previous one, when the drive
+        link knows (a real-time twin numbers its samples); else the cycles since the law last
+        saw a measurement are taken. On a cycle without feedback the last command is held (as
+        a drive holds its setpoint) and the law is not stepped: it only ever sees measurements,
+        differenced over the time that really lies between them.
+        """
         t_s = n * self.period_s
         flags = F.NONE
         if fb is None:
             if self.armed:
                 self.missed += 1
                 flags |= F.FEEDBACK_STALE
-                if self.closed and self._v_mps is not None and self.missed <= min(
-                        EXTRAPOLATE_MAX_CYCLES, self.cfg.safety.watchdog_cycles - 1):
-                    # the law differences y over one T_s: hand it the position predicted with
-                    # the last measured velocity, not a frozen one (a false stop). Telemetry
-                    # and the stroke check keep the measurement.
-                    self.y_law = self.y_m + self.missed * self._v_mps * self.period_s
-                else:
-                    self.y_law = self.y_m
                 if self.missed >= self.cfg.safety.watchdog_cycles:
                     self.raise_fault(Fault.FEEDBACK_WATCHDOG, t_s,
                                      f"no drive feedback for {self.missed} cycles")
@@ -173,17 +171,22 @@ class AxisCore:
             if not self.closed:               # close the loop at the current position
                 self.controller.reset(self.y_m)
                 self.closed = True
-                self._n_law = n - 1
+                self._n_law, self._held = n - 1, None
                 if self.segment is None:
                     self.segment = Segment(HoldAt(self.y_m), self.period_s)
             if self.segment is None:          # Disable/Enable cycles keep y_d where it was
                 self.segment = Segment(HoldAt(self.ref.y_m if self.ref else self.y_m),
                                        self.period_s)
             self.ref = ref = self.segment.sample(n)
-            # after skipped deadlines the position moved over (n - n_prev) T_s, not one
-            gap = n - self._n_law
-            self._n_law = n
-            cmd = self.controller.step(self.y_law, ref, gap * self.period_s if gap > 1 else None)
+            if fb is not None or self._held is None:
+                span = n - self._n_law
+                if ticks is not None and 1 <= ticks <= MAX_TICKS_SPAN:
+                    span = ticks
+                self._n_law = n
+                cmd = self.controller.step(self.y_m, ref, span * self.period_s if span != 1 else None)
+                self._held = cmd
+            else:                             # no feedback: hold the last command (and its e:
+                cmd = self._held                  # there is no new measurement to compare)
             u, e, p, y_d = cmd.u_V, cmd.e_m, cmd.p_mps, ref.y_m
             if not all(map(math.isfinite, (u, e, p))):
                 self.raise_fault(Fault.NON_FINITE_INPUT, t_s, f"the law returned u = {u!r}")
@@ -206,18 +209,13 @@ class AxisCore:
         return m.DriveCommand(seq=n & 0xFFFF, controlword=self._controlword(), u_v=u)
 
     def _feedback(self, fb: m.DriveFeedback, t_s: float) -> None:
-        # velocity over the span since the previous measurement (1 + the cycles missed between),
-        # only while that span is short: a stale reference would turn into a wild prediction
-        span = self.missed + 1
-        recent = self.armed and self.y_m is not None and self.missed <= EXTRAPOLATE_MAX_CYCLES
         self.missed, self.armed = 0, True
         try:
             self.drive_state = cia402.state_of(fb.statusword)
         except DecodeError as err:
             self.raise_fault(Fault.DRIVE_FAULT, t_s, str(err))
             return
-        self._v_mps = (fb.y_m - self.y_m) / (span * self.period_s) if recent else None
-        self.y_m = self.y_law = fb.y_m
+        self.y_m = fb.y_m
         if self.drive_state not in (DriveState.FAULT, DriveState.FAULT_REACTION_ACTIVE):
             self._reset_left = 0
         elif self._reset_left <= 0:

@@ -98,7 +98,7 @@ class ControlLoop:
             commands = []
             while not slot.inbox.empty() and len(commands) < COMMANDS_PER_CYCLE:
                 commands.append(slot.inbox.get_nowait())
-            cmd = core.cycle(n, fb, commands)
+            cmd = core.cycle(n, fb, commands, getattr(slot.link, "ticks", None) if fb else None)
             slot.link.send(cmd)
             slot.sent_seq = cmd.seq
             self._stream(slot, n)
