@@ -8,7 +8,7 @@ PKGS   := protocol twin service clients
 PYTEST_ARGS ?=
 DURATION ?= 120
 
-.PHONY: install demo test bench soak bench-tls clean
+.PHONY: install demo test bench bench-loop bench-tls soak clean
 
 $(STAMP): Makefile constraints.txt $(foreach p,$(PKGS),$(p)/pyproject.toml)
 	$(PYTHON) -m venv $(VENV)
@@ -28,6 +28,10 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(VENV)/bin/arcdrive bench
+
+bench-loop: $(STAMP)
+	$(PY) -m arcdrive.service.bench_loop 60 zenoh
+	$(PY) -m arcdrive.service.bench_loop 60 can
 
 bench-tls: $(STAMP)
 	$(PY) -m arcdrive.service.bench_tls

@@ -47,19 +47,32 @@ def _twin(tmp: Path, transport: str, clock: str) -> subprocess.Popen:
     return p
 
 
+class _Mass:
+    """The baseline's plant: a frictionless mass, one Euler step per command (no transport)."""
+
+    def __init__(self) -> None:
+        self.x = self.v = 0.0
+
+    def step(self, u_V: float) -> float:
+        self.v += 0.4e-3 * u_V / 0.06
+        self.x += 0.4e-3 * self.v
+        return round(self.x * 1e6) * 1e-6
+
+
 def _measure(transport: str, clock: str, duration_s: float, twin_clock: str,
              cpu: int | None, fifo_priority: int | None) -> dict:
-    drive = {"backend": "zenoh"} if transport == "zenoh" else {
+    drive = {"backend": transport} if transport in ("zenoh", "inprocess") else {
         "backend": "can", "interface": "udp_multicast", "channel": GROUP, "port": CAN_PORT}
     rt = {k: v for k, v in (("cpu", cpu), ("fifo_priority", fifo_priority)) if v is not None}
     cfg = load_config({"loop": {"clock": clock, **rt},
                        "zenoh": {"listen": [f"tcp/127.0.0.1:{ZENOH_PORT}"]},
                        "axes": {"x": {"drive": drive, "safety": {"watchdog_cycles": 10000}}}})
     with tempfile.TemporaryDirectory() as tmp:
-        d = Daemon(cfg).start()
+        inprocess = transport == "inprocess"
+        d = Daemon(cfg, plants={"x": _Mass()} if inprocess else None).start()
         twin = None
         try:
-            twin = _twin(Path(tmp), transport, twin_clock)
+            twin = None if inprocess else _twin(Path(tmp), transport, twin_clock)
             d.submit("x", m.Enable())
             d.submit("x", m.Sinusoid(0.05, 4.0, 0.0, duration_s + 10.0))
             time.sleep(0.5)                                    # connect, enable, settle
@@ -113,6 +126,9 @@ def run(duration_s: float, transport: str, twin_clock: str = "realtime", cpu: in
     return {"transport": "udp_multicast (private netns)" if kind == "can" else "zenoh (loopback)",
             "twin_clock": twin_clock,
             "loop_thread": {"cpu": cpu, "fifo_priority": fifo_priority},
+            # the same loop and law with an in-process plant: what the machine allows at all
+            "baseline_inprocess": _measure("inprocess", "realtime", min(duration_s, 20.0),
+                                           twin_clock, cpu, fifo_priority),
             "realtime": _measure(kind, "realtime", duration_s, twin_clock, cpu, fifo_priority),
             "lockstep": _measure(kind, "lockstep", min(duration_s, 10.0), "lockstep", cpu,
                                  fifo_priority)}

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 TARGET_DCARC_P99_US = 25.0
 TARGET_TWIN_RTF = 50.0
+TARGET_ANALYSIS_S = 10.0
 
 
 def format_bench(f: dict) -> str:
@@ -28,6 +29,14 @@ def format_bench(f: dict) -> str:
               f"{'met' if t['real_time_factor_mean'] >= TARGET_TWIN_RTF else 'MISSED'}"]
     if "protocol" in f:
         lines += ["", "protocol codecs (per message)"] + _codec_table(f["protocol"])
+    if "analysis" in f:
+        a = f["analysis"]
+        lines += ["", f"analysis of a 60 s recording at 2.5 kHz ({a['samples']:.0f} samples): p50 {a['p50_s']:.2f} s, "
+                  f"min {a['min_s']:.2f} s, max {a['max_s']:.2f} s over {a['repeats']:.0f} runs, "
+                  f"{a['effects_found']:.0f} planted effects found; target <= {TARGET_ANALYSIS_S:.0f} s: "
+                  f"{'met' if a['p50_s'] <= TARGET_ANALYSIS_S else 'MISSED'}"]
+    lines += ["", "longer runs: make bench-loop (real-time loop over zenoh and CAN, 60 s each), "
+              "make bench-tls, make soak DURATION=120"]
     return "\n".join(lines)
 
 
