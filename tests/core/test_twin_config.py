@@ -54,7 +54,7 @@ def test_bad_config_is_refused_with_what_is_accepted(data, fragment):
 
 
 def test_missing_and_malformed_files(tmp_path):
-    with pytest.raises(ConfigError, match="no such file"):
+    with pytest.raises(ConfigError, match="(?i)no such file"):
         load_twin_config(tmp_path / "absent.toml")
     bad = tmp_path / "bad.toml"
     bad.write_text("[stage\nmass = ")

@@ -32,11 +32,11 @@ accepted. Effect keys match case-insensitively (``amplitude_v`` is ``amplitude_V
 from __future__ import annotations
 
 import dataclasses
-import tomllib
 from pathlib import Path
 from typing import Any
 
 from arcdrive.protocol.errors import ConfigError
+from arcdrive.protocol.tomlfile import read_toml
 from arcdrive.twin.effects import (
     CableSpring, Disturbance, Effects, FrictionAsymmetry, PayloadStep, PositionPeriodic, TimePeriodic)
 from arcdrive.twin.params import FrictionParams, RippleParams, StageParams, TwinOptions
@@ -55,16 +55,7 @@ _SECTIONS = {"stage", "friction", "ripple", "options", "effects"}
 
 def load_twin_config(source: str | Path | dict[str, Any]) -> tuple[StageParams, Effects]:
     """Parse a twin config file (path) or an already-parsed dict into (StageParams, Effects)."""
-    if isinstance(source, dict):
-        data = source
-    else:
-        path = Path(source)
-        try:
-            data = tomllib.loads(path.read_text())
-        except FileNotFoundError as err:
-            raise ConfigError(f"twin config {path}: no such file") from err
-        except tomllib.TOMLDecodeError as err:
-            raise ConfigError(f"twin config {path}: not valid TOML ({err})") from err
+    data = read_toml(source, "twin config")
     unknown = set(data) - _SECTIONS
     if unknown:
         raise ConfigError(f"twin config: unknown section(s) {sorted(unknown)}; accepted: {sorted(_SECTIONS)}")

@@ -2,7 +2,6 @@
 the key, the value and what is accepted; unknown keys are errors."""
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 from typing import Any
 
@@ -14,22 +13,14 @@ from arcdrive.service.config.schema import (
     AxisConfig, ClockMode, DaemonConfig, DriveConfig, LoopConfig, MotionConfig, SafetyConfig,
     StreamConfig, ZenohConfig)
 from arcdrive.service.drive.faults import FaultPlan
+from arcdrive.protocol.tomlfile import read_toml
 from arcdrive.service.law import LAW_NAMES
 
 BACKENDS = ("inprocess", "zenoh", "can")
 
 
 def load_config(source: str | Path | dict[str, Any]) -> DaemonConfig:
-    if isinstance(source, dict):
-        data = source
-    else:
-        path = Path(source)
-        try:
-            data = tomllib.loads(path.read_text())
-        except OSError as err:
-            raise ConfigError(f"config file {path}: {err.strerror}; give a readable TOML file") from err
-        except tomllib.TOMLDecodeError as err:
-            raise ConfigError(f"config file {path} is not valid TOML: {err}") from err
+    data = read_toml(source, "config file")
     top = Table(data, "")
     cfg = DaemonConfig(axes=_axes(top.table("axes")), loop=_loop(top.table("loop")),
                        zenoh=_zenoh(top.table("zenoh")), stream=_stream(top.table("stream")))

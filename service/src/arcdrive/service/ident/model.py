@@ -42,13 +42,13 @@ the value and what is accepted.
 """
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass, fields, replace
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
 from arcdrive.protocol.errors import ConfigError
+from arcdrive.protocol.tomlfile import parse_toml
 
 KINDS = (
     "position_periodic",
@@ -212,11 +212,7 @@ def load_model(source: str | Path | None) -> ModelSpec:
         except OSError as err:
             raise ConfigError(f"model file {path}: cannot read it ({err.strerror}); bundled models: {', '.join(bundled_models())}") from err
         name = path.name
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise ConfigError(f"model file {name}: not valid TOML ({err})") from err
-    return parse_model(data, name)
+    return parse_model(parse_toml(text, f"model file {name}"), name)
 
 
 def with_overrides(spec: ModelSpec, **changes: Any) -> ModelSpec:

@@ -26,12 +26,12 @@ Undeclared effects are configured here only, never in the daemon's config.
 from __future__ import annotations
 
 import threading
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from arcdrive.protocol import keys
+from arcdrive.protocol.tomlfile import read_toml
 from arcdrive.protocol.errors import ConfigError
 from arcdrive.protocol.zenoh_settings import check_exposure, zenoh_settings
 from arcdrive.twin.config import load_twin_config
@@ -145,15 +145,7 @@ def zenoh_settings_of(node: NodeConfig) -> dict[str, Any]:
 
 
 def load_node_config(source: str | Path | dict) -> tuple[StageParams, Effects, NodeConfig]:
-    if isinstance(source, dict):
-        data = dict(source)
-    else:
-        try:
-            data = tomllib.loads(Path(source).read_text())
-        except OSError as err:
-            raise ConfigError(f"twin config {source}: {err.strerror}; give a readable TOML file") from err
-        except tomllib.TOMLDecodeError as err:
-            raise ConfigError(f"twin config {source} is not valid TOML: {err}") from err
+    data = read_toml(source, "twin config")
     node = parse_node(data.pop("node", {}))
     params, effects = load_twin_config(data)
     return params, effects, node
