@@ -66,22 +66,24 @@ def test_kill9_loses_at_most_one_batch_in_both_recorders(tmp_path):
         time.sleep(1.013)                               # mid-batch, not on a boundary
         # --- the client recorder: SIGKILL, then compare with what the test client had
         with client.cond:
-            seen = max(t.samples[-1].cycle for t in client.got["telemetry"])
+            seen = [x.cycle for t in client.got["telemetry"] for x in t.samples]
         rec.signal(signal.SIGKILL)
         rec.finish(5)
         rows = read_rows(out)
         batches, cycles = check_contiguous(rows)
-        lost = seen - cycles[-1]
+        # count samples, not cycle numbers: in real time a skipped deadline leaves a cycle
+        # number out, so one batch of N samples can span more than N cycles
+        lost = sum(1 for c in seen if c > cycles[-1])
         assert lost <= N, f"client recorder lost {lost} samples at kill -9"
         # --- the daemon: SIGKILL, then its own recording against the client's view
         time.sleep(0.517)
         with client.cond:
-            seen = max(t.samples[-1].cycle for t in client.got["telemetry"])
+            seen = [x.cycle for t in client.got["telemetry"] for x in t.samples]
         daemon.signal(signal.SIGKILL)
         daemon.finish(5)
         rows_d = read_rows(record)
         batches_d, cycles_d = check_contiguous(rows_d, first_seq=0)
-        lost_d = seen - cycles_d[-1]
+        lost_d = sum(1 for c in seen if c > cycles_d[-1])
         assert lost_d <= N, f"daemon recorder lost {lost_d} samples at kill -9"
         assert any(int(r[8]) & F.TRAJECTORY_ACTIVE for r in rows_d)
         print(f"\nkill -9: client recorder {len(rows)} rows, {lost} behind the "
