@@ -29,6 +29,13 @@ SINE = {"amplitude_m": 0.05, "omega_rad_s": 4.0, "offset_m": 0.0}
 P2P = {"target_m": 0.1, "v_max_m_s": 1.0, "a_max_m_s2": 12.0, "dwell_s": 1.0}
 
 
+# Real time over loopback zenoh on a shared 2-core VM drops runs of 3-10 feedback frames to
+# scheduling alone (BENCHMARKS.md), so the demo's real-time watchdog allows 40 ms, as the soak.
+REALTIME_SAFETY = f"""[axes.{AXIS}.safety]
+watchdog_cycles = 100
+"""
+
+
 def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -47,7 +54,7 @@ listen = ["{endpoint}"]
 law = "DCARC1"
 [axes.{AXIS}.drive]
 backend = "zenoh"
-''')
+{REALTIME_SAFETY if clock == "realtime" else ""}''')
     twin.write_text(f'''# written by arcdrive demo: the default stage, no undeclared effects
 [node]
 axis = "{AXIS}"
