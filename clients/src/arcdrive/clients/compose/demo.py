@@ -34,6 +34,11 @@ P2P = {"target_m": 0.1, "v_max_m_s": 1.0, "a_max_m_s2": 12.0, "dwell_s": 1.0}
 REALTIME_SAFETY = f"""[axes.{AXIS}.safety]
 watchdog_cycles = 100
 """
+# and the loop thread pinned with SCHED_FIFO (each falls back with a log line where not
+# permitted), so the client's recorder and rerun monitor cannot take its core
+REALTIME_LOOP = """cpu = 1
+fifo_priority = 50
+"""
 
 
 def free_port() -> int:
@@ -48,7 +53,7 @@ def write_configs(out: Path, endpoint: str, clock: str) -> tuple[Path, Path]:
 [loop]
 clock = "{clock}"
 lockstep_timeout_s = 0.5     # lockstep: a late answer on a busy machine is waited for, not missed
-[zenoh]
+{REALTIME_LOOP if clock == "realtime" else ""}[zenoh]
 listen = ["{endpoint}"]
 [axes.{AXIS}]
 law = "DCARC1"
