@@ -53,14 +53,7 @@ class PositionPeriodic:
                 cols = np.column_stack([np.sin(phase), np.cos(phase)])
             return Candidate(self.kind, 1.0 / f, ("sin", "cos"), (unit, unit), cols, m)
 
-        best = None
-        half = 0.75 / travel
-        for f0 in top_peaks(freq, amp, f_lo, f_hi, PEAKS):
-            grid = np.array([max(f0 - half, f_lo), f0, min(f0 + half, f_hi)])
-            cand = scan_refine(build, state, grid)
-            if best is None or cand.rss < best.rss:
-                best = cand
-        return best
+        return _best_near_peaks(build, state, freq, amp, f_lo, f_hi, 0.75 / travel)
 
     def columns_on(self, prep: Prepared, spec: ModelSpec, cand: Candidate, names: tuple[str, ...]):
         return _sin_cos_filtered(prep, prep.y_raw / cand.value), None
@@ -96,14 +89,7 @@ class TimePeriodic:
                 cols = np.column_stack([np.sin(phase), np.cos(phase)])
             return Candidate(self.kind, f, ("sin", "cos"), (unit, unit), cols, m)
 
-        best = None
-        half = 0.75 / span
-        for f0 in top_peaks(freq, amp, f_lo, f_hi, PEAKS):
-            grid = np.array([max(f0 - half, f_lo), f0, min(f0 + half, f_hi)])
-            cand = scan_refine(build, state, grid)
-            if best is None or cand.rss < best.rss:
-                best = cand
-        return best
+        return _best_near_peaks(build, state, freq, amp, f_lo, f_hi, 0.75 / span)
 
     def columns_on(self, prep: Prepared, spec: ModelSpec, cand: Candidate, names: tuple[str, ...]):
         return _sin_cos_filtered(prep, cand.value * prep.t_full), None
@@ -112,3 +98,15 @@ class TimePeriodic:
         s, c = coef["sin"], coef["cos"]
         return {"frequency_hz": cand.value, "amplitude": float(np.hypot(s, c)), "phase_rad": float(np.arctan2(c, s)),
                 "sin": s, "cos": c}
+
+
+def _best_near_peaks(build, state: State, freq: np.ndarray, amp: np.ndarray, f_lo: float, f_hi: float,
+                     half: float) -> Candidate | None:
+    """Refine around each of the residual spectrum's top peaks (+-half a bin span); keep the best."""
+    best = None
+    for f0 in top_peaks(freq, amp, f_lo, f_hi, PEAKS):
+        grid = np.array([max(f0 - half, f_lo), f0, min(f0 + half, f_hi)])
+        cand = scan_refine(build, state, grid)
+        if best is None or cand.rss < best.rss:
+            best = cand
+    return best
