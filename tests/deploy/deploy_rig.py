@@ -155,12 +155,12 @@ def daemon_toml(path: Path, zenoh: str, axes: Sequence[str] = ("x",), clock: str
         body += f'[axes.{a}]\nlaw = "DCARC1"\n'
         if record_dir is not None:
             body += f'record_path = "{record_dir / (a + ".csv")}"\n'
-        body += f'[axes.{a}.drive]\nbackend = "zenoh"\n[axes.{a}.safety]\nwatchdog_cycles = 10000\n'
+        body += f'[axes.{a}.drive]\nbackend = "zenoh"\n[axes.{a}.safety]\nwatchdog_s = 4.0\n'
     path.write_text(body)
     return path
 
 
 def twin_toml(path: Path, axis: str, zenoh: str) -> Path:
-    path.write_text(f'[node]\naxis = "{axis}"\ntransport = "zenoh"\nclock = "lockstep"\n'
+    path.write_text(f'[node]\naxis = "{axis}"\ntransport = "zenoh"\n'
                     f'[node.zenoh]\n{zenoh}\n')
     return path

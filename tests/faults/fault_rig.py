@@ -31,6 +31,9 @@ T = 0.4e-3
 
 
 def config(clock: str = "lockstep", **axis):
+    # a 3-cycle watchdog (1.2 ms) unless a test gives its own: the thresholds these tests
+    # check are stated in cycles (FAULTS.md)
+    axis = {**axis, "safety": {"watchdog_s": 3 * 0.4e-3, **axis.get("safety", {})}}
     return load_config({"loop": {"clock": clock}, "stream": {"queue_size": 1_000_000},
                         "axes": {"x": axis}})
 
@@ -154,17 +157,15 @@ class Proc:
         return self.finish(5)
 
 
-def twin_toml(tmp: Path, port: int, clock: str = "realtime", name: str = "twin",
-              mode: str = "peer") -> Path:
+def twin_toml(tmp: Path, port: int, name: str = "twin", mode: str = "peer") -> Path:
     cfg = tmp / f"{name}.toml"
-    cfg.write_text(f'[node]\naxis = "x"\ntransport = "zenoh"\nclock = "{clock}"\n'
+    cfg.write_text(f'[node]\naxis = "x"\ntransport = "zenoh"\n'
                    f'[node.zenoh]\nmode = "{mode}"\nconnect = ["tcp/127.0.0.1:{port}"]\n')
     return cfg
 
 
-def start_twin(tmp: Path, port: int, clock: str = "realtime", name: str = "twin",
-               mode: str = "peer") -> Proc:
-    proc = Proc(["twin", "--config", str(twin_toml(tmp, port, clock, name, mode))])
+def start_twin(tmp: Path, port: int, name: str = "twin", mode: str = "peer") -> Proc:
+    proc = Proc(["twin", "--config", str(twin_toml(tmp, port, name, mode))])
     if not proc.wait_line("ready", 30.0):
         proc.kill()
         raise RuntimeError("the twin did not start: " + "".join(proc.lines))
@@ -173,7 +174,7 @@ def start_twin(tmp: Path, port: int, clock: str = "realtime", name: str = "twin"
 
 def daemon_toml(tmp: Path, *, listen=(), connect=(), mode="peer", clock="realtime",
                 record: Path | None = None, extra: str = "", faults: str = "",
-                watchdog_cycles: int = 3) -> Path:
+                watchdog_s: float = 0.0012) -> Path:
     cfg = tmp / "axis.toml"
     rec = f'record_path = "{record}"\n' if record else ""
     cfg.write_text(f"""
@@ -189,7 +190,7 @@ queue_size = 4096
 [axes.x]
 {rec}
 [axes.x.safety]
-watchdog_cycles = {watchdog_cycles}
+watchdog_s = {watchdog_s}
 [axes.x.drive]
 backend = "zenoh"
 {faults}

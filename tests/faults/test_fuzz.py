@@ -65,7 +65,7 @@ def decodes_to(data: bytes):
 def test_10000_hostile_payloads_per_key_leave_the_daemon_up_and_counted(tmp_path):
     made = []
     try:
-        daemon = start_daemon(tmp_path, listen=[f"tcp/127.0.0.1:{PORT}"], watchdog_cycles=100)
+        daemon = start_daemon(tmp_path, listen=[f"tcp/127.0.0.1:{PORT}"], watchdog_s=0.04)
         made.append(daemon.kill)
         twin = start_twin(tmp_path, PORT)
         made.append(twin.kill)

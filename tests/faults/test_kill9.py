@@ -47,7 +47,7 @@ def test_kill9_loses_at_most_one_batch_in_both_recorders(tmp_path):
     made = []
     try:
         daemon = start_daemon(tmp_path, listen=[f"tcp/127.0.0.1:{PORT}"], record=record,
-                              watchdog_cycles=100)
+                              watchdog_s=0.04)
         made.append(daemon.kill)
         twin = start_twin(tmp_path, PORT)
         made.append(twin.kill)

@@ -53,9 +53,9 @@ def test_twin_crash_faults_within_3_cycles_stays_faulted_then_recovers(tmp_path)
     port = 17730
     made = []
     try:
-        daemon = start_daemon(tmp_path, listen=[f"tcp/127.0.0.1:{port}"], clock="lockstep")
+        daemon = start_daemon(tmp_path, listen=[f"tcp/127.0.0.1:{port}"])
         made.append(daemon.kill)
-        twin = start_twin(tmp_path, port, clock="lockstep")
+        twin = start_twin(tmp_path, port)
         made.append(twin.kill)
         client = Client([f"tcp/127.0.0.1:{port}"])
         made.append(client.close)
@@ -76,7 +76,7 @@ def test_twin_crash_faults_within_3_cycles_stays_faulted_then_recovers(tmp_path)
         assert all(x.u_v == 0.0 for x in s if x.cycle >= k)
         # stays faulted, with or without a twin
         assert client.command(m.Enable()).reason is Reason.FAULT_ACTIVE
-        twin = start_twin(tmp_path, port, clock="lockstep", name="twin2")
+        twin = start_twin(tmp_path, port, name="twin2")
         made.append(twin.kill)
         time.sleep(0.5)
         assert client.status().faults == Fault.FEEDBACK_WATCHDOG
@@ -100,9 +100,9 @@ def test_router_restart_faults_safely_and_recovers_on_clear_fault(tmp_path):
     made = []
     router = zenoh.open(zconf(listen=[ep], mode="router"))
     try:
-        daemon = start_daemon(tmp_path, connect=[ep], mode="client", clock="lockstep")
+        daemon = start_daemon(tmp_path, connect=[ep], mode="client")
         made.append(daemon.kill)
-        twin = start_twin(tmp_path, port, mode="client", clock="lockstep")
+        twin = start_twin(tmp_path, port, mode="client")
         made.append(twin.kill)
         client = Client([ep], mode="client")
         made.append(client.close)
@@ -143,7 +143,7 @@ def test_a_command_flood_is_bounded_counted_and_the_loop_keeps_its_rate(tmp_path
     try:
         # as deployed (deploy/axis-x.toml): the loop thread pinned and SCHED_FIFO where permitted,
         # so a flooding client on the same two cores cannot starve it
-        daemon = start_daemon(tmp_path, listen=[f"tcp/127.0.0.1:{port}"], watchdog_cycles=100,
+        daemon = start_daemon(tmp_path, listen=[f"tcp/127.0.0.1:{port}"], watchdog_s=0.04,
                               extra="cpu = 1\nfifo_priority = 50")
         made.append(daemon.kill)
         twin = start_twin(tmp_path, port)

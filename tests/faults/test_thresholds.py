@@ -15,6 +15,10 @@ from arcdrive.service.drive.inprocess import InProcessDrive
 from arcdrive.twin import Stage
 
 from fault_rig import T, events, faulty_run, telemetry
+from arcdrive.protocol.can.cyclic import CW_LOCKSTEP
+
+# these rigs run lockstep: every command carries the lockstep bit (protocol.can.cyclic)
+LOCKSTEP_DISABLE = cia402.CW_DISABLE_VOLTAGE | CW_LOCKSTEP
 
 SINE = m.Sinusoid(0.05, 4.0, 0.0, 2.0)
 CLEAN_E_MAX_M = 4.2e-6          # the clean run's max |e| over the sinusoid (measured 4.11 µm)
@@ -31,7 +35,7 @@ def max_e(items):
 def assert_safe_after(drive, k, end=None):
     """From command k (to ``end``): zero volts; the drive walked to disabled and stays there."""
     assert all(c.u_v == 0.0 for c in drive.sent[k:end])
-    assert drive.sent[k].controlword == cia402.CW_DISABLE_VOLTAGE
+    assert drive.sent[k].controlword == LOCKSTEP_DISABLE
     assert DriveState.OPERATION_ENABLED not in drive.states[k + 1:end]
 
 
@@ -122,7 +126,9 @@ def test_corrupted_frames_never_crash_and_every_fault_ends_at_zero_volts(seed):
     assert all(math.isfinite(c.u_v) and abs(c.u_v) <= 10.0 for c in drive.sent)
     raised = events(items, EventKind.FAULT_RAISED)
     if raised:                                              # a corrupted position or status
-        assert raised[0].faults & (Fault.STROKE_LIMIT | Fault.DRIVE_FAULT | Fault.FEEDBACK_WATCHDOG)
+        # a corrupted position beyond the following-error window trips TRACKING_ERROR first
+        assert raised[0].faults & (Fault.STROKE_LIMIT | Fault.DRIVE_FAULT | Fault.FEEDBACK_WATCHDOG
+                                   | Fault.TRACKING_ERROR)
         assert_safe_after(drive, round(raised[0].t_s / T))
 
 

@@ -63,7 +63,7 @@ def run(interface: str, channel: str, port: int | None, duration_s: float, zenoh
                       np.array([x.u_v for x in run_])).as_dict() if len(run_) > 2 else None
         return {"done": done, "walk": [s.name for s in drive.walk], "indices": idx,
                 "final_state": drive.state.name, "last_u_V": drive.last_applied_V,
-                "syncs": node.syncs, "rate_hz": report.rate_hz, "sdo": sdo}
+                "syncs": drive.syncs, "rate_hz": report.rate_hz, "sdo": sdo}
 
 
 if __name__ == "__main__":

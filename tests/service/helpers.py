@@ -128,9 +128,9 @@ class Proc:
         self.finish(5.0)
 
 
-def start_twin(tmp: Path, port: int, clock: str = "lockstep", name: str = "twin") -> Proc:
+def start_twin(tmp: Path, port: int, name: str = "twin") -> Proc:
     cfg = tmp / f"{name}.toml"
-    cfg.write_text(f'[node]\naxis = "x"\ntransport = "zenoh"\nclock = "{clock}"\n'
+    cfg.write_text(f'[node]\naxis = "x"\ntransport = "zenoh"\n'
                    f'[node.zenoh]\nconnect = ["tcp/127.0.0.1:{port}"]\n')
     proc = Proc([PY, "-m", "arcdrive.clients.cli", "twin", "--config", str(cfg)])
     if not proc.wait_line("ready", 20.0):

@@ -13,6 +13,9 @@ from arcdrive.service.streaming.outbox import Outbox
 
 
 def config(clock: str = "lockstep", **axis):
+    # a 3-cycle watchdog (1.2 ms) unless a test gives its own: the thresholds these tests
+    # check are stated in cycles (FAULTS.md)
+    axis = {**axis, "safety": {"watchdog_s": 3 * 0.4e-3, **axis.get("safety", {})}}
     return load_config({"loop": {"clock": clock}, "stream": {"queue_size": 100000},
                         "axes": {"x": axis}})
 

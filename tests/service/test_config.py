@@ -16,7 +16,8 @@ DEPLOY = Path(__file__).resolve().parents[2] / "deploy"
 @pytest.mark.parametrize("data, words", [
     ({"axes": {"x": {"law": "LQR"}}}, ["axes.x.law", "'LQR'", "DCARC1"]),
     ({"axes": {"x": {"safety": {"u_limit_V": -1}}}}, ["axes.x.safety.u_limit_V", "-1", "(0.0, 100.0]"]),
-    ({"axes": {"x": {"safety": {"watchdog_cycles": 2.5}}}}, ["watchdog_cycles", "2.5", "integer"]),
+    ({"axes": {"x": {"safety": {"watchdog_s": "2"}}}}, ["watchdog_s", "'2'"]),
+    ({"axes": {"x": {"safety": {"watchdog_cycles": 3}}}}, ["watchdog_cycles", "no longer", "watchdog_s"]),
     ({"axes": {"x": {"drive": {"backend": "serial"}}}}, ["axes.x.drive.backend", "'serial'", "'can'"]),
     ({"axes": {"x": {"safety": {"stroke_min_m": 0.1, "stroke_max_m": 0.0}}}}, ["stroke_max_m", "0.0"]),
     ({"loop": {"clock": "fast"}, "axes": {"x": {}}}, ["loop.clock", "'fast'", "'lockstep'"]),
@@ -49,7 +50,7 @@ def test_the_deployed_samples_load():
     assert cfg.loop.clock is ClockMode.REALTIME and cfg.loop.period_s == 0.0004
     assert [a.name for a in cfg.axes] == ["x"] and cfg.axes[0].drive.backend == "zenoh"
     params, effects, node = load_node_config(DEPLOY / "twin-x.toml")
-    assert node.axis == "x" and node.clock == "lockstep"
+    assert node.axis == "x" and node.transport == "zenoh"
     assert params.mass_V_per_mps2 == 0.06
 
 

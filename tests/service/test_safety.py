@@ -15,6 +15,10 @@ from arcdrive.service.law import Command
 from arcdrive.twin import Stage
 
 from loop_rig import config, samples, scripted_run
+from arcdrive.protocol.can.cyclic import CW_LOCKSTEP
+
+# these rigs run lockstep: every command carries the lockstep bit (protocol.can.cyclic)
+LOCKSTEP_DISABLE = cia402.CW_DISABLE_VOLTAGE | CW_LOCKSTEP
 
 SINE = m.Sinusoid(0.05, 4.0, 0.0, 1.0)
 S = DriveState
@@ -31,7 +35,7 @@ def telemetry(items):
 
 def assert_safe_end(drive):
     last = drive.sent[-1]
-    assert last.u_v == 0.0 and last.controlword == cia402.CW_DISABLE_VOLTAGE
+    assert last.u_v == 0.0 and last.controlword == LOCKSTEP_DISABLE
     assert drive.state is S.SWITCH_ON_DISABLED
 
 
@@ -94,7 +98,7 @@ def test_feedback_watchdog_faults_within_3_cycles_and_stays_until_cleared():
     assert raised[0].t_s <= (first_missing + 3) * 0.4e-3 + 1e-12
     k_fault = round(raised[0].t_s / 0.4e-3)
     assert all(c.u_v == 0.0 for c in drive.sent[k_fault:])
-    assert drive.sent[k_fault].controlword == cia402.CW_DISABLE_VOLTAGE
+    assert drive.sent[k_fault].controlword == LOCKSTEP_DISABLE
     refused = events(items, EventKind.COMMAND_REJECTED)
     assert [(e.command_seq, e.reason) for e in refused] == [(21, Reason.FAULT_ACTIVE)]
     assert events(items, EventKind.FAULT_CLEARED)
@@ -131,7 +135,7 @@ def test_emergency_stop_mid_move_zeroes_the_output_and_disables():
     assert any(abs(c.u_v) > 0 for c in drive.sent[:1000])
     k = 1001                                    # applied in the cycle after its submission
     assert all(c.u_v == 0.0 for c in drive.sent[k:])
-    assert drive.sent[k].controlword == cia402.CW_DISABLE_VOLTAGE
+    assert drive.sent[k].controlword == LOCKSTEP_DISABLE
     assert drive.states[k] is S.SWITCH_ON_DISABLED
     assert slot.core.faults == Fault.EMERGENCY_STOP
 
@@ -166,7 +170,7 @@ def test_exception_path_sends_disable(monkeypatch):
     except RuntimeError:
         pass
     assert len(sent) == 201
-    assert sent[-1].u_v == 0.0 and sent[-1].controlword == cia402.CW_DISABLE_VOLTAGE
+    assert sent[-1].u_v == 0.0 and sent[-1].controlword == cia402.CW_DISABLE_VOLTAGE  # exit path
 
 
 def test_a_move_reaches_its_target():

@@ -48,7 +48,7 @@ backend = "zenoh"
     try:
         assert notify.recv(64) == b"READY=1"
         with zenoh.open(zconf(connect=[f"tcp/127.0.0.1:{PORT}"])) as session, \
-                ZenohTwinNode(session, "x", drive, lockstep=True):
+                ZenohTwinNode(session, "x", drive):
             client = Client(PORT)
             try:
                 assert client.wait_for(accepted(client.send(m.Enable())), 10), client.got["events"]

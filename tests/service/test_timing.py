@@ -9,33 +9,41 @@ from arcdrive.service.loop.clock import FakeClock
 from arcdrive.service.loop.timing import Schedule, TimingStats
 from arcdrive.twin import Stage
 
-from loop_rig import config, inprocess_loop
+from arcdrive.service.drive.inprocess import InProcessDrive
+from arcdrive.service.loop.axis import AxisCore
+from arcdrive.service.loop.runner import AxisSlot, ControlLoop
+
+from loop_rig import config
 
 T = 0.4e-3
 
 
-class WorkingPlant:
-    """A real Stage whose every step costs ``work_s`` of fake time, plus one injected pause."""
+class WorkingDrive(InProcessDrive):
+    """The in-process drive on a real Stage, where every SYNC (command sent) costs ``work_s``
+    of fake time, plus one injected pause; it records when each cycle sent its command."""
 
     def __init__(self, clock: FakeClock, work_s: float, pause_at: int | None = None,
                  pause_s: float = 0.0) -> None:
-        self.stage, self.clock, self.work_s = Stage(), clock, work_s
+        super().__init__(Stage())
+        self.clock, self.work_s = clock, work_s
         self.pause_at, self.pause_s, self.steps = pause_at, pause_s, 0
         self.start_times: list[float] = []
 
-    def step(self, u_V: float) -> float:
+    def send(self, command) -> None:
         self.start_times.append(self.clock.now_s())
         self.clock.advance(self.work_s + (self.pause_s if self.steps == self.pause_at else 0.0))
         self.steps += 1
-        return self.stage.step(u_V)
+        super().send(command)
 
 
-def run(plant_kw, cycles, t0=100.0):
-    clock = FakeClock(t0)
-    plant = WorkingPlant(clock, **plant_kw)
-    loop, _ = inprocess_loop(config("realtime"), plant, clock)
+def run(drive_kw, cycles, t0=100.0, clock_mode="realtime", clock=None):
+    clock = clock or FakeClock(t0)
+    drive = WorkingDrive(clock, **drive_kw)
+    cfg = config(clock_mode)
+    loop = ControlLoop([AxisSlot(AxisCore(cfg.axes[0], T), drive)], cfg.loop, clock, None,
+                       cfg.stream)
     report = loop.run(threading.Event(), max_cycles=cycles)
-    return clock, plant, loop, report
+    return clock, drive, loop, report
 
 
 def test_deadlines_are_absolute_multiples_of_the_period():
@@ -58,21 +66,20 @@ def test_a_2ms_pause_skips_ahead_without_a_burst():
     assert report.overruns == 1 and report.skipped == 5
     # still on the grid after the pause
     assert all(abs((s - 100.0) / T - round((s - 100.0) / T)) < 1e-6 for s in starts)
+    # the plant's clock followed the grid through the skip: one sample per grid period, the
+    # 5 skipped ones stepped at the SYNC after the pause (protocol.can.cyclic)
+    grid = [round((s - 100.0) / T) for s in starts]
+    assert plant.drive.samples == grid[-1] and grid[11] - grid[10] == 6
 
 
 def test_statistics_of_late_wakeups():
-    clock = FakeClock(0.0)
-
     class LateClock(FakeClock):
         lateness = [0.0, 10e-6, 20e-6, 300e-6]   # a sequence of wake-up delays, cycled
 
         def sleep_until(self, t_s):
             super().sleep_until(t_s + self.lateness[len(self.sleeps) % 4])
 
-    clock = LateClock(0.0)
-    plant = WorkingPlant(clock, work_s=0.05e-3)
-    loop, _ = inprocess_loop(config("realtime"), plant, clock)
-    report = loop.run(threading.Event(), max_cycles=400)
+    _, _, loop, report = run({"work_s": 0.05e-3}, 400, clock=LateClock(0.0))
     assert report.cycles >= 400          # + the safe-stop cycles
     assert report.jitter_p50_s == pytest.approx(10e-6, abs=1.5e-6)
     assert report.jitter_p99_s == pytest.approx(300e-6, abs=1.5e-6)
@@ -94,9 +101,7 @@ def test_schedule_counts_every_skipped_deadline():
 
 
 def test_lockstep_has_no_deadlines_and_runs_every_cycle():
-    clock = FakeClock(0.0)
-    plant = WorkingPlant(clock, work_s=1e-3)       # each cycle takes 2.5 periods
-    loop, _ = inprocess_loop(config("lockstep"), plant, clock)
-    report = loop.run(threading.Event(), max_cycles=50)
+    # each cycle takes 2.5 periods, and the plant still advances one T_s per command
+    clock, drive, _, report = run({"work_s": 1e-3}, 50, clock_mode="lockstep")
     assert clock.sleeps == [] and report.overruns == 0
-    assert plant.steps >= 50
+    assert drive.steps >= 50 and drive.drive.samples == drive.steps

@@ -87,14 +87,14 @@ def test_lockstep_sinusoid_over_zenoh_matches_the_in_process_run(rig):
     assert isinstance(status, m.Status) and status.state is DriveState.OPERATION_ENABLED
     [config] = client.query(codec.encode(m.Query(QueryTopic.CONFIG)))
     entries = {e.key: e.value for e in config.entries}
-    assert entries["loop.period_s"] == T and entries["safety.watchdog_cycles"] == 3
+    assert entries["loop.period_s"] == T and entries["safety.watchdog_s"] == 0.02
     [error] = client.query(b"\x00\x01")
     assert isinstance(error, m.ErrorReply) and error.reason is Reason.MALFORMED
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("rig", [17411], indirect=True)
-def test_killing_the_twin_faults_within_3_cycles_until_cleared(rig, tmp_path):
+def test_killing_the_twin_faults_at_the_watchdog_time_until_cleared(rig, tmp_path):
     d, twin, client = rig
     assert client.wait_for(accepted(client.send(m.Enable())), 10)
     client.send(m.Sinusoid(0.02, 4.0, 0.0, 30.0))
@@ -110,7 +110,9 @@ def test_killing_the_twin_faults_within_3_cycles_until_cleared(rig, tmp_path):
     s = client.samples()
     first_stale = next(x.cycle for x in s if x.flags & F.FEEDBACK_STALE)
     first_fault = next(x.cycle for x in s if x.flags & F.FAULT)
-    assert first_fault - first_stale <= 2                   # the 3rd missed cycle faults
+    # silence reaches safety.watchdog_s (20 ms = 50 cycles) at the 50th cycle after the last
+    # fresh feedback, which is the 49th after the first stale one
+    assert first_fault - first_stale == round(0.02 / T) - 1
     assert all(x.u_v == 0.0 for x in s if x.cycle >= first_fault)
     # stays faulted: a new Enable is refused while the fault is active
     seq = client.send(m.Enable())

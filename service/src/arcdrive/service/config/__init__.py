@@ -3,7 +3,8 @@ except at least one axis; units in the names):
 
     [loop]
     period_s = 0.0004            # T_s
-    clock = "realtime"           # or "lockstep": each cycle waits for the drive's answer
+    clock = "realtime"           # synchronous drive cycles (protocol.can.cyclic); or "lockstep":
+                                 # each cycle waits for the drive's answer (experiments)
     lockstep_timeout_s = 0.05    # lockstep: no answer within this = a missed cycle
     cpu = 1                      # optional: pin the loop thread (os.sched_setaffinity)
     fifo_priority = 50           # optional: SCHED_FIFO when permitted, else a log line
@@ -48,7 +49,8 @@ except at least one axis; units in the names):
     stroke_min_m = -0.19
     stroke_max_m = 0.19
     u_limit_V = 10.0
-    watchdog_cycles = 3
+    watchdog_s = 0.02            # no fresh feedback for this long: FEEDBACK_WATCHDOG, safe stop
+    tracking_error_max_m = 0.001 # following-error window: |e| beyond it: TRACKING_ERROR
     v_max_mps = 2.0
     a_max_mps2 = 50.0
     omega_max_rad_s = 200.0

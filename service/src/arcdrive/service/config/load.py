@@ -12,11 +12,11 @@ from arcdrive.service.config.reader import Table
 from arcdrive.service.config.schema import (
     AxisConfig, ClockMode, DaemonConfig, DriveConfig, LoopConfig, MotionConfig, SafetyConfig,
     StreamConfig, ZenohConfig)
+from arcdrive.service.drive import BACKENDS
 from arcdrive.service.drive.faults import FaultPlan
 from arcdrive.protocol.tomlfile import read_toml
 from arcdrive.service.law import LAW_NAMES
 
-BACKENDS = ("inprocess", "zenoh", "can")
 
 
 def load_config(source: str | Path | dict[str, Any]) -> DaemonConfig:
@@ -104,7 +104,7 @@ def _axis(name: str, t: Table) -> AxisConfig:
 
 
 def _drive(t: Table) -> DriveConfig:
-    c = DriveConfig(backend=t.choice("backend", BACKENDS, "inprocess"),
+    c = DriveConfig(backend=t.choice("backend", tuple(BACKENDS), "inprocess"),
                     interface=t.text("interface", "virtual"), channel=t.text("channel", "arcdrive"),
                     port=t.optional_int("port", lo=1, hi=65535),
                     node_id=t.integer("node_id", 1, lo=1, hi=127),
@@ -125,13 +125,18 @@ def _faults(t: Table) -> FaultPlan:
 
 
 def _safety(t: Table) -> SafetyConfig:
+    if "watchdog_cycles" in t.data:
+        raise ConfigError(f"{t.key('watchdog_cycles')} is no longer a key: the watchdog counts "
+                          "time; give watchdog_s (seconds in [0.001, 10], default 0.02)")
     lo = t.real("stroke_min_m", -0.19, lo=-10.0, hi=10.0)
     hi = t.real("stroke_max_m", 0.19, lo=-10.0, hi=10.0)
     if not lo < hi:
         raise ConfigError(f"{t.key('stroke_max_m')} = {hi!r} must be above stroke_min_m = {lo!r}")
     c = SafetyConfig(stroke_min_m=lo, stroke_max_m=hi,
                      u_limit_V=t.real("u_limit_V", 10.0, lo=0.0, hi=100.0, lo_open=True),
-                     watchdog_cycles=t.integer("watchdog_cycles", 3, lo=1, hi=10000),
+                     watchdog_s=t.real("watchdog_s", 0.02, lo=1e-3, hi=10.0),
+                     tracking_error_max_m=t.real("tracking_error_max_m", 1e-3, lo=0.0, hi=1.0,
+                                                 lo_open=True),
                      v_max_mps=t.real("v_max_mps", 2.0, lo=0.0, hi=100.0, lo_open=True),
                      a_max_mps2=t.real("a_max_mps2", 50.0, lo=0.0, hi=1e4, lo_open=True),
                      omega_max_rad_s=t.real("omega_max_rad_s", 200.0, lo=0.0, hi=7854.0, lo_open=True),

@@ -12,7 +12,7 @@ from arcdrive.service.drive.faults import FaultPlan
 
 
 class ClockMode(str, Enum):
-    REALTIME = "realtime"    # absolute deadlines on the monotonic clock; the drive runs on its own
+    REALTIME = "realtime"    # absolute deadlines on the monotonic clock; synchronous drive cycles
     LOCKSTEP = "lockstep"    # each cycle waits for the drive's answer; deterministic, unpaced
 
 
@@ -65,7 +65,8 @@ class SafetyConfig:
     stroke_min_m: float = -0.19           # soft stroke, checked on y and on every trajectory
     stroke_max_m: float = 0.19
     u_limit_V: float = 10.0               # |u| saturation
-    watchdog_cycles: int = 3              # missed feedback cycles before FEEDBACK_WATCHDOG
+    watchdog_s: float = 0.02              # no fresh feedback for this long: FEEDBACK_WATCHDOG
+    tracking_error_max_m: float = 1e-3    # |e| beyond this while closed: TRACKING_ERROR
     v_max_mps: float = 2.0                # moves above this are INFEASIBLE
     a_max_mps2: float = 50.0
     omega_max_rad_s: float = 200.0        # sinusoids faster than this are INFEASIBLE

@@ -162,17 +162,14 @@ class Daemon:
         """What the daemon refused, lost or had injected, for the CONFIG reply's ``count.*``."""
         link = self.slots[axis].link
         out: dict[str, float] = {f"intake_{k}": v for k, v in self.intake.counters().items()}
-        out["feedback_malformed"] = getattr(link, "malformed", 0)
-        out["feedback_stale"] = getattr(link, "stale", 0)
+        out.update(link.counters())
+        out["feedback_stale_sync"] = self.slots[axis].core.stale
         out["query_answered"] = self.query.answered if getattr(self, "query", None) else 0
         out["query_malformed"] = self.query.malformed if getattr(self, "query", None) else 0
         out["outbox_dropped"] = self.outbox.dropped
         for r in getattr(self, "recorders", ()):
             if r.axis == axis:
                 out["recorder_rows"], out["recorder_gaps"] = r.rows, r.gap_count
-        out["faults_injected"] = getattr(link, "injected_total", 0)
-        for kind, n in (getattr(link, "injected", None) or {}).items():
-            out[f"fault_{kind}"] = n
         return out
 
     def _answer(self, axis: str, topic: QueryTopic) -> object:

@@ -1,10 +1,14 @@
 """The one seam between the loop and a drive: send a DriveCommand, receive DriveFeedback.
 
-Semantics shared by every backend: a command sent is applied by the drive for the next sample;
-``receive`` returns the newest feedback that arrived since the previous call (older ones are
-dropped), or None when nothing new came within ``timeout_s``. With ``seq`` it waits for the
-feedback that echoes that command (lockstep). ``disable`` is the exit path's last word: zero
-force and "disable voltage", best effort, never raising.
+Semantics shared by every backend: each command is the master's SYNC n (``seq`` = n mod 2**16)
+and the drive answers it with the feedback of that SYNC (``arcdrive.protocol.can.cyclic``
+says which position that is, synchronous or lockstep). ``receive`` returns the newest
+feedback that arrived since the previous call (older ones are dropped), or None when nothing
+new came within ``timeout_s``; with ``seq`` it waits for the feedback that echoes that command
+(lockstep). ``disable`` is the exit path's last word: zero force and "disable voltage", best
+effort, never raising.
+
+What a link counts is declared here (``counters``), so the daemon never probes for it.
 """
 from __future__ import annotations
 
@@ -16,6 +20,8 @@ from arcdrive.protocol.messages import DriveCommand, DriveFeedback
 
 class DriveLink(abc.ABC):
     name = "drive"
+    malformed = 0           # feedback frames that did not decode as DriveFeedback
+    stale = 0               # feedback frames dropped as not newer than the last one taken
 
     @abc.abstractmethod
     def send(self, command: DriveCommand) -> None: ...
@@ -23,9 +29,9 @@ class DriveLink(abc.ABC):
     @abc.abstractmethod
     def receive(self, timeout_s: float, seq: int | None = None) -> DriveFeedback | None: ...
 
-    def exchange(self, command: DriveCommand, timeout_s: float) -> DriveFeedback | None:
-        self.send(command)
-        return self.receive(timeout_s, command.seq)
+    def counters(self) -> dict[str, int]:
+        """What the link refused or had injected, for the daemon's ``count.*`` figures."""
+        return {"feedback_malformed": self.malformed, "feedback_stale": self.stale}
 
     def disable(self, seq: int = 0) -> None:
         try:

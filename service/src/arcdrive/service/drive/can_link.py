@@ -36,6 +36,15 @@ class CanDrive(DriveLink):
         self.malformed = 0
         self._closed = False
 
+    @classmethod
+    def from_axis(cls, axis, *, session=None, plant=None) -> "CanDrive":
+        d = axis.drive
+        try:
+            return cls(d.interface, d.channel, d.node_id, port=d.port)
+        except (OSError, ValueError, ImportError, can.CanError) as err:
+            raise TransportError(f"axes.{axis.name}.drive: cannot open CAN {d.interface}:"
+                                 f"{d.channel}: {err}") from err
+
     def send(self, command: DriveCommand) -> None:
         try:
             self.bus.send(can.Message(arbitration_id=self._rpdo, is_extended_id=False,

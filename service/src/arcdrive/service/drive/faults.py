@@ -84,6 +84,12 @@ class FaultyLink(DriveLink):
     def injected_total(self) -> int:
         return sum(self.injected.values())
 
+    def counters(self) -> dict[str, int]:
+        out = self.inner.counters()
+        out["faults_injected"] = self.injected_total
+        out.update({f"fault_{kind}": n for kind, n in self.injected.items()})
+        return out
+
     def send(self, command: DriveCommand) -> None:
         if self.plan.command_loss_p and self._rng.random() < self.plan.command_loss_p:
             self.injected["commands_lost"] += 1

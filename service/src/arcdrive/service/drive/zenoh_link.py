@@ -6,9 +6,8 @@ Freshness: zenoh numbers each feedback message (header seq, +1 per message of th
 A frame whose seq is not newer than the last one taken (a duplicate, or one overtaken by its
 successor) is dropped and counted ``stale``: handed to the loop it would be an old position
 presented as new, and the law's velocity difference would kick u to its limit (FAULTS.md).
-``ticks`` after a receive: how many twin samples lie between that frame and the one returned
-before it (the twin publishes one frame per sample, lockstep or real time), so the loop can
-difference positions over the time that really separates them.
+Which SYNC a frame answers is its DriveFeedback seq; the axis core orders measurements by
+it (``loop.axis``), so this header check is only the transport's own duplicate filter.
 
 A restarted publisher (a new twin) numbers from 1 again: a seq more than ``RESTART_WINDOW``
 behind is taken at once, and so is any frame that comes ``RESYNC_AFTER_S`` or more after the
@@ -45,9 +44,6 @@ class ZenohDrive(DriveLink):
     def __init__(self, session: zenoh.Session, axis: str) -> None:
         self.malformed = self.stale = 0
         self._taken_at = 0.0
-        self._latest_rx: int | None = None    # header seq of _latest
-        self._returned_rx: int | None = None  # header seq of the frame receive() last returned
-        self.ticks: int | None = None         # twin samples between the last two frames returned
         self._seq = 0
         self._last_rx: int | None = None
         self._latest: DriveFeedback | None = None
@@ -56,6 +52,10 @@ class ZenohDrive(DriveLink):
                                               priority=zenoh.Priority.REAL_TIME)
         self._sub = session.declare_subscriber(keys.key_drive_feedback(axis), self._on_feedback)
         self._closed = False
+
+    @classmethod
+    def from_axis(cls, axis, *, session=None, plant=None) -> "ZenohDrive":
+        return cls(session, axis.name)
 
     def _on_feedback(self, sample: zenoh.Sample) -> None:
         try:
@@ -73,7 +73,7 @@ class ZenohDrive(DriveLink):
                 self.stale += 1
                 return
             self._taken_at = now
-            self._last_rx = self._latest_rx = env.seq
+            self._last_rx = env.seq
             self._latest = msg
             self._cond.notify()
 
@@ -90,11 +90,6 @@ class ZenohDrive(DriveLink):
                 ok = self._cond.wait_for(
                     lambda: self._latest is not None and self._latest.seq == seq, timeout_s)
             fb, self._latest = (self._latest, None) if ok else (None, self._latest)
-            if fb is not None:
-                # the twin publishes one frame per sample, so header seqs count its samples
-                self.ticks = None if self._returned_rx is None else \
-                    (self._latest_rx - self._returned_rx) & 0xFFFF_FFFF
-                self._returned_rx = self._latest_rx
         return fb
 
     def close(self) -> None:

@@ -8,9 +8,11 @@ Force is applied only in OPERATION_ENABLED with no fault; every other path sends
 from __future__ import annotations
 
 import math
+from collections import deque
 
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.can import cia402
+from arcdrive.protocol.can.cyclic import CW_LOCKSTEP
 from arcdrive.protocol.enums import ControlLaw, DriveState, EventKind, Fault, Reason
 from arcdrive.protocol.enums import SampleFlags as F
 from arcdrive.protocol.codec import TYPE_OF
@@ -23,12 +25,12 @@ from arcdrive.service.trajectory import Move, MoveSequence, Sine, Stroke
 
 ENABLED, DISABLED = DriveState.OPERATION_ENABLED, DriveState.SWITCH_ON_DISABLED
 RESET_WINDOW_CYCLES = 50   # cycles a drive gets to leave FAULT after a fault reset
-MAX_TICKS_SPAN = 1000        # a link's sample count beyond this (a restarted twin) is not used
 
 
 class AxisCore:
-    def __init__(self, cfg: AxisConfig, period_s: float) -> None:
+    def __init__(self, cfg: AxisConfig, period_s: float, *, lockstep: bool = False) -> None:
         self.cfg, self.period_s = cfg, period_s
+        self.set_lockstep(lockstep)
         self.law = ControlLaw[cfg.law]
         self.controller = Controller(make_law(cfg.law, sample_period_s=period_s))
         self.stroke = Stroke(cfg.safety.stroke_min_m, cfg.safety.stroke_max_m)
@@ -40,14 +42,28 @@ class AxisCore:
         self.ref = None                       # last TrajectorySample used
         self.segment: Segment | None = None
         self.closed = False                   # the law is running (OPERATION_ENABLED, no fault)
-        self.missed = 0                       # consecutive cycles without feedback
+        self.missed = 0                       # consecutive cycles without fresh feedback
+        self.stale = 0                        # frames dropped: their SYNC was not newer
         self.armed = False                    # watchdog armed by the first feedback
+        self._n_fb = 0                        # cycle of the last fresh feedback (watchdog)
+        self._m_fb: int | None = None         # grid index of the last fresh measurement
+        self._fresh_at: int | None = None     # this cycle's fresh measurement's grid index
+        self._sent: deque[float] = deque(maxlen=4)   # u of the last cycles' commands
+        self._u_out = 0.0
         self.saturated_cycles = 0
         self.events: list[m.Event] = []       # drained by the runner
         self._prev_cw = 0
         self._reset_left = 0
-        self._n_law: int | None = None        # grid index of the law's previous step
+        self._m_law = 0                       # grid index of the law's previous measurement
         self._last_sample: m.TelemetrySample | None = None
+
+    def set_lockstep(self, lockstep: bool) -> None:
+        """The cycle semantics the commands ask of the drive (``protocol.can.cyclic``):
+        lockstep (feedback of SYNC n is the position at n + 1, no delay) or synchronous (the
+        position at SYNC n; the command of cycle n acts from n, computed from n - 1)."""
+        self.lockstep = lockstep
+        self._lag = 0 if lockstep else 1
+        self._cw_mode = CW_LOCKSTEP if lockstep else 0
 
     # ---- state -------------------------------------------------------------------------------
     @property
@@ -94,7 +110,7 @@ class AxisCore:
                 self.events.append(m.Event(n * self.period_s, EventKind.FAULT_CLEARED,
                                            faults=self.faults or Fault.DRIVE_FAULT))
             self.faults, self._reset_left = Fault.NONE, RESET_WINDOW_CYCLES
-            self.missed = 0                   # the watchdog counts afresh from the clear
+            self.missed, self._n_fb = 0, n    # the watchdog counts afresh from the clear
             self._open_loop()                 # back to disabled: never straight to motion
         elif isinstance(msg, m.Disable):
             self._open_loop()
@@ -144,69 +160,117 @@ class AxisCore:
 
     # ---- the cycle ---------------------------------------------------------------------------
     def cycle(self, n: int, fb: m.DriveFeedback | None,
-              commands: list[tuple[object, int]] = (), ticks: int | None = None) -> m.DriveCommand:
-        """One control cycle at grid index n: feedback, then ``(command, seq)`` pairs, then u.
+              commands: list[tuple[object, int]] = ()) -> m.DriveCommand:
+        """One control cycle at grid index n (SYNC n): feedback, then ``(command, seq)`` pairs,
+        then the command, in named steps.
 
-        ``ticks``: stage samples between this feedback and the previous one, when the drive
-        link knows (a real-time twin numbers its samples); else the cycles since the law last
-        saw a measurement are taken. On a cycle without feedback the last command is held (as
-        a drive holds its setpoint) and the law is not stepped: it only ever sees measurements,
-        differenced over the time that really lies between them.
+        The feedback's seq says which SYNC's position it is (``arcdrive.protocol.can.cyclic``):
+        lockstep, the position one T_s after SYNC s (so at grid s + 1 = n); synchronous, the
+        position latched at SYNC s (normally n - 1). The law compares it with y_d at that same
+        grid index and differences it over the grid time since its previous measurement, so a
+        skipped deadline or a late frame never distorts e or its velocity. Without a fresh
+        measurement the last command is held (as a drive holds its setpoint) and the law is not
+        stepped; the watchdog counts the time since the last fresh one.
         """
         t_s = n * self.period_s
-        flags = F.NONE
-        if fb is None:
-            if self.armed:
-                self.missed += 1
-                flags |= F.FEEDBACK_STALE
-                if self.missed >= self.cfg.safety.watchdog_cycles:
-                    self.raise_fault(Fault.FEEDBACK_WATCHDOG, t_s,
-                                     f"no drive feedback for {self.missed} cycles")
-        else:
-            self._feedback(fb, t_s)
+        flags = self._take_feedback(n, fb, t_s)
         for msg, seq in commands:
             self.apply(msg, seq, t_s, n)
-        u, e, p, y_d = 0.0, 0.0, 0.0, self.y_m if self.y_m is not None else 0.0
-        if self.state is ENABLED and self.target is ENABLED and self.y_m is not None:
-            if not self.closed:               # close the loop at the current position
-                self.controller.reset(self.y_m)
-                self.closed = True
-                self._n_law, self._held = n - 1, None
-                if self.segment is None:
-                    self.segment = Segment(HoldAt(self.y_m), self.period_s)
-            if self.segment is None:          # Disable/Enable cycles keep y_d where it was
-                self.segment = Segment(HoldAt(self.ref.y_m if self.ref else self.y_m),
-                                       self.period_s)
-            self.ref = ref = self.segment.sample(n)
-            if fb is not None or self._held is None:
-                span = n - self._n_law
-                if ticks is not None and 1 <= ticks <= MAX_TICKS_SPAN:
-                    span = ticks
-                self._n_law = n
-                cmd = self.controller.step(self.y_m, ref, span * self.period_s if span != 1 else None)
-                self._held = cmd
-            else:                             # no feedback: hold the last command (and its e:
-                cmd = self._held                  # there is no new measurement to compare)
-            u, e, p, y_d = cmd.u_V, cmd.e_m, cmd.p_mps, ref.y_m
-            if not all(map(math.isfinite, (u, e, p))):
-                self.raise_fault(Fault.NON_FINITE_INPUT, t_s, f"the law returned u = {u!r}")
-                u, e, p = 0.0, 0.0, 0.0
-            else:
-                limit = self.cfg.safety.u_limit_V
-                if abs(u) > limit:
-                    u = math.copysign(limit, u)
-                    flags |= F.SATURATED
-                    self.saturated_cycles += 1
-                flags |= F.ENABLED
-                if self.segment.active(n):
-                    flags |= F.TRAJECTORY_ACTIVE
-        elif self.closed:
-            self.closed = False
+        u, e, p, y_d, fresh = self._control(n, flags)
+        if self.closed:
+            flags |= self._guard(n, u, e, p)
+            u = self._u_out
         if self.faults:
             flags |= F.FAULT
-        self._last_sample = m.TelemetrySample(n & 0xFFFF_FFFF, t_s, y_d, self.y_m or 0.0, e, u, p,
-                                              flags)
-        return m.DriveCommand(seq=n & 0xFFFF, controlword=self._controlword(), u_v=u)
+        cmd = m.DriveCommand(seq=n & 0xFFFF, controlword=self._controlword() | self._cw_mode,
+                             u_v=u if self.closed else 0.0)
+        self._record_row(n, cmd.u_v, e, p, y_d, flags)
+        return cmd
+
+    def _take_feedback(self, n: int, fb: m.DriveFeedback | None, t_s: float) -> F:
+        """Watchdog and freshness: a frame whose SYNC is not newer than the last one taken is
+        stale (a duplicate, an overtaken frame) and counts as none."""
+        if fb is not None:
+            sync = n - ((n - fb.seq) & 0xFFFF)
+            at = sync + (1 if self.lockstep else 0)
+            if self._m_fb is not None and at <= self._m_fb:
+                self.stale += 1
+                fb = None
+        if fb is None:
+            self._fresh_at = None
+            if not self.armed:
+                return F.NONE
+            self.missed += 1
+            silent_s = (n - self._n_fb) * self.period_s
+            if silent_s >= self.cfg.safety.watchdog_s - 1e-12:
+                self.raise_fault(Fault.FEEDBACK_WATCHDOG, t_s, f"no drive feedback for "
+                                 f"{silent_s * 1e3:.1f} ms (safety.watchdog_s = "
+                                 f"{self.cfg.safety.watchdog_s * 1e3:g} ms)")
+            return F.FEEDBACK_STALE
+        self._n_fb, self._m_fb, self._fresh_at = n, at, at
+        self._feedback(fb, t_s)
+        return F.NONE
+
+    def _control(self, n: int, flags: F) -> tuple[float, float, float, float, bool]:
+        """The law's step on a fresh measurement (else its last command, held): u, e, p, y_d."""
+        y_here = self.y_m if self.y_m is not None else 0.0
+        if not (self.state is ENABLED and self.target is ENABLED and self.y_m is not None):
+            self.closed = False
+            return 0.0, 0.0, 0.0, y_here, False
+        at = self._fresh_at if self._fresh_at is not None else n - self._lag
+        if not self.closed:               # close the loop at the current position
+            self.controller.reset(self.y_m)
+            self.closed = True
+            self._m_law, self._held = at - 1, None
+            if self.segment is None:
+                self.segment = Segment(HoldAt(self.y_m), self.period_s)
+        if self.segment is None:          # Disable/Enable cycles keep y_d where it was
+            self.segment = Segment(HoldAt(self.ref.y_m if self.ref else self.y_m), self.period_s)
+        if self._fresh_at is not None or self._held is None:
+            self.ref = ref = self.segment.sample(at)
+            span = max(at - self._m_law, 1)
+            self._m_law = at
+            self._held = self.controller.step(self.y_m, ref, span * self.period_s if span != 1 else None)
+        cmd = self._held
+        return cmd.u_V, cmd.e_m, cmd.p_mps, self.ref.y_m, self._fresh_at is not None
+
+    def _guard(self, n: int, u: float, e: float, p: float) -> F:
+        """NaN guard, following-error window and saturation on the law's output."""
+        t_s = n * self.period_s
+        flags = F.NONE
+        if not all(map(math.isfinite, (u, e, p))):
+            self.raise_fault(Fault.NON_FINITE_INPUT, t_s, f"the law returned u = {u!r}")
+            self._u_out = 0.0
+            return flags
+        window = self.cfg.safety.tracking_error_max_m
+        if abs(e) > window:
+            self.raise_fault(Fault.TRACKING_ERROR, t_s, f"|e| = {abs(e) * 1e6:.1f} µm is beyond "
+                             f"safety.tracking_error_max_m = {window * 1e6:g} µm")
+            self._u_out = 0.0
+            return flags
+        limit = self.cfg.safety.u_limit_V
+        if abs(u) > limit:
+            u = math.copysign(limit, u)
+            flags |= F.SATURATED
+            self.saturated_cycles += 1
+        self._u_out = u
+        flags |= F.ENABLED
+        at = self._fresh_at if self._fresh_at is not None else n - self._lag
+        if self.segment is not None and self.segment.active(at):   # y_d's own grid index
+            flags |= F.TRAJECTORY_ACTIVE
+        return flags
+
+    def _record_row(self, n: int, u: float, e: float, p: float, y_d: float, flags: F) -> None:
+        """The telemetry row of grid index r = n - lag: y_d, y and e at r, and the u in force
+        from r on (the command of cycle r), so that a recording's rows are consistent in time
+        in either cycle semantics. A row whose y is not the position at r is FEEDBACK_STALE."""
+        self._sent.append(u)
+        r = n - self._lag
+        u_r = self._sent[-1 - self._lag] if len(self._sent) > self._lag else 0.0
+        if self._fresh_at is not None and self._fresh_at != r:
+            flags |= F.FEEDBACK_STALE
+        self._last_sample = m.TelemetrySample(r & 0xFFFF_FFFF, r * self.period_s, y_d,
+                                              self.y_m or 0.0, e, u_r, p, flags)
 
     def _feedback(self, fb: m.DriveFeedback, t_s: float) -> None:
         self.missed, self.armed = 0, True

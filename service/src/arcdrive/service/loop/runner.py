@@ -1,7 +1,11 @@
 """The timed loop: every axis, every cycle, against absolute deadlines (or in lockstep).
 
-Real time: each cycle starts at t0 + n T; it takes the newest feedback (no wait), runs the
-axis, sends the command. An overrun skips to the next future deadline (``timing.Schedule``).
+Real time: the daemon is the cycle master. Each cycle starts at t0 + n T; it takes the newest
+feedback (the drive's answer to SYNC n - 1, waiting at most ``feedback_wait_s`` for it), runs
+the axis and sends command n, which is SYNC n: the drive steps over the grid time since SYNC
+n - 1, latches and answers (``arcdrive.protocol.can.cyclic``). The command leaves first; the
+streams' bookkeeping follows it. An overrun skips to the next future deadline
+(``timing.Schedule``), and the drive's plant follows the skip.
 Lockstep: no deadlines; each cycle waits (up to ``lockstep_timeout_s``) for the feedback that
 answers the previous command, so the twin advances exactly one T_s per cycle.
 
@@ -45,6 +49,8 @@ class ControlLoop:
         self.stats = TimingStats(cfg.period_s)
         self.n = 0
         self.lockstep = cfg.clock is ClockMode.LOCKSTEP
+        for slot in axes:
+            slot.core.set_lockstep(self.lockstep)
         self.running = threading.Event()      # set once the first cycle has run
         self._est_every = max(1, int(1.0 / (self.stream.estimates_rate_hz * cfg.period_s)))
         self._status_every = max(1, round(1.0 / (self.stream.status_rate_hz * cfg.period_s)))
@@ -93,14 +99,15 @@ class ControlLoop:
             fb = None
             if slot.sent_seq is not None:
                 fb = slot.link.receive(timeout, slot.sent_seq if self.lockstep else None)
-                if fb is None and core.armed:
-                    self.stats.missed_feedback += 1
             commands = []
             while not slot.inbox.empty() and len(commands) < COMMANDS_PER_CYCLE:
                 commands.append(slot.inbox.get_nowait())
-            cmd = core.cycle(n, fb, commands, getattr(slot.link, "ticks", None) if fb else None)
+            cmd = core.cycle(n, fb, commands)
+            if core.missed:
+                self.stats.missed_feedback += 1
             slot.link.send(cmd)
             slot.sent_seq = cmd.seq
+        for slot in self.axes:                 # bookkeeping after every command has left
             self._stream(slot, n)
 
     def _stream(self, slot: AxisSlot, n: int) -> None:

@@ -4,8 +4,6 @@ effects: see ``arcdrive.twin.config``) plus a [node] table saying how it is serv
     [node]
     axis = "x"                     # the protocol's <axis>
     transport = "zenoh"            # or "can"
-    clock = "lockstep"             # "lockstep": one T_s per command / SYNC; "realtime": zenoh
-                                   # runs its own clock (ZOH), CAN holds through late SYNCs
     x0_m = 0.0                     # initial position
     [node.zenoh]                   # every key optional; none given = peer, no endpoints
     mode = "peer"                  # or "client" (behind a router: routers do not broker peers)
@@ -21,7 +19,10 @@ effects: see ``arcdrive.twin.config``) plus a [node] table saying how it is serv
     port = 43100                   # udp_multicast only
     node_id = 1
 
-Undeclared effects are configured here only, never in the daemon's config.
+The twin has no clock of its own: every drive command is the daemon's SYNC, and says whether
+the cycle is synchronous (real time) or lockstep, so the twin follows the daemon's
+``loop.clock`` (``arcdrive.protocol.can.cyclic``). Undeclared effects are configured here
+only, never in the daemon's config.
 """
 from __future__ import annotations
 
@@ -40,7 +41,7 @@ from arcdrive.twin.params import StageParams
 from arcdrive.twin.effects import Effects
 from arcdrive.twin.stage import Stage
 
-_NODE_KEYS = {"axis", "transport", "clock", "x0_m", "zenoh", "can"}
+_NODE_KEYS = {"axis", "transport", "x0_m", "zenoh", "can"}
 _ZENOH_KEYS = {"mode", "listen", "connect", "multicast_scouting", "config_file",
                "connect_timeout_s", "allow_insecure"}
 _CAN_KEYS = {"interface", "channel", "port", "node_id"}
@@ -50,7 +51,6 @@ _CAN_KEYS = {"interface", "channel", "port", "node_id"}
 class NodeConfig:
     axis: str = "x"
     transport: str = "zenoh"
-    clock: str = "lockstep"
     x0_m: float = 0.0
     zenoh_mode: str | None = None          # None = not given ("peer", or the config file's)
     listen: tuple[str, ...] | None = None
@@ -91,6 +91,10 @@ def _strings(t: dict, where: str, key: str) -> tuple[str, ...] | None:
 
 
 def parse_node(data: Any) -> NodeConfig:
+    if isinstance(data, dict) and "clock" in data:
+        raise ConfigError(f"node.clock = {data['clock']!r} is no longer a key: the twin follows "
+                          "the daemon's loop.clock (each drive command says lockstep or "
+                          "synchronous); remove it")
     n = _table(data, "node", _NODE_KEYS)
     z = _table(n.get("zenoh", {}), "node.zenoh", _ZENOH_KEYS)
     c = _table(n.get("can", {}), "node.can", _CAN_KEYS)
@@ -108,7 +112,6 @@ def parse_node(data: Any) -> NodeConfig:
             raise ConfigError(f"node.can.{key} = {c.get(key)!r}; a non-empty string is accepted")
     zenoh = _zenoh_keys(z)
     return NodeConfig(axis=axis, transport=_choice(n, "node", "transport", ("zenoh", "can"), "zenoh"),
-                      clock=_choice(n, "node", "clock", ("lockstep", "realtime"), "lockstep"),
                       x0_m=float(x0), **zenoh,
                       can_interface=c.get("interface", "virtual"),
                       can_channel=c.get("channel", "arcdrive"), can_port=port, node_id=node_id)
@@ -159,7 +162,7 @@ def serve(params: StageParams, effects: Effects, node: NodeConfig, stop: threadi
         from arcdrive.twin.node.zenoh_node import ZenohTwinNode, open_session
         with open_session(zenoh_settings_of(node), node.zenoh_config_file,
                           allow_insecure=node.allow_insecure, axis=node.axis) as session, \
-                ZenohTwinNode(session, node.axis, drive, lockstep=node.clock == "lockstep"):
+                ZenohTwinNode(session, node.axis, drive):
             if ready is not None:
                 ready.set()
             stop.wait()
@@ -169,7 +172,7 @@ def serve(params: StageParams, effects: Effects, node: NodeConfig, stop: threadi
         from arcdrive.twin.node.can_node import CanTwinNode
         extra = {"port": node.can_port} if node.can_port is not None else {}
         with CanTwinNode(can.Bus(interface=node.can_interface, channel=node.can_channel, **extra),
-                         drive, node.node_id, realtime=node.clock == "realtime"):
+                         drive, node.node_id):
             if ready is not None:
                 ready.set()
             stop.wait()

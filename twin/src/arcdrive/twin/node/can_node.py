@@ -3,9 +3,9 @@
 canopen's LocalNode with the protocol's EDS serves SDO (the state, the position and the last
 command are live objects) and NMT; the cyclic path is the protocol's raw frames, handled on
 canopen's notifier thread in bus order: RPDO1 stores the command (controlword → state machine),
-SYNC applies the stored command for one sample and answers with TPDO1. With ``realtime`` a
-SYNC that comes late (the master skipped deadlines) first holds the command for the samples
-that elapsed, as a physical drive would; without it every SYNC is exactly one T_s (lockstep).
+SYNC steps the stage, latches the position and answers with TPDO1, in the cycle semantics the
+master's controlword asks for (``arcdrive.protocol.can.cyclic``: synchronous, the plant
+following the master's grid, or lockstep).
 """
 from __future__ import annotations
 
@@ -19,8 +19,6 @@ from arcdrive.protocol.can.files import eds_path
 from arcdrive.protocol.errors import DecodeError
 from arcdrive.twin.node.drive import VirtualDrive
 
-MAX_CATCH_UP = 50   # realtime: samples held through lost SYNCs, at most
-
 _LIVE = {  # object → (struct format, value getter)
     0x6040: ("<H", lambda d: d.controlword),
     0x6041: ("<H", lambda d: d.statusword()),
@@ -32,12 +30,9 @@ _LIVE = {  # object → (struct format, value getter)
 
 
 class CanTwinNode:
-    def __init__(self, bus: can.BusABC, drive: VirtualDrive, node_id: int = 1,
-                 realtime: bool = False) -> None:
-        self.drive, self.node_id, self.realtime = drive, node_id, realtime
-        self._last_sync_s: float | None = None
+    def __init__(self, bus: can.BusABC, drive: VirtualDrive, node_id: int = 1) -> None:
+        self.drive, self.node_id = drive, node_id
         self.malformed = 0
-        self.syncs = 0
         self._rpdo, self._tpdo = frames.rpdo1_id(node_id), frames.tpdo1_id(node_id)
         self.network = canopen.Network(bus)
         self.local = canopen.LocalNode(node_id, str(eds_path()))
@@ -58,16 +53,7 @@ class CanTwinNode:
             self.malformed += 1
 
     def _on_sync(self, can_id: int, data: bytearray, timestamp: float) -> None:
-        fb = self.drive.sample()
-        if self.realtime:                 # a real drive holds the command through lost SYNCs
-            # the frame's own timestamp: the master's spacing, not our processing delay
-            period = self.drive.stage.sample_period_s
-            if self._last_sync_s is not None:
-                for _ in range(min(round((timestamp - self._last_sync_s) / period) - 1,
-                                   MAX_CATCH_UP)):
-                    fb = self.drive.sample()
-            self._last_sync_s = timestamp
-        self.syncs += 1
+        fb = self.drive.sync()
         self.network.send_message(self._tpdo, frames.encode_tpdo1(fb))
 
     def close(self) -> None:

@@ -3,7 +3,7 @@ a ``ZenohTwinNode`` and loses, delays, duplicates, reorders and corrupts the enc
 before they reach zenoh, so the daemon's real receive path (decode, freshness check, watchdog)
 meets them. Seeded and deterministic per sequence of frames.
 
-    node = ZenohTwinNode(session, "x", drive, lockstep=False)
+    node = ZenohTwinNode(session, "x", drive)
     FaultyPublisher.install(node, WirePlan(duplicate_p=0.05, seed=1))
 
 ``WirePlan`` has the fields of the daemon's ``FaultPlan`` that make sense on a wire (the twin

@@ -1,9 +1,10 @@
 """The twin on zenoh: DriveCommand in on ``arcdrive/<axis>/drive/command``, DriveFeedback out
 on ``…/drive/feedback``.
 
-lockstep: every command received advances the stage exactly one T_s and is answered at once.
-realtime: the stage runs on its own clock, holding the latest command (ZOH), and publishes
-feedback every sample.
+Every command is the master's SYNC: the drive steps, latches and answers at once, with no
+clock of its own (``arcdrive.protocol.can.cyclic``: synchronous or lockstep, as the master's
+controlword asks). The plant's time is the master's grid, so a pause of either process never
+slows the stage's clock.
 """
 from __future__ import annotations
 
@@ -20,7 +21,6 @@ from arcdrive.protocol.errors import ConfigError, DecodeError, TransportError
 from arcdrive.protocol.zenoh_settings import check_exposure
 from arcdrive.protocol.messages import DriveCommand
 from arcdrive.twin.node.drive import VirtualDrive
-from arcdrive.twin.node.pacer import run_paced
 
 log = logging.getLogger("arcdrive.twin")
 
@@ -59,24 +59,17 @@ def open_session(settings: Mapping[str, Any], config_file: str | None = None, *,
 
 
 class ZenohTwinNode:
-    def __init__(self, session: zenoh.Session, axis: str, drive: VirtualDrive,
-                 lockstep: bool = True) -> None:
-        self.drive, self.lockstep = drive, lockstep
+    def __init__(self, session: zenoh.Session, axis: str, drive: VirtualDrive) -> None:
+        self.drive = drive
         self.malformed = 0
         self._seq = 0
         self._stop = threading.Event()
         # held while a callback or the clock publishes, so close() never undeclares the
         # publisher under a put in flight (zenoh-python raises "Already borrowed" then)
         self._io = threading.Lock()
-        self._thread: threading.Thread | None = None
         self._pub = session.declare_publisher(keys.key_drive_feedback(axis), express=True,
                                               priority=zenoh.Priority.REAL_TIME)
         self._sub = session.declare_subscriber(keys.key_drive_command(axis), self._on_command)
-        if not lockstep:
-            self._thread = threading.Thread(target=run_paced, name="twin-clock", daemon=True,
-                                            args=(drive.stage.sample_period_s, self._tick,
-                                                  self._stop))
-            self._thread.start()
 
     def _on_command(self, sample: zenoh.Sample) -> None:
         try:
@@ -87,22 +80,15 @@ class ZenohTwinNode:
         if type(msg) is not DriveCommand:
             self.malformed += 1
             return
-        self.drive.command(msg)
-        if self.lockstep:
-            self._tick()
-
-    def _tick(self) -> None:
         with self._io:
             if self._stop.is_set():
                 return
-            fb = self.drive.sample()
+            fb = self.drive.exchange(msg)
             self._seq = (self._seq + 1) & 0xFFFF_FFFF
             self._pub.put(codec.encode(fb, self._seq))
 
     def close(self) -> None:
         self._stop.set()
-        if self._thread is not None:
-            self._thread.join(2.0)
         with self._io:      # waits out a put in flight; later ticks see _stop and return
             pass
         # undeclare outside the lock: a callback blocked on it would stall the undeclare

@@ -1,0 +1,120 @@
+"""The drive side of the cyclic exchange, sans-IO: the one CiA 402 drive emulation that every
+drive which is not hardware runs (the twin's zenoh and CAN nodes, the daemon's in-process
+drive). It holds the state machine, the command in force and the latched position around any
+plant with ``step(u_V) -> y_m`` (one sample T_s, zero-order hold).
+
+The master (the daemon) numbers its cycles: command seq n is SYNC n, sent at the deadline
+t0 + n T_s. Two cycle semantics, chosen by the master in every command through controlword
+bit 14 (manufacturer specific, ``CW_LOCKSTEP``):
+
+- **Synchronous** (bit clear; CiA 402 cyclic synchronous modes, as with SYNC or EtherCAT
+  distributed clocks). At SYNC n the drive (1) holds the command in force over the samples
+  elapsed since the previous SYNC, counted on the master's grid as seq n - seq n-1, so that a
+  late frame never slows the plant's clock and a skipped deadline advances it by the time
+  that really passed; (2) latches the position and answers it with seq n: *the feedback with
+  seq n is the position at SYNC n*; (3) takes command n as the one in force from SYNC n on.
+  So the command of cycle n is computed from the position of SYNC n-1, one cycle earlier.
+- **Lockstep** (bit set): command n is applied for exactly one sample and the position after
+  it is answered with seq n (the position one T_s after SYNC n): an ideal sampled loop with
+  no computation delay, as the paper's simulation, for experiments that must repeat exactly.
+
+A SYNC whose seq is not ahead of the previous one (a duplicate, or a frame overtaken by its
+successor) steps nothing and answers the latched position again; the first SYNC after start
+only latches. A silence of the master longer than ``MAX_CATCH_UP_SAMPLES`` is stepped for that
+long only (a real drive's own watchdog would have stopped it by then).
+"""
+from __future__ import annotations
+
+from typing import Protocol
+
+from arcdrive.protocol.can import cia402
+from arcdrive.protocol.enums import DriveState
+from arcdrive.protocol.messages.drive import POSITION_M_PER_COUNT, DriveCommand, DriveFeedback
+
+CW_LOCKSTEP = 1 << 14           # controlword bit 14 (manufacturer specific): lockstep cycle
+MAX_CATCH_UP_SAMPLES = 250      # 0.1 s: a longer silence of the master steps this many only
+SEQ_MOD = 1 << 16               # DriveCommand.seq is a u16
+OVERTAKEN_WINDOW = 64           # SYNCs this far behind the last one are stale, not a restart
+
+
+def samples_since(seq: int, previous: int | None) -> int | None:
+    """Samples between SYNC ``previous`` and SYNC ``seq`` on the master's u16 grid: None for a
+    duplicate or a frame overtaken by its successor (up to ``OVERTAKEN_WINDOW`` behind); a
+    seq further behind is a restarted master, whose first SYNC steps one sample."""
+    if previous is None:
+        return 0
+    ahead = (seq - previous) % SEQ_MOD
+    if ahead == 0 or SEQ_MOD - ahead <= OVERTAKEN_WINDOW:
+        return None
+    return ahead if ahead < SEQ_MOD // 2 else 1
+
+
+class Plant(Protocol):
+    def step(self, u_V: float) -> float: ...
+
+
+class CyclicDrive:
+    def __init__(self, plant: Plant, y0_m: float = 0.0) -> None:
+        self.plant = plant
+        self.state = cia402.drive_event(DriveState.NOT_READY, cia402.DriveEvent.SELF_TEST_DONE)
+        self.controlword = 0
+        self.u_V = 0.0                     # the command in force (zero-order hold)
+        self.seq = 0                       # seq of the latest command received
+        self._pending: DriveCommand | None = None   # received, in force from its SYNC on
+        self._sync_seq: int | None = None  # seq of the latest SYNC acted on
+        self.commands = self.syncs = self.samples = 0
+        self.last_applied_V = 0.0          # what the last sample applied
+        self.position_counts = round(y0_m / POSITION_M_PER_COUNT)
+        self.enabled_seen = False          # OPERATION_ENABLED was reached at least once
+
+    def command(self, cmd: DriveCommand) -> None:
+        """RPDO1 received: the controlword moves the state machine now; the voltage waits for
+        its SYNC (synchronous) or is applied by it (lockstep)."""
+        self.state = cia402.next_state(self.state, cmd.controlword, self.controlword)
+        self.controlword, self.seq, self._pending = cmd.controlword, cmd.seq, cmd
+        self.enabled_seen |= self.state is DriveState.OPERATION_ENABLED
+        self.commands += 1
+
+    def sync(self) -> DriveFeedback:
+        """SYNC: step the plant as the semantics above say, latch, answer."""
+        cmd, self._pending = self._pending, None
+        self.syncs += 1
+        if cmd is None:                    # SYNC without a new command: one sample, held
+            self._step(1)
+        elif cmd.controlword & CW_LOCKSTEP:
+            self.u_V = cmd.u_v
+            self._step(1)
+            self._sync_seq = cmd.seq
+        else:
+            k = samples_since(cmd.seq, self._sync_seq)
+            if k is None:                  # stale: the latched position again
+                return self.feedback()
+            self._step(min(k, MAX_CATCH_UP_SAMPLES))
+            self._sync_seq, self.u_V = cmd.seq, cmd.u_v
+        return self.feedback()
+
+    def exchange(self, cmd: DriveCommand) -> DriveFeedback:
+        """RPDO1 and SYNC together (the zenoh drive command carries its SYNC)."""
+        self.command(cmd)
+        return self.sync()
+
+    def _step(self, samples: int) -> None:
+        for _ in range(samples):
+            u = self.u_V if self.state is DriveState.OPERATION_ENABLED else 0.0
+            y = self.plant.step(u)
+            self.last_applied_V = u
+            self.samples += 1
+            self.position_counts = round(y / POSITION_M_PER_COUNT)
+
+    def feedback(self) -> DriveFeedback:
+        return DriveFeedback(seq=self._sync_seq if self._sync_seq is not None else self.seq,
+                             statusword=cia402.statusword(self.state),
+                             position_counts=self.position_counts)
+
+    def statusword(self) -> int:
+        return cia402.statusword(self.state)
+
+    def fault(self) -> None:
+        """An internal fault (a test's injected one): FAULT until a fault reset."""
+        s = cia402.drive_event(self.state, cia402.DriveEvent.FAULT_DETECTED)
+        self.state = cia402.drive_event(s, cia402.DriveEvent.FAULT_REACTION_DONE)
