@@ -30,8 +30,8 @@ bench: $(STAMP)
 	$(VENV)/bin/arcdrive bench
 
 bench-loop: $(STAMP)
-	$(PY) -m arcdrive.service.bench_loop 60 zenoh
-	$(PY) -m arcdrive.service.bench_loop 60 can
+	$(PY) -m arcdrive.clients.compose.bench_loop 60 zenoh
+	$(PY) -m arcdrive.clients.compose.bench_loop 60 can
 
 bench-tls: $(STAMP)
 	$(PY) -m arcdrive.service.bench_tls

@@ -69,7 +69,8 @@ def test_a_2ms_pause_skips_ahead_without_a_burst():
     # the plant's clock followed the grid through the skip: one sample per grid period, the
     # 5 skipped ones stepped at the SYNC after the pause (protocol.can.cyclic)
     grid = [round((s - 100.0) / T) for s in starts]
-    assert plant.drive.samples == grid[-1] and grid[11] - grid[10] == 6
+    # (+ 1: the sample after the last SYNC is stepped ahead, off the answer's path)
+    assert plant.drive.samples == grid[-1] + 1 and grid[11] - grid[10] == 6
 
 
 def test_statistics_of_late_wakeups():

@@ -10,14 +10,17 @@ from arcdrive.service.drive.zenoh_link import RESYNC_AFTER_S, ZenohDrive
 
 
 class _Session:
-    """Only what the link declares; the frames are fed to its callback directly."""
+    """Only what the link declares; ``callback`` queues a frame where the link's channel
+    (``try_recv``) takes it at the next receive."""
 
     def declare_publisher(self, *a, **k):
         return SimpleNamespace(put=lambda payload: None, undeclare=lambda: None)
 
-    def declare_subscriber(self, key, callback):
-        self.callback = callback
-        return SimpleNamespace(undeclare=lambda: None)
+    def declare_subscriber(self, key, handler):
+        queue: list = []
+        self.callback = queue.append
+        return SimpleNamespace(undeclare=lambda: None,
+                               try_recv=lambda: queue.pop(0) if queue else None)
 
 
 def _frame(header_seq: int, counts: int) -> SimpleNamespace:

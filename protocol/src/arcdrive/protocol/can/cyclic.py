@@ -64,7 +64,9 @@ class CyclicDrive:
         self._sync_seq: int | None = None  # seq of the latest SYNC acted on
         self.commands = self.syncs = self.samples = 0
         self.last_applied_V = 0.0          # what the last sample applied
-        self.position_counts = round(y0_m / POSITION_M_PER_COUNT)
+        self.position_counts = round(y0_m / POSITION_M_PER_COUNT)   # latched at the last SYNC
+        self._now_counts = self.position_counts                     # the plant's, now
+        self._ahead = 0                    # samples already stepped past the latched SYNC
         self.enabled_seen = False          # OPERATION_ENABLED was reached at least once
 
     def command(self, cmd: DriveCommand) -> None:
@@ -79,22 +81,33 @@ class CyclicDrive:
         """SYNC: step the plant as the semantics above say, latch, answer."""
         cmd, self._pending = self._pending, None
         self.syncs += 1
-        if cmd is None:                    # SYNC without a new command: one sample, held
+        if cmd is None or cmd.controlword & CW_LOCKSTEP:
+            if cmd is not None:            # lockstep: this command, one sample, then latch
+                self.u_V, self._sync_seq = cmd.u_v, cmd.seq
+            self._ahead = 0                # (SYNC without a command: one sample, held)
             self._step(1)
-        elif cmd.controlword & CW_LOCKSTEP:
-            self.u_V = cmd.u_v
-            self._step(1)
-            self._sync_seq = cmd.seq
         else:
             k = samples_since(cmd.seq, self._sync_seq)
             if k is None:                  # stale: the latched position again
                 return self.feedback()
-            self._step(min(k, MAX_CATCH_UP_SAMPLES))
+            if k:
+                self._step(min(k, MAX_CATCH_UP_SAMPLES) - self._ahead)
+            self._ahead = 0
             self._sync_seq, self.u_V = cmd.seq, cmd.u_v
+        self.position_counts = self._now_counts
         return self.feedback()
 
+    def prepare(self) -> None:
+        """After answering a synchronous SYNC: step the next sample under the command now in
+        force, so that the next SYNC (normally one sample later) is answered without
+        integrating first. Only takes work off the answer's path; the result is the same."""
+        if self._ahead == 0 and self._sync_seq is not None and not self.controlword & CW_LOCKSTEP:
+            self._step(1)
+            self._ahead = 1
+
     def exchange(self, cmd: DriveCommand) -> DriveFeedback:
-        """RPDO1 and SYNC together (the zenoh drive command carries its SYNC)."""
+        """RPDO1 and SYNC together (the zenoh drive command carries its SYNC); call
+        ``prepare`` once the answer has left."""
         self.command(cmd)
         return self.sync()
 
@@ -104,7 +117,7 @@ class CyclicDrive:
             y = self.plant.step(u)
             self.last_applied_V = u
             self.samples += 1
-            self.position_counts = round(y / POSITION_M_PER_COUNT)
+            self._now_counts = round(y / POSITION_M_PER_COUNT)
 
     def feedback(self) -> DriveFeedback:
         return DriveFeedback(seq=self._sync_seq if self._sync_seq is not None else self.seq,

@@ -9,7 +9,8 @@ except at least one axis; units in the names):
     cpu = 1                      # optional: pin the loop thread (os.sched_setaffinity)
     fifo_priority = 50           # optional: SCHED_FIFO when permitted, else a log line
     spin_s = 0.0                 # busy-wait before each deadline (costs a core)
-    feedback_wait_s = 0.0        # realtime: grace for late feedback before a cycle counts missed
+    feedback_wait_s = 0.0002     # realtime: wait for the drive's answer until this long after
+                                 # the deadline (then hold the last command); < period_s
     gil_switch_s = 0.0001        # sys.setswitchinterval: GIL hand-over latency to the loop
 
     [zenoh]                      # a key not given: the config_file's value, else the default

@@ -24,8 +24,8 @@ class LoopConfig:
     cpu: int | None = None                # pin the loop thread to this CPU (os.sched_setaffinity)
     fifo_priority: int | None = None      # SCHED_FIFO priority 1-99 when permitted, else a log line
     spin_s: float = 0.0                   # busy-wait this long before each deadline (0 = pure sleep)
-    feedback_wait_s: float = 0.0       # realtime: wait this long for late feedback before
-                                          # counting the cycle as missed (the watchdog's unit)
+    feedback_wait_s: float = 2e-4         # realtime: wait for the answer to the previous SYNC
+                                          # until this long after the deadline, then go on
     gil_switch_s: float = 1e-4            # sys.setswitchinterval: how long another thread may
                                           # hold the GIL before the loop thread gets it
 

@@ -40,6 +40,7 @@ class InProcessDrive(DriveLink):
         with self._lock:
             before = self.drive.samples
             self._fb = self.drive.exchange(command)
+            self.drive.prepare()
             if self.keep_history:
                 self.applied_V.extend([self.drive.last_applied_V] * (self.drive.samples - before))
 

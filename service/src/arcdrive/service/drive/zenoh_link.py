@@ -16,7 +16,6 @@ new twin starts after the old one has been silent for at least the watchdog's cy
 """
 from __future__ import annotations
 
-import threading
 import time
 
 import zenoh
@@ -28,6 +27,8 @@ from arcdrive.service.drive.base import DriveLink
 
 RESTART_WINDOW = 1024     # header seqs: further behind than this is a new publisher
 RESYNC_AFTER_S = 0.005    # 12.5 cycles of silence: whatever comes next starts a new stream
+RING_FRAMES = 16          # feedback frames kept between two reads (the newest ones)
+POLL_S = 20e-6            # how often a waiting receive looks again
 
 
 def is_fresh(seq: int, last: int | None) -> bool:
@@ -47,10 +48,12 @@ class ZenohDrive(DriveLink):
         self._seq = 0
         self._last_rx: int | None = None
         self._latest: DriveFeedback | None = None
-        self._cond = threading.Condition()
         self._pub = session.declare_publisher(keys.key_drive_command(axis), express=True,
                                               priority=zenoh.Priority.REAL_TIME)
-        self._sub = session.declare_subscriber(keys.key_drive_feedback(axis), self._on_feedback)
+        # a channel, not a callback: zenoh's threads queue frames without taking the GIL, and
+        # the loop thread decodes them when it reads (no GIL hand-over inside the cycle)
+        self._sub = session.declare_subscriber(keys.key_drive_feedback(axis),
+                                               zenoh.handlers.RingChannel(RING_FRAMES))
         self._closed = False
 
     @classmethod
@@ -67,30 +70,30 @@ class ZenohDrive(DriveLink):
         if type(msg) is not DriveFeedback:
             self.malformed += 1
             return
-        with self._cond:
-            now = time.monotonic()
-            if not is_fresh(env.seq, self._last_rx) and now - self._taken_at < RESYNC_AFTER_S:
-                self.stale += 1
-                return
-            self._taken_at = now
-            self._last_rx = env.seq
-            self._latest = msg
-            self._cond.notify()
+        now = time.monotonic()
+        if not is_fresh(env.seq, self._last_rx) and now - self._taken_at < RESYNC_AFTER_S:
+            self.stale += 1
+            return
+        self._taken_at = now
+        self._last_rx = env.seq
+        self._latest = msg
 
     def send(self, command: DriveCommand) -> None:
         self._seq = (self._seq + 1) & 0xFFFF_FFFF
         self._pub.put(codec.encode(command, self._seq))
 
     def receive(self, timeout_s: float, seq: int | None = None) -> DriveFeedback | None:
-        with self._cond:
-            if seq is None:
-                ok = self._latest is not None or (
-                    timeout_s > 0 and self._cond.wait_for(lambda: self._latest is not None, timeout_s))
-            else:
-                ok = self._cond.wait_for(
-                    lambda: self._latest is not None and self._latest.seq == seq, timeout_s)
-            fb, self._latest = (self._latest, None) if ok else (None, self._latest)
-        return fb
+        end = time.monotonic() + timeout_s
+        while True:
+            while (sample := self._sub.try_recv()) is not None:
+                self._on_feedback(sample)
+            fb = self._latest
+            if fb is not None and (seq is None or fb.seq == seq):
+                self._latest = None
+                return fb
+            if time.monotonic() >= end:
+                return None                  # an older frame stays for the next call
+            time.sleep(POLL_S)
 
     def close(self) -> None:
         if not self._closed:

@@ -265,7 +265,7 @@ class AxisCore:
         from r on (the command of cycle r), so that a recording's rows are consistent in time
         in either cycle semantics. A row whose y is not the position at r is FEEDBACK_STALE."""
         self._sent.append(u)
-        r = n - self._lag
+        r = max(n - self._lag, 0)
         u_r = self._sent[-1 - self._lag] if len(self._sent) > self._lag else 0.0
         if self._fresh_at is not None and self._fresh_at != r:
             flags |= F.FEEDBACK_STALE

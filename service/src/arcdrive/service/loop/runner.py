@@ -48,6 +48,7 @@ class ControlLoop:
         self.stream = stream or StreamConfig()
         self.stats = TimingStats(cfg.period_s)
         self.n = 0
+        self._deadline_s = 0.0
         self.lockstep = cfg.clock is ClockMode.LOCKSTEP
         for slot in axes:
             slot.core.set_lockstep(self.lockstep)
@@ -66,6 +67,7 @@ class ControlLoop:
                         slot.core.safe_stop()
                     stopping = 1
                 if not self.lockstep:
+                    self._deadline_s = sched.deadline_s
                     self.clock.sleep_until(sched.deadline_s)
                     self.stats.start(self.clock.now_s(), sched.deadline_s)
                     self.n = sched.n
@@ -93,22 +95,31 @@ class ControlLoop:
         return self.stats.report()
 
     def _cycle(self, n: int) -> None:
-        timeout = self.cfg.lockstep_timeout_s if self.lockstep else self.cfg.feedback_wait_s
         for slot in self.axes:
             core = slot.core
             fb = None
             if slot.sent_seq is not None:
-                fb = slot.link.receive(timeout, slot.sent_seq if self.lockstep else None)
+                fb = self._answer(slot.link, slot.sent_seq)
             commands = []
             while not slot.inbox.empty() and len(commands) < COMMANDS_PER_CYCLE:
                 commands.append(slot.inbox.get_nowait())
             cmd = core.cycle(n, fb, commands)
-            if core.missed:
-                self.stats.missed_feedback += 1
             slot.link.send(cmd)
             slot.sent_seq = cmd.seq
+            if core.missed:
+                self.stats.missed_feedback += 1
         for slot in self.axes:                 # bookkeeping after every command has left
             self._stream(slot, n)
+
+    def _answer(self, link: DriveLink, seq: int):
+        """The drive's answer to SYNC ``seq``. Lockstep: wait for it. Real time: wait for it
+        until ``feedback_wait_s`` after this cycle's deadline, then take the newest frame
+        that did arrive (an older answer, or none)."""
+        if self.lockstep:
+            return link.receive(self.cfg.lockstep_timeout_s, seq)
+        wait = self._deadline_s + self.cfg.feedback_wait_s - self.clock.now_s()
+        fb = link.receive(wait, seq) if wait > 0 else None
+        return fb if fb is not None else link.receive(0.0)
 
     def _stream(self, slot: AxisSlot, n: int) -> None:
         core, name = slot.core, slot.core.cfg.name

@@ -55,6 +55,7 @@ class CanTwinNode:
     def _on_sync(self, can_id: int, data: bytearray, timestamp: float) -> None:
         fb = self.drive.sync()
         self.network.send_message(self._tpdo, frames.encode_tpdo1(fb))
+        self.drive.prepare()              # the next sample's integration, off the answer's path
 
     def close(self) -> None:
         self.network.disconnect()

@@ -32,6 +32,10 @@ class VirtualDrive(CyclicDrive):
         with self.changed:
             return super().exchange(cmd)
 
+    def prepare(self) -> None:
+        with self.changed:
+            super().prepare()
+
     def fault(self) -> None:
         with self.changed:
             super().fault()

@@ -69,7 +69,16 @@ class ZenohTwinNode:
         self._io = threading.Lock()
         self._pub = session.declare_publisher(keys.key_drive_feedback(axis), express=True,
                                               priority=zenoh.Priority.REAL_TIME)
-        self._sub = session.declare_subscriber(keys.key_drive_command(axis), self._on_command)
+        # a blocking receive thread, not a callback: no GIL is held while waiting, and each
+        # command is answered from the thread that took it
+        self._sub = session.declare_subscriber(keys.key_drive_command(axis),
+                                               zenoh.handlers.FifoChannel(256))
+        self._thread = threading.Thread(target=self._serve, name="twin-sync", daemon=True)
+        self._thread.start()
+
+    def _serve(self) -> None:
+        for sample in self._sub:              # ends when the subscriber is undeclared
+            self._on_command(sample)
 
     def _on_command(self, sample: zenoh.Sample) -> None:
         try:
@@ -86,17 +95,21 @@ class ZenohTwinNode:
             fb = self.drive.exchange(msg)
             self._seq = (self._seq + 1) & 0xFFFF_FFFF
             self._pub.put(codec.encode(fb, self._seq))
+            self.drive.prepare()          # the next sample's integration, off the answer's path
 
     def close(self) -> None:
         self._stop.set()
-        with self._io:      # waits out a put in flight; later ticks see _stop and return
+        with self._io:      # waits out a put in flight; later commands see _stop and return
             pass
-        # undeclare outside the lock: a callback blocked on it would stall the undeclare
-        for entity in (self._sub, self._pub):
-            try:
-                entity.undeclare()
-            except zenoh.ZError:
-                pass
+        try:
+            self._sub.undeclare()
+        except zenoh.ZError:
+            pass
+        self._thread.join(2.0)
+        try:
+            self._pub.undeclare()
+        except zenoh.ZError:
+            pass
 
     def __enter__(self) -> "ZenohTwinNode":
         return self

@@ -6,7 +6,7 @@ namespace, never on the host's interfaces).
 
 The twin is started as ``arcdrive twin`` in a subprocess (this module never imports the twin),
 the axis is enabled and follows the paper's sinusoid for the whole run, so the law is loaded.
-``python -m arcdrive.service.bench_loop DURATION TRANSPORT`` prints the dict as JSON.
+``python -m arcdrive.clients.compose.bench_loop DURATION TRANSPORT`` prints the dict as JSON.
 """
 from __future__ import annotations
 
@@ -32,10 +32,10 @@ NETNS_SETUP = ("ip link set lo up && ip link set lo multicast on && "
                "ip route add 224.0.0.0/4 dev lo && exec \"$0\" \"$@\"")
 
 
-def _twin(tmp: Path, transport: str, clock: str) -> subprocess.Popen:
-    node = (f'[node]\naxis = "x"\ntransport = "zenoh"\nclock = "{clock}"\n'
+def _twin(tmp: Path, transport: str) -> subprocess.Popen:
+    node = (f'[node]\naxis = "x"\ntransport = "zenoh"\n'
             f'[node.zenoh]\nconnect = ["tcp/127.0.0.1:{ZENOH_PORT}"]\n') if transport == "zenoh" \
-        else (f'[node]\naxis = "x"\ntransport = "can"\nclock = "{clock}"\n[node.can]\ninterface = "udp_multicast"\n'
+        else (f'[node]\naxis = "x"\ntransport = "can"\n[node.can]\ninterface = "udp_multicast"\n'
               f'channel = "{GROUP}"\nport = {CAN_PORT}\n')
     (tmp / "twin.toml").write_text(node)
     p = subprocess.Popen([sys.executable, "-m", "arcdrive.clients.cli", "twin", "--config",
@@ -66,13 +66,13 @@ def _measure(transport: str, clock: str, duration_s: float, twin_clock: str,
     rt = {k: v for k, v in (("cpu", cpu), ("fifo_priority", fifo_priority)) if v is not None}
     cfg = load_config({"loop": {"clock": clock, **rt},
                        "zenoh": {"listen": [f"tcp/127.0.0.1:{ZENOH_PORT}"]},
-                       "axes": {"x": {"drive": drive, "safety": {"watchdog_cycles": 10000}}}})
+                       "axes": {"x": {"drive": drive, "safety": {"watchdog_s": 10.0}}}})
     with tempfile.TemporaryDirectory() as tmp:
         inprocess = transport == "inprocess"
         d = Daemon(cfg, plants={"x": _Mass()} if inprocess else None).start()
         twin = None
         try:
-            twin = None if inprocess else _twin(Path(tmp), transport, twin_clock)
+            twin = None if inprocess else _twin(Path(tmp), transport)
             d.submit("x", m.Enable())
             d.submit("x", m.Sinusoid(0.05, 4.0, 0.0, duration_s + 10.0))
             time.sleep(0.5)                                    # connect, enable, settle
@@ -104,7 +104,7 @@ def _in_netns(duration_s: float, twin_clock: str, cpu: int | None,
         raise TransportError("the CAN benchmark needs unshare -n (udp_multicast stays off the "
                              "host's interfaces); unshare is not installed")
     r = subprocess.run(["unshare", "-n", "sh", "-c", NETNS_SETUP, sys.executable, "-m",
-                        "arcdrive.service.bench_loop", str(duration_s), "can-inside", twin_clock,
+                        "arcdrive.clients.compose.bench_loop", str(duration_s), "can-inside", twin_clock,
                         str(cpu), str(fifo_priority)],
                        capture_output=True, timeout=4 * duration_s + 120)
     if r.returncode != 0:
