@@ -12,6 +12,8 @@ import pytest
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.enums import SampleFlags as F
 
+from arcdrive.service.streaming.recording_files import COLUMNS, read_recording, recordings
+
 from fault_rig import Client, Proc, start_daemon, start_twin
 
 PORT = 17720
@@ -30,6 +32,12 @@ def read_rows(path):
     return body
 
 
+def read_arrow_rows(path):
+    """The daemon's Arrow IPC recording as rows (a batch cut short by the kill is left out)."""
+    cols = read_recording(path)
+    return [list(r) for r in zip(*(cols[n] for n in COLUMNS))]
+
+
 def check_contiguous(rows, first_seq=None):
     seqs = [int(r[0]) for r in rows]
     batches = sorted(set(seqs))
@@ -43,7 +51,7 @@ def check_contiguous(rows, first_seq=None):
 
 @pytest.mark.slow
 def test_kill9_loses_at_most_one_batch_in_both_recorders(tmp_path):
-    record = tmp_path / "daemon.csv"
+    record = tmp_path / "daemon.arrow"
     made = []
     try:
         daemon = start_daemon(tmp_path, listen=[f"tcp/127.0.0.1:{PORT}"], record=record,
@@ -81,7 +89,8 @@ def test_kill9_loses_at_most_one_batch_in_both_recorders(tmp_path):
             seen = [x.cycle for t in client.got["telemetry"] for x in t.samples]
         daemon.signal(signal.SIGKILL)
         daemon.finish(5)
-        rows_d = read_rows(record)
+        [file_d] = recordings(record)                   # this start's file of the series
+        rows_d = read_arrow_rows(file_d)
         batches_d, cycles_d = check_contiguous(rows_d, first_seq=0)
         lost_d = sum(1 for c in seen if c > cycles_d[-1])
         assert lost_d <= N, f"daemon recorder lost {lost_d} samples at kill -9"

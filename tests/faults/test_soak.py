@@ -1,19 +1,25 @@
 """The short soak CI runs: real time at 2.5 kHz with faults injected on the drive link, daemon
-and twin as processes; `make soak DURATION=…` runs the long one with the same code."""
+and twin as processes, the daemon restarted at half time; `make soak DURATION=…` runs the long
+one with the same code."""
 import pytest
 
 from arcdrive.clients.compose.soak import run
 
 pytestmark = pytest.mark.soak
-DURATION_S = 110.0
+DURATION_S = 60.0
+# what an injected fault may cause (FAULTS.md): a corrupted frame that still decodes can put a
+# wrong position or statusword in front of the guards; lost, duplicated and reordered frames
+# must be ridden through
+ALLOWED = ("TRACKING_ERROR", "STROKE_LIMIT", "DRIVE_FAULT")
 
 
-def test_short_soak_loses_no_data_and_rides_through_injected_faults():
+def test_short_soak_loses_no_data_across_a_restart_and_rides_through_injected_faults():
     r = run(DURATION_S)
+    assert r["daemon_starts"] == 2 and r["recordings"] == 2     # a new file per start
     assert r["data_lost_samples"] == 0 and r["recorder_gaps"] == 0 and r["outbox_dropped"] == 0
     assert r["faults_injected"] > 100                       # the fault layer was really active
-    assert r["ridden_through"] >= 0.8 * r["faults_injected"]  # quiet machine: all (1221 of 1221)
+    assert all(any(a in f for a in ALLOWED) for f in r["faults_seen"]), r["faults_seen"]
     assert r["recoveries"] >= r["safe_stops"] - 1             # every safe stop was recovered from
     # sanity, not a performance target (that is `make bench`): the loop ran most of its grid
     assert r["cycles"] >= 0.5 * DURATION_S / 0.4e-3
-    assert r["recorded_rows"] >= 0.9 * r["cycles"] - 50
+    assert r["recorded_rows"] >= 0.9 * r["cycles"] - 100

@@ -15,6 +15,7 @@ from arcdrive.protocol import messages as m
 from arcdrive.protocol.enums import DriveState
 from arcdrive.protocol.enums import SampleFlags as F
 from arcdrive.twin import Stage
+from arcdrive.service.streaming.recording_files import recordings
 from arcdrive.twin.node.drive import VirtualDrive
 from arcdrive.twin.node.zenoh_node import ZenohTwinNode
 
@@ -73,7 +74,8 @@ backend = "zenoh"
     logs = [json.loads(line) for line in daemon.lines if line.startswith("{")]
     assert logs and all({"t", "level", "logger", "msg"} <= set(r) for r in logs)
     stopped = next(r for r in logs if r["msg"] == "daemon stopped")
-    with record.open() as f:
+    [recorded] = recordings(record)                         # this start's file of the series
+    with recorded.open() as f:
         rows = list(csv.DictReader(f))
     # complete: every cycle the loop ran is a row, batches numbered without a gap
     assert len(rows) == stopped["cycles"]

@@ -5,10 +5,11 @@ faults and re-enables after each safe stop, and at the end reports what held.
 
     report = run(duration_s=120.0)        # dict, see ``Report``
 
-Thresholds (FAULTS.md): real time over zenoh on a loaded 2-core machine loses runs of 3-10
-frames from scheduling alone, so the soak's watchdog is ``WATCHDOG_CYCLES`` = 100 (40 ms), and
-the injected loss is capped at 2 in a row. Data lost counts recorder cycle gaps, outbox drops
-and, after the run, batches missing from the recording.
+Thresholds (FAULTS.md): the injected faults are ones the daemon must ride through (loss capped
+at 2 in a row, far below the 20 ms watchdog; duplicates and reordering dropped by the SYNC
+order; corruption rejected by the codec or caught by the stroke and following-error guards),
+so a safe stop is a finding, listed with its fault in ``faults_seen``. The daemon is restarted
+at half time. Data lost counts outbox drops and batches missing from either recording.
 """
 from __future__ import annotations
 
@@ -24,9 +25,9 @@ from arcdrive.clients.api.session import ZenohOptions
 from arcdrive.clients.compose.processes import ManagedProcess
 from arcdrive.protocol.enums import DriveState
 from arcdrive.protocol.errors import ArcdriveError
+from arcdrive.service.streaming.recording_files import recordings
 
 PORT = 17790
-WATCHDOG_CYCLES = 100
 FAULTS = {"loss_p": 0.01, "max_consecutive_loss": 2, "duplicate_p": 0.002, "reorder_p": 0.002,
           "corrupt_p": 0.0005, "seed": 1}
 
@@ -36,12 +37,15 @@ class Report:
     duration_s: float
     cycles: int
     overruns: int
+    overrun_fraction: float
     missed_feedback: int
-    faults_injected: int
+    faults_injected: int         # by the daemon's fault layer, by kind in ``injected``
     injected: dict
-    ridden_through: int          # injected faults not followed by a safe stop
     safe_stops: int              # faults raised (each ended at 0 V, disabled), then recovered
+    faults_seen: list            # which faults those were
     recoveries: int
+    daemon_starts: int           # the daemon is restarted once, at half time
+    recordings: int              # files of the recording series (one per start)
     recorded_rows: int
     recorder_gaps: int
     outbox_dropped: int
@@ -59,8 +63,6 @@ listen = ["tcp/127.0.0.1:{PORT}"]
 queue_size = 4096
 [axes.x]
 record_path = "{record}"
-[axes.x.safety]
-watchdog_cycles = {WATCHDOG_CYCLES}
 [axes.x.drive]
 backend = "zenoh"
 [axes.x.drive.faults]
@@ -68,55 +70,81 @@ backend = "zenoh"
 """)
 
 
+def _exercise(drive: DriveClient, until: float, tally: dict) -> None:
+    """Sinusoids until ``until``; after every safe stop: clear, re-enable, move back to 0."""
+    while time.monotonic() < until:
+        try:
+            st = drive.status()
+            if st.faults:
+                tally["safe_stops"] += 1
+                tally["faults_seen"].append(str(st.faults))
+                drive.clear_fault()
+                time.sleep(0.1)
+                continue
+            if st.state is not DriveState.OPERATION_ENABLED:
+                drive.enable()
+                time.sleep(0.1)
+                tally["recoveries"] += tally["safe_stops"] > tally["recoveries"]
+                drive.move_p2p(0.0, 0.1, 1.0, wait=True, timeout_s=10)
+                continue
+            drive.move_sine(0.02, 4.0, 0.0, min(5.0, max(until - time.monotonic(), 0.5)),
+                            wait=True, timeout_s=15)
+        except ArcdriveError:
+            time.sleep(0.1)              # a fault mid-move: the next pass handles it
+
+
+def _lost_batches(path: Path) -> tuple[int, int]:
+    """(rows, batches missing inside the file) of one recording: each start numbers from 0."""
+    rows = list(csv.reader(path.read_text().splitlines()[1:]))
+    seqs = sorted({int(r[0]) for r in rows})
+    return len(rows), (seqs[-1] - seqs[0] + 1 - len(seqs)) if seqs else 0
+
+
 def run(duration_s: float = 120.0, workdir: Path | None = None) -> dict:
+    """The soak, with the daemon restarted (SIGTERM, start again) at half time: both of its
+    recordings must be complete."""
+    tally = {"safe_stops": 0, "recoveries": 0, "faults_seen": []}
+    totals = {"cycles": 0, "overruns": 0, "missed_feedback": 0, "faults_injected": 0,
+              "recorder_gaps": 0, "outbox_dropped": 0}
+    injected: dict[str, int] = {}
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(workdir or tmp)
         record = work / "soak.csv"
         _daemon_toml(work / "axis.toml", record)
-        (work / "twin.toml").write_text(
-            f'[node]\naxis = "x"\ntransport = "zenoh"\nclock = "realtime"\n'
-            f'[node.zenoh]\nconnect = ["tcp/127.0.0.1:{PORT}"]\n')
-        with ManagedProcess(["serve", "--config", str(work / "axis.toml")], work / "serve.log",
-                            '"ready"'), \
-                ManagedProcess(["twin", "--config", str(work / "twin.toml")], work / "twin.log",
-                               "ready"), \
-                DriveClient("x", ZenohOptions.resolve([f"tcp/127.0.0.1:{PORT}"])) as drive:
-            s0 = drive.status()
-            safe_stops = recoveries = 0
-            end = time.monotonic() + duration_s
-            while time.monotonic() < end:
-                try:
+        (work / "twin.toml").write_text(f'[node]\naxis = "x"\ntransport = "zenoh"\n'
+                                        f'[node.zenoh]\nconnect = ["tcp/127.0.0.1:{PORT}"]\n')
+        end = time.monotonic() + duration_s
+        with ManagedProcess(["twin", "--config", str(work / "twin.toml")], work / "twin.log",
+                            "ready"):
+            for half in (0, 1):
+                until = end if half else time.monotonic() + duration_s / 2
+                with ManagedProcess(["serve", "--config", str(work / "axis.toml")],
+                                    work / f"serve-{half}.log", '"ready"'), \
+                        DriveClient("x", ZenohOptions.resolve([f"tcp/127.0.0.1:{PORT}"])) as drive:
+                    _exercise(drive, until, tally)
                     st = drive.status()
-                    if st.faults:
-                        safe_stops += 1
-                        drive.clear_fault()
-                        time.sleep(0.1)
-                        continue
-                    if st.state is not DriveState.OPERATION_ENABLED:
-                        drive.enable()
-                        time.sleep(0.1)
-                        recoveries += st.t_s > s0.t_s and safe_stops > recoveries
-                        drive.move_p2p(0.0, 0.1, 1.0, wait=True, timeout_s=10)
-                        continue
-                    drive.move_sine(0.02, 4.0, 0.0, min(5.0, max(end - time.monotonic(), 0.5)),
-                                    wait=True, timeout_s=15)
-                except ArcdriveError:
-                    time.sleep(0.1)              # a fault mid-move: the next pass handles it
-            st = drive.status()
-            counts = {e.key[6:]: int(e.value) for e in drive.config().entries
-                      if e.key.startswith("count.")}
-        rows = list(csv.reader(record.read_text().splitlines()))[1:]
-    seqs = sorted({int(r[0]) for r in rows})
-    missing_batches = (seqs[-1] - seqs[0] + 1 - len(seqs)) if seqs else 0
-    injected = {k[6:]: v for k, v in counts.items() if k.startswith("fault_") and v}
-    total = counts.get("faults_injected", 0)
+                    counts = {e.key[6:]: int(e.value) for e in drive.config().entries
+                              if e.key.startswith("count.")}
+                totals["cycles"] += st.stats.cycles
+                totals["overruns"] += st.stats.overruns
+                totals["missed_feedback"] += st.stats.missed_feedback
+                for k in ("faults_injected", "recorder_gaps", "outbox_dropped"):
+                    totals[k] += counts.get(k, 0)
+                for k, v in counts.items():
+                    if k.startswith("fault_") and v:
+                        injected[k[6:]] = injected.get(k[6:], 0) + v
+        files = recordings(record)
+        per_file = [_lost_batches(f) for f in files]
+    missing = sum(m for _, m in per_file)
     report = Report(
-        duration_s=duration_s, cycles=st.stats.cycles, overruns=st.stats.overruns,
-        missed_feedback=st.stats.missed_feedback, faults_injected=total, injected=injected,
-        ridden_through=max(total - safe_stops, 0), safe_stops=safe_stops, recoveries=recoveries,
-        recorded_rows=len(rows), recorder_gaps=counts.get("recorder_gaps", 0),
-        outbox_dropped=counts.get("outbox_dropped", 0),
-        data_lost_samples=counts.get("outbox_dropped", 0) * 50 + missing_batches * 50)
+        duration_s=duration_s, cycles=totals["cycles"], overruns=totals["overruns"],
+        overrun_fraction=round(totals["overruns"] / max(totals["cycles"], 1), 5),
+        missed_feedback=totals["missed_feedback"], faults_injected=totals["faults_injected"],
+        injected=injected, safe_stops=tally["safe_stops"], faults_seen=tally["faults_seen"],
+        recoveries=tally["recoveries"], daemon_starts=2, recordings=len(files),
+        recorded_rows=sum(r for r, _ in per_file), recorder_gaps=totals["recorder_gaps"],
+        outbox_dropped=totals["outbox_dropped"],
+        data_lost_samples=totals["outbox_dropped"] * 50 + missing * 50)
     return asdict(report)
 
 

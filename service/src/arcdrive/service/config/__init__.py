@@ -30,7 +30,10 @@ except at least one axis; units in the names):
 
     [axes.x]                     # one table per axis; the name is the key's <axis>
     law = "DCARC1"               # DCARC1 | DCARC2 | PID
-    record_path = "x.csv"        # optional: telemetry rows, flushed per batch
+    record_path = "x.arrow"      # optional: a recording series, a new file per start:
+                                 # x-<UTC start>-<segment>.arrow (Arrow IPC) or .csv
+    record_rotate_mb = 256.0     # a new segment once the current file is this big
+    record_keep = 20             # files of the series kept; the oldest are deleted
     [axes.x.drive]
     backend = "zenoh"            # inprocess | zenoh | can
     interface = "virtual"        # can: python-can interface (socketcan, virtual, udp_multicast)

@@ -13,6 +13,7 @@ from arcdrive.service.config.schema import (
     AxisConfig, ClockMode, DaemonConfig, DriveConfig, LoopConfig, MotionConfig, SafetyConfig,
     StreamConfig, ZenohConfig)
 from arcdrive.service.drive import BACKENDS
+from arcdrive.service.streaming.recording_files import check_format
 from arcdrive.service.drive.faults import FaultPlan
 from arcdrive.protocol.tomlfile import read_toml
 from arcdrive.service.law import LAW_NAMES
@@ -95,8 +96,16 @@ def _axes(t: Table) -> tuple[AxisConfig, ...]:
 
 
 def _axis(name: str, t: Table) -> AxisConfig:
+    record = t.optional_text("record_path")
+    if record is not None:
+        try:
+            check_format(record)
+        except ConfigError as err:
+            raise ConfigError(f"axes.{name}.{err}") from None
     a = AxisConfig(name=name, law=t.choice("law", LAW_NAMES, "DCARC1"),
-                   record_path=t.optional_text("record_path"),
+                   record_path=record,
+                   record_rotate_mb=t.real("record_rotate_mb", 256.0, lo=1.0, hi=1e6),
+                   record_keep=t.integer("record_keep", 20, lo=1, hi=100000),
                    drive=_drive(t.table("drive")), safety=_safety(t.table("safety")),
                    motion=_motion(t.table("motion")))
     t.done()

@@ -83,7 +83,9 @@ class MotionConfig:
 class AxisConfig:
     name: str
     law: str = "DCARC1"
-    record_path: str | None = None        # telemetry rows with sequence numbers, flushed per batch
+    record_path: str | None = None        # a recording series: a new .arrow/.csv file per start
+    record_rotate_mb: float = 256.0       # a new segment file once the current one is this big
+    record_keep: int = 20                 # files of the series kept; the oldest are deleted
     drive: DriveConfig = field(default_factory=DriveConfig)
     safety: SafetyConfig = field(default_factory=SafetyConfig)
     motion: MotionConfig = field(default_factory=MotionConfig)

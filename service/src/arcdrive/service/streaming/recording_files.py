@@ -1,0 +1,74 @@
+"""Where the daemon's own recordings go, and how they are read back: the names, the formats
+(columns derived from ``TelemetrySample``'s fields) and the retention. Sans-IO but for the
+file system.
+
+``record_path = "/var/lib/arcdrive/x.arrow"`` names a series, not one file: every daemon start
+writes ``x-<UTC start, µs>-<segment>.arrow`` beside it (``.csv`` for CSV), a new segment when
+the current one reaches ``record_rotate_mb``, and the oldest are deleted beyond
+``record_keep`` files, so a restart never overwrites the last run and the disk use is bounded.
+
+Formats: CSV (a header, one row per sample) and Arrow IPC streams (one record batch per
+telemetry batch; ``pyarrow.ipc.open_stream`` reads them, as do polars and pandas). Each batch
+is written with one write(2), so a kill -9 leaves complete rows (CSV) or a stream whose last,
+partial message ``read_recording`` leaves out.
+"""
+from __future__ import annotations
+
+import dataclasses
+import datetime as dt
+from pathlib import Path
+
+from arcdrive.protocol.errors import ConfigError
+from arcdrive.protocol.messages import TelemetrySample
+
+FORMATS = (".arrow", ".csv")
+COLUMNS = ("seq",) + tuple(f.name for f in dataclasses.fields(TelemetrySample))
+_INT_COLUMNS = {"seq", "cycle", "flags"}
+
+
+def check_format(path: str | Path) -> str:
+    suffix = Path(path).suffix
+    if suffix not in FORMATS:
+        raise ConfigError(f"record_path = {str(path)!r} ends in {suffix or 'nothing'!r}; "
+                          f"accepted: {', '.join(FORMATS)} (Arrow IPC stream or CSV)")
+    return suffix
+
+
+def segment_path(base: Path, started: dt.datetime, segment: int) -> Path:
+    stamp = started.strftime("%Y%m%dT%H%M%S.%fZ")
+    return base.with_name(f"{base.stem}-{stamp}-{segment:04d}{base.suffix}")
+
+
+def recordings(base: str | Path) -> list[Path]:
+    """Every file of the series ``base``, oldest first (the names sort by start and segment)."""
+    base = Path(base)
+    return sorted(base.parent.glob(f"{base.stem}-*{base.suffix}"))
+
+
+def prune(base: Path, keep: int) -> list[Path]:
+    """Delete the oldest files of the series beyond ``keep``; return what was deleted."""
+    files = recordings(base)
+    gone = files[:max(len(files) - keep, 0)]
+    for f in gone:
+        f.unlink(missing_ok=True)
+    return gone
+
+
+def read_recording(path: str | Path) -> dict[str, list]:
+    """The columns of one recording file as lists (a partial last batch left out)."""
+    path = Path(path)
+    if path.suffix == ".csv":
+        lines = path.read_text().splitlines()
+        names = lines[0].split(",")
+        rows = [ln.split(",") for ln in lines[1:] if ln.count(",") == len(names) - 1]
+        return {n: [int(r[i]) if n in _INT_COLUMNS else float(r[i]) for r in rows]
+                for i, n in enumerate(names)}
+    import pyarrow as pa
+    out: dict[str, list] = {n: [] for n in COLUMNS}
+    try:
+        for batch in pa.ipc.open_stream(path.read_bytes()):
+            for n in COLUMNS:
+                out[n].extend(batch.column(n).to_pylist())
+    except (OSError, pa.ArrowInvalid):      # a batch cut short by a kill: the rest is whole
+        pass
+    return out
