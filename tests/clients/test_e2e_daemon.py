@@ -33,7 +33,6 @@ backend = "zenoh"
 [node]
 axis = "x"
 transport = "zenoh"
-clock = "lockstep"
 [node.zenoh]
 connect = ["{endpoint}"]
 """)

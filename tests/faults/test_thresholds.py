@@ -96,13 +96,15 @@ def test_feedback_delayed_by_up_to_2_cycles_rides_through(delay, e_max_m):
     assert max_e(items) < e_max_m                           # measured 4.6 µm, 5.9 µm
 
 
-def test_feedback_delayed_by_3_cycles_loses_tracking_with_u_held_to_its_limit():
-    """Above the threshold: no fault is raised (the daemon has no tracking-error guard), but
-    every command stays inside ±u_limit_V and finite; documented as a gap in FAULTS.md."""
+def test_feedback_delayed_by_3_cycles_is_too_old_to_close_the_loop_on_and_faults():
+    """Above the threshold: every frame is older than MAX_LATE_CYCLES, so none is acted on;
+    the watchdog counts the time since the last usable one and stops the axis safely."""
     core, drive, link, items, _ = faulty_run(FaultPlan(delay_cycles=3), Stage(), 6000,
                                              [m.Enable(), SINE])
-    assert max_e(items) > 100e-6
+    raised = events(items, EventKind.FAULT_RAISED)
+    assert [e.faults for e in raised] == [Fault.FEEDBACK_WATCHDOG] and core.late > 0
     assert all(math.isfinite(c.u_v) and abs(c.u_v) <= 10.0 for c in drive.sent)
+    assert_safe_after(drive, round(raised[0].t_s / T))
 
 
 @pytest.mark.parametrize("plan", [FaultPlan(duplicate_p=0.05, seed=2),

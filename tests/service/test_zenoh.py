@@ -87,7 +87,7 @@ def test_lockstep_sinusoid_over_zenoh_matches_the_in_process_run(rig):
     assert isinstance(status, m.Status) and status.state is DriveState.OPERATION_ENABLED
     [config] = client.query(codec.encode(m.Query(QueryTopic.CONFIG)))
     entries = {e.key: e.value for e in config.entries}
-    assert entries["loop.period_s"] == T and entries["safety.watchdog_s"] == 0.02
+    assert entries["loop.period_s"] == T and entries["safety.watchdog_s"] == 0.05
     [error] = client.query(b"\x00\x01")
     assert isinstance(error, m.ErrorReply) and error.reason is Reason.MALFORMED
 
@@ -110,9 +110,9 @@ def test_killing_the_twin_faults_at_the_watchdog_time_until_cleared(rig, tmp_pat
     s = client.samples()
     first_stale = next(x.cycle for x in s if x.flags & F.FEEDBACK_STALE)
     first_fault = next(x.cycle for x in s if x.flags & F.FAULT)
-    # silence reaches safety.watchdog_s (20 ms = 50 cycles) at the 50th cycle after the last
-    # fresh feedback, which is the 49th after the first stale one
-    assert first_fault - first_stale == round(0.02 / T) - 1
+    # silence reaches safety.watchdog_s (50 ms = 125 cycles) at the 125th cycle after the last
+    # fresh feedback, which is the 124th after the first stale one
+    assert first_fault - first_stale == round(0.05 / T) - 1
     assert all(x.u_v == 0.0 for x in s if x.cycle >= first_fault)
     # stays faulted: a new Enable is refused while the fault is active
     seq = client.send(m.Enable())

@@ -24,6 +24,7 @@ EXIT_ERROR = 2  # any other arcdrive error (bad option, unreachable daemon): as 
 EXIT_REJECTED = 3  # the daemon refused the command or query with a typed Reason
 EXIT_TIMEOUT = 4  # no answer in time
 EXIT_FAULT = 5  # a fault was raised while waiting
+EXIT_TRACKING = 6  # a waited-for trajectory ended, but max |e| exceeded the stated window
 
 
 def add_connection_args(parser: argparse.ArgumentParser) -> None:

@@ -5,7 +5,8 @@
 
 Waits for the daemon's COMMAND_ACCEPTED / COMMAND_REJECTED event; with ``--wait`` also for the
 trajectory to end, then prints the final position and error. Exit codes: see
-``arcdrive.clients.api.cli_args`` (3 rejected, 4 timeout, 5 fault, 1 superseded).
+``arcdrive.clients.api.cli_args`` (3 rejected, 4 timeout, 5 fault, 1 superseded, 6 max |e|
+beyond ``--max-error-um``).
 """
 from __future__ import annotations
 
@@ -14,9 +15,11 @@ import argparse
 from arcdrive.protocol.errors import ArcdriveError
 from arcdrive.protocol.messages import Move, Sinusoid
 from arcdrive.clients.api.cli_args import (
-    EXIT_INCOMPLETE, EXIT_OK, add_connection_args, client_from_args, exit_code_of,
+    EXIT_INCOMPLETE, EXIT_OK, EXIT_TRACKING, add_connection_args, client_from_args, exit_code_of,
 )
 from arcdrive.clients.api.client import MoveResult
+
+MAX_ERROR_UM = 100.0   # move --wait: a run whose max |e| exceeds this lost tracking
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -40,6 +43,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         p.add_argument("--wait", action="store_true", help="wait for the trajectory to end")
         p.add_argument("--wait-timeout-s", type=float, default=None, metavar="T",
                        help="give up waiting after T s (default: 2 × nominal duration + 5)")
+        p.add_argument("--max-error-um", type=float, default=MAX_ERROR_UM, metavar="E",
+                       help=f"with --wait: exit {EXIT_TRACKING} when max |e| over the trajectory "
+                            f"exceeds E µm (default {MAX_ERROR_UM:g}; the daemon itself faults "
+                            "beyond safety.tracking_error_max_m, 1 mm by default)")
         add_connection_args(p)
         p.set_defaults(func=run)
 
@@ -82,4 +89,8 @@ def run(args: argparse.Namespace) -> int:
         print(line)
     if result.report is not None and not result.report.completed:
         return EXIT_INCOMPLETE
+    if result.report is not None and result.report.max_abs_e_m * 1e6 > args.max_error_um:
+        print(f"tracking lost: max |e| = {result.report.max_abs_e_m * 1e6:.1f} µm exceeds "
+              f"--max-error-um {args.max_error_um:g} µm", flush=True)
+        return EXIT_TRACKING
     return EXIT_OK

@@ -3,8 +3,11 @@
 estimates, stream them to a rerun .rrd, and command the paper's sinusoid, then a fast
 point-to-point move. Print the indices of each and the loop statistics; name the files left.
 
-``clock = "lockstep"`` (default) advances the twin by exactly T_s per cycle, so the indices
-repeat the in-process experiment; ``"realtime"`` runs daemon and twin on their own clocks.
+``clock = "realtime"`` (default) is the service as deployed: the daemon is the cycle master on
+its own deadlines and the twin answers each SYNC (one cycle of computation delay, as a CiA 402
+drive in a cyclic synchronous mode); ``"lockstep"`` advances the twin by exactly T_s per
+cycle with no delay, so the indices repeat the in-process experiment. Either way a run whose
+e_M exceeds ``TRACKING_E_MAX_UM`` is reported as lost tracking.
 """
 from __future__ import annotations
 
@@ -29,13 +32,9 @@ SINE = {"amplitude_m": 0.05, "omega_rad_s": 4.0, "offset_m": 0.0}
 P2P = {"target_m": 0.1, "v_max_m_s": 1.0, "a_max_m_s2": 12.0, "dwell_s": 1.0}
 
 
-# Real time over loopback zenoh on a shared 2-core VM drops runs of 3-10 feedback frames to
-# scheduling alone (BENCHMARKS.md), so the demo's real-time watchdog allows 40 ms, as the soak.
-REALTIME_SAFETY = f"""[axes.{AXIS}.safety]
-watchdog_cycles = 100
-"""
-# and the loop thread pinned with SCHED_FIFO (each falls back with a log line where not
-# permitted), so the client's recorder and rerun monitor cannot take its core
+TRACKING_E_MAX_UM = 10.0   # e_M beyond this on either trajectory: the demo lost tracking
+# the loop thread pinned with SCHED_FIFO (each falls back with a log line where not
+# permitted), so the client's recorder and rerun monitor cannot delay its wake-up
 REALTIME_LOOP = """cpu = 1
 fifo_priority = 50
 """
@@ -59,12 +58,11 @@ listen = ["{endpoint}"]
 law = "DCARC1"
 [axes.{AXIS}.drive]
 backend = "zenoh"
-{REALTIME_SAFETY if clock == "realtime" else ""}''')
+''')
     twin.write_text(f'''# written by arcdrive demo: the default stage, no undeclared effects
 [node]
 axis = "{AXIS}"
 transport = "zenoh"
-clock = "{clock}"
 [node.zenoh]
 connect = ["{endpoint}"]
 ''')
@@ -133,7 +131,14 @@ def segment_indices(data: dict, which: int) -> dict | None:
                                                                               "duration_s": float(t[-1] - t[0])}
 
 
-def run_demo(out: Path, clock: str = "lockstep", sine_duration_s: float = 10.0, say=print) -> dict:
+def tracking_verdict(result: dict) -> dict:
+    """e_M of each trajectory against ``TRACKING_E_MAX_UM``."""
+    worst = {k: result[k]["e_M_um"] if result.get(k) else None for k in ("sine", "p2p")}
+    ok = all(v is not None and v <= TRACKING_E_MAX_UM for v in worst.values())
+    return {"e_M_um": worst, "threshold_um": TRACKING_E_MAX_UM, "ok": ok}
+
+
+def run_demo(out: Path, clock: str = "realtime", sine_duration_s: float = 10.0, say=print) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     endpoint = f"tcp/127.0.0.1:{free_port()}"
     daemon_cfg, twin_cfg = write_configs(out, endpoint, clock)

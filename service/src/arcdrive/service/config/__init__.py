@@ -9,7 +9,7 @@ except at least one axis; units in the names):
     cpu = 1                      # optional: pin the loop thread (os.sched_setaffinity)
     fifo_priority = 50           # optional: SCHED_FIFO when permitted, else a log line
     spin_s = 0.0                 # busy-wait before each deadline (costs a core)
-    feedback_wait_s = 0.0002     # realtime: wait for the drive's answer until this long after
+    feedback_wait_s = 0.0001     # realtime: wait for the drive's answer until this long after
                                  # the deadline (then hold the last command); < period_s
     gil_switch_s = 0.0001        # sys.setswitchinterval: GIL hand-over latency to the loop
 
@@ -53,7 +53,7 @@ except at least one axis; units in the names):
     stroke_min_m = -0.19
     stroke_max_m = 0.19
     u_limit_V = 10.0
-    watchdog_s = 0.02            # no fresh feedback for this long: FEEDBACK_WATCHDOG, safe stop
+    watchdog_s = 0.05            # no fresh feedback for this long: FEEDBACK_WATCHDOG, safe stop
     tracking_error_max_m = 0.001 # following-error window: |e| beyond it: TRACKING_ERROR
     v_max_mps = 2.0
     a_max_mps2 = 50.0

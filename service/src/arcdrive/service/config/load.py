@@ -38,7 +38,7 @@ def _loop(t: Table) -> LoopConfig:
                    cpu=t.optional_int("cpu", lo=0, hi=1023),
                    fifo_priority=t.optional_int("fifo_priority", lo=1, hi=99),
                    spin_s=t.real("spin_s", 0.0, lo=0.0, hi=0.01),
-                   feedback_wait_s=t.real("feedback_wait_s", 2e-4, lo=0.0, hi=1.0),
+                   feedback_wait_s=t.real("feedback_wait_s", 1e-4, lo=0.0, hi=1.0),
                    gil_switch_s=t.real("gil_switch_s", 1e-4, lo=1e-6, hi=0.1))
     t.done()
     return c
@@ -136,14 +136,14 @@ def _faults(t: Table) -> FaultPlan:
 def _safety(t: Table) -> SafetyConfig:
     if "watchdog_cycles" in t.data:
         raise ConfigError(f"{t.key('watchdog_cycles')} is no longer a key: the watchdog counts "
-                          "time; give watchdog_s (seconds in [0.001, 10], default 0.02)")
+                          "time; give watchdog_s (seconds in [0.001, 10], default 0.05)")
     lo = t.real("stroke_min_m", -0.19, lo=-10.0, hi=10.0)
     hi = t.real("stroke_max_m", 0.19, lo=-10.0, hi=10.0)
     if not lo < hi:
         raise ConfigError(f"{t.key('stroke_max_m')} = {hi!r} must be above stroke_min_m = {lo!r}")
     c = SafetyConfig(stroke_min_m=lo, stroke_max_m=hi,
                      u_limit_V=t.real("u_limit_V", 10.0, lo=0.0, hi=100.0, lo_open=True),
-                     watchdog_s=t.real("watchdog_s", 0.02, lo=1e-3, hi=10.0),
+                     watchdog_s=t.real("watchdog_s", 0.05, lo=1e-3, hi=10.0),
                      tracking_error_max_m=t.real("tracking_error_max_m", 1e-3, lo=0.0, hi=1.0,
                                                  lo_open=True),
                      v_max_mps=t.real("v_max_mps", 2.0, lo=0.0, hi=100.0, lo_open=True),

@@ -24,7 +24,7 @@ class LoopConfig:
     cpu: int | None = None                # pin the loop thread to this CPU (os.sched_setaffinity)
     fifo_priority: int | None = None      # SCHED_FIFO priority 1-99 when permitted, else a log line
     spin_s: float = 0.0                   # busy-wait this long before each deadline (0 = pure sleep)
-    feedback_wait_s: float = 2e-4         # realtime: wait for the answer to the previous SYNC
+    feedback_wait_s: float = 1e-4         # realtime: wait for the answer to the previous SYNC
                                           # until this long after the deadline, then go on
     gil_switch_s: float = 1e-4            # sys.setswitchinterval: how long another thread may
                                           # hold the GIL before the loop thread gets it
@@ -65,7 +65,7 @@ class SafetyConfig:
     stroke_min_m: float = -0.19           # soft stroke, checked on y and on every trajectory
     stroke_max_m: float = 0.19
     u_limit_V: float = 10.0               # |u| saturation
-    watchdog_s: float = 0.02              # no fresh feedback for this long: FEEDBACK_WATCHDOG
+    watchdog_s: float = 0.05              # no fresh feedback for this long: FEEDBACK_WATCHDOG
     tracking_error_max_m: float = 1e-3    # |e| beyond this while closed: TRACKING_ERROR
     v_max_mps: float = 2.0                # moves above this are INFEASIBLE
     a_max_mps2: float = 50.0

@@ -25,6 +25,8 @@ from arcdrive.service.trajectory import Move, MoveSequence, Sine, Stroke
 
 ENABLED, DISABLED = DriveState.OPERATION_ENABLED, DriveState.SWITCH_ON_DISABLED
 RESET_WINDOW_CYCLES = 50   # cycles a drive gets to leave FAULT after a fault reset
+MAX_LATE_CYCLES = 2        # a measurement this much older than its semantics' own lag still
+                           # closes the loop; an older one (after a pause) is not acted on
 
 
 class AxisCore:
@@ -44,6 +46,7 @@ class AxisCore:
         self.closed = False                   # the law is running (OPERATION_ENABLED, no fault)
         self.missed = 0                       # consecutive cycles without fresh feedback
         self.stale = 0                        # frames dropped: their SYNC was not newer
+        self.late = 0                         # frames not acted on: older than MAX_LATE_CYCLES
         self.armed = False                    # watchdog armed by the first feedback
         self._n_fb = 0                        # cycle of the last fresh feedback (watchdog)
         self._m_fb: int | None = None         # grid index of the last fresh measurement
@@ -195,6 +198,12 @@ class AxisCore:
             at = sync + (1 if self.lockstep else 0)
             if self._m_fb is not None and at <= self._m_fb:
                 self.stale += 1
+                fb = None
+            elif n - at - self._lag > MAX_LATE_CYCLES:
+                # taken before a pause of the loop: u computed from it would act that much
+                # later, a delay the gains are not made for; hold, and SYNC n brings a new one
+                self.late += 1
+                self.armed = True             # a drive answers: its silence is timed
                 fb = None
         if fb is None:
             self._fresh_at = None

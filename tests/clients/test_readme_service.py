@@ -1,0 +1,80 @@
+"""The README's "Using it as a service" block, run exactly as written: the shipped configs,
+real time, every command a process. Lines ending in ``&`` run in the background (the twin and
+the daemon are waited for until they say they are ready, as a person would); ``wait %k`` waits
+for the k-th background job. Every foreground step must exit 0, and the daemon must raise no
+fault from start to stop."""
+from __future__ import annotations
+
+import json
+import re
+import shlex
+import signal
+from pathlib import Path
+
+import pytest
+
+from arcdrive.service.streaming.recording_files import read_recording, recordings
+from cli_rig import CliProcess
+
+ROOT = Path(__file__).resolve().parents[2]
+READY = {"twin": ("twin x ready", "stderr"), "serve": ('"msg": "ready"', "stderr")}
+
+
+def readme_block() -> list[str]:
+    text = (ROOT / "README.md").read_text()
+    section = text.split("## Using it as a service", 1)[1]
+    block = section.split("```sh\n", 1)[1].split("```", 1)[0]
+    return [line.split("  #", 1)[0].rstrip() for line in block.splitlines() if line.strip()]
+
+
+def test_the_block_is_what_this_test_runs():
+    lines = readme_block()
+    assert lines[0].startswith("arcdrive twin  --config deploy/twin-x.toml")
+    assert any(ln.startswith("arcdrive analyze run.csv") for ln in lines)
+    assert all(ln.startswith(("arcdrive ", "wait ")) for ln in lines)
+
+
+@pytest.mark.slow
+def test_the_readme_service_sequence_runs_as_written_in_real_time(tmp_path):
+    (tmp_path / "deploy").symlink_to(ROOT / "deploy")
+    jobs: list[CliProcess] = []
+    outputs = []
+    try:
+        for line in readme_block():
+            if line.startswith("wait "):
+                for k in re.findall(r"%(\d+)", line):
+                    job = jobs[int(k) - 1]
+                    assert job.wait(60) == 0, (job.args, job.lines)
+                continue
+            background = line.endswith("&")
+            args = shlex.split(line.rstrip("&"))[1:]
+            proc = CliProcess(*args, cwd=tmp_path).__enter__()
+            if background:
+                jobs.append(proc)
+                if args[0] in READY:
+                    proc.wait_line(*READY[args[0]][:1], timeout_s=30, stream=READY[args[0]][1])
+                continue
+            rc = proc.wait(120)
+            outputs.append((line, rc, proc.lines))
+            proc.__exit__(None, None, None)
+            assert rc == 0, (line, proc.lines)
+        # what the steps left: the client's recording, the .rrd, the analysis, the daemon's own
+        assert (tmp_path / "run.csv").stat().st_size > 0 and (tmp_path / "run.rrd").exists()
+        assert any((tmp_path / "out" / "analysis").iterdir())
+        [own] = recordings(tmp_path / "recordings" / "x.arrow")
+        assert len(read_recording(own)["cycle"]) > 2500 * 10
+        status = next(o for ln, _, o in outputs if ln.startswith("arcdrive status"))
+        out = json.loads("\n".join(status["stdout"]))
+        assert out["status"]["state"] == "OPERATION_ENABLED" and not out["status"]["faults"]
+        assert out["estimates"]["theta"]
+    finally:
+        serve = next((j for j in jobs if j.args[0] == "serve"), None)
+        for job in ([serve] if serve else []) + [j for j in jobs if j is not serve]:
+            if job.proc.poll() is None:
+                job.proc.send_signal(signal.SIGTERM)     # the daemon first: its safe stop
+                job.wait(20)
+            job.__exit__(None, None, None)
+    logs = [json.loads(ln) for ln in serve.lines["stderr"] if ln.startswith("{")]
+    faults = [r for r in logs if r["msg"] == "fault raised"]
+    assert not faults, faults
+    assert serve.proc.returncode == 0
