@@ -109,15 +109,18 @@ def test_feedback_delayed_by_3_cycles_is_too_old_to_close_the_loop_on_and_faults
 
 @pytest.mark.parametrize("plan", [FaultPlan(duplicate_p=0.05, seed=2),
                                   FaultPlan(reorder_p=0.05, seed=3)], ids=["dup", "reorder"])
-def test_duplicated_or_reordered_frames_that_reach_the_loop_are_bounded_not_faulted(plan):
-    """A link without a freshness check (FaultyLink above the receive path) hands old positions
-    to the law as new ones: u kicks to its limit, e reaches ~0.1-0.2 mm, no fault. Over zenoh the
-    link drops them (header seq; tests/faults/test_wire.py) and the loop extrapolates instead."""
+def test_duplicated_or_reordered_frames_that_reach_the_loop_are_dropped_by_their_sync(plan):
+    """A link without a freshness check (FaultyLink above the receive path) hands old frames
+    to the axis core, which orders them by their SYNC: a duplicate is stale, an overtaken one
+    arrives a cycle late and is compared with y_d at its own SYNC. The run tracks as a clean
+    one does (max e 4.2 µm in lockstep, FAULTS.md)."""
     core, drive, link, items, _ = faulty_run(plan, Stage(), 6000, [m.Enable(), SINE])
     assert link.injected_total > 200
     assert not core.faults and len(tracked(items)) == 5000
-    assert max_e(items) < 0.5e-3
-    assert max(abs(c.u_v) for c in drive.sent) <= 10.0
+    assert max_e(items) < 6e-6                              # measured 4.3 µm, 4.9 µm
+    assert max(abs(c.u_v) for c in drive.sent) <= 1.5       # measured 1.32 V: no kick
+    if plan.duplicate_p:
+        assert core.stale > 0
 
 
 @pytest.mark.parametrize("seed", range(6))
