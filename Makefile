@@ -29,7 +29,11 @@ test: $(STAMP)
 bench: $(STAMP)
 	$(VENV)/bin/arcdrive bench
 
+# The baseline of what Python and zenoh allow here: the measuring tool shipped beside the
+# project (../shared/tools), run in the same invocation when it is there.
 bench-loop: $(STAMP)
+	@if [ -f ../shared/tools/sync_prototype.py ]; then echo "baseline (shared/tools/sync_prototype.py, 20 s):"; \
+	  $(PY) ../shared/tools/sync_prototype.py 20 18461; fi
 	$(PY) -m arcdrive.clients.compose.bench_loop 60 zenoh
 	$(PY) -m arcdrive.clients.compose.bench_loop 60 can
 

@@ -29,7 +29,7 @@ def readme_block() -> list[str]:
 
 def test_the_block_is_what_this_test_runs():
     lines = readme_block()
-    assert lines[0].startswith("arcdrive twin  --config deploy/twin-x.toml")
+    assert lines[0].startswith("arcdrive serve --config deploy/axis-x.toml")
     assert any(ln.startswith("arcdrive analyze run.csv") for ln in lines)
     assert all(ln.startswith(("arcdrive ", "wait ")) for ln in lines)
 
