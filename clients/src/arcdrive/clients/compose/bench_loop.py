@@ -20,10 +20,14 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
+
 from arcdrive.protocol import messages as m
+from arcdrive.protocol.enums import SampleFlags
 from arcdrive.protocol.errors import TransportError
 from arcdrive.service.config import load_config
 from arcdrive.service.daemon.app import Daemon
+from arcdrive.service.streaming.publisher import MemorySink
 
 ZENOH_PORT = 17490
 CAN_PORT = 43190
@@ -59,17 +63,20 @@ class _Mass:
         return round(self.x * 1e6) * 1e-6
 
 
-def _measure(transport: str, clock: str, duration_s: float, twin_clock: str,
-             cpu: int | None, fifo_priority: int | None) -> dict:
+def _measure(transport: str, clock: str, duration_s: float, cpu: int | None,
+             fifo_priority: int | None) -> dict:
     drive = {"backend": transport} if transport in ("zenoh", "inprocess") else {
         "backend": "can", "interface": "udp_multicast", "channel": GROUP, "port": CAN_PORT}
     rt = {k: v for k, v in (("cpu", cpu), ("fifo_priority", fifo_priority)) if v is not None}
     cfg = load_config({"loop": {"clock": clock, **rt},
                        "zenoh": {"listen": [f"tcp/127.0.0.1:{ZENOH_PORT}"]},
-                       "axes": {"x": {"drive": drive, "safety": {"watchdog_s": 10.0}}}})
+                       "stream": {"queue_size": 100_000},
+                       "axes": {"x": {"drive": drive, "safety": {"watchdog_s": 10.0,
+                                                                  "tracking_error_max_m": 1.0}}}})
+    sink = MemorySink()
     with tempfile.TemporaryDirectory() as tmp:
         inprocess = transport == "inprocess"
-        d = Daemon(cfg, plants={"x": _Mass()} if inprocess else None).start()
+        d = Daemon(cfg, plants={"x": _Mass()} if inprocess else None, sinks=[sink]).start()
         twin = None
         try:
             twin = None if inprocess else _twin(Path(tmp), transport)
@@ -88,6 +95,12 @@ def _measure(transport: str, clock: str, duration_s: float, twin_clock: str,
     out = {"cycles": report.cycles, "rate_hz": round(report.rate_hz, 1),
            "missed_feedback_fraction": round(missed / max(report.cycles, 1), 5),
            "faults": int(d.core("x").faults)}
+    rows = [x for t in sink.of("telemetry") for x in t.samples if x.cycle >= n0
+            and x.flags & SampleFlags.TRAJECTORY_ACTIVE and not x.flags & SampleFlags.FEEDBACK_STALE]
+    if rows and not inprocess:          # the in-process baseline's plant is a bare mass
+        e = np.array([x.e_m for x in rows])
+        out.update(L2e_um=round(float(np.sqrt(np.mean(e ** 2))) * 1e6, 3),
+                   e_M_um=round(float(np.max(np.abs(e))) * 1e6, 2))
     if clock == "realtime":
         out.update(jitter_p50_us=round(report.jitter_p50_s * 1e6, 1),
                    jitter_p99_us=round(report.jitter_p99_s * 1e6, 1),
@@ -98,13 +111,12 @@ def _measure(transport: str, clock: str, duration_s: float, twin_clock: str,
     return out
 
 
-def _in_netns(duration_s: float, twin_clock: str, cpu: int | None,
-              fifo_priority: int | None) -> dict:
+def _in_netns(duration_s: float, cpu: int | None, fifo_priority: int | None) -> dict:
     if shutil.which("unshare") is None:
         raise TransportError("the CAN benchmark needs unshare -n (udp_multicast stays off the "
                              "host's interfaces); unshare is not installed")
     r = subprocess.run(["unshare", "-n", "sh", "-c", NETNS_SETUP, sys.executable, "-m",
-                        "arcdrive.clients.compose.bench_loop", str(duration_s), "can-inside", twin_clock,
+                        "arcdrive.clients.compose.bench_loop", str(duration_s), "can-inside",
                         str(cpu), str(fifo_priority)],
                        capture_output=True, timeout=4 * duration_s + 120)
     if r.returncode != 0:
@@ -112,30 +124,28 @@ def _in_netns(duration_s: float, twin_clock: str, cpu: int | None,
     return json.loads(r.stdout.decode().strip().splitlines()[-1])
 
 
-def run(duration_s: float, transport: str, twin_clock: str = "realtime", cpu: int | None = 1,
+def run(duration_s: float, transport: str, cpu: int | None = 1,
         fifo_priority: int | None = 50) -> dict:
     """Real-time loop statistics over ``duration_s`` and the lockstep cycle rate (≤ 10 s).
 
     ``cpu`` / ``fifo_priority`` pin the loop thread and ask for SCHED_FIFO (each falls back with
     a log line where not permitted; None leaves it alone)."""
     if transport == "can":
-        return _in_netns(duration_s, twin_clock, cpu, fifo_priority)
+        return _in_netns(duration_s, cpu, fifo_priority)
     kind = "can" if transport == "can-inside" else "zenoh"
     if kind == "zenoh" and transport != "zenoh":
         raise ValueError(f"transport = {transport!r}; accepted: 'zenoh', 'can'")
     return {"transport": "udp_multicast (private netns)" if kind == "can" else "zenoh (loopback)",
-            "twin_clock": twin_clock,
+            "cycle": "synchronous: each command is SYNC n, the twin answers each (protocol.can.cyclic)",
             "loop_thread": {"cpu": cpu, "fifo_priority": fifo_priority},
             # the same loop and law with an in-process plant: what the machine allows at all
             "baseline_inprocess": _measure("inprocess", "realtime", min(duration_s, 20.0),
-                                           twin_clock, cpu, fifo_priority),
-            "realtime": _measure(kind, "realtime", duration_s, twin_clock, cpu, fifo_priority),
-            "lockstep": _measure(kind, "lockstep", min(duration_s, 10.0), "lockstep", cpu,
-                                 fifo_priority)}
+                                           cpu, fifo_priority),
+            "realtime": _measure(kind, "realtime", duration_s, cpu, fifo_priority),
+            "lockstep": _measure(kind, "lockstep", min(duration_s, 10.0), cpu, fifo_priority)}
 
 
 if __name__ == "__main__":
-    args = sys.argv[1:] + [None] * 5
-    opt = [None if a in (None, "None") else int(a) for a in args[3:5]]
-    print(json.dumps(run(float(args[0]), args[1], args[2] or "realtime",
-                         *([1, 50] if args[3] is None else opt))))
+    args = sys.argv[1:] + [None] * 4
+    opt = [None if a in (None, "None") else int(a) for a in args[2:4]]
+    print(json.dumps(run(float(args[0]), args[1], *([1, 50] if args[2] is None else opt))))
