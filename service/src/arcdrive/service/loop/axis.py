@@ -53,6 +53,7 @@ class AxisCore:
         self._fresh_at: int | None = None     # this cycle's fresh measurement's grid index
         self._sent: deque[float] = deque(maxlen=4)   # u of the last cycles' commands
         self._u_out = 0.0
+        self._at = 0                          # grid index of this cycle's y_d
         self.saturated_cycles = 0
         self.events: list[m.Event] = []       # drained by the runner
         self._prev_cw = 0
@@ -179,7 +180,7 @@ class AxisCore:
         flags = self._take_feedback(n, fb, t_s)
         for msg, seq in commands:
             self.apply(msg, seq, t_s, n)
-        u, e, p, y_d, fresh = self._control(n, flags)
+        u, e, p, y_d = self._control(n)
         if self.closed:
             flags |= self._guard(n, u, e, p)
             u = self._u_out
@@ -220,13 +221,13 @@ class AxisCore:
         self._feedback(fb, t_s)
         return F.NONE
 
-    def _control(self, n: int, flags: F) -> tuple[float, float, float, float, bool]:
+    def _control(self, n: int) -> tuple[float, float, float, float]:
         """The law's step on a fresh measurement (else its last command, held): u, e, p, y_d."""
         y_here = self.y_m if self.y_m is not None else 0.0
         if not (self.state is ENABLED and self.target is ENABLED and self.y_m is not None):
             self.closed = False
-            return 0.0, 0.0, 0.0, y_here, False
-        at = self._fresh_at if self._fresh_at is not None else n - self._lag
+            return 0.0, 0.0, 0.0, y_here
+        self._at = at = self._fresh_at if self._fresh_at is not None else n - self._lag
         if not self.closed:               # close the loop at the current position
             self.controller.reset(self.y_m)
             self.closed = True
@@ -241,7 +242,7 @@ class AxisCore:
             self._m_law = at
             self._held = self.controller.step(self.y_m, ref, span * self.period_s if span != 1 else None)
         cmd = self._held
-        return cmd.u_V, cmd.e_m, cmd.p_mps, self.ref.y_m, self._fresh_at is not None
+        return cmd.u_V, cmd.e_m, cmd.p_mps, self.ref.y_m
 
     def _guard(self, n: int, u: float, e: float, p: float) -> F:
         """NaN guard, following-error window and saturation on the law's output."""
@@ -264,8 +265,7 @@ class AxisCore:
             self.saturated_cycles += 1
         self._u_out = u
         flags |= F.ENABLED
-        at = self._fresh_at if self._fresh_at is not None else n - self._lag
-        if self.segment is not None and self.segment.active(at):   # y_d's own grid index
+        if self.segment is not None and self.segment.active(self._at):   # y_d's own grid index
             flags |= F.TRAJECTORY_ACTIVE
         return flags
 
