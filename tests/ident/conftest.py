@@ -10,8 +10,8 @@ from _sim import simulate
 from ident_cases import CASES  # a conftest is not importable by name, so the cases live apart
 from arcdrive.service.ident import analyze, from_arrays
 
-# shared/ lies beside the repository (CI clones it elsewhere and copies shared/ next to it)
-EMPS = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "emps"
+# the tests' own copy of the EMPS measurements (source, citation and terms in its README)
+EMPS = Path(__file__).resolve().parents[1] / "data" / "emps"
 DURATION_S = 20.0
 
 

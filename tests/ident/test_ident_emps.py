@@ -8,7 +8,7 @@ from arcdrive.service.ident import evaluate_base
 
 pytestmark = pytest.mark.slow
 
-# Janot, Gautier & Brunot (2019), the README of shared/data/emps beside this repository
+# Janot, Gautier & Brunot (2019), tests/data/emps/README.md
 PUBLISHED = {"mass": 95.1089, "viscous": 203.5034, "coulomb": 20.3935, "offset": -3.1648}
 SCREW_LEAD_M = 2.5e-3  # travel per motor turn
 
