@@ -204,7 +204,8 @@ class AxisCore:
                 # taken before a pause of the loop: u computed from it would act that much
                 # later, a delay the gains are not made for; hold, and SYNC n brings a new one
                 self.late += 1
-                self.armed = True             # a drive answers: its silence is timed
+                if not self.armed:            # a drive answers: its silence is timed from now
+                    self.armed, self._n_fb = True, n
                 fb = None
         if fb is None:
             self._fresh_at = None
@@ -212,7 +213,9 @@ class AxisCore:
                 return F.NONE
             self.missed += 1
             silent_s = (n - self._n_fb) * self.period_s
-            if silent_s >= self.cfg.safety.watchdog_s - 1e-12:
+            # latched while force may be asked for; a disabled axis only counts the silence
+            # (a drive that is still connecting), and Enable then faults at once if it lasts
+            if silent_s >= self.cfg.safety.watchdog_s - 1e-12 and self.target is ENABLED:
                 self.raise_fault(Fault.FEEDBACK_WATCHDOG, t_s, f"no drive feedback for "
                                  f"{silent_s * 1e3:.1f} ms (safety.watchdog_s = "
                                  f"{self.cfg.safety.watchdog_s * 1e3:g} ms)")

@@ -64,7 +64,7 @@ class ZenohTwinNode:
         self.malformed = 0
         self._seq = 0
         self._stop = threading.Event()
-        # held while a callback or the clock publishes, so close() never undeclares the
+        # held while the receive thread publishes, so close() never undeclares the
         # publisher under a put in flight (zenoh-python raises "Already borrowed" then)
         self._io = threading.Lock()
         self._pub = session.declare_publisher(keys.key_drive_feedback(axis), express=True,
@@ -78,24 +78,40 @@ class ZenohTwinNode:
 
     def _serve(self) -> None:
         for sample in self._sub:              # ends when the subscriber is undeclared
-            self._on_command(sample)
+            batch = [sample]                  # commands queued behind it (the twin fell behind)
+            while (more := self._sub.try_recv()) is not None:
+                batch.append(more)
+            self._on_commands(batch)
 
-    def _on_command(self, sample: zenoh.Sample) -> None:
-        try:
-            msg = codec.decode(sample.payload.to_bytes()).message
-        except DecodeError:
-            self.malformed += 1
-            return
-        if type(msg) is not DriveCommand:
-            self.malformed += 1
+    def _on_commands(self, samples: list) -> None:
+        """Every controlword in order, then one SYNC, the newest, answered: the older ones are
+        late already, and the plant steps the grid time up to the newest anyway."""
+        newest = None
+        for sample in samples:
+            msg = self._decode(sample)
+            if msg is not None:
+                self.drive.command(msg)
+                newest = msg
+        if newest is None:
             return
         with self._io:
             if self._stop.is_set():
                 return
-            fb = self.drive.exchange(msg)
+            fb = self.drive.sync()
             self._seq = (self._seq + 1) & 0xFFFF_FFFF
             self._pub.put(codec.encode(fb, self._seq))
             self.drive.prepare()          # the next sample's integration, off the answer's path
+
+    def _decode(self, sample: zenoh.Sample) -> DriveCommand | None:
+        try:
+            msg = codec.decode(sample.payload.to_bytes()).message
+        except DecodeError:
+            self.malformed += 1
+            return None
+        if type(msg) is not DriveCommand:
+            self.malformed += 1
+            return None
+        return msg
 
     def close(self) -> None:
         self._stop.set()
