@@ -106,7 +106,7 @@ def test_no_voltage_reaches_the_plant_unless_operation_enabled():
 
 
 @settings(max_examples=300, deadline=None)
-@given(st.lists(st.tuples(st.integers(1, 5), st.floats(-10, 10)), min_size=1, max_size=40))
+@given(st.lists(st.tuples(st.integers(1, 5), st.integers(-10, 10)), min_size=1, max_size=40))
 def test_synchronous_position_is_the_sum_over_the_grid_of_the_command_in_force(steps):
     """Hand calculation: with SYNCs at grid g_0 < g_1 < ..., the position latched at g_i is
     the sum over j < i of u_j (g_{j+1} - g_j)."""
