@@ -90,3 +90,4 @@ def test_udp_multicast_in_a_private_namespace():
             proc.communicate()
     assert proc.returncode == 0, err.decode()[-2000:]
     check(json.loads(out.decode().strip().splitlines()[-1]), 2.0)
+

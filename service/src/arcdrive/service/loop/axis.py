@@ -60,6 +60,7 @@ class AxisCore:
         self._reset_left = 0
         self._m_law = 0                       # grid index of the law's previous measurement
         self._last_sample: m.TelemetrySample | None = None
+        self._r_last = -1                     # grid index of the last telemetry row
 
     def set_lockstep(self, lockstep: bool) -> None:
         """The cycle semantics the commands ask of the drive (``protocol.can.cyclic``):
@@ -277,7 +278,11 @@ class AxisCore:
         from r on (the command of cycle r), so that a recording's rows are consistent in time
         in either cycle semantics. A row whose y is not the position at r is FEEDBACK_STALE."""
         self._sent.append(u)
-        r = max(n - self._lag, 0)
+        r = n - self._lag
+        if r <= self._r_last:                 # no new sample: the first SYNC only latches
+            self._last_sample = None
+            return
+        self._r_last = r
         u_r = self._sent[-1 - self._lag] if len(self._sent) > self._lag else 0.0
         if self._fresh_at is not None and self._fresh_at != r:
             flags |= F.FEEDBACK_STALE

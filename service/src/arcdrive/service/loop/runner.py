@@ -123,7 +123,8 @@ class ControlLoop:
 
     def _stream(self, slot: AxisSlot, n: int) -> None:
         core, name = slot.core, slot.core.cfg.name
-        slot.batch.append(core.last_sample)
+        if core.last_sample is not None:
+            slot.batch.append(core.last_sample)
         out = self.outbox
         if len(slot.batch) >= self.stream.telemetry_batch:
             if out is not None:
