@@ -8,7 +8,7 @@ import pytest
 
 from _sim import simulate
 from ident_cases import CASES  # a conftest is not importable by name, so the cases live apart
-from arcdrive.service.ident import analyze, from_arrays
+from arcdrive.clients.ident import analyze, from_arrays
 
 # shared/ lies beside the repository (CI clones it elsewhere and copies shared/ next to it)
 EMPS = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "emps"
@@ -42,20 +42,20 @@ def analysed(simulated):
 
 @pytest.fixture(scope="session")
 def emps_estimation():
-    from arcdrive.service.ident import load, parse_columns
+    from arcdrive.clients.ident import load, parse_columns
 
     return load(EMPS / "emps_estimation.csv", parse_columns("time=time_s,position=position_m,input=force_N"))
 
 
 @pytest.fixture(scope="session")
 def emps_pulses():
-    from arcdrive.service.ident import load, parse_columns
+    from arcdrive.clients.ident import load, parse_columns
 
     return load(EMPS / "emps_pulses.csv", parse_columns("time=time_s,position=position_m,input=force_N"))
 
 
 @pytest.fixture(scope="session")
 def emps_result(emps_estimation):
-    from arcdrive.service.ident import load_model
+    from arcdrive.clients.ident import load_model
 
     return analyze(emps_estimation, load_model("emps"))

@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from arcdrive.service.ident import effect_basis
-from arcdrive.service.ident.basis import Trajectory
+from arcdrive.clients.ident import effect_basis
+from arcdrive.clients.ident.basis import Trajectory
 
 pytestmark = pytest.mark.slow
 

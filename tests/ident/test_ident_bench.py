@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pytest
 
-from arcdrive.service.ident import bench
+from arcdrive.clients.ident import bench
 
 pytestmark = pytest.mark.slow
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from arcdrive.service.ident import evaluate_base
+from arcdrive.clients.ident import evaluate_base
 
 pytestmark = pytest.mark.slow
 
@@ -48,7 +48,7 @@ def test_pulses_excite_a_lag_the_estimation_run_barely_shows(emps_result, emps_p
     """The README's flexibility, which the pulses excite, has no family of its own in the
     catalogue; what the analyzer sees is a lag between the motor force and the load: an
     input delay, the largest effect on the pulses run and a minor one on the estimation run."""
-    from arcdrive.service.ident import analyze, load_model
+    from arcdrive.clients.ident import analyze, load_model
 
     pulses = analyze(emps_pulses, load_model("emps"))
     first = pulses.effects[0]
@@ -60,7 +60,7 @@ def test_pulses_excite_a_lag_the_estimation_run_barely_shows(emps_result, emps_p
 
 
 def test_final_model_also_generalizes_to_the_pulses_run(emps_result, emps_estimation, emps_pulses):
-    from arcdrive.service.ident import evaluate
+    from arcdrive.clients.ident import evaluate
 
     same = evaluate(emps_result, emps_estimation)  # rebuilt columns give back the fitted figures
     assert same["final_relative_error"] == pytest.approx(emps_result.final.relative_error, rel=1e-9)

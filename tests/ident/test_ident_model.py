@@ -4,8 +4,8 @@ from __future__ import annotations
 import pytest
 
 from arcdrive.protocol.errors import ConfigError
-from arcdrive.service.ident import ModelSpec, bundled_models, load_model, parse_model
-from arcdrive.service.ident.model import KINDS
+from arcdrive.clients.ident import ModelSpec, bundled_models, load_model, parse_model
+from arcdrive.clients.ident.model import KINDS
 
 
 def test_default_is_the_paper_design_model():

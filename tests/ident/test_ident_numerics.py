@@ -5,12 +5,12 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from arcdrive.service.ident import ModelSpec, from_arrays
-from arcdrive.service.ident.candidate import State, rss_with
-from arcdrive.service.ident.preprocess import antialias, auto_decimation, central_differences, prepare
-from arcdrive.service.ident.regress import Design, relative_error
-from arcdrive.service.ident.spectrum import position_spectrum, time_spectrum
-from arcdrive.service.ident.stats import lag1_autocorrelation, nested_f_test
+from arcdrive.clients.ident import ModelSpec, from_arrays
+from arcdrive.clients.ident.candidate import State, rss_with
+from arcdrive.clients.ident.preprocess import antialias, auto_decimation, central_differences, prepare
+from arcdrive.clients.ident.regress import Design, relative_error
+from arcdrive.clients.ident.spectrum import position_spectrum, time_spectrum
+from arcdrive.clients.ident.stats import lag1_autocorrelation, nested_f_test
 
 
 def test_central_differences_are_exact_on_a_parabola():

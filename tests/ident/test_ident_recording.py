@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from arcdrive.protocol.errors import AnalysisError, ConfigError
-from arcdrive.service.ident import from_arrays, load, parse_columns
+from arcdrive.clients.ident import from_arrays, load, parse_columns
 
 
 def _write(path, header, rows):

@@ -10,7 +10,7 @@ pytest.importorskip("arcdrive.twin")
 pytest.importorskip("arcdrive.clients.compose.simulate")
 
 from arcdrive.clients.compose.simulate import run_closed_loop  # noqa: E402
-from arcdrive.service.ident import analyze, from_arrays  # noqa: E402
+from arcdrive.clients.ident import analyze, from_arrays  # noqa: E402
 from arcdrive.service.law import Controller, Dcarc, DcarcConfig  # noqa: E402
 from arcdrive.service.trajectory import Sine, Stroke  # noqa: E402
 from arcdrive.twin import PositionPeriodic, Stage, StageParams  # noqa: E402

@@ -1,1 +1,1 @@
-"""arcdrive controller service: control laws, trajectories, drive backends and identification."""
+"""arcdrive controller service: control laws, trajectories, the timed loop and drive backends."""

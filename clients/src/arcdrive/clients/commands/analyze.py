@@ -35,8 +35,8 @@ def _finite(x):
 
 
 def run(args: argparse.Namespace) -> int:
-    from arcdrive.service.ident import analyze, load, load_model, parse_columns
-    from arcdrive.service.ident.text import format_report
+    from arcdrive.clients.ident import analyze, load, load_model, parse_columns
+    from arcdrive.clients.ident.text import format_report
 
     result = analyze(load(args.data, parse_columns(args.columns)), load_model(args.model))
     if args.json:
@@ -44,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(format_report(result), end="")
     if args.report:
-        from arcdrive.service.ident.report import write_report
+        from arcdrive.clients.ident.report import write_report
 
         paths = write_report(result, args.report)
         if not args.json:

@@ -125,7 +125,7 @@ def run_all(quick: bool = False) -> dict:
     codec = optional("arcdrive.protocol.bench", repeats=200 if quick else 2000)
     if codec is not None:
         out["protocol"] = codec
-    analysis = optional("arcdrive.service.ident.bench", repeats=1 if quick else 3)
+    analysis = optional("arcdrive.clients.ident.bench", repeats=1 if quick else 3)
     if analysis is not None:
         out["analysis"] = analysis
     return out

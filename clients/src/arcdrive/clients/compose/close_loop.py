@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from arcdrive.clients.compose.simulate import Run, run_closed_loop
-from arcdrive.service.ident import analyze, effect_basis, load, parse_columns
+from arcdrive.clients.ident import analyze, effect_basis, load, parse_columns
 from arcdrive.service.law import Controller, Dcarc, DcarcConfig, ExtraBasis
 from arcdrive.service.trajectory import Sine, Stroke
 from arcdrive.twin import Stage, StageParams

@@ -193,8 +193,8 @@ def parse_model(data: dict[str, Any], name: str = "model") -> ModelSpec:
 
 
 def bundled_models() -> list[str]:
-    """Names of the model files shipped in ``arcdrive.service.ident.models``."""
-    root = resources.files("arcdrive.service.ident") / "models"
+    """Names of the model files shipped in ``arcdrive.clients.ident.models``."""
+    root = resources.files("arcdrive.clients.ident") / "models"
     return sorted(p.name.removesuffix(".toml") for p in root.iterdir() if p.name.endswith(".toml"))
 
 
@@ -204,7 +204,7 @@ def load_model(source: str | Path | None) -> ModelSpec:
         return ModelSpec()
     path = Path(source)
     if not path.exists() and str(source) in bundled_models():
-        text = (resources.files("arcdrive.service.ident") / "models" / f"{source}.toml").read_text()
+        text = (resources.files("arcdrive.clients.ident") / "models" / f"{source}.toml").read_text()
         name = str(source)
     else:
         try:
