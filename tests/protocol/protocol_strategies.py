@@ -7,6 +7,7 @@ from arcdrive.protocol.can import cia402
 from arcdrive.protocol.enums import (
     ControlLaw, DriveState, EventKind, Fault, MessageType, QueryTopic, Reason, SampleFlags,
 )
+from arcdrive.protocol.effects import KINDS, PARAMETERLESS
 from arcdrive.protocol.payloads import CONFIG_KEY, THETA_NAME
 
 
@@ -70,6 +71,22 @@ def estimates(draw):
     return m.Estimates(draw(time_s), tuple(draw(theta_entry(n)) for n in names))
 
 
+LAW_TERMS = [(k, t) for k, info in KINDS.items() for t in info.terms]
+
+
+@st.composite
+def basis_spec(draw):
+    kind, term = draw(st.sampled_from(LAW_TERMS))
+    parameter = 0.0 if term in PARAMETERLESS else draw(real(0.0, X.THETA_ABS_MAX, True))
+    lo, hi = sorted(draw(st.lists(real(-X.THETA_ABS_MAX, X.THETA_ABS_MAX), min_size=2,
+                                  max_size=2, unique=True)))
+    return m.BasisSpec(kind, term, parameter, draw(real(lo, hi)), lo, hi,
+                       draw(real(0.0, X.THETA_ABS_MAX)))
+
+
+law_extensions = st.lists(basis_spec(), max_size=X.EXTENSIONS_MAX, unique_by=lambda b: (
+    b.kind, b.term, b.parameter)).map(lambda specs: m.LawExtensions(tuple(specs)))
+
 stats = st.builds(m.LoopStats, real(0.0, X.PERIOD_MAX_S), real(0.0, X.PERIOD_MAX_S), u32, u32,
                   st.integers(0, 2**64 - 1))
 states = st.sampled_from(list(DriveState))
@@ -115,6 +132,7 @@ MESSAGES = {
         lambda ms: m.MoveSequence(tuple(ms))),
     "empty": st.sampled_from(EMPTY),
     "SelectLaw": st.builds(m.SelectLaw, st.sampled_from(list(ControlLaw))),
+    "LawExtensions": law_extensions,
     "Telemetry": telemetry(),
     "Estimates": estimates(),
     "Status": st.builds(m.Status, time_s, states, flag_values(Fault),

@@ -25,6 +25,7 @@ from arcdrive.protocol.header import HEADER  # noqa: E402
 
 def valid_messages() -> list[dict]:
     cases = dict(samples.all_messages())
+    later = {"LawExtensions": cases.pop("LawExtensions")}  # added in a later revision: at the end
     cases["Telemetry"] = samples.telemetry(3)  # the N=50 one is in Telemetry_n50
     cases["Telemetry_n50"] = samples.telemetry(50, cycle0=1000)
     cases["Move_negative_zero"] = m.Move(-0.0, 1e-9, 1e4)
@@ -35,6 +36,8 @@ def valid_messages() -> list[dict]:
                                            text="ω = 2π rad/s ✓")
     cases["ConfigReply_empty"] = m.ConfigReply(())
     cases["DriveCommand_min"] = m.DriveCommand(65535, 0x0080, -100.0)
+    cases |= later
+    cases["LawExtensions_clear"] = m.LawExtensions(())
     out = []
     for i, (name, msg) in enumerate(cases.items()):
         seq = [0, 1, 0xFFFF_FFFF, 7][i % 4]
@@ -63,6 +66,11 @@ def invalid_messages() -> list[dict]:
     fb = codec.encode(m.DriveFeedback(1, cia402.statusword(DriveState.FAULT), 0), 1)
     bad_sw = bytearray(fb)
     bad_sw[8:10] = (0x0005).to_bytes(2, "little")
+    ext = codec.encode(samples.law_extensions(), 1)
+    term_bad = bytearray(ext)  # spec 0 (position_periodic) given term ABS_VELOCITY
+    term_bad[8 + 1 + 1] = 4
+    rate_neg = bytearray(ext)  # spec 0 rate := -1
+    rate_neg[8 + 1 + 34:8 + 1 + 42] = struct.pack("<d", -1.0)
     name_bad = bytearray(est)
     name_bad[8 + 9] = 0xFF
     cases = [
@@ -81,6 +89,8 @@ def invalid_messages() -> list[dict]:
         ("batch_count_vs_length", bytes(count_bad), "InconsistentFields"),
         ("statusword_no_state", bytes(bad_sw), "InconsistentFields"),
         ("theta_name_not_ascii", bytes(name_bad), "InvalidText"),
+        ("extension_term_not_of_kind", bytes(term_bad), "InconsistentFields"),
+        ("extension_rate_negative", bytes(rate_neg), "OutOfRange"),
     ]
     return [{"name": n, "hex": bytes(b).hex(), "error": e} for n, b, e in cases]
 

@@ -22,6 +22,7 @@ class MessageType(IntEnum):
     RESET_ESTIMATES = 0x23
     CLEAR_FAULT = 0x24
     EMERGENCY_STOP = 0x25
+    LAW_EXTENSIONS = 0x26
     # 0x3_: streams from the loop
     TELEMETRY = 0x30
     ESTIMATES = 0x31
@@ -117,3 +118,4 @@ class QueryTopic(IntEnum):
     STATUS = 1  # reply: Status
     CONFIG = 2  # reply: ConfigReply
     ESTIMATES = 3  # reply: Estimates
+    EXTENSIONS = 4  # reply: LawExtensions (the set the law runs)

@@ -22,7 +22,7 @@ class KeySpec(NamedTuple):
 
 _TRAJECTORY = frozenset({T.SINUSOID, T.MOVE, T.MOVE_SEQUENCE, T.HOLD, T.STOP})
 _CONTROL = frozenset({T.ENABLE, T.DISABLE, T.SELECT_LAW, T.RESET_ESTIMATES, T.CLEAR_FAULT,
-                      T.EMERGENCY_STOP})
+                      T.EMERGENCY_STOP, T.LAW_EXTENSIONS})
 
 KEYS: dict[str, KeySpec] = {
     "telemetry": KeySpec("telemetry", "pub", frozenset({T.TELEMETRY})),
@@ -33,7 +33,8 @@ KEYS: dict[str, KeySpec] = {
     "cmd_trajectory": KeySpec("cmd/trajectory", "sub", _TRAJECTORY),
     "cmd_control": KeySpec("cmd/control", "sub", _CONTROL),
     "query": KeySpec("query", "queryable", frozenset({T.QUERY}),
-                     frozenset({T.STATUS, T.CONFIG_REPLY, T.ESTIMATES, T.ERROR_REPLY})),
+                     frozenset({T.STATUS, T.CONFIG_REPLY, T.ESTIMATES, T.LAW_EXTENSIONS,
+                                T.ERROR_REPLY})),
     "drive_command": KeySpec("drive/command", "pub", frozenset({T.DRIVE_COMMAND})),
     "drive_feedback": KeySpec("drive/feedback", "sub", frozenset({T.DRIVE_FEEDBACK})),
 }

@@ -30,6 +30,20 @@ SELECT_LAW = struct.Struct(
     "<"
     "B"  # law: ControlLaw
 )
+LAW_EXTENSIONS_HEAD = struct.Struct(
+    "<"
+    "B"  # count of BASIS_SPEC records that follow, 0 … 16
+)
+BASIS_SPEC = struct.Struct(
+    "<"
+    "B"  # kind: EffectKind
+    "B"  # term: Term
+    "d"  # parameter
+    "d"  # theta0
+    "d"  # theta_min
+    "d"  # theta_max
+    "d"  # rate
+)
 TELEMETRY_HEAD = struct.Struct(
     "<"
     "B"  # count N of TELEMETRY_SAMPLE records that follow, 1 … 250

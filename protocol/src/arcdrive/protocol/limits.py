@@ -20,6 +20,7 @@ THETA_ABS_MAX = 1.0e12  # |θ̂_i| and its bounds, any unit
 TELEMETRY_N_DEFAULT = 50  # samples per Telemetry message: 2.5 kHz / 50 = 50 msg/s, 20 ms latency
 TELEMETRY_N_MAX = 250  # 10 msg/s at 2.5 kHz, 13.5 kB per message
 THETA_MAX = 32  # θ entries in one Estimates message (the paper uses 10)
+EXTENSIONS_MAX = 16  # specs in one LawExtensions (10 paper θ + 16 < THETA_MAX)
 MOVES_MAX = 64  # moves in one MoveSequence
 CONFIG_ENTRIES_MAX = 64  # entries in one ConfigReply
 NAME_BYTES = 16  # θ names and units: NUL-padded ASCII

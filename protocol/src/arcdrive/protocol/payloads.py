@@ -9,6 +9,7 @@ from arcdrive.protocol import limits as X
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.can.cia402 import state_of
 from arcdrive.protocol.checks import Errors
+from arcdrive.protocol.effects import KINDS, PARAMETERLESS, EffectKind, Term
 from arcdrive.protocol.enums import (
     ControlLaw, DriveState, EventKind, Fault, MessageType, QueryTopic, Reason, SampleFlags,
 )
@@ -84,6 +85,31 @@ def _event_check(e: m.Event, E: Errors) -> None:
         raise E.inconsistent("a COMMAND_REJECTED event needs a reason other than OK")
 
 
+def _basis_check(b: m.BasisSpec, E: Errors) -> None:
+    info = KINDS[b.kind]
+    if b.term not in info.terms:
+        accepted = ", ".join(t.name for t in info.terms) or "none (not a law column)"
+        raise E.inconsistent(f"term {Term(b.term).name} is not a term of {info.name}; "
+                             f"accepted: {accepted}")
+    if b.term in PARAMETERLESS and b.parameter != 0.0:
+        raise E.inconsistent(f"{info.name} term {Term(b.term).name} takes no parameter; "
+                             f"parameter = {b.parameter!r}, 0 is accepted")
+    if b.term not in PARAMETERLESS and not b.parameter > 0.0:
+        raise E.inconsistent(f"{info.name} term {Term(b.term).name} needs parameter > 0 "
+                             f"({info.parameter}); got {b.parameter!r}")
+    if not b.theta_min < b.theta_max:
+        raise E.inconsistent(f"{info.name} {Term(b.term).name}: theta_min {b.theta_min!r} must "
+                             f"be below theta_max {b.theta_max!r}")
+    if not b.theta_min <= b.theta0 <= b.theta_max:
+        raise E.inconsistent(f"{info.name} {Term(b.term).name}: theta0 {b.theta0!r} lies outside "
+                             f"[{b.theta_min!r}, {b.theta_max!r}]")
+
+
+def _extensions_check(x: m.LawExtensions, E: Errors) -> None:
+    _unique([f"{KINDS[b.kind].name}.{Term(b.term).name}({b.parameter + 0.0!r})" for b in x.specs],
+            "extension columns (kind, term, parameter)", E)
+
+
 def _error_reply_check(e: m.ErrorReply, E: Errors) -> None:
     if e.reason == Reason.OK:
         raise E.inconsistent("an ErrorReply needs a reason other than OK")
@@ -123,6 +149,15 @@ STATS = Record(m.LoopStats, (
     Int("missed_feedback", 0, U32),
     Int("cycles", 0, U64),
 ))
+BASIS_SPEC = Record(m.BasisSpec, (
+    Enum("kind", EffectKind),
+    Enum("term", Term),
+    Real("parameter", 0.0, X.THETA_ABS_MAX),
+    Real("theta0", -X.THETA_ABS_MAX, X.THETA_ABS_MAX),
+    Real("theta_min", -X.THETA_ABS_MAX, X.THETA_ABS_MAX),
+    Real("theta_max", -X.THETA_ABS_MAX, X.THETA_ABS_MAX),
+    Real("rate", 0.0, X.THETA_ABS_MAX),
+), _basis_check)
 CONFIG_ENTRY = Record(m.ConfigEntry, (
     Ascii("key", X.CONFIG_KEY_BYTES, CONFIG_KEY),
     Real("value", -X.THETA_ABS_MAX, X.THETA_ABS_MAX),
@@ -147,6 +182,8 @@ CODECS: dict[MessageType, Fixed | Array | Text] = {
     T.RESET_ESTIMATES: _empty(m.ResetEstimates),
     T.CLEAR_FAULT: _empty(m.ClearFault),
     T.EMERGENCY_STOP: _empty(m.EmergencyStop),
+    T.LAW_EXTENSIONS: Array(L.LAW_EXTENSIONS_HEAD, Record(m.LawExtensions, (), _extensions_check),
+                            "specs", L.BASIS_SPEC, BASIS_SPEC, 0, X.EXTENSIONS_MAX),
     T.TELEMETRY: TelemetryArray(L.TELEMETRY_HEAD, Record(m.Telemetry, (), _telemetry_check), "samples",
                        L.TELEMETRY_SAMPLE, SAMPLE, 1, X.TELEMETRY_N_MAX),
     T.ESTIMATES: Array(L.ESTIMATES_HEAD, Record(m.Estimates, (_time(),), _estimates_check),

@@ -5,6 +5,7 @@ from arcdrive.protocol import messages as m
 from arcdrive.protocol.enums import (
     ControlLaw, DriveState, EventKind, Fault, MessageType, QueryTopic, Reason, SampleFlags,
 )
+from arcdrive.protocol.effects import EffectKind, Term
 from arcdrive.protocol.limits import TELEMETRY_N_DEFAULT
 
 
@@ -23,6 +24,15 @@ def telemetry(n: int = TELEMETRY_N_DEFAULT, period_s: float = 1 / 2500, cycle0: 
 def estimates() -> m.Estimates:
     return m.Estimates(1.5, tuple(m.ThetaEntry(name, unit, 0.5, -1.0, 2.0)
                                   for name, unit in m.PAPER_THETA))
+
+
+def law_extensions() -> m.LawExtensions:
+    """A 13.3 mm position ripple (sin, cos) and a viscous direction asymmetry."""
+    return m.LawExtensions((
+        m.BasisSpec(EffectKind.POSITION_PERIODIC, Term.SIN, 0.0133, 0.01, -0.03, 0.03, 500.0),
+        m.BasisSpec(EffectKind.POSITION_PERIODIC, Term.COS, 0.0133, -0.004, -0.03, 0.03, 500.0),
+        m.BasisSpec(EffectKind.FRICTION_ASYMMETRY, Term.ABS_VELOCITY, 0.0, 0.02, -0.1, 0.1, 10.0),
+    ))
 
 
 def all_messages() -> dict[str, m.Message]:
@@ -53,4 +63,5 @@ def all_messages() -> dict[str, m.Message]:
         "ConfigReply": m.ConfigReply((m.ConfigEntry("stroke.max_m", 0.05, "m"),
                                       m.ConfigEntry("loop.period_s", 0.0004, "s"))),
         "ErrorReply": m.ErrorReply(Reason.UNSUPPORTED, MessageType.QUERY, 9, "no such topic"),
+        "LawExtensions": law_extensions(),
     }

@@ -8,19 +8,20 @@ from arcdrive.protocol.messages.events import (
     ConfigEntry, ConfigReply, ErrorReply, Event, Query,
 )
 from arcdrive.protocol.messages.health import Heartbeat, LoopStats, Status
+from arcdrive.protocol.messages.law import BasisSpec, LawExtensions
 from arcdrive.protocol.messages.streams import (
     PAPER_THETA, Estimates, Telemetry, TelemetrySample, ThetaEntry,
 )
 
 Message = (
     Sinusoid | Move | MoveSequence | Hold | Stop | Enable | Disable | SelectLaw | ResetEstimates
-    | ClearFault | EmergencyStop | Telemetry | Estimates | Status | Heartbeat | DriveCommand
+    | ClearFault | EmergencyStop | LawExtensions | Telemetry | Estimates | Status | Heartbeat | DriveCommand
     | DriveFeedback | Event | Query | ConfigReply | ErrorReply
 )
 
 __all__ = [
-    "ClearFault", "ConfigEntry", "ConfigReply", "Disable", "DriveCommand", "DriveFeedback",
+    "BasisSpec", "ClearFault", "ConfigEntry", "ConfigReply", "Disable", "DriveCommand", "DriveFeedback",
     "EmergencyStop", "Enable", "ErrorReply", "Estimates", "Event", "Heartbeat", "Hold",
-    "LoopStats", "Message", "Move", "MoveSequence", "PAPER_THETA", "Query", "ResetEstimates",
+    "LawExtensions", "LoopStats", "Message", "Move", "MoveSequence", "PAPER_THETA", "Query", "ResetEstimates",
     "SelectLaw", "Sinusoid", "Status", "Stop", "Telemetry", "TelemetrySample", "ThetaEntry",
 ]

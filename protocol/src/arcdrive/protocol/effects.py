@@ -1,0 +1,95 @@
+"""Effect kinds: one table for the analyzer's families, the twin's undeclared effects and the
+law extensions a daemon accepts (``LawExtensions``).
+
+A kind names a physical effect; a ``Term`` is one regressor column it may add to an adaptive
+law, evaluated on the desired trajectory (t, y_d, ẏ_d) as eq. (20) is. A ``BasisSpec`` adds
+the force θ_k φ_k(t, y_d, ẏ_d) to the law's model compensation u_a, so θ_k has the sign and
+unit of the input (a force that opposes motion has a positive θ_k, as the analyzer fits it).
+
+| kind | id | terms (φ_k) | parameter of the terms | repeatable |
+|---|---|---|---|---|
+| position_periodic | 1 | SIN, COS of 2π y / P | P, period_m (m) | yes |
+| time_periodic | 2 | SIN, COS of 2π f t (t: loop time) | f, frequency_hz (Hz) | yes |
+| position_spring | 3 | POSITION: y | none (0) | no |
+| friction_asymmetry | 4 | ABS_VELOCITY: abs(ẏ); ABS_COULOMB: abs(S_f(ẏ)) | ABS_COULOMB: slope of S_f (s/m) | no |
+| stribeck | 5 | STRIBECK: S_f(ẏ) exp(-(ẏ/v_s)²) | v_s, velocity_scale_mps (m/s) | no |
+| input_delay | 6 | none: not a column of the law | – | no |
+| parameter_drift | 7 | none: θ_1 / d_n already adapt a step | – | yes |
+
+S_f in STRIBECK is the law's (2/π) atan(1000 ẏ) (Sec. 5.3).
+"""
+from dataclasses import dataclass
+from enum import IntEnum
+
+from arcdrive.protocol.errors import ConfigError
+
+
+class EffectKind(IntEnum):
+    POSITION_PERIODIC = 1
+    TIME_PERIODIC = 2
+    POSITION_SPRING = 3
+    FRICTION_ASYMMETRY = 4
+    STRIBECK = 5
+    INPUT_DELAY = 6
+    PARAMETER_DRIFT = 7
+
+
+class Term(IntEnum):
+    """One regressor column φ_k(t, y, ẏ) of a law extension."""
+
+    SIN = 1  # sin(2π y / P) or sin(2π f t)
+    COS = 2  # cos(2π y / P) or cos(2π f t)
+    POSITION = 3  # y
+    ABS_VELOCITY = 4  # |ẏ|
+    ABS_COULOMB = 5  # |S_f(ẏ)|, S_f = (2/π) atan(slope ẏ)
+    STRIBECK = 6  # S_f(ẏ) exp(-(ẏ/v_s)²)
+
+
+@dataclass(frozen=True, slots=True)
+class KindInfo:
+    name: str  # the analyzer's and the twin's name of the kind
+    terms: tuple[Term, ...]  # the columns it may add to a law; () = none
+    parameter: str  # what BasisSpec.parameter holds for its periodic/shape terms ("" = none)
+    parameter_unit: str
+    theta_unit: str  # unit of θ_k (the input is in volts)
+    repeatable: bool  # may appear more than once in one model
+
+
+KINDS: dict[EffectKind, KindInfo] = {
+    EffectKind.POSITION_PERIODIC: KindInfo("position_periodic", (Term.SIN, Term.COS),
+                                           "period_m", "m", "V", True),
+    EffectKind.TIME_PERIODIC: KindInfo("time_periodic", (Term.SIN, Term.COS),
+                                       "frequency_hz", "Hz", "V", True),
+    EffectKind.POSITION_SPRING: KindInfo("position_spring", (Term.POSITION,), "", "", "V/m", False),
+    EffectKind.FRICTION_ASYMMETRY: KindInfo("friction_asymmetry",
+                                            (Term.ABS_VELOCITY, Term.ABS_COULOMB),
+                                            "coulomb_slope_s_per_m", "s/m", "V", False),
+    EffectKind.STRIBECK: KindInfo("stribeck", (Term.STRIBECK,), "velocity_scale_mps", "m/s",
+                                  "V", False),
+    EffectKind.INPUT_DELAY: KindInfo("input_delay", (), "delay_s", "s", "", False),
+    EffectKind.PARAMETER_DRIFT: KindInfo("parameter_drift", (), "time_s", "s", "", True),
+}
+# terms whose column needs no parameter (BasisSpec.parameter must be 0)
+PARAMETERLESS = frozenset({Term.POSITION, Term.ABS_VELOCITY})
+THETA_UNIT = {Term.POSITION: "V/m", Term.ABS_VELOCITY: "V*s/m"}  # others: the kind's
+
+
+def kind_named(name: str) -> EffectKind:
+    """The kind called ``name`` (``position_periodic`` …); ConfigError naming the accepted ones."""
+    for kind, info in KINDS.items():
+        if info.name == name:
+            return kind
+    raise ConfigError(f"effect kind {name!r} is not known; accepted: "
+                      + ", ".join(i.name for i in KINDS.values()))
+
+
+def theta_unit(kind: EffectKind, term: Term) -> str:
+    return THETA_UNIT.get(term, KINDS[kind].theta_unit)
+
+
+def term_named(name: str) -> Term:
+    try:
+        return Term[name.upper()]
+    except KeyError:
+        raise ConfigError(f"term {name!r} is not known; accepted: "
+                          + ", ".join(t.name.lower() for t in Term)) from None
