@@ -18,7 +18,9 @@ def test_effect_found_added_and_tracking_improves(spec, kind, key, value):
     found = [e for e in result["effects"] if e["kind"] == kind]
     assert found, f"the analyzer did not name {kind}: {result['effects']}"
     assert found[0]["params"][key] == pytest.approx(value, rel=0.03)
-    assert any(a["name"].startswith(f"{kind}_") for a in result["added"])
+    assert {a["kind"] for a in result["added"]} >= {kind}
+    assert {a["term"] for a in result["added"] if a["kind"] == kind} == {"sin", "cos"}
+    assert [a["parameter"] for a in result["added"] if a["kind"] == kind][0] == pytest.approx(value, rel=0.03)
     before, after = result["before"], result["after"]
     assert after["L2e_um"] <= 0.8 * before["L2e_um"]          # the margin we state: at least 20 % less
     assert after["e_M_um"] < before["e_M_um"]

@@ -70,3 +70,15 @@ def test_cli_effect_spec():
         parse_effect_spec("time_periodic:frequency_hz=fast")
     with pytest.raises(ConfigError, match="not key=value"):
         parse_effect_spec("time_periodic:frequency_hz")
+
+
+def test_every_twin_effect_maps_onto_the_analyzers_kinds():
+    from arcdrive.clients.ident import FAMILIES
+    from arcdrive.protocol.effects import KINDS
+    from arcdrive.twin.config import EFFECT_KINDS, KIND_OF
+
+    assert set(KIND_OF) == set(EFFECT_KINDS)
+    for name, kind in KIND_OF.items():
+        if kind is not None:
+            assert KINDS[kind].name in FAMILIES, name
+    assert KIND_OF["cable_spring"] is KIND_OF["position_spring"]

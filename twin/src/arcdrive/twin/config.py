@@ -35,6 +35,7 @@ import dataclasses
 from pathlib import Path
 from typing import Any
 
+from arcdrive.protocol.effects import EffectKind
 from arcdrive.protocol.errors import ConfigError
 from arcdrive.protocol.tomlfile import read_toml
 from arcdrive.twin.effects import (
@@ -50,6 +51,18 @@ EFFECT_KINDS: dict[str, type] = {
     "payload_step": PayloadStep,
     "disturbance": Disturbance,
 }
+# each twin effect as the kind the analyzer reports and a law extension takes
+# (arcdrive.protocol.effects.KINDS); None: declared in eq. (4), not an undeclared effect
+KIND_OF: dict[str, EffectKind | None] = {
+    "cable_spring": EffectKind.POSITION_SPRING,
+    "position_spring": EffectKind.POSITION_SPRING,
+    "position_periodic": EffectKind.POSITION_PERIODIC,
+    "time_periodic": EffectKind.TIME_PERIODIC,
+    "friction_asymmetry": EffectKind.FRICTION_ASYMMETRY,
+    "payload_step": EffectKind.PARAMETER_DRIFT,
+    "disturbance": None,
+}
+assert set(KIND_OF) == set(EFFECT_KINDS)
 _SECTIONS = {"stage", "friction", "ripple", "options", "effects"}
 
 

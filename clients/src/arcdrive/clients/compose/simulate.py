@@ -56,12 +56,12 @@ def run_closed_loop(controller: Controller, stage: Stage, trajectory: Trajectory
         if adaptive:
             thetas[k] = controller.theta
         y = stage.step(cmd.u_V)
-    law = controller.law
+    params = controller.parameters()
     return Run(
         t_s=cols[:, 0], y_d_m=cols[:, 1], v_d_mps=cols[:, 2], a_d_mps2=cols[:, 3], y_m=cols[:, 4],
         u_V=cols[:, 5], e_m=cols[:, 6], p_mps=cols[:, 7], at_rest=cols[:, 8].astype(bool),
         theta=thetas,
-        theta_names=getattr(law, "names", None) if adaptive else None,
-        theta_min=law.config.all_min if adaptive else None,
-        theta_max=law.config.all_max if adaptive else None,
+        theta_names=[(p.name, p.unit) for p in params] if adaptive else None,
+        theta_min=tuple(p.min for p in params) if adaptive else None,
+        theta_max=tuple(p.max for p in params) if adaptive else None,
     )

@@ -6,16 +6,16 @@ only when asked for. See README.md beside this file for the model-file format an
     rec = load("run.csv", parse_columns("time=t,position=x,input=u"))
     result = analyze(rec, load_model("emps"))
     result.to_dict()          # base, effects, final, holdout
-    effect_basis(result)      # accepted effects as controller basis functions
+    law_extensions(result)    # accepted effects as law extensions (BasisSpec) for a daemon
 """
 from .analysis import AnalysisResult, Effect, analyze, evaluate, evaluate_base
-from .basis import Basis, effect_basis
+from .basis import LawBasis, law_extensions
 from .catalogue import FAMILIES
 from .model import KINDS, ModelSpec, bundled_models, load_model, parse_model
 from .recording import Recording, from_arrays, load, load_csv, parse_columns
 
 __all__ = [
-    "AnalysisResult", "Basis", "Effect", "FAMILIES", "KINDS", "ModelSpec", "Recording", "analyze",
-    "bundled_models", "effect_basis", "evaluate", "evaluate_base", "from_arrays", "load", "load_csv", "load_model",
+    "AnalysisResult", "Effect", "LawBasis", "FAMILIES", "KINDS", "ModelSpec", "Recording", "analyze",
+    "bundled_models", "law_extensions", "evaluate", "evaluate_base", "from_arrays", "load", "load_csv", "load_model",
     "parse_columns", "parse_model",
 ]

@@ -95,8 +95,12 @@ class AnalysisResult:
         return (position_spectrum(self.prep.y, fit.residual), time_spectrum(fit.residual, self.prep.fs_decimated_hz))
 
     def to_dict(self) -> dict[str, Any]:
-        """The ``--json`` document."""
+        """The ``--json`` document; ``law_extensions`` is what ``arcdrive augment`` sends."""
+        from arcdrive.protocol.extensions_toml import to_dicts
+
+        from .basis import law_extensions
         pos, tim = self.spectra("base")
+        law = law_extensions(self)
         return {
             "model": self.spec.name,
             "data": {"samples": int(self.prep.t_full.size), "sample_rate_hz": self.prep.fs_hz,
@@ -119,6 +123,8 @@ class AnalysisResult:
                 "position": [{"period_m": 1.0 / f, "amplitude": a} for f, a in pos.peaks(5, f_lo=1e-9)],
                 "time": [{"frequency_hz": f, "amplitude": a} for f, a in tim.peaks(5, f_lo=1e-9)],
             },
+            "law_extensions": to_dicts(law.specs),
+            "not_law_columns": list(law.skipped),
             "rejected_last_round": [{"kind": r.kind, "value": r.value, "reason": r.reason} for r in self.rejected],
         }
 

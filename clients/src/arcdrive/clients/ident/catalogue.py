@@ -13,13 +13,18 @@
 Each family is an object with ``kind``, ``search(prep, spec, state) -> Candidate | None`` (its
 best candidate against the current model), ``describe(candidate, coef, theta) -> params``, and
 ``columns_on(prep, spec, candidate, names) -> (columns, target or None)``, the candidate's exact
-columns on any prepared record (the same record, or a validation run).
+columns on any prepared record (the same record, or a validation run), and
+``basis(candidate, coef, prep, spec) -> BasisSpecs``, the accepted effect as law extensions
+(() where the law cannot take it). Whether a kind may repeat is ``protocol.effects.KINDS``.
 """
 from __future__ import annotations
 
 from typing import Any, Protocol
 
 import numpy as np
+
+from arcdrive.protocol.effects import KINDS
+from arcdrive.protocol.messages import BasisSpec
 
 from .candidate import Candidate, State
 from .dynamics import InputDelay, ParameterDrift, PositionSpring
@@ -39,11 +44,16 @@ class Family(Protocol):
     def columns_on(self, prep: Prepared, spec: ModelSpec, cand: Candidate,
                    names: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray | None]: ...
 
+    def basis(self, cand: Candidate, coef: dict[str, float], prep: Prepared,
+              spec: ModelSpec) -> tuple[BasisSpec, ...]: ...
+
 
 FAMILIES: dict[str, Family] = {
     f.kind: f
     for f in (PositionPeriodic(), TimePeriodic(), PositionSpring(), FrictionAsymmetry(), Stribeck(),
               InputDelay(), ParameterDrift())
 }
-# families that can only be added once (a second copy is collinear with the first)
-ONCE = frozenset({"position_spring", "friction_asymmetry", "input_delay", "stribeck"})
+# families that can only be added once (a second copy is collinear with the first): one fact
+# of the kind table the protocol, the twin and the law share
+ONCE = frozenset(info.name for info in KINDS.values() if not info.repeatable)
+assert set(FAMILIES) == {info.name for info in KINDS.values()}, "one family per effect kind"

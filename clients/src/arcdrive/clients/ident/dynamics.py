@@ -17,6 +17,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .lawterms import Term, law_column
 from .candidate import Candidate, State, filtered, no_columns, scan_refine, scored
 from .model import ModelSpec
 from .preprocess import Prepared
@@ -55,6 +56,11 @@ class PositionSpring:
         d = theta.get("offset", coef.get("preload", 0.0))
         return {"stiffness_per_m": k, "centre_m": -d / k if k else float("nan")}
 
+    def basis(self, cand: Candidate, coef: dict[str, float], prep: Prepared, spec: ModelSpec):
+        """y, in ±3 × the fitted stiffness (the preload stays with the offset, d_n)."""
+        return (law_column(self.kind, Term.POSITION, 0.0, coef["stiffness"], coef["stiffness"],
+                           prep.y),)
+
 
 @dataclass(frozen=True, slots=True)
 class InputDelay:
@@ -84,6 +90,10 @@ class InputDelay:
 
     def describe(self, cand: Candidate, coef: dict[str, float], theta: dict[str, float]) -> dict[str, float]:
         return {"delay_s": cand.value}
+
+    def basis(self, cand: Candidate, coef: dict[str, float], prep: Prepared, spec: ModelSpec):
+        """None: a delay is not a regressor column (the law would need u(t + δ))."""
+        return ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -121,3 +131,7 @@ class ParameterDrift:
         before = theta.get(cand.variant, 0.0)
         return {"time_s": cand.value, "parameter": cand.variant, "before": before,
                 "after": before + coef["step"], "change": coef["step"]}
+
+    def basis(self, cand: Candidate, coef: dict[str, float], prep: Prepared, spec: ModelSpec):
+        """None: the law already adapts the mass (θ_1) and the offset (d_n) it would step."""
+        return ()

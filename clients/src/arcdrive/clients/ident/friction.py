@@ -1,11 +1,13 @@
 """Effect families of friction the base model lacks: direction-dependent terms and Stribeck.
 
-friction_asymmetry: F_v and F_c that differ by direction of motion. With an offset in the
-model, ``F_c+ [v>0] - F_c- [v<0]`` is ``(F_c+ + F_c-)/2 sgn(v)`` plus a constant, so a Coulomb
-asymmetry is already carried by the offset; what the base model cannot carry is the viscous
-asymmetry, the column |v| (``B v + δB |v|`` is ``(B ± δB) v`` for ±v). Without an offset the
-column |S_f(v)| is added too. The reported per-direction Coulomb values attribute the offset
-to friction (``F_c± = F_c ± d``); say so when you quote them.
+friction_asymmetry: F_v and F_c that differ by direction of motion: the columns |v|
+(``B v + δB |v|`` is ``(B ± δB) v`` for ±v) and |S_f(v)| (``F_c S_f + δF_c |S_f|`` is
+``(F_c ± δF_c)`` in magnitude for ±v). With the smooth Coulomb shape |S_f(v)| is not constant
+(it falls to 0 at rest and through every reversal), so it is not the offset and is always
+added. With ``coulomb = "sign"`` and an offset, ``F_c+ [v>0] - F_c- [v<0]`` is
+``(F_c+ + F_c-)/2 sgn(v)`` plus a constant: the asymmetry is then carried by the offset and
+|sgn(v)| is left out; the reported per-direction Coulomb values attribute the offset to
+friction (``F_c± = F_c ± d``); say so when you quote them.
 
 stribeck: friction in excess of Coulomb at low speed, ``F_s' S_f(v) exp(-(v/v_s)²)``, with
 the velocity scale v_s found by a log scan and a bounded minimizer.
@@ -17,6 +19,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .candidate import Candidate, State, scan_refine, scored
+from .lawterms import Term, law_column
 from .model import ModelSpec
 from .preprocess import Prepared
 from .regress import coulomb_shape, unit_of
@@ -32,7 +35,7 @@ class FrictionAsymmetry:
 
     def search(self, prep: Prepared, spec: ModelSpec, state: State) -> Candidate | None:
         names, units = ["abs_v"], [unit_of(spec, "m/s")]
-        if "offset" not in state.design.names and spec.coulomb != "none":
+        if spec.coulomb == "smooth" or ("offset" not in state.design.names and spec.coulomb != "none"):
             names.append("abs_coulomb")
             units.append(unit_of(spec, ""))
         cand = Candidate(self.kind, float("nan"), tuple(names), tuple(units), np.zeros((prep.n, 0)), 1)
@@ -51,9 +54,20 @@ class FrictionAsymmetry:
         if "viscous" in theta:
             out |= {"viscous_positive": theta["viscous"] + dv, "viscous_negative": theta["viscous"] - dv}
         if "coulomb" in theta:
-            dc = theta.get("offset", coef.get("abs_coulomb", 0.0))
-            out |= {"coulomb_positive": theta["coulomb"] + dc, "coulomb_negative": theta["coulomb"] - dc}
+            dc = coef["abs_coulomb"] if "abs_coulomb" in coef else theta.get("offset", 0.0)
+            out |= {"coulomb_asymmetry": dc, "coulomb_positive": theta["coulomb"] + dc,
+                    "coulomb_negative": theta["coulomb"] - dc}
         return out
+
+    def basis(self, cand: Candidate, coef: dict[str, float], prep: Prepared, spec: ModelSpec):
+        """|v| and, with the smooth shape, |S_f(v)|, each in ±3 × its fitted weight."""
+        out = [law_column(self.kind, Term.ABS_VELOCITY, 0.0, coef["abs_v"], coef["abs_v"],
+                          np.abs(prep.v))]
+        if "abs_coulomb" in coef and spec.coulomb == "smooth":
+            out.append(law_column(self.kind, Term.ABS_COULOMB, spec.coulomb_slope_s_per_m,
+                                  coef["abs_coulomb"], coef["abs_coulomb"],
+                                  np.abs(coulomb_shape(spec, prep.v))))
+        return tuple(out)
 
 
 @dataclass(frozen=True, slots=True)
@@ -87,6 +101,13 @@ class Stribeck:
             return replace(cand, columns=cols)
 
         return scan_refine(build, state, grid, log=True)
+
+    def basis(self, cand: Candidate, coef: dict[str, float], prep: Prepared, spec: ModelSpec):
+        """S_f(v) exp(-(v/v_s)²) with the law's S_f: only when the model's shape is that one."""
+        if spec.coulomb != "smooth" or spec.coulomb_slope_s_per_m != 1000.0:
+            return ()
+        col = coulomb_shape(spec, prep.v) * np.exp(-np.square(prep.v / cand.value))
+        return (law_column(self.kind, Term.STRIBECK, cand.value, coef["excess"], coef["excess"], col),)
 
     def describe(self, cand: Candidate, coef: dict[str, float], theta: dict[str, float]) -> dict[str, float]:
         out = {"velocity_scale_mps": cand.value, "excess": coef["excess"]}

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .candidate import Candidate, State, filtered, scan_refine
+from .lawterms import Term, law_column
 from .model import ModelSpec
 from .preprocess import Prepared
 from .regress import unit_of
@@ -58,6 +59,10 @@ class PositionPeriodic:
     def columns_on(self, prep: Prepared, spec: ModelSpec, cand: Candidate, names: tuple[str, ...]):
         return _sin_cos_filtered(prep, prep.y_raw / cand.value), None
 
+    def basis(self, cand: Candidate, coef: dict[str, float], prep: Prepared, spec: ModelSpec):
+        """sin, cos of 2π y / P, each in ±3 × the amplitude."""
+        return _pair(self.kind, cand.value, coef, 2.0 * np.pi * prep.y / cand.value)
+
     def describe(self, cand: Candidate, coef: dict[str, float], theta: dict[str, float]) -> dict[str, float]:
         s, c = coef["sin"], coef["cos"]
         return {"period_m": cand.value, "amplitude": float(np.hypot(s, c)), "phase_rad": float(np.arctan2(c, s)),
@@ -94,10 +99,20 @@ class TimePeriodic:
     def columns_on(self, prep: Prepared, spec: ModelSpec, cand: Candidate, names: tuple[str, ...]):
         return _sin_cos_filtered(prep, cand.value * prep.t_full), None
 
+    def basis(self, cand: Candidate, coef: dict[str, float], prep: Prepared, spec: ModelSpec):
+        """sin, cos of 2π f t (t the recording's loop time, which the law uses too)."""
+        return _pair(self.kind, cand.value, coef, 2.0 * np.pi * cand.value * prep.t)
+
     def describe(self, cand: Candidate, coef: dict[str, float], theta: dict[str, float]) -> dict[str, float]:
         s, c = coef["sin"], coef["cos"]
         return {"frequency_hz": cand.value, "amplitude": float(np.hypot(s, c)), "phase_rad": float(np.arctan2(c, s)),
                 "sin": s, "cos": c}
+
+
+def _pair(kind: str, parameter: float, coef: dict[str, float], phase: np.ndarray):
+    amplitude = float(np.hypot(coef["sin"], coef["cos"]))
+    return (law_column(kind, Term.SIN, parameter, coef["sin"], amplitude, np.sin(phase)),
+            law_column(kind, Term.COS, parameter, coef["cos"], amplitude, np.cos(phase)))
 
 
 def _best_near_peaks(build, state: State, freq: np.ndarray, amp: np.ndarray, f_lo: float, f_hi: float,

@@ -29,11 +29,21 @@ except at least one axis; units in the names):
     queue_size = 1024            # publisher queue; a full queue drops and counts
 
     [axes.x]                     # one table per axis; the name is the key's <axis>
-    law = "DCARC1"               # DCARC1 | DCARC2 | PID
+    law = "DCARC1"               # DCARC1 | DCARC2 | PID; or, with gains, the table below
     record_path = "x.arrow"      # optional: a recording series, a new file per start:
                                  # x-<UTC start>-<segment>.arrow (Arrow IPC) or .csv
     record_rotate_mb = 256.0     # a new segment once the current file is this big
     record_keep = 20             # files of the series kept; the oldest are deleted
+    [axes.x.law]                 # instead of law = "...": the law, its gains, its extensions
+    name = "DCARC1"
+    extensions_file = "/var/lib/arcdrive/x.extensions.toml"  # default: <axis>.extensions.toml
+                                 # beside this file; what `arcdrive augment` sent, kept across
+                                 # restarts (protocol/extensions_toml.py)
+    k1_per_s = 400.0             # any field of the law's config: DcarcConfig (k1_per_s, theta0,
+    gamma = [25, 10, 10, 500, 500, 500, 500, 100, 100, 1200]  # theta_min, theta_max, gamma,
+    [axes.x.law.robust]          # pitch_m, harmonics, [robust]) or PidConfig (k_p_V_per_m,
+    k_p1 = 20.0                  # k_i_V_per_m_s, k_d_V_per_mps, mass_ff, viscous_ff, coulomb_ff);
+                                 # they apply to this law (SelectLaw to another uses its defaults)
     [axes.x.drive]
     backend = "zenoh"            # inprocess | zenoh | can
     interface = "virtual"        # can: python-can interface (socketcan, virtual, udp_multicast)

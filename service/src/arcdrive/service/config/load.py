@@ -16,14 +16,16 @@ from arcdrive.service.drive import BACKENDS
 from arcdrive.service.streaming.recording_files import check_format
 from arcdrive.service.drive.faults import FaultPlan
 from arcdrive.protocol.tomlfile import read_toml
-from arcdrive.service.law import LAW_NAMES
+from arcdrive.service.law import LAW_NAMES, make_law
 
 
 
 def load_config(source: str | Path | dict[str, Any]) -> DaemonConfig:
     data = read_toml(source, "config file")
     top = Table(data, "")
-    cfg = DaemonConfig(axes=_axes(top.table("axes")), loop=_loop(top.table("loop")),
+    # law extensions persist beside a config file unless [axes.<n>.law] names a file
+    home = None if isinstance(source, dict) else Path(source).resolve().parent
+    cfg = DaemonConfig(axes=_axes(top.table("axes"), home), loop=_loop(top.table("loop")),
                        zenoh=_zenoh(top.table("zenoh")), stream=_stream(top.table("stream")))
     top.done()
     _check_buses(cfg)
@@ -81,7 +83,7 @@ def _stream(t: Table) -> StreamConfig:
     return c
 
 
-def _axes(t: Table) -> tuple[AxisConfig, ...]:
+def _axes(t: Table, home: Path | None) -> tuple[AxisConfig, ...]:
     if not t.data:
         raise ConfigError("axes is missing or empty; at least one [axes.<name>] table is required")
     axes = []
@@ -90,19 +92,20 @@ def _axes(t: Table) -> tuple[AxisConfig, ...]:
             keys.check_axis(name)
         except ConfigError as err:
             raise ConfigError(f"axes.{name}: {err}") from None
-        axes.append(_axis(name, t.table(name)))
+        axes.append(_axis(name, t.table(name), home))
     t.done()
     return tuple(axes)
 
 
-def _axis(name: str, t: Table) -> AxisConfig:
+def _axis(name: str, t: Table, home: Path | None) -> AxisConfig:
+    law, gains, extensions_file = _law(t, home, name)
     record = t.optional_text("record_path")
     if record is not None:
         try:
             check_format(record)
         except ConfigError as err:
             raise ConfigError(f"axes.{name}.{err}") from None
-    a = AxisConfig(name=name, law=t.choice("law", LAW_NAMES, "DCARC1"),
+    a = AxisConfig(name=name, law=law, law_gains=gains, extensions_file=extensions_file,
                    record_path=record,
                    record_rotate_mb=t.real("record_rotate_mb", 256.0, lo=1.0, hi=1e6),
                    record_keep=t.integer("record_keep", 20, lo=1, hi=100000),
@@ -110,6 +113,22 @@ def _axis(name: str, t: Table) -> AxisConfig:
                    motion=_motion(t.table("motion")))
     t.done()
     return a
+
+
+def _law(axis: Table, home: Path | None, name: str) -> tuple[str, dict[str, Any], str | None]:
+    """``law = "DCARC1"``, or an ``[axes.<n>.law]`` table: ``name``, ``extensions_file`` and the
+    law's gains (``arcdrive.service.law.gain_keys``), checked by building the law once."""
+    default_file = str(home / f"{name}.extensions.toml") if home is not None else None
+    if not isinstance(axis.data.get("law"), dict):
+        return axis.choice("law", LAW_NAMES, "DCARC1"), {}, default_file
+    t = axis.table("law")
+    law = t.choice("name", LAW_NAMES, "DCARC1")
+    extensions_file = t.optional_text("extensions_file") or default_file
+    gains = {k: v for k, v in t.data.items() if k not in ("name", "extensions_file")}
+    make_law(law, gains, where=t.where)           # every gain checked (name, type, range) now
+    t._read.update(gains)
+    t.done()
+    return law, gains, extensions_file
 
 
 def _drive(t: Table) -> DriveConfig:

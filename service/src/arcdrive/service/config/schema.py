@@ -5,8 +5,10 @@ The file format and every key are documented in ``arcdrive.service.config`` (and
 """
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from enum import Enum
+from typing import Any
 
 from arcdrive.service.drive.faults import FaultPlan
 
@@ -83,6 +85,8 @@ class MotionConfig:
 class AxisConfig:
     name: str
     law: str = "DCARC1"
+    law_gains: Mapping[str, Any] = field(default_factory=dict)  # [axes.<n>.law]: that law's gains
+    extensions_file: str | None = None    # law extensions persist here (None: nowhere)
     record_path: str | None = None        # a recording series: a new .arrow/.csv file per start
     record_rotate_mb: float = 256.0       # a new segment file once the current one is this big
     record_keep: int = 20                 # files of the series kept; the oldest are deleted

@@ -16,8 +16,10 @@ import threading
 from typing import Any
 
 from arcdrive.protocol.enums import QueryTopic
+from arcdrive.protocol.messages import LawExtensions
 from arcdrive.protocol.errors import TransportError
 from arcdrive.service.config import DaemonConfig
+from arcdrive.service.daemon.extensions import ExtensionStore
 from arcdrive.service.daemon.intake import Intake
 from arcdrive.service.daemon.query import QueryServer
 from arcdrive.service.daemon.session import open_session
@@ -50,6 +52,7 @@ class Daemon:
         self.error: BaseException | None = None
         self.session = None
         self.slots: dict[str, AxisSlot] = {}
+        self.stores: dict[str, ExtensionStore] = {}
         self._opened: list = []
 
     # ---- lifecycle ---------------------------------------------------------------------------
@@ -69,10 +72,12 @@ class Daemon:
         log.info("config loaded", extra={"config": loggable_config(cfg)})
         self.session = open_session(cfg.zenoh)
         for a in cfg.axes:
+            store = self.stores[a.name] = ExtensionStore(a.name, a.extensions_file)
+            core = AxisCore(a, cfg.loop.period_s, store.load(), store.save)
             link = self._links_in.get(a.name) or open_drive(a, session=self.session,
                                                             plant=self._plants.get(a.name))
             self._opened.append(link)
-            self.slots[a.name] = AxisSlot(AxisCore(a, cfg.loop.period_s), link)
+            self.slots[a.name] = AxisSlot(core, link)
         self.outbox = Outbox(cfg.stream.queue_size)
         sinks: list[Sink] = [ZenohSink(self.session)] + self._extra_sinks
         self.recorders = [Recorder(a.name, a.record_path, cfg.stream.telemetry_batch,
@@ -116,6 +121,8 @@ class Daemon:
             if self._thread.is_alive():
                 log.error("loop thread did not stop within %.1f s; disabling drives directly", timeout_s)
         self._close()
+        for store in self.stores.values():
+            store.flush()
         if self.report is not None:
             r = self.report
             log.info("daemon stopped", extra={"cycles": r.cycles, "rate_hz": round(r.rate_hz, 1),
@@ -179,6 +186,8 @@ class Daemon:
             return self.loop.status(core)
         if topic is QueryTopic.ESTIMATES:
             return core.estimates(self.loop.n * self.cfg.loop.period_s)
+        if topic is QueryTopic.EXTENSIONS:
+            return LawExtensions(core.extensions)
         return None
 
 

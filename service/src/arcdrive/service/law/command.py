@@ -10,3 +10,13 @@ class Command(NamedTuple):
     p_mps: float        # p = e' + k1 e (eq. 12); for PID the measured e'
     u_a_V: float        # model compensation (DCARC u_a of eq. 20; PID feedforward)
     u_s_V: float        # feedback part (DCARC u_s of eq. 38; PID's PID terms)
+
+
+class Parameter(NamedTuple):
+    """One parameter a law exposes (``law.parameters(state)``): θ̂_i and its projection bounds."""
+
+    name: str
+    unit: str
+    value: float
+    min: float
+    max: float

@@ -14,10 +14,11 @@ from dataclasses import dataclass, field, replace
 from typing import NamedTuple
 
 from arcdrive.protocol.errors import ConfigError
-from arcdrive.service.law.command import Command
+from arcdrive.protocol.messages import BasisSpec
+from arcdrive.service.law import extensions as ext
+from arcdrive.service.law.command import Command, Parameter
 from arcdrive.service.law.projection import project
-from arcdrive.service.law.regressor import (
-    PAPER_HARMONICS, PAPER_PITCH_M, ExtraBasis, parameter_names, phi_d)
+from arcdrive.service.law.regressor import PAPER_HARMONICS, PAPER_PITCH_M, parameter_names, phi_d
 from arcdrive.service.law.robust import RobustGains, h_bound, ks_prime, norm
 from arcdrive.service.trajectory.base import TrajectorySample
 
@@ -40,7 +41,7 @@ class DcarcConfig:
     sample_period_s: float = 0.4e-3                        # Delta T
     pitch_m: float = PAPER_PITCH_M
     harmonics: tuple[int, ...] = PAPER_HARMONICS
-    extras: tuple[ExtraBasis, ...] = ()
+    extensions: tuple[BasisSpec, ...] = ()                 # law extensions (extensions.py)
 
     def __post_init__(self) -> None:
         n = 4 + 2 * len(self.harmonics)
@@ -61,19 +62,19 @@ class DcarcConfig:
 
     @property
     def all_min(self) -> tuple[float, ...]:
-        return self.theta_min + tuple(e.theta_min for e in self.extras)
+        return self.theta_min + tuple(e.theta_min for e in self.extensions)
 
     @property
     def all_max(self) -> tuple[float, ...]:
-        return self.theta_max + tuple(e.theta_max for e in self.extras)
+        return self.theta_max + tuple(e.theta_max for e in self.extensions)
 
     @property
     def all_theta0(self) -> tuple[float, ...]:
-        return self.theta0 + tuple(e.theta0 for e in self.extras)
+        return self.theta0 + tuple(e.theta0 for e in self.extensions)
 
     @property
     def all_gamma(self) -> tuple[float, ...]:
-        return self.gamma + tuple(e.rate for e in self.extras)
+        return self.gamma + tuple(e.rate for e in self.extensions)
 
     @classmethod
     def dcarc1(cls, **changes) -> "DcarcConfig":
@@ -85,8 +86,8 @@ class DcarcConfig:
         """DCARC2: the same law with Gamma = 0 on the ripple weights (Sec. 5.3)."""
         return cls(gamma=GAMMA_DCARC2, **changes)
 
-    def with_extras(self, extras: tuple[ExtraBasis, ...]) -> "DcarcConfig":
-        return replace(self, extras=tuple(extras))
+    def with_extensions(self, extensions: tuple[BasisSpec, ...]) -> "DcarcConfig":
+        return replace(self, extensions=tuple(extensions))
 
 
 class DcarcState(NamedTuple):
@@ -99,17 +100,35 @@ class DcarcState(NamedTuple):
 class Dcarc:
     """The DCARC law: ``step(state, y_m, ref) -> (state, Command)``, no I/O, no clock."""
 
+    supports_extensions = True
+
     def __init__(self, config: DcarcConfig | None = None) -> None:
         self.config = cfg = config or DcarcConfig()
         self._lo, self._hi = list(cfg.all_min), list(cfg.all_max)
         self._gamma = list(cfg.all_gamma)
         # ||theta_M|| of eq. (25): the size of the parameter box
         self._theta_range_norm = norm([h - l for l, h in zip(self._lo, self._hi)])
-        self.names = parameter_names(cfg.harmonics, cfg.extras)
+        self.names = parameter_names(cfg.harmonics) + ext.names(cfg.extensions)
 
     def phi(self, ref: TrajectorySample) -> list[float]:
         c = self.config
-        return phi_d(ref.t_s, ref.y_m, ref.v_mps, ref.a_mps2, c.pitch_m, c.harmonics, c.extras)
+        phi = phi_d(ref.t_s, ref.y_m, ref.v_mps, ref.a_mps2, c.pitch_m, c.harmonics)
+        phi.extend(-ext.phi_k(s, ref.t_s, ref.y_m, ref.v_mps) for s in c.extensions)
+        return phi
+
+    def parameters(self, state: DcarcState) -> tuple[Parameter, ...]:
+        """θ̂ with names, units and projection bounds, in order (eq. 5, then the extensions)."""
+        return tuple(Parameter(n, u, v, lo, hi) for (n, u), v, lo, hi
+                     in zip(self.names, state.theta, self._lo, self._hi))
+
+    def extended(self, extensions: tuple[BasisSpec, ...],
+                 state: DcarcState) -> tuple["Dcarc", DcarcState]:
+        """This law with ``extensions`` instead of its own, and ``state`` carried over: the
+        paper's θ̂ as adapted so far, each extension's θ̂_k from its theta0."""
+        law = Dcarc(self.config.with_extensions(extensions))
+        n = len(self.config.theta0)
+        theta = tuple(state.theta[:n]) + tuple(e.theta0 for e in extensions)
+        return law, state._replace(theta=theta, e_prev_m=None, phi_prev=())
 
     def initial_state(self, y0_m: float) -> DcarcState:
         return DcarcState(tuple(self.config.all_theta0), y0_m, None, ())

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 from arcdrive.protocol.errors import ConfigError
-from arcdrive.service.law.command import Command
+from arcdrive.service.law.command import Command, Parameter
 from arcdrive.service.law.regressor import s_f
 from arcdrive.service.trajectory.base import TrajectorySample
 
@@ -49,8 +49,18 @@ class PidState(NamedTuple):
 class Pid:
     """``step(state, y_m, ref) -> (state, Command)``, no I/O, no clock."""
 
+    supports_extensions = False               # fixed feedforward: nothing adapts an extension
+
     def __init__(self, config: PidConfig | None = None) -> None:
         self.config = config or PidConfig()
+
+    def parameters(self, state: PidState) -> tuple[Parameter, ...]:
+        """Nothing adapts in the PID."""
+        return ()
+
+    def extended(self, extensions, state):
+        raise ConfigError("the PID adapts nothing, so it takes no law extensions; select DCARC1 "
+                          "or DCARC2")
 
     def initial_state(self, y0_m: float) -> PidState:
         return PidState(0.0, y0_m, None)

@@ -6,14 +6,12 @@ Desired regressor (eq. 20 with NOTES.md item 1, first entry is -y_d''):
     phi_d = [-y_d'', -y_d', -S_f(y_d'), -S_r(y_d)^T, 1]
 so that u_a = -phi_d^T theta_hat compensates M y_d'' + B y_d' + A_f S_f + A_r^T S_r - d_n.
 
-Extra basis functions (found by the analyzer) enter as further columns g(t, y_d, y_d') whose
-weight theta_x is a force on the right-hand side of eq. (7), exactly like d_n.
+Law extensions (``extensions.py``: what the analyzer found, sent as data) enter as further
+columns -phi_k(t, y_d, y_d') whose weight theta_k is a force the input supplies.
 """
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
-from dataclasses import dataclass
 
 PAPER_PITCH_M = 0.060          # P, Sec. 5.1
 PAPER_HARMONICS = (1, 3, 5)    # eq. (33)
@@ -35,36 +33,19 @@ def s_r(x_m: float, pitch_m: float = PAPER_PITCH_M, harmonics: tuple[int, ...] =
     return out
 
 
-@dataclass(frozen=True, slots=True)
-class ExtraBasis:
-    """One more adapted term: a force theta_x * g(t, y_d, y_d') on the right-hand side of eq. (7)."""
-
-    name: str
-    unit: str
-    g: Callable[[float, float, float], float]
-    theta_min: float
-    theta_max: float
-    rate: float
-    theta0: float = 0.0
-
-
 def phi_d(t_s: float, y_d: float, v_d: float, a_d: float, pitch_m: float,
-          harmonics: tuple[int, ...], extras: tuple[ExtraBasis, ...] = ()) -> list[float]:
+          harmonics: tuple[int, ...]) -> list[float]:
     """The desired regressor phi_d of eq. (20), built from the desired trajectory only."""
     phi = [-a_d, -v_d, -s_f(v_d)]
     phi.extend(-s for s in s_r(y_d, pitch_m, harmonics))
     phi.append(1.0)
-    for extra in extras:
-        phi.append(extra.g(t_s, y_d, v_d))
     return phi
 
 
-def parameter_names(harmonics: tuple[int, ...] = PAPER_HARMONICS,
-                    extras: tuple[ExtraBasis, ...] = ()) -> list[tuple[str, str]]:
-    """(name, unit) of each entry of theta, in order."""
+def parameter_names(harmonics: tuple[int, ...] = PAPER_HARMONICS) -> list[tuple[str, str]]:
+    """(name, unit) of each entry of the paper's theta, in order."""
     names = [("M", "V/(m/s^2)"), ("B", "V/(m/s)"), ("A_f", "V")]
     for k in harmonics:
         names += [(f"A_r{k}s", "V"), (f"A_r{k}c", "V")]
     names.append(("d_n", "V"))
-    names += [(e.name, e.unit) for e in extras]
     return names

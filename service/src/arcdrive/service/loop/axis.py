@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
+from collections.abc import Callable
 
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.can import cia402
@@ -30,11 +31,17 @@ MAX_LATE_CYCLES = 2        # a measurement this much older than its semantics' o
 
 
 class AxisCore:
-    def __init__(self, cfg: AxisConfig, period_s: float, *, lockstep: bool = False) -> None:
+    def __init__(self, cfg: AxisConfig, period_s: float, *, lockstep: bool = False,
+                 extensions: tuple[m.BasisSpec, ...] = (),
+                 on_extensions: Callable[[tuple[m.BasisSpec, ...]], None] | None = None) -> None:
+        """``extensions``: the law extensions to start with (persisted ones); ``on_extensions``
+        is told each set accepted from a LawExtensions command (the daemon persists it)."""
         self.cfg, self.period_s = cfg, period_s
         self.set_lockstep(lockstep)
         self.law = ControlLaw[cfg.law]
-        self.controller = Controller(make_law(cfg.law, sample_period_s=period_s))
+        self.extensions: tuple[m.BasisSpec, ...] = tuple(extensions)
+        self._on_extensions = on_extensions
+        self.controller = self._controller(self.law)
         self.stroke = Stroke(cfg.safety.stroke_min_m, cfg.safety.stroke_max_m)
         self.drive_state = DriveState.NOT_READY
         self.target = DISABLED
@@ -124,11 +131,40 @@ class AxisCore:
             if self.target is ENABLED or self.drive_state is ENABLED:
                 raise reject(Reason.NOT_ALLOWED_IN_STATE, "SelectLaw is accepted only while disabled")
             self.law = ControlLaw(msg.law)
-            self.controller = Controller(make_law(self.law.name, sample_period_s=self.period_s))
+            self.controller = self._controller(self.law)
         elif isinstance(msg, m.ResetEstimates):
             self.controller.reset(self.y_m if self.y_m is not None else 0.0)
+        elif isinstance(msg, m.LawExtensions):
+            self._extend(msg.specs, n)
         else:
             self._trajectory(msg, n)
+
+    # ---- the control-law seam ----------------------------------------------------------------
+    def _controller(self, law: ControlLaw) -> Controller:
+        """``law`` with the configured gains (when it is the configured law) and the axis's
+        extensions, if the law takes them (a PID keeps them for the next adaptive law)."""
+        gains = self.cfg.law_gains if law.name == self.cfg.law else {}
+        controller = Controller(make_law(law, gains, where=f"axes.{self.cfg.name}.law",
+                                         sample_period_s=self.period_s))
+        if self.extensions and controller.law.supports_extensions:
+            controller.extend(self.extensions)
+        return controller
+
+    def _extend(self, specs: tuple[m.BasisSpec, ...], n: int) -> None:
+        """LawExtensions: accepted while disabled or holding position, never mid-trajectory."""
+        if not self.controller.law.supports_extensions:
+            raise reject(Reason.UNSUPPORTED, f"law {self.law.name} takes no law extensions; "
+                         "select DCARC1 or DCARC2 first")
+        if self.closed and self.segment is not None and self.segment.active(n):
+            raise reject(Reason.BUSY, "a trajectory is running; law extensions are accepted "
+                         "while the axis is disabled or holding (send Hold or wait for its end)")
+        self.extensions = tuple(specs)
+        if self.closed:                       # holding: the θ̂ adapted so far carries over
+            self.controller.extend(self.extensions)
+        else:
+            self.controller = self._controller(self.law)
+        if self._on_extensions is not None:
+            self._on_extensions(self.extensions)
 
     def _not_faulted(self) -> None:
         if self.faults:
@@ -239,7 +275,10 @@ class AxisCore:
             self.ref = ref = self.segment.sample(at)
             span = max(at - self._m_law, 1)
             self._m_law = at
-            self._held = self.controller.step(self.y_m, ref, span * self.period_s if span != 1 else None)
+            # loop time at the measurement, not trajectory time: an extension periodic in t
+            # keeps its phase from one trajectory to the next
+            self._held = self.controller.step(self.y_m, ref._replace(t_s=at * self.period_s),
+                                              span * self.period_s if span != 1 else None)
         cmd = self._held
         return cmd.u_V, cmd.e_m, cmd.p_mps, self.ref.y_m, self._fresh_at is not None
 
@@ -317,10 +356,8 @@ class AxisCore:
         return self._last_sample
 
     def estimates(self, t_s: float) -> m.Estimates | None:
-        theta = self.controller.theta
-        law = self.controller.law
-        if theta is None:
+        params = self.controller.parameters()
+        if not params:
             return None
-        lo, hi = law.config.all_min, law.config.all_max
-        return m.Estimates(t_s, tuple(m.ThetaEntry(name, unit, float(v), float(a), float(b))
-                                      for (name, unit), v, a, b in zip(law.names, theta, lo, hi)))
+        return m.Estimates(t_s, tuple(m.ThetaEntry(p.name, p.unit, float(p.value), float(p.min),
+                                                   float(p.max)) for p in params))

@@ -12,7 +12,7 @@ from arcdrive.service.config import SafetyConfig
 
 TRAJECTORY_COMMANDS = (m.Sinusoid, m.Move, m.MoveSequence, m.Hold, m.Stop)
 CONTROLLER_COMMANDS = (m.Enable, m.Disable, m.SelectLaw, m.ResetEstimates, m.ClearFault,
-                       m.EmergencyStop)
+                       m.EmergencyStop, m.LawExtensions)
 
 
 def reject(reason: Reason, text: str) -> CommandRejected:
