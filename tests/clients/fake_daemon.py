@@ -30,7 +30,7 @@ from arcdrive.protocol.errors import DecodeError
 from arcdrive.protocol.messages import (
     PAPER_THETA, ClearFault, ConfigEntry, ConfigReply, Disable, EmergencyStop, Enable,
     ErrorReply, Estimates, Event, Hold, LoopStats, Move, MoveSequence, Query, ResetEstimates,
-    SelectLaw, Sinusoid, Status, Stop, Telemetry, TelemetrySample, ThetaEntry,
+    SelectLaw, Sinusoid, Status, Stop, Telemetry, TelemetrySample, ThetaEntry, LawExtensions,
 )
 from arcdrive.service.trajectory import Move as PlannedMove
 from arcdrive.service.trajectory import MoveSequence as PlannedSequence
@@ -81,6 +81,7 @@ class FakeDaemon:
         self.enabled = False
         self.faults = Fault.NONE
         self.law = ControlLaw.DCARC1
+        self.extensions = ()
         self.y_d = 0.0
         self._traj = None  # (t_start, planned) with planned.sample(t) / duration_s
         self.subscriber_seen = threading.Event()
@@ -204,6 +205,8 @@ class FakeDaemon:
             if self.enabled:
                 return Reason.NOT_ALLOWED_IN_STATE, "select a law while disabled"
             self.law = msg.law
+        elif isinstance(msg, LawExtensions):
+            self.extensions = msg.specs
         elif isinstance(msg, ResetEstimates):
             pass
         elif isinstance(msg, (Hold, Stop)):
@@ -265,6 +268,8 @@ class FakeDaemon:
                                LoopStats(PERIOD_S, 2.0e-6, 0, 0, self.cycle))
         elif topic == QueryTopic.CONFIG:
             reply = ConfigReply((ConfigEntry("stroke.max_m", STROKE_M, "m"),))
+        elif topic == QueryTopic.EXTENSIONS:
+            reply = LawExtensions(self.extensions)
         else:
             reply = Estimates(self.cycle * PERIOD_S, theta_at(self.est_seq))
         query.reply(query.key_expr, encode(reply, env.seq))

@@ -30,8 +30,8 @@ from arcdrive.protocol.errors import (
 )
 from arcdrive.protocol.header import SEQ_MAX
 from arcdrive.protocol.messages import (
-    ClearFault, ConfigReply, Disable, EmergencyStop, Enable, ErrorReply, Estimates, Event, Hold,
-    Move, MoveSequence, Query, ResetEstimates, SelectLaw, Sinusoid, Status, Stop, Telemetry,
+    BasisSpec, ClearFault, ConfigReply, Disable, EmergencyStop, Enable, ErrorReply, Estimates,
+    Event, Hold, LawExtensions, Move, MoveSequence, Query, ResetEstimates, SelectLaw, Sinusoid, Status, Stop, Telemetry,
 )
 from arcdrive.clients.api.completion import (
     CompletionTracker, MoveReport, Trajectory, nominal_duration_s,
@@ -251,6 +251,11 @@ class DriveClient:
     def emergency_stop(self) -> Event:
         return self.command(EmergencyStop())[1]
 
+    def augment(self, specs: tuple[BasisSpec, ...]) -> Event:
+        """Replace the law extensions the axis runs (() clears them); the daemon accepts them
+        while disabled or holding and persists them, else CommandRejected with the reason."""
+        return self.command(LawExtensions(tuple(specs)))[1]
+
     # -- queries --------------------------------------------------------------------------
     def query(self, topic: QueryTopic, timeout_s: float | None = None) -> Status | ConfigReply | Estimates:
         """Ask the axis' queryable; the typed reply, CommandRejected (ErrorReply) or timeout."""
@@ -281,7 +286,7 @@ class DriveClient:
                                   + (f": {message.text}" if message.text else ""),
                                   reason=message.reason.name)
         expected = {QueryTopic.STATUS: Status, QueryTopic.CONFIG: ConfigReply,
-                    QueryTopic.ESTIMATES: Estimates}[topic]
+                    QueryTopic.ESTIMATES: Estimates, QueryTopic.EXTENSIONS: LawExtensions}[topic]
         if not isinstance(message, expected):
             raise TransportError(f"the {topic.name} query was answered with "
                                  f"{type(message).__name__}, not {expected.__name__}")
@@ -295,6 +300,10 @@ class DriveClient:
 
     def estimates(self, timeout_s: float | None = None) -> Estimates:
         return self.query(QueryTopic.ESTIMATES, timeout_s)  # type: ignore[return-value]
+
+    def extensions(self, timeout_s: float | None = None) -> tuple[BasisSpec, ...]:
+        """The law extensions the axis runs now."""
+        return self.query(QueryTopic.EXTENSIONS, timeout_s).specs  # type: ignore[union-attr]
 
 
 def _farthest_start(trajectory: Trajectory) -> float:

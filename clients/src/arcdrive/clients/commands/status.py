@@ -2,6 +2,8 @@
 
     arcdrive status [--config] [--estimates] [--json]
 
+Always lists the law extensions the axis runs (``arcdrive augment``).
+
 A typed error reply prints its Reason and exits 3; no reply in --timeout-s exits 4.
 """
 from __future__ import annotations
@@ -10,8 +12,9 @@ import argparse
 import json
 
 from arcdrive.protocol.enums import ControlLaw, DriveState, Fault
-from arcdrive.protocol.errors import ArcdriveError
-from arcdrive.protocol.messages import ConfigReply, Estimates, Status
+from arcdrive.protocol.errors import ArcdriveError, CommandRejected
+from arcdrive.protocol.extensions_toml import to_dicts
+from arcdrive.protocol.messages import BasisSpec, ConfigReply, Estimates, Status
 from arcdrive.clients.api.cli_args import EXIT_OK, add_connection_args, client_from_args, exit_code_of
 
 
@@ -37,12 +40,18 @@ def _faults(faults: Fault) -> list[str]:
     return [f.name for f in Fault if f and f in Fault(faults)]
 
 
-def text_lines(s: Status, config: ConfigReply | None, est: Estimates | None) -> list[str]:
+def text_lines(s: Status, config: ConfigReply | None, est: Estimates | None,
+               extensions: tuple[BasisSpec, ...] | None = None) -> list[str]:
     d = status_dict(s)
     lines = [f"state {d['state']}, law {d['law']}, faults {', '.join(d['faults']) or 'none'}",
              f"loop: t = {s.t_s:.4f} s, {s.stats.cycles} cycles, period {s.stats.period_s * 1e6:.1f} µs, "
              f"jitter {s.stats.jitter_s * 1e6:.1f} µs, {s.stats.overruns} overruns, "
              f"{s.stats.missed_feedback} missed feedback"]
+    if extensions is not None:
+        from arcdrive.clients.commands.augment import describe_lines
+        lines.append(f"law extensions: {len(extensions) or 'none'}"
+                     + (" (arcdrive augment)" if extensions else ""))
+        lines += describe_lines(extensions)
     if config is not None:
         lines += [f"  {e.key} = {e.value:g} {e.unit}".rstrip() for e in config.entries]
     if est is not None:
@@ -55,12 +64,14 @@ def run(args: argparse.Namespace) -> int:
     try:
         with client_from_args(args) as drive:
             status = drive.status()
+            extensions = _extensions(drive)
             config = drive.config() if args.config else None
             est = drive.estimates() if args.estimates else None
     except ArcdriveError as err:
         return exit_code_of("status", err)
     if args.json:
-        out = {"axis": args.axis, "status": status_dict(status)}
+        out = {"axis": args.axis, "status": status_dict(status),
+               "law_extensions": None if extensions is None else to_dicts(extensions)}
         if config is not None:
             out["config"] = {e.key: {"value": e.value, "unit": e.unit} for e in config.entries}
         if est is not None:
@@ -69,5 +80,13 @@ def run(args: argparse.Namespace) -> int:
                 for e in est.theta]}
         print(json.dumps(out))
     else:
-        print(f"axis {args.axis}: " + "\n".join(text_lines(status, config, est)))
+        print(f"axis {args.axis}: " + "\n".join(text_lines(status, config, est, extensions)))
     return EXIT_OK
+
+
+def _extensions(drive) -> tuple[BasisSpec, ...] | None:
+    """The set the axis runs; None from a daemon that does not answer this query."""
+    try:
+        return drive.extensions()
+    except CommandRejected:
+        return None
