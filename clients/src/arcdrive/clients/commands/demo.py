@@ -1,5 +1,6 @@
-"""``arcdrive demo``: the main job. Twin and daemon as processes on loopback, a client that
-records, monitors to rerun, and commands the paper's sinusoid then a point-to-point move."""
+"""``arcdrive demo``: the main job. Twin (with undeclared effects) and daemon as processes on
+loopback, a client that monitors to rerun and tells the story: run 1 recorded, analyzed, the
+running law augmented with what was found, run 2 recorded; indices before and after."""
 from __future__ import annotations
 
 import argparse
@@ -20,11 +21,12 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     from arcdrive.clients.compose.demo import run_demo, tracking_verdict
+    from arcdrive.clients.compose.story_table import format_story
     from arcdrive.clients.compose.table import format_demo
 
     result = run_demo(args.out, args.clock, args.sine_duration_s)
     result["tracking"] = verdict = tracking_verdict(result)
-    print(json.dumps(result, indent=2) if args.json else format_demo(result))
+    print(json.dumps(result, indent=2) if args.json else format_demo(result) + format_story(result))
     if not verdict["ok"]:
         print(f"TRACKING LOST: e_M {verdict['e_M_um']} µm against the demo's window of "
               f"{verdict['threshold_um']:g} µm", flush=True)

@@ -1,7 +1,11 @@
 """The main job (``make demo``): on loopback, with zenoh's embedded peer mode and no router,
-1. start the twin as a zenoh node, 2. start the daemon, 3. as a client, record telemetry and
-estimates, stream them to a rerun .rrd, and command the paper's sinusoid, then a fast
-point-to-point move. Print the indices of each and the loop statistics; name the files left.
+1. start the twin as a zenoh node with undeclared effects configured on the twin alone (a
+   ripple of a period off the law's 60 mm harmonics and a time-periodic force), 2. start the
+   daemon, 3. as a client, stream telemetry and estimates to a rerun .rrd for the whole story
+   and: run 1 (the paper's sinusoid, then a fast point-to-point move out and back), recorded;
+   analyze that recording alone; augment the running daemon's law with what was found (the
+   daemon persists it); run 2, the same trajectories, recorded. Return the effects found, the
+   indices of both runs and the loop statistics, and name the files left.
 
 ``clock = "realtime"`` (default) is the service as deployed: the daemon is the cycle master on
 its own deadlines and the twin answers each SYNC (one cycle of computation delay, as a CiA 402
@@ -25,11 +29,26 @@ from arcdrive.clients.compose.processes import ManagedProcess
 from arcdrive.clients.recording import RecordWriter, read_csv
 from arcdrive.clients.recording.session import Recorder
 from arcdrive.protocol.enums import SampleFlags
+from arcdrive.protocol.messages import Move
 from arcdrive.service.metrics import indices
 
 AXIS = "x"
 SINE = {"amplitude_m": 0.05, "omega_rad_s": 4.0, "offset_m": 0.0}
 P2P = {"target_m": 0.1, "v_max_m_s": 1.0, "a_max_m_s2": 12.0, "dwell_s": 1.0}
+# out and back, so that run 2 starts where run 1 did
+P2P_OUT_BACK = (Move(**P2P), Move(**(P2P | {"target_m": 0.0})))
+# undeclared, on the twin alone: the law's model has the 60 mm ripple harmonics only (eq. 33)
+EFFECTS = """
+[[effects]]
+kind = "position_periodic"   # a second magnet track: 23.7 mm is no harmonic of 60 mm
+period_m = 0.0237
+amplitude_V = 0.01
+[[effects]]
+kind = "time_periodic"       # a pump on the machine base
+frequency_hz = 37.0
+amplitude_V = 0.01
+"""
+COLUMNS = "time=t_s,position=y_m,input=u_v,reference=y_d_m"   # of an `arcdrive record` file
 
 
 TRACKING_E_MAX_UM = 10.0   # e_M beyond this on either trajectory: the demo lost tracking
@@ -59,13 +78,14 @@ law = "DCARC1"
 [axes.{AXIS}.drive]
 backend = "zenoh"
 ''')
-    twin.write_text(f'''# written by arcdrive demo: the default stage, no undeclared effects
+    twin.write_text(f'''# written by arcdrive demo: the default stage with undeclared effects (the daemon
+# and the analyzer never read this file)
 [node]
 axis = "{AXIS}"
 transport = "zenoh"
 [node.zenoh]
 connect = ["{endpoint}"]
-''')
+{EFFECTS}''')
     return axis, twin
 
 
@@ -142,46 +162,90 @@ def run_demo(out: Path, clock: str = "realtime", sine_duration_s: float = 10.0, 
     out.mkdir(parents=True, exist_ok=True)
     endpoint = f"tcp/127.0.0.1:{free_port()}"
     daemon_cfg, twin_cfg = write_configs(out, endpoint, clock)
-    telemetry, rrd = out / "telemetry.csv", out / "demo.rrd"
+    (out / f"{AXIS}.extensions.toml").unlink(missing_ok=True)    # the story starts unlearned
+    rrd = out / "demo.rrd"
     say(f"daemon and twin on {endpoint} ({clock}); logs in {out}")
     with ManagedProcess(["serve", "--config", str(daemon_cfg)], out / "serve.log", '"msg": "ready"'), \
             ManagedProcess(["twin", "--config", str(twin_cfg)], out / "twin.log", f"twin {AXIS} ready"):
         options = ZenohOptions.resolve([endpoint])
-        with DriveClient(AXIS, options) as drive, DriveClient(AXIS, options) as rec_drive, \
-                DriveClient(AXIS, options) as mon_drive:
-            recorder_bg, recorder, first = _start_recorder(rec_drive, telemetry)
+        with DriveClient(AXIS, options) as drive, DriveClient(AXIS, options) as mon_drive:
             monitor_bg, sink = _start_monitor(mon_drive, rrd)
+            runs: list[dict] = []
             try:
-                if not first.wait(30.0):
-                    raise TimeoutError("no telemetry from the daemon within 30 s")
-                drive.select_law("DCARC1")
-                drive.enable()
-                say(f"sinusoid 0.05 sin 4t for {sine_duration_s:g} s ...")
-                sine = drive.move_sine(**SINE, duration_s=sine_duration_s, wait=True)
-                say("point-to-point to +0.1 m at 1 m/s, 12 m/s^2 ...")
-                p2p = drive.move_p2p(**P2P, wait=True)
+                say("run 1: the law as configured (the paper's regressor)")
+                runs.append(_run(drive, options, out / "run1.csv", sine_duration_s, say))
+                say(f"analyzing {out / 'run1.csv'} (the recording alone) ...")
+                analysis = _analyze(out / "run1.csv", out / "analysis.json")
+                if analysis["specs"]:
+                    drive.augment(analysis["specs"])   # accepted: the axis is disabled
+                say(f"augmented the running law with {len(analysis['specs'])} column(s); run 2")
+                runs.append(_run(drive, options, out / "run2.csv", sine_duration_s, say))
                 status = drive.status()
-                drive.stop(wait=True)
-                drive.disable()
+                active = drive.extensions()
             finally:
-                recorder_bg.stop()              # the record is complete: everything it kept is on disk
-                recorder_bg.thread.join(30.0)
                 deadline = time.monotonic() + 10.0
-                while sink.samples_logged < recorder.summary.samples and time.monotonic() < deadline:
-                    time.sleep(0.05)            # bounded: let the monitor log what the record holds
+                recorded = sum(r["recorded"]["samples"] for r in runs)
+                while sink.samples_logged < recorded and time.monotonic() < deadline:
+                    time.sleep(0.05)            # bounded: let the monitor log what the records hold
                 monitor_bg.stop()
                 monitor_bg.thread.join(30.0)
-    data = read_csv(telemetry)
     stats = status.stats
+    before, after = runs
     return {
         "clock": clock,
-        "sine": segment_indices(data, 0), "p2p": segment_indices(data, 1),
-        "sine_report": _report(sine), "p2p_report": _report(p2p),
+        "sine": before["sine"], "p2p": before["p2p"],            # run 1, as the summary prints
+        "sine_report": before["sine_report"], "p2p_report": before["p2p_report"],
         "loop": {k: getattr(stats, k) for k in stats.__dataclass_fields__},
-        "recorded": {"samples": recorder.summary.samples, "gaps": len(recorder.summary.gaps)},
-        "telemetry_file": str(telemetry), "estimates_file": str(recorder.writer.estimates_path),
+        "recorded": before["recorded"],
+        "telemetry_file": before["telemetry_file"], "estimates_file": before["estimates_file"],
         "rrd_file": str(rrd), "monitor_samples": sink.samples_logged,
+        "story": {"effects": analysis["effects"], "not_law_columns": analysis["not_law_columns"],
+                  "law_extensions": analysis["law_extensions"], "analysis_file": analysis["file"],
+                  "extensions_file": str(out / f"{AXIS}.extensions.toml"),
+                  "active_after": len(active), "before": before, "after": after},
     }
+
+
+def _run(drive: DriveClient, options: ZenohOptions, telemetry: Path, sine_duration_s: float,
+         say) -> dict:
+    """One run of the story, recorded to ``telemetry``: enable (θ̂ starts from θ̂(0)), the
+    sinusoid, the point-to-point move out and back, disable."""
+    with DriveClient(AXIS, options) as rec_drive:
+        recorder_bg, recorder, first = _start_recorder(rec_drive, telemetry)
+        try:
+            if not first.wait(30.0):
+                raise TimeoutError("no telemetry from the daemon within 30 s")
+            drive.select_law("DCARC1")
+            drive.enable()
+            say(f"  sinusoid 0.05 sin 4t for {sine_duration_s:g} s ...")
+            sine = drive.move_sine(**SINE, duration_s=sine_duration_s, wait=True)
+            say("  point-to-point to +0.1 m and back at 1 m/s, 12 m/s^2 ...")
+            p2p = drive.move_sequence(P2P_OUT_BACK, wait=True)
+            drive.stop(wait=True)
+            drive.disable()
+        finally:
+            recorder_bg.stop()                  # the record is complete: all it kept is on disk
+            recorder_bg.thread.join(30.0)
+    data = read_csv(telemetry)
+    return {"sine": segment_indices(data, 0), "p2p": segment_indices(data, 1),
+            "sine_report": _report(sine), "p2p_report": _report(p2p),
+            "recorded": {"samples": recorder.summary.samples, "gaps": len(recorder.summary.gaps)},
+            "telemetry_file": str(telemetry), "estimates_file": str(recorder.writer.estimates_path)}
+
+
+def _analyze(recording: Path, out_json: Path) -> dict:
+    """The analyzer on the recording alone; its JSON (what `arcdrive augment` reads) is kept."""
+    import json
+
+    from arcdrive.clients.commands.analyze import _finite
+    from arcdrive.clients.ident import analyze, law_extensions, load, parse_columns
+
+    result = analyze(load(recording, parse_columns(COLUMNS)))
+    doc = result.to_dict()
+    out_json.write_text(json.dumps(_finite(doc), indent=2))
+    return {"effects": doc["effects"], "law_extensions": doc["law_extensions"],
+            "not_law_columns": doc["not_law_columns"], "specs": law_extensions(result).specs,
+            "file": str(out_json)}
 
 
 def _report(result) -> dict | None:
