@@ -67,3 +67,12 @@ def test_final_model_also_generalizes_to_the_pulses_run(emps_result, emps_estima
     assert same["base_relative_error"] == pytest.approx(emps_result.base.relative_error, rel=1e-9)
     other = evaluate(emps_result, emps_pulses)  # parameters frozen from the estimation run
     assert other["final_relative_error"] < 0.8 * other["base_relative_error"]
+
+
+def test_the_figures_the_readme_states_hold(emps_result):
+    """Within 0.2 % of the published fit; held-out error 4.28 % -> 2.02 % (README)."""
+    for name, value in PUBLISHED.items():
+        assert emps_result.base.parameters[name] == pytest.approx(value, rel=0.002), name
+    assert emps_result.base_parts.holdout_relative_error == pytest.approx(0.0428, abs=5e-4)
+    assert emps_result.final_parts.holdout_relative_error == pytest.approx(0.0202, abs=5e-4)
+    assert emps_result.prep.notes == ()          # a record in motion throughout: nothing left out

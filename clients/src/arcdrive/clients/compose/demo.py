@@ -65,7 +65,7 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-def write_configs(out: Path, endpoint: str, clock: str) -> tuple[Path, Path]:
+def write_configs(out: Path, endpoint: str, clock: str, effects: str = EFFECTS) -> tuple[Path, Path]:
     axis, twin = out / "daemon.toml", out / "twin.toml"
     axis.write_text(f'''# written by arcdrive demo
 [loop]
@@ -85,7 +85,7 @@ axis = "{AXIS}"
 transport = "zenoh"
 [node.zenoh]
 connect = ["{endpoint}"]
-{EFFECTS}''')
+{effects}''')
     return axis, twin
 
 

@@ -10,6 +10,13 @@
    Chebyshev-I anti-alias filter (0.05 dB ripple, edge 0.8 of the new Nyquist, as MATLAB's and
    SciPy's ``decimate``) run at the full rate, then one sample in ``decimation`` is kept.
 
+Samples the dynamic fit must not see are left out of the decimated set (the filters still run
+over them, at the full rate): *rest*, stretches of at least ``REST_MIN_S`` where the position
+moves by no more than ``REST_STEPS`` encoder quanta within ``REST_WINDOW_S`` (a stage held by
+stiction or by the loop says nothing about mass or friction, and would pull the offset and a
+drift towards the holding force), and the neighbourhood of skipped cycles longer than two
+(filled by ``recording.from_arrays``). The fitting and held-out parts split the samples kept.
+
 Every column carries the Butterworth once, as the input does: ÿ and ẏ through the filtered
 position, a nonlinear column (S_f(ẏ), |ẏ|, a ripple of the raw position) by filtering it after
 the nonlinearity, so both sides of ``u = Φ θ`` see the same filter even where the column
@@ -26,6 +33,11 @@ from arcdrive.protocol.errors import AnalysisError
 
 from .model import ModelSpec
 from .recording import Recording
+
+
+REST_WINDOW_S = 0.05   # window over which a resting position stays within REST_STEPS quanta
+REST_STEPS = 3         # quanta: a loop holding position dithers by one or two
+REST_MIN_S = 0.2       # shorter stillness (a reversal, a stick-slip) stays in the fit
 
 
 @dataclass(frozen=True, slots=True)
@@ -49,6 +61,9 @@ class Prepared:
     fit: np.ndarray  # bool over decimated samples: True in the fitting part
     sos_lowpass: np.ndarray
     sos_antialias: np.ndarray | None
+    rest_s: float = 0.0  # time at rest left out of the fit
+    filled: int = 0  # skipped cycles that were filled
+    notes: tuple[str, ...] = ()  # what the reader of the result should know (rest, gaps)
 
     def lowpass(self, x_full: np.ndarray) -> np.ndarray:
         """The zero-phase Butterworth applied to position and input, at the full rate."""
@@ -99,6 +114,46 @@ def central_differences(y: np.ndarray, dt_s: float) -> tuple[np.ndarray, np.ndar
     return v, a
 
 
+def rest_mask(y: np.ndarray, fs_hz: float) -> np.ndarray:
+    """True on the samples of rest stretches (see the module docstring)."""
+    from numpy.lib.stride_tricks import sliding_window_view
+
+    n = y.size
+    w = max(3, int(round(REST_WINDOW_S * fs_hz)))
+    steps = np.abs(np.diff(y))
+    steps = steps[steps > 0]
+    if n <= w or steps.size == 0:           # a position that never changes tells nothing
+        return np.zeros(n, bool)
+    quantum = float(np.percentile(steps, 5))
+    win = sliding_window_view(y, w)
+    still = (win.max(axis=1) - win.min(axis=1)) <= REST_STEPS * quantum * (1 + 1e-9)
+    cover = np.zeros(n + 1, int)                  # sample i is at rest if a still window holds it
+    np.add.at(cover, np.flatnonzero(still), 1)
+    np.add.at(cover, np.flatnonzero(still) + w, -1)
+    rest = np.cumsum(cover[:-1]) > 0
+    return _long_runs(rest, int(round(REST_MIN_S * fs_hz)))
+
+
+def _long_runs(mask: np.ndarray, min_len: int) -> np.ndarray:
+    edges = np.flatnonzero(np.diff(np.r_[0, mask.astype(int), 0]))
+    out = np.zeros(mask.size, bool)
+    for a, b in zip(edges[::2], edges[1::2]):
+        if b - a >= min_len:
+            out[a:b] = True
+    return out
+
+
+def _near_gaps(filled: np.ndarray | None, reach: int) -> np.ndarray:
+    """Samples within ``reach`` of a run of more than two filled (skipped) cycles."""
+    if filled is None or not filled.any():
+        return np.zeros(0 if filled is None else filled.size, bool)
+    runs = _long_runs(filled, 3)
+    if not runs.any():
+        return runs
+    kernel = np.ones(2 * reach + 1)
+    return np.convolve(runs.astype(float), kernel, mode="same") > 0
+
+
 def prepare(rec: Recording, spec: ModelSpec) -> Prepared:
     """Filter, differentiate, trim, decimate and split a recording as ``spec`` says."""
     fs = rec.sample_rate_hz
@@ -108,8 +163,30 @@ def prepare(rec: Recording, spec: ModelSpec) -> Prepared:
     edge = max(spec.edge_samples, 2)
     n_full = len(rec)
     kept = np.arange(edge, n_full - edge, q)
+    rest = rest_mask(rec.position_m, fs)
+    left_out = rest.copy()
+    gaps = _near_gaps(rec.filled, int(np.ceil(fs / spec.cutoff_hz)))
+    if gaps.size:
+        left_out |= gaps
+    notes = []
+    rest_s = float(rest[kept].sum() * q / fs)
+    if rest_s > 0:
+        notes.append(f"{rest_s:.3g} s at rest ({rest_s * fs / n_full:.0%} of the record) left out "
+                     "of the fit: position still within 3 encoder quanta for 0.2 s or more")
+    moving_t = rec.time_s[kept][~rest[kept]]
+    split_t = rec.time_s[0] + (1.0 - spec.holdout_fraction) * (rec.time_s[-1] - rec.time_s[0])
+    if moving_t.size and not np.any(moving_t >= split_t):
+        notes.append(f"the last {spec.holdout_fraction:.0%} of the record holds no motion; the "
+                     f"held-out part is the last {spec.holdout_fraction:.0%} of the motion instead")
+    n_filled = 0 if rec.filled is None else int(rec.filled.sum())
+    if n_filled:
+        notes.append(f"{n_filled} skipped cycles filled (position interpolated, input held); "
+                     f"{int(gaps[kept].sum()) if gaps.size else 0} decimated samples near gaps "
+                     "of more than two left out")
+    kept = kept[~left_out[kept]]
     if kept.size < 100:
-        raise AnalysisError(f"{rec.source}: only {kept.size} samples remain after dropping {edge} at each edge and decimating by {q}; need 100")
+        raise AnalysisError(f"{rec.source}: only {kept.size} samples remain after dropping {edge} at each edge, "
+                            f"{rest_s:.3g} s at rest and decimating by {q}; need 100 (does the stage move?)")
     sos_lp = signal.butter(spec.filter_order, spec.cutoff_hz, fs=fs, output="sos")
     sos_aa = antialias(q)
     y_f = signal.sosfiltfilt(sos_lp, rec.position_m)
@@ -122,10 +199,12 @@ def prepare(rec: Recording, spec: ModelSpec) -> Prepared:
                      rec.time_s[kept], rec.position_m[kept], rec.position_m[kept], rec.position_m[kept],
                      rec.position_m[kept], np.ones(kept.size, bool), sos_lp, sos_aa)
     t = rec.time_s[kept]
-    split = t[0] + (1.0 - spec.holdout_fraction) * (t[-1] - t[0])
-    fit = t < split
+    if not notes:                        # uniform and moving throughout: split by time
+        fit = t < t[0] + (1.0 - spec.holdout_fraction) * (t[-1] - t[0])
+    else:                                # samples left out: split the samples kept
+        fit = np.arange(t.size) < round((1.0 - spec.holdout_fraction) * t.size)
     if fit.sum() < 50 or (~fit).sum() < 20:
         raise AnalysisError(f"{rec.source}: too few samples to split {1 - spec.holdout_fraction:.0%} / {spec.holdout_fraction:.0%} for fitting and holding out")
     return Prepared(fs, q, rec.time_s, rec.position_m, y_f, v_f, a_f, u_f, kept, t,
                     proto.decimate(y_f), proto.decimate(v_f), proto.decimate(a_f), proto.decimate(u_f),
-                    fit, sos_lp, sos_aa)
+                    fit, sos_lp, sos_aa, rest_s, n_filled, tuple(notes))

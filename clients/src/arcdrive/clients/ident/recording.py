@@ -22,6 +22,7 @@ from arcdrive.protocol.errors import AnalysisError, ConfigError
 ROLES = ("time", "position", "input", "reference")
 REQUIRED = ("time", "position", "input")
 MAX_JITTER = 0.05  # largest accepted |dt - median dt| / median dt
+MAX_FILL_PERIODS = 1000  # a gap of skipped cycles longer than this is not filled
 
 
 @dataclass(frozen=True, slots=True)
@@ -41,6 +42,7 @@ class Recording:
     input: np.ndarray
     reference_m: np.ndarray | None = None
     source: str = ""
+    filled: np.ndarray | None = None  # bool per sample: a skipped cycle, filled (see from_arrays)
 
     @property
     def sample_rate_hz(self) -> float:
@@ -81,7 +83,12 @@ def from_arrays(
     reference_m: np.ndarray | None = None,
     source: str = "arrays",
 ) -> Recording:
-    """Check and wrap arrays: equal length, finite, time increasing and uniformly sampled."""
+    """Check and wrap arrays: equal length, finite, time increasing and uniformly sampled.
+
+    Skipped cycles (a real-time loop that missed deadlines: every interval a whole number of
+    periods) are filled, position and reference linearly, the input held (a drive holds its
+    last command), and marked in ``filled``; ``prepare`` leaves out what they could corrupt.
+    """
     arrays = [np.asarray(a, dtype=float) for a in (time_s, position_m, input)]
     ref = None if reference_m is None else np.asarray(reference_m, dtype=float)
     n = arrays[0].size
@@ -97,12 +104,33 @@ def from_arrays(
         raise AnalysisError(f"{source}: time must increase strictly (first bad sample {int(np.argmax(dt <= 0)) + 1})")
     med = float(np.median(dt))
     jitter = float(np.max(np.abs(dt - med)) / med)
-    if jitter > MAX_JITTER:
-        raise AnalysisError(
-            f"{source}: sampling is not uniform (jitter {jitter:.1%} of the {med:g} s period, "
-            f"at most {MAX_JITTER:.0%} accepted); resample it first"
-        )
-    return Recording(arrays[0], arrays[1], arrays[2], ref, source)
+    if jitter <= MAX_JITTER:
+        return Recording(arrays[0], arrays[1], arrays[2], ref, source)
+    periods = dt / med
+    whole = np.round(periods)
+    off = np.abs(periods - whole)
+    if np.all(off <= MAX_JITTER) and whole.max() <= MAX_FILL_PERIODS:
+        return _filled(arrays, ref, source, whole.astype(int), med)
+    bad = int(np.argmax(off > MAX_JITTER)) if np.any(off > MAX_JITTER) else int(np.argmax(whole))
+    raise AnalysisError(
+        f"{source}: sampling is not uniform: the interval after sample {bad} is {dt[bad]:g} s, "
+        f"{periods[bad]:.3g} periods of {med:g} s; accepted: whole numbers of periods (skipped "
+        f"cycles, filled) up to {MAX_FILL_PERIODS}, within {MAX_JITTER:.0%}; resample it first")
+
+
+def _filled(arrays: list[np.ndarray], ref: np.ndarray | None, source: str, steps: np.ndarray,
+            period_s: float) -> Recording:
+    """The uniform grid the cycle numbers imply, with the skipped cycles filled and marked."""
+    t, y, u = arrays
+    k = np.r_[0, np.cumsum(steps)]                 # cycle index of every sample
+    grid = np.arange(int(k[-1]) + 1)
+    filled = np.ones(grid.size, bool)
+    filled[k] = False
+    t_full = t[0] + grid * period_s
+    t_full[k] = t                                  # the recorded time stamps stay exact
+    hold = np.searchsorted(k, grid, side="right") - 1
+    return Recording(t_full, np.interp(grid, k, y), u[hold],
+                     None if ref is None else np.interp(grid, k, ref), source, filled)
 
 
 def load_csv(path: str | Path, mapping: Mapping[str, Column]) -> Recording:

@@ -15,7 +15,8 @@ def format_report(result: AnalysisResult, markdown: bool = False) -> str:
     units = d["base"]["units"]
     lines = [f"{'# ' if markdown else ''}Analysis of {result.prep.t_full.size} samples at {d['data']['sample_rate_hz']:.6g} Hz "
              f"(model: {d['model']}, decimation {d['data']['decimation']}, {d['data']['samples_used']} samples used, "
-             f"last {result.spec.holdout_fraction:.0%} held out)", ""]
+             f"last {result.spec.holdout_fraction:.0%} held out)"]
+    lines += [f"{bullet}note: {n}" for n in d["data"]["notes"]] + [""]
     lines.append(f"{h}Base model")
     for name, value in d["base"]["parameters"].items():
         lines.append(f"{bullet}{name:<12} {value: .6g} {units[name]}")
