@@ -8,11 +8,12 @@ from ident_cases import CASES
 
 pytestmark = pytest.mark.slow
 
-EFFECT_CASES = [n for n, c in CASES.items() if c[1] is not None]
+SMOOTH_COULOMB = "coulomb-asym-0.015"    # its own test below: the noise floor is close
+EFFECT_CASES = [n for n, c in CASES.items() if c[1] is not None and n != SMOOTH_COULOMB]
 # tolerance on the key parameter: 3 % where the brief asks it, looser where the family's
 # parameter trades off against the base model (velocity scale vs Coulomb/viscous)
 TOLERANCE = {"period_m": 0.03, "frequency_hz": 0.03, "stiffness_per_m": 0.03, "viscous_asymmetry": 0.05,
-             "velocity_scale_mps": 0.5, "delay_s": 0.05}
+             "velocity_scale_mps": 0.5, "delay_s": 0.05, "coulomb_asymmetry": 0.1}
 
 
 @pytest.mark.parametrize("name", [n for n, c in CASES.items() if c[1] is None])
@@ -64,3 +65,14 @@ def test_parameter_step_says_which_parameter_and_how_much(analysed):
     offset = analysed("offset-step-9s").effects[0].params
     # the simulated force is -0.01 V, so the input needs +0.01 V after the step
     assert offset["parameter"] == "offset" and offset["change"] == pytest.approx(0.01, rel=0.05)
+
+
+def test_a_smooth_coulomb_asymmetry_is_found_with_the_abs_sf_column(analysed):
+    """Coulomb 0.09 V forward, 0.06 V backward with the smooth S_f: |S_f| is not constant, so it
+    is not the offset; the family adds it and recovers the difference."""
+    result = analysed(SMOOTH_COULOMB)
+    first = result.effects[0]
+    assert first.kind == "friction_asymmetry" and "friction_asymmetry_1.abs_coulomb" in first.columns
+    assert first.params["coulomb_asymmetry"] == pytest.approx(0.015, rel=0.1)
+    assert first.params["coulomb_positive"] == pytest.approx(0.09, rel=0.05)
+    assert first.explained_fraction >= 0.3           # of the base residual energy
