@@ -1,11 +1,14 @@
-"""The main job end to end: twin and daemon as processes over zenoh on loopback, a client that
-records, monitors and commands; lockstep, so the sinusoid's indices repeat the in-process run."""
+"""The main job end to end: twin (with undeclared effects) and daemon as processes over zenoh on
+loopback, a client that monitors and tells the story: run 1 recorded, analyzed, the running law
+augmented, run 2 recorded. Lockstep, so run 1's sinusoid repeats the in-process run."""
 import os
 
 import psutil
 import pytest
 
-from arcdrive.clients.compose.demo import run_demo
+from arcdrive.clients.compose.demo import EFFECTS, run_demo
+from arcdrive.protocol.tomlfile import parse_toml
+from arcdrive.twin.config import effects_from_list
 from arcdrive.clients.compose.simulate import run_closed_loop
 from arcdrive.service.law import Controller, make_law
 from arcdrive.service.trajectory import Sine
@@ -20,11 +23,13 @@ def test_demo_tracks_reports_and_cleans_up(tmp_path):
     left = [p for p in psutil.Process().children(recursive=True) if p.pid not in before]
     assert not left, f"demo left processes running: {left}"
 
-    ref = run_closed_loop(Controller(make_law("DCARC1")), Stage(), Sine(duration_s=3.0)).indices()
+    # the twin's time-periodic force has its own phase in the demo, so the match is looser
+    stage = Stage(effects=effects_from_list(parse_toml(EFFECTS, "demo effects")["effects"]))
+    ref = run_closed_loop(Controller(make_law("DCARC1")), stage, Sine(duration_s=3.0)).indices()
     sine = result["sine"]
     assert sine["samples"] == pytest.approx(3.0 / 0.4e-3, abs=2)
-    for key in ("L2e_um", "e_M_um", "L2u_V"):
-        assert sine[key] == pytest.approx(getattr(ref, key), rel=0.05)
+    for key in ("L2e_um", "L2u_V"):
+        assert sine[key] == pytest.approx(getattr(ref, key), rel=0.15)
     p2p = result["p2p"]
     assert p2p is not None and p2p["e_M_um"] < 20 and p2p["e_rest_um"] <= 2.0
     assert result["p2p_report"]["completed"] and result["sine_report"]["completed"]
@@ -32,3 +37,13 @@ def test_demo_tracks_reports_and_cleans_up(tmp_path):
     for key in ("telemetry_file", "estimates_file", "rrd_file"):
         assert os.path.getsize(result[key]) > 10_000
     assert result["loop"]["cycles"] > 3.0 / 0.4e-3
+
+    story = result["story"]
+    found = {e["kind"]: e["params"] for e in story["effects"]}
+    assert found["position_periodic"]["period_m"] == pytest.approx(0.0237, rel=0.03)
+    assert story["active_after"] == len(story["law_extensions"]) >= 2
+    before, after = story["before"], story["after"]
+    assert after["sine"]["L2e_um"] <= 0.8 * before["sine"]["L2e_um"]
+    assert after["recorded"]["gaps"] == 0
+    # the .rrd holds both runs
+    assert result["monitor_samples"] >= before["recorded"]["samples"] + after["recorded"]["samples"]
