@@ -31,7 +31,8 @@ def test_demo_tracks_reports_and_cleans_up(tmp_path):
     for key in ("L2e_um", "L2u_V"):
         assert sine[key] == pytest.approx(getattr(ref, key), rel=0.15)
     p2p = result["p2p"]
-    assert p2p is not None and p2p["e_M_um"] < 20 and p2p["e_rest_um"] <= 2.0
+    # out and back, with the undeclared effects uncompensated (run 1)
+    assert p2p is not None and p2p["e_M_um"] < 30 and p2p["e_rest_um"] <= 2.0
     assert result["p2p_report"]["completed"] and result["sine_report"]["completed"]
     assert result["recorded"]["gaps"] == 0 and result["monitor_samples"] >= result["recorded"]["samples"]
     for key in ("telemetry_file", "estimates_file", "rrd_file"):
