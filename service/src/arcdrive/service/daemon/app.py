@@ -73,7 +73,7 @@ class Daemon:
         self.session = open_session(cfg.zenoh)
         for a in cfg.axes:
             store = self.stores[a.name] = ExtensionStore(a.name, a.extensions_file)
-            core = AxisCore(a, cfg.loop.period_s, store.load(), store.save)
+            core = AxisCore(a, cfg.loop.period_s, extensions=store.load(), on_extensions=store.save)
             link = self._links_in.get(a.name) or open_drive(a, session=self.session,
                                                             plant=self._plants.get(a.name))
             self._opened.append(link)
