@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 
 from arcdrive.clients.api.cli_args import (
@@ -63,12 +64,13 @@ def describe_lines(specs: tuple[BasisSpec, ...]) -> list[str]:
 
 def run(args: argparse.Namespace) -> int:
     if args.clear == (args.source is not None):
-        print("arcdrive augment: give ANALYSIS (a file) or --clear, not both and not neither")
+        print("arcdrive augment: give ANALYSIS (a file) or --clear, not both and not neither",
+              file=sys.stderr)
         return 2
     try:
         specs = () if args.clear else read_specs(args.source)
     except ConfigError as err:
-        print(f"arcdrive augment: {err}")
+        print(f"arcdrive augment: {err}", file=sys.stderr)
         return EXIT_ERROR
     if not specs and not args.clear:
         print(f"arcdrive augment: {args.source} holds no law extensions (the analysis found "
