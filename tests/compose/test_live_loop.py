@@ -3,6 +3,7 @@ off the law's 60 mm harmonics, the daemon, a recording, `arcdrive analyze --json
 alone, `arcdrive augment`, the same trajectory recorded again, then a daemon restart that keeps
 the learned model. Lockstep until the real-time loop holds its figures (issue 9)."""
 import json
+import os
 import subprocess
 import sys
 
@@ -22,7 +23,8 @@ kind = "position_periodic"
 period_m = 0.0173
 amplitude_V = 0.015
 """
-CLOCK = "lockstep"
+# real time once it holds its figures on this machine (issue 9): ARCDRIVE_LIVE_CLOCK=realtime
+CLOCK = os.environ.get("ARCDRIVE_LIVE_CLOCK", "lockstep")
 
 
 def cli(*args: str) -> subprocess.CompletedProcess:
