@@ -84,3 +84,25 @@ def test_a_recording_with_long_rests_is_fitted_on_the_motion():
     assert "parameter_drift" not in kinds and kinds[0] == "position_periodic"
     # the held-out figures are computed on motion, not on a stage held by stiction
     assert result.base_parts.holdout_relative_error > 0.02
+
+
+@pytest.mark.parametrize("effect, kind, key, true", [
+    ("cable_spring:stiffness_v_per_m=0.3", "position_spring", "stiffness_per_m", 0.3),
+    ("cable_spring:stiffness_v_per_m=0.8", "position_spring", "stiffness_per_m", 0.8),
+    ("friction_asymmetry:viscous_delta_v_per_mps=0.05", "friction_asymmetry", "viscous_asymmetry", 0.05),
+    ("friction_asymmetry:viscous_delta_v_per_mps=-0.08", "friction_asymmetry", "viscous_asymmetry", -0.08),
+])
+def test_spring_and_asymmetry_on_the_point_to_point_moves(effect, kind, key, true):
+    """On a sinusoid a spring is a force periodic at its frequency; the paper's fast moves
+    (0 -> +0.15 -> -0.15 -> 0 m, 1 m/s, 12 m/s², with rests) tell them apart."""
+    from arcdrive.clients.compose.scenarios import paper_scenarios
+
+    scenario = paper_scenarios()["p2p_fast"]
+    stage = Stage(scenario.params, effects_from_list([parse_effect_spec(effect)]))
+    run = run_closed_loop(Controller(make_law("DCARC1")), stage, scenario.trajectory)
+    result = analyze(from_arrays(run.t_s, run.y_m, run.u_V, run.y_d_m))
+    first = result.effects[0]
+    assert first.kind == kind, [(e.kind, e.params) for e in result.effects]
+    assert first.params[key] == pytest.approx(true, rel=0.03)
+    assert first.explained_fraction >= 0.3
+    assert result.prep.rest_s > 2.0             # the dwells were left out, and said so
