@@ -2,12 +2,15 @@
 
     arcdrive analyze DATA --columns time=COL,position=COL,input=COL[,reference=COL]
                      [--model MODEL.toml | --model emps] [--json] [--report DIR]
+
+``--json`` (and DIR/analysis.json) include ``law_extensions``: what ``arcdrive augment`` sends.
 """
 from __future__ import annotations
 
 import argparse
 import json
 import math
+from pathlib import Path
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -20,7 +23,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--model", default=None,
                    help="a model TOML file, or a bundled model name (dcarc, emps); default: the paper's eq. (7)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
-    p.add_argument("--report", metavar="DIR", default=None, help="write PNG plots and a Markdown summary to DIR")
+    p.add_argument("--report", metavar="DIR", default=None,
+                   help="write PNG plots, a Markdown summary and analysis.json (the --json "
+                        "document, what `arcdrive augment` reads) to DIR")
     p.set_defaults(func=run)
 
 
@@ -47,6 +52,9 @@ def run(args: argparse.Namespace) -> int:
         from arcdrive.clients.ident.report import write_report
 
         paths = write_report(result, args.report)
+        doc = Path(args.report) / "analysis.json"
+        doc.write_text(json.dumps(_finite(result.to_dict()), indent=2))
+        paths.append(doc)
         if not args.json:
             print(f"report: {', '.join(str(p) for p in paths)}")
     return 0

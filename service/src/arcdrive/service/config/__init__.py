@@ -36,8 +36,9 @@ except at least one axis; units in the names):
     record_keep = 20             # files of the series kept; the oldest are deleted
     [axes.x.law]                 # instead of law = "...": the law, its gains, its extensions
     name = "DCARC1"
-    extensions_file = "/var/lib/arcdrive/x.extensions.toml"  # default: <axis>.extensions.toml
-                                 # beside this file; what `arcdrive augment` sent, kept across
+    extensions_file = "x.extensions.toml"  # relative to the working directory; default:
+                                 # <axis>.extensions.toml beside this file; what `arcdrive
+                                 # augment` sent, kept across
                                  # restarts (protocol/extensions_toml.py)
     k1_per_s = 400.0             # any field of the law's config: DcarcConfig (k1_per_s, theta0,
     gamma = [25, 10, 10, 500, 500, 500, 500, 100, 100, 1200]  # theta_min, theta_max, gamma,
