@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from arcdrive.service.ident import evaluate_base
+from arcdrive.clients.ident import evaluate_base
 
 pytestmark = pytest.mark.slow
 
@@ -48,7 +48,7 @@ def test_pulses_excite_a_lag_the_estimation_run_barely_shows(emps_result, emps_p
     """The README's flexibility, which the pulses excite, has no family of its own in the
     catalogue; what the analyzer sees is a lag between the motor force and the load: an
     input delay, the largest effect on the pulses run and a minor one on the estimation run."""
-    from arcdrive.service.ident import analyze, load_model
+    from arcdrive.clients.ident import analyze, load_model
 
     pulses = analyze(emps_pulses, load_model("emps"))
     first = pulses.effects[0]
@@ -60,10 +60,19 @@ def test_pulses_excite_a_lag_the_estimation_run_barely_shows(emps_result, emps_p
 
 
 def test_final_model_also_generalizes_to_the_pulses_run(emps_result, emps_estimation, emps_pulses):
-    from arcdrive.service.ident import evaluate
+    from arcdrive.clients.ident import evaluate
 
     same = evaluate(emps_result, emps_estimation)  # rebuilt columns give back the fitted figures
     assert same["final_relative_error"] == pytest.approx(emps_result.final.relative_error, rel=1e-9)
     assert same["base_relative_error"] == pytest.approx(emps_result.base.relative_error, rel=1e-9)
     other = evaluate(emps_result, emps_pulses)  # parameters frozen from the estimation run
     assert other["final_relative_error"] < 0.8 * other["base_relative_error"]
+
+
+def test_the_figures_the_readme_states_hold(emps_result):
+    """Within 0.2 % of the published fit; held-out error 4.28 % -> 2.02 % (README)."""
+    for name, value in PUBLISHED.items():
+        assert emps_result.base.parameters[name] == pytest.approx(value, rel=0.002), name
+    assert emps_result.base_parts.holdout_relative_error == pytest.approx(0.0428, abs=5e-4)
+    assert emps_result.final_parts.holdout_relative_error == pytest.approx(0.0202, abs=5e-4)
+    assert emps_result.prep.notes == ()          # a record in motion throughout: nothing left out
