@@ -37,9 +37,9 @@ NETNS_SETUP = ("ip link set lo up && ip link set lo multicast on && "
 
 
 def _twin(tmp: Path, transport: str) -> subprocess.Popen:
-    node = (f'[node]\naxis = "x"\ntransport = "zenoh"\n'
+    node = (f'[node]\naxis = "x"\ntransport = "zenoh"\nfifo_priority = 10\n'
             f'[node.zenoh]\nconnect = ["tcp/127.0.0.1:{ZENOH_PORT}"]\n') if transport == "zenoh" \
-        else (f'[node]\naxis = "x"\ntransport = "can"\n[node.can]\ninterface = "udp_multicast"\n'
+        else (f'[node]\naxis = "x"\ntransport = "can"\nfifo_priority = 10\n[node.can]\ninterface = "udp_multicast"\n'
               f'channel = "{GROUP}"\nport = {CAN_PORT}\n')
     (tmp / "twin.toml").write_text(node)
     p = subprocess.Popen([sys.executable, "-m", "arcdrive.clients.cli", "twin", "--config",
@@ -68,6 +68,8 @@ def _measure(transport: str, clock: str, duration_s: float, cpu: int | None,
     drive = {"backend": transport} if transport in ("zenoh", "inprocess") else {
         "backend": "can", "interface": "udp_multicast", "channel": GROUP, "port": CAN_PORT}
     rt = {k: v for k, v in (("cpu", cpu), ("fifo_priority", fifo_priority)) if v is not None}
+    if fifo_priority is not None:          # the other threads, zenoh's included, below the loop
+        rt["process_fifo_priority"] = 10
     cfg = load_config({"loop": {"clock": clock, **rt},
                        "zenoh": {"listen": [f"tcp/127.0.0.1:{ZENOH_PORT}"]},
                        "stream": {"queue_size": 100_000},

@@ -52,11 +52,14 @@ COLUMNS = "time=t_s,position=y_m,input=u_v,reference=y_d_m"   # of an `arcdrive 
 
 
 TRACKING_E_MAX_UM = 10.0   # e_M beyond this on either trajectory: the demo lost tracking
-# the loop thread pinned with SCHED_FIFO (each falls back with a log line where not
-# permitted), so the client's recorder and rerun monitor cannot delay its wake-up
+# the loop thread pinned with SCHED_FIFO 50, and the daemon's and the twin's other threads
+# (zenoh's included) at SCHED_FIFO 10, each falling back with a log line where not permitted:
+# the client's recorder and rerun monitor, and whatever else runs, cannot delay a SYNC's answer
 REALTIME_LOOP = """cpu = 1
 fifo_priority = 50
+process_fifo_priority = 10
 """
+REALTIME_NODE = "fifo_priority = 10\n"
 
 
 def free_port() -> int:
@@ -83,7 +86,7 @@ backend = "zenoh"
 [node]
 axis = "{AXIS}"
 transport = "zenoh"
-[node.zenoh]
+{REALTIME_NODE if clock == "realtime" else ""}[node.zenoh]
 connect = ["{endpoint}"]
 {effects}''')
     return axis, twin

@@ -57,6 +57,9 @@ def _daemon_toml(path: Path, record: Path) -> None:
     path.write_text(f"""
 [loop]
 clock = "realtime"
+cpu = 1
+fifo_priority = 50
+process_fifo_priority = 10
 [zenoh]
 listen = ["tcp/127.0.0.1:{PORT}"]
 [stream]
@@ -111,7 +114,7 @@ def run(duration_s: float = 120.0, workdir: Path | None = None) -> dict:
         work = Path(workdir or tmp)
         record = work / "soak.csv"
         _daemon_toml(work / "axis.toml", record)
-        (work / "twin.toml").write_text(f'[node]\naxis = "x"\ntransport = "zenoh"\n'
+        (work / "twin.toml").write_text(f'[node]\naxis = "x"\ntransport = "zenoh"\nfifo_priority = 10\n'
                                         f'[node.zenoh]\nconnect = ["tcp/127.0.0.1:{PORT}"]\n')
         end = time.monotonic() + duration_s
         with ManagedProcess(["twin", "--config", str(work / "twin.toml")], work / "twin.log",

@@ -8,6 +8,8 @@ except at least one axis; units in the names):
     lockstep_timeout_s = 0.05    # lockstep: no answer within this = a missed cycle
     cpu = 1                      # optional: pin the loop thread (os.sched_setaffinity)
     fifo_priority = 50           # optional: SCHED_FIFO when permitted, else a log line
+    process_fifo_priority = 10   # optional: SCHED_FIFO for every other thread of the daemon,
+                                 # zenoh's included (inherited: set before the session opens)
     spin_s = 0.0                 # busy-wait before each deadline (costs a core)
     feedback_wait_s = 0.0001     # realtime: wait for the drive's answer until this long after
                                  # the deadline (then hold the last command); < period_s

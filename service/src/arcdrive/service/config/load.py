@@ -39,6 +39,7 @@ def _loop(t: Table) -> LoopConfig:
                    lockstep_timeout_s=t.real("lockstep_timeout_s", 0.05, lo=0.0, hi=10.0, lo_open=True),
                    cpu=t.optional_int("cpu", lo=0, hi=1023),
                    fifo_priority=t.optional_int("fifo_priority", lo=1, hi=99),
+                   process_fifo_priority=t.optional_int("process_fifo_priority", lo=1, hi=99),
                    spin_s=t.real("spin_s", 0.0, lo=0.0, hi=0.01),
                    feedback_wait_s=t.real("feedback_wait_s", 1e-4, lo=0.0, hi=1.0),
                    gil_switch_s=t.real("gil_switch_s", 1e-4, lo=1e-6, hi=0.1))

@@ -25,6 +25,9 @@ class LoopConfig:
     lockstep_timeout_s: float = 0.05      # a lockstep cycle without an answer counts as missed
     cpu: int | None = None                # pin the loop thread to this CPU (os.sched_setaffinity)
     fifo_priority: int | None = None      # SCHED_FIFO priority 1-99 when permitted, else a log line
+    process_fifo_priority: int | None = None  # SCHED_FIFO for the daemon's other threads, zenoh's
+                                          # included (set before the session opens); below
+                                          # fifo_priority
     spin_s: float = 0.0                   # busy-wait this long before each deadline (0 = pure sleep)
     feedback_wait_s: float = 1e-4         # realtime: wait for the answer to the previous SYNC
                                           # until this long after the deadline, then go on

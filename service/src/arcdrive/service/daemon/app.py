@@ -24,7 +24,7 @@ from arcdrive.service.daemon.intake import Intake
 from arcdrive.service.daemon.query import QueryServer
 from arcdrive.service.daemon.session import open_session
 from arcdrive.service.drive import open_drive
-from arcdrive.service.loop import realtime
+from arcdrive.protocol import realtime
 from arcdrive.service.loop.axis import AxisCore
 from arcdrive.service.loop.clock import Clock, MonotonicClock
 from arcdrive.service.loop.runner import AxisSlot, ControlLoop
@@ -70,6 +70,9 @@ class Daemon:
         # within this time instead of Python's default 5 ms
         sys.setswitchinterval(cfg.loop.gil_switch_s)
         log.info("config loaded", extra={"config": loggable_config(cfg)})
+        if cfg.loop.process_fifo_priority is not None:   # before zenoh starts its threads
+            log.info("process thread settings",
+                     extra=realtime.apply(None, cfg.loop.process_fifo_priority))
         self.session = open_session(cfg.zenoh)
         for a in cfg.axes:
             store = self.stores[a.name] = ExtensionStore(a.name, a.extensions_file)

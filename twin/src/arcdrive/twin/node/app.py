@@ -5,6 +5,8 @@ effects: see ``arcdrive.twin.config``) plus a [node] table saying how it is serv
     axis = "x"                     # the protocol's <axis>
     transport = "zenoh"            # or "can"
     x0_m = 0.0                     # initial position
+    fifo_priority = 10             # optional: SCHED_FIFO for the node's threads (zenoh's too),
+                                   # so the answer to each SYNC waits for no other process
     [node.zenoh]                   # every key optional; none given = peer, no endpoints
     mode = "peer"                  # or "client" (behind a router: routers do not broker peers)
     listen = ["tcp/127.0.0.1:17400"]
@@ -31,7 +33,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from arcdrive.protocol import keys
+from arcdrive.protocol import keys, realtime
 from arcdrive.protocol.tomlfile import read_toml
 from arcdrive.protocol.errors import ConfigError
 from arcdrive.protocol.zenoh_settings import check_exposure, zenoh_settings
@@ -41,7 +43,7 @@ from arcdrive.twin.params import StageParams
 from arcdrive.twin.effects import Effects
 from arcdrive.twin.stage import Stage
 
-_NODE_KEYS = {"axis", "transport", "x0_m", "zenoh", "can"}
+_NODE_KEYS = {"axis", "transport", "x0_m", "fifo_priority", "zenoh", "can"}
 _ZENOH_KEYS = {"mode", "listen", "connect", "multicast_scouting", "config_file",
                "connect_timeout_s", "allow_insecure"}
 _CAN_KEYS = {"interface", "channel", "port", "node_id"}
@@ -52,6 +54,7 @@ class NodeConfig:
     axis: str = "x"
     transport: str = "zenoh"
     x0_m: float = 0.0
+    fifo_priority: int | None = None       # SCHED_FIFO for the node's threads, zenoh's included
     zenoh_mode: str | None = None          # None = not given ("peer", or the config file's)
     listen: tuple[str, ...] | None = None
     connect: tuple[str, ...] | None = None
@@ -110,8 +113,12 @@ def parse_node(data: Any) -> NodeConfig:
     for key in ("interface", "channel"):
         if not isinstance(c.get(key, "x"), str) or not c.get(key, "x"):
             raise ConfigError(f"node.can.{key} = {c.get(key)!r}; a non-empty string is accepted")
+    fifo = n.get("fifo_priority")
+    if fifo is not None and (isinstance(fifo, bool) or not isinstance(fifo, int)
+                             or not 1 <= fifo <= 99):
+        raise ConfigError(f"node.fifo_priority = {fifo!r}; an integer in [1, 99] is accepted")
     zenoh = _zenoh_keys(z)
-    return NodeConfig(axis=axis, transport=_choice(n, "node", "transport", ("zenoh", "can"), "zenoh"),
+    return NodeConfig(axis=axis, fifo_priority=fifo, transport=_choice(n, "node", "transport", ("zenoh", "can"), "zenoh"),
                       x0_m=float(x0), **zenoh,
                       can_interface=c.get("interface", "virtual"),
                       can_channel=c.get("channel", "arcdrive"), can_port=port, node_id=node_id)
@@ -158,6 +165,8 @@ def serve(params: StageParams, effects: Effects, node: NodeConfig, stop: threadi
           ready: threading.Event | None = None) -> VirtualDrive:
     """Serve until ``stop`` is set; ``ready`` is set once the node answers. Returns the drive."""
     drive = VirtualDrive(Stage(params, effects, x0_m=node.x0_m))
+    if node.fifo_priority is not None:     # before zenoh or canopen start their threads
+        realtime.apply(None, node.fifo_priority)
     if node.transport == "zenoh":
         from arcdrive.twin.node.zenoh_node import ZenohTwinNode, open_session
         with open_session(zenoh_settings_of(node), node.zenoh_config_file,

@@ -1,17 +1,20 @@
-"""Optional real-time settings for the loop thread: CPU pinning, SCHED_FIFO, timer slack.
-Each falls back with a log line when the machine does not permit it."""
+"""Optional real-time settings for a thread and the threads it starts: CPU pinning,
+SCHED_FIFO, timer slack. Each falls back with a log line when the machine does not permit it.
+Shared by the daemon (its loop thread, and the process before zenoh starts its threads) and
+the twin (its process), so it lives here, below both; it touches no wire format."""
 from __future__ import annotations
 
 import ctypes
 import logging
 import os
 
-log = logging.getLogger("arcdrive.loop")
+log = logging.getLogger("arcdrive.realtime")
 _PR_SET_TIMERSLACK = 29
 
 
 def apply(cpu: int | None, fifo_priority: int | None) -> dict[str, bool]:
-    """Call from the loop thread itself (affinity and policy are per thread on Linux)."""
+    """Call from the thread itself (affinity and policy are per thread on Linux; threads it
+    starts afterwards inherit both, which is how zenoh's threads get them)."""
     done = {"pinned": False, "fifo": False, "timerslack": False}
     if cpu is not None:
         try:
