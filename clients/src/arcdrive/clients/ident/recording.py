@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
+from arcdrive.protocol.enums import SampleFlags
+
 from arcdrive.protocol.errors import AnalysisError, ConfigError
 
 ROLES = ("time", "position", "input", "reference")
@@ -106,11 +108,14 @@ def from_arrays(
     jitter = float(np.max(np.abs(dt - med)) / med)
     if jitter <= MAX_JITTER:
         return Recording(arrays[0], arrays[1], arrays[2], ref, source)
-    periods = dt / med
-    whole = np.round(periods)
+    for base in (med, float(np.min(dt))):         # most intervals one period, or few of them
+        periods = dt / base
+        whole = np.round(periods)
+        off = np.abs(periods - whole)
+        if np.all(off <= MAX_JITTER) and whole.max() <= MAX_FILL_PERIODS:
+            return _filled(arrays, ref, source, whole.astype(int), base)
+    periods, whole = dt / med, np.round(dt / med)
     off = np.abs(periods - whole)
-    if np.all(off <= MAX_JITTER) and whole.max() <= MAX_FILL_PERIODS:
-        return _filled(arrays, ref, source, whole.astype(int), med)
     bad = int(np.argmax(off > MAX_JITTER)) if np.any(off > MAX_JITTER) else int(np.argmax(whole))
     raise AnalysisError(
         f"{source}: sampling is not uniform: the interval after sample {bad} is {dt[bad]:g} s, "
@@ -146,19 +151,46 @@ def load_csv(path: str | Path, mapping: Mapping[str, Column]) -> Recording:
         if col.name not in header:
             raise ConfigError(f"--columns {role}={col.name}: no such column in {path.name}; it has: {', '.join(header)}")
         index[role] = header.index(col.name)
+    use = list(index.values()) + ([header.index("flags")] if "flags" in header else [])
     try:
-        data = np.loadtxt(path, delimiter=",", skiprows=1, usecols=list(index.values()), ndmin=2)
+        data = np.loadtxt(path, delimiter=",", skiprows=1, usecols=use, ndmin=2)
     except ValueError as err:
         raise AnalysisError(f"{path}: a value is not a number ({err})") from err
+    if "flags" in header:
+        data = data[_measured(data[:, -1])]
     cols = {role: data[:, k] * mapping[role].scale for k, role in enumerate(index)}
     return from_arrays(cols["time"], cols["position"], cols["input"], cols.get("reference"), str(path))
 
 
-LOADERS: dict[str, Callable[[str | Path, Mapping[str, Column]], Recording]] = {".csv": load_csv, ".txt": load_csv}
+def _measured(flags: np.ndarray) -> np.ndarray:
+    """Rows of arcdrive telemetry whose position was measured at the row's own sample: a
+    FEEDBACK_STALE row holds an older one (a missed answer), so it is left out and becomes a
+    skipped cycle, filled and excluded like any other."""
+    return (flags.astype(np.int64) & int(SampleFlags.FEEDBACK_STALE)) == 0
+
+
+def load_arrow(path: str | Path, mapping: Mapping[str, Column]) -> Recording:
+    """The daemon's own recording (Arrow IPC, ``record_path = "….arrow"``)."""
+    from arcdrive.service.streaming.recording_files import read_recording
+
+    cols = read_recording(path)
+    for role, col in mapping.items():
+        if col.name not in cols:
+            raise ConfigError(f"--columns {role}={col.name}: no such column in {Path(path).name}; "
+                              f"it has: {', '.join(cols)}")
+    keep = _measured(np.asarray(cols["flags"]))
+    data = {role: np.asarray(cols[col.name], dtype=float)[keep] * col.scale
+            for role, col in mapping.items()}
+    return from_arrays(data["time"], data["position"], data["input"], data.get("reference"),
+                       str(path))
+
+
+LOADERS: dict[str, Callable[[str | Path, Mapping[str, Column]], Recording]] = {
+    ".csv": load_csv, ".txt": load_csv, ".arrow": load_arrow}
 
 
 def load(path: str | Path, mapping: Mapping[str, Column]) -> Recording:
-    """Pick the loader by file suffix (CSV today)."""
+    """Pick the loader by file suffix (CSV, or the daemon's Arrow IPC recording)."""
     suffix = Path(path).suffix.lower()
     loader = LOADERS.get(suffix)
     if loader is None:
