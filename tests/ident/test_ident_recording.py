@@ -56,3 +56,27 @@ def test_unknown_suffix_and_bad_signals(tmp_path):
         from_arrays(t * (1 + 0.5 * (t > 0.25)), np.zeros(500), np.zeros(500))
     with pytest.raises(AnalysisError, match="increase"):
         from_arrays(t[::-1], np.zeros(500), np.zeros(500))
+
+
+def test_stale_telemetry_rows_become_filled_skipped_cycles(tmp_path):
+    """A FEEDBACK_STALE row (flag 8) holds an older position than its own sample's: the
+    reader leaves it out, and the cycle is filled and marked like a skipped deadline. With
+    most rows stale the period is still known, from the rows' cycle numbers."""
+    from arcdrive.protocol.enums import SampleFlags as F
+    n, T = 1000, 0.4e-3
+    t = np.arange(n) * T
+    y = 1e-3 * np.sin(20 * t)
+    stale = np.zeros(n, bool)
+    stale[1::2] = True                           # every other row: more than half of them
+    stale[2] = True
+    y_rec = np.where(stale, -1.0, y)             # a stale row's y is wrong on purpose
+    flags = np.where(stale, int(F.ENABLED | F.FEEDBACK_STALE), int(F.ENABLED))
+    path = tmp_path / "rt.csv"
+    path.write_text("cycle,t_s,y_m,u_v,flags\n" + "".join(
+        f"{k},{float(a)!r},{float(b)!r},0.1,{int(f)}\n"
+        for k, (a, b, f) in enumerate(zip(t, y_rec, flags))))
+    rec = load(path, parse_columns("time=t_s,position=y_m,input=u_v"))
+    assert rec.time_s.size == n - 1                      # the grid up to the last measured row
+    assert rec.filled is not None and rec.filled.sum() == stale[:n - 1].sum()
+    assert np.all(rec.position_m > -0.5)                 # no stale position got in
+    assert np.allclose(rec.position_m[~rec.filled], y[:n - 1][~stale[:n - 1]])

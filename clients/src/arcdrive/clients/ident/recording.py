@@ -84,6 +84,7 @@ def from_arrays(
     input: np.ndarray,
     reference_m: np.ndarray | None = None,
     source: str = "arrays",
+    period_s: float | None = None,
 ) -> Recording:
     """Check and wrap arrays: equal length, finite, time increasing and uniformly sampled.
 
@@ -108,7 +109,8 @@ def from_arrays(
     jitter = float(np.max(np.abs(dt - med)) / med)
     if jitter <= MAX_JITTER:
         return Recording(arrays[0], arrays[1], arrays[2], ref, source)
-    for base in (med, float(np.min(dt))):         # most intervals one period, or few of them
+    # the period: known (a recording's cycle numbers), most intervals, or the shortest one
+    for base in ((period_s,) if period_s else ()) + (med, float(np.min(dt))):
         periods = dt / base
         whole = np.round(periods)
         off = np.abs(periods - whole)
@@ -151,15 +153,24 @@ def load_csv(path: str | Path, mapping: Mapping[str, Column]) -> Recording:
         if col.name not in header:
             raise ConfigError(f"--columns {role}={col.name}: no such column in {path.name}; it has: {', '.join(header)}")
         index[role] = header.index(col.name)
-    use = list(index.values()) + ([header.index("flags")] if "flags" in header else [])
+    extra = [c for c in ("cycle", "flags") if c in header]   # arcdrive telemetry
+    use = list(index.values()) + [header.index(c) for c in extra]
     try:
         data = np.loadtxt(path, delimiter=",", skiprows=1, usecols=use, ndmin=2)
     except ValueError as err:
         raise AnalysisError(f"{path}: a value is not a number ({err})") from err
-    if "flags" in header:
+    if "flags" in extra:
         data = data[_measured(data[:, -1])]
     cols = {role: data[:, k] * mapping[role].scale for k, role in enumerate(index)}
-    return from_arrays(cols["time"], cols["position"], cols["input"], cols.get("reference"), str(path))
+    period = None
+    if "cycle" in extra and len(data) > 1:       # the grid the loop numbered its samples on
+        k = len(index)
+        steps = np.diff(data[:, k])
+        ok = steps > 0
+        if ok.any():
+            period = float(np.median(np.diff(cols["time"])[ok] / steps[ok]))
+    return from_arrays(cols["time"], cols["position"], cols["input"], cols.get("reference"),
+                       str(path), period_s=period)
 
 
 def _measured(flags: np.ndarray) -> np.ndarray:
@@ -181,8 +192,11 @@ def load_arrow(path: str | Path, mapping: Mapping[str, Column]) -> Recording:
     keep = _measured(np.asarray(cols["flags"]))
     data = {role: np.asarray(cols[col.name], dtype=float)[keep] * col.scale
             for role, col in mapping.items()}
+    cycles, t = np.asarray(cols["cycle"], dtype=float)[keep], np.asarray(cols["t_s"])[keep]
+    steps = np.diff(cycles)
+    period = float(np.median(np.diff(t)[steps > 0] / steps[steps > 0])) if (steps > 0).any() else None
     return from_arrays(data["time"], data["position"], data["input"], data.get("reference"),
-                       str(path))
+                       str(path), period_s=period)
 
 
 LOADERS: dict[str, Callable[[str | Path, Mapping[str, Column]], Recording]] = {
