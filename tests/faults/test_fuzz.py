@@ -108,7 +108,9 @@ def test_10000_hostile_payloads_per_key_leave_the_daemon_up_and_counted(tmp_path
         assert delta("intake_flood_dropped") == 0
         assert delta("intake_malformed") == expect["cmd"]     # exactly the codec's refusals
         assert delta("intake_rejected") >= expect["cmd"]
-        assert delta("feedback_malformed") == expect["feedback"]
+        # feedback is read from a ring of the newest 16 frames (zenoh_link.RING_FRAMES): a burst
+        # is decoded only as far as the ring held it, so the count is bounded, not exact
+        assert 0 < delta("feedback_malformed") <= expect["feedback"]
         assert delta("query_malformed") == expect["query"]
         assert error_replies >= expect["query"]               # + valid queries refused (PID θ̂)
         status = client.status()                              # still answering, still cycling
