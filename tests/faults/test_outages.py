@@ -53,7 +53,7 @@ def test_twin_crash_faults_within_3_cycles_stays_faulted_then_recovers(tmp_path)
     port = 17730
     made = []
     try:
-        daemon = start_daemon(tmp_path, listen=[f"tcp/127.0.0.1:{port}"])
+        daemon = start_daemon(tmp_path, listen=[f"tcp/127.0.0.1:{port}"], clock="lockstep")
         made.append(daemon.kill)
         twin = start_twin(tmp_path, port)
         made.append(twin.kill)
@@ -100,7 +100,7 @@ def test_router_restart_faults_safely_and_recovers_on_clear_fault(tmp_path):
     made = []
     router = zenoh.open(zconf(listen=[ep], mode="router"))
     try:
-        daemon = start_daemon(tmp_path, connect=[ep], mode="client")
+        daemon = start_daemon(tmp_path, connect=[ep], mode="client", clock="lockstep")
         made.append(daemon.kill)
         twin = start_twin(tmp_path, port, mode="client")
         made.append(twin.kill)
