@@ -58,7 +58,7 @@ class AxisCore:
         self._n_fb = 0                        # cycle of the last fresh feedback (watchdog)
         self._m_fb: int | None = None         # grid index of the last fresh measurement
         self._fresh_at: int | None = None     # this cycle's fresh measurement's grid index
-        self._sent: deque[float] = deque(maxlen=4)   # u of the last cycles' commands
+        self._sent: deque[tuple[float, F]] = deque(maxlen=4)   # (u, its flags), last cycles
         self._u_out = 0.0
         self._at = 0                          # grid index of this cycle's y_d
         self.saturated_cycles = 0
@@ -314,15 +314,18 @@ class AxisCore:
 
     def _record_row(self, n: int, u: float, e: float, p: float, y_d: float, flags: F) -> None:
         """The telemetry row of grid index r = n - lag: y_d, y and e at r, and the u in force
-        from r on (the command of cycle r), so that a recording's rows are consistent in time
-        in either cycle semantics. A row whose y is not the position at r is FEEDBACK_STALE."""
-        self._sent.append(u)
+        from r on (the command of cycle r) with that command's flags (ENABLED, SATURATED,
+        FAULT), so that a recording's rows are consistent in time in either cycle semantics.
+        A row whose y is not the position at r is FEEDBACK_STALE."""
+        command_flags = F.ENABLED | F.SATURATED | F.FAULT
+        self._sent.append((u, flags & command_flags))
         r = n - self._lag
         if r <= self._r_last:                 # no new sample: the first SYNC only latches
             self._last_sample = None
             return
         self._r_last = r
-        u_r = self._sent[-1 - self._lag] if len(self._sent) > self._lag else 0.0
+        u_r, flags_r = self._sent[-1 - self._lag] if len(self._sent) > self._lag else (0.0, F.NONE)
+        flags = (flags & ~command_flags) | flags_r
         if self._fresh_at is not None and self._fresh_at != r:
             flags |= F.FEEDBACK_STALE
         self._last_sample = m.TelemetrySample(r & 0xFFFF_FFFF, r * self.period_s, y_d,
