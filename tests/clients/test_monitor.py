@@ -54,7 +54,7 @@ def test_monitor_saves_an_rrd_that_verifies_and_holds_the_estimates(daemon, endp
     k = np.searchsorted(t_pub, t_r + 1e-9, side="right") - 1
     y = np.array([y_at[round(t, 9)] for t in t_r])
     expected = np.einsum("ij,ij->i", ripple_regressor(y), a_r[k])
-    assert np.allclose(r[:, 0], expected, rtol=0, atol=1e-15)
+    assert np.allclose(r[:, 0], 1e3 * expected, rtol=0, atol=1e-12)  # logged in mV
 
 
 def test_ripple_regressor_follows_the_paper_order():

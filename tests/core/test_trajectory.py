@@ -47,11 +47,15 @@ def test_p2p_move_time_matches_profile_formula():
     assert tri.duration_s == pytest.approx(2 * math.sqrt(0.01 / 12.0))
 
 
-def test_sine_starts_at_rest_and_becomes_the_paper_sinusoid():
+def test_sine_starts_and_ends_at_rest_and_between_is_the_paper_sinusoid():
+    traj = Sine(amplitude_m=0.05, omega_rad_s=4.0, offset_m=0.01, duration_s=5.0, ramp_s=1.0)
+    for t in (0.0, 5.0):  # sin(4·5) ≠ 0: the end is at rest because the ramp says so
+        s = traj.sample(t)
+        assert (s.y_m, s.v_mps, s.a_mps2) == (0.01, 0.0, 0.0), t
+    late = traj.sample(5.0 - 1e-3)
+    assert abs(late.y_m - 0.01) < 1e-9 and abs(late.v_mps) < 1e-5 and abs(late.a_mps2) < 1e-2
     traj = Sine(amplitude_m=0.05, omega_rad_s=4.0, duration_s=5.0, ramp_s=1.0)
-    s0 = traj.sample(0.0)
-    assert (s0.y_m, s0.v_mps, s0.a_mps2) == (0.0, 0.0, 0.0)
-    for t in (1.0, 2.3, 4.9):
+    for t in (1.0, 2.3, 4.0):
         s = traj.sample(t)
         assert s.y_m == pytest.approx(0.05 * math.sin(4 * t))
         assert s.v_mps == pytest.approx(0.2 * math.cos(4 * t))

@@ -26,11 +26,13 @@ import numpy as np
 from arcdrive.clients.api.client import DriveClient
 from arcdrive.clients.api.session import ZenohOptions
 from arcdrive.clients.compose.processes import ManagedProcess
+from arcdrive.clients.compose.truth import true_theta
 from arcdrive.clients.recording import RecordWriter, read_csv
 from arcdrive.clients.recording.session import Recorder
 from arcdrive.protocol.enums import SampleFlags
 from arcdrive.protocol.messages import Move
 from arcdrive.service.metrics import indices
+from arcdrive.twin.params import StageParams
 
 AXIS = "x"
 SINE = {"amplitude_m": 0.05, "omega_rad_s": 4.0, "offset_m": 0.0}
@@ -124,7 +126,7 @@ def _start_monitor(drive: DriveClient, rrd: Path):
     class Args:
         save, connect_viewer = str(rrd), None
     rec = open_recording(Args)
-    sink = RerunSink(rec)
+    sink = RerunSink(rec, truth=true_theta(StageParams()))  # the demo's twin is the default stage
     monitor = Monitor(drive, sink, idle_timeout_s=30.0)
 
     def run() -> None:

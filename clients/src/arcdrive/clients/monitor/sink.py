@@ -4,6 +4,10 @@ A per-sample ``rr.log`` costs ~90 µs, more than a 2.5 kHz loop leaves; ``send_c
 whole batch (or several queued batches joined) per entity in one call. The curve of the ripple
 estimate over position changes only with θ̂, so it is logged at most ``curve_rate_hz``.
 
+What is logged is in the units an operator reads (``SERIES``): e in µm, u in V, positions in
+mm, ripple forces in mV; θ̂ in its own unit. ``run`` prefixes every path ("/before/…"), so two
+runs can be logged into one recording and compared side by side (``build_blueprint(runs=…)``).
+
 Zenoh keeps order within a key, not across keys: an Estimates can arrive before or after the
 telemetry of the same instant. So Â_rᵀS_r(y) of a sample is computed once an Estimates at or
 after its time has arrived, with the newest Â_r whose t_s ≤ the sample's t_s (``close()``
@@ -12,31 +16,54 @@ settles the rest with the newest one); samples older than the first Estimates ge
 from __future__ import annotations
 
 import bisect
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 import rerun as rr
 
 from arcdrive.protocol.messages import Estimates, Telemetry
+from arcdrive.clients.monitor import ripple_plot
 from arcdrive.clients.monitor.ripple import (
     PITCH_M, RIPPLE_NAMES, position_grid, ripple_force, ripple_regressor,
 )
 
 TIMELINE = "loop_time"
-PATHS = {
-    "e": "/tracking/e", "u": "/input/u", "position": "/position/y", "ripple_at_y": "/ripple/at_y",
-    "ripple_curve": "/ripple/curve", "events": "/events", "theta": "/theta/{name}",
+# key -> (entity path under the run's prefix, scale from SI, unit shown, series names)
+SERIES: dict[str, tuple[str, float, str, tuple[str, ...]]] = {
+    "e": ("/tracking/e", 1e6, "µm", ("e",)),
+    "u": ("/input/u", 1.0, "V", ("u",)),
+    "position": ("/position/y", 1e3, "mm", ("y", "y_d")),
+    "ripple_at_y": ("/ripple/at_y", 1e3, "mV", ("ripple at y",)),
 }
-_GREY = [150, 150, 150]
+PATHS = {key: path for key, (path, _, _, _) in SERIES.items()} | {
+    "ripple_curve": "/ripple/curve", "events": "/events",
+    "theta": "/theta/{name}",            # [θ̂, θ_min, θ_max] in the parameter's unit (eq. 9)
+    "theta_true": "/theta/{name}/true",  # θ of the twin, where it is stated
+    "theta_box": "/theta_box/{name}",    # where θ̂ sits in its box: 0 % = θ_min, 100 % = θ_max
+}
+ESTIMATE_COLOR, TRUE_COLOR, BOX_COLOR = [235, 130, 30], [70, 200, 110], [150, 150, 150]
+CURVE_COLOR, AXIS_COLOR = [235, 130, 30], [170, 170, 170]
 PENDING_MAX = 25_000  # samples (10 s at 2.5 kHz) held back at most for their Â_r
 
 
+def unit_label(unit: str) -> str:
+    """The wire's ASCII unit ("V*s^2/m") as a person reads it ("V·s²/m")."""
+    return unit.replace("*", "·").replace("^2", "²").replace("^3", "³")
+
+
 class RerunSink:
-    """Logs to ``recording``. Call from one thread; rerun itself sends in the background."""
+    """Logs to ``recording``. Call from one thread; rerun itself sends in the background.
+
+    ``truth`` maps θ names to the twin's true values; each is drawn beside its estimate and
+    the true ripple curve beside the estimated one.
+    """
 
     def __init__(self, recording: rr.RecordingStream, pitch_m: float = PITCH_M,
-                 curve_rate_hz: float = 10.0) -> None:
+                 curve_rate_hz: float = 10.0, run: str = "",
+                 truth: Mapping[str, float] | None = None) -> None:
         self.rec, self.pitch_m = recording, pitch_m
+        self.prefix = f"/{run.strip('/')}" if run.strip("/") else ""
+        self.truth = dict(truth or {})
         self._curve_period_s = 1.0 / curve_rate_hz
         self._a_r: np.ndarray | None = None  # newest Â_r (by t_s), in RIPPLE_NAMES order
         self._hist_t: list[float] = []  # t_s of the Â_r in _hist_a, increasing
@@ -47,11 +74,20 @@ class RerunSink:
         self._last_curve_t: float | None = None
         self._y_lo = self._y_hi = None
         self.samples_logged = self.batches_logged = self.estimates_logged = 0
-        rec = self.rec
-        rec.log(PATHS["e"], rr.SeriesLines(names="e [m]"), static=True)
-        rec.log(PATHS["u"], rr.SeriesLines(names="u [V]"), static=True)
-        rec.log(PATHS["position"], rr.SeriesLines(names=["y [m]", "y_d [m]"]), static=True)
-        rec.log(PATHS["ripple_at_y"], rr.SeriesLines(names="Â_rᵀS_r(y) [V]"), static=True)
+        for key, (_, _, unit, names) in SERIES.items():
+            self.rec.log(self.path(key), rr.SeriesLines(names=[f"{n} [{unit}]" for n in names]),
+                         static=True)
+
+    def path(self, key: str, **fields: str) -> str:
+        return self.prefix + PATHS[key].format(**fields)
+
+    def _send(self, key: str, t: np.ndarray, values_si: np.ndarray) -> None:
+        _, scale, _, names = SERIES[key]
+        values = np.asarray(values_si, dtype=np.float64) * scale
+        scalars = rr.Scalars.columns(scalars=values)
+        if len(names) > 1:
+            scalars = scalars.partition([len(names)] * len(t))
+        self.rec.send_columns(self.path(key), [rr.TimeColumn(TIMELINE, duration=t)], scalars)
 
     def telemetry(self, batches: Sequence[Telemetry]) -> None:
         """One send_columns per entity for all ``batches`` (consecutive, in order)."""
@@ -60,11 +96,9 @@ class RerunSink:
             return
         cols = np.array([(s.t_s, s.y_m, s.y_d_m, s.e_m, s.u_v) for s in samples], dtype=np.float64)
         t, y = cols[:, 0], cols[:, 1]
-        time = [rr.TimeColumn(TIMELINE, duration=t)]
-        send = self.rec.send_columns
-        send(PATHS["e"], time, rr.Scalars.columns(scalars=cols[:, 3]))
-        send(PATHS["u"], time, rr.Scalars.columns(scalars=cols[:, 4]))
-        send(PATHS["position"], time, rr.Scalars.columns(scalars=cols[:, 1:3]).partition([2] * len(t)))
+        self._send("e", t, cols[:, 3])
+        self._send("u", t, cols[:, 4])
+        self._send("position", t, cols[:, 1:3])
         self._pending.append(cols[:, :2])
         self._t_seen = max(self._t_seen, float(t[-1]))
         self._resolve()
@@ -87,16 +121,18 @@ class RerunSink:
                 rows.append((entry.value, entry.min, entry.max))
                 units[entry.name] = entry.unit
         for name, (times, rows) in by_name.items():
-            path = PATHS["theta"].format(name=name)
-            if name not in self._theta_styled:
-                unit = f" [{units[name]}]" if units[name] else ""
-                self.rec.log(path, rr.SeriesLines(names=[f"θ̂ {name}{unit}", "min", "max"],
-                                                  colors=[[230, 120, 20], _GREY, _GREY]),
-                             static=True)
-                self._theta_styled.add(name)
-            self.rec.send_columns(path, [rr.TimeColumn(TIMELINE, duration=times)],
-                                  rr.Scalars.columns(scalars=np.array(rows, dtype=np.float64))
-                                  .partition([3] * len(rows)))
+            self._style_theta(name, units[name])
+            time = [rr.TimeColumn(TIMELINE, duration=times)]
+            values = np.array(rows, dtype=np.float64)
+            self.rec.send_columns(self.path("theta", name=name), time,
+                                  rr.Scalars.columns(scalars=values).partition([3] * len(rows)))
+            width = values[:, 2] - values[:, 1]
+            share = np.where(width > 0, (values[:, 0] - values[:, 1]) / np.where(width > 0, width, 1.0), 0.5)
+            self.rec.send_columns(self.path("theta_box", name=name), time,
+                                  rr.Scalars.columns(scalars=100.0 * share))
+            if name in self.truth:
+                self.rec.send_columns(self.path("theta_true", name=name), time,
+                                      rr.Scalars.columns(scalars=np.full(len(times), self.truth[name])))
         for est in items:
             values = {e.name: e.value for e in est.theta}
             if all(n in values for n in RIPPLE_NAMES):
@@ -108,6 +144,23 @@ class RerunSink:
             self._maybe_curve(self._hist_t[-1])
         self._resolve()
         self.estimates_logged += len(items)
+
+    def _style_theta(self, name: str, unit: str) -> None:
+        if name in self._theta_styled:
+            return
+        shown = f" [{unit_label(unit)}]" if unit else ""
+        # the box is kept in the data but drawn only in the θ-in-box view, so that the
+        # estimate fills its own panel instead of reading as a flat line between the bounds
+        self.rec.log(self.path("theta", name=name),
+                     rr.SeriesLines(names=[f"{name} estimate{shown}", "min", "max"],
+                                    colors=[ESTIMATE_COLOR, BOX_COLOR, BOX_COLOR], widths=[2.0, 1.0, 1.0],
+                                    visible_series=[True, False, False]), static=True)
+        self.rec.log(self.path("theta_box", name=name), rr.SeriesLines(names=[name]), static=True)
+        if name in self.truth:
+            self.rec.log(self.path("theta_true", name=name),
+                         rr.SeriesLines(names=[f"{name} true"], colors=[TRUE_COLOR], widths=[1.5]),
+                         static=True)
+        self._theta_styled.add(name)
 
     def _resolve(self, final: bool = False) -> None:
         """Send Â_rᵀS_r(y) for the pending samples whose Â_r is known (all of them if final)."""
@@ -124,16 +177,19 @@ class RerunSink:
         if len(ty):
             a = np.stack(self._hist_a)[k]  # (n, 6): each sample's own Â_r
             force = np.einsum("ij,ij->i", ripple_regressor(ty[:, 1], self.pitch_m), a)
-            self.rec.send_columns(PATHS["ripple_at_y"], [rr.TimeColumn(TIMELINE, duration=ty[:, 0])],
-                                  rr.Scalars.columns(scalars=force))
+            self._send("ripple_at_y", ty[:, 0], force)
         # samples still to come are later than every one seen; pending ones are later still
         needed = self._pending[0][0, 0] if self._pending else self._t_seen
         keep = max(bisect.bisect_right(self._hist_t, needed) - 1, 0)
         del self._hist_t[:keep], self._hist_a[:keep]
 
     def close(self) -> None:
-        """Settle the samples still waiting for their Â_r; call before the stream ends."""
+        """Settle the samples still waiting for their Â_r, draw the last curve; call before the
+        stream ends."""
         self._resolve(final=True)
+        if self._a_r is not None and self._hist_t:
+            self._last_curve_t = None
+            self._maybe_curve(self._hist_t[-1])
 
     def _maybe_curve(self, t_s: float) -> None:
         if self._last_curve_t is not None and t_s - self._last_curve_t < self._curve_period_s:
@@ -142,12 +198,32 @@ class RerunSink:
         lo = self._y_lo if self._y_lo is not None else 0.0
         hi = self._y_hi if self._y_hi is not None else 0.0
         x = position_grid(lo, hi, self.pitch_m)
+        forces, colors, labels = [ripple_force(self._a_r, x, self.pitch_m)], [CURVE_COLOR], ["estimate"]
+        true_a = [self.truth.get(n) for n in RIPPLE_NAMES]
+        if all(v is not None for v in true_a):
+            forces.append(ripple_force(np.array(true_a, dtype=np.float64), x, self.pitch_m))
+            colors.append(TRUE_COLOR)
+            labels.append("true")
+        lo_mm, hi_mm = float(x[0] * 1e3), float(x[-1] * 1e3)
+        f_lim = max(1e3 * float(np.max(np.abs(np.concatenate(forces)))), 1.0)  # mV
+        scale = ripple_plot.force_scale(lo_mm, hi_mm, f_lim)
+        grid = ripple_plot.axes(lo_mm, hi_mm, f_lim, scale)
+        # a legend: one labelled point per curve, above the top left corner
+        key_xy = [(lo_mm + (0.12 * i) * (hi_mm - lo_mm), -1.25 * f_lim * scale) for i in range(len(forces))]
+        base = self.path("ripple_curve")
         self.rec.set_time(TIMELINE, duration=t_s)
-        self.rec.log(PATHS["ripple_curve"], rr.BarChart(ripple_force(self._a_r, x, self.pitch_m),
-                                                        abscissa=x))
+        self.rec.log(base + "/axes", rr.LineStrips2D(grid.strips, colors=AXIS_COLOR,
+                                                     radii=rr.Radius.ui_points(0.75), draw_order=1.0))
+        self.rec.log(base + "/ticks", rr.Points2D(grid.label_xy, labels=grid.labels, colors=AXIS_COLOR,
+                                                  radii=rr.Radius.ui_points(0.1), show_labels=True))
+        self.rec.log(base + "/force", rr.LineStrips2D(
+            [ripple_plot.curve_points(x, f, scale) for f in forces], colors=colors,
+            radii=rr.Radius.ui_points(1.5), draw_order=2.0))
+        self.rec.log(base + "/key", rr.Points2D(key_xy, labels=labels, colors=colors,
+                                                radii=rr.Radius.ui_points(4.0), show_labels=True))
         self._last_curve_t = t_s
 
     def text(self, t_s: float | None, message: str, level: str = "WARN") -> None:
         if t_s is not None:
             self.rec.set_time(TIMELINE, duration=t_s)
-        self.rec.log(PATHS["events"], rr.TextLog(message, level=level))
+        self.rec.log(self.path("events"), rr.TextLog(message, level=level))

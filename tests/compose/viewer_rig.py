@@ -1,0 +1,111 @@
+"""The real rerun viewer, headless, driven over its gRPC control API, for screenshot tests.
+
+What works on this machine (software Vulkan from Debian's mesa-vulkan-drivers): start
+``rerun FILE --headless --renderer vulkan``, connect a ``rerun.experimental.ViewerClient``,
+poll ``get_state()`` until the recording's timeline reaches its last sample, then
+``save_screenshot``. (``--screenshot-to`` panicked in wgpu on a recording of the demo's size.)
+The viewer binds loopback on a port of the test's own and is ended by its process group.
+"""
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import psutil
+from PIL import Image
+from rerun.experimental import ViewerClient
+
+from cli_rig import VENV_BIN
+
+RERUN = str(VENV_BIN / "rerun")
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@dataclass
+class Shot:
+    png: Path
+    state: object             # the ViewerState when the screenshot was taken
+    returncode: int           # the viewer's exit code after "ui.quit"
+    listening: set[str]       # addresses the viewer's processes listened on
+    log: str                  # what the viewer printed
+
+
+def screenshot(rrd: Path, png: Path, end_s: float, size: str = "1800x1100",
+               timeout_s: float = 120.0) -> Shot:
+    port = free_port()
+    log_path = png.with_suffix(".viewer.log")
+    with open(log_path, "w") as log:
+        viewer = subprocess.Popen([RERUN, str(rrd), "--headless", "--renderer", "vulkan",
+                                   "--bind", "127.0.0.1", "--port", str(port), "--window-size", size],
+                                  stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                  start_new_session=True)
+    try:
+        deadline = time.monotonic() + timeout_s
+        client = _connect(f"rerun+http://127.0.0.1:{port}/proxy", viewer, deadline)
+        listening = _listening(viewer.pid)
+        state = _wait_loaded(client, end_s, viewer, deadline)
+        client.set_time("loop_time", duration=end_s, play_state="paused")
+        time.sleep(1.0)  # let the viewer paint the new time before the shot
+        client.save_screenshot(str(png))
+        state = client.get_state()
+        client.run_command("ui.quit")
+        returncode = viewer.wait(30)
+    finally:
+        if viewer.poll() is None:
+            os.killpg(viewer.pid, signal.SIGTERM)
+            viewer.wait(30)
+    return Shot(png, state, returncode, listening, log_path.read_text(errors="replace"))
+
+
+def _connect(url: str, viewer: subprocess.Popen, deadline: float) -> ViewerClient:
+    while True:
+        if viewer.poll() is not None:
+            raise AssertionError(f"the viewer exited with {viewer.returncode} before it served")
+        try:
+            client = ViewerClient.connect(url)
+            client.get_state()
+            return client
+        except ConnectionError:
+            if time.monotonic() > deadline:
+                raise
+            time.sleep(0.5)
+
+
+def _wait_loaded(client: ViewerClient, end_s: float, viewer: subprocess.Popen, deadline: float):
+    """Until the active recording's loop_time reaches the last sample of the file."""
+    while True:
+        if viewer.poll() is not None:
+            raise AssertionError(f"the viewer exited with {viewer.returncode} while loading")
+        state = client.get_state()
+        for rec in state.recordings:
+            for line in rec.timelines:
+                if line.name == "loop_time" and line.end is not None and line.end * 1e-9 >= end_s - 1e-6:
+                    return state
+        if time.monotonic() > deadline:
+            raise AssertionError(f"the viewer did not load up to t = {end_s} s: {state}")
+        time.sleep(0.5)
+
+
+def _listening(pid: int) -> set[str]:
+    procs = [psutil.Process(pid)] + psutil.Process(pid).children(recursive=True)
+    return {c.laddr.ip for p in procs for c in p.net_connections("inet") if c.status == psutil.CONN_LISTEN}
+
+
+def pixels(png: Path) -> np.ndarray:
+    return np.asarray(Image.open(png).convert("RGB"), dtype=np.int16)
+
+
+def color_share(rgb: np.ndarray, color: tuple[int, int, int], tol: int = 40) -> float:
+    """Share of the pixels within ``tol`` of ``color`` on every channel."""
+    return float(np.mean(np.all(np.abs(rgb - np.array(color)) <= tol, axis=-1)))
