@@ -210,6 +210,8 @@ class FakeDaemon:
         elif isinstance(msg, ResetEstimates):
             pass
         elif isinstance(msg, (Hold, Stop)):
+            if self.faults:  # as the real daemon: a trajectory command needs a healthy axis
+                return Reason.FAULT_ACTIVE, f"faults active: {self.faults.name}"
             self._traj = None
         elif isinstance(msg, (Move, MoveSequence)):
             if not self.enabled:

@@ -30,3 +30,16 @@ def test_law_needs_its_argument(daemon, endpoint, capsys):
     assert main(["control", "law", "--connect", endpoint]) == 2
     assert main(["control", "enable", "PID", "--connect", endpoint]) == 2
     assert daemon.commands == []
+
+
+def test_stop_wait_disable_disables_even_while_a_fault_is_active(daemon, endpoint, capsys):
+    from arcdrive.protocol.enums import Fault
+    assert main(["control", "enable", "--connect", endpoint]) == 0
+    daemon.faults = Fault.FEEDBACK_WATCHDOG  # as the watchdog leaves it
+    assert main(["stop", "--wait", "--disable", "--connect", endpoint]) == 0
+    out = capsys.readouterr()
+    assert daemon.commands[-1] == Disable()
+    assert "disable: accepted" in out.out
+    assert "FAULT_ACTIVE" in out.err and "disabling all the same" in out.err
+    assert "<Fault" not in out.err + out.out
+    assert main(["stop", "--wait", "--connect", endpoint]) == 3  # without --disable: refused

@@ -2,8 +2,9 @@
 
 What works on this machine (software Vulkan from Debian's mesa-vulkan-drivers): start
 ``rerun FILE --headless --renderer vulkan``, connect a ``rerun.experimental.ViewerClient``,
-poll ``get_state()`` until the recording's timeline reaches its last sample, then
-``save_screenshot``. (``--screenshot-to`` panicked in wgpu on a recording of the demo's size.)
+poll ``get_state()`` until the recording's timeline reaches its last sample, put the time
+cursor there, and take small screenshots until two in a row are the same (the timeline's
+range is known before the data has streamed in), then ``save_screenshot``. (``--screenshot-to`` panicked in wgpu on a recording of the demo's size.)
 The viewer binds loopback on a port of the test's own and is ended by its process group.
 """
 from __future__ import annotations
@@ -42,7 +43,7 @@ class Shot:
 
 
 def screenshot(rrd: Path, png: Path, end_s: float, size: str = "1800x1100",
-               timeout_s: float = 120.0) -> Shot:
+               timeout_s: float = 300.0) -> Shot:
     port = free_port()
     log_path = png.with_suffix(".viewer.log")
     with open(log_path, "w") as log:
@@ -56,7 +57,7 @@ def screenshot(rrd: Path, png: Path, end_s: float, size: str = "1800x1100",
         listening = _listening(viewer.pid)
         state = _wait_loaded(client, end_s, viewer, deadline)
         client.set_time("loop_time", duration=end_s, play_state="paused")
-        time.sleep(1.0)  # let the viewer paint the new time before the shot
+        _wait_still(client, deadline)
         client.save_screenshot(str(png))
         state = client.get_state()
         client.run_command("ui.quit")
@@ -95,6 +96,18 @@ def _wait_loaded(client: ViewerClient, end_s: float, viewer: subprocess.Popen, d
         if time.monotonic() > deadline:
             raise AssertionError(f"the viewer did not load up to t = {end_s} s: {state}")
         time.sleep(0.5)
+
+
+def _wait_still(client: ViewerClient, deadline: float) -> None:
+    """Until the picture stops changing: every chunk of the file is in and painted."""
+    previous = None
+    while time.monotonic() < deadline:
+        shot = client.take_screenshot(max_size=600)
+        if shot == previous:
+            return
+        previous = shot
+        time.sleep(2.0)
+    raise AssertionError("the viewer's picture kept changing until the deadline")
 
 
 def _listening(pid: int) -> set[str]:

@@ -69,6 +69,13 @@ class Fault(IntFlag):
     COMMUNICATION = 1 << 9  # the drive link (CAN/zenoh) dropped frames or sequence numbers
 
 
+def fault_names(faults: int) -> str:
+    """Active faults as a person reads them: "FEEDBACK_WATCHDOG, DRIVE_FAULT", or "none"."""
+    names = [f.name for f in Fault if f and f in Fault(faults)]
+    unknown = int(faults) & ~sum(int(f) for f in Fault)
+    return ", ".join(names + ([f"unknown bits 0x{unknown:x}"] if unknown else [])) or "none"
+
+
 class SampleFlags(IntFlag):
     """Per-sample state bits in telemetry (u16 on the wire)."""
 

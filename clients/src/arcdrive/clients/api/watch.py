@@ -5,7 +5,7 @@ import queue
 import time
 
 from arcdrive.protocol import keys
-from arcdrive.protocol.enums import EventKind, Fault
+from arcdrive.protocol.enums import EventKind, fault_names
 from arcdrive.protocol.errors import DriveFault, TransportTimeout
 from arcdrive.protocol.messages import Event, Telemetry
 from arcdrive.clients.api.completion import CompletionTracker, MoveReport
@@ -71,7 +71,7 @@ class Watch:
                         return tracker.report(completed=True)
             elif item.kind == EventKind.FAULT_RAISED:
                 raise DriveFault(f"fault raised during the trajectory (seq {seq}): "
-                                 f"{Fault(item.faults)!r}" + (f": {item.text}" if item.text else ""))
+                                 f"{fault_names(item.faults)}" + (f": {item.text}" if item.text else ""))
             elif (item.kind == EventKind.COMMAND_ACCEPTED and item.command in _TRAJECTORY_TYPES
                   and item.command_seq != seq):
                 return tracker.report(completed=False)

@@ -21,8 +21,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     from arcdrive.clients.compose.demo import run_demo, tracking_verdict
+    from arcdrive.clients.compose.demo_summary import format_demo
     from arcdrive.clients.compose.story_table import format_story
-    from arcdrive.clients.compose.table import format_demo
 
     result = run_demo(args.out, args.clock, args.sine_duration_s)
     result["tracking"] = verdict = tracking_verdict(result)

@@ -35,8 +35,11 @@ def _paper(args: argparse.Namespace) -> int:
     results, runs = run_paper(args.sine_duration_s, args.scenario)
     if args.out:
         from arcdrive.clients.compose.plots import write_plots
+        from arcdrive.clients.compose.scenarios import paper_scenarios
+        from arcdrive.clients.compose.truth import true_theta
 
-        results["plots"] = [str(p) for p in write_plots(runs, args.out)]
+        truths = {name: true_theta(s.params) for name, s in paper_scenarios().items()}
+        results["plots"] = [str(p) for p in write_plots(runs, args.out, truths)]
     if args.json:
         print(json.dumps(results, indent=2))
     else:

@@ -1,19 +1,29 @@
 """``arcdrive monitor``: stream a running daemon's telemetry and θ̂ to rerun.
 
-    arcdrive monitor [--spawn | --connect-viewer URL | --save FILE.rrd]
+    arcdrive monitor [--spawn | --connect-viewer URL | --save FILE.rrd | --web PORT]
                      [--duration-s T | --samples N] [--pitch-m 0.06]
 
 Logs e, u, y/y_d, every θ̂_i with its bounds, and the ripple estimate Â_rᵀS_r(x) against
 position, with a blueprint that lays them out (entity paths: ``arcdrive.clients.monitor``).
 ``--spawn`` (the default) starts a local viewer, ``--connect-viewer`` streams to a running one
-(e.g. rerun+http://127.0.0.1:9876/proxy), ``--save`` writes an .rrd. Note that ``--connect``
-is the zenoh endpoint of the daemon, as in every remote command.
+(e.g. rerun+http://127.0.0.1:9876/proxy), ``--save`` writes an .rrd. ``--web PORT`` serves
+rerun's web viewer at http://127.0.0.1:PORT with the blueprint applied, for an operator who
+watches in a browser (through an SSH tunnel from another machine: the viewer's server has no
+access control, so it binds loopback only). Note that ``--connect`` is the zenoh endpoint of
+the daemon, as in every remote command.
 """
 from __future__ import annotations
 
 import argparse
+import contextlib
+import os
 import signal
+import socket
+import subprocess
 import sys
+import time
+import urllib.parse
+from pathlib import Path
 
 import rerun as rr
 
@@ -37,6 +47,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     where.add_argument("--spawn", action="store_true", help="spawn a local viewer (default)")
     where.add_argument("--connect-viewer", metavar="URL", help="stream to a running viewer")
     where.add_argument("--save", metavar="FILE", help="write an .rrd file instead")
+    where.add_argument("--web", type=int, metavar="PORT",
+                       help="serve the web viewer at http://127.0.0.1:PORT (data on PORT+1)")
     until = parser.add_mutually_exclusive_group()
     until.add_argument("--duration-s", type=float, metavar="T", help="stop after T s of wall time")
     until.add_argument("--samples", type=int, metavar="N", help="stop after N samples")
@@ -54,6 +66,8 @@ def open_recording(args: argparse.Namespace) -> rr.RecordingStream:
     try:
         if args.save:
             rec.save(args.save, default_blueprint=blueprint)
+        elif getattr(args, "web", None):
+            rec.connect_grpc(web_viewer_url(args.web)[1], default_blueprint=blueprint)
         elif args.connect_viewer:
             rec.connect_grpc(args.connect_viewer, default_blueprint=blueprint)
         else:
@@ -63,10 +77,63 @@ def open_recording(args: argparse.Namespace) -> rr.RecordingStream:
     return rec
 
 
+def web_viewer_url(port: int) -> tuple[str, str]:
+    """(the page a browser opens, the gRPC URL the data goes to) for ``--web PORT``."""
+    grpc = f"rerun+http://127.0.0.1:{port + 1}/proxy"
+    return f"http://127.0.0.1:{port}/?url={urllib.parse.quote(grpc, safe='')}", grpc
+
+
+@contextlib.contextmanager
+def web_viewer(port: int):
+    """rerun's web viewer and its gRPC server on loopback, ended by process group on exit."""
+    rerun = Path(sys.executable).with_name("rerun")
+    proc = subprocess.Popen([str(rerun), "--serve-web", "--bind", "127.0.0.1", "--port", str(port + 1),
+                             "--web-viewer-port", str(port), "--expect-data-soon"],
+                            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 30.0
+        while not _listens(port + 1):
+            if proc.poll() is not None or time.monotonic() > deadline:
+                raise ConfigError(f"the web viewer did not start on ports {port} and {port + 1}; "
+                                  "accepted: two free ports on this machine")
+            time.sleep(0.2)
+        print(f"web viewer: {web_viewer_url(port)[0]}", file=sys.stderr, flush=True)
+        yield proc
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGTERM)
+            try:
+                proc.wait(10)
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait(10)
+
+
+def _listens(port: int) -> bool:
+    with socket.socket() as s:
+        s.settimeout(0.5)
+        return s.connect_ex(("127.0.0.1", port)) == 0
+
+
 def run(args: argparse.Namespace) -> int:
     if args.pitch_m <= 0:
         print("arcdrive monitor: --pitch-m must be > 0", file=sys.stderr)
         return 2
+    if args.web is not None and not 1024 <= args.web <= 65534:
+        print(f"arcdrive monitor: --web {args.web}; accepted: a port in 1024..65534 "
+              "(the data port is PORT+1)", file=sys.stderr)
+        return 2
+    try:
+        with contextlib.ExitStack() as stack:
+            if args.web is not None:
+                stack.enter_context(web_viewer(args.web))
+            return _monitor(args)
+    except ArcdriveError as err:
+        return exit_code_of("monitor", err)
+
+
+def _monitor(args: argparse.Namespace) -> int:
     try:
         with client_from_args(args) as drive:
             rec = open_recording(args)

@@ -2,14 +2,17 @@
 
     arcdrive stop [--wait] [--disable] [--emergency]
 
-``--disable`` then ramps the force to zero and disables the drive; ``--emergency`` sends an
-EmergencyStop instead (zero force now, raises a fault to clear afterwards).
+``--disable`` then ramps the force to zero and disables the drive, also when the stop itself
+is refused because a fault is active (the faulted axis is at zero force already);
+``--emergency`` sends an EmergencyStop instead (zero force now, raises a fault to clear
+afterwards with ``arcdrive control clear-fault``).
 """
 from __future__ import annotations
 
 import argparse
+import sys
 
-from arcdrive.protocol.errors import ArcdriveError
+from arcdrive.protocol.errors import ArcdriveError, CommandRejected, DriveFault
 from arcdrive.clients.api.cli_args import EXIT_OK, add_connection_args, client_from_args, exit_code_of
 
 
@@ -32,11 +35,18 @@ def run(args: argparse.Namespace) -> int:
                 drive.emergency_stop()
                 print("emergency stop: accepted")
                 return EXIT_OK
-            result = drive.stop(wait=args.wait)
-            print(f"stop: accepted (seq {result.seq})")
-            if result.report is not None:
-                r = result.report
-                print(f"holding at y_d = {r.final_y_d_m:+.6f} m, y = {r.final_y_m:+.6f} m")
+            try:
+                result = drive.stop(wait=args.wait)
+            except (CommandRejected, DriveFault) as err:
+                if not args.disable:
+                    raise
+                # a faulted axis is already at zero force; disabling must always be possible
+                print(f"arcdrive stop: {err}; disabling all the same", file=sys.stderr)
+            else:
+                print(f"stop: accepted (seq {result.seq})")
+                if result.report is not None:
+                    r = result.report
+                    print(f"holding at y_d = {r.final_y_d_m:+.6f} m, y = {r.final_y_m:+.6f} m")
             if args.disable:
                 drive.disable()
                 print("disable: accepted")

@@ -21,17 +21,15 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
 
 from arcdrive.clients.api.client import DriveClient
 from arcdrive.clients.api.session import ZenohOptions
+from arcdrive.clients.compose.demo_summary import segment_indices
 from arcdrive.clients.compose.processes import ManagedProcess
 from arcdrive.clients.compose.truth import true_theta
 from arcdrive.clients.recording import RecordWriter, read_csv
 from arcdrive.clients.recording.session import Recorder
-from arcdrive.protocol.enums import SampleFlags
 from arcdrive.protocol.messages import Move
-from arcdrive.service.metrics import indices
 from arcdrive.twin.params import StageParams
 
 AXIS = "x"
@@ -139,21 +137,6 @@ def _start_monitor(drive: DriveClient, rrd: Path):
     thread = threading.Thread(target=run, name="demo-monitor")
     thread.start()
     return _Background(thread, monitor.stop), sink
-
-
-def segment_indices(data: dict, which: int) -> dict | None:
-    """Indices over the ``which``-th contiguous run of TRAJECTORY_ACTIVE samples."""
-    active = (data["flags"].astype(int) & int(SampleFlags.TRAJECTORY_ACTIVE)) != 0
-    edges = np.flatnonzero(np.diff(np.r_[0, active.astype(int), 0]))
-    runs = list(zip(edges[::2], edges[1::2]))
-    if which >= len(runs):
-        return None
-    a, b = runs[which]
-    t = data["t_s"][a:b]
-    y_d = data["y_d_m"][a:b]
-    rest = np.r_[False, np.diff(y_d) == 0.0]
-    return indices(t, data["e_m"][a:b], data["u_v"][a:b], rest).as_dict() | {"samples": int(b - a),
-                                                                              "duration_s": float(t[-1] - t[0])}
 
 
 def tracking_verdict(result: dict) -> dict:

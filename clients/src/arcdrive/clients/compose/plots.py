@@ -19,7 +19,7 @@ def plot_tracking(name: str, runs: dict[str, Run], out_dir: Path) -> Path:
     axes[0].set_title(f"{name}: tracking error")
     for ax, (law, run) in zip(axes[1:], runs.items()):
         ax.plot(run.t_s, run.e_m * 1e6, lw=0.6)
-        ax.set_ylabel(f"{law} e (um)")
+        ax.set_ylabel(f"{law} e (µm)")
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("t (s)")
     fig.tight_layout()
@@ -29,7 +29,9 @@ def plot_tracking(name: str, runs: dict[str, Run], out_dir: Path) -> Path:
     return path
 
 
-def plot_estimates(name: str, law: str, run: Run, out_dir: Path) -> Path | None:
+def plot_estimates(name: str, law: str, run: Run, out_dir: Path,
+                   truth: dict[str, float] | None = None) -> Path | None:
+    """Each θ̂_i against time, with its projection bounds and the twin's true value."""
     if run.theta is None:
         return None
     n = run.theta.shape[1]
@@ -44,9 +46,15 @@ def plot_estimates(name: str, law: str, run: Run, out_dir: Path) -> Path | None:
         ax.plot(run.t_s, run.theta[:, i], lw=0.8)
         ax.axhline(run.theta_min[i], color="r", ls="--", lw=0.6)
         ax.axhline(run.theta_max[i], color="r", ls="--", lw=0.6)
+        if truth and label in truth:
+            ax.axhline(truth[label], color="g", lw=0.9)
         ax.set_ylabel(f"{label} ({unit})", fontsize=7)
         ax.tick_params(labelsize=7)
-    fig.suptitle(f"{name}: {law} parameter estimates (dashed: projection bounds, eq. 34)")
+        if i >= n - cols:
+            ax.set_xlabel("t (s)", fontsize=7)
+            ax.xaxis.set_tick_params(labelbottom=True)
+    fig.suptitle(f"{name}: {law} parameter estimates (red dashed: projection bounds, eq. 34; "
+                 "green: the twin's true value)", fontsize=9)
     fig.tight_layout()
     path = out_dir / f"{name}_{law}_estimates.png"
     fig.savefig(path, dpi=100)
@@ -54,13 +62,15 @@ def plot_estimates(name: str, law: str, run: Run, out_dir: Path) -> Path | None:
     return path
 
 
-def write_plots(runs: dict[str, dict[str, Run]], out_dir: Path) -> list[Path]:
+def write_plots(runs: dict[str, dict[str, Run]], out_dir: Path,
+                truths: dict[str, dict[str, float]] | None = None) -> list[Path]:
+    """``truths``: per scenario, θ of its stage by name (``compose.truth.true_theta``)."""
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = []
     for name, by_law in runs.items():
         paths.append(plot_tracking(name, by_law, out_dir))
         for law, run in by_law.items():
-            p = plot_estimates(name, law, run, out_dir)
+            p = plot_estimates(name, law, run, out_dir, (truths or {}).get(name))
             if p is not None:
                 paths.append(p)
     return paths

@@ -3,8 +3,8 @@ from __future__ import annotations
 
 from arcdrive.clients.compose.scenarios import PAPER_TABLE1, PAPER_TEXT
 
-ROWS = (("e_M_um", "e_M (um)"), ("e_F_um", "e_F (um)"), ("L2e_um", "L2[e] (um)"), ("L2u_V", "L2[u] (V)"),
-        ("L2du_V", "L2[du] (V)"), ("c_u", "c_u"), ("e_rest_um", "e_rest (um)"))
+ROWS = (("e_M_um", "e_M (µm)"), ("e_F_um", "e_F (µm)"), ("L2e_um", "L2[e] (µm)"), ("L2u_V", "L2[u] (V)"),
+        ("L2du_V", "L2[Δu] (V)"), ("c_u", "c_u"), ("e_rest_um", "e_rest (µm)"))
 
 
 def _fmt(value) -> str:
@@ -57,19 +57,4 @@ def format_close_loop(result: dict) -> str:
         lines.append(f"{label:<13}{_fmt(result['before'][key]):>10}{_fmt(result['after'][key]):>10}")
     lines.append(f"{'theta in box':<13}{_fmt(result['before']['theta_within_bounds']):>10}"
                  f"{_fmt(result['after']['theta_within_bounds']):>10}")
-    return "\n".join(lines)
-
-
-def format_demo(result: dict) -> str:
-    lines = [f"{'index':<13}{'sinusoid':>10}{'p2p':>10}"]
-    for key, label in ROWS:
-        lines.append(f"{label:<13}" + "".join(
-            f"{_fmt(result[seg][key]) if result[seg] else '-':>10}" for seg in ("sine", "p2p")))
-    loop = result["loop"]
-    lines += ["", "loop statistics (daemon status): " + ", ".join(
-        f"{k} {_fmt(v) if isinstance(v, float) else v}" for k, v in loop.items())]
-    rec = result["recorded"]
-    lines += [f"recorded {rec['samples']} samples, {rec['gaps']} gaps; monitor logged {result['monitor_samples']}",
-              f"telemetry: {result['telemetry_file']}", f"estimates: {result['estimates_file']}",
-              f"rerun:     {result['rrd_file']}  (open with: .venv/bin/rerun {result['rrd_file']})"]
     return "\n".join(lines)

@@ -10,7 +10,7 @@ import queue
 import time
 from collections.abc import Callable
 
-from arcdrive.protocol.enums import EventKind, Fault
+from arcdrive.protocol.enums import EventKind, fault_names
 from arcdrive.protocol.messages import Event
 from arcdrive.clients.api.client import DriveClient
 from arcdrive.clients.monitor.sink import RerunSink
@@ -110,7 +110,7 @@ class Monitor:
 
     def _event(self, ev: Event) -> None:
         if ev.kind == EventKind.FAULT_RAISED:
-            self._say(f"fault raised: {Fault(ev.faults)!r} {ev.text}", "ERROR", ev.t_s)
+            self._say(f"fault raised: {fault_names(ev.faults)} {ev.text}".rstrip(), "ERROR", ev.t_s)
         elif ev.kind == EventKind.FAULT_CLEARED:
             self._say(f"fault cleared {ev.text}", "INFO", ev.t_s)
         else:

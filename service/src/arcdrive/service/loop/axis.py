@@ -14,7 +14,7 @@ from collections.abc import Callable
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.can import cia402
 from arcdrive.protocol.can.cyclic import CW_LOCKSTEP
-from arcdrive.protocol.enums import ControlLaw, DriveState, EventKind, Fault, Reason
+from arcdrive.protocol.enums import ControlLaw, DriveState, EventKind, Fault, Reason, fault_names
 from arcdrive.protocol.enums import SampleFlags as F
 from arcdrive.protocol.codec import TYPE_OF
 from arcdrive.protocol.errors import CommandRejected, DecodeError, TrajectoryError
@@ -170,7 +170,8 @@ class AxisCore:
 
     def _not_faulted(self) -> None:
         if self.faults:
-            raise reject(Reason.FAULT_ACTIVE, f"faults {self.faults!r} are active; clear them first")
+            raise reject(Reason.FAULT_ACTIVE, f"faults active: {fault_names(self.faults)}; clear them "
+                                              "first with: arcdrive control clear-fault")
 
     def _trajectory(self, msg: object, n: int) -> None:
         self._not_faulted()
