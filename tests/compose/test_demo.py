@@ -48,3 +48,12 @@ def test_demo_tracks_reports_and_cleans_up(tmp_path):
     assert after["recorded"]["gaps"] == 0
     # the .rrd holds both runs
     assert result["monitor_samples"] >= before["recorded"]["samples"] + after["recorded"]["samples"]
+
+def test_lockstep_demo_repeats_its_indices_run_to_run(tmp_path):
+    """What the README claims for lockstep: two demo runs print the same figures."""
+    first = run_demo(tmp_path / "a", "lockstep", sine_duration_s=3.0, say=lambda text: None)
+    second = run_demo(tmp_path / "b", "lockstep", sine_duration_s=3.0, say=lambda text: None)
+    for seg in ("sine", "p2p"):
+        a, b = first[seg], second[seg]
+        differ = {k: (a[k], b[k]) for k in a if a[k] != b[k]}
+        assert not differ, f"{seg}: run to run, {differ}"

@@ -101,6 +101,9 @@ def test_feedback_watchdog_faults_within_3_cycles_and_stays_until_cleared():
     assert drive.sent[k_fault].controlword == LOCKSTEP_DISABLE
     refused = events(items, EventKind.COMMAND_REJECTED)
     assert [(e.command_seq, e.reason) for e in refused] == [(21, Reason.FAULT_ACTIVE)]
+    # the refusal names the fault and the command that clears it, not a Python repr
+    assert "FEEDBACK_WATCHDOG" in refused[0].text and "<Fault" not in refused[0].text
+    assert "arcdrive control clear-fault" in refused[0].text
     assert events(items, EventKind.FAULT_CLEARED)
     # cleared: back to disabled, never straight to motion
     assert slot.core.state is S.SWITCH_ON_DISABLED and slot.core.target is S.SWITCH_ON_DISABLED

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import importlib.metadata
 import importlib.util
 import sys
 from collections.abc import Sequence
@@ -40,8 +41,16 @@ def _available() -> dict[str, tuple[str, str]]:
     return found
 
 
+def _version() -> str:
+    try:
+        return importlib.metadata.version("arcdrive-clients")
+    except importlib.metadata.PackageNotFoundError:
+        return "(not installed)"
+
+
 def build_parser(argv: Sequence[str]) -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="arcdrive", description="precision motion control of linear motors")
+    parser.add_argument("--version", action="version", version=f"arcdrive {_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     available = _available()
     wanted = next((a for a in argv if not a.startswith("-")), None)
@@ -49,6 +58,9 @@ def build_parser(argv: Sequence[str]) -> argparse.ArgumentParser:
         if name == wanted:
             mod = importlib.import_module(f"arcdrive.clients.commands.{module}")
             mod.register(sub)
+            command = sub.choices[name]
+            if not command.description:  # every command's help opens with what it does
+                command.description = text
         else:
             sub.add_parser(name, help=text, add_help=False)
     return parser

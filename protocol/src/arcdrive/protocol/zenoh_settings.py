@@ -16,6 +16,7 @@ with no peers, which is what a zenoh peer does by default.
 from __future__ import annotations
 
 import ipaddress
+import re
 from collections.abc import Callable, Iterable, Sequence
 from typing import Any
 
@@ -149,3 +150,15 @@ def check_exposure(get: Callable[[str], Any], *, allow_insecure: bool,
         warnings.append(f"{where}: listening beyond loopback with access_control disabled: every "
                         "authenticated identity may command (see deploy/router.json5 for an ACL)")
     return warnings
+
+
+_SOURCE_AT = re.compile(r"\s+at\s+\S+\.rs:\d+(?::\d+)?")
+_RUST_LIST = re.compile(r"\[Single\(([^)]*)\)\]|Single\(([^)]*)\)")
+
+
+def error_text(err: BaseException) -> str:
+    """A zenoh error as a person reads it: without the Rust source path ("… at /…/x.rs:388")
+    and without Rust's debug form of an endpoint list ("[Single(tcp/…)]")."""
+    text = _SOURCE_AT.sub("", str(err))
+    text = _RUST_LIST.sub(lambda m: m.group(1) or m.group(2), text)
+    return text.strip().rstrip(".!")

@@ -137,6 +137,11 @@ def _build(cls: type, values: dict[str, Any], where: str, allowed: set[str] | No
     unknown = set(values) - names
     if unknown:
         raise ConfigError(f"{where}: unknown key(s) {sorted(unknown)}; accepted: {sorted(names)}")
+    required = {f.name for f in dataclasses.fields(cls) if f.default is dataclasses.MISSING
+                and f.default_factory is dataclasses.MISSING and f.name in names}
+    if required - set(values):
+        raise ConfigError(f"{where}: missing key(s) {sorted(required - set(values))}; required: "
+                          f"{sorted(required)}, optional: {sorted(names - required)}")
     try:
         return cls(**values)
     except TypeError as err:

@@ -25,6 +25,10 @@ EXIT_REJECTED = 3  # the daemon refused the command or query with a typed Reason
 EXIT_TIMEOUT = 4  # no answer in time
 EXIT_FAULT = 5  # a fault was raised while waiting
 EXIT_TRACKING = 6  # a waited-for trajectory ended, but max |e| exceeded the stated window
+EXIT_CODES_HELP = ("exit codes: 0 done; 1 superseded by another command (record: gaps, with "
+                   "--fail-on-gap); 2 bad option or daemon unreachable; 3 refused by the daemon; "
+                   "4 no answer in time; 5 a fault was raised while waiting; 6 the trajectory "
+                   "ended but max |e| exceeded --max-error-um")
 
 
 def add_connection_args(parser: argparse.ArgumentParser) -> None:

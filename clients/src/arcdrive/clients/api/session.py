@@ -16,7 +16,7 @@ from pathlib import Path
 import zenoh
 
 from arcdrive.protocol.errors import ConfigError, TransportError
-from arcdrive.protocol.zenoh_settings import zenoh_settings
+from arcdrive.protocol.zenoh_settings import error_text, zenoh_settings
 
 DEFAULT_CONNECT = ("tcp/127.0.0.1:7447",)  # where ``arcdrive serve`` listens by default
 ENV_CONNECT = "ARCDRIVE_CONNECT"  # comma-separated endpoints
@@ -57,7 +57,8 @@ def build_config(options: ZenohOptions) -> zenoh.Config:
         try:
             config = zenoh.Config.from_file(str(options.config_file))
         except zenoh.ZError as err:
-            raise ConfigError(f"zenoh config file {options.config_file} is not valid: {err}") from err
+            raise ConfigError(f"zenoh config file {options.config_file} is not valid: "
+                              f"{error_text(err)}") from err
     else:
         config = zenoh.Config()
     from_file = options.config_file is not None
@@ -75,7 +76,7 @@ def _insert(config: zenoh.Config, key: str, value: object) -> None:
     try:
         config.insert_json5(key, json.dumps(value))
     except zenoh.ZError as err:
-        raise ConfigError(f"zenoh config key {key} = {value!r} is not accepted: {err}") from err
+        raise ConfigError(f"zenoh config key {key} = {value!r} is not accepted: {error_text(err)}") from err
 
 
 def open_session(options: ZenohOptions) -> zenoh.Session:
@@ -88,6 +89,6 @@ def open_session(options: ZenohOptions) -> zenoh.Session:
             where = ", ".join(json.loads(config.get_json("connect/endpoints"))) or "no endpoint"
         except (zenoh.ZError, TypeError, ValueError):
             where = "the configured endpoints"
-        raise TransportError(f"cannot reach a zenoh peer at {where}: {str(err).rstrip('. ')}. "
+        raise TransportError(f"cannot reach a zenoh peer at {where}: {error_text(err)}. "
                              "Is `arcdrive serve` "
                              "running there? Pass its endpoint with --connect tcp/HOST:PORT") from err

@@ -10,7 +10,10 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 from pathlib import Path
+
+from arcdrive.protocol.errors import ConfigError
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -39,10 +42,24 @@ def _finite(x):
     return x
 
 
+def check_report_dir(directory: str) -> Path:
+    """Before any work: --report must name a folder that exists or can be made."""
+    out = Path(directory)
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"--report {directory}: is a file; accepted: a folder, new or existing")
+    parent = next((p for p in out.absolute().parents if p.exists()), None)
+    if not out.exists() and (parent is None or not parent.is_dir() or not os.access(parent, os.W_OK)):
+        raise ConfigError(f"--report {directory}: cannot be made under {parent}; accepted: a folder "
+                          "in a writable place")
+    return out
+
+
 def run(args: argparse.Namespace) -> int:
     from arcdrive.clients.ident import analyze, load, load_model, parse_columns
     from arcdrive.clients.ident.text import format_report
 
+    if args.report:
+        check_report_dir(args.report)
     result = analyze(load(args.data, parse_columns(args.columns)), load_model(args.model))
     if args.json:
         print(json.dumps(_finite(result.to_dict()), indent=2))
@@ -51,9 +68,13 @@ def run(args: argparse.Namespace) -> int:
     if args.report:
         from arcdrive.clients.ident.report import write_report
 
-        paths = write_report(result, args.report)
-        doc = Path(args.report) / "analysis.json"
-        doc.write_text(json.dumps(_finite(result.to_dict()), indent=2))
+        try:
+            paths = write_report(result, args.report)
+            doc = Path(args.report) / "analysis.json"
+            doc.write_text(json.dumps(_finite(result.to_dict()), indent=2))
+        except OSError as err:
+            raise ConfigError(f"--report {args.report}: cannot write the report "
+                              f"({err.strerror or err})") from err
         paths.append(doc)
         if not args.json:
             print(f"report: {', '.join(str(p) for p in paths)}")

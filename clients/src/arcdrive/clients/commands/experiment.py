@@ -6,6 +6,8 @@ import argparse
 import json
 from pathlib import Path
 
+from arcdrive.twin.config import EFFECT_KINDS
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("experiment", help="run experiments on the twin")
@@ -19,9 +21,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     paper.set_defaults(func=_paper)
     loop = kinds.add_parser("close-loop", help="run DCARC1 with undeclared effects, analyze, add what was found, rerun")
     loop.add_argument("--effect", action="append", default=[], metavar="KIND:key=value,...",
-                      help="an undeclared twin effect, e.g. position_periodic:period_m=0.0237,amplitude_v=0.01 "
-                           "(repeatable; kinds: cable_spring, position_periodic, time_periodic, "
-                           "friction_asymmetry, payload_step, disturbance)")
+                      help="an undeclared twin effect, e.g. position_periodic:period_m=0.0237,amplitude_V=0.01 "
+                           f"(repeatable; kinds: {', '.join(EFFECT_KINDS)}; keys: twin/config.py)")
     loop.add_argument("--duration-s", type=float, default=10.0, help="length of each run (10 s)")
     loop.add_argument("--json", action="store_true", help="print one JSON object")
     loop.add_argument("--keep", type=Path, help="keep the recording of the first run in this folder")

@@ -4,9 +4,7 @@
     arcdrive move p2p --to X --vmax V --amax A [--dwell-s D]
 
 Waits for the daemon's COMMAND_ACCEPTED / COMMAND_REJECTED event; with ``--wait`` also for the
-trajectory to end, then prints the final position and error. Exit codes: see
-``arcdrive.clients.api.cli_args`` (3 rejected, 4 timeout, 5 fault, 1 superseded, 6 max |e|
-beyond ``--max-error-um``).
+trajectory to end, then prints the final position and error.
 """
 from __future__ import annotations
 
@@ -15,7 +13,8 @@ import argparse
 from arcdrive.protocol.errors import ArcdriveError
 from arcdrive.protocol.messages import Move, Sinusoid
 from arcdrive.clients.api.cli_args import (
-    EXIT_INCOMPLETE, EXIT_OK, EXIT_TRACKING, add_connection_args, client_from_args, exit_code_of,
+    EXIT_CODES_HELP, EXIT_INCOMPLETE, EXIT_OK, EXIT_TRACKING, add_connection_args, client_from_args,
+    exit_code_of,
 )
 from arcdrive.clients.api.client import MoveResult
 
@@ -24,15 +23,16 @@ MAX_ERROR_UM = 100.0   # move --wait: a run whose max |e| exceeds this lost trac
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("move", help="command a trajectory on a running daemon",
-                                   description=__doc__,
+                                   description=__doc__, epilog=EXIT_CODES_HELP,
                                    formatter_class=argparse.RawDescriptionHelpFormatter)
     kinds = parser.add_subparsers(dest="kind", metavar="KIND", required=True)
-    sine = kinds.add_parser("sine", help="y_d = offset + A sin(ω t) for a duration, then hold")
+    sine = kinds.add_parser("sine", help="y_d = offset + A sin(ω t) for a duration, then hold",
+                            epilog=EXIT_CODES_HELP)
     sine.add_argument("--amplitude-m", type=float, default=0.05, help="A, m (default 0.05)")
     sine.add_argument("--omega-rad-s", type=float, default=4.0, help="ω, rad/s (default 4)")
     sine.add_argument("--offset-m", type=float, default=0.0, help="offset, m (default 0)")
     sine.add_argument("--duration-s", type=float, default=10.0, help="duration, s (default 10)")
-    p2p = kinds.add_parser("p2p", help="rest-to-rest move within v_max and a_max")
+    p2p = kinds.add_parser("p2p", help="rest-to-rest move within v_max and a_max", epilog=EXIT_CODES_HELP)
     p2p.add_argument("--to", type=float, required=True, metavar="X", help="target, m")
     p2p.add_argument("--vmax", type=float, required=True, metavar="V", help="v_max, m/s")
     p2p.add_argument("--amax", type=float, required=True, metavar="A", help="a_max, m/s²")

@@ -15,6 +15,7 @@ from arcdrive.protocol.enums import ControlLaw, DriveState, Fault
 from arcdrive.protocol.errors import ArcdriveError, CommandRejected
 from arcdrive.protocol.extensions_toml import to_dicts
 from arcdrive.protocol.messages import BasisSpec, ConfigReply, Estimates, Status
+from arcdrive.clients.units import duration_text
 from arcdrive.clients.api.cli_args import EXIT_OK, add_connection_args, client_from_args, exit_code_of
 
 
@@ -44,8 +45,9 @@ def text_lines(s: Status, config: ConfigReply | None, est: Estimates | None,
                extensions: tuple[BasisSpec, ...] | None = None) -> list[str]:
     d = status_dict(s)
     lines = [f"state {d['state']}, law {d['law']}, faults {', '.join(d['faults']) or 'none'}",
-             f"loop: t = {s.t_s:.4f} s, {s.stats.cycles} cycles, period {s.stats.period_s * 1e6:.1f} µs, "
-             f"jitter {s.stats.jitter_s * 1e6:.1f} µs, {s.stats.overruns} overruns, "
+             f"loop: t = {s.t_s:.4f} s, {s.stats.cycles} cycles, mean period "
+             f"{duration_text(s.stats.period_s)}, largest period deviation "
+             f"{duration_text(s.stats.jitter_s)} (wall clock), {s.stats.overruns} overruns, "
              f"{s.stats.missed_feedback} missed feedback"]
     if extensions is not None:
         from arcdrive.clients.commands.augment import describe_lines

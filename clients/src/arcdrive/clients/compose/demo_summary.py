@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from arcdrive.protocol.enums import SampleFlags
+from arcdrive.clients.units import duration_text
 from arcdrive.service.metrics import indices
 
 SEGMENTS = (("sine", "sinusoid"), ("p2p", "p2p"))
@@ -38,7 +39,8 @@ def segment_indices(data: dict, which: int) -> dict | None:
     stop = runs[which + 1][0] if which + 1 < len(runs) else len(data["t_s"])
     hold = np.abs(data["e_m"][b:stop])
     return indices(t, e, data["u_v"][a:b], rest).as_dict() | {
-        "samples": int(b - a), "duration_s": float(t[-1] - t[0] + (t[1] - t[0] if b - a > 1 else 0.0)),
+        # to the ns: loop times are sums of T_s, not exact in binary
+        "samples": int(b - a), "duration_s": round(float(t[-1] - t[0] + (t[1] - t[0] if b - a > 1 else 0.0)), 9),
         "hold_e_M_um": float(hold.max() * 1e6) if len(hold) else None}
 
 
@@ -50,16 +52,6 @@ def _num(value) -> str:
     if abs(value) < 1e-6:
         return "0"
     return f"{value:.3g}" if abs(value) < 1000 else f"{value:.0f}"
-
-
-def duration_text(seconds: float) -> str:
-    """0.000641 -> "641 µs", 0.5007 -> "501 ms", 2.5 -> "2.5 s"."""
-    a = abs(seconds)
-    if a < 1e-3:
-        return f"{seconds * 1e6:.3g} µs"
-    if a < 1.0:
-        return f"{seconds * 1e3:.3g} ms"
-    return f"{seconds:.3g} s"
 
 
 def loop_text(loop: dict, clock: str) -> str:

@@ -11,6 +11,7 @@ suffix, so another format (the ``arcdrive record`` file) can be added beside CSV
 from __future__ import annotations
 
 import csv
+import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -147,7 +148,9 @@ def load_csv(path: str | Path, mapping: Mapping[str, Column]) -> Recording:
             raise ConfigError(f"--columns {role}={col.name}: no such column in {path.name}; it has: {', '.join(header)}")
         index[role] = header.index(col.name)
     try:
-        data = np.loadtxt(path, delimiter=",", skiprows=1, usecols=list(index.values()), ndmin=2)
+        with warnings.catch_warnings():  # a header-only file: "too short" below says it plainly
+            warnings.filterwarnings("ignore", "loadtxt: input contained no data", UserWarning)
+            data = np.loadtxt(path, delimiter=",", skiprows=1, usecols=list(index.values()), ndmin=2)
     except ValueError as err:
         raise AnalysisError(f"{path}: a value is not a number ({err})") from err
     cols = {role: data[:, k] * mapping[role].scale for k, role in enumerate(index)}

@@ -26,7 +26,8 @@ def config_entries(cfg: DaemonConfig, axis: AxisConfig) -> tuple[ConfigEntry, ..
             v = getattr(obj, f.name)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or is_dataclass(v):
                 continue
-            unit = next((u for s, u in _UNITS.items() if f.name.endswith(s)), "")
+            suffix = max((s for s in _UNITS if f.name.endswith(s)), key=len, default="")
+            unit = _UNITS.get(suffix, "")  # the longest: omega_max_rad_s is rad/s, not s
             out.append(ConfigEntry(f"{prefix}.{f.name}".lower()[:32], float(v), unit))
     return tuple(out[:64])
 

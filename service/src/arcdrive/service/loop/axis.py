@@ -170,8 +170,8 @@ class AxisCore:
 
     def _not_faulted(self) -> None:
         if self.faults:
-            raise reject(Reason.FAULT_ACTIVE, f"faults active: {fault_names(self.faults)}; clear them "
-                                              "first with: arcdrive control clear-fault")
+            raise reject(Reason.FAULT_ACTIVE, "clear the faults first with: arcdrive control "
+                                              f"clear-fault; active: {fault_names(self.faults)}")
 
     def _trajectory(self, msg: object, n: int) -> None:
         self._not_faulted()
