@@ -44,7 +44,7 @@ def test_monitor_saves_an_rrd_that_verifies_and_holds_the_estimates(daemon, endp
     assert e.shape == (450, 1)
     assert series["/position/y"][1].shape == (450, 2)
     assert series["/input/u"][1].shape == (450, 1)
-    assert "/ripple/curve" in entities(rrd) and "/events" in entities(rrd)
+    assert {"/ripple/curve/force", "/ripple/curve/axes", "/events"} <= entities(rrd)
     # Â_rᵀS_r(y) of every sample from the first Estimates on, each with the newest Â_r whose
     # t_s is not after the sample's, whatever order the two keys arrived in
     t_r, r = series["/ripple/at_y"]

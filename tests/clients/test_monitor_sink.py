@@ -99,6 +99,8 @@ def test_true_values_are_drawn_where_stated_and_runs_get_their_own_paths():
     rec = _one_batch(truth={"M": 0.06}, run="before")
     assert np.allclose(np.concatenate(rec.sent["/before/theta/M/true"]), [0.06])
     assert all(path.startswith("/before/") for path in rec.sent)
+    names = rec.logged["/before/tracking/e"][0].names.as_arrow_array().to_pylist()
+    assert names == ["before: e [µm]"]  # told apart where both runs' errors are overlaid
 
 
 def test_every_name_the_viewer_draws_is_in_its_font():

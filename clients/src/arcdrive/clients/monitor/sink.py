@@ -74,8 +74,9 @@ class RerunSink:
         self._last_curve_t: float | None = None
         self._y_lo = self._y_hi = None
         self.samples_logged = self.batches_logged = self.estimates_logged = 0
+        label = f"{self.prefix[1:]}: " if self.prefix else ""  # the run, where runs are overlaid
         for key, (_, _, unit, names) in SERIES.items():
-            self.rec.log(self.path(key), rr.SeriesLines(names=[f"{n} [{unit}]" for n in names]),
+            self.rec.log(self.path(key), rr.SeriesLines(names=[f"{label}{n} [{unit}]" for n in names]),
                          static=True)
 
     def path(self, key: str, **fields: str) -> str:
