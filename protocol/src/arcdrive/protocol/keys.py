@@ -15,7 +15,8 @@ AXIS_PATTERN = re.compile(r"[a-z0-9_-]{1,32}")
 
 class KeySpec(NamedTuple):
     suffix: str
-    role: str  # "pub" (daemon publishes), "sub" (daemon subscribes), "queryable" (daemon answers)
+    role: str  # "pub" (daemon publishes), "sub" (daemon subscribes), "queryable" (daemon
+    # answers), "liveliness" (a zenoh liveliness token, no payload)
     types: frozenset[T]  # message types allowed as payload (requests, for a queryable)
     replies: frozenset[T] = frozenset()  # for a queryable: the typed replies it may send
 
@@ -37,6 +38,8 @@ KEYS: dict[str, KeySpec] = {
                                 T.ERROR_REPLY})),
     "drive_command": KeySpec("drive/command", "pub", frozenset({T.DRIVE_COMMAND})),
     "drive_feedback": KeySpec("drive/feedback", "sub", frozenset({T.DRIVE_FEEDBACK})),
+    # held by the twin that serves the axis, so that a second one sees it and refuses to start
+    "twin_present": KeySpec("drive/twin", "liveliness", frozenset()),
 }
 
 
@@ -111,3 +114,7 @@ def key_drive_command(axis: str) -> str:
 
 def key_drive_feedback(axis: str) -> str:
     return key("drive_feedback", axis)
+
+
+def key_twin_present(axis: str) -> str:
+    return key("twin_present", axis)

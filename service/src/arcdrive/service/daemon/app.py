@@ -23,6 +23,7 @@ from arcdrive.service.daemon.extensions import ExtensionStore
 from arcdrive.service.daemon.intake import Intake
 from arcdrive.service.daemon.query import QueryServer
 from arcdrive.service.daemon.session import open_session
+from arcdrive.service.daemon.twins import TwinWatch
 from arcdrive.service.drive import open_drive
 from arcdrive.protocol import realtime
 from arcdrive.service.loop.axis import AxisCore
@@ -93,6 +94,7 @@ class Daemon:
         self.intake = Intake(self.slots, self.outbox, lambda: self.loop.n * cfg.loop.period_s)
         self.intake.subscribe(self.session)
         self.query = QueryServer(self.session, cfg, self._answer, self.counters)
+        self.twins = TwinWatch(self.session, [a.name for a in cfg.axes])
         self._thread = threading.Thread(target=self._run_loop, name="arcdrive-loop", daemon=True)
         self._thread.start()
         log.info("daemon started", extra={"axes": [a.name for a in cfg.axes],
@@ -134,7 +136,7 @@ class Daemon:
         return self.report
 
     def _close(self) -> None:
-        for name in ("intake", "query"):
+        for name in ("intake", "query", "twins"):
             obj = getattr(self, name, None)
             if obj is not None:
                 obj.close()

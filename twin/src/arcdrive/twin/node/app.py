@@ -168,9 +168,11 @@ def serve(params: StageParams, effects: Effects, node: NodeConfig, stop: threadi
     if node.fifo_priority is not None:     # before zenoh or canopen start their threads
         realtime.apply(None, node.fifo_priority)
     if node.transport == "zenoh":
+        from arcdrive.twin.node.presence import claim_axis
         from arcdrive.twin.node.zenoh_node import ZenohTwinNode, open_session
         with open_session(zenoh_settings_of(node), node.zenoh_config_file,
                           allow_insecure=node.allow_insecure, axis=node.axis) as session, \
+                claim_axis(session, node.axis), \
                 ZenohTwinNode(session, node.axis, drive):
             if ready is not None:
                 ready.set()
