@@ -123,7 +123,8 @@ def _start_monitor(drive: DriveClient, rrd: Path):
     class Args:
         save, connect_viewer = str(rrd), None
     rec = open_recording(Args)
-    sink = RerunSink(rec, truth=true_theta(StageParams()))  # the demo's twin is the default stage
+    # the demo's twin: the default stage plus undeclared effects, so no d_n truth
+    sink = RerunSink(rec, truth=true_theta(StageParams(), undeclared_effects=True))
     monitor = Monitor(drive, sink, idle_timeout_s=30.0)
 
     def run() -> None:
