@@ -23,7 +23,7 @@ SHOTS = Path("out/screenshots")  # kept for a person to look at
 @pytest.fixture(scope="module")
 def demo(tmp_path_factory):
     out = tmp_path_factory.mktemp("demo")
-    return run_demo(out, say=lambda text: None)
+    return run_demo(out, "lockstep", say=lambda text: None)  # real time faults on a loaded VM
 
 
 def test_the_viewer_opens_the_demo_recording_and_shows_every_panel(demo, tmp_path):
