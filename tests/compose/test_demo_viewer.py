@@ -27,7 +27,8 @@ def demo(tmp_path_factory):
 
 
 def test_the_viewer_opens_the_demo_recording_and_shows_every_panel(demo, tmp_path):
-    end_s = float(read_csv(Path(demo["telemetry_file"]))["t_s"][-1])
+    runs = [demo["telemetry_file"]] + ([demo["story"]["after"]["telemetry_file"]] if "story" in demo else [])
+    end_s = max(float(read_csv(Path(f))["t_s"][-1]) for f in runs)  # the .rrd holds every run
     SHOTS.mkdir(parents=True, exist_ok=True)
     shot = screenshot(Path(demo["rrd_file"]), SHOTS / "demo_viewer.png", end_s)
     assert shot.returncode == 0, shot.log[-3000:]
