@@ -44,7 +44,7 @@ def test_monitor_saves_an_rrd_that_verifies_and_holds_the_estimates(daemon, endp
     assert e.shape == (450, 1)
     assert series["/position/y"][1].shape == (450, 2)
     assert series["/input/u"][1].shape == (450, 1)
-    assert "/ripple/curve" in entities(rrd) and "/events" in entities(rrd)
+    assert {"/ripple/curve/force", "/ripple/curve/axes", "/events"} <= entities(rrd)
     # Â_rᵀS_r(y) of every sample from the first Estimates on, each with the newest Â_r whose
     # t_s is not after the sample's, whatever order the two keys arrived in
     t_r, r = series["/ripple/at_y"]
@@ -54,7 +54,7 @@ def test_monitor_saves_an_rrd_that_verifies_and_holds_the_estimates(daemon, endp
     k = np.searchsorted(t_pub, t_r + 1e-9, side="right") - 1
     y = np.array([y_at[round(t, 9)] for t in t_r])
     expected = np.einsum("ij,ij->i", ripple_regressor(y), a_r[k])
-    assert np.allclose(r[:, 0], expected, rtol=0, atol=1e-15)
+    assert np.allclose(r[:, 0], 1e3 * expected, rtol=0, atol=1e-12)  # logged in mV
 
 
 def test_ripple_regressor_follows_the_paper_order():

@@ -11,6 +11,7 @@ suffix, so another format (the ``arcdrive record`` file) can be added beside CSV
 from __future__ import annotations
 
 import csv
+import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -156,7 +157,9 @@ def load_csv(path: str | Path, mapping: Mapping[str, Column]) -> Recording:
     extra = [c for c in ("cycle", "flags") if c in header]   # arcdrive telemetry
     use = list(index.values()) + [header.index(c) for c in extra]
     try:
-        data = np.loadtxt(path, delimiter=",", skiprows=1, usecols=use, ndmin=2)
+        with warnings.catch_warnings():  # a header-only file: "too short" below says it plainly
+            warnings.filterwarnings("ignore", "loadtxt: input contained no data", UserWarning)
+            data = np.loadtxt(path, delimiter=",", skiprows=1, usecols=use, ndmin=2)
     except ValueError as err:
         raise AnalysisError(f"{path}: a value is not a number ({err})") from err
     if "flags" in extra:
