@@ -146,10 +146,12 @@ def tracking_verdict(result: dict) -> dict:
     return {"e_M_um": worst, "threshold_um": TRACKING_E_MAX_UM, "ok": ok}
 
 
-def run_demo(out: Path, clock: str = "realtime", sine_duration_s: float = 10.0, say=print) -> dict:
+def run_demo(out: Path, clock: str = "realtime", sine_duration_s: float = 10.0, say=print,
+             effects: str = EFFECTS) -> dict:
+    """``effects``: the twin's undeclared effects (TOML ``[[effects]]`` tables)."""
     out.mkdir(parents=True, exist_ok=True)
     endpoint = f"tcp/127.0.0.1:{free_port()}"
-    daemon_cfg, twin_cfg = write_configs(out, endpoint, clock)
+    daemon_cfg, twin_cfg = write_configs(out, endpoint, clock, effects)
     (out / f"{AXIS}.extensions.toml").unlink(missing_ok=True)    # the story starts unlearned
     rrd = out / "demo.rrd"
     say(f"daemon and twin on {endpoint} ({clock}); logs in {out}")
