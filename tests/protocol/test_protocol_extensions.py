@@ -35,7 +35,7 @@ def test_a_column_given_twice_is_refused_on_both_paths():
     with pytest.raises(EncodeError, match="repeated"):
         codec.encode(twice)
     one = bytearray(codec.encode(m.LawExtensions((spec(), spec(term=Term.COS)))))
-    one[8 + 1 + 42 + 1] = int(Term.SIN)          # second spec's term := SIN, a duplicate
+    one[8 + 16 + 1 + 42 + 1] = int(Term.SIN)     # (after the 16-byte origin) second spec's term := SIN
     with pytest.raises(InconsistentFields, match="repeated"):
         codec.decode(bytes(one))
 

@@ -14,6 +14,7 @@ from arcdrive.protocol.errors import (
 from arcdrive.protocol.header import HEADER
 
 MOVE = codec.encode(m.Move(0.02, 0.1, 1.0), 3)
+F = 8 + 16  # first field of a Move: after the header and the origin (daemon_id, session_id)
 
 
 def patch(data: bytes, offset: int, fmt: str, value) -> bytes:
@@ -31,13 +32,13 @@ def test_error_classes_sit_under_the_root_and_valueerror():
 
 @pytest.mark.parametrize("data, cls, words", [
     (MOVE[:5], WrongLength, "8-byte header"),
-    (MOVE + b"x", WrongLength, "declares 32"),
+    (MOVE + b"x", WrongLength, "declares 48"),
     (b"\x55" + MOVE[1:], UnknownMessageType, "0x55"),
     (MOVE[:1] + b"\x07" + MOVE[2:], UnsupportedVersion, "version 7"),
-    (patch(MOVE, 8, "<d", math.nan), NonFiniteValue, "target_m"),
-    (patch(MOVE, 24, "<d", -math.inf), NonFiniteValue, "a_max_m_s2"),
-    (patch(MOVE, 8, "<d", 11.0), OutOfRange, "[-10.0, 10.0]"),
-    (patch(MOVE, 16, "<d", 0.0), OutOfRange, "v_max_m_s"),
+    (patch(MOVE, F, "<d", math.nan), NonFiniteValue, "target_m"),
+    (patch(MOVE, F + 16, "<d", -math.inf), NonFiniteValue, "a_max_m_s2"),
+    (patch(MOVE, F, "<d", 11.0), OutOfRange, "[-10.0, 10.0]"),
+    (patch(MOVE, F + 8, "<d", 0.0), OutOfRange, "v_max_m_s"),
 ])
 def test_header_and_field_errors(data, cls, words):
     with pytest.raises(cls, match=None) as info:

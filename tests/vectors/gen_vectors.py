@@ -20,7 +20,7 @@ from arcdrive.protocol import codec, samples  # noqa: E402
 from arcdrive.protocol import messages as m  # noqa: E402
 from arcdrive.protocol.can import cia402, frames  # noqa: E402
 from arcdrive.protocol.enums import DriveState, EventKind, Fault, MessageType  # noqa: E402
-from arcdrive.protocol.header import HEADER  # noqa: E402
+from arcdrive.protocol.header import HEADER, SCHEMA_VERSION  # noqa: E402
 
 
 def valid_messages() -> list[dict]:
@@ -49,11 +49,11 @@ def valid_messages() -> list[dict]:
 def invalid_messages() -> list[dict]:
     good = codec.encode(samples.all_messages()["Move"], 3)
     nan = bytearray(good)
-    nan[8:16] = struct.pack("<d", math.nan)
+    nan[24:32] = struct.pack("<d", math.nan)  # after the header and the 16-byte origin
     inf = bytearray(good)
-    inf[16:24] = struct.pack("<d", math.inf)
+    inf[32:40] = struct.pack("<d", math.inf)
     neg_v = bytearray(good)
-    neg_v[16:24] = struct.pack("<d", -1.0)
+    neg_v[32:40] = struct.pack("<d", -1.0)
     est = codec.encode(samples.estimates(), 1)
     theta_out = bytearray(est)  # entry 0 value (offset 8 + 9 + 32) beyond its max 2.0
     theta_out[8 + 9 + 32:8 + 9 + 40] = struct.pack("<d", 3.0)
@@ -68,9 +68,9 @@ def invalid_messages() -> list[dict]:
     bad_sw[8:10] = (0x0005).to_bytes(2, "little")
     ext = codec.encode(samples.law_extensions(), 1)
     term_bad = bytearray(ext)  # spec 0 (position_periodic) given term ABS_VELOCITY
-    term_bad[8 + 1 + 1] = 4
+    term_bad[8 + 16 + 1 + 1] = 4  # after the header, the origin and the count
     rate_neg = bytearray(ext)  # spec 0 rate := -1
-    rate_neg[8 + 1 + 34:8 + 1 + 42] = struct.pack("<d", -1.0)
+    rate_neg[8 + 16 + 1 + 34:8 + 16 + 1 + 42] = struct.pack("<d", -1.0)
     name_bad = bytearray(est)
     name_bad[8 + 9] = 0xFF
     cases = [
@@ -79,7 +79,7 @@ def invalid_messages() -> list[dict]:
         ("truncated_payload", good[:-1], "WrongLength"),
         ("trailing_byte", good + b"\0", "WrongLength"),
         ("unknown_type", bytes([0x99]) + good[1:], "UnknownMessageType"),
-        ("future_version", good[:1] + bytes([2]) + good[2:], "UnsupportedVersion"),
+        ("future_version", good[:1] + bytes([SCHEMA_VERSION + 1]) + good[2:], "UnsupportedVersion"),
         ("nan_target", bytes(nan), "NonFiniteValue"),
         ("inf_v_max", bytes(inf), "NonFiniteValue"),
         ("negative_v_max", bytes(neg_v), "OutOfRange"),
@@ -113,7 +113,7 @@ def main() -> int:
     for name, data in (("zenoh_messages.json", valid_messages()),
                        ("zenoh_invalid.json", invalid_messages()),
                        ("can_frames.json", can_frames())):
-        doc = {"schema_version": 1, "header_layout": HEADER.format, "vectors": data}
+        doc = {"schema_version": SCHEMA_VERSION, "header_layout": HEADER.format, "vectors": data}
         (HERE / name).write_text(json.dumps(doc, indent=1, ensure_ascii=False) + "\n")
     return 0
 

@@ -67,6 +67,7 @@ class Fault(IntFlag):
     TRACKING_ERROR = 1 << 7  # |e| beyond the configured following-error window
     ESTIMATE_DIVERGED = 1 << 8  # an adapted parameter hit its bound persistently
     COMMUNICATION = 1 << 9  # the drive link (CAN/zenoh) dropped frames or sequence numbers
+    DUPLICATE_DRIVE = 1 << 10  # a second drive or twin holds the axis: feedback not trusted
 
 
 def fault_names(faults: int) -> str:
@@ -117,6 +118,9 @@ class Reason(IntEnum):
     BUSY = 7  # another command is being executed and cannot be preempted
     UNSUPPORTED = 8  # a valid request this build does not implement
     INTERNAL = 9  # a bug; the text says where
+    REPLAYED = 10  # this session already sent that seq, or one far newer: a replay or a copy
+    WRONG_DAEMON = 11  # addressed to another daemon, or to an earlier run of this one
+    NO_SESSION = 12  # sent over the network without a client session (Origin.session_id = 0)
 
 
 class QueryTopic(IntEnum):

@@ -24,6 +24,9 @@ class KeySpec(NamedTuple):
 _TRAJECTORY = frozenset({T.SINUSOID, T.MOVE, T.MOVE_SEQUENCE, T.HOLD, T.STOP})
 _CONTROL = frozenset({T.ENABLE, T.DISABLE, T.SELECT_LAW, T.RESET_ESTIMATES, T.CLEAR_FAULT,
                       T.EMERGENCY_STOP, T.LAW_EXTENSIONS})
+# the commands that only ever take force away: their own key and subscriber, ahead of every
+# budget and queue, so a flood of other commands cannot delay them (also accepted on the above)
+SAFETY = frozenset({T.EMERGENCY_STOP, T.DISABLE, T.STOP})
 
 KEYS: dict[str, KeySpec] = {
     "telemetry": KeySpec("telemetry", "pub", frozenset({T.TELEMETRY})),
@@ -33,6 +36,7 @@ KEYS: dict[str, KeySpec] = {
     "events": KeySpec("events", "pub", frozenset({T.EVENT})),
     "cmd_trajectory": KeySpec("cmd/trajectory", "sub", _TRAJECTORY),
     "cmd_control": KeySpec("cmd/control", "sub", _CONTROL),
+    "cmd_safety": KeySpec("cmd/safety", "sub", SAFETY),
     "query": KeySpec("query", "queryable", frozenset({T.QUERY}),
                      frozenset({T.STATUS, T.CONFIG_REPLY, T.ESTIMATES, T.LAW_EXTENSIONS,
                                 T.ERROR_REPLY})),
@@ -76,6 +80,21 @@ def parse(key_expr: str) -> tuple[str, str]:
                       f"with suffix one of: {', '.join(s.suffix for s in KEYS.values())}")
 
 
+OWNER_ROLES = ("daemon", "drive")  # liveliness tokens arcdrive/<axis>/owner/<role>/<holder>
+HOLDER_PATTERN = re.compile(r"[A-Za-z0-9_.-]{1,96}")
+
+
+def key_owner(axis: str, role: str, holder: str = "*") -> str:
+    """The liveliness token of ``role`` on ``axis`` held by ``holder`` (``*``: any holder).
+
+    Not in ``KEYS``: tokens carry no payload; the holder names who holds the axis."""
+    if role not in OWNER_ROLES:
+        raise ConfigError(f"owner role {role!r} is not accepted; use one of {', '.join(OWNER_ROLES)}")
+    if holder != "*" and not HOLDER_PATTERN.fullmatch(holder):
+        raise ConfigError(f"holder {holder!r} is not accepted: 1 to 96 of A-Z a-z 0-9 _ . -")
+    return f"{ROOT}/{check_axis(axis)}/owner/{role}/{holder}"
+
+
 def key_telemetry(axis: str) -> str:
     return key("telemetry", axis)
 
@@ -102,6 +121,10 @@ def key_cmd_trajectory(axis: str) -> str:
 
 def key_cmd_control(axis: str) -> str:
     return key("cmd_control", axis)
+
+
+def key_cmd_safety(axis: str) -> str:
+    return key("cmd_safety", axis)
 
 
 def key_query(axis: str) -> str:

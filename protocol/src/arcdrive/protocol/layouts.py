@@ -6,32 +6,37 @@ length-prefixed UTF-8 at the end of a payload.
 """
 import struct
 
-EMPTY = struct.Struct("<")  # Hold, Stop, Enable, Disable, ResetEstimates, ClearFault, EmergencyStop
+_ORIGIN = (  # first in every command, so intake reads it before decoding (budgets, priority)
+    "Q"  # origin.daemon_id: Status.daemon_id of the daemon run addressed
+    "Q"  # origin.session_id: the client's session; the header seq rises within it
+)
+ORIGIN = struct.Struct("<" + _ORIGIN)  # Hold, Stop, Enable, Disable, ResetEstimates, ClearFault, EmergencyStop
 
 SINUSOID = struct.Struct(
-    "<"
+    "<" + _ORIGIN +
     "d"  # amplitude_m
     "d"  # omega_rad_s
     "d"  # offset_m
     "d"  # duration_s
 )
-MOVE = struct.Struct(
+MOVE = struct.Struct(  # one move of a MoveSequence
     "<"
     "d"  # target_m
     "d"  # v_max_m_s
     "d"  # a_max_m_s2
     "d"  # dwell_s
 )
+MOVE_COMMAND = struct.Struct("<" + _ORIGIN + MOVE.format[1:])  # a Move on its own
 MOVE_SEQUENCE_HEAD = struct.Struct(
-    "<"
+    "<" + _ORIGIN +
     "B"  # count of MOVE records that follow, 1 … 64
 )
 SELECT_LAW = struct.Struct(
-    "<"
+    "<" + _ORIGIN +
     "B"  # law: ControlLaw
 )
 LAW_EXTENSIONS_HEAD = struct.Struct(
-    "<"
+    "<" + _ORIGIN +
     "B"  # count of BASIS_SPEC records that follow, 0 … 16
 )
 BASIS_SPEC = struct.Struct(
@@ -83,6 +88,7 @@ STATUS = struct.Struct(
     "I"  # stats.overruns
     "I"  # stats.missed_feedback
     "Q"  # stats.cycles
+    "Q"  # daemon_id: which daemon run answered
 )
 HEARTBEAT = struct.Struct(
     "<"
@@ -114,6 +120,7 @@ EVENT_HEAD = struct.Struct(
 )
 QUERY = struct.Struct(
     "<"
+    "Q"  # session_id: the asking client's session (query budgets)
     "B"  # topic: QueryTopic
 )
 CONFIG_REPLY_HEAD = struct.Struct(

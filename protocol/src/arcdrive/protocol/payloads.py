@@ -115,16 +115,20 @@ def _error_reply_check(e: m.ErrorReply, E: Errors) -> None:
         raise E.inconsistent("an ErrorReply needs a reason other than OK")
 
 
+ORIGIN = Sub("origin", Record(m.Origin, (Int("daemon_id", 0, U64), Int("session_id", 0, U64))))
+
+
 def _empty(cls: type) -> Fixed:
-    return Fixed(L.EMPTY, Record(cls, ()))
+    return Fixed(L.ORIGIN, Record(cls, (ORIGIN,)))
 
 
-MOVE = Record(m.Move, (
+_MOVE_FIELDS = (
     Real("target_m", -X.POSITION_MAX_M, X.POSITION_MAX_M),
     Real("v_max_m_s", 0.0, X.VELOCITY_MAX_M_S, lo_open=True),
     Real("a_max_m_s2", 0.0, X.ACCEL_MAX_M_S2, lo_open=True),
     Real("dwell_s", 0.0, X.TIME_MAX_S),
-))
+)
+MOVE = Record(m.Move, _MOVE_FIELDS)  # inside a MoveSequence: the sequence carries the origin
 SAMPLE = Record(m.TelemetrySample, (
     Int("cycle", 0, U32),
     _time(),
@@ -166,23 +170,24 @@ CONFIG_ENTRY = Record(m.ConfigEntry, (
 
 CODECS: dict[MessageType, Fixed | Array | Text] = {
     T.SINUSOID: Fixed(L.SINUSOID, Record(m.Sinusoid, (
+        ORIGIN,
         Real("amplitude_m", 0.0, X.POSITION_MAX_M),
         Real("omega_rad_s", 0.0, X.OMEGA_MAX_RAD_S, lo_open=True),
         Real("offset_m", -X.POSITION_MAX_M, X.POSITION_MAX_M),
         Real("duration_s", 0.0, X.TIME_MAX_S, lo_open=True),
     ), _sinusoid_check)),
-    T.MOVE: Fixed(L.MOVE, MOVE),
-    T.MOVE_SEQUENCE: Array(L.MOVE_SEQUENCE_HEAD, Record(m.MoveSequence, ()), "moves",
+    T.MOVE: Fixed(L.MOVE_COMMAND, Record(m.Move, (ORIGIN,) + _MOVE_FIELDS)),
+    T.MOVE_SEQUENCE: Array(L.MOVE_SEQUENCE_HEAD, Record(m.MoveSequence, (ORIGIN,)), "moves",
                            L.MOVE, MOVE, 1, X.MOVES_MAX),
     T.HOLD: _empty(m.Hold),
     T.STOP: _empty(m.Stop),
     T.ENABLE: _empty(m.Enable),
     T.DISABLE: _empty(m.Disable),
-    T.SELECT_LAW: Fixed(L.SELECT_LAW, Record(m.SelectLaw, (Enum("law", ControlLaw),))),
+    T.SELECT_LAW: Fixed(L.SELECT_LAW, Record(m.SelectLaw, (ORIGIN, Enum("law", ControlLaw)))),
     T.RESET_ESTIMATES: _empty(m.ResetEstimates),
     T.CLEAR_FAULT: _empty(m.ClearFault),
     T.EMERGENCY_STOP: _empty(m.EmergencyStop),
-    T.LAW_EXTENSIONS: Array(L.LAW_EXTENSIONS_HEAD, Record(m.LawExtensions, (), _extensions_check),
+    T.LAW_EXTENSIONS: Array(L.LAW_EXTENSIONS_HEAD, Record(m.LawExtensions, (ORIGIN,), _extensions_check),
                             "specs", L.BASIS_SPEC, BASIS_SPEC, 0, X.EXTENSIONS_MAX),
     T.TELEMETRY: TelemetryArray(L.TELEMETRY_HEAD, Record(m.Telemetry, (), _telemetry_check), "samples",
                        L.TELEMETRY_SAMPLE, SAMPLE, 1, X.TELEMETRY_N_MAX),
@@ -190,7 +195,7 @@ CODECS: dict[MessageType, Fixed | Array | Text] = {
                        "theta", L.THETA_ENTRY, THETA, 1, X.THETA_MAX),
     T.STATUS: Fixed(L.STATUS, Record(m.Status, (
         _time(), Enum("state", DriveState), Flags("faults", Fault), Enum("law", ControlLaw),
-        Sub("stats", STATS),
+        Sub("stats", STATS), Int("daemon_id", 0, U64),
     ))),
     T.HEARTBEAT: Fixed(L.HEARTBEAT, Record(m.Heartbeat, (
         _time(), Enum("state", DriveState), Flags("faults", Fault),
@@ -207,7 +212,7 @@ CODECS: dict[MessageType, Fixed | Array | Text] = {
         _time(), Enum("kind", EventKind), Enum("reason", Reason), Flags("faults", Fault),
         Enum("command", MessageType, optional=True), Int("command_seq", 0, U32),
     ), _event_check), X.TEXT_BYTES_MAX),
-    T.QUERY: Fixed(L.QUERY, Record(m.Query, (Enum("topic", QueryTopic),))),
+    T.QUERY: Fixed(L.QUERY, Record(m.Query, (Int("session_id", 0, U64), Enum("topic", QueryTopic)))),
     T.CONFIG_REPLY: Array(L.CONFIG_REPLY_HEAD, Record(m.ConfigReply, (), _config_check),
                           "entries", L.CONFIG_ENTRY, CONFIG_ENTRY, 0, X.CONFIG_ENTRIES_MAX),
     T.ERROR_REPLY: Text(L.ERROR_REPLY_HEAD, Record(m.ErrorReply, (

@@ -26,40 +26,44 @@ def estimates() -> m.Estimates:
                                   for name, unit in m.PAPER_THETA))
 
 
+ORIGIN = m.Origin(daemon_id=0x0123_4567_89AB_CDEF, session_id=0xFEDC_BA98_7654_3210)
+
+
 def law_extensions() -> m.LawExtensions:
     """A 13.3 mm position ripple (sin, cos) and a viscous direction asymmetry."""
     return m.LawExtensions((
         m.BasisSpec(EffectKind.POSITION_PERIODIC, Term.SIN, 0.0133, 0.01, -0.03, 0.03, 500.0),
         m.BasisSpec(EffectKind.POSITION_PERIODIC, Term.COS, 0.0133, -0.004, -0.03, 0.03, 500.0),
         m.BasisSpec(EffectKind.FRICTION_ASYMMETRY, Term.ABS_VELOCITY, 0.0, 0.02, -0.1, 0.1, 10.0),
-    ))
+    ), ORIGIN)
 
 
 def all_messages() -> dict[str, m.Message]:
-    move = m.Move(0.02, 0.1, 1.0, 0.25)
+    move = m.Move(0.02, 0.1, 1.0, 0.25, ORIGIN)
     return {
-        "Sinusoid": m.Sinusoid(0.01, 2 * math.pi, 0.0, 10.0),
+        "Sinusoid": m.Sinusoid(0.01, 2 * math.pi, 0.0, 10.0, ORIGIN),
         "Move": move,
-        "MoveSequence": m.MoveSequence((move, m.Move(-0.02, 0.2, 2.0), m.Move(0.0, 0.1, 1.0))),
-        "Hold": m.Hold(),
-        "Stop": m.Stop(),
-        "Enable": m.Enable(),
-        "Disable": m.Disable(),
-        "SelectLaw": m.SelectLaw(ControlLaw.DCARC2),
-        "ResetEstimates": m.ResetEstimates(),
-        "ClearFault": m.ClearFault(),
-        "EmergencyStop": m.EmergencyStop(),
+        "MoveSequence": m.MoveSequence((m.Move(0.02, 0.1, 1.0, 0.25), m.Move(-0.02, 0.2, 2.0),
+                                        m.Move(0.0, 0.1, 1.0)), ORIGIN),
+        "Hold": m.Hold(ORIGIN),
+        "Stop": m.Stop(ORIGIN),
+        "Enable": m.Enable(ORIGIN),
+        "Disable": m.Disable(ORIGIN),
+        "SelectLaw": m.SelectLaw(ControlLaw.DCARC2, ORIGIN),
+        "ResetEstimates": m.ResetEstimates(ORIGIN),
+        "ClearFault": m.ClearFault(ORIGIN),
+        "EmergencyStop": m.EmergencyStop(ORIGIN),
         "Telemetry": telemetry(),
         "Estimates": estimates(),
         "Status": m.Status(12.5, DriveState.OPERATION_ENABLED, Fault.NONE, ControlLaw.DCARC1,
-                           m.LoopStats(0.0004, 1.2e-5, 1, 0, 31250)),
+                           m.LoopStats(0.0004, 1.2e-5, 1, 0, 31250), 0x0123_4567_89AB_CDEF),
         "Heartbeat": m.Heartbeat(12.5, DriveState.OPERATION_ENABLED, Fault.NONE),
         "DriveCommand": m.DriveCommand(1234, 0x000F, 0.104321),
         "DriveFeedback": m.DriveFeedback(1234, 0x0237, 10_250),
         "Event": m.Event(3.0, EventKind.COMMAND_REJECTED, Reason.OUT_OF_STROKE,
                          command=MessageType.MOVE, command_seq=17,
                          text="target 0.3 m outside stroke [-0.05, 0.05] m"),
-        "Query": m.Query(QueryTopic.STATUS),
+        "Query": m.Query(QueryTopic.STATUS, 0xFEDC_BA98_7654_3210),
         "ConfigReply": m.ConfigReply((m.ConfigEntry("stroke.max_m", 0.05, "m"),
                                       m.ConfigEntry("loop.period_s", 0.0004, "s"))),
         "ErrorReply": m.ErrorReply(Reason.UNSUPPORTED, MessageType.QUERY, 9, "no such topic"),

@@ -1,7 +1,7 @@
 """All message dataclasses. ``Message`` is the union the codec encodes and decodes."""
 from arcdrive.protocol.messages.commands import (
-    ClearFault, Disable, EmergencyStop, Enable, Hold, Move, MoveSequence, ResetEstimates,
-    SelectLaw, Sinusoid, Stop,
+    IN_PROCESS, ClearFault, Disable, EmergencyStop, Enable, Hold, Move, MoveSequence, Origin,
+    ResetEstimates, SelectLaw, Sinusoid, Stop,
 )
 from arcdrive.protocol.messages.drive import DriveCommand, DriveFeedback
 from arcdrive.protocol.messages.events import (
@@ -22,6 +22,7 @@ Message = (
 __all__ = [
     "BasisSpec", "ClearFault", "ConfigEntry", "ConfigReply", "Disable", "DriveCommand", "DriveFeedback",
     "EmergencyStop", "Enable", "ErrorReply", "Estimates", "Event", "Heartbeat", "Hold",
-    "LawExtensions", "LoopStats", "Message", "Move", "MoveSequence", "PAPER_THETA", "Query", "ResetEstimates",
+    "IN_PROCESS", "LawExtensions", "LoopStats", "Message", "Move", "MoveSequence", "Origin",
+    "PAPER_THETA", "Query", "ResetEstimates",
     "SelectLaw", "Sinusoid", "Status", "Stop", "Telemetry", "TelemetrySample", "ThetaEntry",
 ]

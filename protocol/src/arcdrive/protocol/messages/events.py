@@ -25,6 +25,7 @@ class Event:
 @dataclass(frozen=True, slots=True)
 class Query:
     topic: QueryTopic
+    session_id: int = 0  # u64, the asking client's session (query budgets); 0 = in process
 
 
 @dataclass(frozen=True, slots=True)

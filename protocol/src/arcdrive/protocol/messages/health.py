@@ -22,6 +22,7 @@ class Status:
     faults: Fault
     law: ControlLaw
     stats: LoopStats
+    daemon_id: int = 0  # u64, random per daemon run: which daemon answered (0 = in process)
 
 
 @dataclass(frozen=True, slots=True)

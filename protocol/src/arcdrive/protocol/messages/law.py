@@ -7,6 +7,7 @@ by a query (QueryTopic.EXTENSIONS) as the set the daemon runs.
 from dataclasses import dataclass
 
 from arcdrive.protocol.effects import EffectKind, Term
+from arcdrive.protocol.messages.commands import IN_PROCESS, Origin
 
 
 @dataclass(frozen=True, slots=True)
@@ -28,3 +29,4 @@ class LawExtensions:
     """0 … EXTENSIONS_MAX specs, no two alike (kind, term, parameter)."""
 
     specs: tuple[BasisSpec, ...]
+    origin: Origin = IN_PROCESS  # as a command: who sent it (replay protection); 0 in a reply
