@@ -97,7 +97,8 @@ class FakeDaemon:
         self._ev = s.declare_publisher(keys.key_events(a),
                                        congestion_control=zenoh.CongestionControl.BLOCK)
         self._subs = [s.declare_subscriber(keys.key_cmd_trajectory(a), self._on_command),
-                      s.declare_subscriber(keys.key_cmd_control(a), self._on_command)]
+                      s.declare_subscriber(keys.key_cmd_control(a), self._on_command),
+                      s.declare_subscriber(keys.key_cmd_safety(a), self._on_command)]
         self._queryable = s.declare_queryable(keys.key_query(a), self._on_query)
         self.estimates_subscriber_seen = threading.Event()
         self._matching = [

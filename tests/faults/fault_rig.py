@@ -2,11 +2,13 @@
 deterministic), and the pieces of the networked rigs (processes, a raw zenoh client)."""
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import select
 import signal
 import subprocess
+import secrets
 import sys
 import threading
 import time
@@ -215,6 +217,7 @@ class Client:
         self.cond = threading.Condition()
         self.got: dict[str, list] = {k: [] for k in ("telemetry", "events", "status")}
         self.seq = 3_000_000_000          # far from the seqs a fuzzer's payloads carry
+        self.session_id, self.daemon_id = secrets.randbits(64) | 1, None
         self.pubs = {n: self.session.declare_publisher(
             keys.key(n, "x"), congestion_control=zenoh.CongestionControl.BLOCK)
             for n in ("cmd_trajectory", "cmd_control", "drive_feedback")}
@@ -239,8 +242,14 @@ class Client:
         name = "cmd_trajectory" if isinstance(msg, (m.Sinusoid, m.Move, m.MoveSequence, m.Hold,
                                                     m.Stop)) else "cmd_control"
         self.seq += 1
-        self.pubs[name].put(codec.encode(msg, self.seq))
+        self.pubs[name].put(codec.encode(self.stamp(msg), self.seq))
         return self.seq
+
+    def stamp(self, msg):
+        """``msg`` with this client's Origin: the daemon run (asked once) and its session."""
+        if self.daemon_id is None:
+            self.daemon_id = self.status().daemon_id
+        return dataclasses.replace(msg, origin=m.Origin(self.daemon_id, self.session_id))
 
     def put_raw(self, name: str, data: bytes) -> None:
         self.pubs[name].put(data)

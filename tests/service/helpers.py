@@ -1,11 +1,13 @@
 """Test-side pieces: a zenoh client of the daemon, and the twin as a subprocess."""
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import select
 import signal
 import subprocess
+import secrets
 import sys
 import threading
 import time
@@ -38,6 +40,7 @@ class Client:
         self.cond = threading.Condition()
         self.got: dict[str, list] = {k: [] for k in ("telemetry", "events", "status", "estimates")}
         self._seq = 0
+        self.session_id, self.daemon_id = secrets.randbits(64) | 1, None
         self._matched = {n: threading.Event() for n in ("cmd_trajectory", "cmd_control")}
         self._pubs, self._listeners = {}, []
         for name, ev in self._matched.items():
@@ -61,8 +64,15 @@ class Client:
                                                     m.Stop)) else "cmd_control"
         assert self._matched[name].wait(timeout_s), f"no daemon subscribed to {name}"
         self._seq += 1
-        self._pubs[name].put(codec.encode(msg, self._seq))
+        self._pubs[name].put(codec.encode(self.stamp(msg), self._seq))
         return self._seq
+
+    def stamp(self, msg):
+        """``msg`` with this client's Origin: the daemon run (asked once) and its session."""
+        if self.daemon_id is None:
+            self.daemon_id = next(r.daemon_id for r in self.query(codec.encode(m.Query(1), 1))
+                                  if isinstance(r, m.Status))
+        return dataclasses.replace(msg, origin=m.Origin(self.daemon_id, self.session_id))
 
     def put_raw(self, name: str, data: bytes) -> None:
         assert self._matched[name].wait(10.0)

@@ -21,6 +21,7 @@ from arcdrive.protocol.can.cyclic import CW_LOCKSTEP
 LOCKSTEP_DISABLE = cia402.CW_DISABLE_VOLTAGE | CW_LOCKSTEP
 
 SINE = m.Sinusoid(0.05, 4.0, 0.0, 1.0)
+O = m.Origin(daemon_id=0, session_id=1)   # a network client of the rig's daemon (id 0)
 S = DriveState
 
 
@@ -51,7 +52,7 @@ def test_enable_walks_the_cia402_states_then_tracks_and_ends_disabled():
 
 
 def _nan_sinusoid_bytes(seq=7):
-    payload = layouts.SINUSOID.pack(math.nan, 4.0, 0.0, 1.0)
+    payload = layouts.SINUSOID.pack(O.daemon_id, O.session_id, math.nan, 4.0, 0.0, 1.0)
     return HEADER.pack(MessageType.SINUSOID, SCHEMA_VERSION, len(payload), seq) + payload
 
 
@@ -60,16 +61,16 @@ def test_rejected_commands_get_a_reason_and_leave_the_run_untouched():
     bad = {
         600: lambda intake, core: intake.on_bytes("x", "cmd_trajectory", _nan_sinusoid_bytes()),
         700: lambda intake, core: intake.on_bytes("x", "cmd_trajectory", codec.encode(
-            m.Move(0.5, 0.1, 1.0), 8)),                                   # beyond the stroke
+            m.Move(0.5, 0.1, 1.0, origin=O), 8)),                                   # beyond the stroke
         800: lambda intake, core: intake.on_bytes("x", "cmd_trajectory", codec.encode(
-            m.Move(0.01, 50.0, 1.0), 9)),                                 # v_max infeasible
+            m.Move(0.01, 50.0, 1.0, origin=O), 9)),                                 # v_max infeasible
         900: lambda intake, core: intake.on_bytes("x", "cmd_trajectory", codec.encode(
-            m.Sinusoid(0.05, 150.0, 0.0, 1.0), 10)),                      # 7.5 m/s peak
+            m.Sinusoid(0.05, 150.0, 0.0, 1.0, O), 10)),                      # 7.5 m/s peak
         1000: lambda intake, core: intake.on_bytes("x", "cmd_trajectory", b"\x99garbage"),
         1100: lambda intake, core: intake.on_bytes("x", "cmd_control", codec.encode(SINE, 11)),
         1200: lambda intake, core: intake.submit("x", m.Move(math.nan, 0.1, 1.0), 12),
         1300: lambda intake, core: intake.on_bytes("x", "cmd_trajectory", codec.encode(
-            m.Move(0.01, 0.1, 1.0), 13)),                                 # busy: moving
+            m.Move(0.01, 0.1, 1.0, origin=O), 13)),                                 # busy: moving
     }
     slot, drive, items, intake = scripted_run(config(), Stage(), 3000, actions=bad,
                                               commands=[m.Enable(), SINE])

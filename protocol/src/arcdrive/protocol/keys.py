@@ -95,6 +95,15 @@ def key_owner(axis: str, role: str, holder: str = "*") -> str:
     return f"{ROOT}/{check_axis(axis)}/owner/{role}/{holder}"
 
 
+def holder_name(host: str, pid: int, zid: str) -> str:
+    """Who holds a token, as a key chunk: ``<host>.<pid>.<zid>`` (host cut to what keys take).
+
+    The drive also sends it as the attachment of every DriveFeedback, so the daemon takes
+    feedback only from the drive whose token it sees."""
+    host = re.sub(r"[^A-Za-z0-9_-]", "-", host)[:48] or "host"
+    return f"{host}.{pid}.{zid}"[:96]
+
+
 def key_telemetry(axis: str) -> str:
     return key("telemetry", axis)
 

@@ -7,11 +7,18 @@
 
 Every command waits for the daemon's Event that names it (message type and header seq) and
 returns it when accepted; a rejection raises ``CommandRejected`` carrying the ``Reason`` name,
-silence raises ``TransportTimeout``. Sequence numbers start at a random value per key so that
-two clients commanding one axis cannot take each other's answers.
+silence raises ``TransportTimeout``. Sequence numbers start at a random value so that two
+clients commanding one axis cannot take each other's answers.
+
+Replay protection: every command carries this client's random session id and the daemon run it
+is meant for (``Status.daemon_id``, asked once before the first command), and its header seq
+rises by one per command of the session, so the daemon applies each command once and refuses
+a copy of it later. EmergencyStop, Disable and Stop go on ``cmd/safety`` at real-time priority,
+and may be sent before the daemon is known.
 """
 from __future__ import annotations
 
+import dataclasses
 import queue
 import secrets
 import threading
@@ -31,7 +38,8 @@ from arcdrive.protocol.errors import (
 from arcdrive.protocol.header import SEQ_MAX
 from arcdrive.protocol.messages import (
     BasisSpec, ClearFault, ConfigReply, Disable, EmergencyStop, Enable, ErrorReply, Estimates,
-    Event, Hold, LawExtensions, Move, MoveSequence, Query, ResetEstimates, SelectLaw, Sinusoid, Status, Stop, Telemetry,
+    Event, Hold, LawExtensions, Move, MoveSequence, Origin, Query, ResetEstimates, SelectLaw,
+    Sinusoid, Status, Stop, Telemetry,
 )
 from arcdrive.clients.api.completion import (
     CompletionTracker, MoveReport, Trajectory, nominal_duration_s,
@@ -42,6 +50,7 @@ from arcdrive.clients.api.watch import Watch
 
 REPLY_TIMEOUT_S = 2.0  # default wait for an Event or a query reply
 _TRAJECTORY_TYPES = keys.KEYS["cmd_trajectory"].types
+_COMMAND_KEYS = ("cmd_safety", "cmd_trajectory", "cmd_control")
 _EXPECTED_STREAM = {"telemetry": Telemetry, "estimates": Estimates, "events": Event,
                     "status": Status}
 
@@ -66,8 +75,9 @@ class DriveClient:
         self._session: zenoh.Session | None = None
         self._closers: list[Callable[[], None]] = []
         self._publishers: dict[str, tuple[zenoh.Publisher, Matched]] = {}
-        self._seq = {name: secrets.randbelow(SEQ_MAX + 1) for name in ("cmd_trajectory",
-                                                                       "cmd_control", "query")}
+        self.session_id = secrets.randbits(64) | 1   # never 0: 0 means "in process"
+        self.daemon_id: int | None = None             # Status.daemon_id, asked before commanding
+        self._seq = {name: secrets.randbelow(SEQ_MAX + 1) for name in ("command", "query")}
         self._lock = threading.Lock()
         self._event_queues: list[queue.Queue] = []
 
@@ -77,8 +87,10 @@ class DriveClient:
         try:
             events = Subscription(self._session, keys.key_events(self.axis), Event, self._on_event)
             self._closers.append(events.close)
-            for name in ("cmd_trajectory", "cmd_control"):
-                pub = self._session.declare_publisher(keys.key(name, self.axis))
+            for name in _COMMAND_KEYS:
+                pub = self._session.declare_publisher(keys.key(name, self.axis), **(
+                    {"priority": zenoh.Priority.REAL_TIME, "express": True}
+                    if name == "cmd_safety" else {}))
                 matched = Matched(pub)
                 self._closers += [pub.undeclare, matched.close]
                 self._publishers[name] = (pub, matched)
@@ -139,17 +151,31 @@ class DriveClient:
     def command(self, message: Any, timeout_s: float | None = None) -> tuple[int, Event]:
         """Send one command; ``(seq, accepted event)``, CommandRejected or TransportTimeout."""
         type_id = message_type(message)
-        name = "cmd_trajectory" if type_id in _TRAJECTORY_TYPES else "cmd_control"
+        name = ("cmd_safety" if type_id in keys.SAFETY else
+                "cmd_trajectory" if type_id in _TRAJECTORY_TYPES else "cmd_control")
         if type_id not in keys.KEYS[name].types:
             raise TransportError(f"{type(message).__name__} is not a command")
         timeout_s = self.reply_timeout_s if timeout_s is None else timeout_s
+        try:
+            return self._command(message, type_id, name, timeout_s)
+        except CommandRejected as err:
+            if err.reason != "WRONG_DAEMON":
+                raise
+            self.daemon_id = None               # the daemon restarted: ask again, send once more
+            return self._command(message, type_id, name, timeout_s)
+
+    def _command(self, message: Any, type_id: MessageType, name: str,
+                 timeout_s: float) -> tuple[int, Event]:
         pub, matched = self._publishers[name]
         deadline = time.monotonic() + timeout_s
         if not matched.event.wait(timeout_s):
             raise TransportTimeout(
                 f"no daemon subscribes to {pub.key_expr} (waited {timeout_s:g} s): is "
                 f"`arcdrive serve` running for axis {self.axis!r} on the endpoint you connect to?")
-        seq = self._next_seq(name)
+        if self.daemon_id is None and name != "cmd_safety":
+            self.status(max(deadline - time.monotonic(), 0.05))
+        message = dataclasses.replace(message, origin=Origin(self.daemon_id or 0, self.session_id))
+        seq = self._next_seq("command")
         q: queue.Queue = queue.Queue()
         stop = self._listen_events(q)
         try:
@@ -267,7 +293,7 @@ class DriveClient:
                                    f"s): is `arcdrive serve` running for axis {self.axis!r}?")
         seq = self._next_seq("query")
         remaining = max(deadline - time.monotonic(), 0.05)
-        replies = list(self.session.get(key_expr, payload=encode(Query(topic), seq),
+        replies = list(self.session.get(key_expr, payload=encode(Query(topic, self.session_id), seq),
                                         timeout=remaining))
         if not replies:
             raise TransportTimeout(f"no reply to the {topic.name} query on {key_expr} within "
@@ -293,7 +319,10 @@ class DriveClient:
         return message
 
     def status(self, timeout_s: float | None = None) -> Status:
-        return self.query(QueryTopic.STATUS, timeout_s)  # type: ignore[return-value]
+        """The axis' Status; also learns which daemon run answers (``daemon_id``)."""
+        status: Status = self.query(QueryTopic.STATUS, timeout_s)  # type: ignore[assignment]
+        self.daemon_id = status.daemon_id
+        return status
 
     def config(self, timeout_s: float | None = None) -> ConfigReply:
         return self.query(QueryTopic.CONFIG, timeout_s)  # type: ignore[return-value]

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import logging
+import secrets
 import sys
 import threading
 from typing import Any
@@ -21,11 +22,13 @@ from arcdrive.protocol.errors import TransportError
 from arcdrive.service.config import DaemonConfig
 from arcdrive.service.daemon.extensions import ExtensionStore
 from arcdrive.service.daemon.intake import Intake
+from arcdrive.service.daemon.ownership import Ownership
 from arcdrive.service.daemon.query import QueryServer
 from arcdrive.service.daemon.session import open_session
 from arcdrive.service.daemon.twins import TwinWatch
 from arcdrive.service.drive import open_drive
 from arcdrive.protocol import realtime
+from arcdrive.service.drive.zenoh_link import ZenohDrive
 from arcdrive.service.loop.axis import AxisCore
 from arcdrive.service.loop.clock import Clock, MonotonicClock
 from arcdrive.service.loop.runner import AxisSlot, ControlLoop
@@ -55,6 +58,9 @@ class Daemon:
         self.slots: dict[str, AxisSlot] = {}
         self.stores: dict[str, ExtensionStore] = {}
         self._opened: list = []
+        # this run, on every Status reply and in every client command's Origin (replay guard)
+        self.daemon_id = secrets.randbits(64) | 1
+        self.ownership: Ownership | None = None
 
     # ---- lifecycle ---------------------------------------------------------------------------
     def start(self) -> "Daemon":
@@ -75,13 +81,17 @@ class Daemon:
             log.info("process thread settings",
                      extra=realtime.apply(None, cfg.loop.process_fifo_priority))
         self.session = open_session(cfg.zenoh)
+        self.ownership = Ownership(self.session, [a.name for a in cfg.axes])
+        self.ownership.claim()              # AxisHeld (exit 2) if another daemon has an axis
         for a in cfg.axes:
             store = self.stores[a.name] = ExtensionStore(a.name, a.extensions_file)
             core = AxisCore(a, cfg.loop.period_s, extensions=store.load(), on_extensions=store.save)
             link = self._links_in.get(a.name) or open_drive(a, session=self.session,
                                                             plant=self._plants.get(a.name))
             self._opened.append(link)
-            self.slots[a.name] = AxisSlot(core, link)
+            slot = self.slots[a.name] = AxisSlot(core, link)
+            if isinstance(link, ZenohDrive):
+                self.ownership.watch_drive(a.name, link, lambda f, q=slot.urgent: q.put((f, 0)))
         self.outbox = Outbox(cfg.stream.queue_size)
         sinks: list[Sink] = [ZenohSink(self.session)] + self._extra_sinks
         self.recorders = [Recorder(a.name, a.record_path, cfg.stream.telemetry_batch,
@@ -91,13 +101,16 @@ class Daemon:
         self.publisher = Publisher(self.outbox, sinks).start()
         self.loop = ControlLoop(list(self.slots.values()), cfg.loop, self.clock, self.outbox,
                                 cfg.stream)
-        self.intake = Intake(self.slots, self.outbox, lambda: self.loop.n * cfg.loop.period_s)
+        self.intake = Intake(self.slots, self.outbox, lambda: self.loop.n * cfg.loop.period_s,
+                             self.daemon_id)
         self.intake.subscribe(self.session)
         self.query = QueryServer(self.session, cfg, self._answer, self.counters)
         self.twins = TwinWatch(self.session, [a.name for a in cfg.axes])
         self._thread = threading.Thread(target=self._run_loop, name="arcdrive-loop", daemon=True)
         self._thread.start()
         log.info("daemon started", extra={"axes": [a.name for a in cfg.axes],
+                                          "daemon_id": f"{self.daemon_id:016x}",
+                                          "holder": self.ownership.holder,
                                           "clock": cfg.loop.clock.value,
                                           "period_s": cfg.loop.period_s})
 
@@ -151,6 +164,9 @@ class Daemon:
             except (OSError, TransportError):
                 pass
         self._opened = []
+        if self.ownership is not None:      # released last: the drives are disabled by now
+            self.ownership.close()
+            self.ownership = None
         if self.session is not None:
             self.session.close()
             self.session = None
@@ -177,8 +193,13 @@ class Daemon:
         out: dict[str, float] = {f"intake_{k}": v for k, v in self.intake.counters().items()}
         out.update(link.counters())
         out["feedback_stale_sync"] = self.slots[axis].core.stale
+        out["feedback_foreign"] = getattr(link, "foreign", 0)
+        if self.ownership is not None:
+            out["drives_holding"] = self.ownership.drives(axis)
+            out["drive_duplicates"] = self.ownership.duplicates.get(axis, 0)
         out["query_answered"] = self.query.answered if getattr(self, "query", None) else 0
         out["query_malformed"] = self.query.malformed if getattr(self, "query", None) else 0
+        out["query_busy"] = self.query.busy if getattr(self, "query", None) else 0
         out["outbox_dropped"] = self.outbox.dropped
         for r in getattr(self, "recorders", ()):
             if r.axis == axis:
@@ -188,7 +209,7 @@ class Daemon:
     def _answer(self, axis: str, topic: QueryTopic) -> object:
         core = self.slots[axis].core
         if topic is QueryTopic.STATUS:
-            return self.loop.status(core)
+            return dataclasses.replace(self.loop.status(core), daemon_id=self.daemon_id)
         if topic is QueryTopic.ESTIMATES:
             return core.estimates(self.loop.n * self.cfg.loop.period_s)
         if topic is QueryTopic.EXTENSIONS:

@@ -1,81 +1,123 @@
-"""Command intake: bytes from the command keys → decoded, checked, queued for the loop.
+"""Command intake: bytes from the command keys → budgeted, decoded, checked, queued for the loop.
 
-Never trusts its input: anything that does not decode, is not a command for that key, or
-fails the stateless checks is counted and answered with a COMMAND_REJECTED event; nothing
-raises into zenoh. What the state allows is decided by the loop when it applies the command.
+Never trusts its input: anything that does not decode, is not a command for that key, fails
+the stateless checks or the replay guard is counted and answered with a COMMAND_REJECTED event;
+nothing raises into zenoh. What the state allows is decided by the loop when it applies it.
 
-The loop takes at most ``COMMANDS_PER_CYCLE`` commands a cycle; a client that sends faster
-than that finds the axis' queue full at ``INBOX_MAX`` and is answered BUSY (counted), so a
-flood costs bounded memory and cannot stall the loop. Rejection events beyond
-``REJECT_EVENTS_PER_S`` a second are counted but not published, so a flood of garbage cannot
-crowd telemetry out of the publisher's queue. Payloads beyond ``INTAKE_PER_S`` a second
-(burst ``INTAKE_BURST``) are counted and dropped before decoding: decoding and answering a
-flood in zenoh's callbacks would otherwise hold the GIL the loop thread needs.
+Flood isolation, from the outside in:
+- Each key of each axis has its own subscriber with a bounded ring (``RING``, newest kept) and
+  its own drain thread. A flood fills its ring inside zenoh, without Python and without the
+  GIL the loop needs; the drain reads at most ``READS`` a second, so a flooded key costs the
+  process bounded time and another axis (other rings, other threads) does not notice.
+- What the drain reads is charged to the sender's session and to the axis (``budget``) before
+  decoding; beyond either it is counted (``flood_dropped``) and dropped.
+- EmergencyStop, Disable and Stop are never charged and go to the loop's urgent queue, drained
+  before any other command. Clients send them on ``cmd/safety``, a key and ring of their own, so
+  they never wait behind a flood of other commands; on the other keys they still jump the queue.
+
+The loop takes at most 8 commands a cycle; an axis with ``INBOX_MAX`` queued is answered BUSY.
+Rejection events beyond ``REJECT_EVENTS_PER_S`` are counted but not published.
 """
 from __future__ import annotations
 
+import struct
 import threading
 import time
 from collections.abc import Callable
+
+import zenoh
 
 from arcdrive.protocol import codec, keys
 from arcdrive.protocol.codec import TYPE_OF
 from arcdrive.protocol.enums import EventKind, MessageType, Reason
 from arcdrive.protocol.errors import CommandRejected, DecodeError
 from arcdrive.protocol.header import HEADER, HEADER_SIZE, SCHEMA_VERSION
+from arcdrive.protocol.layouts import ORIGIN
 from arcdrive.protocol.messages import Event
+from arcdrive.service.daemon.budget import COMMANDS_AXIS, COMMANDS_SESSION, Budget, Bucket, Rate
+from arcdrive.service.daemon.replay import ReplayGuard
 from arcdrive.service.loop.runner import AxisSlot
 from arcdrive.service.safety.validate import reason_of, validate
 from arcdrive.service.streaming.outbox import Outbox
 
 INBOX_MAX = 256               # queued commands per axis; the loop drains 8 a cycle (20,000/s)
 REJECT_EVENTS_PER_S = 500     # rejection events published per second at most; all are counted
-INTAKE_PER_S = 2000           # payloads decoded per second, burst INTAKE_BURST; beyond: counted
-INTAKE_BURST = 200            # and dropped undecoded, so a flood cannot take the loop's GIL time
+RING = 64                     # samples a command key's subscriber holds; beyond, the oldest go
+READS = Rate(5000.0, 500)     # samples a drain thread reads per second (the rest stay in zenoh)
+KEY_NAMES = ("cmd_safety", "cmd_control", "cmd_trajectory")
+_SESSION = struct.Struct("<Q")    # Origin.session_id, right after the daemon_id
 
 
 class Intake:
     def __init__(self, slots: dict[str, AxisSlot], outbox: Outbox | None,
-                 now_s: Callable[[], float]) -> None:
+                 now_s: Callable[[], float], daemon_id: int = 0) -> None:
         self.slots, self.outbox, self.now_s = slots, outbox, now_s
+        self.replay = ReplayGuard(daemon_id)
         self.received = self.malformed = self.rejected = self.busy = 0
         self.events_suppressed = 0            # rejections counted but not published
         self._window_s, self._window_events = 0.0, 0
-        self.flood_dropped = 0                # payloads beyond INTAKE_PER_S, never decoded
-        self._tokens, self._tokens_s = float(INTAKE_BURST), time.monotonic()
+        self.flood_dropped = 0                # beyond a session's or the axis' budget, undecoded
+        self.urgent = 0                       # safety commands queued ahead of the others
+        self._budgets = {a: Budget(COMMANDS_AXIS, COMMANDS_SESSION, time.monotonic()) for a in slots}
         self._lock = threading.Lock()
         self._subs: list = []
+        self._keys: list[str] = []
+        self._threads: list[threading.Thread] = []
+        self._closing = threading.Event()
 
-    def subscribe(self, session) -> None:
+    def subscribe(self, session: zenoh.Session) -> None:
+        self._session = session
         for axis in self.slots:
-            for name in ("cmd_trajectory", "cmd_control"):
-                self._subs.append(session.declare_subscriber(
-                    keys.key(name, axis),
-                    lambda sample, axis=axis, name=name: self.on_bytes(
-                        axis, name, sample.payload.to_bytes())))
+            for name in KEY_NAMES:
+                key_expr = keys.key(name, axis)
+                sub = session.declare_subscriber(key_expr, zenoh.handlers.RingChannel(RING))
+                self._subs.append(sub)
+                self._keys.append(key_expr)
+                t = threading.Thread(target=self._drain, args=(axis, name, sub), daemon=True,
+                                     name=f"intake-{axis}-{name}")
+                self._threads.append(t)
+                t.start()
+
+    def _drain(self, axis: str, name: str, sub: zenoh.Subscriber) -> None:
+        reads = Bucket(READS, time.monotonic())
+        while not self._closing.is_set():
+            wait = reads.wait_s(time.monotonic())
+            if wait > 0 and self._closing.wait(wait):
+                return
+            try:
+                sample = sub.recv()
+            except (zenoh.ZError, StopIteration, RuntimeError):
+                return                        # the session closed
+            if self._closing.is_set():
+                return                        # close() woke us
+            reads.take(time.monotonic())
+            self.on_bytes(axis, name, sample.payload.to_bytes())
 
     def on_bytes(self, axis: str, key_name: str, data: bytes) -> None:
+        """One payload from the network: budget, decode, key, replay guard, queue."""
+        command, seq = _peek(data)
+        safety = command in keys.SAFETY
         with self._lock:
             self.received += 1
-            now = time.monotonic()
-            self._tokens = min(INTAKE_BURST, self._tokens + (now - self._tokens_s) * INTAKE_PER_S)
-            self._tokens_s = now
-            if self._tokens < 1.0:
+            if not safety and axis in self._budgets and not self._budgets[axis].take(
+                    _peek_session(data), time.monotonic()):
                 self.flood_dropped += 1
                 return
-            self._tokens -= 1.0
         try:
             env = codec.decode(data)
         except DecodeError as err:
             with self._lock:
                 self.malformed += 1
-            command, seq = _peek(data)
             self._reject(axis, Reason.MALFORMED, str(err), command, seq)
             return
         kind = TYPE_OF.get(type(env.message))
         if kind not in keys.KEYS[key_name].types:
             self._reject(axis, Reason.UNKNOWN_COMMAND, f"{kind.name if kind else '?'} is not "
                          f"accepted on {keys.key(key_name, axis)}", kind, env.seq)
+            return
+        refusal = self.replay.check(env.message.origin, env.seq, safety=kind in keys.SAFETY)
+        if refusal is not None:
+            self._reject(axis, refusal[0], refusal[1], kind, env.seq)
             return
         self.submit(axis, env.message, env.seq)
 
@@ -84,17 +126,22 @@ class Intake:
         slot = self.slots.get(axis)
         if slot is None:
             return False
+        kind = TYPE_OF.get(type(message))
         try:
             validate(message, slot.core.cfg.safety)
         except CommandRejected as err:
-            self._reject(axis, reason_of(err), str(err), TYPE_OF.get(type(message)), seq)
+            self._reject(axis, reason_of(err), str(err), kind, seq)
             return False
+        if kind in keys.SAFETY:
+            with self._lock:
+                self.urgent += 1
+            slot.urgent.put((message, seq))
+            return True
         if slot.inbox.qsize() >= INBOX_MAX:
             with self._lock:
                 self.busy += 1
             self._reject(axis, Reason.BUSY, f"{INBOX_MAX} commands are already queued for axis "
-                         f"{axis}; send fewer (the loop takes 8 per cycle)",
-                         TYPE_OF.get(type(message)), seq)
+                         f"{axis}; send fewer (the loop takes 8 per cycle)", kind, seq)
             return False
         slot.inbox.put((message, seq))
         return True
@@ -119,23 +166,41 @@ class Intake:
         with self._lock:
             return {"received": self.received, "malformed": self.malformed,
                     "rejected": self.rejected, "busy": self.busy,
-                    "flood_dropped": self.flood_dropped,
+                    "flood_dropped": self.flood_dropped, "urgent": self.urgent,
+                    "replay_refused": self.replay.refused,
                     "events_suppressed": self.events_suppressed}
 
     def close(self) -> None:
+        """Wake each drain thread (a put only this session sees), join it, then undeclare:
+        zenoh refuses to undeclare a subscriber while a thread waits in its ``recv``."""
+        self._closing.set()
+        for key_expr in self._keys:
+            try:
+                self._session.put(key_expr, b"", allowed_destination=zenoh.Locality.SESSION_LOCAL)
+            except zenoh.ZError:
+                pass                          # the session is closed: recv has ended already
+        for t in self._threads:
+            t.join(2.0)
         for sub in self._subs:
             try:
                 sub.undeclare()
             except Exception:  # noqa: BLE001 - a closed session already undeclared it
                 pass
-        self._subs = []
+        self._subs, self._keys, self._threads = [], [], []
 
 
 def _peek(data: bytes) -> tuple[MessageType | None, int]:
-    """Type and seq from a header that may be garbage: for the rejection event only."""
+    """Type and seq from a header that may be garbage: for budgets and the rejection event."""
     if len(data) < HEADER_SIZE:
         return None, 0
     type_id, version, _, seq = HEADER.unpack_from(data)
     if version != SCHEMA_VERSION or type_id not in MessageType._value2member_map_:
         return None, 0                          # not even a header of ours: no seq to echo
     return MessageType(type_id), seq
+
+
+def _peek_session(data: bytes) -> int:
+    """Origin.session_id of an undecoded command (0 if too short): whose budget it spends."""
+    if len(data) < HEADER_SIZE + ORIGIN.size:
+        return 0
+    return _SESSION.unpack_from(data, HEADER_SIZE + 8)[0]

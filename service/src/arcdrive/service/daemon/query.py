@@ -1,7 +1,17 @@
 """The queryable ``arcdrive/<axis>/query``: a Query in, the typed reply (Status, ConfigReply,
-Estimates) or an ErrorReply out. It reads the loop's state; it never touches the loop."""
+Estimates) or an ErrorReply out. It reads the loop's state; it never touches the loop.
+
+Queries are budgeted like commands (``budget``): per axis and per asking session. Each axis'
+queryable holds at most ``RING`` pending queries inside zenoh and one thread answers them at
+most ``QUERIES_AXIS`` a second; a query beyond the asking session's budget is answered BUSY
+while the axis has budget left, and a flood beyond that is dropped unanswered (counted
+``query_dropped``), so a viewer asking at full speed cannot slow the loop.
+"""
 from __future__ import annotations
 
+import struct
+import threading
+import time
 from collections.abc import Callable
 from dataclasses import fields, is_dataclass
 
@@ -10,8 +20,14 @@ import zenoh
 from arcdrive.protocol import codec, keys
 from arcdrive.protocol.enums import MessageType, QueryTopic, Reason
 from arcdrive.protocol.errors import DecodeError
+from arcdrive.protocol.header import HEADER_SIZE
 from arcdrive.protocol.messages import ConfigEntry, ConfigReply, ErrorReply, Query
 from arcdrive.service.config import AxisConfig, DaemonConfig
+from arcdrive.service.daemon.budget import QUERIES_AXIS, QUERIES_SESSION, Budget, Bucket, Rate
+
+RING = 32                       # queries held per axis inside zenoh; beyond, the oldest go
+READS = Rate(1000.0, 100)       # queries taken from the ring per second (answered or BUSY)
+_SESSION = struct.Struct("<Q")  # Query.session_id, first in the payload
 
 _UNITS = {"_s": "s", "_m": "m", "_mps": "m/s", "_mps2": "m/s^2", "_V": "V", "_hz": "Hz",
           "_rad_s": "rad/s"}
@@ -47,15 +63,61 @@ class QueryServer:
                  answer: Callable[[str, QueryTopic], object],
                  counters: Callable[[str], dict[str, float]] | None = None) -> None:
         self.cfg, self.answer, self.counters = cfg, answer, counters
+        self._session = session
         self.seq = 0
-        self.answered = self.malformed = 0
-        self._qs = [session.declare_queryable(keys.key_query(a.name),
-                                              lambda q, a=a.name: self._on_query(a, q))
-                    for a in cfg.axes]
+        self.answered = self.malformed = self.busy = 0
+        self._closing = threading.Event()
+        self._budgets = {a.name: Budget(QUERIES_AXIS, QUERIES_SESSION, time.monotonic())
+                         for a in cfg.axes}
+        self._qs, self._threads = [], []
+        for a in cfg.axes:
+            q = session.declare_queryable(keys.key_query(a.name), zenoh.handlers.RingChannel(RING))
+            t = threading.Thread(target=self._drain, args=(a.name, q), daemon=True,
+                                 name=f"query-{a.name}")
+            self._qs.append(q)
+            self._threads.append(t)
+            t.start()
+
+    @property
+    def dropped(self) -> int:
+        """Queries beyond an axis' budget, dropped unanswered."""
+        return sum(b.dropped_axis for b in self._budgets.values())
+
+    def _drain(self, axis: str, queryable: zenoh.Queryable) -> None:
+        reads = Bucket(READS, time.monotonic())
+        while not self._closing.is_set():
+            wait = reads.wait_s(time.monotonic())
+            if wait > 0 and self._closing.wait(wait):
+                return
+            try:
+                query = queryable.recv()
+            except (zenoh.ZError, StopIteration, RuntimeError):
+                return                        # the session closed
+            if self._closing.is_set():
+                query.drop()
+                return                        # close() woke us
+            reads.take(time.monotonic())
+            try:
+                self._on_query(axis, query)
+            except zenoh.ZError:
+                pass                          # the querier left before its answer
+            finally:
+                query.drop()
 
     def _on_query(self, axis: str, query: zenoh.Query) -> None:
-        reply = self.reply(axis, query.payload.to_bytes() if query.payload is not None else b"")
-        self.answered += 1
+        data = query.payload.to_bytes() if query.payload is not None else b""
+        session = _SESSION.unpack_from(data, HEADER_SIZE)[0] if len(data) >= HEADER_SIZE + 8 else 0
+        budget = self._budgets[axis]
+        if not budget.take(session, time.monotonic()):
+            if not budget.axis.available(time.monotonic()):
+                return                        # the axis' budget is spent: no answer at all
+            self.busy += 1
+            reply: object = ErrorReply(Reason.BUSY, MessageType.QUERY, 0,
+                                       f"this session asks more than {QUERIES_SESSION.per_s:g} "
+                                       "queries a second; ask less often")
+        else:
+            reply = self.reply(axis, data)
+            self.answered += 1
         self.seq = (self.seq + 1) & 0xFFFF_FFFF
         query.reply(keys.key_query(axis), codec.encode(reply, self.seq))
 
@@ -82,8 +144,19 @@ class QueryServer:
         return result
 
     def close(self) -> None:
+        """Wake each thread (a query only this session sees), join it, then undeclare."""
+        self._closing.set()
+        for a in self.cfg.axes:
+            try:
+                self._session.get(keys.key_query(a.name), lambda reply: None, timeout=0.2,
+                                  allowed_destination=zenoh.Locality.SESSION_LOCAL)
+            except zenoh.ZError:
+                pass
+        for t in self._threads:
+            t.join(2.0)
         for q in self._qs:
             try:
                 q.undeclare()
-            except zenoh.ZError:
+            except (zenoh.ZError, RuntimeError):
                 pass
+        self._qs, self._threads = [], []

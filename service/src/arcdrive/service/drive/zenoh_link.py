@@ -55,12 +55,28 @@ class ZenohDrive(DriveLink):
         self._sub = session.declare_subscriber(keys.key_drive_feedback(axis),
                                                zenoh.handlers.RingChannel(RING_FRAMES))
         self._closed = False
+        self.foreign = 0                      # frames from a drive that does not hold the axis
+        self._holder: bytes | None = None
+        self._owned = False
+
+    def accept_only(self, holder: bytes | None) -> None:
+        """Take feedback only from the drive whose attachment is ``holder`` (None: from none).
+
+        Called by the daemon's ownership watch (``daemon/ownership.py``); a new holder is a new
+        stream, so its seqs start afresh whatever the old one's were."""
+        if holder != self._holder:
+            self._last_rx = self._latest = None
+        self._holder, self._owned = holder, True
 
     @classmethod
     def from_axis(cls, axis, *, session=None, plant=None) -> "ZenohDrive":
         return cls(session, axis.name)
 
     def _on_feedback(self, sample: zenoh.Sample) -> None:
+        if self._owned and (sample.attachment is None
+                            or sample.attachment.to_bytes() != self._holder):
+            self.foreign += 1
+            return
         try:
             env = codec.decode(sample.payload.to_bytes())
         except DecodeError:

@@ -21,6 +21,7 @@ from arcdrive.protocol.errors import CommandRejected, DecodeError, TrajectoryErr
 from arcdrive.service.config import AxisConfig
 from arcdrive.service.law import Controller, make_law
 from arcdrive.service.loop.refs import Decel, HoldAt, Segment
+from arcdrive.service.safety.link_fault import LinkFault
 from arcdrive.service.safety.validate import reason_of, reject, validate
 from arcdrive.service.trajectory import Move, MoveSequence, Sine, Stroke
 
@@ -103,6 +104,9 @@ class AxisCore:
 
     def apply(self, msg: object, seq: int, t_s: float, n: int) -> None:
         """Apply one command (already decoded and validated statelessly); answer with an Event."""
+        if isinstance(msg, LinkFault):        # from the daemon (ownership watch), not a client
+            self.raise_fault(msg.fault, t_s, msg.text)
+            return
         kind = TYPE_OF.get(type(msg))
         try:
             validate(msg, self.cfg.safety)

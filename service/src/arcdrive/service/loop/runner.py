@@ -37,6 +37,7 @@ class AxisSlot:
     core: AxisCore
     link: DriveLink
     inbox: queue.SimpleQueue = field(default_factory=queue.SimpleQueue)   # (command, seq)
+    urgent: queue.SimpleQueue = field(default_factory=queue.SimpleQueue)  # E-stop, Disable, Stop
     sent_seq: int | None = None
     batch: list = field(default_factory=list)
 
@@ -100,9 +101,12 @@ class ControlLoop:
             fb = None
             if slot.sent_seq is not None:
                 fb = self._answer(slot.link, slot.sent_seq)
-            commands = []
-            while not slot.inbox.empty() and len(commands) < COMMANDS_PER_CYCLE:
+            commands, urgent = [], []
+            while not slot.urgent.empty():    # E-stop, Disable, Stop: never rationed, and what
+                urgent.append(slot.urgent.get_nowait())   # was queued before them goes first
+            while not slot.inbox.empty() and (urgent or len(commands) < COMMANDS_PER_CYCLE):
                 commands.append(slot.inbox.get_nowait())
+            commands += urgent
             cmd = core.cycle(n, fb, commands)
             slot.link.send(cmd)
             slot.sent_seq = cmd.seq

@@ -20,6 +20,7 @@ from arcdrive.protocol import codec, keys
 from arcdrive.protocol.errors import ConfigError, DecodeError, TransportError
 from arcdrive.protocol.zenoh_settings import check_exposure
 from arcdrive.protocol.messages import DriveCommand
+from arcdrive.twin.node.claim import DriveClaim
 from arcdrive.twin.node.drive import VirtualDrive
 
 log = logging.getLogger("arcdrive.twin")
@@ -73,6 +74,7 @@ class ZenohTwinNode:
         # command is answered from the thread that took it
         self._sub = session.declare_subscriber(keys.key_drive_command(axis),
                                                zenoh.handlers.FifoChannel(256))
+        self._claim = DriveClaim(session, axis)   # one drive per axis (issue 10)
         self._thread = threading.Thread(target=self._serve, name="twin-sync", daemon=True)
         self._thread.start()
 
@@ -99,7 +101,7 @@ class ZenohTwinNode:
                 return
             fb = self.drive.sync()
             self._seq = (self._seq + 1) & 0xFFFF_FFFF
-            self._pub.put(codec.encode(fb, self._seq))
+            self._pub.put(codec.encode(fb, self._seq), attachment=self._claim.attachment)
             self.drive.prepare()          # the next sample's integration, off the answer's path
 
     def _decode(self, sample: zenoh.Sample) -> DriveCommand | None:
@@ -126,6 +128,7 @@ class ZenohTwinNode:
             self._pub.undeclare()
         except zenoh.ZError:
             pass
+        self._claim.close()
 
     def __enter__(self) -> "ZenohTwinNode":
         return self
