@@ -2,12 +2,14 @@
 # make-certs.sh DIR [DAYS] : a private CA and the certificates of one arcdrive installation.
 #
 #   DIR/ca.pem, ca.key              the CA (keep ca.key offline; only ca.pem is distributed)
-#   DIR/router.pem, router.key      server certificate of the router (or of a daemon that
-#                                   listens itself): CN=router, SAN IP:127.0.0.1, DNS:localhost
-#                                   plus $ARCDRIVE_CERT_SAN (e.g. "IP:10.77.0.1,DNS:stage-1")
-#   DIR/daemon.pem, twin.pem,       client certificates for mutual TLS; the CN is the identity
-#   DIR/operator.pem, viewer.pem    that access_control subjects match (cert_common_names)
-#   (each with its .key)
+#   DIR/router.pem, router.key      the only certificate that may serve: CN=router, EKU
+#                                   serverAuth (+ clientAuth, router to router), SAN
+#                                   IP:127.0.0.1, DNS:localhost plus $ARCDRIVE_CERT_SAN (e.g.
+#                                   "IP:10.77.0.1,DNS:stage-1"): the names clients check
+#   DIR/daemon.pem, twin.pem,       client certificates for mutual TLS: EKU clientAuth only and
+#   DIR/operator.pem, viewer.pem    no address or host name, so none of them can act as the
+#   (each with its .key)            router; the CN (and the SAN URI arcdrive:identity:NAME) is
+#                                   the identity access_control matches (cert_common_names)
 #
 # EC P-256 keys, SHA-256 signatures; DAYS defaults to 825. Re-running overwrites DIR's files.
 set -eu
@@ -35,17 +37,20 @@ sign() {
     rm -f "$1.csr" "$1.ext"
 }
 
-# the router's certificate serves both ends: listening (serverAuth) and, between routers,
-# connecting (clientAuth)
-sign router "basicConstraints=CA:FALSE
+# Roles. The router's certificate serves (serverAuth; clientAuth too, for router-to-router
+# links) under the names clients dial. A client certificate proves an identity and nothing
+# else: clientAuth only, and a SAN that is no host name or address, so a TLS client refuses
+# it as a server twice over (wrong purpose, name mismatch) and a router started on a viewer's
+# key pair is refused by every daemon, twin and client.
+sign router "basicConstraints=critical,CA:FALSE
 keyUsage=critical,digitalSignature
 extendedKeyUsage=serverAuth,clientAuth
 subjectAltName=$SAN"
 for who in daemon twin operator viewer; do
-    sign "$who" "basicConstraints=CA:FALSE
+    sign "$who" "basicConstraints=critical,CA:FALSE
 keyUsage=critical,digitalSignature
-extendedKeyUsage=clientAuth,serverAuth
-subjectAltName=$SAN"
+extendedKeyUsage=clientAuth
+subjectAltName=URI:arcdrive:identity:$who"
 done
 rm -f ca.srl
 chmod 644 ./*.pem

@@ -13,6 +13,7 @@ Two ways to drive it: ``start_loop()`` runs a paced loop thread (for moves), or 
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import threading
@@ -28,7 +29,7 @@ from arcdrive.protocol.enums import (
 )
 from arcdrive.protocol.errors import DecodeError
 from arcdrive.protocol.messages import (
-    PAPER_THETA, ClearFault, ConfigEntry, ConfigReply, Disable, EmergencyStop, Enable,
+    IN_PROCESS, PAPER_THETA, ClearFault, ConfigEntry, ConfigReply, Disable, EmergencyStop, Enable,
     ErrorReply, Estimates, Event, Hold, LoopStats, Move, MoveSequence, Query, ResetEstimates,
     SelectLaw, Sinusoid, Status, Stop, Telemetry, TelemetrySample, ThetaEntry, LawExtensions,
 )
@@ -68,6 +69,7 @@ class FakeDaemon:
     pace_s: float = 0.005  # wall time per batch in the loop thread (4× faster than real time)
     query_mode: str = "answer"  # "answer", "error" (ErrorReply), or "silent" (never replies)
     commands: list = field(default_factory=list)  # decoded commands, in arrival order
+    origins: list = field(default_factory=list)  # (Origin, header seq) of each command
     published_estimates: list = field(default_factory=list)  # (seq, Estimates)
 
     def __post_init__(self) -> None:
@@ -185,6 +187,8 @@ class FakeDaemon:
             return
         msg = env.message
         with self._lock:
+            self.origins.append((msg.origin, env.seq))     # what replay protection reads
+            msg = dataclasses.replace(msg, origin=IN_PROCESS)
             self.commands.append(msg)
             reason, text = self._apply(msg)
         kind = EventKind.COMMAND_ACCEPTED if reason == Reason.OK else EventKind.COMMAND_REJECTED

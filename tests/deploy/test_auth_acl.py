@@ -129,7 +129,8 @@ def test_viewer_watches_but_cannot_command_operator_can(rig, tmp_path):
         assert not any(s.flags & SampleFlags.ENABLED for t in telemetry[:n] for s in t.samples)
 
         # control: the operator's identical command is received, accepted and moves the axis
-        operator.session.put(keys.key_cmd_control("x"), codec.encode(m.Enable(), 1))
+        operator.session.put(keys.key_cmd_control("x"), codec.encode(m.Enable(
+            origin=m.Origin(operator.daemon_id, operator.session_id)), 1))
         deadline = time.monotonic() + 5
         while not any(e.kind is EventKind.COMMAND_ACCEPTED for e in events) and time.monotonic() < deadline:
             time.sleep(0.05)

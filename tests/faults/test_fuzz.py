@@ -16,6 +16,7 @@ from arcdrive.protocol import messages as m
 from arcdrive.protocol.enums import EventKind, QueryTopic, Reason
 from arcdrive.protocol.errors import DecodeError
 from arcdrive.protocol.header import HEADER
+from arcdrive.service.daemon.budget import COMMANDS_SESSION
 
 from fault_rig import Client, start_daemon, start_twin
 
@@ -80,7 +81,8 @@ def test_10000_hostile_payloads_per_key_leave_the_daemon_up_and_counted(tmp_path
         for name in ("cmd_trajectory", "cmd_control", "drive_feedback"):
             for i in range(CASES):
                 if name != "drive_feedback" and i % 100 == 0:
-                    time.sleep(0.055)                 # under intake's 2,000/s: all decoded
+                    # the golden vectors' payloads share one session: stay under its budget
+                    time.sleep(100 / (0.9 * COMMANDS_SESSION.per_s))
                 data = hostile(rng, pool)
                 kind = decodes_to(data)
                 if name == "drive_feedback":
@@ -108,9 +110,8 @@ def test_10000_hostile_payloads_per_key_leave_the_daemon_up_and_counted(tmp_path
         assert delta("intake_flood_dropped") == 0
         assert delta("intake_malformed") == expect["cmd"]     # exactly the codec's refusals
         assert delta("intake_rejected") >= expect["cmd"]
-        # feedback is read from a ring of the newest 16 frames (zenoh_link.RING_FRAMES): a burst
-        # is decoded only as far as the ring held it, so the count is bounded, not exact
-        assert 0 < delta("feedback_malformed") <= expect["feedback"]
+        # fuzzed feedback names no drive that holds the axis: refused before decoding
+        assert delta("feedback_foreign") == CASES and delta("feedback_malformed") == 0
         assert delta("query_malformed") == expect["query"]
         assert error_replies >= expect["query"]               # + valid queries refused (PID θ̂)
         status = client.status()                              # still answering, still cycling

@@ -179,9 +179,10 @@ def test_a_command_flood_is_bounded_counted_and_the_loop_keeps_its_rate(tmp_path
         # time (a sanity bound, not a performance target: those are in `make bench`)
         assert dt == pytest.approx(tq1 - tq0, rel=0.35)
         assert overruns / cycles < 0.5               # idle RT on this machine: 3-4 %
-        assert received == sent
+        # what the drain did not read stayed in zenoh's ring (oldest dropped there, uncounted)
+        assert 0 < received <= sent
         dropped = after["intake_flood_dropped"] - before["intake_flood_dropped"]
-        assert dropped > 0 and rejected > 0              # beyond 2,000/s: counted, never decoded
+        assert dropped > 0 and rejected > 0     # beyond the session's budget: counted, undecoded
         # nothing unvalidated applied: while a trajectory ran, y_d stayed on the accepted ones
         # (|target| <= 10 mm); a fault, if the starved real-time loop raised one, was a safe
         # stop (0 V from its first sample)

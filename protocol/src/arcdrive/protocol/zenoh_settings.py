@@ -57,6 +57,45 @@ def zenoh_settings(*, mode: str | None = None, listen: Sequence[str] | None = No
     return out
 
 
+def discovery_keys(get: Callable[[str], Any], mode: str) -> list[str]:
+    """Discovery that reaches beyond the configured endpoints, as pseudo-endpoints: multicast
+    scouting (answers and connects to whoever is on the LAN) and, for peers and routers,
+    gossip (passes our locators on, so others connect to us). Each counts as exposure."""
+    out = []
+    if get("scouting/multicast/enabled"):
+        out.append("scouting/multicast/enabled = true")
+    gossip = get("scouting/gossip/enabled")
+    if mode != "client" and (gossip is None or gossip) and _autoconnects(
+            get("scouting/gossip/autoconnect"), mode):
+        out.append("scouting/gossip/enabled = true")
+    return out
+
+
+def _autoconnects(value: Any, mode: str) -> bool:
+    # "router|peer", a list, or a table by mode; unset: zenoh's default (peers autoconnect to
+    # routers and peers, routers to none; gossip itself is on unless set off)
+    if isinstance(value, dict):
+        value = value.get(mode)
+    return mode == "peer" if value is None else _set(value)
+
+
+def dictionary_problem(path: str) -> str:
+    """Why a usrpwd dictionary file authenticates no one ("" if it is usable)."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            lines = [ln.strip() for ln in f if ln.strip() and not ln.lstrip().startswith("#")]
+    except OSError as err:
+        return f"cannot be read ({err.strerror or err})"
+    except UnicodeDecodeError:
+        return "is not UTF-8 text"
+    if not lines:
+        return "is empty"
+    bad = [i + 1 for i, ln in enumerate(lines) if not all(part for part in ln.partition(":")[::2])]
+    if bad:
+        return f"has entries that are not user:password (entries {bad[:5]})"
+    return ""
+
+
 def split_endpoint(endpoint: str) -> tuple[str, str]:
     """(protocol, host) of ``proto/host:port[?meta][#config]``; host "" for local links."""
     proto, _, address = endpoint.partition("/")
@@ -102,7 +141,7 @@ def _set(value: Any) -> bool:
 
 
 def check_exposure(get: Callable[[str], Any], *, allow_insecure: bool,
-                   where: str = "zenoh", source: str = "") -> list[str]:
+                   where: str = "zenoh", source: str = "", insecure_flag: str = "") -> list[str]:
     """Refuse (ConfigError) endpoints beyond loopback that nothing authenticates.
 
     ``get(key)`` returns the JSON value of the effective zenoh config at a slash path (None if
@@ -111,20 +150,36 @@ def check_exposure(get: Callable[[str], Any], *, allow_insecure: bool,
     listen_certificate, listen_private_key; tls/ and quic/ links only). A connecting one needs
     usrpwd ``user`` and ``password``, or mutual TLS with connect_certificate and
     connect_private_key. ``allow_insecure`` lets them through with a warning. Returns warnings.
+    ``insecure_flag`` is how the user says allow_insecure (default ``<where>.allow_insecure``).
+    Multicast scouting and, for peers, gossip count as endpoints beyond loopback; a usrpwd
+    dictionary that is empty or unreadable is refused outright (zenoh would let everyone in).
     """
+    flag = insecure_flag or f"{where}.allow_insecure = true"
     mode = get("mode") or "peer"
     usrpwd = get("transport/auth/usrpwd") or {}
     tls = get("transport/link/tls") or {}
     mtls = bool(tls.get("enable_mtls")) and _set(tls.get("root_ca_certificate"))
+    dictionary = usrpwd.get("dictionary_file")
+    if _set(dictionary):
+        problem = dictionary_problem(str(dictionary))
+        if problem:
+            raise ConfigError(
+                f"{where}: transport/auth/usrpwd/dictionary_file = {dictionary!r} {problem}; zenoh "
+                "would then let every client in without a password. Accepted: a readable file "
+                "with one user:password line per identity (both non-empty)"
+                + (f" (in {where}.config_file {source})" if source else ""))
     sides = {
-        "listen": (_set(usrpwd.get("dictionary_file")),
+        "listen": (_set(dictionary),
                    mtls and _set(tls.get("listen_certificate")) and _set(tls.get("listen_private_key"))),
         "connect": (_set(usrpwd.get("user")) and _set(usrpwd.get("password")),
                     mtls and _set(tls.get("connect_certificate")) and _set(tls.get("connect_private_key"))),
     }
     warnings: list[str] = []
+    discovery = discovery_keys(get, mode)
     for side, (by_password, by_certificate) in sides.items():
-        endpoints = _endpoints(get(f"{side}/endpoints"), mode)
+        # multicast scouting both finds others and is found; gossip tells others where we listen
+        endpoints = _endpoints(get(f"{side}/endpoints"), mode) + [
+            d for d in discovery if side == "listen" or "multicast" in d]
         bare = [e for e in exposed(endpoints)
                 if not (by_password or (by_certificate and split_endpoint(e)[0] in TLS_PROTOCOLS))]
         if not bare:
@@ -132,7 +187,7 @@ def check_exposure(get: Callable[[str], Any], *, allow_insecure: bool,
         key = f"{where}.{side}" + (f" (over {where}.config_file {source})" if source else "")
         if allow_insecure:
             warnings.append(f"{key} = {endpoints!r}: {', '.join(bare)} is not loopback and not "
-                            f"authenticated; allowed only because {where}.allow_insecure = true")
+                            f"authenticated; allowed only because of {flag}")
             continue
         need = ("transport/auth/usrpwd dictionary_file" if side == "listen"
                 else "transport/auth/usrpwd user and password")
@@ -141,9 +196,10 @@ def check_exposure(get: Callable[[str], Any], *, allow_insecure: bool,
         raise ConfigError(
             f"{key} = {endpoints!r}: {', '.join(bare)} is reachable beyond loopback and nothing "
             f"authenticates it, so anyone who reaches it could command the axis. Accepted: "
-            f"loopback endpoints (127.0.0.0/8, [::1], localhost); or {where}.config_file = a zenoh "
+            f"loopback endpoints (127.0.0.0/8, [::1], localhost) with multicast scouting and "
+            f"gossip off; or {where}.config_file = a zenoh "
             f"JSON5 config with {need}, or mutual TLS (transport/link/tls enable_mtls = true, "
-            f"root_ca_certificate, {cert}) on tls/ endpoints; or {where}.allow_insecure = true "
+            f"root_ca_certificate, {cert}) on tls/ endpoints; or {flag} "
             "(a trusted, isolated network only)")
     if _endpoints(get("listen/endpoints"), mode) and exposed(_endpoints(get("listen/endpoints"), mode)) \
             and not (get("access_control") or {}).get("enabled"):

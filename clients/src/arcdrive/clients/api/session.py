@@ -16,7 +16,8 @@ from pathlib import Path
 import zenoh
 
 from arcdrive.protocol.errors import ConfigError, TransportError
-from arcdrive.protocol.zenoh_settings import error_text, zenoh_settings
+from arcdrive.protocol.refusal import explain_config
+from arcdrive.protocol.zenoh_settings import zenoh_settings
 
 DEFAULT_CONNECT = ("tcp/127.0.0.1:7447",)  # where ``arcdrive serve`` listens by default
 ENV_CONNECT = "ARCDRIVE_CONNECT"  # comma-separated endpoints
@@ -89,6 +90,14 @@ def open_session(options: ZenohOptions) -> zenoh.Session:
             where = ", ".join(json.loads(config.get_json("connect/endpoints"))) or "no endpoint"
         except (zenoh.ZError, TypeError, ValueError):
             where = "the configured endpoints"
-        raise TransportError(f"cannot reach a zenoh peer at {where}: {error_text(err)}. "
-                             "Is `arcdrive serve` "
-                             "running there? Pass its endpoint with --connect tcp/HOST:PORT") from err
+        raise TransportError(f"cannot reach a zenoh peer at {where}: {_why(config)}") from err
+
+
+def _why(config: zenoh.Config) -> str:
+    """What the endpoint says when probed (``arcdrive.protocol.refusal``), never zenoh's text."""
+    def get(key: str) -> object:
+        try:
+            return json.loads(config.get_json(key))
+        except (zenoh.ZError, TypeError, ValueError):
+            return None
+    return explain_config(get)

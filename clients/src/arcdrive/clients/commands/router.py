@@ -17,6 +17,11 @@ import threading
 from pathlib import Path
 
 PING_S = 1.0  # WATCHDOG=1 period; the unit's WatchdogSec must be several times this
+# zenoh's own log (stderr, its format; RUST_LOG overrides): each TLS link accepted, with the
+# peer's address and certificate CN, each TLS handshake refused and why, each session whose
+# password was refused, right after the accepted link that names the peer
+ZENOH_LOG = ("error,zenoh_link_tls::unicast=debug,"
+             "zenoh_transport::unicast::establishment::accept=debug")
 
 log = logging.getLogger("arcdrive.router")
 
@@ -46,7 +51,8 @@ def router_config(path: str | Path, allow_insecure: bool = False):
     except zenoh.ZError as err:
         raise ConfigError(f"--config {path} is not a valid zenoh JSON5 config: {err}") from err
     for warning in check_exposure(lambda k: json.loads(conf.get_json(k)), where="router",
-                                  allow_insecure=allow_insecure, source=str(path)):
+                                  allow_insecure=allow_insecure, source=str(path),
+                                  insecure_flag="--allow-insecure"):
         log.warning(warning)
     return conf
 
@@ -59,7 +65,7 @@ def main(args: argparse.Namespace) -> int:
     from arcdrive.service.daemon.notify import Notifier
 
     jsonlog.setup(getattr(logging, args.log_level))
-    zenoh.init_log_from_env_or("error")  # zenoh's own log (RUST_LOG) for auth/TLS failures
+    zenoh.init_log_from_env_or(ZENOH_LOG)
     conf = router_config(args.config, args.allow_insecure)
     stop = threading.Event()
     previous = {s: signal.signal(s, lambda signum, frame: stop.set())

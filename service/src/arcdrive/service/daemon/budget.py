@@ -7,6 +7,7 @@ decoding. The safety commands (EmergencyStop, Disable, Stop) are never charged.
 """
 from __future__ import annotations
 
+from collections import OrderedDict
 from dataclasses import dataclass
 
 
@@ -20,7 +21,7 @@ COMMANDS_AXIS = Rate(2000.0, 200)    # commands decoded per axis (the loop takes
 COMMANDS_SESSION = Rate(500.0, 100)  # of which one client session may use
 QUERIES_AXIS = Rate(200.0, 50)       # queries answered per axis (`arcdrive status` asks 1-3)
 QUERIES_SESSION = Rate(50.0, 20)     # of which one client session may use
-SESSIONS_TRACKED = 4096              # session buckets kept per axis; the idlest goes first
+SESSIONS_TRACKED = 4096              # session buckets kept per axis; the least recent goes first
 
 
 class Bucket:
@@ -57,7 +58,7 @@ class Budget:
     def __init__(self, axis: Rate, session: Rate, t_s: float) -> None:
         self.axis = Bucket(axis, t_s)
         self.session_rate = session
-        self.sessions: dict[int, Bucket] = {}
+        self.sessions: OrderedDict[int, Bucket] = OrderedDict()   # least recently seen first
         self.dropped_axis = self.dropped_session = 0
 
     def take(self, session_id: int, t_s: float) -> bool:
@@ -65,9 +66,10 @@ class Budget:
         bucket = self.sessions.get(session_id)
         if bucket is None:
             if len(self.sessions) >= SESSIONS_TRACKED:
-                idlest = min(self.sessions, key=lambda s: self.sessions[s].t_s)
-                del self.sessions[idlest]
+                self.sessions.popitem(last=False)
             bucket = self.sessions[session_id] = Bucket(self.session_rate, t_s)
+        else:
+            self.sessions.move_to_end(session_id)
         if not bucket.available(t_s):
             self.dropped_session += 1
             return False

@@ -42,7 +42,7 @@ from arcdrive.service.streaming.outbox import Outbox
 
 INBOX_MAX = 256               # queued commands per axis; the loop drains 8 a cycle (20,000/s)
 REJECT_EVENTS_PER_S = 500     # rejection events published per second at most; all are counted
-RING = 64                     # samples a command key's subscriber holds; beyond, the oldest go
+RING = 256                    # samples a command key's subscriber holds; beyond, the oldest go
 READS = Rate(5000.0, 500)     # samples a drain thread reads per second (the rest stay in zenoh)
 KEY_NAMES = ("cmd_safety", "cmd_control", "cmd_trajectory")
 _SESSION = struct.Struct("<Q")    # Origin.session_id, right after the daemon_id

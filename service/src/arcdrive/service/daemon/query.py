@@ -2,14 +2,15 @@
 Estimates) or an ErrorReply out. It reads the loop's state; it never touches the loop.
 
 Queries are budgeted like commands (``budget``): per axis and per asking session. Each axis'
-queryable holds at most ``RING`` pending queries inside zenoh and one thread answers them at
-most ``QUERIES_AXIS`` a second; a query beyond the asking session's budget is answered BUSY
-while the axis has budget left, and a flood beyond that is dropped unanswered (counted
-``query_dropped``), so a viewer asking at full speed cannot slow the loop.
+queryable holds at most ``RING`` pending queries inside zenoh, and one thread takes at most
+``READS`` a second from it. A query that does not decode is answered MALFORMED; a valid one
+within both budgets (its ``session_id`` and the axis) is answered, beyond either BUSY (an
+ErrorReply, cheap, counted ``query_busy``); what a flood puts beyond ``READS`` stays in
+zenoh's ring, where the oldest are dropped unanswered. A querier that waits for each answer
+is never met with silence; a viewer asking at full speed cannot slow the loop.
 """
 from __future__ import annotations
 
-import struct
 import threading
 import time
 from collections.abc import Callable
@@ -20,14 +21,12 @@ import zenoh
 from arcdrive.protocol import codec, keys
 from arcdrive.protocol.enums import MessageType, QueryTopic, Reason
 from arcdrive.protocol.errors import DecodeError
-from arcdrive.protocol.header import HEADER_SIZE
 from arcdrive.protocol.messages import ConfigEntry, ConfigReply, ErrorReply, Query
 from arcdrive.service.config import AxisConfig, DaemonConfig
 from arcdrive.service.daemon.budget import QUERIES_AXIS, QUERIES_SESSION, Budget, Bucket, Rate
 
 RING = 32                       # queries held per axis inside zenoh; beyond, the oldest go
 READS = Rate(1000.0, 100)       # queries taken from the ring per second (answered or BUSY)
-_SESSION = struct.Struct("<Q")  # Query.session_id, first in the payload
 
 _UNITS = {"_s": "s", "_m": "m", "_mps": "m/s", "_mps2": "m/s^2", "_V": "V", "_hz": "Hz",
           "_rad_s": "rad/s"}
@@ -78,11 +77,6 @@ class QueryServer:
             self._threads.append(t)
             t.start()
 
-    @property
-    def dropped(self) -> int:
-        """Queries beyond an axis' budget, dropped unanswered."""
-        return sum(b.dropped_axis for b in self._budgets.values())
-
     def _drain(self, axis: str, queryable: zenoh.Queryable) -> None:
         reads = Bucket(READS, time.monotonic())
         while not self._closing.is_set():
@@ -105,19 +99,7 @@ class QueryServer:
                 query.drop()
 
     def _on_query(self, axis: str, query: zenoh.Query) -> None:
-        data = query.payload.to_bytes() if query.payload is not None else b""
-        session = _SESSION.unpack_from(data, HEADER_SIZE)[0] if len(data) >= HEADER_SIZE + 8 else 0
-        budget = self._budgets[axis]
-        if not budget.take(session, time.monotonic()):
-            if not budget.axis.available(time.monotonic()):
-                return                        # the axis' budget is spent: no answer at all
-            self.busy += 1
-            reply: object = ErrorReply(Reason.BUSY, MessageType.QUERY, 0,
-                                       f"this session asks more than {QUERIES_SESSION.per_s:g} "
-                                       "queries a second; ask less often")
-        else:
-            reply = self.reply(axis, data)
-            self.answered += 1
+        reply = self.reply(axis, query.payload.to_bytes() if query.payload is not None else b"")
         self.seq = (self.seq + 1) & 0xFFFF_FFFF
         query.reply(keys.key_query(axis), codec.encode(reply, self.seq))
 
@@ -131,6 +113,12 @@ class QueryServer:
             self.malformed += 1
             return ErrorReply(Reason.UNKNOWN_COMMAND, codec.message_type(env.message), env.seq,
                               "the query key accepts Query messages only")
+        if not self._budgets[axis].take(env.message.session_id, time.monotonic()):
+            self.busy += 1
+            return ErrorReply(Reason.BUSY, MessageType.QUERY, env.seq,
+                              f"more than {QUERIES_SESSION.per_s:g} queries a second from this "
+                              f"session or {QUERIES_AXIS.per_s:g} for axis {axis}; ask less often")
+        self.answered += 1
         topic = env.message.topic
         if topic is QueryTopic.CONFIG:
             entries = config_entries(self.cfg, self.cfg.axis(axis))

@@ -10,6 +10,7 @@ import logging
 import zenoh
 
 from arcdrive.protocol.errors import ConfigError, TransportError
+from arcdrive.protocol.refusal import explain_config
 from arcdrive.protocol.zenoh_settings import check_exposure
 from arcdrive.service.config import ZenohConfig
 from arcdrive.service.config.load import zenoh_settings_of
@@ -39,7 +40,10 @@ def open_session(cfg: ZenohConfig) -> zenoh.Session:
     try:
         return zenoh.open(conf)
     except zenoh.ZError as err:
-        raise TransportError(f"zenoh session did not open (connect {json.loads(conf.get_json('connect/endpoints'))}, "
-                             f"listen {json.loads(conf.get_json('listen/endpoints'))}): "
-                             f"{str(err).split(' at /')[0]}; check the endpoints, the router, the "
-                             "credentials and certificates of zenoh.config_file") from err
+        connect = json.loads(conf.get_json("connect/endpoints"))
+        why = explain_config(lambda k: json.loads(conf.get_json(k))) if connect else \
+            str(err).split(" at /")[0]
+        raise TransportError(f"zenoh session did not open (connect {connect}, listen "
+                             f"{json.loads(conf.get_json('listen/endpoints'))}): {why}; check the "
+                             "endpoints, the router, the credentials and certificates of "
+                             "zenoh.config_file") from err
