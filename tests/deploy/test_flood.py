@@ -1,0 +1,86 @@
+"""Issue 10, finding 5, in the form in which it broke: one operator session floods
+``x/cmd/control`` at full speed from its own process while the daemon runs axes x and y in real
+time on two twins. Before, both axes raised FEEDBACK_WATCHDOG within 0.5 s, a Hold from another
+session went unanswered for 1 s and an E-stop got through by luck. Now the flood stays in its
+own ring and budget: y keeps running with no fault, a Hold on x from another session is
+answered, and an E-stop from another session on each axis is applied. Timing figures (loop
+rate, E-stop latency in cycles over 100 trials) are benchmarks: ``make bench-flood``.
+"""
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+
+from arcdrive.clients.api import DriveClient, ZenohOptions
+from arcdrive.protocol import messages as m
+from arcdrive.protocol.enums import DriveState, EventKind, Fault
+from deploy_rig import Proc, daemon_toml, twin_toml
+
+FLOOD_S = 6.0
+FLOODER = """
+import sys, time, zenoh
+from arcdrive.clients.api import DriveClient, ZenohOptions
+from arcdrive.protocol import codec, keys, messages as m
+with DriveClient("x", ZenohOptions.resolve([sys.argv[1]], env={})) as c:
+    c.status()                                    # a real operator session: knows the daemon
+    o = m.Origin(c.daemon_id, c.session_id)
+    pub = c.session.declare_publisher(keys.key_cmd_control("x"))
+    payloads = [codec.encode(m.ResetEstimates(o), s) for s in range(1, 4097)]
+    t0, n = time.monotonic(), 0
+    while time.monotonic() - t0 < float(sys.argv[2]):
+        pub.put(payloads[n & 4095]); n += 1
+    print(n, flush=True)
+"""
+
+
+def test_one_session_flooding_cannot_fault_another_axis_or_hold_up_a_stop(tmp_path, port):
+    ep = f"tcp/127.0.0.1:{port}"
+    cfg = daemon_toml(tmp_path / "xy.toml", f'mode = "peer"\nlisten = ["{ep}"]', axes=("x", "y"),
+                      clock="realtime")
+    cfg.write_text(cfg.read_text().replace("watchdog_cycles = 10000", "watchdog_cycles = 100"))
+    twins = [twin_toml(tmp_path / f"t{a}.toml", a, f'mode = "peer"\nconnect = ["{ep}"]')
+             for a in ("x", "y")]
+    for t in twins:
+        t.write_text(t.read_text().replace('clock = "lockstep"', 'clock = "realtime"'))
+    opts = ZenohOptions.resolve([ep], env={})
+    with Proc("serve", "--config", str(cfg)) as serve, Proc("twin", "--config", str(twins[0])), \
+            Proc("twin", "--config", str(twins[1])), DriveClient("x", opts) as x, \
+            DriveClient("y", opts) as y:
+        serve.wait_line('"msg": "ready"', 30)
+        for c in (x, y):
+            deadline = time.monotonic() + 20
+            while c.status().state is not DriveState.SWITCH_ON_DISABLED:
+                assert time.monotonic() < deadline
+                time.sleep(0.1)
+            assert c.enable().kind is EventKind.COMMAND_ACCEPTED
+        before = y.status()
+        flooder = subprocess.Popen([sys.executable, "-c", FLOODER, ep, str(FLOOD_S)],
+                                   stdout=subprocess.PIPE, text=True, start_new_session=True)
+        try:
+            time.sleep(2.0)                                   # the flood is running
+            mid = y.status()
+            assert mid.state is DriveState.OPERATION_ENABLED and not mid.faults, mid
+            assert mid.stats.cycles > before.stats.cycles + 2500   # y's loop ran on (> 1 s)
+            t0 = time.monotonic()
+            hold = x.command(m.Hold())[1]                   # another session, the flooded axis:
+            hold_s = time.monotonic() - t0                  # answered (accepted, or refused
+            x_faults = x.status().faults                    # if the starved host faulted x)
+            stop = y.emergency_stop()                          # on the other axis
+            assert stop.kind is EventKind.COMMAND_ACCEPTED
+            assert x.emergency_stop().kind is EventKind.COMMAND_ACCEPTED   # on the flooded one
+            assert x.status().faults & Fault.EMERGENCY_STOP
+            sent = int(flooder.communicate(timeout=FLOOD_S + 30)[0].strip())
+        finally:
+            if flooder.poll() is None:
+                flooder.kill()
+                flooder.wait(10)
+        after = y.status()
+        assert after.faults == Fault.EMERGENCY_STOP, after      # nothing but the stop asked for
+        counts = {e.key: e.value for e in x.config().entries}
+        assert counts["count.intake_flood_dropped"] > 0
+        assert counts["count.intake_received"] < sent           # the rest stayed in zenoh's ring
+        print(f"\nflood: {sent} payloads in {FLOOD_S:g} s ({sent / FLOOD_S:,.0f}/s); Hold on x "
+              f"answered ({hold.kind.name}) in {hold_s * 1e3:.0f} ms, x faults then {x_faults!r}; intake read {counts['count.intake_received']:.0f}, "
+              f"dropped over budget {counts['count.intake_flood_dropped']:.0f}")
+        assert serve.terminate() == 0
