@@ -8,7 +8,7 @@ PKGS   := protocol twin service clients
 PYTEST_ARGS ?=
 DURATION ?= 120
 
-.PHONY: install demo test bench bench-loop bench-tls soak clean
+.PHONY: install demo test bench bench-loop bench-tls bench-flood soak clean
 
 $(STAMP): Makefile constraints.txt $(foreach p,$(PKGS),$(p)/pyproject.toml)
 	$(PYTHON) -m venv $(VENV)
@@ -39,6 +39,9 @@ bench-loop: $(STAMP)
 
 bench-tls: $(STAMP)
 	$(PY) -m arcdrive.service.bench_tls
+
+bench-flood: $(STAMP)
+	$(PY) -m arcdrive.clients.compose.bench_flood 100
 
 soak: $(STAMP)
 	$(VENV)/bin/arcdrive soak --duration-s $(DURATION)
