@@ -12,7 +12,8 @@ Flood isolation, from the outside in:
 - What the drain reads is charged to the sender's session and to the axis (``budget``) before
   decoding; beyond either it is counted (``flood_dropped``) and dropped.
 - EmergencyStop, Disable and Stop are never charged and go to the loop's urgent queue, drained
-  before any other command. Clients send them on ``cmd/safety``, a key and ring of their own, so
+  before any other command. Clients send them on ``cmd/safety``, a key of their own taken in
+  zenoh's receiving thread (no hand-over to another thread; at most ``READS`` a second), so
   they never wait behind a flood of other commands; on the other keys they still jump the queue.
 
 The loop takes at most 8 commands a cycle; an axis with ``INBOX_MAX`` queued is answered BUSY.
@@ -68,7 +69,14 @@ class Intake:
     def subscribe(self, session: zenoh.Session) -> None:
         self._session = session
         for axis in self.slots:
-            for name in KEY_NAMES:
+            # the safety key is taken in zenoh's own thread (no hand-over: a stop waits for no
+            # other thread to wake), its reads bounded like a drain's
+            reads = Bucket(READS, time.monotonic())
+            self._subs.append(session.declare_subscriber(
+                keys.key("cmd_safety", axis), zenoh.handlers.Callback(
+                    lambda sample, axis=axis, reads=reads: self._on_safety(axis, reads, sample),
+                    indirect=False)))
+            for name in KEY_NAMES[1:]:
                 key_expr = keys.key(name, axis)
                 sub = session.declare_subscriber(key_expr, zenoh.handlers.RingChannel(RING))
                 self._subs.append(sub)
@@ -77,6 +85,17 @@ class Intake:
                                      name=f"intake-{axis}-{name}")
                 self._threads.append(t)
                 t.start()
+
+    def _on_safety(self, axis: str, reads: Bucket, sample: zenoh.Sample) -> None:
+        if self._closing.is_set():
+            return
+        with self._lock:
+            taken = reads.take(time.monotonic())
+            if not taken:
+                self.received += 1
+                self.flood_dropped += 1
+        if taken:
+            self.on_bytes(axis, "cmd_safety", sample.payload.to_bytes())
 
     def _drain(self, axis: str, name: str, sub: zenoh.Subscriber) -> None:
         reads = Bucket(READS, time.monotonic())
