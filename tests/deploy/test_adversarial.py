@@ -3,6 +3,7 @@ processes, real TLS), each with its control (what must still work does).
 
 1. a second twin on an axis           -> DUPLICATE_DRIVE, zero force, never a mixed stream
 2. a second daemon on an axis         -> refused at start naming the holder; recording intact
+                                         (each start writes a new file, opened O_EXCL)
 3. a router on a client's key pair    -> every client refuses it (TLS: not a server certificate)
 4. discovery / empty password file    -> refused at start like an exposed endpoint
 5. a sustained flood                  -> test_flood.py
@@ -125,20 +126,18 @@ def test_a_second_daemon_is_refused_naming_the_holder_and_the_recording_survives
     twin_cfg = twin_toml(tmp_path / "twin.toml", "x", f'mode = "peer"\nconnect = ["{ep}"]')
     with Proc("serve", "--config", str(first)) as serve, Proc("twin", "--config", str(twin_cfg)):
         serve.wait_line('"msg": "ready"', 30)
-        csv = rec / "x.csv"
+        assert _until(lambda: any(rec.glob("x-*.csv")), 20)
+        [csv] = rec.glob("x-*.csv")
         assert _until(lambda: csv.stat().st_size > 10_000, 20)
         r = run_cli("serve", "--config", str(second), timeout_s=60)
         assert r.returncode == 2, r.stderr
         assert "axis x is already driven by another daemon" in r.stderr, r.stderr
         assert f"pid {serve.proc.pid}" in r.stderr, r.stderr
-        # the recording is the first daemon's alone, and so is the recording file: a process
-        # that opens it is refused too, naming the holder
-        probe = subprocess.run([sys.executable, "-c", (
-            "import sys\nfrom arcdrive.service.streaming.exclusive import open_exclusive\n"
-            f"open_exclusive({str(csv)!r})")], capture_output=True, text=True, timeout=60)
-        assert probe.returncode != 0 and f"(pid {serve.proc.pid})" in probe.stderr, probe.stderr
+        # refused before it opened a recording: the first daemon's file is the only one, and
+        # it is still written, never truncated
+        assert list(rec.glob("x-*")) == [csv]
         size = csv.stat().st_size
-        assert _until(lambda: csv.stat().st_size > size, 10)       # still written, not truncated
+        assert _until(lambda: csv.stat().st_size > size, 10)
         assert serve.terminate() == 0
     data = csv.read_bytes()
     assert b"\0" not in data and data.startswith(b"seq,cycle,")

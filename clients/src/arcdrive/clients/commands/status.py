@@ -34,7 +34,8 @@ def status_dict(s: Status) -> dict:
     return {"t_s": s.t_s, "state": DriveState(s.state).name, "faults": _faults(s.faults),
             "law": ControlLaw(s.law).name, "period_s": s.stats.period_s,
             "jitter_s": s.stats.jitter_s, "overruns": s.stats.overruns,
-            "missed_feedback": s.stats.missed_feedback, "cycles": s.stats.cycles}
+            "missed_feedback": s.stats.missed_feedback, "cycles": s.stats.cycles,
+            "daemon_id": f"{s.daemon_id:016x}"}
 
 
 def _faults(faults: Fault) -> list[str]:
@@ -48,7 +49,8 @@ def text_lines(s: Status, config: ConfigReply | None, est: Estimates | None,
              f"loop: t = {s.t_s:.4f} s, {s.stats.cycles} cycles, mean period "
              f"{duration_text(s.stats.period_s)}, largest period deviation "
              f"{duration_text(s.stats.jitter_s)} (wall clock), {s.stats.overruns} overruns, "
-             f"{s.stats.missed_feedback} missed feedback"]
+             f"{s.stats.missed_feedback} missed feedback",
+             f"answered by daemon {d['daemon_id']} (changes with every daemon start)"]
     if extensions is not None:
         from arcdrive.clients.commands.augment import describe_lines
         lines.append(f"law extensions: {len(extensions) or 'none'}"
