@@ -36,7 +36,8 @@ def _peer(ep: str, side: str = "listen") -> str:
 
 
 def _client(ep: str) -> DriveClient:
-    return DriveClient("x", ZenohOptions.resolve([ep], env={}), reply_timeout_s=5.0)
+    return DriveClient("x", ZenohOptions.resolve([ep], env={}, connect_timeout_s=10.0),
+                       reply_timeout_s=5.0)
 
 
 def _until(predicate, timeout_s: float, step_s: float = 0.05) -> bool:

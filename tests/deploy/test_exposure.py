@@ -64,10 +64,18 @@ def test_what_authenticates_in_a_config_file(tmp_path, certs):
     tls = {"root_ca_certificate": str(certs / "ca.pem"), "enable_mtls": True,
            "listen_certificate": str(certs / "router.pem"),
            "listen_private_key": str(certs / "router.key")}
+    quiet = {"scouting": {"gossip": {"enabled": False}}}   # a peer's gossip autoconnects
     cases = {  # file, [zenoh] keys over it -> accepted?
-        "usrpwd dictionary": ({"transport": {"auth": {"usrpwd": {"dictionary_file": str(users)}}}},
-                              {"listen": ["tcp/0.0.0.0:7447"]}, True),
-        "mtls on tls/": ({"transport": {"link": {"tls": tls}}}, {"listen": ["tls/0.0.0.0:7447"]}, True),
+        "usrpwd dictionary": ({"transport": {"auth": {"usrpwd": {"dictionary_file": str(users)}}},
+                               **quiet}, {"listen": ["tcp/0.0.0.0:7447"]}, True),
+        "mtls on tls/": ({"transport": {"link": {"tls": tls}}, **quiet},
+                         {"listen": ["tls/0.0.0.0:7447"]}, True),
+        "gossip, no connect credentials": ({"transport": {"link": {"tls": tls}}},
+                                           {"listen": ["tls/0.0.0.0:7447"]}, False),
+        "multicast scouting, loopback listen": ({"scouting": {"multicast": {"enabled": True},
+                                                              "gossip": {"enabled": False}}},
+                                                {"listen": ["tcp/127.0.0.1:7447"]}, False),
+        "loopback peer": (quiet, {"listen": ["tcp/127.0.0.1:7447"]}, True),
         "mtls does not cover tcp/": ({"transport": {"link": {"tls": tls}}},
                                      {"listen": ["tls/0.0.0.0:7447", "tcp/0.0.0.0:7448"]}, False),
         "tls without mtls": ({"transport": {"link": {"tls": {**tls, "enable_mtls": False}}}},

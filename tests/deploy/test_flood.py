@@ -48,7 +48,7 @@ def test_one_session_flooding_cannot_fault_another_axis_or_hold_up_a_stop(tmp_pa
              for a in ("x", "y")]
     for t in twins:
         t.write_text(t.read_text().replace('clock = "lockstep"', 'clock = "realtime"'))
-    opts = ZenohOptions.resolve([ep], env={})
+    opts = ZenohOptions.resolve([ep], env={}, connect_timeout_s=10.0)
     with Proc("serve", "--config", str(cfg)) as serve, Proc("twin", "--config", str(twins[0])), \
             Proc("twin", "--config", str(twins[1])), DriveClient("x", opts) as x, \
             DriveClient("y", opts) as y:

@@ -32,7 +32,8 @@ def explain(endpoint: str, tls: Mapping[str, Any] | None = None,
     except socket.gaierror:
         return f"the host name {host!r} does not resolve; use a name or address in the router's certificate"
     except ConnectionRefusedError:
-        return f"nothing listens at {host}:{port} (connection refused): is the router or `arcdrive serve` running there?"
+        return (f"nothing listens at {host}:{port} (connection refused). Is `arcdrive serve` (or "
+                "the router) running there?")
     except OSError as err:
         return f"no route to {host}:{port} ({err.strerror or 'no answer'} within {timeout_s:g} s): check the address and the firewall"
     with sock:
@@ -122,8 +123,9 @@ def _tls_probe(sock: socket.socket, host: str, tls: Mapping[str, Any],
 
 
 def _refused_session(usrpwd: Mapping[str, Any] | None) -> str:
+    tail = " (or the peer is too loaded to answer within connect/timeout_ms)"
     if usrpwd and usrpwd.get("user"):
         return (f"the link works but the session was refused: authentication refused (check "
-                f"the password of user {usrpwd['user']!r})")
+                f"the password of user {usrpwd['user']!r}){tail}")
     return ("the link works but the session was refused: authentication refused (the router "
-            "wants a user and password, transport/auth/usrpwd, or another certificate)")
+            f"wants a user and password, transport/auth/usrpwd, or another certificate){tail}")

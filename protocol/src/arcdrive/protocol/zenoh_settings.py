@@ -59,8 +59,8 @@ def zenoh_settings(*, mode: str | None = None, listen: Sequence[str] | None = No
 
 def discovery_keys(get: Callable[[str], Any], mode: str) -> list[str]:
     """Discovery that reaches beyond the configured endpoints, as pseudo-endpoints: multicast
-    scouting (answers and connects to whoever is on the LAN) and, for peers and routers,
-    gossip (passes our locators on, so others connect to us). Each counts as exposure."""
+    scouting (answers and connects to whoever is on the LAN) and, for peers, gossip with
+    autoconnect (connects to locators other nodes pass on). Each counts as exposure."""
     out = []
     if get("scouting/multicast/enabled"):
         out.append("scouting/multicast/enabled = true")
@@ -177,9 +177,10 @@ def check_exposure(get: Callable[[str], Any], *, allow_insecure: bool,
     warnings: list[str] = []
     discovery = discovery_keys(get, mode)
     for side, (by_password, by_certificate) in sides.items():
-        # multicast scouting both finds others and is found; gossip tells others where we listen
+        # multicast scouting both finds others and is found; gossip makes a peer connect to
+        # whatever locators other nodes pass on
         endpoints = _endpoints(get(f"{side}/endpoints"), mode) + [
-            d for d in discovery if side == "listen" or "multicast" in d]
+            d for d in discovery if side == "connect" or "multicast" in d]
         bare = [e for e in exposed(endpoints)
                 if not (by_password or (by_certificate and split_endpoint(e)[0] in TLS_PROTOCOLS))]
         if not bare:
