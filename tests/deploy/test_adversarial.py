@@ -63,14 +63,17 @@ def test_a_second_twin_faults_the_axis_and_its_feedback_is_never_taken(tmp_path,
     ep = f"tcp/127.0.0.1:{port}"
     # real time, as in the trial: the loop runs (and streams) whether feedback comes or not
     serve_cfg = daemon_toml(tmp_path / "axis.toml", _peer(ep), clock="realtime")
+    # a wide following-error window: on this shared host real time misses frames, and the
+    # finding is about the second twin, not about tracking
+    serve_cfg.write_text(serve_cfg.read_text().replace("watchdog_s = 4.0\n",
+                                                       "watchdog_s = 4.0\ntracking_error_max_m = 0.02\n"))
     twin_cfg = twin_toml(tmp_path / "twin.toml", "x", f'mode = "peer"\nconnect = ["{ep}"]')
-    twin_cfg.write_text(twin_cfg.read_text().replace('clock = "lockstep"', 'clock = "realtime"'))
     with Proc("serve", "--config", str(serve_cfg)) as serve:
         serve.wait_line('"msg": "ready"', 30)
         with Proc("twin", "--config", str(twin_cfg)), _client(ep) as c:
             assert _until(_state_is(c, DriveState.SWITCH_ON_DISABLED), 20)
             c.enable()
-            c.move_p2p(0.05, 0.5, 5.0, wait=True, wait_timeout_s=20)
+            c.move_p2p(0.05, 0.1, 1.0, wait=True, wait_timeout_s=20)
             samples, faults = [], []
             c.subscribe_telemetry(lambda seq, t: samples.extend(t.samples))
             c.subscribe("events", lambda seq, e: faults.append(e)

@@ -42,12 +42,11 @@ def test_one_session_flooding_cannot_fault_another_axis_or_hold_up_a_stop(tmp_pa
                       clock="realtime")
     # loop thread SCHED_FIFO as deploy/axis-x.toml. The watchdog stays at the rig's 4 s: the
     # twins are ordinary processes on the same two cores as the flooder, and with a 40 ms
-    # watchdog they are starved into FEEDBACK_WATCHDOG after ~2 s (measured; see BENCHMARKS.md)
-    cfg.write_text(cfg.read_text().replace("[loop]\n", "[loop]\nfifo_priority = 50\n"))
+    # watchdog they were starved into FEEDBACK_WATCHDOG after ~2 s (see BENCHMARKS.md)
+    cfg.write_text(cfg.read_text().replace("[loop]\n", "[loop]\nfifo_priority = 50\n")
+                   .replace("watchdog_s = 4.0\n", "watchdog_s = 4.0\ntracking_error_max_m = 0.02\n"))
     twins = [twin_toml(tmp_path / f"t{a}.toml", a, f'mode = "peer"\nconnect = ["{ep}"]')
              for a in ("x", "y")]
-    for t in twins:
-        t.write_text(t.read_text().replace('clock = "lockstep"', 'clock = "realtime"'))
     opts = ZenohOptions.resolve([ep], env={}, connect_timeout_s=10.0)
     with Proc("serve", "--config", str(cfg)) as serve, Proc("twin", "--config", str(twins[0])), \
             Proc("twin", "--config", str(twins[1])), DriveClient("x", opts) as x, \

@@ -10,8 +10,8 @@ processes on loopback; a flooder process (one operator session) puts ResetEstima
   many within 2 cycles ([by the upper bound, by the lower]), and the
   wall time until the answer came back,
 - whether either axis raised FEEDBACK_WATCHDOG.
-The watchdog is set to 10,000 cycles so the figures run to the end; with the deployed 3-100
-cycles, a FEEDBACK_WATCHDOG count here is what the twins' starvation would have tripped.
+The watchdog is set to 4 s (and the following-error window to 20 mm) so the figures run to
+the end on a shared host; the deployed 50 ms watchdog would trip on the twins' starvation.
 """
 from __future__ import annotations
 
@@ -50,12 +50,12 @@ def _configs(work: Path, ep: str) -> tuple[Path, list[Path]]:
             f'listen = ["{ep}"]\n')
     for a in ("x", "y"):
         body += (f'[axes.{a}]\nlaw = "DCARC1"\n[axes.{a}.drive]\nbackend = "zenoh"\n'
-                 f'[axes.{a}.safety]\nwatchdog_cycles = 10000\n')
+                 f'[axes.{a}.safety]\nwatchdog_s = 4.0\ntracking_error_max_m = 0.02\n')
     (work / "xy.toml").write_text(body)
     twins = []
     for a in ("x", "y"):
         t = work / f"twin-{a}.toml"
-        t.write_text(f'[node]\naxis = "{a}"\ntransport = "zenoh"\nclock = "realtime"\n'
+        t.write_text(f'[node]\naxis = "{a}"\ntransport = "zenoh"\n'
                      f'[node.zenoh]\nmode = "peer"\nconnect = ["{ep}"]\n')
         twins.append(t)
     return work / "xy.toml", twins
