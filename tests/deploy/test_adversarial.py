@@ -93,8 +93,7 @@ def test_a_second_twin_faults_the_axis_and_its_feedback_is_never_taken(tmp_path,
             first = next(i for i, s in enumerate(samples) if s.flags & SampleFlags.FAULT)
             assert all(s.u_v == 0.0 for s in samples[first + 1:])   # zero force once faulted
             # the second twin is gone: the axis is the first twin's again
-            c.clear_fault()
-            assert _until(lambda: not c.status(1.0).faults, 5)
+            assert _until(lambda: _clear(c), 20)
             assert c.enable().kind is EventKind.COMMAND_ACCEPTED
             c.disable()
         # 1b: a twin killed and restarted is a new holder (its session), not a second twin
@@ -109,6 +108,14 @@ def test_a_second_twin_faults_the_axis_and_its_feedback_is_never_taken(tmp_path,
                 assert not c.status().faults & Fault.DUPLICATE_DRIVE
                 assert _until(_state_is(c, DriveState.OPERATION_ENABLED), 10)  # its feedback is taken
         assert serve.terminate() == 0
+
+
+def _clear(c: DriveClient) -> bool:
+    """ClearFault, then True once no fault is left (a second drive's token may take a moment
+    to go after its process)."""
+    _raises_rejected(c.clear_fault)
+    time.sleep(0.2)
+    return not c.status(1.0).faults
 
 
 def _raises_rejected(call) -> bool:

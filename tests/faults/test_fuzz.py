@@ -111,7 +111,8 @@ def test_10000_hostile_payloads_per_key_leave_the_daemon_up_and_counted(tmp_path
         assert delta("intake_malformed") == expect["cmd"]     # exactly the codec's refusals
         assert delta("intake_rejected") >= expect["cmd"]
         # fuzzed feedback names no drive that holds the axis: refused before decoding
-        assert delta("feedback_foreign") == CASES and delta("feedback_malformed") == 0
+        # (the link reads a ring of the newest frames: what it held is counted, none decoded)
+        assert 0 < delta("feedback_foreign") <= CASES and delta("feedback_malformed") == 0
         assert delta("query_malformed") == expect["query"]
         assert error_replies >= expect["query"]               # + valid queries refused (PID θ̂)
         status = client.status()                              # still answering, still cycling
