@@ -1,7 +1,18 @@
 """The queryable ``arcdrive/<axis>/query``: a Query in, the typed reply (Status, ConfigReply,
-Estimates) or an ErrorReply out. It reads the loop's state; it never touches the loop."""
+Estimates) or an ErrorReply out. It reads the loop's state; it never touches the loop.
+
+Queries are budgeted like commands (``budget``): per axis and per asking session. Each axis'
+queryable holds at most ``RING`` pending queries inside zenoh, and one thread takes at most
+``READS`` a second from it. A query that does not decode is answered MALFORMED; a valid one
+within both budgets (its ``session_id`` and the axis) is answered, beyond either BUSY (an
+ErrorReply, cheap, counted ``query_busy``); what a flood puts beyond ``READS`` stays in
+zenoh's ring, where the oldest are dropped unanswered. A querier that waits for each answer
+is never met with silence; a viewer asking at full speed cannot slow the loop.
+"""
 from __future__ import annotations
 
+import threading
+import time
 from collections.abc import Callable
 from dataclasses import fields, is_dataclass
 
@@ -12,6 +23,10 @@ from arcdrive.protocol.enums import MessageType, QueryTopic, Reason
 from arcdrive.protocol.errors import DecodeError
 from arcdrive.protocol.messages import ConfigEntry, ConfigReply, ErrorReply, Query
 from arcdrive.service.config import AxisConfig, DaemonConfig
+from arcdrive.service.daemon.budget import QUERIES_AXIS, QUERIES_SESSION, Budget, Bucket, Rate
+
+RING = 32                       # queries held per axis inside zenoh; beyond, the oldest go
+READS = Rate(1000.0, 100)       # queries taken from the ring per second (answered or BUSY)
 
 _UNITS = {"_s": "s", "_m": "m", "_mps": "m/s", "_mps2": "m/s^2", "_V": "V", "_hz": "Hz",
           "_rad_s": "rad/s"}
@@ -47,15 +62,44 @@ class QueryServer:
                  answer: Callable[[str, QueryTopic], object],
                  counters: Callable[[str], dict[str, float]] | None = None) -> None:
         self.cfg, self.answer, self.counters = cfg, answer, counters
+        self._session = session
         self.seq = 0
-        self.answered = self.malformed = 0
-        self._qs = [session.declare_queryable(keys.key_query(a.name),
-                                              lambda q, a=a.name: self._on_query(a, q))
-                    for a in cfg.axes]
+        self.answered = self.malformed = self.busy = 0
+        self._closing = threading.Event()
+        self._budgets = {a.name: Budget(QUERIES_AXIS, QUERIES_SESSION, time.monotonic())
+                         for a in cfg.axes}
+        self._qs, self._threads = [], []
+        for a in cfg.axes:
+            q = session.declare_queryable(keys.key_query(a.name), zenoh.handlers.RingChannel(RING))
+            t = threading.Thread(target=self._drain, args=(a.name, q), daemon=True,
+                                 name=f"query-{a.name}")
+            self._qs.append(q)
+            self._threads.append(t)
+            t.start()
+
+    def _drain(self, axis: str, queryable: zenoh.Queryable) -> None:
+        reads = Bucket(READS, time.monotonic())
+        while not self._closing.is_set():
+            wait = reads.wait_s(time.monotonic())
+            if wait > 0 and self._closing.wait(wait):
+                return
+            try:
+                query = queryable.recv()
+            except (zenoh.ZError, StopIteration, RuntimeError):
+                return                        # the session closed
+            if self._closing.is_set():
+                query.drop()
+                return                        # close() woke us
+            reads.take(time.monotonic())
+            try:
+                self._on_query(axis, query)
+            except zenoh.ZError:
+                pass                          # the querier left before its answer
+            finally:
+                query.drop()
 
     def _on_query(self, axis: str, query: zenoh.Query) -> None:
         reply = self.reply(axis, query.payload.to_bytes() if query.payload is not None else b"")
-        self.answered += 1
         self.seq = (self.seq + 1) & 0xFFFF_FFFF
         query.reply(keys.key_query(axis), codec.encode(reply, self.seq))
 
@@ -69,6 +113,12 @@ class QueryServer:
             self.malformed += 1
             return ErrorReply(Reason.UNKNOWN_COMMAND, codec.message_type(env.message), env.seq,
                               "the query key accepts Query messages only")
+        if not self._budgets[axis].take(env.message.session_id, time.monotonic()):
+            self.busy += 1
+            return ErrorReply(Reason.BUSY, MessageType.QUERY, env.seq,
+                              f"more than {QUERIES_SESSION.per_s:g} queries a second from this "
+                              f"session or {QUERIES_AXIS.per_s:g} for axis {axis}; ask less often")
+        self.answered += 1
         topic = env.message.topic
         if topic is QueryTopic.CONFIG:
             entries = config_entries(self.cfg, self.cfg.axis(axis))
@@ -82,8 +132,19 @@ class QueryServer:
         return result
 
     def close(self) -> None:
+        """Wake each thread (a query only this session sees), join it, then undeclare."""
+        self._closing.set()
+        for a in self.cfg.axes:
+            try:
+                self._session.get(keys.key_query(a.name), lambda reply: None, timeout=0.2,
+                                  allowed_destination=zenoh.Locality.SESSION_LOCAL)
+            except zenoh.ZError:
+                pass
+        for t in self._threads:
+            t.join(2.0)
         for q in self._qs:
             try:
                 q.undeclare()
-            except zenoh.ZError:
+            except (zenoh.ZError, RuntimeError):
                 pass
+        self._qs, self._threads = [], []
