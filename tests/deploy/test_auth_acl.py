@@ -129,12 +129,13 @@ def test_viewer_watches_but_cannot_command_operator_can(rig, tmp_path):
         assert not any(s.flags & SampleFlags.ENABLED for t in telemetry[:n] for s in t.samples)
 
         # control: the operator's identical command is received, accepted and moves the axis
+        seq = operator._next_seq("command")          # the operator session's own rising seq
         operator.session.put(keys.key_cmd_control("x"), codec.encode(m.Enable(
-            origin=m.Origin(operator.daemon_id, operator.session_id)), 1))
+            origin=m.Origin(operator.daemon_id, operator.session_id)), seq))
         deadline = time.monotonic() + 5
         while not any(e.kind is EventKind.COMMAND_ACCEPTED for e in events) and time.monotonic() < deadline:
             time.sleep(0.05)
-        assert [e.command_seq for e in events if e.kind is EventKind.COMMAND_ACCEPTED] == [1]
+        assert [e.command_seq for e in events if e.kind is EventKind.COMMAND_ACCEPTED] == [seq]
         result = operator.move_p2p(0.01, 0.1, 1.0, wait=True, timeout_s=20)
         assert result.report is not None
         assert operator.status().state is DriveState.OPERATION_ENABLED
