@@ -33,7 +33,7 @@ def explain(endpoint: str, tls: Mapping[str, Any] | None = None,
         return f"the host name {host!r} does not resolve; use a name or address in the router's certificate"
     except ConnectionRefusedError:
         return (f"nothing listens at {host}:{port} (connection refused). Is `arcdrive serve` "
-                "running there (or the router)?")
+                "running there (or the router)? Give its endpoint with --connect tcp/HOST:PORT")
     except OSError as err:
         return f"no route to {host}:{port} ({err.strerror or 'no answer'} within {timeout_s:g} s): check the address and the firewall"
     with sock:
