@@ -17,15 +17,21 @@ from arcdrive.twin import Stage
 pytestmark = pytest.mark.slow
 
 
+POSITION_ONLY = EFFECTS.split("[[effects]]\nkind = \"time_periodic\"")[0]
+
+
 def test_demo_tracks_reports_and_cleans_up(tmp_path):
+    """The story on the demo's ripple alone: deterministic in lockstep (the 37 Hz force's
+    phase at the start depends on when the command arrives, and with it the ripple's
+    significance varied run to run: found in one run, not in the next)."""
     before = {p.pid for p in psutil.Process().children(recursive=True)}
     # 5 s: with 1 s ramps in and out, 3 s of full amplitude to find the ripple in
-    result = run_demo(tmp_path, "lockstep", sine_duration_s=5.0, say=lambda text: None)
+    result = run_demo(tmp_path, "lockstep", sine_duration_s=5.0, say=lambda text: None,
+                      effects=POSITION_ONLY)
     left = [p for p in psutil.Process().children(recursive=True) if p.pid not in before]
     assert not left, f"demo left processes running: {left}"
 
-    # the twin's time-periodic force has its own phase in the demo, so the match is looser
-    stage = Stage(effects=effects_from_list(parse_toml(EFFECTS, "demo effects")["effects"]))
+    stage = Stage(effects=effects_from_list(parse_toml(POSITION_ONLY, "demo effects")["effects"]))
     ref = run_closed_loop(Controller(make_law("DCARC1")), stage, Sine(duration_s=5.0)).indices()
     sine = result["sine"]
     assert sine["samples"] == pytest.approx(5.0 / 0.4e-3, abs=2)
@@ -43,7 +49,7 @@ def test_demo_tracks_reports_and_cleans_up(tmp_path):
     story = result["story"]
     found = {e["kind"]: e["params"] for e in story["effects"]}
     assert found["position_periodic"]["period_m"] == pytest.approx(0.0237, rel=0.03)
-    assert story["active_after"] == len(story["law_extensions"]) >= 2
+    assert story["active_after"] == len(story["law_extensions"]) >= 2   # sin and cos
     before, after = story["before"], story["after"]
     assert after["sine"]["L2e_um"] <= 0.8 * before["sine"]["L2e_um"]
     assert after["recorded"]["gaps"] == 0
@@ -55,10 +61,9 @@ def test_lockstep_demo_repeats_its_indices_run_to_run(tmp_path):
     digit, when no undeclared effect depends on time (a time-periodic force's phase at the
     trajectory's start depends on when the client's command arrives, which no lockstep fixes;
     with the demo's 37 Hz force two runs differed: L2[e] 0.838 vs 0.858 µm)."""
-    position_only = EFFECTS.split("[[effects]]\nkind = \"time_periodic\"")[0]
-    assert "time_periodic" not in position_only and "position_periodic" in position_only
+    assert "time_periodic" not in POSITION_ONLY and "position_periodic" in POSITION_ONLY
     runs = [run_demo(tmp_path / k, "lockstep", sine_duration_s=3.0, say=lambda text: None,
-                     effects=position_only) for k in "ab"]
+                     effects=POSITION_ONLY) for k in "ab"]
     for seg in ("sine", "p2p"):
         a, b = runs[0][seg], runs[1][seg]
         differ = {k: (a[k], b[k]) for k in a if a[k] != b[k]}
