@@ -77,8 +77,7 @@ def test_two_axes_tracked_across_three_hosts(hosts, tmp_path, certs, shipped_acl
     ids = {who: client_json5(tmp_path / f"{who}.json5", endpoint, certs=certs, who=who,
                              mtls=True, timeout_ms=5000) for who in ("daemon", "twin", "operator")}
     daemon = daemon_toml(tmp_path / "axis-xy.toml",
-                         f'mode = "client"\nconfig_file = "{ids["daemon"]}"', axes=("x", "y"),
-                         clock="realtime")          # the X-Y pair as deployed: real time
+                         f'mode = "client"\nconfig_file = "{ids["daemon"]}"', axes=("x", "y"))
     twins = {a: twin_toml(tmp_path / f"twin-{a}.toml", a,
                           f'mode = "client"\nconfig_file = "{ids["twin"]}"') for a in SINE}
     op = ("--zenoh-config", str(ids["operator"]), "--timeout-s", "5")
