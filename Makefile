@@ -34,8 +34,8 @@ bench: $(STAMP)
 bench-loop: $(STAMP)
 	@if [ -f ../shared/tools/sync_prototype.py ]; then echo "baseline (shared/tools/sync_prototype.py, 20 s):"; \
 	  $(PY) ../shared/tools/sync_prototype.py 20 18461; fi
-	$(PY) -m arcdrive.clients.compose.bench_loop 60 zenoh
-	$(PY) -m arcdrive.clients.compose.bench_loop 60 can
+	$(PY) -m arcdrive.clients.compose.bench_loop 60 zenoh --config deploy/axis-x.toml
+	$(PY) -m arcdrive.clients.compose.bench_loop 60 can --config deploy/axis-x.toml
 
 bench-tls: $(STAMP)
 	$(PY) -m arcdrive.service.bench_tls

@@ -25,10 +25,10 @@ def _dcarc_expected(y, y_prev, ref, theta, k_s_branch):
     linear = 20 + h * h / (4 * 10)
     nonlinear = 30 + (2e5 * (abs(p) - 0.02) ** 2 if abs(p) > 0.02 else 0.0)
     branch = "linear" if linear >= nonlinear else ("k_p2" if abs(p) <= 0.02 else "nonlinear")
-    if max(linear, nonlinear) > 60.0:         # our cap on k_s' (robust.py: one cycle of delay)
+    if max(linear, nonlinear) > 40.0:         # our cap on k_s' (robust.py: up to two cycles of delay)
         branch = "cap"
     assert branch == k_s_branch   # each case exercises the branch it claims to
-    return u_a - min(max(linear, nonlinear), 60.0) * p, e, p
+    return u_a - min(max(linear, nonlinear), 40.0) * p, e, p
 
 
 @pytest.mark.parametrize("y, y_prev, ref, branch", [
@@ -36,8 +36,10 @@ def _dcarc_expected(y, y_prev, ref, theta, k_s_branch):
     (2e-6, 2e-6, TrajectorySample(0.0, 0.0, 0.0, 1.0, False), "k_p2"),
     # hard acceleration makes ||phi_d|| large: k_p1 + h^2 / (4 eps') exceeds k_p2
     (2e-6, 2e-6, TrajectorySample(0.0, 0.0, 0.0, 12.0, False), "linear"),
-    # on y_d, moving 0.03 m/s faster than y_d': |p| = 0.03 > p0, k_s' = 30 + 2e5 (0.01)^2 = 50
-    (0.010012, 0.01, TrajectorySample(1.0, 0.010012, 0.0, -0.5, False), "nonlinear"),
+    # on y_d, moving 0.025 m/s faster than y_d': |p| = 0.025 > p0, k_s' = 30 + 2e5 (0.005)^2 = 35
+    (0.01001, 0.01, TrajectorySample(1.0, 0.01001, 0.0, -0.5, False), "nonlinear"),
+    # on y_d, 0.03 m/s fast: eq. (38) asks 30 + 2e5 (0.01)^2 = 50, beyond the cap of 40
+    (0.010012, 0.01, TrajectorySample(1.0, 0.010012, 0.0, -0.5, False), "cap"),
     # 0.1 mm off and 0.05 m/s fast: eq. (38) asks 30 + 2e5 (0.07)^2 = 1010, beyond the cap
     (0.0101, 0.01, TrajectorySample(1.0, 0.01, 0.2, -0.5, False), "cap"),
 ])

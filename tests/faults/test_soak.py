@@ -13,7 +13,6 @@ DURATION_S = 60.0
 ALLOWED = ("TRACKING_ERROR", "STROKE_LIMIT", "DRIVE_FAULT")
 
 
-@pytest.mark.xfail(strict=False, reason="open after the session's merge: one run under load reported 0 injected faults (the fault layer's counters did not reach the report); not yet explained")
 def test_short_soak_loses_no_data_across_a_restart_and_rides_through_injected_faults():
     r = run(DURATION_S)
     assert r["daemon_starts"] == 2 and r["recordings"] == 2     # a new file per start

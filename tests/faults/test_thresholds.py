@@ -99,7 +99,7 @@ def test_feedback_delayed_by_up_to_2_cycles_rides_through(delay, e_max_m):
 
 
 def test_feedback_delayed_by_3_cycles_is_too_old_to_close_the_loop_on_and_faults():
-    """Above the threshold: every frame is older than MAX_LATE_CYCLES, so none is acted on;
+    """Above the threshold: every frame is older than MAX_DELAY_CYCLES, so none is acted on;
     the watchdog counts the time since the last usable one and stops the axis safely."""
     core, drive, link, items, _ = faulty_run(FaultPlan(delay_cycles=3), Stage(), 6000,
                                              [m.Enable(), SINE])

@@ -54,6 +54,17 @@ def test_the_deployed_samples_load():
     assert params.mass_V_per_mps2 == 0.06
 
 
+def test_the_shipped_real_time_settings_are_the_ones_every_composed_run_measures():
+    """deploy/axis-x.toml and twin-x.toml ship what the demo, the soak and the benchmarks use
+    (clients.compose.realtime_settings), so the measured figures are the shipped ones."""
+    from arcdrive.clients.compose import realtime_settings
+    cfg = load_config(DEPLOY / "axis-x.toml")
+    shipped = {k: getattr(cfg.loop, k) for k in realtime_settings.LOOP}
+    assert shipped == realtime_settings.LOOP
+    _, _, node = load_node_config(DEPLOY / "twin-x.toml")
+    assert node.fifo_priority == realtime_settings.TWIN_FIFO_PRIORITY
+
+
 def test_the_twin_node_table_is_validated_too():
     with pytest.raises(ConfigError, match="node.transport = 'usb'"):
         load_node_config({"node": {"transport": "usb"}})

@@ -5,6 +5,7 @@ the twin (its process), so it lives here, below both; it touches no wire format.
 from __future__ import annotations
 
 import ctypes
+import gc
 import logging
 import os
 
@@ -35,3 +36,33 @@ def apply(cpu: int | None, fifo_priority: int | None) -> dict[str, bool]:
     except (OSError, AttributeError):
         pass
     return done
+
+
+# ---- the garbage collector ------------------------------------------------------------------
+# A full (generation 2) collection scans every tracked object and holds the GIL while it does:
+# with a heap of a few hundred thousand objects that is tens of ms, and every thread waits,
+# the loop's included (a 35 ms stall was seen with 60 s of telemetry kept in memory, the
+# command held all that time). Young generations are scanned as usual (well under 1 ms).
+FULL_COLLECTIONS_NEVER = 2**31 - 1
+
+
+def quiet_gc() -> tuple[int, int, int]:
+    """Call once the process is set up: everything alive now is frozen out of every future
+    scan, and no full collection runs by itself; ``collect_full`` runs one where a stall is
+    harmless (the daemon: while every axis is disabled). Young collections stay automatic.
+    Returns the thresholds before, for ``normal_gc`` (a daemon or twin run inside a longer
+    process, a test or the demo, gives the collector back when it closes)."""
+    before = gc.get_threshold()
+    gc.freeze()
+    gc.set_threshold(before[0], before[1], FULL_COLLECTIONS_NEVER)
+    return before
+
+
+def normal_gc(thresholds: tuple[int, int, int]) -> None:
+    gc.unfreeze()
+    gc.set_threshold(*thresholds)
+
+
+def collect_full() -> int:
+    """One full collection now (the caller chose a moment when a stall is harmless)."""
+    return gc.collect()

@@ -24,6 +24,7 @@ import time
 from pathlib import Path
 
 from arcdrive.clients.api import DriveClient, ZenohOptions
+from arcdrive.clients.compose import realtime_settings
 from arcdrive.clients.compose.processes import ManagedProcess
 from arcdrive.protocol.enums import EventKind
 
@@ -46,7 +47,7 @@ with DriveClient("x", ZenohOptions.resolve([sys.argv[1]], env={})) as c:
 
 
 def _configs(work: Path, ep: str) -> tuple[Path, list[Path]]:
-    body = ('[loop]\nclock = "realtime"\nfifo_priority = 50\n[zenoh]\nmode = "peer"\n'
+    body = ('[loop]\nclock = "realtime"\n' + realtime_settings.loop_toml() + '[zenoh]\nmode = "peer"\n'
             f'listen = ["{ep}"]\n')
     for a in ("x", "y"):
         body += (f'[axes.{a}]\nlaw = "DCARC1"\n[axes.{a}.drive]\nbackend = "zenoh"\n'

@@ -10,6 +10,7 @@ the axis is enabled and follows the paper's sinusoid for the whole run, so the l
 """
 from __future__ import annotations
 
+import argparse
 import json
 import os
 import shutil
@@ -25,9 +26,11 @@ import numpy as np
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.enums import SampleFlags
 from arcdrive.protocol.errors import TransportError
+from arcdrive.protocol.tomlfile import read_toml
 from arcdrive.service.config import load_config
 from arcdrive.service.daemon.app import Daemon
 from arcdrive.service.streaming.publisher import MemorySink
+from arcdrive.clients.compose import realtime_settings
 
 ZENOH_PORT = 17490
 CAN_PORT = 43190
@@ -36,10 +39,13 @@ NETNS_SETUP = ("ip link set lo up && ip link set lo multicast on && "
                "ip route add 224.0.0.0/4 dev lo && exec \"$0\" \"$@\"")
 
 
-def _twin(tmp: Path, transport: str) -> subprocess.Popen:
-    node = (f'[node]\naxis = "x"\ntransport = "zenoh"\nfifo_priority = 10\n'
+def _twin(tmp: Path, transport: str, fifo: int | None) -> subprocess.Popen:
+    """``arcdrive twin`` in its own session; ``fifo``: its process's SCHED_FIFO priority, the
+    daemon's ``process_fifo_priority`` (both processes get the same policy)."""
+    policy = f"fifo_priority = {fifo}\n" if fifo is not None else ""
+    node = (f'[node]\naxis = "x"\ntransport = "zenoh"\n{policy}'
             f'[node.zenoh]\nconnect = ["tcp/127.0.0.1:{ZENOH_PORT}"]\n') if transport == "zenoh" \
-        else (f'[node]\naxis = "x"\ntransport = "can"\nfifo_priority = 10\n[node.can]\ninterface = "udp_multicast"\n'
+        else (f'[node]\naxis = "x"\ntransport = "can"\n{policy}[node.can]\ninterface = "udp_multicast"\n'
               f'channel = "{GROUP}"\nport = {CAN_PORT}\n')
     (tmp / "twin.toml").write_text(node)
     p = subprocess.Popen([sys.executable, "-m", "arcdrive.clients.cli", "twin", "--config",
@@ -63,14 +69,10 @@ class _Mass:
         return round(self.x * 1e6) * 1e-6
 
 
-def _measure(transport: str, clock: str, duration_s: float, cpu: int | None,
-             fifo_priority: int | None) -> dict:
+def _measure(transport: str, clock: str, duration_s: float, loop: dict) -> dict:
     drive = {"backend": transport} if transport in ("zenoh", "inprocess") else {
         "backend": "can", "interface": "udp_multicast", "channel": GROUP, "port": CAN_PORT}
-    rt = {k: v for k, v in (("cpu", cpu), ("fifo_priority", fifo_priority)) if v is not None}
-    if fifo_priority is not None:          # the other threads, zenoh's included, below the loop
-        rt["process_fifo_priority"] = 10
-    cfg = load_config({"loop": {"clock": clock, **rt},
+    cfg = load_config({"loop": {**loop, "clock": clock},
                        "zenoh": {"listen": [f"tcp/127.0.0.1:{ZENOH_PORT}"]},
                        "stream": {"queue_size": 100_000},
                        "axes": {"x": {"drive": drive, "safety": {"watchdog_s": 10.0,
@@ -81,7 +83,8 @@ def _measure(transport: str, clock: str, duration_s: float, cpu: int | None,
         d = Daemon(cfg, plants={"x": _Mass()} if inprocess else None, sinks=[sink]).start()
         twin = None
         try:
-            twin = None if inprocess else _twin(Path(tmp), transport)
+            twin = None if inprocess else _twin(Path(tmp), transport,
+                                                 loop.get("process_fifo_priority"))
             d.submit("x", m.Enable())
             d.submit("x", m.Sinusoid(0.05, 4.0, 0.0, duration_s + 10.0))
             time.sleep(0.5)                                    # connect, enable, settle
@@ -113,41 +116,61 @@ def _measure(transport: str, clock: str, duration_s: float, cpu: int | None,
     return out
 
 
-def _in_netns(duration_s: float, cpu: int | None, fifo_priority: int | None) -> dict:
+def _in_netns(duration_s: float, loop: dict) -> dict:
     if shutil.which("unshare") is None:
         raise TransportError("the CAN benchmark needs unshare -n (udp_multicast stays off the "
                              "host's interfaces); unshare is not installed")
     r = subprocess.run(["unshare", "-n", "sh", "-c", NETNS_SETUP, sys.executable, "-m",
                         "arcdrive.clients.compose.bench_loop", str(duration_s), "can-inside",
-                        str(cpu), str(fifo_priority)],
+                        "--loop-json", json.dumps(loop)],
                        capture_output=True, timeout=4 * duration_s + 120)
     if r.returncode != 0:
         raise TransportError(f"CAN benchmark in a private namespace failed: {r.stderr.decode()[-800:]}")
     return json.loads(r.stdout.decode().strip().splitlines()[-1])
 
 
-def run(duration_s: float, transport: str, cpu: int | None = 1,
-        fifo_priority: int | None = 50) -> dict:
-    """Real-time loop statistics over ``duration_s`` and the lockstep cycle rate (≤ 10 s).
 
-    ``cpu`` / ``fifo_priority`` pin the loop thread and ask for SCHED_FIFO (each falls back with
-    a log line where not permitted; None leaves it alone)."""
+
+def loop_settings(config_path: str | None) -> dict:
+    """The [loop] table of a daemon config (its clock aside: the benchmark runs both)."""
+    if config_path is None:
+        return dict(realtime_settings.LOOP)
+    table = dict(read_toml(config_path, "daemon config").get("loop", {}))
+    table.pop("clock", None)
+    return table
+
+
+def run(duration_s: float, transport: str, loop: dict | None = None) -> dict:
+    """Real-time loop statistics over ``duration_s`` and the lockstep cycle rate (≤ 10 s),
+    with the loop settings ``loop`` (a daemon config's [loop] table: pinning, SCHED_FIFO,
+    spin, feedback wait; each falls back with a log line where not permitted)."""
+    loop = dict(realtime_settings.LOOP) if loop is None else loop
     if transport == "can":
-        return _in_netns(duration_s, cpu, fifo_priority)
+        return _in_netns(duration_s, loop)
     kind = "can" if transport == "can-inside" else "zenoh"
     if kind == "zenoh" and transport != "zenoh":
         raise ValueError(f"transport = {transport!r}; accepted: 'zenoh', 'can'")
     return {"transport": "udp_multicast (private netns)" if kind == "can" else "zenoh (loopback)",
             "cycle": "synchronous: each command is SYNC n, the twin answers each (protocol.can.cyclic)",
-            "loop_thread": {"cpu": cpu, "fifo_priority": fifo_priority},
+            "loop": loop,
             # the same loop and law with an in-process plant: what the machine allows at all
-            "baseline_inprocess": _measure("inprocess", "realtime", min(duration_s, 20.0),
-                                           cpu, fifo_priority),
-            "realtime": _measure(kind, "realtime", duration_s, cpu, fifo_priority),
-            "lockstep": _measure(kind, "lockstep", min(duration_s, 10.0), cpu, fifo_priority)}
+            "baseline_inprocess": _measure("inprocess", "realtime", min(duration_s, 20.0), loop),
+            "realtime": _measure(kind, "realtime", duration_s, loop),
+            "lockstep": _measure(kind, "lockstep", min(duration_s, 10.0), loop)}
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(prog="python -m arcdrive.clients.compose.bench_loop",
+                                 description="the real-time loop at 2.5 kHz against a twin")
+    ap.add_argument("duration_s", type=float)
+    ap.add_argument("transport", choices=("zenoh", "can", "can-inside"))
+    ap.add_argument("--config", help="a daemon config whose [loop] table to measure "
+                    "(default: the shipped deploy/axis-x.toml's settings)")
+    ap.add_argument("--loop-json", help=argparse.SUPPRESS)
+    a = ap.parse_args(argv)
+    loop = json.loads(a.loop_json) if a.loop_json else loop_settings(a.config)
+    print(json.dumps(run(a.duration_s, a.transport, loop)))
 
 
 if __name__ == "__main__":
-    args = sys.argv[1:] + [None] * 4
-    opt = [None if a in (None, "None") else int(a) for a in args[2:4]]
-    print(json.dumps(run(float(args[0]), args[1], *([1, 50] if args[2] is None else opt))))
+    main()

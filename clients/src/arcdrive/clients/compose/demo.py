@@ -7,10 +7,10 @@
    daemon persists it); run 2, the same trajectories, recorded. Return the effects found, the
    indices of both runs and the loop statistics, and name the files left.
 
-``clock = "realtime"`` (default) is the service as deployed: the daemon is the cycle master on
-its own deadlines and the twin answers each SYNC (one cycle of computation delay, as a CiA 402
-drive in a cyclic synchronous mode); ``"lockstep"`` advances the twin by exactly T_s per
-cycle with no delay, so the indices repeat the in-process experiment. Either way a run whose
+``clock = "lockstep"`` (default) advances the twin by exactly T_s per cycle with no delay, so
+the indices repeat the in-process experiment; ``"realtime"`` is the service as deployed: the
+daemon is the cycle master on its own deadlines and the twin answers each SYNC (one cycle of
+computation delay, as a CiA 402 drive in a cyclic synchronous mode). Either way a run whose
 e_M exceeds ``TRACKING_E_MAX_UM`` is reported as lost tracking.
 """
 from __future__ import annotations
@@ -24,6 +24,7 @@ from pathlib import Path
 from arcdrive.clients.api.client import DriveClient
 from arcdrive.clients.api.session import ZenohOptions
 from arcdrive.clients.compose.demo_summary import segment_indices
+from arcdrive.clients.compose import realtime_settings
 from arcdrive.clients.compose.processes import ManagedProcess
 from arcdrive.clients.compose.truth import true_theta
 from arcdrive.clients.recording import RecordWriter, read_csv
@@ -51,14 +52,7 @@ COLUMNS = "time=t_s,position=y_m,input=u_v,reference=y_d_m"   # of an `arcdrive 
 
 
 TRACKING_E_MAX_UM = 10.0   # e_M beyond this on either trajectory: the demo lost tracking
-# the loop thread pinned with SCHED_FIFO 50, and the daemon's and the twin's other threads
-# (zenoh's included) at SCHED_FIFO 10, each falling back with a log line where not permitted:
-# the client's recorder and rerun monitor, and whatever else runs, cannot delay a SYNC's answer
-REALTIME_LOOP = """cpu = 1
-fifo_priority = 50
-process_fifo_priority = 10
-"""
-REALTIME_NODE = "fifo_priority = 10\n"
+REALTIME_LOOP, REALTIME_NODE = realtime_settings.loop_toml(), realtime_settings.node_toml()
 
 
 def free_port() -> int:
@@ -146,7 +140,7 @@ def tracking_verdict(result: dict) -> dict:
     return {"e_M_um": worst, "threshold_um": TRACKING_E_MAX_UM, "ok": ok}
 
 
-def run_demo(out: Path, clock: str = "realtime", sine_duration_s: float = 10.0, say=print,
+def run_demo(out: Path, clock: str = "lockstep", sine_duration_s: float = 10.0, say=print,
              effects: str = EFFECTS) -> dict:
     """``effects``: the twin's undeclared effects (TOML ``[[effects]]`` tables)."""
     out.mkdir(parents=True, exist_ok=True)

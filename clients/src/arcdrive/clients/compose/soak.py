@@ -13,6 +13,7 @@ at half time. Data lost counts outbox drops and batches missing from either reco
 """
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
 import tempfile
@@ -22,6 +23,7 @@ from pathlib import Path
 
 from arcdrive.clients.api.client import DriveClient
 from arcdrive.clients.api.session import ZenohOptions
+from arcdrive.clients.compose import realtime_settings
 from arcdrive.clients.compose.processes import ManagedProcess
 from arcdrive.protocol.enums import DriveState
 from arcdrive.protocol.errors import ArcdriveError
@@ -57,10 +59,7 @@ def _daemon_toml(path: Path, record: Path) -> None:
     path.write_text(f"""
 [loop]
 clock = "realtime"
-cpu = 1
-fifo_priority = 50
-process_fifo_priority = 10
-[zenoh]
+{realtime_settings.loop_toml()}[zenoh]
 listen = ["tcp/127.0.0.1:{PORT}"]
 [stream]
 queue_size = 4096
@@ -114,20 +113,24 @@ def run(duration_s: float = 120.0, workdir: Path | None = None) -> dict:
         work = Path(workdir or tmp)
         record = work / "soak.csv"
         _daemon_toml(work / "axis.toml", record)
-        (work / "twin.toml").write_text(f'[node]\naxis = "x"\ntransport = "zenoh"\nfifo_priority = 10\n'
+        (work / "twin.toml").write_text(f'[node]\naxis = "x"\ntransport = "zenoh"\n{realtime_settings.node_toml()}'
                                         f'[node.zenoh]\nconnect = ["tcp/127.0.0.1:{PORT}"]\n')
         end = time.monotonic() + duration_s
-        with ManagedProcess(["twin", "--config", str(work / "twin.toml")], work / "twin.log",
-                            "ready"):
+        # the daemon first (the twin connects to it), the twin once it listens; the twin stays
+        # up across the daemon's restart and reconnects to the new one
+        with contextlib.ExitStack() as twin_scope:
             for half in (0, 1):
                 until = end if half else time.monotonic() + duration_s / 2
                 with ManagedProcess(["serve", "--config", str(work / "axis.toml")],
-                                    work / f"serve-{half}.log", '"ready"'), \
-                        DriveClient("x", ZenohOptions.resolve([f"tcp/127.0.0.1:{PORT}"])) as drive:
-                    _exercise(drive, until, tally)
-                    st = drive.status()
-                    counts = {e.key[6:]: int(e.value) for e in drive.config().entries
-                              if e.key.startswith("count.")}
+                                    work / f"serve-{half}.log", '"ready"'):
+                    if half == 0:
+                        twin_scope.enter_context(ManagedProcess(
+                            ["twin", "--config", str(work / "twin.toml")], work / "twin.log", "ready"))
+                    with DriveClient("x", ZenohOptions.resolve([f"tcp/127.0.0.1:{PORT}"])) as drive:
+                        _exercise(drive, until, tally)
+                        st = drive.status()
+                        counts = {e.key[6:]: int(e.value) for e in drive.config().entries
+                                  if e.key.startswith("count.")}
                 totals["cycles"] += st.stats.cycles
                 totals["overruns"] += st.stats.overruns
                 totals["missed_feedback"] += st.stats.missed_feedback

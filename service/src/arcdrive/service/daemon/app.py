@@ -106,6 +106,7 @@ class Daemon:
         self.intake.subscribe(self.session)
         self.query = QueryServer(self.session, cfg, self._answer, self.counters)
         self.twins = TwinWatch(self.session, [a.name for a in cfg.axes])
+        self._gc = realtime.quiet_gc()   # no full collection stalls the loop (it runs them idle)
         self._thread = threading.Thread(target=self._run_loop, name="arcdrive-loop", daemon=True)
         self._thread.start()
         log.info("daemon started", extra={"axes": [a.name for a in cfg.axes],
@@ -170,6 +171,9 @@ class Daemon:
         if self.session is not None:
             self.session.close()
             self.session = None
+        if getattr(self, "_gc", None) is not None:
+            realtime.normal_gc(self._gc)
+            self._gc = None
 
     def _thread_alive(self) -> bool:
         return getattr(self, "_thread", None) is not None and self._thread.is_alive()

@@ -15,7 +15,7 @@ class RobustGains:
     p0_mps: float = 0.02        # p_0
     c: float = 2e5              # V/(m/s)^3, applied only while |p| > p_0
     delta_d_V: float = 0.1      # delta_d of eq. (9): our bound on |d - d_n| (paper leaves it open)
-    ks_max: float = 60.0        # V/(m/s), ours: the cap on k_s' (see ``ks_prime``)
+    ks_max: float = 40.0        # V/(m/s), ours: the cap on k_s' (see ``ks_prime``)
 
 
 def h_bound(theta_range_norm: float, phi_norm: float, delta_d_V: float) -> float:
@@ -27,12 +27,15 @@ def ks_prime(p_mps: float, h: float, g: RobustGains) -> float:
     """k_s' = max{k_p1 + h^2/(4 eps'), k_p2 + c (|p| - p0)^2}, c = 0 while |p| <= p0 (eq. 38),
     capped at ``ks_max``.
 
-    The cap is ours: a drive computes u from the position of the previous SYNC (one cycle of
-    computation delay, ``protocol.can.cyclic``), and with that delay the sampled loop of the
-    paper's stage (M = 0.06, k1 = 400, T_s = 0.4 ms) is stable only up to k_s' ~ 95 V/(m/s)
-    (spectral radius 1.0; 255 without the delay). The quadratic branch passes that at
-    |p| = 0.037 m/s, after a loop pause for instance, and would then make its own error grow.
-    At 60 the radius is 0.88. The paper's runs never reach the cap (|p| stays below 0.03)."""
+    The cap is ours: a drive computes u from the position of an earlier SYNC, one cycle
+    before in the synchronous semantics and two when an answer came late
+    (``protocol.can.cyclic``, ``loop.axis.MAX_DELAY_CYCLES``). For the sampled loop of the
+    paper's stage (M = 0.06, k1 = 400, T_s = 0.4 ms) the spectral radius at k_s' = 40 is 0.84
+    with one cycle of delay and 0.96 with two; at 60 it is 0.88 and 1.02 (unstable), and the
+    loop is stable only up to 96 and 54 respectively (255 without delay). The quadratic branch
+    passes 40 at |p| = 0.027 m/s, after a loop pause for instance, and without the cap would
+    make its own error grow (seen on this machine: 3.5 mm excursions, u at its limit).
+    ``tests/core/test_robust_margin.py`` computes these radii."""
     excess = abs(p_mps) - g.p0_mps
     nonlinear = g.k_p2 + (g.c * excess * excess if excess > 0.0 else 0.0)
     return min(max(g.k_p1 + h * h / (4.0 * g.epsilon), nonlinear), g.ks_max)

@@ -27,8 +27,10 @@ from arcdrive.service.trajectory import Move, MoveSequence, Sine, Stroke
 
 ENABLED, DISABLED = DriveState.OPERATION_ENABLED, DriveState.SWITCH_ON_DISABLED
 RESET_WINDOW_CYCLES = 50   # cycles a drive gets to leave FAULT after a fault reset
-MAX_LATE_CYCLES = 2        # a measurement this much older than its semantics' own lag still
-                           # closes the loop; an older one (after a pause) is not acted on
+MAX_DELAY_CYCLES = 2       # a measurement at most this many cycles older than the command it
+                           # closes the loop with is acted on; an older one (after a pause) is
+                           # not: beyond 2 cycles of delay the sampled loop has no margin left
+                           # at the law's gains (law/robust.py, ks_max)
 
 
 class AxisCore:
@@ -54,7 +56,7 @@ class AxisCore:
         self.closed = False                   # the law is running (OPERATION_ENABLED, no fault)
         self.missed = 0                       # consecutive cycles without fresh feedback
         self.stale = 0                        # frames dropped: their SYNC was not newer
-        self.late = 0                         # frames not acted on: older than MAX_LATE_CYCLES
+        self.late = 0                         # frames not acted on: older than MAX_DELAY_CYCLES
         self.armed = False                    # watchdog armed by the first feedback
         self._n_fb = 0                        # cycle of the last fresh feedback (watchdog)
         self._m_fb: int | None = None         # grid index of the last fresh measurement
@@ -242,7 +244,7 @@ class AxisCore:
             if self._m_fb is not None and at <= self._m_fb:
                 self.stale += 1
                 fb = None
-            elif n - at - self._lag > MAX_LATE_CYCLES:
+            elif n - at > MAX_DELAY_CYCLES:
                 # taken before a pause of the loop: u computed from it would act that much
                 # later, a delay the gains are not made for; hold, and SYNC n brings a new one
                 self.late += 1

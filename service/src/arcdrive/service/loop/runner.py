@@ -20,6 +20,7 @@ import threading
 from dataclasses import dataclass, field
 
 from arcdrive.protocol import messages as m
+from arcdrive.protocol import realtime
 from arcdrive.protocol.enums import SampleFlags
 from arcdrive.service.config import ClockMode, LoopConfig, StreamConfig
 from arcdrive.service.drive.base import DriveLink
@@ -30,6 +31,8 @@ from arcdrive.service.streaming.outbox import Outbox
 
 STOP_CYCLES_MAX = 50        # cycles the safe stop may take to see the drive disabled
 COMMANDS_PER_CYCLE = 8      # more wait for the next cycle, so a flood cannot stall the loop
+IDLE_GC_EVERY_S = 60.0      # a full garbage collection at most this often, only while every
+                            # axis is disabled (protocol.realtime.quiet_gc: none runs by itself)
 
 
 @dataclass
@@ -60,6 +63,7 @@ class ControlLoop:
     def run(self, stop: threading.Event, max_cycles: int | None = None) -> TimingReport:
         """Run until ``stop`` is set (or ``max_cycles``), then stop safely; return the timing."""
         sched = Schedule(self.cfg.period_s, self.clock.now_s())
+        self._gc_due_s = self.clock.now_s() + IDLE_GC_EVERY_S
         stopping = 0
         try:
             while True:
@@ -86,6 +90,9 @@ class ControlLoop:
                     if all(s.core.stopped for s in self.axes) or stopping >= STOP_CYCLES_MAX:
                         break
                     stopping += 1
+                elif self.clock.now_s() >= self._gc_due_s and all(s.core.stopped for s in self.axes):
+                    realtime.collect_full()       # no force is asked for: a stall is harmless
+                    self._gc_due_s = self.clock.now_s() + IDLE_GC_EVERY_S
                 self.running.set()
         except BaseException:
             for slot in self.axes:

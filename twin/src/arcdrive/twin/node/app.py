@@ -161,6 +161,16 @@ def load_node_config(source: str | Path | dict) -> tuple[StageParams, Effects, N
     return params, effects, node
 
 
+def _serve_quietly(stop: threading.Event, ready: threading.Event | None) -> None:
+    gc_before = realtime.quiet_gc()       # no full collection stalls an answer
+    try:
+        if ready is not None:
+            ready.set()
+        stop.wait()
+    finally:
+        realtime.normal_gc(gc_before)
+
+
 def serve(params: StageParams, effects: Effects, node: NodeConfig, stop: threading.Event,
           ready: threading.Event | None = None) -> VirtualDrive:
     """Serve until ``stop`` is set; ``ready`` is set once the node answers. Returns the drive."""
@@ -174,9 +184,7 @@ def serve(params: StageParams, effects: Effects, node: NodeConfig, stop: threadi
                           allow_insecure=node.allow_insecure, axis=node.axis) as session, \
                 claim_axis(session, node.axis), \
                 ZenohTwinNode(session, node.axis, drive):
-            if ready is not None:
-                ready.set()
-            stop.wait()
+            _serve_quietly(stop, ready)
     else:
         import can
 
@@ -184,7 +192,5 @@ def serve(params: StageParams, effects: Effects, node: NodeConfig, stop: threadi
         extra = {"port": node.can_port} if node.can_port is not None else {}
         with CanTwinNode(can.Bus(interface=node.can_interface, channel=node.can_channel, **extra),
                          drive, node.node_id):
-            if ready is not None:
-                ready.set()
-            stop.wait()
+            _serve_quietly(stop, ready)
     return drive
