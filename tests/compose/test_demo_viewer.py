@@ -26,7 +26,6 @@ def demo(tmp_path_factory):
     return run_demo(out, "lockstep", say=lambda text: None)  # real time faults on a loaded VM
 
 
-@pytest.mark.skip(reason="open after the session's merge: the viewer's loop_time ended at 32.4 s, 3.2 s before the recording's last sample, and the wait ran 300 s; seen once on a loaded machine, not yet told apart from load (closing note of this session)")
 def test_the_viewer_opens_the_demo_recording_and_shows_every_panel(demo, tmp_path):
     runs = [demo["telemetry_file"]] + ([demo["story"]["after"]["telemetry_file"]] if "story" in demo else [])
     end_s = max(float(read_csv(Path(f))["t_s"][-1]) for f in runs)  # the .rrd holds every run

@@ -25,7 +25,7 @@ from arcdrive.clients.api.client import DriveClient
 from arcdrive.clients.api.session import ZenohOptions
 from arcdrive.clients.compose import realtime_settings
 from arcdrive.clients.compose.processes import ManagedProcess
-from arcdrive.protocol.enums import DriveState
+from arcdrive.protocol.enums import DriveState, fault_names
 from arcdrive.protocol.errors import ArcdriveError
 from arcdrive.service.streaming.recording_files import recordings
 
@@ -79,7 +79,7 @@ def _exercise(drive: DriveClient, until: float, tally: dict) -> None:
             st = drive.status()
             if st.faults:
                 tally["safe_stops"] += 1
-                tally["faults_seen"].append(str(st.faults))
+                tally["faults_seen"].append(fault_names(st.faults))
                 drive.clear_fault()
                 time.sleep(0.1)
                 continue

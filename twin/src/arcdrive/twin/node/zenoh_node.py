@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import logging
 import threading
+import time
 from collections.abc import Mapping
 from typing import Any
 
@@ -74,16 +75,36 @@ class ZenohTwinNode:
         # command is answered from the thread that took it
         self._sub = session.declare_subscriber(keys.key_drive_command(axis),
                                                zenoh.handlers.FifoChannel(256))
+        # read from the channel itself, not through the subscriber: a blocked recv() borrows
+        # what it is called on, and undeclaring the subscriber (close) must not wait for it;
+        # undeclaring closes the channel, which ends the blocked recv()
+        self._rx = self._sub.handler
         self._claim = DriveClaim(session, axis)   # one drive per axis (issue 10)
         self._thread = threading.Thread(target=self._serve, name="twin-sync", daemon=True)
         self._thread.start()
 
     def _serve(self) -> None:
-        for sample in self._sub:              # ends when the subscriber is undeclared
-            batch = [sample]                  # commands queued behind it (the twin fell behind)
-            while (more := self._sub.try_recv()) is not None:
+        while not self._stop.is_set():
+            try:
+                batch = [self._rx.recv()]
+            except (zenoh.ZError, StopIteration):
+                return                        # the channel closed: the node is closing
+            except RuntimeError as err:       # seen once under load: "Already mutably
+                if self._stop.is_set():       # borrowed"; a dead thread would leave a twin
+                    return                    # that never answers again
+                log.warning("twin receive: %s; receiving again", err)
+                time.sleep(1e-4)
+                continue
+            while (more := self._next_queued()) is not None:   # the twin fell behind
                 batch.append(more)
             self._on_commands(batch)
+
+    def _next_queued(self) -> zenoh.Sample | None:
+        try:
+            return self._rx.try_recv()
+        except RuntimeError as err:           # as above: what is queued waits for recv()
+            log.warning("twin receive: %s", err)
+            return None
 
     def _on_commands(self, samples: list) -> None:
         """Every controlword in order, then one SYNC, the newest, answered: the older ones are
