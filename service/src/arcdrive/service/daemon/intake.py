@@ -35,6 +35,7 @@ from arcdrive.protocol.errors import CommandRejected, DecodeError
 from arcdrive.protocol.header import HEADER, HEADER_SIZE, SCHEMA_VERSION
 from arcdrive.protocol.layouts import ORIGIN
 from arcdrive.protocol.messages import Event
+from arcdrive.service.daemon.paced import drain_paced
 from arcdrive.service.daemon.budget import COMMANDS_AXIS, COMMANDS_SESSION, Budget, Bucket, Rate
 from arcdrive.service.daemon.replay import ReplayGuard
 from arcdrive.service.loop.runner import AxisSlot
@@ -98,19 +99,8 @@ class Intake:
             self.on_bytes(axis, "cmd_safety", sample.payload.to_bytes())
 
     def _drain(self, axis: str, name: str, sub: zenoh.Subscriber) -> None:
-        reads = Bucket(READS, time.monotonic())
-        while not self._closing.is_set():
-            wait = reads.wait_s(time.monotonic())
-            if wait > 0 and self._closing.wait(wait):
-                return
-            try:
-                sample = sub.recv()
-            except (zenoh.ZError, StopIteration, RuntimeError):
-                return                        # the session closed
-            if self._closing.is_set():
-                return                        # close() woke us
-            reads.take(time.monotonic())
-            self.on_bytes(axis, name, sample.payload.to_bytes())
+        drain_paced(sub.recv, READS, self._closing,
+                    lambda sample: self.on_bytes(axis, name, sample.payload.to_bytes()))
 
     def on_bytes(self, axis: str, key_name: str, data: bytes) -> None:
         """One payload from the network: budget, decode, key, replay guard, queue."""

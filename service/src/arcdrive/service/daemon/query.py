@@ -23,7 +23,8 @@ from arcdrive.protocol.enums import MessageType, QueryTopic, Reason
 from arcdrive.protocol.errors import DecodeError
 from arcdrive.protocol.messages import ConfigEntry, ConfigReply, ErrorReply, Query
 from arcdrive.service.config import AxisConfig, DaemonConfig
-from arcdrive.service.daemon.budget import QUERIES_AXIS, QUERIES_SESSION, Budget, Bucket, Rate
+from arcdrive.service.daemon.paced import drain_paced
+from arcdrive.service.daemon.budget import QUERIES_AXIS, QUERIES_SESSION, Budget, Rate
 
 RING = 32                       # queries held per axis inside zenoh; beyond, the oldest go
 READS = Rate(1000.0, 100)       # queries taken from the ring per second (answered or BUSY)
@@ -78,26 +79,16 @@ class QueryServer:
             t.start()
 
     def _drain(self, axis: str, queryable: zenoh.Queryable) -> None:
-        reads = Bucket(READS, time.monotonic())
-        while not self._closing.is_set():
-            wait = reads.wait_s(time.monotonic())
-            if wait > 0 and self._closing.wait(wait):
-                return
-            try:
-                query = queryable.recv()
-            except (zenoh.ZError, StopIteration, RuntimeError):
-                return                        # the session closed
-            if self._closing.is_set():
-                query.drop()
-                return                        # close() woke us
-            reads.take(time.monotonic())
-            try:
-                self._on_query(axis, query)
-            except zenoh.ZError:
-                pass                          # the querier left before its answer
-            finally:
-                query.drop()
+        drain_paced(queryable.recv, READS, self._closing,
+                    lambda query: self._answer_dropping(axis, query), lambda query: query.drop())
 
+    def _answer_dropping(self, axis: str, query: zenoh.Query) -> None:
+        try:
+            self._on_query(axis, query)
+        except zenoh.ZError:
+            pass                              # the querier left before its answer
+        finally:
+            query.drop()
     def _on_query(self, axis: str, query: zenoh.Query) -> None:
         reply = self.reply(axis, query.payload.to_bytes() if query.payload is not None else b"")
         self.seq = (self.seq + 1) & 0xFFFF_FFFF
