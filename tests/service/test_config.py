@@ -75,3 +75,16 @@ def test_the_twin_node_table_is_validated_too():
 def test_the_unit_file_is_a_notify_service_with_a_watchdog():
     unit = (DEPLOY / "arcdrive.service").read_text()
     assert "Type=notify" in unit and "WatchdogSec=" in unit and "arcdrive serve --config" in unit
+
+
+def test_each_drive_backend_parses_its_own_keys_and_refuses_the_others():
+    """The registry's backends each read their own [axes.<n>.drive] keys (drive.BACKENDS):
+    a CAN key under a zenoh drive names the backend that takes it and what zenoh takes."""
+    with pytest.raises(ConfigError, match=r"axes.x.drive.interface is a key of backend 'can'; "
+                                          r"backend 'zenoh' takes: backend, faults"):
+        load_config({"axes": {"x": {"drive": {"backend": "zenoh", "interface": "can0"}}}})
+    cfg = load_config({"axes": {"x": {"drive": {"backend": "can", "channel": "can1", "node_id": 5}}}})
+    d = cfg.axes[0].drive
+    assert (d.backend, d.interface, d.channel, d.node_id) == ("can", "virtual", "can1", 5)
+    with pytest.raises(ConfigError, match="node_id = 300"):
+        load_config({"axes": {"x": {"drive": {"backend": "can", "node_id": 300}}}})

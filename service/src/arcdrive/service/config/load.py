@@ -12,7 +12,7 @@ from arcdrive.service.config.reader import Table
 from arcdrive.service.config.schema import (
     AxisConfig, ClockMode, DaemonConfig, DriveConfig, LoopConfig, MotionConfig, SafetyConfig,
     StreamConfig, ZenohConfig)
-from arcdrive.service.drive import BACKENDS
+from arcdrive.service.drive import BACKENDS, backend_class
 from arcdrive.service.streaming.recording_files import check_format
 from arcdrive.service.drive.faults import FaultPlan
 from arcdrive.protocol.tomlfile import read_toml
@@ -133,13 +133,25 @@ def _law(axis: Table, home: Path | None, name: str) -> tuple[str, dict[str, Any]
 
 
 def _drive(t: Table) -> DriveConfig:
-    c = DriveConfig(backend=t.choice("backend", tuple(BACKENDS), "inprocess"),
-                    interface=t.text("interface", "virtual"), channel=t.text("channel", "arcdrive"),
-                    port=t.optional_int("port", lo=1, hi=65535),
-                    node_id=t.integer("node_id", 1, lo=1, hi=127),
+    backend = t.choice("backend", tuple(BACKENDS), "inprocess")
+    options = backend_class(backend).parse_options(t)     # the backend's own keys
+    c = DriveConfig(backend=backend, **options,
                     faults=_faults(t.table("faults")) if "faults" in t.data else None)
+    for key in sorted(t.data):
+        owners = [name for name in BACKENDS if name != backend and key in _backend_keys(name)]
+        if owners:
+            raise ConfigError(f"{t.key(key)} is a key of backend {' and '.join(map(repr, owners))}; "
+                              f"backend {backend!r} takes: "
+                              f"{', '.join(['backend', *_backend_keys(backend), 'faults'])}")
     t.done()
     return c
+
+
+def _backend_keys(name: str) -> list[str]:
+    """The keys backend ``name``'s own parser reads (run once over an empty table)."""
+    probe = Table({}, "")
+    backend_class(name).parse_options(probe)
+    return sorted(probe._read)
 
 
 def _faults(t: Table) -> FaultPlan:

@@ -2,7 +2,9 @@
 optional dependency (python-can, zenoh) cannot take down the other backends.
 
 A backend is one module with a ``DriveLink`` subclass that has ``from_axis(axis, session=,
-plant=)``, plus one line in ``BACKENDS``; the config's accepted names come from here.
+plant=)`` and, when it takes keys of its own in [axes.<n>.drive], ``parse_options(table)``,
+plus one line in ``BACKENDS``; the config's accepted names come from here, and a key the chosen
+backend does not read is refused.
 """
 from __future__ import annotations
 

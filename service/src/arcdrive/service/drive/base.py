@@ -23,6 +23,12 @@ class DriveLink(abc.ABC):
     malformed = 0           # feedback frames that did not decode as DriveFeedback
     stale = 0               # feedback frames dropped as not newer than the last one taken
 
+    @classmethod
+    def parse_options(cls, table) -> dict:
+        """This backend's own keys of [axes.<n>.drive] (a ``config.reader.Table``), as
+        ``DriveConfig`` fields; the loader refuses every key no parser read. None by default."""
+        return {}
+
     @abc.abstractmethod
     def send(self, command: DriveCommand) -> None: ...
 

@@ -37,6 +37,12 @@ class CanDrive(DriveLink):
         self._closed = False
 
     @classmethod
+    def parse_options(cls, t) -> dict:
+        return dict(interface=t.text("interface", "virtual"), channel=t.text("channel", "arcdrive"),
+                    port=t.optional_int("port", lo=1, hi=65535),
+                    node_id=t.integer("node_id", 1, lo=1, hi=127))
+
+    @classmethod
     def from_axis(cls, axis, *, session=None, plant=None) -> "CanDrive":
         d = axis.drive
         try:
