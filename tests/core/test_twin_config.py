@@ -40,7 +40,7 @@ def test_file_round_trip(tmp_path):
 @pytest.mark.parametrize("data, fragment", [
     ({"stagee": {}}, "unknown section"),
     ({"friction": {"coulomb": 0.1}}, "accepted: ['coulomb_V'"),
-    ({"friction": {"coulomb_V": 0.1, "stiction_V": 0.05}}, "stiction must be >="),
+    ({"friction": {"coulomb_V": 0.1, "stiction_V": -0.05}}, "breakaway level must be >= 0"),
     ({"options": {"computation_delay_samples": 2}}, "accepted: 0 or 1"),
     ({"effects": [{"kind": "magnetic_gremlin"}]}, "accepted: ['cable_spring'"),
     ({"effects": [{"kind": "position_periodic", "period_m": -1.0, "amplitude_V": 0.1}]}, "must be > 0"),

@@ -19,6 +19,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "bench": ("bench", "print controller, twin and codec cost figures"),
     "demo": ("demo", "the main job: twin, daemon and client on loopback"),
     "analyze": ("analyze", "fit a model to measured data, trace and add what it lacks"),
+    "replay": ("replay", "replay a twin under the axis's controller on a recording; errors and plots"),
     "augment": ("augment", "send the analyzer's law extensions to a running daemon"),
     "serve": ("serve", "run the drive-controller daemon"),
     "twin": ("twin", "serve the digital twin over zenoh or as a virtual CAN drive"),

@@ -39,7 +39,8 @@ from arcdrive.protocol.effects import EffectKind
 from arcdrive.protocol.errors import ConfigError
 from arcdrive.protocol.tomlfile import read_toml
 from arcdrive.twin.effects import (
-    CableSpring, Disturbance, Effects, FrictionAsymmetry, PayloadStep, PositionPeriodic, TimePeriodic)
+    CableSpring, Disturbance, Effects, FrictionAsymmetry, InputDelay, PayloadStep, PositionPeriodic,
+    TimePeriodic)
 from arcdrive.twin.params import FrictionParams, RippleParams, StageParams, TwinOptions
 
 EFFECT_KINDS: dict[str, type] = {
@@ -49,6 +50,7 @@ EFFECT_KINDS: dict[str, type] = {
     "time_periodic": TimePeriodic,
     "friction_asymmetry": FrictionAsymmetry,
     "payload_step": PayloadStep,
+    "input_delay": InputDelay,
     "disturbance": Disturbance,
 }
 # each twin effect as the kind the analyzer reports and a law extension takes
@@ -60,6 +62,7 @@ KIND_OF: dict[str, EffectKind | None] = {
     "time_periodic": EffectKind.TIME_PERIODIC,
     "friction_asymmetry": EffectKind.FRICTION_ASYMMETRY,
     "payload_step": EffectKind.PARAMETER_DRIFT,
+    "input_delay": EffectKind.INPUT_DELAY,
     "disturbance": None,
 }
 assert set(KIND_OF) == set(EFFECT_KINDS)
@@ -87,7 +90,7 @@ def load_twin_config(source: str | Path | dict[str, Any]) -> tuple[StageParams, 
 
 def effects_from_list(items: list[dict[str, Any]]) -> Effects:
     """[{kind = ..., key = value, ...}, ...] -> Effects."""
-    additive, asym, steps = [], None, []
+    additive, asym, steps, delay = [], None, [], None
     for i, item in enumerate(items):
         item = dict(item)
         kind = item.pop("kind", None)
@@ -101,9 +104,13 @@ def effects_from_list(items: list[dict[str, Any]]) -> Effects:
             asym = effect
         elif isinstance(effect, PayloadStep):
             steps.append(effect)
+        elif isinstance(effect, InputDelay):
+            if delay is not None:
+                raise ConfigError(f"effects[{i}]: input_delay given twice; give it once (one total delay)")
+            delay = effect
         else:
             additive.append(effect)
-    return Effects(tuple(additive), asym, tuple(steps))
+    return Effects(tuple(additive), asym, tuple(steps), delay)
 
 
 def parse_effect_spec(spec: str) -> dict[str, Any]:

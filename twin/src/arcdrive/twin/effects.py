@@ -109,6 +109,22 @@ class PayloadStep:
 
 
 @dataclass(frozen=True, slots=True)
+class InputDelay:
+    """The drive force acts ``delay_s`` after the command (bus, drive or sensor latency):
+    i(t) = u(t - delay_s), u held over each sample. Any delay, a fraction of a sample included."""
+
+    delay_s: float
+
+    def __post_init__(self) -> None:
+        _check("input_delay", delay_s=self.delay_s)
+        if not 0.0 <= self.delay_s <= MAX_INPUT_DELAY_S:
+            raise ConfigError(f"effect input_delay.delay_s = {self.delay_s}; accepted: 0 to {MAX_INPUT_DELAY_S} s")
+
+
+MAX_INPUT_DELAY_S = 1.0  # a longer latency is a broken link, not a plant
+
+
+@dataclass(frozen=True, slots=True)
 class Effects:
     """Every undeclared effect the twin applies. Empty by default: the twin is then exactly the
     declared stage (eqs. 1-4 with Stribeck friction, ripple, quantization)."""
@@ -116,6 +132,7 @@ class Effects:
     additive: tuple[CableSpring | PositionPeriodic | TimePeriodic | Disturbance, ...] = ()
     friction_asymmetry: FrictionAsymmetry | None = None
     payload_steps: tuple[PayloadStep, ...] = field(default_factory=tuple)
+    input_delay: InputDelay | None = None
 
     def mass_V_per_mps2(self, base: float, t_s: float) -> float:
         mass = base
@@ -128,4 +145,5 @@ class Effects:
 
     @property
     def empty(self) -> bool:
-        return not self.additive and self.friction_asymmetry is None and not self.payload_steps
+        return (not self.additive and self.friction_asymmetry is None and not self.payload_steps
+                and self.input_delay is None)

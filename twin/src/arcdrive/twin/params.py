@@ -21,7 +21,7 @@ class FrictionParams:
 
     viscous_V_per_mps: float = 0.25      # B, identified value eq. (32)
     coulomb_V: float = 0.06              # f_c, the level A_f of eq. (32)
-    stiction_V: float = 0.08             # f_s >= f_c: breakaway level (not given by the paper)
+    stiction_V: float = 0.08             # f_s: breakaway level (not given by the paper); may be < f_c
     stribeck_velocity_mps: float = 0.005  # v_s: velocity scale of the Stribeck dip
     stribeck_exponent: float = 2.0       # xi: shape of the dip (Gaussian for 2)
 
@@ -30,10 +30,10 @@ class FrictionParams:
                 "stribeck_velocity_mps", "stribeck_exponent")
         if self.viscous_V_per_mps < 0 or self.coulomb_V < 0:
             raise ConfigError("friction: viscous_V_per_mps and coulomb_V must be >= 0")
-        if self.stiction_V < self.coulomb_V:
-            raise ConfigError(
-                f"friction.stiction_V = {self.stiction_V} is below coulomb_V = {self.coulomb_V}; "
-                "stiction must be >= the Coulomb level")
+        if self.stiction_V < 0:
+            # f_s below f_c is allowed: friction that rises with speed at low speed (a negative
+            # Stribeck excess), as the analyzer measures on the EMPS ball screw
+            raise ConfigError(f"friction.stiction_V = {self.stiction_V}; the breakaway level must be >= 0")
         if self.stribeck_velocity_mps <= 0 or self.stribeck_exponent <= 0:
             raise ConfigError("friction: stribeck_velocity_mps and stribeck_exponent must be > 0")
 

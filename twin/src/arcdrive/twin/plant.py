@@ -28,11 +28,12 @@ class PlantState(NamedTuple):
     v_mps: float         # true velocity; exactly 0.0 means stuck
     force_V: float       # force the current loop delivers at the start of the next sample
     u_queued_V: float    # command waiting out the computation delay (0 when there is none)
+    u_past_V: tuple[float, ...] = ()  # commands of the last samples, newest first (input_delay)
 
 
-def initial_state(x0_m: float = 0.0) -> PlantState:
-    """At rest at ``x0_m``, at t = 0."""
-    return PlantState(0, x0_m, 0.0, 0.0, 0.0)
+def initial_state(x0_m: float = 0.0, v0_mps: float = 0.0) -> PlantState:
+    """At ``x0_m`` with velocity ``v0_mps`` (at rest by default), at t = 0."""
+    return PlantState(0, x0_m, v0_mps, 0.0, 0.0)
 
 
 def ripple_terms(params: StageParams) -> tuple[tuple[float, float, float], ...]:
@@ -75,6 +76,8 @@ def advance(state: PlantState, u_V: float, params: StageParams, effects: Effects
     """Advance the stage by one sample T_s with the command ``u_V`` held constant.
 
     ``ripple`` may carry ``ripple_terms(params)`` precomputed by a caller that steps often.
+    With an ``input_delay`` of n + φ samples the drive holds u_{k-n-1} for the first φ T_s of
+    sample k and u_{k-n} for the rest: two held segments, each integrated as below.
     """
     opt = params.options
     if ripple is None:
@@ -86,8 +89,37 @@ def advance(state: PlantState, u_V: float, params: StageParams, effects: Effects
     else:
         u_now, queued = u_V, 0.0
     t0 = state.k * opt.sample_period_s
-    tau = opt.current_loop_tau_s
-    i0 = state.force_V if tau > 0.0 else u_now
+    mass = effects.mass_V_per_mps2(params.mass_V_per_mps2, t0) if effects.payload_steps else params.mass_V_per_mps2
+    past = state.u_past_V
+    if effects.input_delay is None:
+        segments: tuple[tuple[float, float], ...] = ((opt.sample_period_s, u_now),)
+    else:
+        n, phi = divmod(effects.input_delay.delay_s / opt.sample_period_s, 1.0)
+        n = int(n)
+        history = (u_now,) + past
+        older = history[n + 1] if n + 1 < len(history) else 0.0
+        newer = history[n] if n < len(history) else 0.0
+        segments = tuple(seg for seg in ((phi * opt.sample_period_s, older),
+                                         ((1.0 - phi) * opt.sample_period_s, newer)) if seg[0] > 0.0)
+        past = history[:n + 1]
+    x, v, i, t_local = state.x_m, state.v_mps, state.force_V, 0.0
+    for length, u_seg in segments:
+        x, v, i = _held(x, v, i, u_seg, t0 + t_local, length, mass, params, effects, ripple)
+        t_local += length
+    if x <= opt.stroke_min_m:
+        x, v = opt.stroke_min_m, max(v, 0.0)
+    elif x >= opt.stroke_max_m:
+        x, v = opt.stroke_max_m, min(v, 0.0)
+    return PlantState(state.k + 1, x, v, i, queued, past)
+
+
+def _held(x: float, v: float, i0: float, u_now: float, t0: float, length: float, mass: float,
+          params: StageParams, effects: Effects,
+          ripple: tuple[tuple[float, float, float], ...]) -> tuple[float, float, float]:
+    """Integrate over ``length`` seconds from t0 with the command ``u_now`` held; (x, v, i) after."""
+    tau = params.options.current_loop_tau_s
+    if tau <= 0.0:
+        i0 = u_now
 
     def drive(t_local: float) -> float:
         # current loop: i' = (u - i) / tau, exact under the zero-order hold
@@ -95,11 +127,8 @@ def advance(state: PlantState, u_V: float, params: StageParams, effects: Effects
             return u_now + (i0 - u_now) * math.exp(-t_local / tau)
         return u_now
 
-    mass = effects.mass_V_per_mps2(params.mass_V_per_mps2, t0) if effects.payload_steps else params.mass_V_per_mps2
     v_s, xi = params.friction.stribeck_velocity_mps, params.friction.stribeck_exponent
-
-    x, v, t_local = state.x_m, state.v_mps, 0.0
-    remaining = opt.sample_period_s
+    t_local, remaining = 0.0, length
     for _ in range(4):  # at most a few stick/slip events inside one sample
         if remaining <= 0.0:
             break
@@ -108,7 +137,7 @@ def advance(state: PlantState, u_V: float, params: StageParams, effects: Effects
             direction = 1.0 if f > 0.0 else -1.0
             _, _, fs = friction_levels(direction, params, effects)
             if abs(f) <= fs:
-                break  # stuck: stays at x for the rest of the sample
+                break  # stuck: stays at x for the rest of the segment
         else:
             direction = 1.0 if v > 0.0 else -1.0
         levels = friction_levels(direction, params, effects)
@@ -125,12 +154,7 @@ def advance(state: PlantState, u_V: float, params: StageParams, effects: Effects
         h = _zero_crossing(acc, x, v, t_local, remaining, v1)
         x, _ = _rk4(acc, x, v, t_local, h)
         v, t_local, remaining = 0.0, t_local + h, remaining - h
-
-    if x <= opt.stroke_min_m:
-        x, v = opt.stroke_min_m, max(v, 0.0)
-    elif x >= opt.stroke_max_m:
-        x, v = opt.stroke_max_m, min(v, 0.0)
-    return PlantState(state.k + 1, x, v, drive(opt.sample_period_s), queued)
+    return x, v, drive(length)
 
 
 def _rk4(acc, x: float, v: float, t: float, h: float) -> tuple[float, float]:

@@ -2,7 +2,11 @@
 
     arcdrive analyze DATA --columns time=COL,position=COL,input=COL[,reference=COL]
                      [--model MODEL.toml | --model emps] [--json] [--report DIR]
+                     [--twin-out TWIN.toml]
 
+``--twin-out`` writes a twin of the measured axis (the final fit and every effect found, in the
+unit of the input column, each value with its source) and TWIN.base.toml, the rigid base fit
+beside it; ``arcdrive replay TWIN.toml DATA …`` checks both against the recording.
 ``--json`` (and DIR/analysis.json) include ``law_extensions``: what ``arcdrive augment`` sends.
 """
 from __future__ import annotations
@@ -29,6 +33,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--report", metavar="DIR", default=None,
                    help="write PNG plots, a Markdown summary and analysis.json (the --json "
                         "document, what `arcdrive augment` reads) to DIR")
+    p.add_argument("--twin-out", metavar="TWIN.toml", default=None,
+                   help="write a twin config of the measured axis (and TWIN.base.toml, the base fit) "
+                        "for `arcdrive twin --config` and `arcdrive replay`")
     p.set_defaults(func=run)
 
 
@@ -54,13 +61,32 @@ def check_report_dir(directory: str) -> Path:
     return out
 
 
+def check_twin_out(path: str) -> None:
+    """Before any work: --twin-out must name a file in a folder that exists."""
+    p = Path(path)
+    if p.is_dir() or not p.absolute().parent.is_dir():
+        raise ConfigError(f"--twin-out {path}: accepted: a file name in an existing folder, e.g. twin.toml")
+
+
 def run(args: argparse.Namespace) -> int:
     from arcdrive.clients.ident import analyze, load, load_model, parse_columns
     from arcdrive.clients.ident.text import format_report
 
     if args.report:
         check_report_dir(args.report)
-    result = analyze(load(args.data, parse_columns(args.columns)), load_model(args.model))
+    columns = parse_columns(args.columns)
+    if args.twin_out:
+        check_twin_out(args.twin_out)
+    result = analyze(load(args.data, columns), load_model(args.model))
+    if args.twin_out:
+        from arcdrive.clients.ident.twinout import write_twin
+
+        try:
+            twin, base = write_twin(result, args.data, args.twin_out, columns["input"].scale)
+        except OSError as err:
+            raise ConfigError(f"--twin-out {args.twin_out}: cannot write it ({err.strerror or err})") from err
+        if not args.json:
+            print(f"twin: {twin} (rigid base model: {base})")
     if args.json:
         print(json.dumps(_finite(result.to_dict()), indent=2))
     else:

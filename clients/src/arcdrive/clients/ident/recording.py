@@ -1,7 +1,9 @@
 """A recording to analyse, and the CSV loader that makes one.
 
 A recording is four aligned signals: time, measured position, the input that drove the
-plant, and optionally the position reference. Names and units in the file are the user's;
+plant, and optionally the position reference; a replay (``arcdrive replay``) may also take an
+``added_input``: what was added to the controller's command before the plant (the EMPS run's
+force pulses), in the input's unit. Names and units in the file are the user's;
 ``parse_columns`` maps them (``time=COL,position=COL,input=COL[,reference=COL]``), each with
 an optional scale factor to SI (``position=pos_um*1e-6``, ``time=t_ms*0.001``).
 
@@ -22,7 +24,7 @@ from arcdrive.protocol.enums import SampleFlags
 
 from arcdrive.protocol.errors import AnalysisError, ConfigError
 
-ROLES = ("time", "position", "input", "reference")
+ROLES = ("time", "position", "input", "reference", "added_input")
 REQUIRED = ("time", "position", "input")
 MAX_JITTER = 0.05  # largest accepted |dt - median dt| / median dt
 MAX_FILL_PERIODS = 1000  # a gap of skipped cycles longer than this is not filled
@@ -46,6 +48,7 @@ class Recording:
     reference_m: np.ndarray | None = None
     source: str = ""
     filled: np.ndarray | None = None  # bool per sample: a skipped cycle, filled (see from_arrays)
+    added_input: np.ndarray | None = None  # added to the controller's command (replay only)
 
     @property
     def sample_rate_hz(self) -> float:
@@ -86,6 +89,7 @@ def from_arrays(
     reference_m: np.ndarray | None = None,
     source: str = "arrays",
     period_s: float | None = None,
+    added_input: np.ndarray | None = None,
 ) -> Recording:
     """Check and wrap arrays: equal length, finite, time increasing and uniformly sampled.
 
@@ -95,7 +99,10 @@ def from_arrays(
     """
     arrays = [np.asarray(a, dtype=float) for a in (time_s, position_m, input)]
     ref = None if reference_m is None else np.asarray(reference_m, dtype=float)
+    added = None if added_input is None else np.asarray(added_input, dtype=float)
     n = arrays[0].size
+    if added is not None and added.shape != (n,):
+        raise AnalysisError(f"{source}: added_input must be 1-D of the length of time")
     if any(a.ndim != 1 or a.size != n for a in arrays) or (ref is not None and ref.shape != (n,)):
         raise AnalysisError(f"{source}: time, position, input (and reference) must be 1-D of equal length")
     if n < 200:
@@ -109,14 +116,14 @@ def from_arrays(
     med = float(np.median(dt))
     jitter = float(np.max(np.abs(dt - med)) / med)
     if jitter <= MAX_JITTER:
-        return Recording(arrays[0], arrays[1], arrays[2], ref, source)
+        return Recording(arrays[0], arrays[1], arrays[2], ref, source, added_input=added)
     # the period: known (a recording's cycle numbers), most intervals, or the shortest one
     for base in ((period_s,) if period_s else ()) + (med, float(np.min(dt))):
         periods = dt / base
         whole = np.round(periods)
         off = np.abs(periods - whole)
         if np.all(off <= MAX_JITTER) and whole.max() <= MAX_FILL_PERIODS:
-            return _filled(arrays, ref, source, whole.astype(int), base)
+            return _filled(arrays, ref, source, whole.astype(int), base, added)
     periods, whole = dt / med, np.round(dt / med)
     off = np.abs(periods - whole)
     bad = int(np.argmax(off > MAX_JITTER)) if np.any(off > MAX_JITTER) else int(np.argmax(whole))
@@ -127,7 +134,7 @@ def from_arrays(
 
 
 def _filled(arrays: list[np.ndarray], ref: np.ndarray | None, source: str, steps: np.ndarray,
-            period_s: float) -> Recording:
+            period_s: float, added: np.ndarray | None = None) -> Recording:
     """The uniform grid the cycle numbers imply, with the skipped cycles filled and marked."""
     t, y, u = arrays
     k = np.r_[0, np.cumsum(steps)]                 # cycle index of every sample
@@ -138,7 +145,8 @@ def _filled(arrays: list[np.ndarray], ref: np.ndarray | None, source: str, steps
     t_full[k] = t                                  # the recorded time stamps stay exact
     hold = np.searchsorted(k, grid, side="right") - 1
     return Recording(t_full, np.interp(grid, k, y), u[hold],
-                     None if ref is None else np.interp(grid, k, ref), source, filled)
+                     None if ref is None else np.interp(grid, k, ref), source, filled,
+                     None if added is None else added[hold])
 
 
 def load_csv(path: str | Path, mapping: Mapping[str, Column]) -> Recording:
@@ -173,7 +181,7 @@ def load_csv(path: str | Path, mapping: Mapping[str, Column]) -> Recording:
         if ok.any():
             period = float(np.median(np.diff(cols["time"])[ok] / steps[ok]))
     return from_arrays(cols["time"], cols["position"], cols["input"], cols.get("reference"),
-                       str(path), period_s=period)
+                       str(path), period_s=period, added_input=cols.get("added_input"))
 
 
 def _measured(flags: np.ndarray) -> np.ndarray:
@@ -199,7 +207,7 @@ def load_arrow(path: str | Path, mapping: Mapping[str, Column]) -> Recording:
     steps = np.diff(cycles)
     period = float(np.median(np.diff(t)[steps > 0] / steps[steps > 0])) if (steps > 0).any() else None
     return from_arrays(data["time"], data["position"], data["input"], data.get("reference"),
-                       str(path), period_s=period)
+                       str(path), period_s=period, added_input=data.get("added_input"))
 
 
 LOADERS: dict[str, Callable[[str | Path, Mapping[str, Column]], Recording]] = {
