@@ -111,10 +111,35 @@ def _friction_asymmetry(d: TwinDraft, e: Effect, r: AnalysisResult) -> None:
 def _stribeck(d: TwinDraft, e: Effect, r: AnalysisResult) -> None:
     excess = r.final.parameters[f"{e.label}.excess"]
     fc = r.final.parameters.get("coulomb", 0.0)
-    d.put("friction", "stiction_V", d.force(fc + excess),
-          d.said("f_s = f_c + Stribeck excess", fc + excess, d.unit))
-    d.put("friction", "stribeck_velocity_mps", e.params["velocity_scale_mps"], f"v_s, fitted; {d.source}")
+    vs = e.params["velocity_scale_mps"]
+    fc_twin, fs_twin, how = _twin_friction(r, fc, excess, vs)
+    d.put("friction", "coulomb_V", d.force(fc_twin), d.said(f"f_c, {how}", fc_twin, d.unit))
+    d.put("friction", "stiction_V", d.force(fs_twin), d.said(f"f_s = f_c + Stribeck excess, {how}", fs_twin, d.unit))
+    d.put("friction", "stribeck_velocity_mps", vs, f"v_s, fitted; {d.source}")
     d.put("friction", "stribeck_exponent", 2.0, "ξ: the analyzer's shape exp(-(v/v_s)²)")
+
+
+def _twin_friction(r: AnalysisResult, fc: float, excess: float, vs: float) -> tuple[float, float, str]:
+    """(f_c, f_s) of the twin's sgn-shaped Stribeck curve f_c + (f_s − f_c) g, g = exp(−(v/v_s)²).
+
+    With ``coulomb = "sign"`` the fitted curve is that one (f_s = f_c + excess). With the smooth
+    S_f the fitted magnitude (f_c + excess g)|S_f(v)| falls to 0 at rest, which a twin with
+    stiction cannot: f_c, f_s are then the least-squares match of the two curves over the
+    recorded velocities where |S_f| ≥ 1/2 (below, the twin is stuck or breaking away).
+    """
+    from .regress import coulomb_shape
+
+    if r.spec.coulomb != "smooth":
+        return fc, fc + excess, "sgn(v)"
+    v = np.abs(r.prep.v)
+    shape = np.abs(coulomb_shape(r.spec, v))
+    keep = shape >= 0.5
+    if keep.sum() < 10:
+        return fc, fc + excess, "as fitted"
+    g = np.exp(-np.square(v[keep] / vs))
+    fitted = (fc + excess * g) * shape[keep]
+    (a, b), *_ = np.linalg.lstsq(np.column_stack([1.0 - g, g]), fitted, rcond=None)
+    return float(a), float(b), "the fitted smooth curve matched by sgn over the recorded speeds"
 
 
 def _input_delay(d: TwinDraft, e: Effect, r: AnalysisResult) -> None:

@@ -76,16 +76,26 @@ def rigid_base(params: StageParams, effects: Effects) -> tuple[StageParams, Effe
 
 
 def references(rec: Recording) -> list[TrajectorySample]:
-    """y_d with ẏ_d and ÿ_d by central differences (the recording holds y_d only); at rest
-    where y_d does not change."""
+    """y_d with ẏ_d and ÿ_d by five-point central differences (the recording holds y_d only;
+    a law's feedforward is sensitive to them, and the three-point ones miss ÿ_d by 3e-4 m/s²
+    on the paper's sinusoid at 2.5 kHz); at rest where y_d does not change."""
     if rec.reference_m is None:
         raise AnalysisError(f"{rec.source}: a replay needs the reference; map it with --columns reference=COL")
     t, r = rec.time_s, rec.reference_m
-    v = np.gradient(r, t)
-    a = np.gradient(v, t)
+    v, a = derivatives(r, float(np.median(np.diff(t))))
     rest = np.r_[np.diff(r) == 0.0, True] & np.r_[True, np.diff(r) == 0.0]
     return [TrajectorySample(float(ti), float(ri), float(vi), float(ai), bool(si))
             for ti, ri, vi, ai, si in zip(t - t[0], r, v, a, rest)]
+
+
+def derivatives(y: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
+    """First and second derivative, fourth order inside (five-point stencils), second order at
+    the two samples of each end."""
+    v, a = np.gradient(y, h), np.gradient(np.gradient(y, h), h)
+    if y.size >= 5:
+        v[2:-2] = (-y[4:] + 8.0 * y[3:-1] - 8.0 * y[1:-3] + y[:-4]) / (12.0 * h)
+        a[2:-2] = (-y[4:] + 16.0 * y[3:-1] - 30.0 * y[2:-2] + 16.0 * y[1:-3] - y[:-4]) / (12.0 * h * h)
+    return v, a
 
 
 def simulate(params: StageParams, effects: Effects, rec: Recording, law: ReplayLaw,
@@ -117,6 +127,8 @@ def replay(params: StageParams, effects: Effects, rec: Recording, make_law,
     refs = references(rec)
     y_f = measured_filtered(rec)
     v0 = float((y_f[2] - y_f[0]) / (rec.time_s[2] - rec.time_s[0]))
+    if rec.position_m[0] == rec.position_m[1] == rec.position_m[2]:
+        v0 = 0.0                                   # at rest (held, or stuck): start stuck
     twin_law, rigid_law = make_law(), make_law()
     twin = simulate(params, effects, rec, twin_law, refs, v0)
     rigid = simulate(*(baseline or rigid_base(params, effects)), rec, rigid_law, refs, v0)
