@@ -128,4 +128,7 @@ def run_all(quick: bool = False) -> dict:
     analysis = optional("arcdrive.clients.ident.bench", repeats=1 if quick else 3)
     if analysis is not None:
         out["analysis"] = analysis
+    replayed = optional("arcdrive.clients.compose.replay.bench", repeats=1 if quick else 3)
+    if replayed is not None:
+        out["replay"] = replayed
     return out

@@ -35,6 +35,14 @@ def format_bench(f: dict) -> str:
                   f"min {a['min_s']:.2f} s, max {a['max_s']:.2f} s over {a['repeats']:.0f} runs, "
                   f"{a['effects_found']:.0f} planted effects found; target <= {TARGET_ANALYSIS_S:.0f} s: "
                   f"{'met' if a['p50_s'] <= TARGET_ANALYSIS_S else 'MISSED'}"]
+    if "replay" in f:
+        r = f["replay"]
+        lines += ["", f"replay of the EMPS estimation run ({r['samples']} samples, {r['duration_s']:.1f} s; twin and "
+                  f"rigid base under the rig's loop): p50 {r['replay_p50_s']:.2f} s, max {r['replay_max_s']:.2f} s over "
+                  f"{r['repeats']} runs (twin alone {r['twin_run_p50_s']:.2f} s, CSV load {r['load_csv_s']:.2f} s); "
+                  f"baseline, the loop on an Euler mass: {r['baseline_euler_loop_p50_s']:.3f} s "
+                  f"(replay costs {r['ratio_to_baseline']:.1f}x); target <= {r['target_s']:.0f} s: "
+                  f"{'met' if r['replay_p50_s'] + r['load_csv_s'] <= r['target_s'] else 'MISSED'}"]
     lines += ["", "longer runs: make bench-loop (real-time loop over zenoh and CAN, 60 s each), "
               "make bench-tls, make soak DURATION=120"]
     return "\n".join(lines)
