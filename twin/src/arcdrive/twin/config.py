@@ -25,6 +25,13 @@
     kind = "position_periodic"               # see EFFECT_KINDS for every kind and its keys
     period_m = 0.0237
     amplitude_V = 0.01
+    [[effects]]
+    kind = "input_delay"                     # the drive force acts delay_s after the command
+    delay_s = 0.0003                         # any delay up to 1 s, fractions of T_s included
+
+``stiction_V`` below ``coulomb_V`` is a friction that rises with speed at low speed (a
+negative Stribeck excess, measured on the EMPS rig). ``arcdrive analyze --twin-out`` writes
+this format from a recording.
 
 Every section and key is optional; an unknown one is an error that names it and lists what is
 accepted. Effect keys match case-insensitively (``amplitude_v`` is ``amplitude_V``).
