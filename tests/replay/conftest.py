@@ -21,6 +21,6 @@ def emps_runs():
 def emps_twin():
     """(twin, base) as (params, effects) pairs, and the twin's TOML text, from the estimation run."""
     path = EMPS / "emps_estimation.csv"
-    result = analyze(load(path, parse_columns(FIT_COLUMNS)), load_model("emps"))
+    result = analyze(load(path, parse_columns(FIT_COLUMNS)), load_model("emps_zoh"))
     twin, base = twin_toml(result, str(path), G_TAU), base_toml(result, str(path), G_TAU)
     return load_twin_config(tomllib.loads(twin)), load_twin_config(tomllib.loads(base)), twin

@@ -13,7 +13,7 @@ from _emps_replay import EMPS, FIT_COLUMNS, REPLAY_COLUMNS
 @pytest.fixture(scope="module")
 def twin_file(tmp_path_factory):
     out = tmp_path_factory.mktemp("cli") / "emps.toml"
-    assert main(["analyze", str(EMPS / "emps_estimation.csv"), "--columns", FIT_COLUMNS, "--model", "emps",
+    assert main(["analyze", str(EMPS / "emps_estimation.csv"), "--columns", FIT_COLUMNS, "--model", "emps_zoh",
                  "--json", "--twin-out", str(out)]) == 0
     return out
 

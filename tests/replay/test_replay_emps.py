@@ -74,20 +74,19 @@ def test_the_twin_predicts_better_than_its_rigid_base(twin_replays, run):
     assert tw.position_relative_error <= rg.position_relative_error
     assert tw.input_relative_error < 0.9 * rg.input_relative_error
     # the base fit replays as the published model does (it reproduces it within 0.2 %)
-    assert rg.input_relative_error == pytest.approx(0.0458 if run == "estimation" else 0.0544, abs=0.002)
+    assert rg.input_relative_error == pytest.approx(0.0456 if run == "estimation" else 0.0536, abs=0.002)
 
 
 def test_the_twin_halves_the_force_error_on_the_estimation_run(twin_replays):
     r = twin_replays["estimation"]
-    # measured: 2.37 % against 4.58 %: 0.518 of it, just short of the issue's half
-    assert r.twin_figures.input_relative_error <= 0.53 * r.rigid_figures.input_relative_error
+    # measured: 2.185 % against 4.563 % (0.479 of it); the issue asks for at most half
+    assert r.twin_figures.input_relative_error <= 0.5 * r.rigid_figures.input_relative_error
 
 
-@pytest.mark.xfail(strict=True, reason="not reached: the twin from the estimation run gives 4.47 % "
-                   "against 5.44 % on the pulses run (the rig's flexibility, which no family holds yet, "
-                   "and a ripple whose phase does not carry over between runs), and 0.518 of the "
-                   "rigid error on the estimation run")
-@pytest.mark.parametrize("run", ["estimation", "pulses"])
-def test_issue_target_the_twin_halves_the_force_error(twin_replays, run):
-    r = twin_replays[run]
+@pytest.mark.xfail(strict=True, reason="not reached: the twin from the estimation run gives 3.87 % "
+                   "against 5.36 % on the pulses run (0.72 of it): a ripple whose phase does not carry "
+                   "over between the runs, friction that differs between them; a two-mass flexibility "
+                   "made it worse")
+def test_issue_target_the_twin_halves_the_force_error_on_the_pulses_run(twin_replays):
+    r = twin_replays["pulses"]
     assert r.twin_figures.input_relative_error <= 0.5 * r.rigid_figures.input_relative_error

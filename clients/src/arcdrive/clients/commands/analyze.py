@@ -28,7 +28,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="ROLE=COLUMN[*SCALE] for time, position, input (and reference), e.g. "
                         "time=t_s,position=pos_um*1e-6,input=u_V")
     p.add_argument("--model", default=None,
-                   help="a model TOML file, or a bundled model name (dcarc, emps); default: the paper's eq. (7)")
+                   help="a model TOML file, or a bundled model name (dcarc, emps, emps_zoh); default: the paper's eq. (7)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--report", metavar="DIR", default=None,
                    help="write PNG plots, a Markdown summary and analysis.json (the --json "

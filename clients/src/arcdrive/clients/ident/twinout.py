@@ -94,7 +94,7 @@ def _position_spring(d: TwinDraft, e: Effect, r: AnalysisResult) -> None:
     k = r.final.parameters[f"{e.label}.stiffness"]
     d.effects.append(("cable_spring", [
         Value("stiffness_V_per_m", d.force(k), d.said("k", k, f"{d.unit}/m")),
-        Value("centre_m", 0.0, "the constant part is the offset (disturbance below)"),
+        Value("centre_m", 0.0, "the constant part is the offset (the disturbance entry)"),
     ]))
 
 

@@ -6,7 +6,14 @@ from pathlib import Path
 
 import numpy as np
 
+from .figures import measured_filtered
 from .run import ReplayResult
+
+
+def measured_filtered_of(result: ReplayResult) -> np.ndarray:
+    """The measured position as the errors compare with it (the benchmark's filter)."""
+    from arcdrive.clients.ident.recording import Recording
+    return measured_filtered(Recording(result.time_s, result.measured_y_m, result.measured_u))
 
 
 def write_plots(result: ReplayResult, out: Path) -> list[Path]:
@@ -20,27 +27,32 @@ def write_plots(result: ReplayResult, out: Path) -> list[Path]:
     rigid_label = f"baseline ({rg.input_relative_error:.2%} input, {rg.position_relative_error:.3%} position)"
     paths = []
 
-    fig, ax = plt.subplots(4, 1, figsize=(12, 12), sharex=True)
+    fig, ax = plt.subplots(5, 1, figsize=(12, 15), sharex=True)
+    y_f = measured_filtered_of(result)
     ax[0].plot(t, result.measured_y_m * 1e3, lw=0.8, label="measured")
     ax[0].plot(t, result.twin.y_m * 1e3, lw=0.8, ls="--", label=twin_label)
     ax[0].plot(t, result.rigid.y_m * 1e3, lw=0.8, ls=":", label=rigid_label)
     ax[0].set_ylabel("position (mm)")
     ax[0].legend(loc="upper right", fontsize=8)
-    ax[1].plot(t, (result.reference_m - result.measured_y_m) * 1e6, lw=0.6, label="measured")
-    ax[1].plot(t, (result.reference_m - result.twin.y_m) * 1e6, lw=0.6, label="twin")
-    ax[1].plot(t, (result.reference_m - result.rigid.y_m) * 1e6, lw=0.6, label="baseline", alpha=0.7)
-    ax[1].set_ylabel("tracking error y_d − y (µm)")
+    ax[1].plot(t, (result.rigid.y_m - y_f) * 1e6, lw=0.6, label="baseline − measured", alpha=0.8)
+    ax[1].plot(t, (result.twin.y_m - y_f) * 1e6, lw=0.6, label="twin − measured")
+    ax[1].set_ylabel("position missed (µm)")
     ax[1].legend(loc="upper right", fontsize=8)
-    ax[2].plot(t, result.measured_u, lw=0.6, label="measured")
-    ax[2].plot(t, result.twin.u, lw=0.6, ls="--", label="twin")
-    ax[2].plot(t, result.rigid.u, lw=0.6, ls=":", label="baseline")
-    ax[2].set_ylabel("input (V)")
+    ax[2].plot(t, (result.reference_m - result.measured_y_m) * 1e6, lw=0.6, label="measured")
+    ax[2].plot(t, (result.reference_m - result.twin.y_m) * 1e6, lw=0.6, ls="--", label="twin")
+    ax[2].plot(t, (result.reference_m - result.rigid.y_m) * 1e6, lw=0.6, ls=":", label="baseline", alpha=0.7)
+    ax[2].set_ylabel("tracking error y_d − y (µm)")
     ax[2].legend(loc="upper right", fontsize=8)
-    ax[3].plot(t, result.measured_u - result.rigid.u, lw=0.5, label="measured − baseline", alpha=0.8)
-    ax[3].plot(t, result.measured_u - result.twin.u, lw=0.5, label="measured − twin")
-    ax[3].set_ylabel("input missed (V)")
-    ax[3].set_xlabel("time from the recording's start (s)")
+    ax[3].plot(t, result.measured_u, lw=0.6, label="measured")
+    ax[3].plot(t, result.twin.u, lw=0.6, ls="--", label="twin")
+    ax[3].plot(t, result.rigid.u, lw=0.6, ls=":", label="baseline")
+    ax[3].set_ylabel("input (V)")
     ax[3].legend(loc="upper right", fontsize=8)
+    ax[4].plot(t, result.measured_u - result.rigid.u, lw=0.5, label="measured − baseline", alpha=0.8)
+    ax[4].plot(t, result.measured_u - result.twin.u, lw=0.5, label="measured − twin")
+    ax[4].set_ylabel("input missed (V)")
+    ax[4].set_xlabel("time from the recording's start (s)")
+    ax[4].legend(loc="upper right", fontsize=8)
     fig.suptitle(f"replay under {result.controller}")
     fig.tight_layout()
     paths.append(out / "replay_overlay.png")
@@ -60,10 +72,9 @@ def write_plots(result: ReplayResult, out: Path) -> list[Path]:
         ax[0].plot(t[sl], result.rigid.u[sl], ".-", ms=2, lw=0.8, label="baseline")
         ax[0].set_ylabel("input (V)")
         ax[0].legend(loc="upper right", fontsize=8)
-        ax[1].plot(t[sl], (result.reference_m - result.measured_y_m)[sl] * 1e6, lw=0.8, label="measured")
-        ax[1].plot(t[sl], (result.reference_m - result.twin.y_m)[sl] * 1e6, lw=0.8, label="twin")
-        ax[1].plot(t[sl], (result.reference_m - result.rigid.y_m)[sl] * 1e6, lw=0.8, label="baseline")
-        ax[1].set_ylabel("tracking error (µm)")
+        ax[1].plot(t[sl], (result.measured_u - result.rigid.u)[sl], lw=0.8, label="measured − baseline")
+        ax[1].plot(t[sl], (result.measured_u - result.twin.u)[sl], lw=0.8, label="measured − twin")
+        ax[1].set_ylabel("input missed (V)")
         ax[1].set_xlabel("time from the recording's start (s)")
         ax[1].legend(loc="upper right", fontsize=8)
         fig.suptitle("the busiest second of the input, sample by sample")
