@@ -1,4 +1,4 @@
-"""``arcdrive experiment paper|close-loop``: experiments on the twin (composition lives in
+"""``arcdrive experiment paper|close-loop|twin-check``: experiments on the twin (composition lives in
 ``arcdrive.clients.compose``; this module only parses arguments and prints)."""
 from __future__ import annotations
 
@@ -27,6 +27,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     loop.add_argument("--json", action="store_true", help="print one JSON object")
     loop.add_argument("--keep", type=Path, help="keep the recording of the first run in this folder")
     loop.set_defaults(func=_close_loop)
+    check = kinds.add_parser("twin-check", help="record the sinusoid through the daemon's loop (lockstep), "
+                             "build a twin from the recording, replay it under the same law")
+    check.add_argument("--out", type=Path, default=Path("out/twin-check"),
+                       help="folder for the recording, the daemon config, the twins and the plots (out/twin-check)")
+    check.add_argument("--json", action="store_true", help="print one JSON object")
+    check.set_defaults(func=_twin_check)
 
 
 def _paper(args: argparse.Namespace) -> int:
@@ -60,3 +66,26 @@ def _close_loop(args: argparse.Namespace) -> int:
     result = run_close_loop(args.effect, args.duration_s, workdir=args.keep).to_dict()
     print(json.dumps(result, indent=2) if args.json else format_close_loop(result))
     return 0 if result["after"]["theta_within_bounds"] else 1
+
+
+def _twin_check(args: argparse.Namespace) -> int:
+    from arcdrive.clients.compose.replay.plots import write_plots
+    from arcdrive.clients.compose.twin_check import check
+
+    c = check(args.out)
+    doc = c.result.to_dict() | {"recording": str(c.recording), "twin": str(c.twin), "baseline": str(c.base),
+                                "daemon_config": str(c.daemon_config),
+                                "plots": [str(p) for p in write_plots(c.result, args.out)]}
+    if args.json:
+        print(json.dumps(doc, indent=2))
+        return 0
+    tw, rg = doc, doc["rigid"]
+    print(f"recorded {doc['samples']} samples through the daemon's loop (lockstep): {c.recording}")
+    print(f"twin from that recording alone: {c.twin} (base fit: {c.base})")
+    print(f"{'replay under ' + doc['controller']:<40}{'twin':>10}{'base fit':>10}")
+    print(f"{'tracking-error correlation':<40}{tw['tracking_error_correlation']:>10.3f}{rg['tracking_error_correlation']:>10.3f}")
+    print(f"{'L2[e] replayed (µm)':<40}{tw['L2e_replayed_um']:>10.3f}{rg['L2e_replayed_um']:>10.3f}")
+    print(f"{'L2[e] recorded (µm)':<40}{tw['L2e_recorded_um']:>10.3f}")
+    for path in doc["plots"]:
+        print(f"plot: {path}")
+    return 0
