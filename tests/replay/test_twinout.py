@@ -91,3 +91,16 @@ def test_the_base_model_is_the_base_fit_without_effects(fitted):
     params, effects = load_twin_config(tomllib.loads(base_toml(result, "synthetic.csv", G)))
     assert params.mass_V_per_mps2 == pytest.approx(result.base.parameters["mass"] / G, rel=1e-9)
     assert [type(e) for e in effects.additive] == [Disturbance]
+
+
+def test_each_written_effect_is_the_twin_kind_of_what_was_found(fitted):
+    from arcdrive.protocol.effects import KINDS
+    from arcdrive.twin.config import KIND_OF
+
+    result, text, _ = fitted
+    written = [t["kind"] for t in tomllib.loads(text)["effects"]]
+    found = {e.kind for e in result.effects}
+    # the offset is the declared disturbance Δ (no kind); every other entry maps back through
+    # the twin's own table to a kind the analyzer reported
+    assert written[0] == "disturbance" and KIND_OF["disturbance"] is None
+    assert {KINDS[KIND_OF[w]].name for w in written[1:]} == found
