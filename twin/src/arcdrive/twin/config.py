@@ -25,6 +25,13 @@
     kind = "position_periodic"               # see EFFECT_KINDS for every kind and its keys
     period_m = 0.0237
     amplitude_V = 0.01
+    [[effects]]
+    kind = "input_delay"                     # the drive force acts delay_s after the command
+    delay_s = 0.0003                         # any delay up to 1 s, fractions of T_s included
+
+``stiction_V`` below ``coulomb_V`` is a friction that rises with speed at low speed (a
+negative Stribeck excess, measured on the EMPS rig). ``arcdrive analyze --twin-out`` writes
+this format from a recording.
 
 Every section and key is optional; an unknown one is an error that names it and lists what is
 accepted. Effect keys match case-insensitively (``amplitude_v`` is ``amplitude_V``).
@@ -39,7 +46,8 @@ from arcdrive.protocol.effects import EffectKind
 from arcdrive.protocol.errors import ConfigError
 from arcdrive.protocol.tomlfile import read_toml
 from arcdrive.twin.effects import (
-    CableSpring, Disturbance, Effects, FrictionAsymmetry, PayloadStep, PositionPeriodic, TimePeriodic)
+    CableSpring, Disturbance, Effects, FrictionAsymmetry, InputDelay, PayloadStep, PositionPeriodic,
+    TimePeriodic)
 from arcdrive.twin.params import FrictionParams, RippleParams, StageParams, TwinOptions
 
 EFFECT_KINDS: dict[str, type] = {
@@ -49,6 +57,7 @@ EFFECT_KINDS: dict[str, type] = {
     "time_periodic": TimePeriodic,
     "friction_asymmetry": FrictionAsymmetry,
     "payload_step": PayloadStep,
+    "input_delay": InputDelay,
     "disturbance": Disturbance,
 }
 # each twin effect as the kind the analyzer reports and a law extension takes
@@ -60,6 +69,7 @@ KIND_OF: dict[str, EffectKind | None] = {
     "time_periodic": EffectKind.TIME_PERIODIC,
     "friction_asymmetry": EffectKind.FRICTION_ASYMMETRY,
     "payload_step": EffectKind.PARAMETER_DRIFT,
+    "input_delay": EffectKind.INPUT_DELAY,
     "disturbance": None,
 }
 assert set(KIND_OF) == set(EFFECT_KINDS)
@@ -87,7 +97,7 @@ def load_twin_config(source: str | Path | dict[str, Any]) -> tuple[StageParams, 
 
 def effects_from_list(items: list[dict[str, Any]]) -> Effects:
     """[{kind = ..., key = value, ...}, ...] -> Effects."""
-    additive, asym, steps = [], None, []
+    additive, asym, steps, delay = [], None, [], None
     for i, item in enumerate(items):
         item = dict(item)
         kind = item.pop("kind", None)
@@ -101,9 +111,13 @@ def effects_from_list(items: list[dict[str, Any]]) -> Effects:
             asym = effect
         elif isinstance(effect, PayloadStep):
             steps.append(effect)
+        elif isinstance(effect, InputDelay):
+            if delay is not None:
+                raise ConfigError(f"effects[{i}]: input_delay given twice; give it once (one total delay)")
+            delay = effect
         else:
             additive.append(effect)
-    return Effects(tuple(additive), asym, tuple(steps))
+    return Effects(tuple(additive), asym, tuple(steps), delay)
 
 
 def parse_effect_spec(spec: str) -> dict[str, Any]:
