@@ -13,6 +13,11 @@ from arcdrive.twin.plant import applied_force_V, ripple_terms
 
 NO_RIPPLE = RippleParams(harmonics=())
 T = 0.4e-3
+# Through a stop or a breakaway, one RK4 step spans what is left of the sample, and the Stribeck
+# dip (v_s = 5 mm/s) lies inside it: the twin then holds the solver's position to 1e-8 m (at
+# most 8.8e-9 m seen, 1/100 of an encoder count), not the 1e-12 m of smooth sliding. A twin
+# that ended the sample at the stop instead is micrometres off.
+EVENT_TOL_M, EVENT_TOL_MPS = 2e-8, 2e-6
 
 
 def _flat(**opts):
@@ -182,3 +187,104 @@ def test_payload_step_changes_the_mass_at_its_time():
     a.step(0.5)
     b.step(0.5)
     assert (a.state.v_mps - va0) == pytest.approx((b.state.v_mps - vb0) / 2, rel=1e-3)
+
+
+def _reference_motion(p, effects, x0, v0, u, t_end):
+    """The stage under a constant ``u`` by an adaptive high-accuracy solver, segment by segment:
+    each sliding segment with its direction fixed, ended by the event v = 0, after which the
+    stiction law decides (stuck while |net applied force| <= f_s, else away along the force).
+    Returns a function t -> (x, v)."""
+    from arcdrive.twin.plant import friction_levels, sliding_friction_V
+
+    terms = ripple_terms(p)
+    fr, m = p.friction, p.mass_V_per_mps2
+    segments, t, x, v = [], 0.0, x0, v0
+    while t < t_end:
+        if v == 0.0:
+            f = applied_force_V(x, 0.0, t, u, terms, effects)
+            direction = 1.0 if f > 0.0 else -1.0
+            if abs(f) <= friction_levels(direction, p, effects)[2]:
+                segments.append((t, t_end, lambda tt, x=x: (x, 0.0)))     # stuck for good: u is constant
+                break
+        else:
+            direction = 1.0 if v > 0.0 else -1.0
+        levels = friction_levels(direction, p, effects)
+
+        def rhs(tt, y, direction=direction, levels=levels):
+            f_a = applied_force_V(y[0], y[1], tt, u, terms, effects)
+            return [y[1], (f_a - sliding_friction_V(y[1], direction, *levels,
+                                                    fr.stribeck_velocity_mps, fr.stribeck_exponent)) / m]
+
+        stop = lambda tt, y: y[1]
+        stop.terminal, stop.direction = True, -direction
+        # the first instant of a breakaway has v = 0 exactly: skip the event there
+        sol = solve_ivp(rhs, (t, t_end), [x, v], events=stop, rtol=1e-12, atol=1e-15,
+                        dense_output=True, first_step=1e-9)
+        t1 = sol.t[-1]
+        segments.append((t, t1, lambda tt, sol=sol: tuple(sol.sol(tt))))
+        if sol.status == 1:
+            x, v, t = sol.y_events[0][0][0], 0.0, sol.t_events[0][0]
+        else:
+            break
+
+    def at(tt):
+        for a, b, f in segments:
+            if a <= tt <= b:
+                return f(tt)
+        raise AssertionError(tt)
+    return at, [s[0] for s in segments[1:]]
+
+
+@pytest.mark.parametrize("x0, v0, u", [
+    (0.0123, 0.02, -1.0),     # reversal: stops within the 3rd sample, away backwards at once
+    (-0.031, -0.015, 0.6),    # the same towards +x, a weaker force
+    (0.02, 0.01, -0.05),      # below f_s alone, above it with the ripple at x: a slow reversal
+])
+def test_forced_reversal_matches_solve_ivp(x0, v0, u):
+    """A stop and a breakaway inside one sample: the twin spends the rest of the sample
+    sliding the other way, as the solver does (a twin that handled one stick/slip event per
+    sample would sit still until the next sample: micrometres off)."""
+    p = StageParams()
+    ref, switches = _reference_motion(p, Effects(), x0, v0, u, 40 * T)
+    assert len(switches) == 1 and 0 < switches[0] < 40 * T
+    assert switches[0] % T > 0.05 * T          # the reversal falls inside a sample, not on its edge
+    s = initial_state(x0)._replace(v_mps=v0)
+    for k in range(1, 41):
+        s = advance(s, u, p)
+        xr, vr = ref(k * T)
+        assert s.x_m == pytest.approx(xr, abs=EVENT_TOL_M), k
+        assert s.v_mps == pytest.approx(vr, abs=EVENT_TOL_MPS), k
+    assert math.copysign(1.0, s.v_mps) == math.copysign(1.0, u)
+
+
+@pytest.mark.parametrize("u, effects", [
+    (0.1, Effects()),                                                        # just above f_s
+    (0.3, Effects(additive=(CableSpring(stiffness_V_per_m=2.0, centre_m=0.05),))),
+    (-0.2, Effects(friction_asymmetry=FrictionAsymmetry(coulomb_delta_V=0.01))),
+])
+def test_breakaway_from_rest_matches_solve_ivp(u, effects):
+    """From rest through the Stribeck dip: the twin's samples against the solver (``EVENT_TOL_M``;
+    1.1e-10 m seen with the spring, 1.6e-12 m without)."""
+    p = StageParams()
+    ref, switches = _reference_motion(p, effects, 0.0, 0.0, u, 200 * T)
+    assert not switches
+    s = initial_state(0.0)
+    for k in range(1, 201):
+        s = advance(s, u, p, effects)
+        xr, vr = ref(k * T)
+        assert s.x_m == pytest.approx(xr, abs=EVENT_TOL_M), k
+        assert s.v_mps == pytest.approx(vr, abs=EVENT_TOL_MPS), k
+    assert abs(s.x_m) > 1e-5
+
+
+def test_a_forced_stop_below_stiction_sticks_at_the_solvers_position():
+    """Moving, then a reverse force below f_s (with the ripple at x too): the stage stops where
+    the solver stops and stays."""
+    p = StageParams()
+    ref, switches = _reference_motion(p, Effects(), 0.02, 0.01, -0.03, 40 * T)
+    assert len(switches) == 1
+    s = initial_state(0.02)._replace(v_mps=0.01)
+    for k in range(1, 41):
+        s = advance(s, -0.03, p)
+        assert s.x_m == pytest.approx(ref(k * T)[0], abs=1e-11), k    # 4.6e-12 m seen
+    assert s.v_mps == 0.0
