@@ -92,3 +92,46 @@ def test_spectra_show_a_sinusoid_at_its_period_and_amplitude():
     assert 1.0 / f == pytest.approx(0.007, rel=0.01) and a == pytest.approx(0.01, rel=0.15)
     (f, a), = time_spectrum(r - 0.01 * np.sin(2 * np.pi * y / 0.007), 500.0).peaks(1, f_lo=0.5)
     assert f == pytest.approx(11.0, rel=0.005) and a == pytest.approx(0.004, rel=0.05)
+
+
+@pytest.mark.parametrize("rho_true", [0.0, 0.5, 0.8])
+def test_f_test_p_and_dof_match_scipy_for_an_ar1_residual(rho_true):
+    """A real nested fit whose residual is AR(1): the statistic, its degrees of freedom and p
+    equal scipy's F distribution evaluated on n_eff = n (1 - ρ)/(1 + ρ), with ρ the residual's
+    own lag-1 autocorrelation. With ρ = 0.8 the dof (n_eff - p - q ≈ 85) are a ninth of
+    n - p - q, and p taken on n - p - q would be 40 % to 60 % lower here (on the EMPS
+    records, where F is large, orders of magnitude)."""
+    from scipy import stats
+
+    rng = np.random.default_rng(7)
+    n, p, q = 800, 3, 2
+    noise = np.zeros(n)
+    for i in range(1, n):
+        noise[i] = rho_true * noise[i - 1] + rng.normal()
+    t = np.arange(n)
+    X0 = np.column_stack([np.ones(n), t / n, rng.normal(size=n)])
+    extra = np.column_stack([np.sin(2 * np.pi * t / 97), np.cos(2 * np.pi * t / 97)])
+    y = X0 @ [1.0, -0.5, 0.3] + extra @ [0.5, 0.25] * noise.std() + noise
+    X1 = np.column_stack([X0, extra])
+    r0 = y - X0 @ np.linalg.lstsq(X0, y, rcond=None)[0]
+    r1 = y - X1 @ np.linalg.lstsq(X1, y, rcond=None)[0]
+    rss0, rss1 = float(r0 @ r0), float(r1 @ r1)
+    sig = nested_f_test(rss0, rss1, n, p, q, r1, m_search=5)
+
+    d = r1 - r1.mean()
+    rho = max(float(d[1:] @ d[:-1] / (d @ d)), 0.0)
+    n_eff = n * (1 - rho) / (1 + rho)
+    f_stat = ((rss0 - rss1) / q) / (rss1 / (n - p - q)) * n_eff / n
+    assert sig.rho == pytest.approx(rho, rel=1e-12, abs=1e-15)
+    assert sig.n_eff == pytest.approx(n_eff, rel=1e-12)
+    assert sig.dof == pytest.approx(n_eff - p - q, rel=1e-12)
+    assert sig.f_stat == pytest.approx(f_stat, rel=1e-12)
+    expected_p = stats.f.sf(f_stat, q, n_eff - p - q)
+    assert sig.p_raw == pytest.approx(expected_p, rel=1e-9)
+    assert sig.p_value == pytest.approx(min(1.0, 5 * expected_p), rel=1e-9)
+    assert 1e-30 < expected_p < 0.01             # significant, and no underflow
+    if rho_true >= 0.5:
+        # the AR(1) correction is seen: ρ estimated near the truth, and dof taken from n
+        # instead of n_eff would give a p 40 % (ρ = 0.8) to 60 % (ρ = 0.5) lower
+        assert rho == pytest.approx(rho_true, abs=0.08)
+        assert stats.f.sf(f_stat, q, n - p - q) < 0.7 * expected_p

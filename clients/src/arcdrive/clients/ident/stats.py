@@ -23,6 +23,7 @@ class Significance:
     p_value: float  # Bonferroni corrected over the search
     n_eff: float
     rho: float
+    dof: float      # denominator degrees of freedom of the F distribution: n_eff - p - q
 
 
 def lag1_autocorrelation(r: np.ndarray) -> float:
@@ -39,7 +40,7 @@ def nested_f_test(rss0: float, rss1: float, n: int, p: int, q: int, residual1: n
     if dof < 1.0 or rss1 <= 0.0 or rss0 <= rss1:
         f_stat = float("inf") if rss1 <= 0.0 < rss0 else 0.0
         p_raw = 0.0 if f_stat == float("inf") else 1.0
-        return Significance(f_stat, p_raw, min(1.0, p_raw * m_search), n_eff, rho)
+        return Significance(f_stat, p_raw, min(1.0, p_raw * m_search), n_eff, rho, dof)
     f_stat = ((rss0 - rss1) / q) / (rss1 / (n - p - q)) * (n_eff / n)
     p_raw = float(stats.f.sf(f_stat, q, dof))
-    return Significance(float(f_stat), p_raw, min(1.0, p_raw * m_search), n_eff, rho)
+    return Significance(float(f_stat), p_raw, min(1.0, p_raw * m_search), n_eff, rho, dof)
