@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 import struct
 
+import pytest
+
 from arcdrive.protocol import codec, layouts
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.can import cia402
@@ -86,7 +88,7 @@ def test_rejected_commands_get_a_reason_and_leave_the_run_untouched():
     assert not slot.core.faults
 
 
-def test_feedback_watchdog_faults_within_3_cycles_and_stays_until_cleared():
+def test_feedback_watchdog_faults_on_the_3rd_silent_cycle_and_stays_until_cleared():
     actions = {
         1500: lambda intake, core: intake.submit("x", m.Enable(), 21),    # refused: faulted
         1800: lambda intake, core: intake.submit("x", m.ClearFault(), 22),
@@ -96,7 +98,8 @@ def test_feedback_watchdog_faults_within_3_cycles_and_stays_until_cleared():
     raised = events(items, EventKind.FAULT_RAISED)
     assert [e.faults for e in raised] == [Fault.FEEDBACK_WATCHDOG]
     first_missing = 1000 + 1                   # the cycle after the last answered command
-    assert raised[0].t_s <= (first_missing + 3) * 0.4e-3 + 1e-12
+    # the 3rd cycle without feedback, exactly (tests/core/test_axis_watchdog.py has the rest)
+    assert raised[0].t_s == pytest.approx((first_missing + 2) * 0.4e-3, abs=1e-12)
     k_fault = round(raised[0].t_s / 0.4e-3)
     assert all(c.u_v == 0.0 for c in drive.sent[k_fault:])
     assert drive.sent[k_fault].controlword == LOCKSTEP_DISABLE
@@ -169,10 +172,8 @@ def test_exception_path_sends_disable(monkeypatch):
         orig(self, command)
 
     monkeypatch.setattr(ScriptedDrive, "send", send)
-    try:
+    with pytest.raises(RuntimeError, match="link broke"):    # the loop re-raises after its safe stop
         scripted_run(config(), Stage(), 400, commands=[m.Enable()])
-    except RuntimeError:
-        pass
     assert len(sent) == 201
     assert sent[-1].u_v == 0.0 and sent[-1].controlword == cia402.CW_DISABLE_VOLTAGE  # exit path
 
