@@ -8,6 +8,7 @@ from scipy.integrate import solve_ivp
 from arcdrive.twin import (
     CableSpring, Effects, FrictionAsymmetry, FrictionParams, PayloadStep, RippleParams, Stage, StageParams,
     TimePeriodic, TwinOptions, advance, initial_state)
+from arcdrive.twin.plant import PlantState
 from arcdrive.twin.encoder import quantize
 from arcdrive.twin.plant import applied_force_V, ripple_terms
 
@@ -193,39 +194,44 @@ def _reference_motion(p, effects, x0, v0, u, t_end):
     """The stage under a constant ``u`` by an adaptive high-accuracy solver, segment by segment:
     each sliding segment with its direction fixed, ended by the event v = 0, after which the
     stiction law decides (stuck while |net applied force| <= f_s, else away along the force).
-    Returns a function t -> (x, v)."""
-    from arcdrive.twin.plant import friction_levels, sliding_friction_V
-
-    terms = ripple_terms(p)
+    Written from eqs. (1)-(4) alone (none of the plant's helpers), so a fault in them cannot
+    hide in the reference too. Returns (t -> (x, v), the times of each stop)."""
     fr, m = p.friction, p.mass_V_per_mps2
+    asym = effects.friction_asymmetry
+
+    def applied(x, v, t):
+        return u - p.ripple.force_V(x) + sum(e.force_V(x, v, t) for e in effects.additive)
+
+    def levels(d):
+        b, fc, fs = fr.viscous_V_per_mps, fr.coulomb_V, fr.stiction_V
+        if asym is not None:
+            b, fc, fs = b + d * asym.viscous_delta_V_per_mps, fc + d * asym.coulomb_delta_V, fs + d * asym.coulomb_delta_V
+        return b, fc, fs
+
     segments, t, x, v = [], 0.0, x0, v0
     while t < t_end:
         if v == 0.0:
-            f = applied_force_V(x, 0.0, t, u, terms, effects)
+            f = applied(x, 0.0, t)
             direction = 1.0 if f > 0.0 else -1.0
-            if abs(f) <= friction_levels(direction, p, effects)[2]:
+            if abs(f) <= levels(direction)[2]:
                 segments.append((t, t_end, lambda tt, x=x: (x, 0.0)))     # stuck for good: u is constant
                 break
         else:
             direction = 1.0 if v > 0.0 else -1.0
-        levels = friction_levels(direction, p, effects)
+        b, fc, fs = levels(direction)
 
-        def rhs(tt, y, direction=direction, levels=levels):
-            f_a = applied_force_V(y[0], y[1], tt, u, terms, effects)
-            return [y[1], (f_a - sliding_friction_V(y[1], direction, *levels,
-                                                    fr.stribeck_velocity_mps, fr.stribeck_exponent)) / m]
+        def rhs(tt, y, d=direction, b=b, fc=fc, fs=fs):
+            stribeck = fc + (fs - fc) * math.exp(-abs(y[1] / fr.stribeck_velocity_mps) ** fr.stribeck_exponent)
+            return [y[1], (applied(y[0], y[1], tt) - b * y[1] - d * stribeck) / m]
 
         stop = lambda tt, y: y[1]
         stop.terminal, stop.direction = True, -direction
-        # the first instant of a breakaway has v = 0 exactly: skip the event there
         sol = solve_ivp(rhs, (t, t_end), [x, v], events=stop, rtol=1e-12, atol=1e-15,
                         dense_output=True, first_step=1e-9)
-        t1 = sol.t[-1]
-        segments.append((t, t1, lambda tt, sol=sol: tuple(sol.sol(tt))))
-        if sol.status == 1:
-            x, v, t = sol.y_events[0][0][0], 0.0, sol.t_events[0][0]
-        else:
+        segments.append((t, sol.t[-1], lambda tt, sol=sol: tuple(sol.sol(tt))))
+        if sol.status != 1:
             break
+        x, v, t = sol.y_events[0][0][0], 0.0, sol.t_events[0][0]
 
     def at(tt):
         for a, b, f in segments:
@@ -260,7 +266,8 @@ def test_forced_reversal_matches_solve_ivp(x0, v0, u):
 @pytest.mark.parametrize("u, effects", [
     (0.1, Effects()),                                                        # just above f_s
     (0.3, Effects(additive=(CableSpring(stiffness_V_per_m=2.0, centre_m=0.05),))),
-    (-0.2, Effects(friction_asymmetry=FrictionAsymmetry(coulomb_delta_V=0.01))),
+    (-0.2, Effects(friction_asymmetry=FrictionAsymmetry(coulomb_delta_V=0.01, viscous_delta_V_per_mps=0.05))),
+    (0.2, Effects(friction_asymmetry=FrictionAsymmetry(coulomb_delta_V=0.01, viscous_delta_V_per_mps=0.05))),
 ])
 def test_breakaway_from_rest_matches_solve_ivp(u, effects):
     """From rest through the Stribeck dip: the twin's samples against the solver (``EVENT_TOL_M``;
@@ -288,3 +295,101 @@ def test_a_forced_stop_below_stiction_sticks_at_the_solvers_position():
         s = advance(s, -0.03, p)
         assert s.x_m == pytest.approx(ref(k * T)[0], abs=1e-11), k    # 4.6e-12 m seen
     assert s.v_mps == 0.0
+
+
+class _Damper:
+    """A test-only additive force that depends on velocity (no shipped effect does): -c v."""
+
+    def __init__(self, c_V_per_mps: float) -> None:
+        self.c = c_V_per_mps
+
+    def force_V(self, x_m, v_mps, t_s):
+        return -self.c * v_mps
+
+
+def _one_sample_reference(p, effects, x0, v0, t0, drive):
+    """One sliding sample from (x0, v0) at t0 with the drive force ``drive(t - t0)``, by the solver,
+    written from eq. (1) alone."""
+    fr, m = p.friction, p.mass_V_per_mps2
+
+    def rhs(t, y):
+        f = drive(t - t0) - p.ripple.force_V(y[0]) + sum(e.force_V(y[0], y[1], t) for e in effects.additive)
+        stribeck = fr.coulomb_V + (fr.stiction_V - fr.coulomb_V) * math.exp(-abs(y[1] / fr.stribeck_velocity_mps) ** fr.stribeck_exponent)
+        return [y[1], (f - fr.viscous_V_per_mps * y[1] - math.copysign(stribeck, y[1])) / m]
+
+    return solve_ivp(rhs, (t0, t0 + T), [x0, v0], rtol=1e-12, atol=1e-15).y[:, -1]
+
+
+@pytest.mark.parametrize("effects", [
+    Effects(additive=(TimePeriodic(frequency_hz=200.0, amplitude_V=0.5, phase_rad=0.3),)),
+    Effects(additive=(_Damper(3.0),)),
+])
+def test_a_time_and_a_velocity_dependent_force_over_a_sample_match_solve_ivp(effects):
+    """Late in a run (k = 1234, so t0 matters) with a force that varies within the sample: each
+    RK4 stage must see its own time and velocity. One RK4 step over 0.5 rad of a 200 Hz force
+    is off by 6.8e-11 m; a stage evaluated at the wrong time is off by about 1e-7 m."""
+    p = StageParams()
+    s = PlantState(1234, 0.0321, 0.15, 0.0, 0.0)
+    s1 = advance(s, 0.4, p, effects)
+    xr, vr = _one_sample_reference(p, effects, 0.0321, 0.15, 1234 * T, lambda t: 0.4)
+    assert s1.k == 1235
+    assert s1.x_m == pytest.approx(xr, abs=3e-10)
+    assert s1.v_mps == pytest.approx(vr, abs=1e-6)
+
+
+def test_the_current_loop_lag_inside_a_sample_matches_solve_ivp():
+    """With i(t) = u + (i0 - u) exp(-t / tau) inside the sample, from a state whose current is
+    not the command (i0 = -0.3 V, u = 0.7 V). RK4 over T_s = tau / 5 is off by 2.7e-11 m."""
+    tau = 2e-3
+    p = StageParams(options=TwinOptions(current_loop_tau_s=tau))
+    s = PlantState(50, 0.011, 0.08, -0.3, 0.0)
+    s1 = advance(s, 0.7, p)
+    xr, vr = _one_sample_reference(p, Effects(), 0.011, 0.08, 50 * T,
+                                   lambda t: 0.7 + (-0.3 - 0.7) * math.exp(-t / tau))
+    assert s1.x_m == pytest.approx(xr, abs=3e-10)
+    assert s1.v_mps == pytest.approx(vr, abs=1e-6)
+    assert s1.force_V == pytest.approx(0.7 + (-0.3 - 0.7) * math.exp(-T / tau), rel=1e-12)
+
+
+def test_negative_commands_saturate_at_minus_the_limit():
+    a, b = Stage(_flat(input_limit_V=0.5)), Stage(_flat())
+    for _ in range(100):
+        a.step(-5.0)
+        b.step(-0.5)
+    assert a.state.x_m == b.state.x_m < 0.0
+
+
+def test_the_lower_hard_stop_holds_the_stage_at_rest():
+    st = Stage(_flat(), x0_m=-0.19)
+    for _ in range(2000):
+        st.step(-2.0)
+    assert st.state.x_m == -0.2 and st.state.v_mps == 0.0
+
+
+def test_without_a_computation_delay_nothing_is_queued():
+    s = advance(initial_state(0.0), 0.5, _flat())
+    assert s.u_queued_V == 0.0 and s.force_V == 0.5
+    d = advance(initial_state(0.0), 0.5, _flat(computation_delay_samples=1))
+    assert d.u_queued_V == 0.5 and d.force_V == 0.0 and d.x_m == 0.0     # u acts from the next sample
+
+
+def test_initial_state_is_at_rest_at_the_origin_at_t_0():
+    assert initial_state() == PlantState(0, 0.0, 0.0, 0.0, 0.0)
+
+
+@pytest.mark.parametrize("b_per_s, a0_mps2", [(0.0, 20.0), (1000.0, 30.0), (200.0, 15.0)])
+def test_the_stop_inside_a_step_is_located_on_the_rk4_step(b_per_s, a0_mps2):
+    """``_zero_crossing`` against a bracketing root finder on the same RK4 step: the stop time to
+    1e-6 of the step, whether the secant converges (linear v) or runs out of iterations (a
+    strongly curved v, b T_s = 0.4)."""
+    from scipy.optimize import brentq
+    from arcdrive.twin.plant import _rk4, _zero_crossing
+
+    acc = lambda x, v, t: -a0_mps2 - b_per_s * v
+    v0, h = 0.004, T
+    _, v_end = _rk4(acc, 0.0, v0, 0.0, h)
+    assert v_end < 0.0
+    root = brentq(lambda s: _rk4(acc, 0.0, v0, 0.0, s)[1], 0.0, h, xtol=1e-18)
+    tau = _zero_crossing(acc, 0.0, v0, 0.0, h, v_end)
+    assert tau == pytest.approx(root, abs=1e-6 * h)
+    assert abs(_rk4(acc, 0.0, v0, 0.0, tau)[1]) <= 1e-6 * v0
