@@ -7,8 +7,10 @@ STAMP  := $(VENV)/.arcdrive-installed
 PKGS   := protocol twin service clients
 PYTEST_ARGS ?=
 DURATION ?= 120
+MODULES ?=
+MUT_STAMP := $(VENV)/.arcdrive-mutation
 
-.PHONY: install demo test bench bench-loop bench-tls bench-flood soak clean
+.PHONY: install demo test bench bench-loop bench-tls bench-flood soak mutation clean
 
 $(STAMP): Makefile constraints.txt $(foreach p,$(PKGS),$(p)/pyproject.toml)
 	$(PYTHON) -m venv $(VENV)
@@ -45,6 +47,15 @@ bench-flood: $(STAMP)
 
 soak: $(STAMP)
 	$(VENV)/bin/arcdrive soak --duration-s $(DURATION)
+
+# Mutation testing of the sans-IO core (tests/mutation/modules.toml), one worker, a time bound
+# per module; writes out/mutation/report.md. Its own target: minutes per module, not make test.
+$(MUT_STAMP): $(STAMP)
+	$(PIP) install -q -c constraints.txt mutmut
+	touch $(MUT_STAMP)
+
+mutation: $(MUT_STAMP)
+	$(PY) tests/mutation/run.py $(MODULES)
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis

@@ -135,3 +135,34 @@ def test_f_test_p_and_dof_match_scipy_for_an_ar1_residual(rho_true):
         # instead of n_eff would give a p 40 % (ρ = 0.8) to 60 % (ρ = 0.5) lower
         assert rho == pytest.approx(rho_true, abs=0.08)
         assert stats.f.sf(f_stat, q, n - p - q) < 0.7 * expected_p
+
+
+def test_f_test_edges_say_significant_or_not_and_never_divide_by_zero():
+    white = np.array([1.0, -1.0] * 50)
+    exact = nested_f_test(10.0, 0.0, 100, 3, 2, white, m_search=7)          # rss1 = 0 < rss0
+    assert (exact.f_stat, exact.p_raw, exact.p_value) == (float("inf"), 0.0, 0.0)
+    for rss0, rss1 in ((8.0, 8.0), (8.0, 9.0)):                              # no improvement
+        worse = nested_f_test(rss0, rss1, 100, 3, 2, white, m_search=7)
+        assert (worse.f_stat, worse.p_raw, worse.p_value) == (0.0, 1.0, 1.0)
+    both_zero = nested_f_test(0.0, 0.0, 100, 3, 2, white, m_search=7)
+    assert (both_zero.f_stat, both_zero.p_raw) == (0.0, 1.0)
+    # n_eff - p - q = 0.5 < 1: too few independent samples to say anything
+    few = nested_f_test(10.0, 8.0, 5, 3, 1, np.array([1.0, 2.0, 3.0, 2.0, 1.0]), m_search=1)
+    assert 0.0 < few.dof < 1.0 and (few.f_stat, few.p_raw) == (0.0, 1.0)
+    assert nested_f_test(10.0, 8.0, 6, 3, 2, white[:6], 1).dof == 1.0       # dof = 1 is enough
+    assert nested_f_test(10.0, 8.0, 6, 3, 2, white[:6], 1).f_stat > 0.0
+    # Bonferroni never above 1
+    weak = nested_f_test(10.0, 9.9, 100, 3, 2, white, m_search=50)
+    assert weak.p_raw * 50 > 1.0 and weak.p_value == 1.0
+
+
+def test_lag1_autocorrelation_is_of_the_demeaned_residual_and_clipped_in_the_test():
+    rng = np.random.default_rng(5)
+    r = rng.normal(size=5000)
+    assert lag1_autocorrelation(r + 3.0) == pytest.approx(lag1_autocorrelation(r), abs=1e-12)
+    assert abs(lag1_autocorrelation(r + 3.0)) < 0.05                 # the offset is no correlation
+    assert lag1_autocorrelation(np.full(10, 2.0)) == 0.0             # no variance, no correlation
+    ramp = np.linspace(-1.0, 1.0, 1000)                               # rho close to 1
+    sig = nested_f_test(10.0, 8.0, 1000, 3, 2, ramp, 1)
+    assert lag1_autocorrelation(ramp) > 0.995 and sig.rho == 0.995
+    assert sig.n_eff == pytest.approx(1000 * 0.005 / 1.995)
