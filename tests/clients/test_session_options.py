@@ -75,4 +75,3 @@ def test_sink_keeps_up_with_a_2_5_khz_loop_with_margin(tmp_path):
         rec.disconnect()
     rate = 50 * n / elapsed
     assert rate > 5000, f"{rate:.0f} samples/s"
-    assert np.isfinite(rate)

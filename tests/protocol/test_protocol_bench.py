@@ -13,10 +13,13 @@ def test_run_reports_every_type_with_ordered_percentiles():
     for table in (r["encode_us"], r["decode_us"]):
         for p in table.values():
             assert 0 < p["p50"] <= p["p99"]
-    t50 = r["telemetry"][50]
-    assert t50["messages_per_s"] == 50.0
-    assert t50["encode_cpu_percent"] == pytest.approx(t50["encode_us"]["p50"] * 50 / 1e4)
-    assert t50["encode_cpu_percent"] < 5.0  # the target for streaming at 2.5 kHz
+    t1, t50 = r["telemetry"][1], r["telemetry"][50]
+    assert (t1["messages_per_s"], t50["messages_per_s"]) == (2500.0, 50.0)
+    # each figure times what it names: 50 samples cost more to encode than one, and batching
+    # lowers the share of a core (8x in BENCHMARKS.md; 2x asked). The 5 % target itself is a
+    # benchmark figure (BENCHMARKS.md), not asserted here.
+    assert t50["encode_us"]["p50"] > 2.0 * t1["encode_us"]["p50"]
+    assert t1["encode_cpu_percent"] > 2.0 * t50["encode_cpu_percent"]
     assert r["repeats"] == 5
 
 

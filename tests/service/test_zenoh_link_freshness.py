@@ -58,6 +58,7 @@ def test_quiet_gap_shorter_than_the_resync_time_still_drops_old_frames(monkeypat
     link.receive(0.0)
     now[0] += RESYNC_AFTER_S / 2
     session.callback(_frame(39, 2))
-    assert link.receive(0.0) is None
+    assert link.receive(0.0) is None and link.stale == 1
+    session.callback(_frame(41, 3))          # and the link is alive: the next newer frame is taken
+    assert link.receive(0.0).position_counts == 3
     link.close()
-    assert time.monotonic  # the patch is undone by monkeypatch after the test
