@@ -37,15 +37,16 @@ class CliProcess:
     ``with`` block ends the process group if it is still running and joins the readers.
     """
 
-    def __init__(self, *args: str, cwd: Path | None = None) -> None:
-        self.args, self.cwd = args, cwd
+    def __init__(self, *args: str, cwd: Path | None = None,
+                 env: dict[str, str] | None = None) -> None:
+        self.args, self.cwd, self.env = args, cwd, {**cli_env(), **(env or {})}
         self.lines: dict[str, list[str]] = {"stdout": [], "stderr": []}
         self._queue: queue.Queue = queue.Queue()
 
     def __enter__(self) -> CliProcess:
         self.proc = subprocess.Popen([ARCDRIVE, *self.args], stdout=subprocess.PIPE,
                                      stderr=subprocess.PIPE, stdin=subprocess.DEVNULL, text=True,
-                                     env=cli_env(), start_new_session=True, cwd=self.cwd)
+                                     env=self.env, start_new_session=True, cwd=self.cwd)
         self._readers = [threading.Thread(target=self._read, args=(name, stream), daemon=True,
                                           name=f"cli-{name}")
                          for name, stream in (("stdout", self.proc.stdout),

@@ -1,11 +1,10 @@
 """Fixtures of the remote-client tests: one loopback port per test, a fake daemon, leak checks.
 
-Ports 17500-17599 belong to these tests; each test takes the next one so that a session left
-lingering by one test can never answer another.
+Ports come from ``netports`` (a block of this run's own, never handed out twice), so a session
+left lingering by one test can never answer another, nor one of another run.
 """
 from __future__ import annotations
 
-import itertools
 import sys
 import threading
 from collections.abc import Iterator
@@ -18,16 +17,13 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 from fake_daemon import FakeDaemon  # noqa: E402
-
-_PORTS = itertools.count(17500)
+from netports import free_port  # noqa: E402
 
 
 @pytest.fixture
 def port() -> Iterator[int]:
     """A fresh loopback port; the test fails if a socket of this process still uses it after."""
-    p = next(_PORTS)
-    if p > 17599:
-        raise RuntimeError("the clients tests ran out of their ports 17500-17599")
+    p = free_port()
     yield p
     open_sockets = [c for c in psutil.Process().net_connections("tcp")
                     if p in (c.laddr.port if c.laddr else None, c.raddr.port if c.raddr else None)

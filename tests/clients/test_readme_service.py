@@ -8,6 +8,7 @@ from __future__ import annotations
 import json
 import re
 import shlex
+import shutil
 import signal
 from pathlib import Path
 
@@ -34,9 +35,22 @@ def test_the_block_is_what_this_test_runs():
     assert all(ln.startswith(("arcdrive ", "wait ")) for ln in lines)
 
 
+def _deploy_on(tmp_path: Path, port: int) -> dict[str, str]:
+    """The shipped deploy/ with the one endpoint of the README's configs (zenoh's default
+    7447) moved to ``port``, and the clients pointed there through $ARCDRIVE_CONNECT: the block
+    runs as written, and two runs of the suite on one machine never share a port."""
+    shutil.copytree(ROOT / "deploy", tmp_path / "deploy")
+    for name in ("axis-x.toml", "twin-x.toml"):
+        f = tmp_path / "deploy" / name
+        text = f.read_text()
+        assert "tcp/127.0.0.1:7447" in text
+        f.write_text(text.replace("tcp/127.0.0.1:7447", f"tcp/127.0.0.1:{port}"))
+    return {"ARCDRIVE_CONNECT": f"tcp/127.0.0.1:{port}"}
+
+
 @pytest.mark.slow
-def test_the_readme_service_sequence_runs_as_written_in_real_time(tmp_path):
-    (tmp_path / "deploy").symlink_to(ROOT / "deploy")
+def test_the_readme_service_sequence_runs_as_written_in_real_time(tmp_path, port):
+    env = _deploy_on(tmp_path, port)
     jobs: list[CliProcess] = []
     outputs = []
     try:
@@ -48,7 +62,7 @@ def test_the_readme_service_sequence_runs_as_written_in_real_time(tmp_path):
                 continue
             background = line.endswith("&")
             args = shlex.split(line.rstrip("&"))[1:]
-            proc = CliProcess(*args, cwd=tmp_path).__enter__()
+            proc = CliProcess(*args, cwd=tmp_path, env=env).__enter__()
             if background:
                 jobs.append(proc)
                 if args[0] in READY:

@@ -1,12 +1,11 @@
-"""Fixtures of the deployment tests: ports 17600-17699, certificates from deploy/make-certs.sh,
-the shipped router ACL, and processes that always end.
+"""Fixtures of the deployment tests: ports from netports (a block of this run's own),
+certificates from deploy/make-certs.sh, the shipped router ACL, and processes that always end.
 
 Every process is started in its own process group and ended by that group (never by name);
 the autouse ``no_leaks`` fixture fails a test that leaves a child process running.
 """
 from __future__ import annotations
 
-import itertools
 import json
 import os
 import subprocess
@@ -20,15 +19,11 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from deploy_rig import DEPLOY  # noqa: E402
-
-_PORTS = itertools.count(17600)
+from netports import free_port  # noqa: E402
 
 
 def next_port() -> int:
-    p = next(_PORTS)
-    if p > 17669:  # 17670-17699: the netns test and bench_tls
-        raise RuntimeError("the deploy tests ran out of their ports 17600-17669")
-    return p
+    return free_port()
 
 
 @pytest.fixture

@@ -1,6 +1,6 @@
 """Fixtures of the fault tests: leaked threads and child processes fail the test.
 
-Ports 17700-17799 belong to these tests (``fault_rig.PORTS``)."""
+Ports come from ``netports`` (tests/netports.py): a block of this run's own."""
 from __future__ import annotations
 
 import sys

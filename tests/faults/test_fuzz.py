@@ -19,8 +19,9 @@ from arcdrive.protocol.header import HEADER
 from arcdrive.service.daemon.budget import COMMANDS_SESSION
 
 from fault_rig import Client, start_daemon, start_twin
+from netports import free_port
 
-PORT = 17710
+PORT = free_port()                 # this run's own (tests/netports.py)
 CASES = 10_000
 VECTORS = Path(__file__).resolve().parents[1] / "vectors" / "zenoh_messages.json"
 

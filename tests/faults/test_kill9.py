@@ -15,8 +15,9 @@ from arcdrive.protocol.enums import SampleFlags as F
 from arcdrive.service.streaming.recording_files import COLUMNS, read_recording, recordings
 
 from fault_rig import Client, Proc, start_daemon, start_twin
+from netports import free_port
 
-PORT = 17720
+PORT = free_port()                 # this run's own (tests/netports.py)
 N = 50
 
 

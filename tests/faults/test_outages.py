@@ -15,6 +15,7 @@ from arcdrive.protocol.enums import DriveState, EventKind, Fault, Reason
 from arcdrive.protocol.enums import SampleFlags as F
 
 from fault_rig import Client, start_daemon, start_twin, zconf
+from netports import free_port
 
 T = 0.4e-3
 
@@ -50,7 +51,7 @@ def recover_and_track(client, timeout_s=20.0):
 
 @pytest.mark.slow
 def test_twin_crash_faults_within_3_cycles_stays_faulted_then_recovers(tmp_path):
-    port = 17730
+    port = free_port()
     made = []
     try:
         daemon = start_daemon(tmp_path, listen=[f"tcp/127.0.0.1:{port}"], clock="lockstep")
@@ -96,7 +97,7 @@ def test_router_restart_faults_safely_and_recovers_on_clear_fault(tmp_path):
     """Daemon, twin and client are zenoh clients of a router (a session in router mode in this
     process). A router restart takes far longer than the watchdog's 3 cycles (1.2 ms), so the
     daemon faults; once the sessions reconnect, ClearFault and Enable bring tracking back."""
-    port = 17740
+    port = free_port()
     ep = f"tcp/127.0.0.1:{port}"
     made = []
     router = zenoh.open(zconf(listen=[ep], mode="router"))
@@ -139,7 +140,7 @@ def test_router_restart_faults_safely_and_recovers_on_clear_fault(tmp_path):
 
 @pytest.mark.slow
 def test_a_command_flood_is_bounded_counted_and_the_loop_keeps_its_rate(tmp_path):
-    port = 17750
+    port = free_port()
     made = []
     try:
         # as deployed (deploy/axis-x.toml): the loop thread pinned and SCHED_FIFO where permitted,

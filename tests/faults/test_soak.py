@@ -4,6 +4,7 @@ one with the same code."""
 import pytest
 
 from arcdrive.clients.compose.soak import run
+from netports import free_port
 
 pytestmark = pytest.mark.soak
 DURATION_S = 60.0
@@ -14,7 +15,7 @@ ALLOWED = ("TRACKING_ERROR", "STROKE_LIMIT", "DRIVE_FAULT")
 
 
 def test_short_soak_loses_no_data_across_a_restart_and_rides_through_injected_faults():
-    r = run(DURATION_S)
+    r = run(DURATION_S, port=free_port())
     assert r["daemon_starts"] == 2 and r["recordings"] == 2     # a new file per start
     assert r["data_lost_samples"] == 0 and r["recorder_gaps"] == 0 and r["outbox_dropped"] == 0
     assert r["faults_injected"] > 100                       # the fault layer was really active

@@ -20,6 +20,7 @@ from arcdrive.service.trajectory import Sine
 from arcdrive.twin import Stage
 
 from can_rig import run
+from netports import free_port
 
 WALK = ["SWITCH_ON_DISABLED", "READY_TO_SWITCH_ON", "SWITCHED_ON", "OPERATION_ENABLED"]
 HERE = Path(__file__).resolve().parent
@@ -53,7 +54,7 @@ def test_virtual_bus_state_machine_sdo_and_sinusoid():
                                                signed=True),
                     "mode": int.from_bytes(remote.sdo.upload(0x6060, 0), "little")}
 
-        result = run("virtual", channel, None, 2.0, 17430, sdo_check=sdo_check)
+        result = run("virtual", channel, None, 2.0, free_port(), sdo_check=sdo_check)
     finally:
         net.disconnect()
     check(result, 2.0)

@@ -20,10 +20,11 @@ from arcdrive.twin.node.drive import VirtualDrive
 from arcdrive.twin.node.zenoh_node import ZenohTwinNode
 
 from helpers import PY, Client, Proc, accepted, zconf
+from netports import free_port
 
 import zenoh
 
-PORT = 17440
+PORT = free_port()                 # this run's own (tests/netports.py)
 
 
 @pytest.mark.slow

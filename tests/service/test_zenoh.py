@@ -19,6 +19,7 @@ from arcdrive.service.trajectory import Sine
 from arcdrive.twin import Stage
 
 from helpers import Client, accepted, start_twin
+from netports import free_port
 
 DURATION_S = 4.0
 T = 0.4e-3
@@ -32,11 +33,16 @@ def daemon_config(port, **loop):
 
 
 @pytest.fixture
-def rig(tmp_path, request):
-    """Daemon (this process) listening on the port, twin subprocess and client connecting."""
-    # (port, lockstep timeout): the comparison with the in-process run waits long, so that a late
+def rig_port():
+    return free_port()
+
+
+@pytest.fixture
+def rig(tmp_path, request, rig_port):
+    """Daemon (this process) listening on ``rig_port``, twin subprocess and client connecting."""
+    # the lockstep timeout: the comparison with the in-process run waits long, so that a late
     # answer under CI load is not a missed (extrapolated) cycle; the fault tests need it short
-    port, timeout_s = request.param if isinstance(request.param, tuple) else (request.param, 0.02)
+    port, timeout_s = rig_port, getattr(request, "param", 0.02)
     made = []
     try:
         d = Daemon(daemon_config(port, lockstep_timeout_s=timeout_s)).start()
@@ -52,7 +58,7 @@ def rig(tmp_path, request):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("rig", [(17410, 0.5)], indirect=True)
+@pytest.mark.parametrize("rig", [0.5], indirect=True)
 def test_lockstep_sinusoid_over_zenoh_matches_the_in_process_run(rig):
     d, twin, client = rig
     assert client.wait_for(accepted(client.send(m.Enable())), 10)
@@ -93,13 +99,13 @@ def test_lockstep_sinusoid_over_zenoh_matches_the_in_process_run(rig):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("rig", [17411], indirect=True)
-def test_killing_the_twin_faults_at_the_watchdog_time_until_cleared(rig, tmp_path):
+def test_killing_the_twin_faults_at_the_watchdog_time_until_cleared(rig, rig_port, tmp_path):
     d, twin, client = rig
     assert client.wait_for(accepted(client.send(m.Enable())), 10)
     client.send(m.Sinusoid(0.02, 4.0, 0.0, 30.0))
     assert client.wait_for(lambda g: any(x.flags & F.TRAJECTORY_ACTIVE
                                          for t in g["telemetry"][-1:] for x in t.samples), 20)
+    before_kill = client.samples()[-1].cycle                # every row so far predates the kill
     twin.kill()                                             # SIGKILL: no goodbye
     faulted = lambda g: any(e.kind is EventKind.FAULT_RAISED for e in g["events"])
     assert client.wait_for(faulted, 10)
@@ -108,7 +114,8 @@ def test_killing_the_twin_faults_at_the_watchdog_time_until_cleared(rig, tmp_pat
     assert client.wait_for(lambda g: any(x.flags & F.FAULT for t in g["telemetry"]
                                          for x in t.samples), 10)
     s = client.samples()
-    first_stale = next(x.cycle for x in s if x.flags & F.FEEDBACK_STALE)
+    # the silence the kill began (a late frame under load before it would be a stale row too)
+    first_stale = next(x.cycle for x in s if x.cycle > before_kill and x.flags & F.FEEDBACK_STALE)
     first_fault = next(x.cycle for x in s if x.flags & F.FAULT)
     # silence reaches safety.watchdog_s (50 ms = 125 cycles) at the 125th cycle after the last
     # fresh feedback, which is the 124th after the first stale one
@@ -120,7 +127,7 @@ def test_killing_the_twin_faults_at_the_watchdog_time_until_cleared(rig, tmp_pat
                                          for e in g["events"]), 10)
     assert d.core("x").state is DriveState.FAULT
     # a new twin, then ClearFault: disabled, not moving
-    twin2 = start_twin(tmp_path, 17411, name="twin2")
+    twin2 = start_twin(tmp_path, rig_port, name="twin2")
     try:
         # clear only once the new twin answers (its feedback reaches the daemon again)
         n_before = len(client.samples())

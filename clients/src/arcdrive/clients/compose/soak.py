@@ -54,13 +54,13 @@ class Report:
     data_lost_samples: int       # beyond the last unflushed batch (expected 0)
 
 
-def _daemon_toml(path: Path, record: Path) -> None:
+def _daemon_toml(path: Path, record: Path, port: int) -> None:
     faults = "\n".join(f"{k} = {v}" for k, v in FAULTS.items())
     path.write_text(f"""
 [loop]
 clock = "realtime"
 {realtime_settings.loop_toml()}[zenoh]
-listen = ["tcp/127.0.0.1:{PORT}"]
+listen = ["tcp/127.0.0.1:{port}"]
 [stream]
 queue_size = 4096
 [axes.x]
@@ -102,9 +102,9 @@ def _lost_batches(path: Path) -> tuple[int, int]:
     return len(rows), (seqs[-1] - seqs[0] + 1 - len(seqs)) if seqs else 0
 
 
-def run(duration_s: float = 120.0, workdir: Path | None = None) -> dict:
+def run(duration_s: float = 120.0, workdir: Path | None = None, port: int = PORT) -> dict:
     """The soak, with the daemon restarted (SIGTERM, start again) at half time: both of its
-    recordings must be complete."""
+    recordings must be complete. ``port``: the daemon's loopback port (tests pass their own)."""
     tally = {"safe_stops": 0, "recoveries": 0, "faults_seen": []}
     totals = {"cycles": 0, "overruns": 0, "missed_feedback": 0, "faults_injected": 0,
               "recorder_gaps": 0, "outbox_dropped": 0}
@@ -112,9 +112,9 @@ def run(duration_s: float = 120.0, workdir: Path | None = None) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(workdir or tmp)
         record = work / "soak.csv"
-        _daemon_toml(work / "axis.toml", record)
+        _daemon_toml(work / "axis.toml", record, port)
         (work / "twin.toml").write_text(f'[node]\naxis = "x"\ntransport = "zenoh"\n{realtime_settings.node_toml()}'
-                                        f'[node.zenoh]\nconnect = ["tcp/127.0.0.1:{PORT}"]\n')
+                                        f'[node.zenoh]\nconnect = ["tcp/127.0.0.1:{port}"]\n')
         end = time.monotonic() + duration_s
         # the daemon first (the twin connects to it), the twin once it listens; the twin stays
         # up across the daemon's restart and reconnects to the new one
@@ -126,7 +126,7 @@ def run(duration_s: float = 120.0, workdir: Path | None = None) -> dict:
                     if half == 0:
                         twin_scope.enter_context(ManagedProcess(
                             ["twin", "--config", str(work / "twin.toml")], work / "twin.log", "ready"))
-                    with DriveClient("x", ZenohOptions.resolve([f"tcp/127.0.0.1:{PORT}"])) as drive:
+                    with DriveClient("x", ZenohOptions.resolve([f"tcp/127.0.0.1:{port}"])) as drive:
                         _exercise(drive, until, tally)
                         st = drive.status()
                         counts = {e.key[6:]: int(e.value) for e in drive.config().entries
