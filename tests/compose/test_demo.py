@@ -35,6 +35,7 @@ def test_demo_tracks_reports_and_cleans_up(tmp_path):
     ref = run_closed_loop(Controller(make_law("DCARC1")), stage, Sine(duration_s=5.0)).indices()
     sine = result["sine"]
     assert sine["samples"] == pytest.approx(5.0 / 0.4e-3, abs=2)
+    print("\ndemo vs in-process:", {k: (sine[k], getattr(ref, k)) for k in ("L2e_um", "L2u_V", "e_M_um")})
     for key in ("L2e_um", "L2u_V"):
         assert sine[key] == pytest.approx(getattr(ref, key), rel=0.15)
     p2p = result["p2p"]

@@ -36,8 +36,11 @@ def check(result, duration_s):
     assert result["walk"][:4] == WALK
     assert result["final_state"] == "SWITCH_ON_DISABLED" and result["last_u_V"] == 0.0
     ref = reference(duration_s)
+    # u crosses the bus in whole µV, so the twin's position leaves the in-process run's by one
+    # count after a few hundred samples (README): seen e_M equal, L2[e] 3.5e-3, L2[u] 5e-4 and
+    # c_u 8.5e-3 apart (2 s, both buses); held at 2.5 %, three times that
     for key in ("e_M_um", "L2e_um", "L2u_V", "c_u"):
-        assert result["indices"][key] == pytest.approx(ref[key], rel=0.05), key
+        assert result["indices"][key] == pytest.approx(ref[key], rel=0.025), key
 
 
 @pytest.mark.slow

@@ -76,8 +76,11 @@ def test_lockstep_sinusoid_over_zenoh_matches_the_in_process_run(rig):
                   np.array([x.u_v for x in run])).as_dict()
     ref = run_closed_loop(Controller(make_law("DCARC1")), Stage(),
                           Sine(duration_s=DURATION_S)).indices().as_dict()
+    # u travels in whole µV, so the position leaves the in-process run's by one count after
+    # about 430 samples (README): seen e_M equal, the others at most 1.0e-3 apart (L2[Δu]);
+    # held at 3e-3, three times that
     for key in ("e_M_um", "e_F_um", "L2e_um", "L2u_V", "L2du_V", "c_u"):
-        assert got[key] == pytest.approx(ref[key], rel=0.05), key
+        assert got[key] == pytest.approx(ref[key], rel=3e-3), key
     print("\nzenoh lockstep vs in-process:", {k: (round(got[k], 5), round(ref[k], 5))
                                                for k in got if got[k] is not None})
     # lockstep: every cycle is there, batched by N = 50, in order
