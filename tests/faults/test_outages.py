@@ -139,7 +139,11 @@ def test_router_restart_faults_safely_and_recovers_on_clear_fault(tmp_path):
 
 
 @pytest.mark.slow
-def test_a_command_flood_is_bounded_counted_and_the_loop_keeps_its_rate(tmp_path):
+def test_a_command_flood_is_bounded_counted_and_the_loop_is_not_starved(tmp_path):
+    """Containment, not the loop's rate: that is measured by `make bench-flood` (BENCHMARKS.md).
+    Here the loop must not be starved: its time keeps up with the wall clock and most cycles run
+    on time. The bound on overruns is the margin a shared 2-core machine needs (3-4 % seen idle;
+    other agents' suites running beside it push it far higher), so it is no rate claim."""
     port = free_port()
     made = []
     try:
@@ -180,7 +184,7 @@ def test_a_command_flood_is_bounded_counted_and_the_loop_keeps_its_rate(tmp_path
         # the loop was not starved: loop time kept up with the wall clock and most cycles ran on
         # time (a sanity bound, not a performance target: those are in `make bench`)
         assert dt == pytest.approx(tq1 - tq0, rel=0.35)
-        assert overruns / cycles < 0.5               # idle RT on this machine: 3-4 %
+        assert overruns / cycles < 0.5               # starved would be most cycles late
         # what the drain did not read stayed in zenoh's ring (oldest dropped there, uncounted)
         assert 0 < received <= sent
         dropped = after["intake_flood_dropped"] - before["intake_flood_dropped"]

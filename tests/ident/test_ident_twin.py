@@ -33,7 +33,10 @@ def test_twin_base_fit_and_its_undeclared_stiction():
     assert "stribeck" in kinds, kinds
     stribeck = result.effects[kinds.index("stribeck")].params
     assert stribeck["excess"] > 0  # friction above Coulomb at low speed
-    assert 0.5 * params.friction.stribeck_velocity_mps < stribeck["velocity_scale_mps"] < 2 * params.friction.stribeck_velocity_mps
+    # the scale found: 4.79 mm/s seen against the twin's 5 mm/s (the analyzer's shape is the
+    # law's S_f(v) exp(-(v/v_s)^2), the twin's sgn(v) exp(-(v/v_s)^2)); held at 15 %, the demo's
+    # run finds 5.4 mm/s (README)
+    assert stribeck["velocity_scale_mps"] == pytest.approx(params.friction.stribeck_velocity_mps, rel=0.15)
 
 
 def test_twin_undeclared_ripple_is_found():
