@@ -10,19 +10,15 @@ from arcdrive.protocol import messages as m
 from arcdrive.protocol.can import cia402
 from arcdrive.protocol.can.cyclic import CW_LOCKSTEP
 from arcdrive.protocol.enums import DriveState, EventKind, Fault
-from arcdrive.service.config import load_config
 from arcdrive.service.drive.inprocess import InProcessDrive
 from arcdrive.service.loop.axis import AxisCore
-from arcdrive.twin import Stage
 
-T = 0.4e-3
+from axis_rig import T, make_core
 SINE = m.Sinusoid(0.02, 4.0, 0.0, 2.0)
 
 
 def _core(watchdog_s: float) -> tuple[AxisCore, InProcessDrive]:
-    cfg = load_config({"loop": {"clock": "lockstep"},
-                       "axes": {"x": {"safety": {"watchdog_s": watchdog_s}}}})
-    return AxisCore(cfg.axes[0], cfg.loop.period_s, lockstep=True), InProcessDrive(Stage())
+    return make_core(watchdog_s)
 
 
 def _run(core, drive, cycles, dead=(), commands=None):
