@@ -393,3 +393,10 @@ def test_the_stop_inside_a_step_is_located_on_the_rk4_step(b_per_s, a0_mps2):
     tau = _zero_crossing(acc, 0.0, v0, 0.0, h, v_end)
     assert tau == pytest.approx(root, abs=1e-6 * h)
     assert abs(_rk4(acc, 0.0, v0, 0.0, tau)[1]) <= 1e-6 * v0
+
+
+def test_a_velocity_dependent_force_is_zero_while_stuck():
+    """At rest the additive forces are taken at v = 0: a damper adds nothing, so a command below
+    f_s holds the stage (a damper evaluated at any other velocity would push it away)."""
+    s = advance(initial_state(0.0), 0.05, _flat(), Effects(additive=(_Damper(3.0),)))
+    assert s.x_m == 0.0 and s.v_mps == 0.0
