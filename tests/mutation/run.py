@@ -131,14 +131,15 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     OUT.mkdir(parents=True, exist_ok=True)
     report_json = OUT / "report.json"
-    previous = json.loads(report_json.read_text()) if report_json.exists() else []
-    results = {r["module"]: r for r in previous if r["module"] in modules}
     for name in args.modules or list(modules):
         r = run_module(name, modules[name], equivalent, args.limit_s)
-        results[name] = r
         score = "–" if r["score"] is None else f"{100 * r['score']:.1f} %"
         print(f"{name}: {r['mutants']} mutants, score {score}, {len(r['surviving'])} surviving, "
               f"{r['seconds']:.0f} s{'' if r['finished'] else ' (not finished)'}", flush=True)
+        # the other modules' rows as the report holds them now (another run may have added some)
+        previous = json.loads(report_json.read_text()) if report_json.exists() else []
+        results = {p["module"]: p for p in previous if p["module"] in modules}
+        results[name] = r
         ordered = [results[m] for m in modules if m in results]
         report_json.write_text(json.dumps(ordered, indent=1))
         (OUT / "report.md").write_text(_report(ordered))
