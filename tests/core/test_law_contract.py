@@ -36,6 +36,7 @@ def test_dcarc_config_refuses_with_the_key_and_what_is_accepted(changes, words):
         DcarcConfig(**changes)
     for w in words:
         assert w in str(err.value)
+    assert str(err.value).startswith("dcarc")
 
 
 def test_dcarc_config_accepts_the_edges_of_what_it_refuses():
@@ -114,8 +115,9 @@ def test_the_command_carries_its_parts():
 @pytest.mark.parametrize("changes", [{"k_p_V_per_m": -1.0}, {"k_i_V_per_m_s": -1.0},
                                      {"k_d_V_per_mps": -1.0}, {"sample_period_s": 0.0}])
 def test_pid_config_refuses_negative_gains_and_a_zero_period(changes):
-    with pytest.raises(ConfigError, match="gains must be >= 0 and sample_period_s > 0"):
+    with pytest.raises(ConfigError) as err:
         PidConfig(**changes)
+    assert str(err.value) == "pid: gains must be >= 0 and sample_period_s > 0"
 
 
 def test_pid_config_accepts_zero_gains_and_poles_keep_other_changes():
@@ -123,8 +125,10 @@ def test_pid_config_accepts_zero_gains_and_poles_keep_other_changes():
     assert PidConfig.from_poles(300.0) == PidConfig()          # poles at -300 for M = 0.02
     assert PidConfig.from_poles(300.0, sample_period_s=1e-3).sample_period_s == 1e-3
     assert Pid().config == PidConfig()
-    with pytest.raises(ConfigError, match="DCARC1 or DCARC2"):
+    with pytest.raises(ConfigError) as err:
         Pid().extended(SPECS, Pid().initial_state(0.0))
+    assert str(err.value) == ("the PID adapts nothing, so it takes no law extensions; select "
+                              "DCARC1 or DCARC2")
 
 
 def test_pid_integral_is_the_trapezoid_sum_and_velocity_the_difference():
