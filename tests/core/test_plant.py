@@ -241,22 +241,26 @@ def _reference_motion(p, effects, x0, v0, u, t_end):
     return at, [s[0] for s in segments[1:]]
 
 
-@pytest.mark.parametrize("x0, v0, u", [
-    (0.0123, 0.02, -1.0),     # reversal: stops within the 3rd sample, away backwards at once
-    (-0.031, -0.015, 0.6),    # the same towards +x, a weaker force
-    (0.02, 0.01, -0.05),      # below f_s alone, above it with the ripple at x: a slow reversal
+PUMP = Effects(additive=(TimePeriodic(frequency_hz=150.0, amplitude_V=0.3, phase_rad=1.0),))
+
+
+@pytest.mark.parametrize("x0, v0, u, effects", [
+    (0.0123, 0.02, -1.0, Effects()),   # reversal: stops within the 3rd sample, away backwards at once
+    (-0.031, -0.015, 0.6, Effects()),  # the same towards +x, a weaker force
+    (0.02, 0.01, -0.05, Effects()),    # below f_s alone, above it with the ripple at x: a slow reversal
+    (0.0123, 0.02, -1.0, PUMP),        # with a force that changes within the sample
 ])
-def test_forced_reversal_matches_solve_ivp(x0, v0, u):
+def test_forced_reversal_matches_solve_ivp(x0, v0, u, effects):
     """A stop and a breakaway inside one sample: the twin spends the rest of the sample
     sliding the other way, as the solver does (a twin that handled one stick/slip event per
     sample would sit still until the next sample: micrometres off)."""
     p = StageParams()
-    ref, switches = _reference_motion(p, Effects(), x0, v0, u, 40 * T)
+    ref, switches = _reference_motion(p, effects, x0, v0, u, 40 * T)
     assert len(switches) == 1 and 0 < switches[0] < 40 * T
     assert switches[0] % T > 0.05 * T          # the reversal falls inside a sample, not on its edge
     s = initial_state(x0)._replace(v_mps=v0)
     for k in range(1, 41):
-        s = advance(s, u, p)
+        s = advance(s, u, p, effects)
         xr, vr = ref(k * T)
         assert s.x_m == pytest.approx(xr, abs=EVENT_TOL_M), k
         assert s.v_mps == pytest.approx(vr, abs=EVENT_TOL_MPS), k

@@ -149,6 +149,12 @@ def test_f_test_edges_say_significant_or_not_and_never_divide_by_zero():
     # n_eff - p - q = 0.5 < 1: too few independent samples to say anything
     few = nested_f_test(10.0, 8.0, 5, 3, 1, np.array([1.0, 2.0, 3.0, 2.0, 1.0]), m_search=1)
     assert 0.0 < few.dof < 1.0 and (few.f_stat, few.p_raw) == (0.0, 1.0)
+    few_small = nested_f_test(2.0, 0.5, 5, 3, 1, np.array([1.0, 2.0, 3.0, 2.0, 1.0]), m_search=1)
+    assert (few_small.f_stat, few_small.p_raw) == (0.0, 1.0)         # not "exact" for rss1 < 1
+    # the test is the same in any unit of the residual (rss scaled by 1e-6)
+    a = nested_f_test(10.0, 8.0, 100, 3, 2, white, 1)
+    b = nested_f_test(10.0e-6, 8.0e-6, 100, 3, 2, white * 1e-3, 1)
+    assert (b.f_stat, b.p_raw, b.rho) == pytest.approx((a.f_stat, a.p_raw, a.rho), rel=1e-12)
     assert nested_f_test(10.0, 8.0, 6, 3, 2, white[:6], 1).dof == 1.0       # dof = 1 is enough
     assert nested_f_test(10.0, 8.0, 6, 3, 2, white[:6], 1).f_stat > 0.0
     # Bonferroni never above 1
@@ -162,6 +168,7 @@ def test_lag1_autocorrelation_is_of_the_demeaned_residual_and_clipped_in_the_tes
     assert lag1_autocorrelation(r + 3.0) == pytest.approx(lag1_autocorrelation(r), abs=1e-12)
     assert abs(lag1_autocorrelation(r + 3.0)) < 0.05                 # the offset is no correlation
     assert lag1_autocorrelation(np.full(10, 2.0)) == 0.0             # no variance, no correlation
+    assert lag1_autocorrelation(1e-3 * r) == pytest.approx(lag1_autocorrelation(r), rel=1e-9)
     ramp = np.linspace(-1.0, 1.0, 1000)                               # rho close to 1
     sig = nested_f_test(10.0, 8.0, 1000, 3, 2, ramp, 1)
     assert lag1_autocorrelation(ramp) > 0.995 and sig.rho == 0.995

@@ -38,6 +38,8 @@ def test_columns_are_the_prepared_signals_in_the_declared_order(prep):
         col = prep.decimate(prep.lowpass(fn(2 * np.pi * k * prep.y_raw / 0.06)))
         np.testing.assert_allclose(d.X[:, 3 + j], col, rtol=0, atol=1e-12)
     np.testing.assert_array_equal(d.X[:, 9], np.ones(prep.n))
+    newtons = base_design(ModelSpec(input_unit="N"), prep)
+    assert newtons.units == ("kg", "N·s/m", "N", "N", "N", "N", "N", "N", "N", "N")
 
 
 def test_columns_follow_what_the_spec_switches_off_and_the_pitch_it_gives(prep):
