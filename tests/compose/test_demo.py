@@ -35,9 +35,10 @@ def test_demo_tracks_reports_and_cleans_up(tmp_path):
     ref = run_closed_loop(Controller(make_law("DCARC1")), stage, Sine(duration_s=5.0)).indices()
     sine = result["sine"]
     assert sine["samples"] == pytest.approx(5.0 / 0.4e-3, abs=2)
-    print("\ndemo vs in-process:", {k: (sine[k], getattr(ref, k)) for k in ("L2e_um", "L2u_V", "e_M_um")})
+    # over zenoh u travels in whole µV (README): seen L2[e] 0.606 vs 0.608 µm (3e-3 apart),
+    # L2[u] 5e-4 apart; held at 2 %, six times the larger
     for key in ("L2e_um", "L2u_V"):
-        assert sine[key] == pytest.approx(getattr(ref, key), rel=0.15)
+        assert sine[key] == pytest.approx(getattr(ref, key), rel=0.02)
     p2p = result["p2p"]
     # out and back, with the undeclared effects uncompensated (run 1)
     assert p2p is not None and p2p["e_M_um"] < 30 and p2p["e_rest_um"] <= 2.0
