@@ -90,3 +90,14 @@ def test_utf8_out_and_in():
     assert c.utf8_in("µm".encode(), "text", D) == "µm"
     _refused(lambda: c.utf8_in(b"a\xff", "text", D), InvalidText,
              "text is not valid UTF-8 (invalid start byte at byte 1)")
+
+
+def test_encode_numbers_a_message_0_by_default_and_refuses_a_bool_seq():
+    from arcdrive.protocol import codec
+    from arcdrive.protocol.messages import DriveCommand
+
+    msg = DriveCommand(seq=1, controlword=6, u_v=0.5)
+    assert codec.decode_header(codec.encode(msg)).seq == 0
+    assert codec.decode_header(codec.encode(msg, 7)).seq == 7
+    with pytest.raises(EncodeError):
+        codec.encode(msg, True)
