@@ -20,6 +20,7 @@ from arcdrive.service.trajectory import Sine
 from arcdrive.twin import Stage
 
 from can_rig import run
+from netports import free_port
 
 WALK = ["SWITCH_ON_DISABLED", "READY_TO_SWITCH_ON", "SWITCHED_ON", "OPERATION_ENABLED"]
 HERE = Path(__file__).resolve().parent
@@ -35,8 +36,11 @@ def check(result, duration_s):
     assert result["walk"][:4] == WALK
     assert result["final_state"] == "SWITCH_ON_DISABLED" and result["last_u_V"] == 0.0
     ref = reference(duration_s)
+    # u crosses the bus in whole µV, so the twin's position leaves the in-process run's by one
+    # count after a few hundred samples (README): seen e_M equal, L2[e] 3.5e-3, L2[u] 5e-4 and
+    # c_u 8.5e-3 apart (2 s, both buses); held at 2.5 %, three times that
     for key in ("e_M_um", "L2e_um", "L2u_V", "c_u"):
-        assert result["indices"][key] == pytest.approx(ref[key], rel=0.05), key
+        assert result["indices"][key] == pytest.approx(ref[key], rel=0.025), key
 
 
 @pytest.mark.slow
@@ -53,7 +57,7 @@ def test_virtual_bus_state_machine_sdo_and_sinusoid():
                                                signed=True),
                     "mode": int.from_bytes(remote.sdo.upload(0x6060, 0), "little")}
 
-        result = run("virtual", channel, None, 2.0, 17430, sdo_check=sdo_check)
+        result = run("virtual", channel, None, 2.0, free_port(), sdo_check=sdo_check)
     finally:
         net.disconnect()
     check(result, 2.0)
