@@ -33,14 +33,23 @@ def test_quiet_gc_stops_full_collections_and_normal_gc_gives_them_back():
 
 
 class _Watched(InProcessDrive):
-    """The in-process drive, noting the axis state the loop had when each command left."""
+    """The in-process drive, noting the axis state the loop had when each command left, and
+    withholding every 7th answer (an enabled axis with a missed answer is not idle)."""
 
     def __init__(self, plant):
         super().__init__(plant)
-        self.core, self.enabled_cycles = None, 0
+        self.core, self.enabled_cycles, self.withheld = None, 0, 0
+
+    def receive(self, timeout_s, seq=None):
+        fb = super().receive(timeout_s, seq)
+        if fb is not None and getattr(self, "sent", 0) % 7 == 0:
+            self.withheld += 1
+            return None
+        return fb
 
     def send(self, command):
         super().send(command)
+        self.sent = getattr(self, "sent", 0) + 1
         if self.core is not None and self.core.drive_state.name == "OPERATION_ENABLED":
             self.enabled_cycles += 1
 
@@ -69,5 +78,5 @@ def test_no_full_collection_while_an_axis_may_ask_for_force(monkeypatch):
     loop.run(threading.Event(), max_cycles=400)
     # the walk to OPERATION_ENABLED takes a few cycles, well before the first due time; then
     # enabled until the run's own safe stop at its end
-    assert slot.link.enabled_cycles > 380
+    assert slot.link.enabled_cycles > 300 and slot.link.withheld > 40
     assert calls == []

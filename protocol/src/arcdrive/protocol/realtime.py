@@ -1,5 +1,6 @@
 """Optional real-time settings for a thread and the threads it starts: CPU pinning,
-SCHED_FIFO, timer slack. Each falls back with a log line when the machine does not permit it.
+SCHED_FIFO, timer slack (each falls back with a log line when the machine does not permit
+it); and the process's garbage-collection policy (``quiet_gc``).
 Shared by the daemon (its loop thread, and the process before zenoh starts its threads) and
 the twin (its process), so it lives here, below both; it touches no wire format."""
 from __future__ import annotations

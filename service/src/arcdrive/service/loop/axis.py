@@ -100,6 +100,12 @@ class AxisCore:
         self._open_loop()
 
     @property
+    def idle(self) -> bool:
+        """No force may be asked for: the target is disabled and the loop is open (a missed
+        answer does not make an enabled axis idle)."""
+        return self.target is DISABLED and not self.closed
+
+    @property
     def stopped(self) -> bool:
         """Safe to leave: the drive reports disabled (or cannot be reached at all)."""
         return self.drive_state in (DISABLED, DriveState.NOT_READY, DriveState.FAULT) or self.missed > 0
