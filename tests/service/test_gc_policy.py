@@ -38,18 +38,18 @@ class _Watched(InProcessDrive):
 
     def __init__(self, plant):
         super().__init__(plant)
-        self.core, self.enabled_cycles, self.withheld = None, 0, 0
+        self.core, self.enabled_cycles, self.withheld, self.sent = None, 0, 0, 0
 
     def receive(self, timeout_s, seq=None):
         fb = super().receive(timeout_s, seq)
-        if fb is not None and getattr(self, "sent", 0) % 7 == 0:
+        if fb is not None and self.sent % 7 == 0:
             self.withheld += 1
             return None
         return fb
 
     def send(self, command):
         super().send(command)
-        self.sent = getattr(self, "sent", 0) + 1
+        self.sent += 1
         if self.core is not None and self.core.drive_state.name == "OPERATION_ENABLED":
             self.enabled_cycles += 1
 

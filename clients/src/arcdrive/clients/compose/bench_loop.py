@@ -129,8 +129,6 @@ def _in_netns(duration_s: float, loop: dict) -> dict:
     return json.loads(r.stdout.decode().strip().splitlines()[-1])
 
 
-
-
 def loop_settings(config_path: str | None) -> dict:
     """The [loop] table of a daemon config (its clock aside: the benchmark runs both)."""
     if config_path is None:

@@ -137,12 +137,13 @@ def _drive(t: Table) -> DriveConfig:
     options = backend_class(backend).parse_options(t)     # the backend's own keys
     c = DriveConfig(backend=backend, **options,
                     faults=_faults(t.table("faults")) if "faults" in t.data else None)
-    for key in sorted(t.data):
-        owners = [name for name in BACKENDS if name != backend and key in _backend_keys(name)]
+    keys = {name: _backend_keys(name) for name in BACKENDS}
+    for key in sorted(set(t.data) - t.read_keys):
+        owners = [name for name, taken in keys.items() if key in taken]
         if owners:
             raise ConfigError(f"{t.key(key)} is a key of backend {' and '.join(map(repr, owners))}; "
                               f"backend {backend!r} takes: "
-                              f"{', '.join(['backend', *_backend_keys(backend), 'faults'])}")
+                              f"{', '.join(['backend', *keys[backend], 'faults'])}")
     t.done()
     return c
 
@@ -151,7 +152,7 @@ def _backend_keys(name: str) -> list[str]:
     """The keys backend ``name``'s own parser reads (run once over an empty table)."""
     probe = Table({}, "")
     backend_class(name).parse_options(probe)
-    return sorted(probe._read)
+    return sorted(probe.read_keys)
 
 
 def _faults(t: Table) -> FaultPlan:

@@ -22,6 +22,11 @@ class Table:
     def key(self, name: str) -> str:
         return f"{self.where}.{name}" if self.where else name
 
+    @property
+    def read_keys(self) -> frozenset[str]:
+        """The keys asked for so far (given or defaulted)."""
+        return frozenset(self._read)
+
     def _get(self, name: str, default: Any) -> Any:
         self._read.add(name)
         value = self.data.get(name, _MISSING)

@@ -90,7 +90,7 @@ class ControlLoop:
                     if all(s.core.stopped for s in self.axes) or stopping >= STOP_CYCLES_MAX:
                         break
                     stopping += 1
-                elif self.clock.now_s() >= self._gc_due_s and all(s.core.idle for s in self.axes):
+                elif all(s.core.idle for s in self.axes) and self.clock.now_s() >= self._gc_due_s:
                     realtime.collect_full()       # no force is asked for: a stall is harmless
                     self._gc_due_s = self.clock.now_s() + IDLE_GC_EVERY_S
                 self.running.set()
