@@ -63,6 +63,7 @@ def test_the_shipped_real_time_settings_are_the_ones_every_composed_run_measures
     assert shipped == realtime_settings.LOOP
     _, _, node = load_node_config(DEPLOY / "twin-x.toml")
     assert node.fifo_priority == realtime_settings.TWIN_FIFO_PRIORITY
+    assert node.cpu_latency_us == realtime_settings.TWIN_CPU_LATENCY_US == 0
 
 
 def test_the_twin_node_table_is_validated_too():
@@ -88,3 +89,11 @@ def test_each_drive_backend_parses_its_own_keys_and_refuses_the_others():
     assert (d.backend, d.interface, d.channel, d.node_id) == ("can", "virtual", "can1", 5)
     with pytest.raises(ConfigError, match="node_id = 300"):
         load_config({"axes": {"x": {"drive": {"backend": "can", "node_id": 300}}}})
+
+
+@pytest.mark.parametrize("value", [-1, 2_000_000, 0.5, True, "0"])
+def test_the_cpu_latency_keys_refuse_what_is_not_a_latency_in_us(value):
+    with pytest.raises(ConfigError, match="cpu_latency_us"):
+        load_config({"loop": {"cpu_latency_us": value}, "axes": {"x": {}}})
+    with pytest.raises(ConfigError, match=r"node.cpu_latency_us = .*\[0, 1000000\] µs"):
+        load_node_config({"node": {"cpu_latency_us": value}})

@@ -1,6 +1,7 @@
 """Optional real-time settings for a thread and the threads it starts: CPU pinning,
 SCHED_FIFO, timer slack (each falls back with a log line when the machine does not permit
-it); and the process's garbage-collection policy (``quiet_gc``).
+it); the machine's CPU wake-up latency (``CpuLatencyHold``); and the process's
+garbage-collection policy (``quiet_gc``).
 Shared by the daemon (its loop thread, and the process before zenoh starts its threads) and
 the twin (its process), so it lives here, below both; it touches no wire format."""
 from __future__ import annotations
@@ -9,6 +10,7 @@ import ctypes
 import gc
 import logging
 import os
+import struct
 
 log = logging.getLogger("arcdrive.realtime")
 _PR_SET_TIMERSLACK = 29
@@ -37,6 +39,60 @@ def apply(cpu: int | None, fifo_priority: int | None) -> dict[str, bool]:
     except (OSError, AttributeError):
         pass
     return done
+
+
+# ---- the CPUs' wake-up latency --------------------------------------------------------------
+# An idle CPU halts; waking it for an arriving frame costs tens to hundreds of µs (a virtual
+# CPU's halt is a trip through the hypervisor). The kernel's PM QoS limit, written to
+# /dev/cpu_dma_latency and held while the file stays open, keeps every CPU in idle states
+# that wake within it (0: polling idle). Measured here (BENCHMARKS.md, "Real time"): the
+# daemon-twin round trip fell from 343 to 219 µs p50, and missed answers from 19 % to 1.8 %.
+CPU_LATENCY_DEVICE = "/dev/cpu_dma_latency"
+
+
+class CpuLatencyHold:
+    """Hold the machine's CPU wake-up latency at ``max_us`` until ``close`` (PM QoS, the
+    kernel's documented interface: a native 32-bit integer written to the device; the limit
+    lasts while the file is open, so a crashed process releases it too). Where the device is
+    missing or not writable: a log line, ``held`` stays False, nothing else changes."""
+
+    def __init__(self, max_us: int, device: str = CPU_LATENCY_DEVICE) -> None:
+        self.max_us, self.device = max_us, device
+        self._fd: int | None = None
+        try:
+            fd = os.open(device, os.O_WRONLY)
+        except OSError as err:
+            log.warning("CPU latency limit of %d µs not set (%s: %s); idle CPUs may wake "
+                        "slowly", max_us, device, err.strerror)
+            return
+        try:
+            os.write(fd, struct.pack("=i", max_us))
+        except OSError as err:
+            os.close(fd)
+            log.warning("CPU latency limit of %d µs refused by %s (%s)", max_us, device,
+                        err.strerror)
+            return
+        self._fd = fd
+
+    @property
+    def held(self) -> bool:
+        return self._fd is not None
+
+    def close(self) -> None:
+        if self._fd is not None:
+            os.close(self._fd)
+            self._fd = None
+
+    def __enter__(self) -> "CpuLatencyHold":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def hold_cpu_latency(max_us: int | None) -> CpuLatencyHold | None:
+    """A hold at ``max_us``, or None when no limit is configured."""
+    return None if max_us is None else CpuLatencyHold(max_us)
 
 
 # ---- the garbage collector ------------------------------------------------------------------

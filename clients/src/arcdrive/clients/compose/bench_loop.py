@@ -39,10 +39,12 @@ NETNS_SETUP = ("ip link set lo up && ip link set lo multicast on && "
                "ip route add 224.0.0.0/4 dev lo && exec \"$0\" \"$@\"")
 
 
-def _twin(tmp: Path, transport: str, fifo: int | None) -> subprocess.Popen:
-    """``arcdrive twin`` in its own session; ``fifo``: its process's SCHED_FIFO priority, the
-    daemon's ``process_fifo_priority`` (both processes get the same policy)."""
-    policy = f"fifo_priority = {fifo}\n" if fifo is not None else ""
+def _twin(tmp: Path, transport: str, loop: dict) -> subprocess.Popen:
+    """``arcdrive twin`` in its own session, with the daemon's process policy: its
+    ``process_fifo_priority`` as the twin's SCHED_FIFO priority, and its ``cpu_latency_us``."""
+    policy = "".join(f"{key} = {loop[src]}\n" for key, src in (
+        ("fifo_priority", "process_fifo_priority"), ("cpu_latency_us", "cpu_latency_us"))
+        if loop.get(src) is not None)
     node = (f'[node]\naxis = "x"\ntransport = "zenoh"\n{policy}'
             f'[node.zenoh]\nconnect = ["tcp/127.0.0.1:{ZENOH_PORT}"]\n') if transport == "zenoh" \
         else (f'[node]\naxis = "x"\ntransport = "can"\n{policy}[node.can]\ninterface = "udp_multicast"\n'
@@ -83,8 +85,7 @@ def _measure(transport: str, clock: str, duration_s: float, loop: dict) -> dict:
         d = Daemon(cfg, plants={"x": _Mass()} if inprocess else None, sinks=[sink]).start()
         twin = None
         try:
-            twin = None if inprocess else _twin(Path(tmp), transport,
-                                                 loop.get("process_fifo_priority"))
+            twin = None if inprocess else _twin(Path(tmp), transport, loop)
             d.submit("x", m.Enable())
             d.submit("x", m.Sinusoid(0.05, 4.0, 0.0, duration_s + 10.0))
             time.sleep(0.5)                                    # connect, enable, settle

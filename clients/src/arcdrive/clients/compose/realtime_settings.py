@@ -4,15 +4,19 @@ declared once; ``deploy/axis-x.toml`` ships the same [loop] keys (a test holds t
 - the loop thread pinned to CPU 1 at SCHED_FIFO 50;
 - the daemon's other threads and the twin's process, zenoh's threads included, at SCHED_FIFO
   10 (the client's recorder and rerun monitor, and whatever else runs, cannot delay an answer);
-- the last 0.1 ms before each deadline busy-waited, so the cycle starts on its deadline.
+- the last 0.1 ms before each deadline busy-waited, so the cycle starts on its deadline;
+- every CPU's wake-up latency held at 0 µs (idle CPUs poll instead of halting), by the daemon
+  and by the twin, so that a frame arriving at an idle CPU is taken at once.
 
 Each falls back with a log line where the machine does not permit it. Measured in
 BENCHMARKS.md ("Real time").
 """
 from __future__ import annotations
 
-LOOP = {"cpu": 1, "fifo_priority": 50, "process_fifo_priority": 10, "spin_s": 0.0001}
+LOOP = {"cpu": 1, "fifo_priority": 50, "process_fifo_priority": 10, "spin_s": 0.0001,
+        "cpu_latency_us": 0}
 TWIN_FIFO_PRIORITY = LOOP["process_fifo_priority"]
+TWIN_CPU_LATENCY_US = LOOP["cpu_latency_us"]
 
 
 def loop_toml(loop: dict | None = None) -> str:
@@ -21,5 +25,5 @@ def loop_toml(loop: dict | None = None) -> str:
 
 
 def node_toml() -> str:
-    """The twin's [node] policy line."""
-    return f"fifo_priority = {TWIN_FIFO_PRIORITY}\n"
+    """The twin's [node] policy lines."""
+    return f"fifo_priority = {TWIN_FIFO_PRIORITY}\ncpu_latency_us = {TWIN_CPU_LATENCY_US}\n"

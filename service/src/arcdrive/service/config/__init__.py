@@ -11,6 +11,9 @@ except at least one axis; units in the names):
     process_fifo_priority = 10   # optional: SCHED_FIFO for every other thread of the daemon,
                                  # zenoh's included (inherited: set before the session opens)
     spin_s = 0.0                 # busy-wait before each deadline (costs a core)
+    cpu_latency_us = 0           # optional: hold every CPU's wake-up latency at this while the
+                                 # daemon runs (/dev/cpu_dma_latency; 0 = idle CPUs poll, which
+                                 # costs power); not permitted: a log line
     feedback_wait_s = 0.0001     # realtime: wait for the drive's answer until this long after
                                  # the deadline (then hold the last command); < period_s
     gil_switch_s = 0.0001        # sys.setswitchinterval: GIL hand-over latency to the loop

@@ -77,6 +77,7 @@ class Daemon:
         # within this time instead of Python's default 5 ms
         sys.setswitchinterval(cfg.loop.gil_switch_s)
         log.info("config loaded", extra={"config": loggable_config(cfg)})
+        self._latency = realtime.hold_cpu_latency(cfg.loop.cpu_latency_us)
         if cfg.loop.process_fifo_priority is not None:   # before zenoh starts its threads
             log.info("process thread settings",
                      extra=realtime.apply(None, cfg.loop.process_fifo_priority))
@@ -174,6 +175,9 @@ class Daemon:
         if getattr(self, "_gc", None) is not None:
             realtime.normal_gc(self._gc)
             self._gc = None
+        if getattr(self, "_latency", None) is not None:   # after the drives are disabled
+            self._latency.close()
+            self._latency = None
 
     def _thread_alive(self) -> bool:
         return getattr(self, "_thread", None) is not None and self._thread.is_alive()

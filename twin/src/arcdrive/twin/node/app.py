@@ -7,6 +7,8 @@ effects: see ``arcdrive.twin.config``) plus a [node] table saying how it is serv
     x0_m = 0.0                     # initial position
     fifo_priority = 10             # optional: SCHED_FIFO for the node's threads (zenoh's too),
                                    # so the answer to each SYNC waits for no other process
+    cpu_latency_us = 0             # optional: hold every CPU's wake-up latency at this while
+                                   # serving (/dev/cpu_dma_latency; not permitted: a log line)
     [node.zenoh]                   # every key optional; none given = peer, no endpoints
     mode = "peer"                  # or "client" (behind a router: routers do not broker peers)
     listen = ["tcp/127.0.0.1:17400"]
@@ -43,7 +45,7 @@ from arcdrive.twin.params import StageParams
 from arcdrive.twin.effects import Effects
 from arcdrive.twin.stage import Stage
 
-_NODE_KEYS = {"axis", "transport", "x0_m", "fifo_priority", "zenoh", "can"}
+_NODE_KEYS = {"axis", "transport", "x0_m", "fifo_priority", "cpu_latency_us", "zenoh", "can"}
 _ZENOH_KEYS = {"mode", "listen", "connect", "multicast_scouting", "config_file",
                "connect_timeout_s", "allow_insecure"}
 _CAN_KEYS = {"interface", "channel", "port", "node_id"}
@@ -55,6 +57,7 @@ class NodeConfig:
     transport: str = "zenoh"
     x0_m: float = 0.0
     fifo_priority: int | None = None       # SCHED_FIFO for the node's threads, zenoh's included
+    cpu_latency_us: int | None = None      # PM QoS CPU wake-up latency held while serving
     zenoh_mode: str | None = None          # None = not given ("peer", or the config file's)
     listen: tuple[str, ...] | None = None
     connect: tuple[str, ...] | None = None
@@ -117,8 +120,13 @@ def parse_node(data: Any) -> NodeConfig:
     if fifo is not None and (isinstance(fifo, bool) or not isinstance(fifo, int)
                              or not 1 <= fifo <= 99):
         raise ConfigError(f"node.fifo_priority = {fifo!r}; an integer in [1, 99] is accepted")
+    latency = n.get("cpu_latency_us")
+    if latency is not None and (isinstance(latency, bool) or not isinstance(latency, int)
+                                or not 0 <= latency <= 1_000_000):
+        raise ConfigError(f"node.cpu_latency_us = {latency!r}; an integer in [0, 1000000] µs "
+                          "is accepted")
     zenoh = _zenoh_keys(z)
-    return NodeConfig(axis=axis, fifo_priority=fifo, transport=_choice(n, "node", "transport", ("zenoh", "can"), "zenoh"),
+    return NodeConfig(axis=axis, fifo_priority=fifo, cpu_latency_us=latency, transport=_choice(n, "node", "transport", ("zenoh", "can"), "zenoh"),
                       x0_m=float(x0), **zenoh,
                       can_interface=c.get("interface", "virtual"),
                       can_channel=c.get("channel", "arcdrive"), can_port=port, node_id=node_id)
@@ -177,6 +185,17 @@ def serve(params: StageParams, effects: Effects, node: NodeConfig, stop: threadi
     drive = VirtualDrive(Stage(params, effects, x0_m=node.x0_m))
     if node.fifo_priority is not None:     # before zenoh or canopen start their threads
         realtime.apply(None, node.fifo_priority)
+    latency = realtime.hold_cpu_latency(node.cpu_latency_us)
+    try:
+        _serve_on(node, drive, stop, ready)
+    finally:
+        if latency is not None:
+            latency.close()
+    return drive
+
+
+def _serve_on(node: NodeConfig, drive: VirtualDrive, stop: threading.Event,
+              ready: threading.Event | None) -> None:
     if node.transport == "zenoh":
         from arcdrive.twin.node.presence import claim_axis
         from arcdrive.twin.node.zenoh_node import ZenohTwinNode, open_session
@@ -193,4 +212,3 @@ def serve(params: StageParams, effects: Effects, node: NodeConfig, stop: threadi
         with CanTwinNode(can.Bus(interface=node.can_interface, channel=node.can_channel, **extra),
                          drive, node.node_id):
             _serve_quietly(stop, ready)
-    return drive
