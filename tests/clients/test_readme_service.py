@@ -48,7 +48,6 @@ def _deploy_on(tmp_path: Path, port: int) -> dict[str, str]:
     return {"ARCDRIVE_CONNECT": f"tcp/127.0.0.1:{port}"}
 
 
-@pytest.mark.xfail(strict=False, reason="issue 9, open: in real time on this 2-core VM a run can fall into a regime where most answers come after their deadline (17 to 92 % of a 1 s block were seen); the recording then holds too few measured samples, and the step `arcdrive analyze run.csv` refused it (only N samples remain; need 100). It passed in 2 of 4 bare-clone runs this session and failed in the other 2, one of them on the quiet machine")
 @pytest.mark.slow
 def test_the_readme_service_sequence_runs_as_written_in_real_time(tmp_path, port):
     env = _deploy_on(tmp_path, port)

@@ -140,7 +140,8 @@ def loop_settings(config_path: str | None) -> dict:
 
 
 def run(duration_s: float, transport: str, loop: dict | None = None) -> dict:
-    """Real-time loop statistics over ``duration_s`` and the lockstep cycle rate (≤ 10 s),
+    """Real-time loop statistics over ``duration_s`` (and ≤ 20 s without the CPU latency
+    hold, beside it) and the lockstep cycle rate (≤ 10 s),
     with the loop settings ``loop`` (a daemon config's [loop] table: pinning, SCHED_FIFO,
     spin, feedback wait; each falls back with a log line where not permitted)."""
     loop = dict(realtime_settings.LOOP) if loop is None else loop
@@ -155,6 +156,11 @@ def run(duration_s: float, transport: str, loop: dict | None = None) -> dict:
             # the same loop and law with an in-process plant: what the machine allows at all
             "baseline_inprocess": _measure("inprocess", "realtime", min(duration_s, 20.0), loop),
             "realtime": _measure(kind, "realtime", duration_s, loop),
+            # the same, with the CPUs free to halt when idle (no cpu_latency_us): what the
+            # PM QoS hold buys (protocol/realtime.py, CpuLatencyHold)
+            "realtime_cpus_may_halt": _measure(kind, "realtime", min(duration_s, 20.0),
+                                               {k: v for k, v in loop.items()
+                                                if k != "cpu_latency_us"}),
             "lockstep": _measure(kind, "lockstep", min(duration_s, 10.0), loop)}
 
 
