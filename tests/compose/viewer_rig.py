@@ -57,7 +57,7 @@ def screenshot(rrd: Path, png: Path, end_s: float, size: str = "1800x1100",
         listening = _listening(viewer.pid)
         state = _wait_loaded(client, end_s, viewer, deadline)
         client.set_time("loop_time", duration=end_s, play_state="paused")
-        _wait_still(client, deadline)
+        _wait_still(client, max(deadline, time.monotonic() + 120.0))   # after a long load too
         client.save_screenshot(str(png))
         state = client.get_state()
         client.run_command("ui.quit")
@@ -83,18 +83,29 @@ def _connect(url: str, viewer: subprocess.Popen, deadline: float) -> ViewerClien
             time.sleep(0.5)
 
 
-def _wait_loaded(client: ViewerClient, end_s: float, viewer: subprocess.Popen, deadline: float):
-    """Until the active recording's loop_time reaches the last sample of the file."""
+def _wait_loaded(client: ViewerClient, end_s: float, viewer: subprocess.Popen, deadline: float,
+                 stall_s: float = 90.0):
+    """Until the active recording's loop_time reaches the last sample of the file. A slow
+    machine may take longer than ``deadline`` while the viewer keeps ingesting: the wait goes
+    on as long as the loaded range grew within the last ``stall_s`` (up to three times the
+    deadline's budget); a viewer that stops growing fails."""
+    budget_end = time.monotonic() + 3 * max(deadline - time.monotonic(), 0.0)
+    loaded, grew_at = -1.0, time.monotonic()
     while True:
         if viewer.poll() is not None:
             raise AssertionError(f"the viewer exited with {viewer.returncode} while loading")
         state = client.get_state()
         for rec in state.recordings:
             for line in rec.timelines:
-                if line.name == "loop_time" and line.end is not None and line.end * 1e-9 >= end_s - 1e-6:
-                    return state
-        if time.monotonic() > deadline:
-            raise AssertionError(f"the viewer did not load up to t = {end_s} s: {state}")
+                if line.name == "loop_time" and line.end is not None:
+                    if line.end * 1e-9 >= end_s - 1e-6:
+                        return state
+                    if line.end * 1e-9 > loaded:
+                        loaded, grew_at = line.end * 1e-9, time.monotonic()
+        now = time.monotonic()
+        if now > deadline and (now - grew_at > stall_s or now > budget_end):
+            raise AssertionError(f"the viewer did not load up to t = {end_s} s (loaded to "
+                                 f"{loaded:.3f} s, last growth {now - grew_at:.0f} s ago): {state}")
         time.sleep(0.5)
 
 

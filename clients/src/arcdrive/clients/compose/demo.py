@@ -53,6 +53,9 @@ COLUMNS = "time=t_s,position=y_m,input=u_v,reference=y_d_m"   # of an `arcdrive 
 
 TRACKING_E_MAX_UM = 10.0   # e_M beyond this on either trajectory: the demo lost tracking
 REALTIME_LOOP, REALTIME_NODE = realtime_settings.loop_toml(), realtime_settings.node_toml()
+# lockstep has no deadlines to pin or prioritise for, but its round trips wait for halted CPUs
+# just the same: the CPU latency hold alone
+LOCKSTEP_LOOP = LOCKSTEP_NODE = f"cpu_latency_us = {realtime_settings.LOOP['cpu_latency_us']}\n"
 
 
 def free_port() -> int:
@@ -67,7 +70,7 @@ def write_configs(out: Path, endpoint: str, clock: str, effects: str = EFFECTS) 
 [loop]
 clock = "{clock}"
 lockstep_timeout_s = 0.5     # lockstep: a late answer on a busy machine is waited for, not missed
-{REALTIME_LOOP if clock == "realtime" else ""}[zenoh]
+{REALTIME_LOOP if clock == "realtime" else LOCKSTEP_LOOP}[zenoh]
 listen = ["{endpoint}"]
 [axes.{AXIS}]
 law = "DCARC1"
@@ -79,7 +82,7 @@ backend = "zenoh"
 [node]
 axis = "{AXIS}"
 transport = "zenoh"
-{REALTIME_NODE if clock == "realtime" else ""}[node.zenoh]
+{REALTIME_NODE if clock == "realtime" else LOCKSTEP_NODE}[node.zenoh]
 connect = ["{endpoint}"]
 {effects}''')
     return axis, twin
@@ -133,6 +136,25 @@ def _start_monitor(drive: DriveClient, rrd: Path):
     return _Background(thread, monitor.stop), sink
 
 
+MONITOR_STALL_S = 10.0      # the monitor logged nothing new for this long: stop waiting for it
+MONITOR_WAIT_MAX_S = 180.0  # and never wait longer than this in all
+
+
+def _wait_monitor(sink, end_t_s: float) -> None:
+    """Let the monitor log up to the last recorded sample (loop time ``end_t_s``): it lags
+    behind on a loaded machine (rerun logging is the demo's heaviest work), so wait while it
+    makes progress, bounded."""
+    start = last_change = time.monotonic()
+    logged = sink.samples_logged
+    while sink.t_logged_s < end_t_s - 1e-9:
+        now = time.monotonic()
+        if sink.samples_logged != logged:
+            logged, last_change = sink.samples_logged, now
+        if now - last_change > MONITOR_STALL_S or now - start > MONITOR_WAIT_MAX_S:
+            return
+        time.sleep(0.05)
+
+
 def tracking_verdict(result: dict) -> dict:
     """e_M of each trajectory against ``TRACKING_E_MAX_UM``."""
     worst = {k: result[k]["e_M_um"] if result.get(k) else None for k in ("sine", "p2p")}
@@ -167,10 +189,8 @@ def run_demo(out: Path, clock: str = "lockstep", sine_duration_s: float = 10.0, 
                 status = drive.status()
                 active = drive.extensions()
             finally:
-                deadline = time.monotonic() + 10.0
-                recorded = sum(r["recorded"]["samples"] for r in runs)
-                while sink.samples_logged < recorded and time.monotonic() < deadline:
-                    time.sleep(0.05)            # bounded: let the monitor log what the records hold
+                if runs:
+                    _wait_monitor(sink, runs[-1]["end_t_s"])
                 monitor_bg.stop()
                 monitor_bg.thread.join(30.0)
     stats = status.stats
@@ -214,7 +234,8 @@ def _run(drive: DriveClient, options: ZenohOptions, telemetry: Path, sine_durati
     return {"sine": segment_indices(data, 0), "p2p": segment_indices(data, 1),
             "sine_report": _report(sine), "p2p_report": _report(p2p),
             "recorded": {"samples": recorder.summary.samples, "gaps": len(recorder.summary.gaps)},
-            "telemetry_file": str(telemetry), "estimates_file": str(recorder.writer.estimates_path)}
+            "telemetry_file": str(telemetry), "estimates_file": str(recorder.writer.estimates_path),
+            "end_t_s": float(data["t_s"][-1])}
 
 
 def _analyze(recording: Path, out_json: Path) -> dict:

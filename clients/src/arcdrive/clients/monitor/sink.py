@@ -79,6 +79,11 @@ class RerunSink:
             self.rec.log(self.path(key), rr.SeriesLines(names=[f"{label}{n} [{unit}]" for n in names]),
                          static=True)
 
+    @property
+    def t_logged_s(self) -> float:
+        """Loop time of the newest telemetry sample logged (-inf before the first)."""
+        return self._t_seen
+
     def path(self, key: str, **fields: str) -> str:
         return self.prefix + PATHS[key].format(**fields)
 
