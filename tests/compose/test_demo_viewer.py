@@ -26,7 +26,6 @@ def demo(tmp_path_factory):
     return run_demo(out, "lockstep", say=lambda text: None)  # real time faults on a loaded VM
 
 
-@pytest.mark.xfail(strict=False, reason="failed in 1 of 3 bare-clone runs on 2026-12-16: the viewer did not load the recording to its last sample (t = 25.5 s) within 300 s, in the run the machine was slow (17.5 min against 12); passed in the other two, screenshot looked at")
 def test_the_viewer_opens_the_demo_recording_and_shows_every_panel(demo, tmp_path):
     runs = [demo["telemetry_file"]] + ([demo["story"]["after"]["telemetry_file"]] if "story" in demo else [])
     end_s = max(float(read_csv(Path(f))["t_s"][-1]) for f in runs)  # the .rrd holds every run

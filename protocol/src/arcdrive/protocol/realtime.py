@@ -45,8 +45,8 @@ def apply(cpu: int | None, fifo_priority: int | None) -> dict[str, bool]:
 # An idle CPU halts; waking it for an arriving frame costs tens to hundreds of µs (a virtual
 # CPU's halt is a trip through the hypervisor). The kernel's PM QoS limit, written to
 # /dev/cpu_dma_latency and held while the file stays open, keeps every CPU in idle states
-# that wake within it (0: polling idle). Measured here (BENCHMARKS.md, "Real time"): the
-# daemon-twin round trip fell from 343 to 219 µs p50, and missed answers from 19 % to 1.8 %.
+# that wake within it (0: polling idle). Measured here (BENCHMARKS.md, "Timed loop"): the
+# daemon-twin round trip fell from 343 to 219 µs p50 on a quiet machine.
 CPU_LATENCY_DEVICE = "/dev/cpu_dma_latency"
 
 
