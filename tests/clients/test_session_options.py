@@ -2,9 +2,7 @@
 from __future__ import annotations
 
 import json
-import time
 
-import numpy as np
 import pytest
 import rerun as rr
 
@@ -12,8 +10,6 @@ from arcdrive.clients.api.session import ZenohOptions, build_config
 from arcdrive.clients.cli import main
 from arcdrive.clients.monitor.sink import RerunSink
 from arcdrive.protocol.errors import ConfigError
-from arcdrive.protocol.messages import Estimates, Telemetry, TelemetrySample
-from fake_daemon import PERIOD_S, theta_at
 
 
 def test_arguments_over_environment_over_file(tmp_path):
@@ -54,24 +50,20 @@ def test_status_through_a_zenoh_config_file(daemon, endpoint, tmp_path, capsys):
     assert "state SWITCH_ON_DISABLED" in capsys.readouterr().out
 
 
-def test_sink_keeps_up_with_a_2_5_khz_loop_with_margin(tmp_path):
-    """send_columns per batch: at least 2 × 2500 samples/s on this machine, ripple included."""
-    n = 100
-    tel = [Telemetry(tuple(TelemetrySample(c, c * PERIOD_S, 1e-3 * c, 1e-3 * c, 0.0, 0.1, 0.0)
-                           for c in range(50 * b, 50 * b + 50))) for b in range(n)]
-    est = [Estimates(tel[2 * k + 1].samples[-1].t_s, theta_at(k)) for k in range(n // 2)]
-    rec = rr.RecordingStream("arcdrive_bench")
-    rec.save(tmp_path / "bench.rrd")
+def test_the_sink_logs_every_sample_and_estimate_of_a_batch_stream(tmp_path):
+    """What the monitor's speed figure (``arcdrive bench``: monitor sink, a benchmark, not a
+    timed test) is measured on: every sample and every θ̂ message reaches the .rrd."""
+    from arcdrive.clients.monitor.bench import batches, log_all
+    tel, est = batches(20)
+    rec = rr.RecordingStream("arcdrive_test")
+    rec.save(tmp_path / "sink.rrd")
     try:
         sink = RerunSink(rec)
-        start = time.perf_counter()
-        for b in range(n):
-            sink.telemetry([tel[b]])
-            if b % 2:
-                sink.estimates([est[b // 2]])
+        log_all(sink, tel, est)
         sink.close()
-        elapsed = time.perf_counter() - start
     finally:
         rec.disconnect()
-    rate = 50 * n / elapsed
-    assert rate > 5000, f"{rate:.0f} samples/s"
+    assert sink.samples_logged == 20 * 50 and sink.batches_logged == 20
+    assert sink.estimates_logged == 10
+    assert sink.t_logged_s == tel[-1].samples[-1].t_s
+    assert (tmp_path / "sink.rrd").stat().st_size > 20 * 50 * 8

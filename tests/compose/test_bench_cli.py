@@ -21,3 +21,5 @@ def test_bench_json_has_every_figure_and_its_baseline(capsys):
     twin = f["twin"]
     assert twin["twin"]["p50_us"] > 2.0 * twin["baseline_euler_mass"]["p50_us"], twin
     assert "Telemetry" in f["protocol"]["encode_us"] and f["analysis"]["effects_found"] == 2
+    sink = f["monitor_sink"]                 # the monitor's rerun sink beside numpy columns
+    assert sink["samples"] == 5000 and sink["cost_ratio_to_baseline"] > 2.0, sink

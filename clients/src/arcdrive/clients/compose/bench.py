@@ -128,6 +128,9 @@ def run_all(quick: bool = False) -> dict:
     analysis = optional("arcdrive.clients.ident.bench", repeats=1 if quick else 3)
     if analysis is not None:
         out["analysis"] = analysis
+    sink = optional("arcdrive.clients.monitor.bench", repeats=1 if quick else 3)
+    if sink is not None:
+        out["monitor_sink"] = sink
     replayed = optional("arcdrive.clients.compose.replay.bench", repeats=1 if quick else 3)
     if replayed is not None:
         out["replay"] = replayed

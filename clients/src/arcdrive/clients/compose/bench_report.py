@@ -35,6 +35,14 @@ def format_bench(f: dict) -> str:
                   f"min {a['min_s']:.2f} s, max {a['max_s']:.2f} s over {a['repeats']:.0f} runs, "
                   f"{a['effects_found']:.0f} planted effects found; target <= {TARGET_ANALYSIS_S:.0f} s: "
                   f"{'met' if a['p50_s'] <= TARGET_ANALYSIS_S else 'MISSED'}"]
+    if "monitor_sink" in f:
+        r = f["monitor_sink"]
+        lines += ["", f"rerun monitor sink ({r['samples']} samples in 50-sample batches, θ̂ every other "
+                  f"batch, into an .rrd): p50 {r['samples_per_s_p50']:.0f} samples/s over {r['repeats']} runs; "
+                  f"baseline, the same batches as numpy columns only: {r['baseline_columns_per_s_p50']:.0f}/s "
+                  f"(the sink costs {r['cost_ratio_to_baseline']:.1f}x); target >= "
+                  f"{r['target_samples_per_s']:.0f}/s (2 x the loop's 2.5 kHz): "
+                  f"{'met' if r['samples_per_s_p50'] >= r['target_samples_per_s'] else 'MISSED'}"]
     if "replay" in f:
         r = f["replay"]
         lines += ["", f"replay of the EMPS estimation run ({r['samples']} samples, {r['duration_s']:.1f} s; twin and "
