@@ -4,11 +4,10 @@ Daemon (axes x, y, real time, loop thread SCHED_FIFO where permitted) and two tw
 processes on loopback; a flooder process (one operator session) puts ResetEstimates on
 ``x/cmd/control`` as fast as it can. Measured, each without and with the flood:
 - y's loop rate (Status cycles over loop time) and missed feedback,
-- TRIALS emergency stops on y from another session: cycles from the put to the cycle that
-  applied it (the accepted event's t_s against the loop's t = 0 on this host's monotonic
-  clock, bounded from both sides by status round trips: each figure is [lower, upper]), how
-  many within 2 cycles ([by the upper bound, by the lower]), and the
-  wall time until the answer came back,
+- TRIALS emergency stops on y from another session: cycles from the instant before the
+  client's call to the deadline of the cycle whose command carried the stop (the accepted
+  event's t_s against the loop's t = 0, which the daemon's "ready" line gives on this host's
+  monotonic clock), how many within 2 cycles, and the wall time until the answer came back,
 - whether either axis raised FEEDBACK_WATCHDOG.
 The watchdog is set to 4 s (and the following-error window to 20 mm) so the figures run to
 the end on a shared host; the deployed 50 ms watchdog would trip on the twins' starvation.
@@ -25,10 +24,10 @@ from pathlib import Path
 
 from arcdrive.clients.api import DriveClient, ZenohOptions
 from arcdrive.clients.compose import realtime_settings
+from arcdrive.clients.compose.demo import free_port
 from arcdrive.clients.compose.processes import ManagedProcess
 from arcdrive.protocol.enums import EventKind
 
-PORT = 17960
 PERIOD_S = 0.0004
 FLOODER = """
 import sys, time
@@ -62,38 +61,34 @@ def _configs(work: Path, ep: str) -> tuple[Path, list[Path]]:
     return work / "xy.toml", twins
 
 
-def _loop_start(y: DriveClient, n: int = 30) -> tuple[float, float]:
-    """Bounds of the loop's t = 0 on this host's monotonic clock (one clock for every process
-    here): each Status was taken between our send and our receipt, so t0 lies in
-    [t_send − t_s, t_receive − t_s] for each reply; intersected over ``n`` replies."""
-    lo, hi = -float("inf"), float("inf")
-    for _ in range(n):
-        t_a = time.monotonic()
-        st = y.status()
-        t_b = time.monotonic()
-        lo, hi = max(lo, t_a - st.t_s), min(hi, t_b - st.t_s)
-        time.sleep(0.03)                   # under the per-session query budget (50/s)
-    return lo, hi
+def loop_origin_s(serve_log: Path) -> float:
+    """The daemon's loop t = 0 on this host's monotonic clock (one clock for every process
+    here), from its "ready" line: cycle n's deadline is t0 + n T, and an Event's t_s is n T."""
+    for line in serve_log.read_text().splitlines():
+        if '"msg": "ready"' in line:
+            return float(json.loads(line)["loop_t0_monotonic_s"])
+    raise RuntimeError(f"no ready line in {serve_log}")
 
 
-def _estop_trials(y: DriveClient, trials: int) -> tuple[list[tuple[float, float]], list[float]]:
-    """Per E-stop: (lower, upper) bound of the cycles from its put to the cycle that applied it
-    (the accepted event's t_s), and wall seconds until its answer came back."""
+def _estop_trials(y: DriveClient, trials: int, t0_s: float) -> tuple[list[float], list[float]]:
+    """Per E-stop: cycles from the instant before the client's call to the deadline of the
+    cycle whose command carried it (the accepted event's t_s), and wall seconds until its
+    answer came back."""
     cycles, answered = [], []
-    lo, hi = _loop_start(y)                # deadlines are t0 + nT: one estimate serves all
     for _ in range(trials):
         y.clear_fault()
         y.enable()
         time.sleep(0.02)
-        t0 = time.monotonic()
+        t_put = time.monotonic()
         ev = y.emergency_stop()
-        answered.append(time.monotonic() - t0)
+        answered.append(time.monotonic() - t_put)
         assert ev.kind is EventKind.COMMAND_ACCEPTED
-        cycles.append(((ev.t_s - (t0 - lo)) / PERIOD_S, (ev.t_s - (t0 - hi)) / PERIOD_S))
+        cycles.append((t0_s + ev.t_s - t_put) / PERIOD_S)
     return cycles, answered
 
 
-def _phase(x: DriveClient, y: DriveClient, trials: int, flood_s: float | None, ep: str) -> dict:
+def _phase(x: DriveClient, y: DriveClient, trials: int, flood_s: float | None, ep: str,
+           t0_s: float) -> dict:
     flooder = None
     if flood_s:
         flooder = subprocess.Popen([sys.executable, "-c", FLOODER, ep, str(flood_s)],
@@ -101,14 +96,14 @@ def _phase(x: DriveClient, y: DriveClient, trials: int, flood_s: float | None, e
         time.sleep(1.5)
     try:
         s0, t0 = y.status(), time.monotonic()
-        cycles, answered = _estop_trials(y, trials)
+        cycles, answered = _estop_trials(y, trials, t0_s)
         s1 = y.status()
         sent = int(flooder.communicate(timeout=flood_s + 60)[0]) if flooder else 0
     finally:
         if flooder is not None and flooder.poll() is None:
             flooder.kill()
             flooder.wait(10)
-    low, up, ans = sorted(c[0] for c in cycles), sorted(c[1] for c in cycles), sorted(answered)
+    cyc, ans = sorted(cycles), sorted(answered)
 
     def pct(v: list[float], q: float) -> float:
         return round(v[min(len(v) - 1, int(len(v) * q))], 2)
@@ -118,10 +113,9 @@ def _phase(x: DriveClient, y: DriveClient, trials: int, flood_s: float | None, e
             "y_overruns": s1.stats.overruns - s0.stats.overruns,
             "y_missed_feedback": s1.stats.missed_feedback - s0.stats.missed_feedback,
             "wall_s": round(time.monotonic() - t0, 1),
-            "estop_cycles_p50": [pct(low, 0.5), pct(up, 0.5)],
-            "estop_cycles_p99": [pct(low, 0.99), pct(up, 0.99)],
-            "estop_cycles_max": [round(low[-1], 2), round(up[-1], 2)],
-            "estop_within_2_cycles": [sum(c <= 2.0 for c in up), sum(c <= 2.0 for c in low)],
+            "estop_cycles_p50": pct(cyc, 0.5), "estop_cycles_p90": pct(cyc, 0.9),
+            "estop_cycles_p99": pct(cyc, 0.99), "estop_cycles_max": round(cyc[-1], 2),
+            "estop_within_2_cycles": sum(c <= 2.0 for c in cyc),
             "trials": trials,
             "estop_answer_ms_p50": round(ans[len(ans) // 2] * 1e3, 2),
             "estop_answer_ms_max": round(ans[-1] * 1e3, 2),
@@ -130,21 +124,22 @@ def _phase(x: DriveClient, y: DriveClient, trials: int, flood_s: float | None, e
 
 def main(argv: list[str] | None = None) -> int:
     trials = int((argv or sys.argv[1:] or ["100"])[0])
-    ep = f"tcp/127.0.0.1:{PORT}"
+    ep = f"tcp/127.0.0.1:{free_port()}"   # a fixed port collides with another run
     with tempfile.TemporaryDirectory(prefix="arcdrive-flood-") as tmp:
         work = Path(tmp)
         daemon, twins = _configs(work, ep)
         with ManagedProcess(["serve", "--config", str(daemon)], work / "serve.log", '"msg": "ready"'), \
                 ManagedProcess(["twin", "--config", str(twins[0])], work / "tx.log", "twin x ready"), \
                 ManagedProcess(["twin", "--config", str(twins[1])], work / "ty.log", "twin y ready"):
+            t0_s = loop_origin_s(work / "serve.log")
             opts = ZenohOptions.resolve([ep], env={})
             with DriveClient("x", opts) as x, DriveClient("y", opts) as y:
                 x.status()
                 x.enable()
-                quiet = _phase(x, y, trials, None, ep)
+                quiet = _phase(x, y, trials, None, ep, t0_s)
                 x.clear_fault()
                 x.enable()
-                flood = _phase(x, y, trials, 3.0 + trials * 0.15, ep)
+                flood = _phase(x, y, trials, 3.0 + trials * 0.15, ep, t0_s)
                 counts = {e.key: e.value for e in x.config().entries}
     print(json.dumps({"quiet": quiet, "flood": flood,
                       "x_intake_flood_dropped": counts.get("count.intake_flood_dropped"),

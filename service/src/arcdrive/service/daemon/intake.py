@@ -11,10 +11,10 @@ Flood isolation, from the outside in:
   process bounded time and another axis (other rings, other threads) does not notice.
 - What the drain reads is charged to the sender's session and to the axis (``budget``) before
   decoding; beyond either it is counted (``flood_dropped``) and dropped.
-- EmergencyStop, Disable and Stop are never charged and go to the loop's urgent queue, drained
-  before any other command. Clients send them on ``cmd/safety``, a key of their own taken in
-  zenoh's receiving thread (no hand-over to another thread; at most ``READS`` a second), so
-  they never wait behind a flood of other commands; on the other keys they still jump the queue.
+- EmergencyStop, Disable and Stop are never charged. Clients send them on ``cmd/safety``, whose
+  ring the loop thread reads itself every cycle (``safety_tap``): no callback, queue or drain
+  thread lies between the network and the cycle that applies them. Sent on another key they
+  go to the loop's urgent queue, which is also applied ahead of every other command.
 
 The loop takes at most 8 commands a cycle; an axis with ``INBOX_MAX`` queued is answered BUSY.
 Rejection events beyond ``REJECT_EVENTS_PER_S`` are counted but not published.
@@ -36,8 +36,9 @@ from arcdrive.protocol.header import HEADER, HEADER_SIZE, SCHEMA_VERSION
 from arcdrive.protocol.layouts import ORIGIN
 from arcdrive.protocol.messages import Event
 from arcdrive.service.daemon.paced import drain_paced
-from arcdrive.service.daemon.budget import COMMANDS_AXIS, COMMANDS_SESSION, Budget, Bucket, Rate
+from arcdrive.service.daemon.budget import COMMANDS_AXIS, COMMANDS_SESSION, Budget, Rate
 from arcdrive.service.daemon.replay import ReplayGuard
+from arcdrive.service.daemon.safety_tap import SafetyTap
 from arcdrive.service.loop.runner import AxisSlot
 from arcdrive.service.safety.validate import reason_of, validate
 from arcdrive.service.streaming.outbox import Outbox
@@ -63,20 +64,18 @@ class Intake:
         self._budgets = {a: Budget(COMMANDS_AXIS, COMMANDS_SESSION, time.monotonic()) for a in slots}
         self._lock = threading.Lock()
         self._subs: list = []
+        self._taps: list[SafetyTap] = []
         self._keys: list[str] = []
         self._threads: list[threading.Thread] = []
         self._closing = threading.Event()
 
     def subscribe(self, session: zenoh.Session) -> None:
         self._session = session
-        for axis in self.slots:
-            # the safety key is taken in zenoh's own thread (no hand-over: a stop waits for no
-            # other thread to wake), its reads bounded like a drain's
-            reads = Bucket(READS, time.monotonic())
-            self._subs.append(session.declare_subscriber(
-                keys.key("cmd_safety", axis), zenoh.handlers.Callback(
-                    lambda sample, axis=axis, reads=reads: self._on_safety(axis, reads, sample),
-                    indirect=False)))
+        for axis, slot in self.slots.items():
+            tap = SafetyTap(session, keys.key("cmd_safety", axis),
+                            lambda data, axis=axis: self.admit_safety(axis, data))
+            self._taps.append(tap)
+            slot.safety = tap                 # read by the loop thread, every cycle
             for name in KEY_NAMES[1:]:
                 key_expr = keys.key(name, axis)
                 sub = session.declare_subscriber(key_expr, zenoh.handlers.RingChannel(RING))
@@ -87,16 +86,25 @@ class Intake:
                 self._threads.append(t)
                 t.start()
 
-    def _on_safety(self, axis: str, reads: Bucket, sample: zenoh.Sample) -> None:
-        if self._closing.is_set():
-            return
-        with self._lock:
-            taken = reads.take(time.monotonic())
-            if not taken:
-                self.received += 1
-                self.flood_dropped += 1
-        if taken:
-            self.on_bytes(axis, "cmd_safety", sample.payload.to_bytes())
+    def admit_safety(self, axis: str, data: bytes) -> tuple[object, int] | None:
+        """One payload of ``cmd/safety``, in the loop thread: (command, seq) to apply this
+        cycle, or None (counted, answered with a rejection). Anything but a safety command is
+        refused on its header alone, before decoding. The way in takes no lock another thread
+        holds (the tap counts what it reads); only a refusal does, to be counted."""
+        command, seq = _peek(data)
+        if command not in keys.SAFETY:
+            if command is None:
+                with self._lock:
+                    self.malformed += 1
+            self._reject(axis, Reason.MALFORMED if command is None else Reason.UNKNOWN_COMMAND,
+                         "not a command of this protocol" if command is None else
+                         f"{command.name} is not accepted on {keys.key('cmd_safety', axis)}; "
+                         "it takes EMERGENCY_STOP, DISABLE and STOP", command, seq)
+            return None
+        admitted = self._decode(axis, "cmd_safety", data, command, seq)
+        if admitted is None or not self._valid(axis, *admitted):
+            return None
+        return admitted
 
     def _drain(self, axis: str, name: str, sub: zenoh.Subscriber) -> None:
         drain_paced(sub.recv, READS, self._closing,
@@ -105,42 +113,52 @@ class Intake:
     def on_bytes(self, axis: str, key_name: str, data: bytes) -> None:
         """One payload from the network: budget, decode, key, replay guard, queue."""
         command, seq = _peek(data)
-        safety = command in keys.SAFETY
         with self._lock:
             self.received += 1
-            if not safety and axis in self._budgets and not self._budgets[axis].take(
-                    _peek_session(data), time.monotonic()):
+            if command not in keys.SAFETY and axis in self._budgets and not self._budgets[
+                    axis].take(_peek_session(data), time.monotonic()):
                 self.flood_dropped += 1
                 return
+        admitted = self._decode(axis, key_name, data, command, seq)
+        if admitted is not None:
+            self.submit(axis, *admitted)
+
+    def _decode(self, axis: str, key_name: str, data: bytes, command: MessageType | None,
+                seq: int) -> tuple[object, int] | None:
+        """Decode, key and replay guard: (message, seq), or None (counted, answered)."""
         try:
             env = codec.decode(data)
         except DecodeError as err:
             with self._lock:
                 self.malformed += 1
             self._reject(axis, Reason.MALFORMED, str(err), command, seq)
-            return
+            return None
         kind = TYPE_OF.get(type(env.message))
         if kind not in keys.KEYS[key_name].types:
             self._reject(axis, Reason.UNKNOWN_COMMAND, f"{kind.name if kind else '?'} is not "
                          f"accepted on {keys.key(key_name, axis)}", kind, env.seq)
-            return
+            return None
         refusal = self.replay.check(env.message.origin, env.seq, safety=kind in keys.SAFETY)
         if refusal is not None:
             self._reject(axis, refusal[0], refusal[1], kind, env.seq)
-            return
-        self.submit(axis, env.message, env.seq)
+            return None
+        return env.message, env.seq
+
+    def _valid(self, axis: str, message: object, seq: int) -> bool:
+        """The stateless checks (``safety.validate``); a failure is answered with its reason."""
+        try:
+            validate(message, self.slots[axis].core.cfg.safety)
+        except CommandRejected as err:
+            self._reject(axis, reason_of(err), str(err), TYPE_OF.get(type(message)), seq)
+            return False
+        return True
 
     def submit(self, axis: str, message: object, seq: int = 0) -> bool:
         """Check and queue one command (the in-process entry, and the end of ``on_bytes``)."""
         slot = self.slots.get(axis)
-        if slot is None:
+        if slot is None or not self._valid(axis, message, seq):
             return False
         kind = TYPE_OF.get(type(message))
-        try:
-            validate(message, slot.core.cfg.safety)
-        except CommandRejected as err:
-            self._reject(axis, reason_of(err), str(err), kind, seq)
-            return False
         if kind in keys.SAFETY:
             with self._lock:
                 self.urgent += 1
@@ -172,10 +190,12 @@ class Intake:
                 command=command, command_seq=seq, text=text.encode()[:200].decode(errors="ignore")))
 
     def counters(self) -> dict[str, int]:
+        read = sum(t.read for t in self._taps)          # the taps count in the loop thread
+        taken = sum(t.taken for t in self._taps)
         with self._lock:
-            return {"received": self.received, "malformed": self.malformed,
+            return {"received": self.received + read, "malformed": self.malformed,
                     "rejected": self.rejected, "busy": self.busy,
-                    "flood_dropped": self.flood_dropped, "urgent": self.urgent,
+                    "flood_dropped": self.flood_dropped, "urgent": self.urgent + taken,
                     "replay_refused": self.replay.refused,
                     "events_suppressed": self.events_suppressed}
 
@@ -190,12 +210,16 @@ class Intake:
                 pass                          # the session is closed: recv has ended already
         for t in self._threads:
             t.join(2.0)
+        for slot in self.slots.values():
+            slot.safety = None                # the loop reads no closed channel
+        for tap in self._taps:
+            tap.close()
         for sub in self._subs:
             try:
                 sub.undeclare()
             except Exception:  # noqa: BLE001 - a closed session already undeclared it
                 pass
-        self._subs, self._keys, self._threads = [], [], []
+        self._subs, self._keys, self._threads, self._taps = [], [], [], []
 
 
 def _peek(data: bytes) -> tuple[MessageType | None, int]:

@@ -30,7 +30,10 @@ def run_foreground(cfg: DaemonConfig, notifier: Notifier | None = None) -> int:
         if not daemon.wait_running(5.0):
             raise DriveFault("the control loop did not run its first cycle within 5 s")
         notifier.ready()
-        log.info("ready", extra={"axes": [a.name for a in cfg.axes]})
+        # t = 0 of every t_s the daemon sends, on this host's monotonic clock (benchmarks on
+        # the same host time the daemon's answers against it)
+        log.info("ready", extra={"axes": [a.name for a in cfg.axes],
+                                 "loop_t0_monotonic_s": daemon.loop.t0_s})
         last = -1
         while not stop.wait(PING_S) and not daemon.done.is_set():
             if daemon.loop.n != last:       # ping only while the loop advances

@@ -17,6 +17,7 @@ from __future__ import annotations
 import dataclasses
 import queue
 import threading
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from arcdrive.protocol import messages as m
@@ -41,6 +42,8 @@ class AxisSlot:
     link: DriveLink
     inbox: queue.SimpleQueue = field(default_factory=queue.SimpleQueue)   # (command, seq)
     urgent: queue.SimpleQueue = field(default_factory=queue.SimpleQueue)  # E-stop, Disable, Stop
+    # the safety key's own channel, read here every cycle (daemon/safety_tap.py): (command, seq)
+    safety: Callable[[], list[tuple[object, int]]] | None = None
     sent_seq: int | None = None
     batch: list = field(default_factory=list)
 
@@ -52,6 +55,7 @@ class ControlLoop:
         self.stream = stream or StreamConfig()
         self.stats = TimingStats(cfg.period_s)
         self.n = 0
+        self.t0_s: float | None = None        # the grid's origin on the clock, once running
         self._deadline_s = 0.0
         self.lockstep = cfg.clock is ClockMode.LOCKSTEP
         for slot in axes:
@@ -63,6 +67,7 @@ class ControlLoop:
     def run(self, stop: threading.Event, max_cycles: int | None = None) -> TimingReport:
         """Run until ``stop`` is set (or ``max_cycles``), then stop safely; return the timing."""
         sched = Schedule(self.cfg.period_s, self.clock.now_s())
+        self.t0_s = sched.t0_s                # cycle n's deadline is t0 + n T (Status.t_s = n T)
         self._gc_due_s = self.clock.now_s() + IDLE_GC_EVERY_S
         stopping = 0
         try:
@@ -111,6 +116,8 @@ class ControlLoop:
             commands, urgent = [], []
             while not slot.urgent.empty():    # E-stop, Disable, Stop: never rationed, and what
                 urgent.append(slot.urgent.get_nowait())   # was queued before them goes first
+            if slot.safety is not None:       # read last: a stop that came during this
+                urgent += slot.safety()       # cycle's feedback wait is still applied in it
             while not slot.inbox.empty() and (urgent or len(commands) < COMMANDS_PER_CYCLE):
                 commands.append(slot.inbox.get_nowait())
             commands += urgent

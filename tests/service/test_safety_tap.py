@@ -1,0 +1,141 @@
+"""The stop path (issue 10): EmergencyStop, Disable and Stop on ``cmd/safety`` are read from
+zenoh by the loop thread itself, so no other daemon thread can hold a stop up, a flood of the
+safety key costs the loop a bounded number of reads a cycle, and anything but a stop on that
+key is refused on its header."""
+from __future__ import annotations
+
+import json
+import threading
+import time
+
+import pytest
+import zenoh
+
+from arcdrive.protocol import codec, keys
+from arcdrive.protocol import messages as m
+from arcdrive.protocol.enums import EventKind, Fault, MessageType, Reason
+from arcdrive.service.daemon.intake import Intake
+from arcdrive.service.daemon.safety_tap import READS_PER_CYCLE, SafetyTap
+from arcdrive.service.loop.clock import MonotonicClock
+from arcdrive.twin import Stage
+
+from loop_rig import config, drain, inprocess_loop
+from netports import free_port
+from arcdrive.service.streaming.outbox import Outbox
+
+D = 0x5AFE
+
+
+def _session(listen=(), connect=()):
+    c = zenoh.Config()
+    for key, value in (("mode", "peer"), ("scouting/multicast/enabled", False),
+                       ("scouting/gossip/enabled", False), ("listen/endpoints", list(listen)),
+                       ("connect/endpoints", list(connect))):
+        c.insert_json5(key, json.dumps(value))
+    return zenoh.open(c)
+
+
+def _until(predicate, timeout_s=10.0):
+    deadline = time.monotonic() + timeout_s
+    while not predicate() and time.monotonic() < deadline:
+        time.sleep(0.002)
+    return predicate()
+
+
+@pytest.fixture
+def daemon_side():
+    """A lockstep loop on the in-process twin with the intake on a listening session, and a
+    client session connected to it; the loop runs in its own thread until the test ends."""
+    ep = f"tcp/127.0.0.1:{free_port()}"
+    cfg = config()
+    outbox = Outbox(1_000_000)
+    loop, slot = inprocess_loop(cfg, Stage(), MonotonicClock(), outbox)
+    intake = Intake({"x": slot}, outbox, lambda: loop.n * cfg.loop.period_s, daemon_id=D)
+    hub = _session(listen=[ep])
+    client = None
+    stop = threading.Event()
+    runner = threading.Thread(target=loop.run, args=(stop,), name="test-loop")
+    try:
+        intake.subscribe(hub)
+        client = _session(connect=[ep])
+        runner.start()
+        assert _until(lambda: loop.running.is_set())
+        yield intake, slot, client, outbox
+    finally:
+        stop.set()
+        if runner.is_alive():
+            runner.join(10.0)
+        intake.close()
+        for s in (client, hub):
+            if s is not None:
+                s.close()
+
+
+def _publisher(client, axis="x"):
+    pub = client.declare_publisher(keys.key("cmd_safety", axis), express=True,
+                                   priority=zenoh.Priority.REAL_TIME)
+    assert _until(lambda: pub.matching_status.matching), "the daemon's safety key is not matched"
+    return pub
+
+
+def test_a_stop_is_applied_while_another_daemon_thread_holds_the_intake(daemon_side):
+    intake, slot, client, outbox = daemon_side
+    pub = _publisher(client)
+    with intake._lock:                   # as a drain thread preempted mid-count would
+        pub.put(codec.encode(m.EmergencyStop(m.Origin(D, 7)), 1))
+        applied = _until(lambda: bool(slot.core.faults & Fault.EMERGENCY_STOP), 5.0)
+    assert applied, "the stop waited for a lock of the intake's other threads"
+    events = [e for _, _, e in drain(outbox) if isinstance(e, m.Event)
+              and e.command is MessageType.EMERGENCY_STOP]
+    assert [e.kind for e in events] == [EventKind.COMMAND_ACCEPTED]
+    assert intake.counters()["urgent"] == 1 and intake.counters()["received"] == 1
+
+
+def test_a_replayed_stop_and_a_foreign_command_on_the_safety_key_are_refused(daemon_side):
+    intake, slot, client, outbox = daemon_side
+    pub = _publisher(client)
+    stop = codec.encode(m.Disable(m.Origin(D, 9)), 5)
+    pub.put(stop)
+    pub.put(stop)                                              # the same bytes again
+    pub.put(codec.encode(m.Enable(m.Origin(D, 9)), 6))         # not a stop: header only
+    pub.put(b"\x00" * 3)                                       # not even a header
+    pub.put(codec.encode(m.EmergencyStop(m.Origin(D, 9)), 7))  # control: the next one is taken
+
+    def answers():
+        return [e for _, _, e in drain(outbox) if isinstance(e, m.Event)
+                and e.kind in (EventKind.COMMAND_ACCEPTED, EventKind.COMMAND_REJECTED)]
+    got: list = []
+    assert _until(lambda: (got.extend(answers()), len(got) >= 5)[1])
+    # refusals are published by the intake at once, acceptances with the cycle's streams
+    summary = sorted((e.command_seq, e.command or 0, e.kind, e.reason) for e in got)
+    A, R = EventKind.COMMAND_ACCEPTED, EventKind.COMMAND_REJECTED
+    assert summary == [(0, 0, R, Reason.MALFORMED),
+                       (5, MessageType.DISABLE, A, Reason.OK),
+                       (5, MessageType.DISABLE, R, Reason.REPLAYED),
+                       (6, MessageType.ENABLE, R, Reason.UNKNOWN_COMMAND),
+                       (7, MessageType.EMERGENCY_STOP, A, Reason.OK)]
+    assert any("EMERGENCY_STOP, DISABLE and STOP" in e.text for e in got)
+    assert intake.counters()["malformed"] == 1
+
+
+def test_the_loop_reads_a_bounded_number_of_safety_payloads_a_cycle():
+    ep = f"tcp/127.0.0.1:{free_port()}"
+    hub = _session(listen=[ep])
+    seen: list[bytes] = []
+    tap = SafetyTap(hub, keys.key("cmd_safety", "x"), lambda data: seen.append(data) or (data, 0))
+    try:
+        payloads = [codec.encode(m.EmergencyStop(m.Origin(D, 3)), s) for s in range(1, 11)]
+        for p in payloads:
+            hub.put(keys.key("cmd_safety", "x"), p)       # this session's own subscriber
+        assert _until(lambda: len(tap()) > 0 or bool(seen))
+        while len(seen) < len(payloads):
+            before = len(seen)
+            assert len(tap()) <= READS_PER_CYCLE
+            assert len(seen) - before <= READS_PER_CYCLE
+            if len(seen) == before:
+                break
+        assert seen == payloads                            # in order, none lost below the ring
+        assert tap() == [] and tap.read == len(payloads) == tap.taken
+    finally:
+        tap.close()
+        hub.close()
