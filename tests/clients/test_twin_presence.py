@@ -1,19 +1,21 @@
-"""A second twin for an axis is noticed: a twin that can see another's liveliness token
-refuses to start, and the daemon, which every twin connects to, logs two twins on one axis
-(zenoh peers do not forward liveliness queries for one another, so on a peer network only the
-daemon sees both)."""
+"""One drive token per axis, seen from both ends (issue 10): a twin that can see another
+drive's token refuses to start naming its holder, and the daemon, which every twin connects
+to, counts the drive tokens and faults the axis DUPLICATE_DRIVE while there are two (zenoh
+peers do not forward liveliness queries for one another, so on a peer network only the daemon
+sees both). Twin and daemon share only the key expressions of ``arcdrive.protocol.keys``."""
 from __future__ import annotations
 
 import json
-import logging
 import time
 
 import pytest
 import zenoh
 
+from arcdrive.protocol import keys
+from arcdrive.protocol.enums import Fault
 from arcdrive.protocol.errors import ConfigError
-from arcdrive.service.daemon.twins import TwinWatch
-from arcdrive.twin.node.presence import claim_axis
+from arcdrive.service.daemon.ownership import Ownership
+from arcdrive.twin.node.claim import DriveClaim
 
 
 def _session(listen=(), connect=()):
@@ -32,41 +34,60 @@ def _until(predicate, timeout_s=10.0):
     return predicate()
 
 
-def test_a_twin_that_sees_another_on_its_axis_refuses_to_start(endpoint):
+class _Link:
+    """What the ownership watch drives of a zenoh drive link: whose feedback it takes."""
+
+    def __init__(self):
+        self.holders = []
+
+    def accept_only(self, holder):
+        self.holders.append(holder)
+
+
+def test_a_twin_that_sees_another_drive_on_its_axis_refuses_to_start(endpoint):
     first, second = _session(listen=[endpoint]), None
     try:
-        with claim_axis(first, "x"):
-            second = _session(connect=[endpoint])
-            with pytest.raises(ConfigError, match="another twin already serves axis 'x'"):
-                with claim_axis(second, "x"):
-                    pass
-            with claim_axis(second, "y"):  # another axis is another twin's business
-                pass
-        # the first one gone, its token goes with it
-        assert _until(lambda: not [r for r in second.liveliness().get("arcdrive/x/drive/twin/*",
-                                                                       timeout=0.3) if r.ok])
-        with claim_axis(second, "x"):
-            pass
+        claim = DriveClaim(first, "x")
+        second = _session(connect=[endpoint])
+        with pytest.raises(ConfigError, match="another drive already holds axis 'x'") as err:
+            DriveClaim(second, "x")
+        assert keys.describe_holder(claim.holder) in str(err.value)   # host, pid, session
+        DriveClaim(second, "y").close()    # another axis is another drive's business
+        claim.close()                      # the first one gone, its token goes with it
+        assert _until(lambda: not [r for r in second.liveliness().get(
+            keys.key_owner("x", "drive"), timeout=0.3) if r.ok])
+        DriveClaim(second, "x").close()
     finally:
         for s in (second, first):
             if s is not None:
                 s.close()
 
 
-def test_the_daemon_logs_two_twins_on_one_axis(endpoint, caplog):
+def test_the_daemon_faults_an_axis_with_two_drives_and_takes_only_the_holders_feedback(endpoint):
     hub = _session(listen=[endpoint])
     twins = [_session(connect=[endpoint]) for _ in range(2)]
-    watch = TwinWatch(hub, ["x"])
+    owner = Ownership(hub, ["x"])
+    link, faults = _Link(), []
     try:
-        with caplog.at_level(logging.ERROR, logger="arcdrive.daemon"):
-            with claim_axis(twins[0], "x", look_s=0.2):
-                assert _until(lambda: watch.count("x") == 1)
-                with claim_axis(twins[1], "x", look_s=0.2):  # peers: it cannot see the first
-                    assert _until(lambda: watch.count("x") == 2)
-                assert _until(lambda: watch.count("x") == 1)
-        errors = [r for r in caplog.records if r.getMessage() == "two or more twins serve one axis"]
-        assert len(errors) == 1 and errors[0].axis == "x" and len(errors[0].twins) == 2
+        owner.watch_drive("x", link, faults.append)
+        first = DriveClaim(twins[0], "x", look_s=0.2)
+        assert _until(lambda: owner.drives("x") == 1)
+        assert _until(lambda: link.holders[-1] == first.attachment)   # its feedback only
+        second = DriveClaim(twins[1], "x", look_s=0.2)   # peers: it cannot see the first
+        assert _until(lambda: owner.drives("x") == 2)
+        assert _until(lambda: bool(faults))
+        assert link.holders[-1] is None                  # two streams: neither is taken
+        assert faults[0].fault is Fault.DUPLICATE_DRIVE
+        assert keys.describe_holder(second.holder) in faults[0].text
+        assert owner.duplicates["x"] == 1
+        second.close()
+        assert _until(lambda: owner.drives("x") == 1)
+        assert _until(lambda: link.holders[-1] == first.attachment)
+        n = len(faults)
+        time.sleep(0.2)                                  # REASSERT_S: no fault while one holds
+        assert len(faults) == n
+        first.close()
     finally:
-        watch.close()
+        owner.close()
         for s in twins + [hub]:
             s.close()

@@ -42,8 +42,9 @@ KEYS: dict[str, KeySpec] = {
                                 T.ERROR_REPLY})),
     "drive_command": KeySpec("drive/command", "pub", frozenset({T.DRIVE_COMMAND})),
     "drive_feedback": KeySpec("drive/feedback", "sub", frozenset({T.DRIVE_FEEDBACK})),
-    # held by the twin that serves the axis, so that a second one sees it and refuses to start
-    "twin_present": KeySpec("drive/twin", "liveliness", frozenset()),
+    # the root of the owner tokens arcdrive/<axis>/owner/<role>/<holder> (``key_owner``): one
+    # daemon and one drive per axis; a second daemon is refused, a second drive faults the axis
+    "owner": KeySpec("owner", "liveliness", frozenset()),
 }
 
 
@@ -84,15 +85,29 @@ OWNER_ROLES = ("daemon", "drive")  # liveliness tokens arcdrive/<axis>/owner/<ro
 HOLDER_PATTERN = re.compile(r"[A-Za-z0-9_.-]{1,96}")
 
 
-def key_owner(axis: str, role: str, holder: str = "*") -> str:
-    """The liveliness token of ``role`` on ``axis`` held by ``holder`` (``*``: any holder).
-
-    Not in ``KEYS``: tokens carry no payload; the holder names who holds the axis."""
+def key_owner(axis: str, role: str | None = None, holder: str = "*") -> str:
+    """The liveliness token of ``role`` on ``axis`` held by ``holder`` (``*``: any holder),
+    under the table's ``owner`` entry (``role`` None: that root itself); tokens carry no
+    payload, the holder names who holds the axis."""
+    if role is None:
+        return key("owner", axis)
     if role not in OWNER_ROLES:
         raise ConfigError(f"owner role {role!r} is not accepted; use one of {', '.join(OWNER_ROLES)}")
     if holder != "*" and not HOLDER_PATTERN.fullmatch(holder):
         raise ConfigError(f"holder {holder!r} is not accepted: 1 to 96 of A-Z a-z 0-9 _ . -")
-    return f"{ROOT}/{check_axis(axis)}/owner/{role}/{holder}"
+    return f"{key('owner', axis)}/{role}/{holder}"
+
+
+def holder_of(key_expr: object) -> str:
+    """The holder chunk of an owner token's key expression."""
+    return str(key_expr).rsplit("/", 1)[-1]
+
+
+def describe_holder(holder: str) -> str:
+    """A holder as an operator reads it: ``host stage-1, pid 4242, zenoh session 9f…``."""
+    host, _, rest = holder.partition(".")
+    pid, _, zid = rest.partition(".")
+    return f"host {host}, pid {pid}, zenoh session {zid}" if zid else holder
 
 
 def holder_name(host: str, pid: int, zid: str) -> str:
@@ -146,7 +161,3 @@ def key_drive_command(axis: str) -> str:
 
 def key_drive_feedback(axis: str) -> str:
     return key("drive_feedback", axis)
-
-
-def key_twin_present(axis: str) -> str:
-    return key("twin_present", axis)

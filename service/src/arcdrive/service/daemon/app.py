@@ -25,7 +25,6 @@ from arcdrive.service.daemon.intake import Intake
 from arcdrive.service.daemon.ownership import Ownership
 from arcdrive.service.daemon.query import QueryServer
 from arcdrive.service.daemon.session import open_session
-from arcdrive.service.daemon.twins import TwinWatch
 from arcdrive.service.drive import open_drive
 from arcdrive.protocol import realtime
 from arcdrive.service.drive.zenoh_link import ZenohDrive
@@ -106,7 +105,6 @@ class Daemon:
                              self.daemon_id)
         self.intake.subscribe(self.session)
         self.query = QueryServer(self.session, cfg, self._answer, self.counters)
-        self.twins = TwinWatch(self.session, [a.name for a in cfg.axes])
         self._gc = realtime.quiet_gc()   # no full collection stalls the loop (it runs them idle)
         self._thread = threading.Thread(target=self._run_loop, name="arcdrive-loop", daemon=True)
         self._thread.start()
@@ -151,7 +149,7 @@ class Daemon:
         return self.report
 
     def _close(self) -> None:
-        for name in ("intake", "query", "twins"):
+        for name in ("intake", "query"):
             obj = getattr(self, name, None)
             if obj is not None:
                 obj.close()

@@ -5,7 +5,7 @@
   its own and asks again: of two daemons that started at the same instant, the one whose
   holder name sorts higher gives way, so exactly one remains.
 - **Drive**: the daemon watches the drive tokens of each zenoh axis (the twin declares one,
-  ``arcdrive.twin.node.claim``). With exactly one holder, the link takes feedback only from
+  ``arcdrive.twin.node.claim``, and refuses to start where it can see another's). With exactly one holder, the link takes feedback only from
   it (the holder rides as the feedback's attachment), and a new holder is a new stream: a
   restarted twin is told apart from a second one by its session, not by sequence numbers.
   With two or more, the link takes no feedback at all and the axis is faulted
@@ -38,18 +38,8 @@ class AxisHeld(ConfigError):
     """Another daemon holds an axis this one is configured for."""
 
 
-def _holder_of(key_expr: object) -> str:
-    return str(key_expr).rsplit("/", 1)[-1]
-
-
-def _describe(holder: str) -> str:
-    host, _, rest = holder.partition(".")
-    pid, _, zid = rest.partition(".")
-    return f"host {host}, pid {pid}, zenoh session {zid}" if zid else holder
-
-
 def _ask(session: zenoh.Session, key_expr: str, timeout_s: float) -> set[str]:
-    return {_holder_of(r.ok.key_expr) for r in session.liveliness().get(key_expr, timeout=timeout_s)
+    return {keys.holder_of(r.ok.key_expr) for r in session.liveliness().get(key_expr, timeout=timeout_s)
             if r.ok is not None}
 
 
@@ -81,7 +71,7 @@ class Ownership:
 
     def _refuse_if_held(self, axis: str, holders: set[str]) -> None:
         if holders:
-            who = "; ".join(_describe(h) for h in sorted(holders))
+            who = "; ".join(keys.describe_holder(h) for h in sorted(holders))
             raise AxisHeld(f"axis {axis} is already driven by another daemon ({who}); stop that "
                            "daemon first, or give this one other axes: one daemon per axis")
 
@@ -99,7 +89,7 @@ class Ownership:
             self._thread.start()
 
     def _on_drive(self, axis: str, link, sample: zenoh.Sample) -> None:
-        holder = _holder_of(sample.key_expr)
+        holder = keys.holder_of(sample.key_expr)
         with self._lock:
             held = self._drives[axis]
             was = len(held)
@@ -107,21 +97,21 @@ class Ownership:
             now = sorted(held)
         if len(now) == 1:
             link.accept_only(now[0].encode())
-            log.info("drive holds axis", extra={"axis": axis, "drive": _describe(now[0])})
+            log.info("drive holds axis", extra={"axis": axis, "drive": keys.describe_holder(now[0])})
         else:
             link.accept_only(None)
         if len(now) > 1:
             if was <= 1:
                 self.duplicates[axis] += 1
                 log.error("two drives on one axis: feedback refused, axis faulted",
-                          extra={"axis": axis, "drives": [_describe(h) for h in now]})
+                          extra={"axis": axis, "drives": [keys.describe_holder(h) for h in now]})
             self._conflicts[axis]()
 
     def _fault(self, axis: str) -> LinkFault:
         with self._lock:
             held = sorted(self._drives[axis])
         return LinkFault(Fault.DUPLICATE_DRIVE, f"{len(held)} drives hold axis {axis}: "
-                         + "; ".join(_describe(h) for h in held)
+                         + "; ".join(keys.describe_holder(h) for h in held)
                          + ". Stop all but one, then ClearFault")
 
     def _reassert(self) -> None:

@@ -197,11 +197,9 @@ def serve(params: StageParams, effects: Effects, node: NodeConfig, stop: threadi
 def _serve_on(node: NodeConfig, drive: VirtualDrive, stop: threading.Event,
               ready: threading.Event | None) -> None:
     if node.transport == "zenoh":
-        from arcdrive.twin.node.presence import claim_axis
         from arcdrive.twin.node.zenoh_node import ZenohTwinNode, open_session
         with open_session(zenoh_settings_of(node), node.zenoh_config_file,
                           allow_insecure=node.allow_insecure, axis=node.axis) as session, \
-                claim_axis(session, node.axis), \
                 ZenohTwinNode(session, node.axis, drive):
             _serve_quietly(stop, ready)
     else:

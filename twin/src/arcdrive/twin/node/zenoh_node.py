@@ -66,6 +66,9 @@ class ZenohTwinNode:
         self.malformed = 0
         self._seq = 0
         self._stop = threading.Event()
+        # one drive per axis (issue 10): refused here, before anything answers the daemon,
+        # when another drive's token is in sight
+        self._claim = DriveClaim(session, axis)
         # held while the receive thread publishes, so close() never undeclares the
         # publisher under a put in flight (zenoh-python raises "Already borrowed" then)
         self._io = threading.Lock()
@@ -79,7 +82,6 @@ class ZenohTwinNode:
         # what it is called on, and undeclaring the subscriber (close) must not wait for it;
         # undeclaring closes the channel, which ends the blocked recv()
         self._rx = self._sub.handler
-        self._claim = DriveClaim(session, axis)   # one drive per axis (issue 10)
         self._thread = threading.Thread(target=self._serve, name="twin-sync", daemon=True)
         self._thread.start()
 
