@@ -5,8 +5,8 @@ the stateless checks or the replay guard is counted and answered with a COMMAND_
 nothing raises into zenoh. What the state allows is decided by the loop when it applies it.
 
 Flood isolation, from the outside in:
-- Each key of each axis has its own subscriber with a bounded ring (``RING``, newest kept) and
-  its own drain thread. A flood fills its ring inside zenoh, without Python and without the
+- The trajectory and the control key of each axis each have their own subscriber with a
+  bounded ring (``RING``, newest kept) and their own drain thread. A flood fills its ring inside zenoh, without Python and without the
   GIL the loop needs; the drain reads at most ``READS`` a second, so a flooded key costs the
   process bounded time and another axis (other rings, other threads) does not notice.
 - What the drain reads is charged to the sender's session and to the axis (``budget``) before
