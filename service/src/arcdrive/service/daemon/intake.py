@@ -6,9 +6,10 @@ nothing raises into zenoh. What the state allows is decided by the loop when it 
 
 Flood isolation, from the outside in:
 - The trajectory and the control key of each axis each have their own subscriber with a
-  bounded ring (``RING``, newest kept) and their own drain thread. A flood fills its ring inside zenoh, without Python and without the
-  GIL the loop needs; the drain reads at most ``READS`` a second, so a flooded key costs the
-  process bounded time and another axis (other rings, other threads) does not notice.
+  bounded ring (``RING``, newest kept) and their own drain thread. A flood fills its ring
+  inside zenoh, without Python and without the GIL the loop needs; the drain reads at most
+  ``READS`` a second, so a flooded key costs the process bounded time and another axis (other
+  rings, other threads) does not notice.
 - What the drain reads is charged to the sender's session and to the axis (``budget``) before
   decoding; beyond either it is counted (``flood_dropped``) and dropped.
 - EmergencyStop, Disable and Stop are never charged. Clients send them on ``cmd/safety``, whose
