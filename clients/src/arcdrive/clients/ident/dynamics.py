@@ -5,7 +5,25 @@ separable from the offset; ``centre_m`` is where spring and offset together vani
 (``-d / k``), i.e. the offset is attributed to the spring's preload.
 
 input_delay: the input acts ``delay_s`` late, ``u(t - δ) = Φ(t) θ``; the target is replaced by
-the delayed (interpolated) filtered input. Searched from a quarter sample to 50 ms on a log grid.
+the delayed (interpolated) filtered input. δ is not found by the least-squares RSS, which a
+closed loop biases (measured on the twin, DCARC1, the paper's sinusoid: 0.48 ms found in a
+record with no delay, 0.86 ms for a real 0.4 ms). Two causes, each shown by removing it:
+1. *the loop's answer to the encoder*: the 1 µm quantum n enters the columns (n̈ in ÿ, ṅ in
+   ẏ) and, through the controller's velocity difference, u itself (about -k_s ṅ, so u̇ holds
+   -k_s n̈): shifting u then cancels part of the noise in the mass column, a delay of about
+   M / k_s. Without friction, the quantum alone gave 0.25-0.45 ms; with an exact position, 0.
+   The estimate is *instrumented* by the same columns along the reference (``Design.Z``,
+   exogenous, free of n; IDIM-IV in the spirit of Janot & Gautier with the reference in place
+   of a simulated output), and the delay column u̇ by the derivative of the model's force
+   along the reference.
+2. *friction through a reversal*: the stage sticks there while u swings through ±f_c, a force
+   no function of ẏ holds, and the filters spread that residual over tens of ms. Samples
+   within ``REVERSAL_REACH_PERIODS / cutoff`` of a slow or reversing velocity are left out of
+   the delay's estimate (without quantization this alone took 0.45 ms to 0).
+δ solves the estimating equation by Gauss-Newton on the shift: regress u(t - δ) on [Φ, u̇(t - δ)]
+(instrumented when the record has a reference), move δ by the coefficient of u̇, repeat. A
+delay below a quarter sample is not proposed; the candidate's significance and held-out gain
+are then judged on every sample as for any family.
 
 parameter_drift: a step of the mass (column ``ÿ H(t - t0)``) or of the offset (``H(t - t0)``)
 at a time t0 inside the fitting part; the correction counts every decimated sample as a
@@ -21,16 +39,65 @@ from .lawterms import Term, law_column
 from .candidate import Candidate, State, filtered, no_columns, scan_refine, scored
 from .model import ModelSpec
 from .preprocess import Prepared
-from .regress import unit_of
+from .regress import Design, unit_of
 
-DELAY_GRID = 24
+DELAY_GRID = 24          # the Bonferroni count of the delay's estimate (as the former scan)
 DRIFT_GRID = 60
 MAX_DELAY_S = 0.05
+REVERSAL_REACH_PERIODS = 3.0   # left out of the delay's estimate: this many 1/cutoff around
+SLOW_FRACTION = 0.02           # a velocity below this share of the 99th-percentile speed
+DELAY_STEPS = 8                # Gauss-Newton steps on the shift
 
 
 def _delayed(prep: Prepared, delay_s: float) -> np.ndarray:
     """The filtered input as it acts ``delay_s`` later, decimated: the target u(t - δ)."""
     return prep.decimate(np.interp(prep.t_full - delay_s, prep.t_full, prep.u_f))
+
+
+def away_from_reversals(prep: Prepared, spec: ModelSpec) -> np.ndarray:
+    """Bool over the decimated samples: farther than the filters' reach from a reversal or a
+    slow stretch, where friction is a force no function of ẏ holds (module docstring, 2)."""
+    v = prep.v_f
+    speed = np.abs(v)
+    slow = speed < SLOW_FRACTION * float(np.percentile(speed[prep.kept], 99))
+    slow[1:] |= np.signbit(v[1:]) != np.signbit(v[:-1])
+    reach = int(np.ceil(REVERSAL_REACH_PERIODS * prep.fs_hz / spec.cutoff_hz))
+    near = np.convolve(slow.astype(float), np.ones(2 * reach + 1), mode="same") > 0
+    return ~near[prep.kept]
+
+
+def _solve(A: np.ndarray, b: np.ndarray, Z: np.ndarray | None) -> np.ndarray:
+    """Least squares of b on A, or instrumental variables (Zᵀ A x = Zᵀ b), columns scaled."""
+    scale = np.linalg.norm(A, axis=0)
+    scale[scale == 0] = 1.0
+    As = A / scale
+    if Z is None:
+        x, *_ = np.linalg.lstsq(As, b, rcond=None)
+    else:
+        zs = np.linalg.norm(Z, axis=0)
+        zs[zs == 0] = 1.0
+        x, *_ = np.linalg.lstsq((Z / zs).T @ As, (Z / zs).T @ b, rcond=None)
+    return x / scale
+
+
+def estimate_delay(prep: Prepared, spec: ModelSpec, design: Design, use: np.ndarray, hi_s: float) -> float:
+    """The input delay by the estimating equation of the module docstring, on the samples ``use``."""
+    X = design.X[use]
+    Z = None if design.Z is None else design.Z[use]
+    if Z is not None:
+        theta = _solve(X, prep.u[use], Z)
+        force_ref = design.Z @ theta               # the model's force along the reference
+        z_rate = np.gradient(force_ref, prep.t)[use]
+        Z = np.column_stack([Z, z_rate])
+    delay = 0.0
+    for _ in range(DELAY_STEPS):
+        u_full = np.interp(prep.t_full - delay, prep.t_full, prep.u_f)
+        rate = prep.decimate(np.gradient(u_full, prep.t_full))[use]
+        step = _solve(np.column_stack([X, rate]), prep.decimate(u_full)[use], Z)[-1]
+        delay = float(np.clip(delay + step, 0.0, hi_s))
+        if abs(step) < 1e-3 / prep.fs_hz:
+            break
+    return delay
 
 
 @dataclass(frozen=True, slots=True)
@@ -71,19 +138,14 @@ class InputDelay:
     def search(self, prep: Prepared, spec: ModelSpec, state: State) -> Candidate | None:
         span = float(prep.t[-1] - prep.t[0])
         hi = min(MAX_DELAY_S, span / 20.0)
-        lo = 0.25 / prep.fs_hz
-        if hi <= lo:
+        use = state.fit & away_from_reversals(prep, spec)
+        if use.sum() < 5 * (state.design.X.shape[1] + 1):
             return None
-        grid = np.geomspace(lo, hi, DELAY_GRID)
-
-        def build(delay: float, exact: bool) -> Candidate:
-            if exact:
-                target = _delayed(prep, delay)
-            else:
-                target = np.interp(prep.t - delay, prep.t, prep.u)
-            return Candidate(self.kind, delay, (), (), no_columns(prep.n), grid.size, target=target)
-
-        return scan_refine(build, state, grid, log=True)
+        delay = estimate_delay(prep, spec, state.design, use, hi)
+        if delay <= 0.0:
+            return None
+        cand = Candidate(self.kind, delay, (), (), no_columns(prep.n), DELAY_GRID, target=_delayed(prep, delay))
+        return scored(state, cand)
 
     def columns_on(self, prep: Prepared, spec: ModelSpec, cand: Candidate, names: tuple[str, ...]):
         return no_columns(prep.n), _delayed(prep, cand.value)

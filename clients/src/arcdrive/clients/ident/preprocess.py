@@ -64,6 +64,10 @@ class Prepared:
     rest_s: float = 0.0  # time at rest left out of the fit
     filled: int = 0  # skipped cycles that were filled
     notes: tuple[str, ...] = ()  # what the reader of the result should know (rest, gaps)
+    # the same preparation with the reference in place of the measured position (same input,
+    # samples and split): columns along it are free of the encoder's noise and of the loop's
+    # answer to it, the instruments of ``regress.Design.Z``; None without a reference column
+    reference: "Prepared | None" = None
 
     def lowpass(self, x_full: np.ndarray) -> np.ndarray:
         """The zero-phase Butterworth applied to position and input, at the full rate."""
@@ -205,6 +209,14 @@ def prepare(rec: Recording, spec: ModelSpec) -> Prepared:
         fit = np.arange(t.size) < round((1.0 - spec.holdout_fraction) * t.size)
     if fit.sum() < 50 or (~fit).sum() < 20:
         raise AnalysisError(f"{rec.source}: too few samples to split {1 - spec.holdout_fraction:.0%} / {spec.holdout_fraction:.0%} for fitting and holding out")
+    u = proto.decimate(u_f)
+    reference = None
+    if rec.reference_m is not None:
+        r_f = signal.sosfiltfilt(sos_lp, rec.reference_m)
+        rv_f, ra_f = central_differences(r_f, 1.0 / fs)
+        reference = Prepared(fs, q, rec.time_s, rec.reference_m, r_f, rv_f, ra_f, u_f, kept, t,
+                             proto.decimate(r_f), proto.decimate(rv_f), proto.decimate(ra_f), u,
+                             fit, sos_lp, sos_aa)
     return Prepared(fs, q, rec.time_s, rec.position_m, y_f, v_f, a_f, u_f, kept, t,
-                    proto.decimate(y_f), proto.decimate(v_f), proto.decimate(a_f), proto.decimate(u_f),
-                    fit, sos_lp, sos_aa, rest_s, n_filled, tuple(notes))
+                    proto.decimate(y_f), proto.decimate(v_f), proto.decimate(a_f), u,
+                    fit, sos_lp, sos_aa, rest_s, n_filled, tuple(notes), reference)

@@ -11,14 +11,19 @@ from .preprocess import Prepared
 
 @dataclass(frozen=True, slots=True)
 class Design:
-    """Regressor columns on the decimated samples, with a name and a unit for each."""
+    """Regressor columns on the decimated samples, with a name and a unit for each, and the
+    same columns along the reference (``Z``, instruments: see ``Prepared.reference``) when the
+    recording has one."""
 
     names: tuple[str, ...]
     units: tuple[str, ...]
     X: np.ndarray  # (n, p)
+    Z: np.ndarray | None = None  # (n, p): each column of X computed along the reference
 
-    def extend(self, names: tuple[str, ...], units: tuple[str, ...], cols: np.ndarray) -> "Design":
-        return Design(self.names + names, self.units + units, np.column_stack([self.X, cols]))
+    def extend(self, names: tuple[str, ...], units: tuple[str, ...], cols: np.ndarray,
+               zcols: np.ndarray | None = None) -> "Design":
+        Z = None if self.Z is None or zcols is None else np.column_stack([self.Z, zcols])
+        return Design(self.names + names, self.units + units, np.column_stack([self.X, cols]), Z)
 
 
 def coulomb_shape(spec: ModelSpec, v_mps: np.ndarray) -> np.ndarray:
@@ -37,7 +42,14 @@ def unit_of(spec: ModelSpec, per: str) -> str:
 
 
 def base_design(spec: ModelSpec, prep: Prepared) -> Design:
-    """Mass, viscous, Coulomb, ripple harmonics (sin, cos) and offset, as ``spec`` declares."""
+    """Mass, viscous, Coulomb, ripple harmonics (sin, cos) and offset, as ``spec`` declares;
+    with a reference, the same columns along it as ``Z``."""
+    names, units, X = _base_columns(spec, prep)
+    Z = None if prep.reference is None else _base_columns(spec, prep.reference)[2]
+    return Design(names, units, X, Z)
+
+
+def _base_columns(spec: ModelSpec, prep: Prepared) -> tuple[tuple[str, ...], tuple[str, ...], np.ndarray]:
     terms: list[tuple[str, str, np.ndarray]] = []
     if spec.mass:
         terms.append(("mass", unit_of(spec, "m/s^2"), prep.a))
@@ -52,7 +64,7 @@ def base_design(spec: ModelSpec, prep: Prepared) -> Design:
     if spec.offset:
         terms.append(("offset", unit_of(spec, ""), np.ones(prep.n)))
     names, units, cols = zip(*terms)
-    return Design(tuple(names), tuple(units), np.column_stack(cols))
+    return tuple(names), tuple(units), np.column_stack(cols)
 
 
 def lstsq(X: np.ndarray, y: np.ndarray) -> np.ndarray:

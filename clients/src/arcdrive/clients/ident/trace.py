@@ -86,6 +86,10 @@ def trace(prep: Prepared, spec: ModelSpec, base: Design) -> tuple[list[Accepted]
         cand, sig, gain = choice
         label = f"{cand.kind}_{sum(a.candidate.kind == cand.kind for a in accepted) + 1}"
         accepted.append(Accepted(label, cand, (state.rss - cand.rss) / rss_base, sig, gain))
-        design = state.design.extend(tuple(f"{label}.{nm}" for nm in cand.names), cand.units, cand.columns)
+        zcols = None
+        if prep.reference is not None and state.design.Z is not None:
+            zcols = FAMILIES[cand.kind].columns_on(prep.reference, spec, cand, state.design.names)[0]
+        design = state.design.extend(tuple(f"{label}.{nm}" for nm in cand.names), cand.units, cand.columns,
+                                     zcols)
         state = State.make(design, state.target if cand.target is None else cand.target, prep.fit)
     return accepted, rejected, state
