@@ -1,7 +1,7 @@
 """The input delay from closed-loop recordings: the service's own loop (lockstep, DCARC1, the
 paper's gains and sinusoid, the 1 µm encoder) on the twin. A twin with no delay reports none;
 a real one-sample delay (0.4 ms) comes out at its size. Before the estimate was instrumented
-and kept away from reversals, these recordings gave 0.48 ms and 0.86 ms (ident README).
+and kept away from reversals, these recordings gave 0.56 ms and 0.87 ms (ident README).
 
 Each of the two causes of that bias is also shown on its own (``dynamics`` docstring): the
 encoder's quantum fed back by the loop (no friction), and friction through the reversals (no

@@ -83,10 +83,11 @@ def test_the_twin_halves_the_force_error_on_the_estimation_run(twin_replays):
     assert r.twin_figures.input_relative_error <= 0.5 * r.rigid_figures.input_relative_error
 
 
-@pytest.mark.xfail(strict=True, reason="not reached: the twin from the estimation run gives 3.87 % "
-                   "against 5.36 % on the pulses run (0.72 of it): a ripple whose phase does not carry "
-                   "over between the runs, friction that differs between them; a two-mass flexibility "
-                   "made it worse")
+@pytest.mark.xfail(strict=True, reason="not reached: the twin from the estimation run gives 4.00 % "
+                   "against 5.36 % on the pulses run (0.75 of it): mass and friction that differ between "
+                   "the runs, a ripple whose phase does not carry over, pulse edges answered a little "
+                   "faster than the rig; no delay, current-loop lag or pulse scale tried reaches half "
+                   "(ident README, Limits)")
 def test_issue_target_the_twin_halves_the_force_error_on_the_pulses_run(twin_replays):
     r = twin_replays["pulses"]
     assert r.twin_figures.input_relative_error <= 0.5 * r.rigid_figures.input_relative_error

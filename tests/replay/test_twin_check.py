@@ -37,7 +37,7 @@ def test_the_twin_found_what_the_service_twin_had(checked):
 def test_the_replayed_tracking_error_is_the_recorded_one(checked):
     tw = checked.result.twin_figures
     rg = checked.result.rigid_figures
-    # measured: correlation 0.851, L2[e] 0.833 µm replayed against 0.797 µm recorded
+    # measured: correlation 0.903, L2[e] 0.802 µm replayed against 0.797 µm recorded
     assert tw.tracking_error_correlation >= 0.8
     assert tw.L2e_replayed_um == pytest.approx(tw.L2e_recorded_um, rel=0.2)
     # the rigid base fit does not predict it (correlation 0.28, L2[e] 0.43 µm)

@@ -6,8 +6,9 @@ separable from the offset; ``centre_m`` is where spring and offset together vani
 
 input_delay: the input acts ``delay_s`` late, ``u(t - δ) = Φ(t) θ``; the target is replaced by
 the delayed (interpolated) filtered input. δ is not found by the least-squares RSS, which a
-closed loop biases (measured on the twin, DCARC1, the paper's sinusoid: 0.48 ms found in a
-record with no delay, 0.86 ms for a real 0.4 ms). Two causes, each shown by removing it:
+closed loop biases (on the service's lockstep recordings, DCARC1, the paper's sinusoid, the
+twin's 1 µm encoder: 0.56 ms found in a record with no delay, 0.87 ms for a real 0.4 ms).
+Two causes, each shown by removing it:
 1. *the loop's answer to the encoder*: the 1 µm quantum n enters the columns (n̈ in ÿ, ṅ in
    ẏ) and, through the controller's velocity difference, u itself (about -k_s ṅ, so u̇ holds
    -k_s n̈): shifting u then cancels part of the noise in the mass column, a delay of about
