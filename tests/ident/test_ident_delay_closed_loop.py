@@ -72,8 +72,8 @@ def _in_process(coulomb_V: float, resolution_m: float, delay_s: float):
 def test_the_loops_answer_to_the_encoder_biases_least_squares_and_not_the_instruments(delay_s):
     prep, spec, design = _in_process(0.0, 1e-6, delay_s)      # no friction: only the quantum
     use = prep.fit & away_from_reversals(prep, spec)
-    plain = estimate_delay(prep, spec, replace(design, Z=None), use, 0.05)
-    instrumented = estimate_delay(prep, spec, design, use, 0.05)
+    plain = estimate_delay(prep, replace(design, Z=None), use, 0.05)
+    instrumented = estimate_delay(prep, design, use, 0.05)
     assert plain > delay_s + 0.15e-3                         # measured: +0.27 to +0.36 ms
     assert instrumented == pytest.approx(delay_s, abs=0.02e-3)
 
@@ -83,8 +83,8 @@ def test_friction_through_the_reversals_biases_the_estimate_unless_left_out(dela
     prep, spec, design = _in_process(0.06, 1e-9, delay_s)    # no quantum: only friction
     spec = replace(spec, coulomb="sign")                     # the twin's shape, bar the reversals
     design = base_design(spec, prep)
-    near = estimate_delay(prep, spec, design, prep.fit, 0.05)
-    away = estimate_delay(prep, spec, design, prep.fit & away_from_reversals(prep, spec), 0.05)
+    near = estimate_delay(prep, design, prep.fit, 0.05)
+    away = estimate_delay(prep, design, prep.fit & away_from_reversals(prep, spec), 0.05)
     assert near > delay_s + 0.15e-3
     assert away == pytest.approx(delay_s, abs=0.03e-3)
     assert 0.8 < np.mean(away_from_reversals(prep, spec)) < 0.98   # a few tens of ms per reversal

@@ -22,9 +22,9 @@ Two causes, each shown by removing it:
    within ``REVERSAL_REACH_PERIODS / cutoff`` of a slow or reversing velocity are left out of
    the delay's estimate (without quantization this alone took 0.45 ms to 0).
 δ solves the estimating equation by Gauss-Newton on the shift: regress u(t - δ) on [Φ, u̇(t - δ)]
-(instrumented when the record has a reference), move δ by the coefficient of u̇, repeat. A
-delay below a quarter sample is not proposed; the candidate's significance and held-out gain
-are then judged on every sample as for any family.
+(instrumented when the record has a reference), move δ by the coefficient of u̇, repeat
+(δ kept within [0, 50 ms]; at 0 nothing is proposed). The candidate's significance and
+held-out gain are then judged on every sample as for any family.
 
 parameter_drift: a step of the mass (column ``ÿ H(t - t0)``) or of the offset (``H(t - t0)``)
 at a time t0 inside the fitting part; the correction counts every decimated sample as a
@@ -81,7 +81,7 @@ def _solve(A: np.ndarray, b: np.ndarray, Z: np.ndarray | None) -> np.ndarray:
     return x / scale
 
 
-def estimate_delay(prep: Prepared, spec: ModelSpec, design: Design, use: np.ndarray, hi_s: float) -> float:
+def estimate_delay(prep: Prepared, design: Design, use: np.ndarray, hi_s: float) -> float:
     """The input delay by the estimating equation of the module docstring, on the samples ``use``."""
     X = design.X[use]
     Z = None if design.Z is None else design.Z[use]
@@ -142,7 +142,7 @@ class InputDelay:
         use = state.fit & away_from_reversals(prep, spec)
         if use.sum() < 5 * (state.design.X.shape[1] + 1):
             return None
-        delay = estimate_delay(prep, spec, state.design, use, hi)
+        delay = estimate_delay(prep, state.design, use, hi)
         if delay <= 0.0:
             return None
         cand = Candidate(self.kind, delay, (), (), no_columns(prep.n), DELAY_GRID, target=_delayed(prep, delay))
