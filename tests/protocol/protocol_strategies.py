@@ -8,7 +8,8 @@ from arcdrive.protocol.enums import (
     ControlLaw, DriveState, EventKind, Fault, MessageType, QueryTopic, Reason, SampleFlags,
 )
 from arcdrive.protocol.effects import KINDS, PARAMETERLESS
-from arcdrive.protocol.payloads import CONFIG_KEY, THETA_NAME
+from arcdrive.protocol.messages.events import CONFIG_KEY
+from arcdrive.protocol.messages.streams import THETA_NAME
 
 
 def real(lo, hi, exclude_min=False):

@@ -3,77 +3,112 @@
 At 2.5 kHz the loop encodes one Telemetry every N cycles, so it must be cheap. The fast path
 checks whole columns at once (min/max, isfinite via map); whenever it finds anything wrong it
 hands the message to the generic path, which finds the field and raises the precise error.
+Its columns are ``TelemetrySample``'s field table (``fields``): a new field needs nothing here.
 """
 import math
 import operator
+from itertools import chain
 from typing import Any
 
 from arcdrive.protocol import limits as X
 from arcdrive.protocol.checks import Errors
-from arcdrive.protocol.enums import SampleFlags
+from arcdrive.protocol.fields import Flags, Int, Real, wire_fields
 from arcdrive.protocol.messages import Telemetry, TelemetrySample
 from arcdrive.protocol.shapes import Array
 
-_W = 8  # wire values per sample
-_FLAG_MASK = 0
-for _f in SampleFlags:
-    _FLAG_MASK |= _f.value
-# (column, lo, hi) of the float columns, as in payloads.SAMPLE
-_REAL_COLUMNS = ((1, 0.0, X.TIME_MAX_S), (2, -X.POSITION_MAX_M, X.POSITION_MAX_M),
-                 (3, -X.POSITION_MAX_M, X.POSITION_MAX_M), (4, -X.ERROR_MAX_M, X.ERROR_MAX_M),
-                 (5, -X.VOLTAGE_MAX_V, X.VOLTAGE_MAX_V), (6, -X.P_MAX, X.P_MAX))
-_FLAGS: dict[int, SampleFlags] = {}
+_ROWS = wire_fields(TelemetrySample)
+assert [r.name for r in _ROWS] == list(TelemetrySample.__dataclass_fields__), \
+    "the fast path builds samples positionally: wire order must be the dataclass order"
+_W = len(_ROWS)  # wire values per sample
+_ROW = operator.attrgetter(*(r.name for r in _ROWS))
+_REAL = tuple((k, r.lo, r.hi, r.lo_open) for k, r in enumerate(_ROWS) if isinstance(r, Real))
+_INT = tuple((k, r.lo, r.hi) for k, r in enumerate(_ROWS) if isinstance(r, Int))
+_FLAG = tuple((k, r.cls) for k, r in enumerate(_ROWS) if isinstance(r, Flags))
+assert len(_REAL) + len(_INT) + len(_FLAG) == _W, "a TelemetrySample row the fast path lacks"
+_T = next(k for k, r in enumerate(_ROWS) if r.name == "t_s")  # strictly increasing
+_MASK = {k: sum(f.value for f in cls) for k, cls in _FLAG}
+_SAMPLE = {TelemetrySample}
 
 
-def _columns_ok(flat: list | tuple) -> bool:
-    for col, lo, hi in _REAL_COLUMNS:
-        c = flat[col::_W]
-        if not all(map(math.isfinite, c)) or min(c) < lo or max(c) > hi:
-            return False
-    cycles, flags = flat[0::_W], flat[7::_W]
-    if min(cycles) < 0 or max(cycles) > 0xFFFF_FFFF or min(flags) < 0:
+_REAL_IDX = tuple(k for k, *_ in _REAL)
+_REALS = operator.itemgetter(*_REAL_IDX) if len(_REAL_IDX) > 1 else lambda c: (c[_REAL_IDX[0]],)
+_INTS = tuple(k for k, *_ in _INT)
+_FLOAT, _INTEGER = {float}, {int}
+_FLAG_TYPES = {k: {int, cls} for k, cls in _FLAG}
+
+
+def _columns_ok(cols: list | tuple) -> bool:
+    """Every column (a sequence per field) finite and within its row's range."""
+    if not all(map(math.isfinite, chain.from_iterable(_REALS(cols)))):
         return False
-    mask = 0
-    for f in set(flags):
-        mask |= f
-    times = flat[1::_W]
-    return not mask & ~_FLAG_MASK and all(map(operator.lt, times, times[1:]))
+    for col, lo, hi, lo_open in _REAL:
+        c = cols[col]
+        if min(c) < lo or max(c) > hi or (lo_open and min(c) == lo):
+            return False
+    for col, lo, hi in _INT:
+        c = cols[col]
+        if min(c) < lo or max(c) > hi:
+            return False
+    for col, _ in _FLAG:
+        c = cols[col]
+        if min(c) < 0:
+            return False
+        mask = 0
+        for f in set(c):
+            mask |= f
+        if mask & ~_MASK[col]:
+            return False
+    times = cols[_T]
+    return all(map(operator.lt, times, times[1:]))
 
 
-def _flags(v: int) -> SampleFlags:
-    f = _FLAGS.get(v)
-    if f is None:
-        f = _FLAGS[v] = SampleFlags(v)
-    return f
+def _types_ok(cols: list) -> bool:
+    if set(map(type, chain.from_iterable(_REALS(cols)))) != _FLOAT:
+        return False
+    for col in _INTS:
+        if set(map(type, cols[col])) != _INTEGER:
+            return False
+    for col, _ in _FLAG:
+        if not set(map(type, cols[col])) <= _FLAG_TYPES[col]:
+            return False
+    return True
+
+
+class _Members(dict):
+    """value -> flag member, made on first sight (decoding builds no member twice)."""
+
+    def __init__(self, cls: type) -> None:
+        super().__init__()
+        self.cls = cls
+
+    def __missing__(self, v: int) -> Any:
+        f = self[v] = self.cls(v)
+        return f
+
+
+_SLICES = tuple(slice(k, None, _W) for k in range(_W))
+_MEMBERS = tuple((k, _Members(cls).__getitem__) for k, cls in _FLAG)
 
 
 class TelemetryArray(Array):
     def encode(self, msg: Any, E: Errors) -> bytes:
         samples = getattr(msg, "samples", None)
         if type(msg) is Telemetry and type(samples) is tuple \
-                and 1 <= len(samples) <= X.TELEMETRY_N_MAX:
-            flat: list = []
-            ext = flat.extend
-            for s in samples:
-                if type(s) is not TelemetrySample:
-                    break
-                ext((s.cycle, s.t_s, s.y_d_m, s.y_m, s.e_m, s.u_v, s.p_m_s, s.flags))
-            else:
-                if all(type(v) is float for v in flat[1::_W] + flat[2::_W] + flat[3::_W]
-                       + flat[4::_W] + flat[5::_W] + flat[6::_W]) \
-                        and all(type(v) is int or isinstance(v, SampleFlags)
-                                for v in flat[0::_W] + flat[7::_W]) and _columns_ok(flat):
-                    return self.head.pack(len(samples)) + self._items_layout(len(samples)).pack(*flat)
+                and 1 <= len(samples) <= X.TELEMETRY_N_MAX \
+                and set(map(type, samples)) == _SAMPLE:
+            flat = list(chain.from_iterable(map(_ROW, samples)))
+            cols = list(map(flat.__getitem__, _SLICES))
+            if _types_ok(cols) and _columns_ok(cols):
+                return self.head.pack(len(samples)) + self._items_layout(len(samples)).pack(*flat)
         return super().encode(msg, E)
 
     def decode(self, payload: bytes) -> Any:
         n = payload[0] if payload else 0
         if 1 <= n <= X.TELEMETRY_N_MAX and len(payload) == self.head.size + n * self.item.size:
             flat = self._items_layout(n).unpack_from(payload, self.head.size)
-            if _columns_ok(flat):
-                return Telemetry(tuple(
-                    TelemetrySample(*flat[i:i + 7], _flags(flat[i + 7]))
-                    for i in range(0, n * _W, _W)))
+            cols = list(map(flat.__getitem__, _SLICES))
+            if _columns_ok(cols):
+                for k, member in _MEMBERS:
+                    cols[k] = map(member, cols[k])
+                return Telemetry(tuple(map(TelemetrySample, *cols)))
         return super().decode(payload)
-
-

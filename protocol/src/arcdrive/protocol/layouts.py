@@ -1,142 +1,49 @@
-"""Every payload layout, declared once. All little-endian, no padding; the header comes first.
+"""Every payload layout, derived from the messages' field tables. All little-endian, no
+padding; the header comes first.
 
 A record that repeats (a move, a telemetry sample, a θ entry, a config entry) follows its
 message's head ``count`` times. Text fields are NUL-padded ASCII of fixed width, or
-length-prefixed UTF-8 at the end of a payload.
+length-prefixed UTF-8 at the end of a payload. The bytes of each field are its row's struct
+code (``fields``); this module only joins them.
 """
 import struct
 
-_ORIGIN = (  # first in every command, so intake reads it before decoding (budgets, priority)
-    "Q"  # origin.daemon_id: Status.daemon_id of the daemon run addressed
-    "Q"  # origin.session_id: the client's session; the header seq rises within it
-)
-ORIGIN = struct.Struct("<" + _ORIGIN)  # Hold, Stop, Enable, Disable, ResetEstimates, ClearFault, EmergencyStop
+from arcdrive.protocol import messages as m
+from arcdrive.protocol.fields import Items, Text, tail, wire_fields
 
-SINUSOID = struct.Struct(
-    "<" + _ORIGIN +
-    "d"  # amplitude_m
-    "d"  # omega_rad_s
-    "d"  # offset_m
-    "d"  # duration_s
-)
-MOVE = struct.Struct(  # one move of a MoveSequence
-    "<"
-    "d"  # target_m
-    "d"  # v_max_m_s
-    "d"  # a_max_m_s2
-    "d"  # dwell_s
-)
-MOVE_COMMAND = struct.Struct("<" + _ORIGIN + MOVE.format[1:])  # a Move on its own
-MOVE_SEQUENCE_HEAD = struct.Struct(
-    "<" + _ORIGIN +
-    "B"  # count of MOVE records that follow, 1 … 64
-)
-SELECT_LAW = struct.Struct(
-    "<" + _ORIGIN +
-    "B"  # law: ControlLaw
-)
-LAW_EXTENSIONS_HEAD = struct.Struct(
-    "<" + _ORIGIN +
-    "B"  # count of BASIS_SPEC records that follow, 0 … 16
-)
-BASIS_SPEC = struct.Struct(
-    "<"
-    "B"  # kind: EffectKind
-    "B"  # term: Term
-    "d"  # parameter
-    "d"  # theta0
-    "d"  # theta_min
-    "d"  # theta_max
-    "d"  # rate
-)
-TELEMETRY_HEAD = struct.Struct(
-    "<"
-    "B"  # count N of TELEMETRY_SAMPLE records that follow, 1 … 250
-)
-TELEMETRY_SAMPLE = struct.Struct(
-    "<"
-    "I"  # cycle
-    "d"  # t_s
-    "d"  # y_d_m
-    "d"  # y_m
-    "d"  # e_m
-    "d"  # u_v
-    "d"  # p_m_s
-    "H"  # flags: SampleFlags
-)
-ESTIMATES_HEAD = struct.Struct(
-    "<"
-    "d"  # t_s
-    "B"  # count of THETA_ENTRY records that follow, 1 … 32
-)
-THETA_ENTRY = struct.Struct(
-    "<"
-    "16s"  # name, NUL-padded ASCII
-    "16s"  # unit, NUL-padded ASCII
-    "d"  # value (θ̂_i)
-    "d"  # min (θ_i,min)
-    "d"  # max (θ_i,max)
-)
-STATUS = struct.Struct(
-    "<"
-    "d"  # t_s
-    "B"  # state: DriveState
-    "I"  # faults: Fault
-    "B"  # law: ControlLaw
-    "d"  # stats.period_s
-    "d"  # stats.jitter_s
-    "I"  # stats.overruns
-    "I"  # stats.missed_feedback
-    "Q"  # stats.cycles
-    "Q"  # daemon_id: which daemon run answered
-)
-HEARTBEAT = struct.Struct(
-    "<"
-    "d"  # t_s
-    "B"  # state: DriveState
-    "I"  # faults: Fault
-)
-DRIVE_COMMAND = struct.Struct(  # == CAN RPDO1 data
-    "<"
-    "H"  # controlword (0x6040)
-    "i"  # target voltage (0x2100), µV
-    "H"  # seq
-)
-DRIVE_FEEDBACK = struct.Struct(  # == CAN TPDO1 data
-    "<"
-    "H"  # statusword (0x6041)
-    "i"  # position actual (0x6064), counts of 1 µm
-    "H"  # seq: echo of the last DriveCommand.seq applied
-)
-EVENT_HEAD = struct.Struct(
-    "<"
-    "d"  # t_s
-    "B"  # kind: EventKind
-    "B"  # reason: Reason
-    "I"  # faults: Fault
-    "B"  # command: MessageType, 0 = none
-    "I"  # command_seq
-    "B"  # length of the UTF-8 text that follows, 0 … 200
-)
-QUERY = struct.Struct(
-    "<"
-    "Q"  # session_id: the asking client's session (query budgets)
-    "B"  # topic: QueryTopic
-)
-CONFIG_REPLY_HEAD = struct.Struct(
-    "<"
-    "B"  # count of CONFIG_ENTRY records that follow, 0 … 64
-)
-CONFIG_ENTRY = struct.Struct(
-    "<"
-    "32s"  # key, NUL-padded ASCII
-    "d"  # value
-    "16s"  # unit, NUL-padded ASCII
-)
-ERROR_REPLY_HEAD = struct.Struct(
-    "<"
-    "B"  # reason: Reason (never OK)
-    "B"  # request: MessageType, 0 = did not decode
-    "I"  # request_seq
-    "B"  # length of the UTF-8 text that follows, 0 … 200
-)
+
+def layout(cls: type, omit: tuple[str, ...] = ()) -> struct.Struct:
+    """The fixed part of ``cls``: its fields, then the count or text length of its tail."""
+    end = tail(cls)
+    code = "" if end is None else end.count_code if isinstance(end, Items) else end.length_code
+    return struct.Struct("<" + "".join(f.code for f in wire_fields(cls, omit)) + code)
+
+
+def item(cls: type) -> struct.Struct:
+    """One repeated record of ``cls``'s tail (a Telemetry's sample)."""
+    end = tail(cls)
+    assert isinstance(end, Items), cls
+    return layout(end.cls, end.omit)
+
+
+ORIGIN = layout(m.Origin)  # Hold, Stop, Enable, Disable, ResetEstimates, ClearFault, EmergencyStop
+SINUSOID = layout(m.Sinusoid)
+MOVE = item(m.MoveSequence)  # one move of a MoveSequence (no origin of its own)
+MOVE_COMMAND = layout(m.Move)  # a Move on its own
+MOVE_SEQUENCE_HEAD = layout(m.MoveSequence)
+SELECT_LAW = layout(m.SelectLaw)
+LAW_EXTENSIONS_HEAD = layout(m.LawExtensions)
+BASIS_SPEC = item(m.LawExtensions)
+TELEMETRY_HEAD = layout(m.Telemetry)
+TELEMETRY_SAMPLE = item(m.Telemetry)
+ESTIMATES_HEAD = layout(m.Estimates)
+THETA_ENTRY = item(m.Estimates)
+STATUS = layout(m.Status)
+HEARTBEAT = layout(m.Heartbeat)
+DRIVE_COMMAND = layout(m.DriveCommand)  # == CAN RPDO1 data
+DRIVE_FEEDBACK = layout(m.DriveFeedback)  # == CAN TPDO1 data
+EVENT_HEAD = layout(m.Event)
+QUERY = layout(m.Query)
+CONFIG_REPLY_HEAD = layout(m.ConfigReply)
+CONFIG_ENTRY = item(m.ConfigReply)
+ERROR_REPLY_HEAD = layout(m.ErrorReply)

@@ -1,32 +1,26 @@
-"""The payload codec of every message type: its layout, its fields' ranges, its cross-checks.
+"""The payload codec of every message type: its shape, from the message's field table
+(layout and ranges, ``fields``), plus the cross-field checks no single row can state.
 
 ``CODECS`` maps MessageType to a shape (``shapes``) and ``TYPE_OF`` maps dataclass to id.
 """
-import re
+from collections.abc import Callable
+from typing import Any
 
+from arcdrive.protocol import fields as F
 from arcdrive.protocol import layouts as L
 from arcdrive.protocol import limits as X
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.can.cia402 import state_of
 from arcdrive.protocol.checks import Errors
-from arcdrive.protocol.effects import KINDS, PARAMETERLESS, EffectKind, Term
-from arcdrive.protocol.enums import (
-    ControlLaw, DriveState, EventKind, Fault, MessageType, QueryTopic, Reason, SampleFlags,
-)
+from arcdrive.protocol.effects import KINDS, PARAMETERLESS, Term
+from arcdrive.protocol.enums import EventKind, Fault, MessageType, Reason
 from arcdrive.protocol.errors import DecodeError
-from arcdrive.protocol.fields import Ascii, Enum, Flags, Int, Micro, Real, Record, Sub
 from arcdrive.protocol.fastpath import TelemetryArray
+from arcdrive.protocol.fields import Record
 from arcdrive.protocol.shapes import Array, Fixed, Text
 
 T = MessageType
-U16, U32, U64 = 0xFFFF, 0xFFFF_FFFF, 0xFFFF_FFFF_FFFF_FFFF
-THETA_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
-UNIT = re.compile(r"[\x20-\x7e]*")  # printable ASCII; "" = dimensionless
-CONFIG_KEY = re.compile(r"[a-z0-9_.]{1,32}")
-
-
-def _time(name: str = "t_s") -> Real:
-    return Real(name, 0.0, X.TIME_MAX_S)
+Check = Callable[[Any, Errors], None]
 
 
 def _sinusoid_check(s: m.Sinusoid, E: Errors) -> None:
@@ -115,110 +109,42 @@ def _error_reply_check(e: m.ErrorReply, E: Errors) -> None:
         raise E.inconsistent("an ErrorReply needs a reason other than OK")
 
 
-ORIGIN = Sub("origin", Record(m.Origin, (Int("daemon_id", 0, U64), Int("session_id", 0, U64))))
+def _codec(cls: type, check: Check | None = None, item_check: Check | None = None,
+           array: type[Array] = Array) -> Fixed | Array | Text:
+    """The shape of ``cls`` from its field table (``fields``), with its cross-field checks."""
+    end = F.tail(cls)
+    record = Record.of(cls, check=check)
+    if end is None:
+        return Fixed(L.layout(cls), record)
+    if isinstance(end, F.Text):
+        return Text(L.layout(cls), record, end.max_bytes)
+    return array(L.layout(cls), record, end.name, L.item(cls),
+                 Record.of(end.cls, end.omit, item_check), end.count_min, end.count_max)
 
-
-def _empty(cls: type) -> Fixed:
-    return Fixed(L.ORIGIN, Record(cls, (ORIGIN,)))
-
-
-_MOVE_FIELDS = (
-    Real("target_m", -X.POSITION_MAX_M, X.POSITION_MAX_M),
-    Real("v_max_m_s", 0.0, X.VELOCITY_MAX_M_S, lo_open=True),
-    Real("a_max_m_s2", 0.0, X.ACCEL_MAX_M_S2, lo_open=True),
-    Real("dwell_s", 0.0, X.TIME_MAX_S),
-)
-MOVE = Record(m.Move, _MOVE_FIELDS)  # inside a MoveSequence: the sequence carries the origin
-SAMPLE = Record(m.TelemetrySample, (
-    Int("cycle", 0, U32),
-    _time(),
-    Real("y_d_m", -X.POSITION_MAX_M, X.POSITION_MAX_M),
-    Real("y_m", -X.POSITION_MAX_M, X.POSITION_MAX_M),
-    Real("e_m", -X.ERROR_MAX_M, X.ERROR_MAX_M),
-    Real("u_v", -X.VOLTAGE_MAX_V, X.VOLTAGE_MAX_V),
-    Real("p_m_s", -X.P_MAX, X.P_MAX),
-    Flags("flags", SampleFlags),
-))
-THETA = Record(m.ThetaEntry, (
-    Ascii("name", X.NAME_BYTES, THETA_NAME),
-    Ascii("unit", X.NAME_BYTES, UNIT),
-    Real("value", -X.THETA_ABS_MAX, X.THETA_ABS_MAX),
-    Real("min", -X.THETA_ABS_MAX, X.THETA_ABS_MAX),
-    Real("max", -X.THETA_ABS_MAX, X.THETA_ABS_MAX),
-), _theta_check)
-STATS = Record(m.LoopStats, (
-    Real("period_s", 0.0, X.PERIOD_MAX_S),
-    Real("jitter_s", 0.0, X.PERIOD_MAX_S),
-    Int("overruns", 0, U32),
-    Int("missed_feedback", 0, U32),
-    Int("cycles", 0, U64),
-))
-BASIS_SPEC = Record(m.BasisSpec, (
-    Enum("kind", EffectKind),
-    Enum("term", Term),
-    Real("parameter", 0.0, X.THETA_ABS_MAX),
-    Real("theta0", -X.THETA_ABS_MAX, X.THETA_ABS_MAX),
-    Real("theta_min", -X.THETA_ABS_MAX, X.THETA_ABS_MAX),
-    Real("theta_max", -X.THETA_ABS_MAX, X.THETA_ABS_MAX),
-    Real("rate", 0.0, X.THETA_ABS_MAX),
-), _basis_check)
-CONFIG_ENTRY = Record(m.ConfigEntry, (
-    Ascii("key", X.CONFIG_KEY_BYTES, CONFIG_KEY),
-    Real("value", -X.THETA_ABS_MAX, X.THETA_ABS_MAX),
-    Ascii("unit", X.NAME_BYTES, UNIT),
-))
 
 CODECS: dict[MessageType, Fixed | Array | Text] = {
-    T.SINUSOID: Fixed(L.SINUSOID, Record(m.Sinusoid, (
-        ORIGIN,
-        Real("amplitude_m", 0.0, X.POSITION_MAX_M),
-        Real("omega_rad_s", 0.0, X.OMEGA_MAX_RAD_S, lo_open=True),
-        Real("offset_m", -X.POSITION_MAX_M, X.POSITION_MAX_M),
-        Real("duration_s", 0.0, X.TIME_MAX_S, lo_open=True),
-    ), _sinusoid_check)),
-    T.MOVE: Fixed(L.MOVE_COMMAND, Record(m.Move, (ORIGIN,) + _MOVE_FIELDS)),
-    T.MOVE_SEQUENCE: Array(L.MOVE_SEQUENCE_HEAD, Record(m.MoveSequence, (ORIGIN,)), "moves",
-                           L.MOVE, MOVE, 1, X.MOVES_MAX),
-    T.HOLD: _empty(m.Hold),
-    T.STOP: _empty(m.Stop),
-    T.ENABLE: _empty(m.Enable),
-    T.DISABLE: _empty(m.Disable),
-    T.SELECT_LAW: Fixed(L.SELECT_LAW, Record(m.SelectLaw, (ORIGIN, Enum("law", ControlLaw)))),
-    T.RESET_ESTIMATES: _empty(m.ResetEstimates),
-    T.CLEAR_FAULT: _empty(m.ClearFault),
-    T.EMERGENCY_STOP: _empty(m.EmergencyStop),
-    T.LAW_EXTENSIONS: Array(L.LAW_EXTENSIONS_HEAD, Record(m.LawExtensions, (ORIGIN,), _extensions_check),
-                            "specs", L.BASIS_SPEC, BASIS_SPEC, 0, X.EXTENSIONS_MAX),
-    T.TELEMETRY: TelemetryArray(L.TELEMETRY_HEAD, Record(m.Telemetry, (), _telemetry_check), "samples",
-                       L.TELEMETRY_SAMPLE, SAMPLE, 1, X.TELEMETRY_N_MAX),
-    T.ESTIMATES: Array(L.ESTIMATES_HEAD, Record(m.Estimates, (_time(),), _estimates_check),
-                       "theta", L.THETA_ENTRY, THETA, 1, X.THETA_MAX),
-    T.STATUS: Fixed(L.STATUS, Record(m.Status, (
-        _time(), Enum("state", DriveState), Flags("faults", Fault), Enum("law", ControlLaw),
-        Sub("stats", STATS), Int("daemon_id", 0, U64),
-    ))),
-    T.HEARTBEAT: Fixed(L.HEARTBEAT, Record(m.Heartbeat, (
-        _time(), Enum("state", DriveState), Flags("faults", Fault),
-    ))),
-    T.DRIVE_COMMAND: Fixed(L.DRIVE_COMMAND, Record(m.DriveCommand, (
-        Int("controlword", 0, U16), Micro("u_v", X.VOLTAGE_MAX_V), Int("seq", 0, U16),
-    ))),
-    T.DRIVE_FEEDBACK: Fixed(L.DRIVE_FEEDBACK, Record(m.DriveFeedback, (
-        Int("statusword", 0, U16),
-        Int("position_counts", -round(X.POSITION_MAX_M * 1e6), round(X.POSITION_MAX_M * 1e6)),
-        Int("seq", 0, U16),
-    ), _feedback_check)),
-    T.EVENT: Text(L.EVENT_HEAD, Record(m.Event, (
-        _time(), Enum("kind", EventKind), Enum("reason", Reason), Flags("faults", Fault),
-        Enum("command", MessageType, optional=True), Int("command_seq", 0, U32),
-    ), _event_check), X.TEXT_BYTES_MAX),
-    T.QUERY: Fixed(L.QUERY, Record(m.Query, (Int("session_id", 0, U64), Enum("topic", QueryTopic)))),
-    T.CONFIG_REPLY: Array(L.CONFIG_REPLY_HEAD, Record(m.ConfigReply, (), _config_check),
-                          "entries", L.CONFIG_ENTRY, CONFIG_ENTRY, 0, X.CONFIG_ENTRIES_MAX),
-    T.ERROR_REPLY: Text(L.ERROR_REPLY_HEAD, Record(m.ErrorReply, (
-        Enum("reason", Reason), Enum("request", MessageType, optional=True),
-        Int("request_seq", 0, U32),
-    ), _error_reply_check), X.TEXT_BYTES_MAX),
+    T.SINUSOID: _codec(m.Sinusoid, _sinusoid_check),
+    T.MOVE: _codec(m.Move),
+    T.MOVE_SEQUENCE: _codec(m.MoveSequence),
+    T.HOLD: _codec(m.Hold),
+    T.STOP: _codec(m.Stop),
+    T.ENABLE: _codec(m.Enable),
+    T.DISABLE: _codec(m.Disable),
+    T.SELECT_LAW: _codec(m.SelectLaw),
+    T.RESET_ESTIMATES: _codec(m.ResetEstimates),
+    T.CLEAR_FAULT: _codec(m.ClearFault),
+    T.EMERGENCY_STOP: _codec(m.EmergencyStop),
+    T.LAW_EXTENSIONS: _codec(m.LawExtensions, _extensions_check, _basis_check),
+    T.TELEMETRY: _codec(m.Telemetry, _telemetry_check, array=TelemetryArray),
+    T.ESTIMATES: _codec(m.Estimates, _estimates_check, _theta_check),
+    T.STATUS: _codec(m.Status),
+    T.HEARTBEAT: _codec(m.Heartbeat),
+    T.DRIVE_COMMAND: _codec(m.DriveCommand),
+    T.DRIVE_FEEDBACK: _codec(m.DriveFeedback, _feedback_check),
+    T.EVENT: _codec(m.Event, _event_check),
+    T.QUERY: _codec(m.Query),
+    T.CONFIG_REPLY: _codec(m.ConfigReply, _config_check),
+    T.ERROR_REPLY: _codec(m.ErrorReply, _error_reply_check),
 }
 
 TYPE_OF: dict[type, MessageType] = {codec.cls: t for t, codec in CODECS.items()}

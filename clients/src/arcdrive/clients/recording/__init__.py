@@ -1,17 +1,9 @@
 """``arcdrive record`` files: telemetry CSV + estimates CSV, written one batch per write.
 
-Telemetry file ``FILE`` (a header line, then one line per control cycle):
-
-    seq      header seq of the Telemetry batch the sample came in (u32, +1 per batch)
-    cycle    loop cycle counter (u32, wraps)
-    t_s      loop time of the sample, s
-    y_d_m    desired position y_d, m
-    y_m      measured position y, m
-    e_m      tracking error e = y - y_d (Xu & Yao 2000, eq. 11), m
-    u_v      control input u sent to the drive, V
-    p_m_s    p = ė + k1·e (eq. 12), m/s
-    flags    SampleFlags bits (1 enabled, 2 saturated, 4 projection active, 8 feedback stale,
-             16 trajectory active, 32 fault, 64 overrun)
+Telemetry file ``FILE`` (a header line, then one line per control cycle): ``seq``, the header
+seq of the Telemetry batch the sample came in (u32, +1 per batch), then every field of
+``TelemetrySample`` in wire order (``TELEMETRY_COLUMNS``; name, unit and meaning of each: the
+Telemetry table of ``protocol/README.md``).
 
 Estimates file ``FILE`` with ``.estimates.csv`` in place of its suffix (created at the first
 Estimates): ``seq,t_s`` then, for each θ̂_i in message order, ``<name>,<name>_min,<name>_max``

@@ -3,7 +3,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-TELEMETRY_COLUMNS = ("seq", "cycle", "t_s", "y_d_m", "y_m", "e_m", "u_v", "p_m_s", "flags")
+from arcdrive.protocol.runtime.recording import TELEMETRY_COLUMNS  # noqa: F401 (re-exported)
+
 ESTIMATES_SUFFIX = ".estimates.csv"
 SUMMARY_SUFFIX = ".summary.json"
 

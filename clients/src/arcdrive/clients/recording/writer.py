@@ -6,7 +6,8 @@ from pathlib import Path
 
 from arcdrive.protocol.errors import ConfigError
 from arcdrive.protocol.messages import Estimates, Telemetry
-from arcdrive.clients.recording.format import TELEMETRY_COLUMNS, estimates_columns, estimates_path
+from arcdrive.protocol.runtime import recording
+from arcdrive.clients.recording.format import estimates_columns, estimates_path
 
 
 def _open(path: Path) -> int:
@@ -29,7 +30,7 @@ class RecordWriter:
         self.path = Path(path)
         self.estimates_path = estimates_path(self.path)
         self._fd = _open(self.path)
-        _write_all(self._fd, (",".join(TELEMETRY_COLUMNS) + "\n").encode())
+        _write_all(self._fd, recording.csv_header().encode())
         self._est_fd: int | None = None
         self.theta_names: tuple[str, ...] | None = None
         self.theta_units: dict[str, str] = {}
@@ -40,9 +41,7 @@ class RecordWriter:
         samples = telemetry.samples if limit is None else telemetry.samples[:max(limit, 0)]
         if not samples:
             return 0
-        lines = [f"{seq},{s.cycle},{s.t_s!r},{s.y_d_m!r},{s.y_m!r},{s.e_m!r},{s.u_v!r},"
-                 f"{s.p_m_s!r},{int(s.flags)}\n" for s in samples]
-        _write_all(self._fd, "".join(lines).encode())
+        _write_all(self._fd, recording.csv_rows(seq, samples).encode())
         self.samples += len(samples)
         self.batches += 1
         return len(samples)

@@ -6,8 +6,12 @@ by a query (QueryTopic.EXTENSIONS) as the set the daemon runs.
 """
 from dataclasses import dataclass
 
+from arcdrive.protocol import limits as X
 from arcdrive.protocol.effects import EffectKind, Term
-from arcdrive.protocol.messages.commands import IN_PROCESS, Origin
+from arcdrive.protocol.fields import Enum, Items, real, wire
+from arcdrive.protocol.messages.commands import Origin, _origin
+
+_THETA = (-X.THETA_ABS_MAX, X.THETA_ABS_MAX)
 
 
 @dataclass(frozen=True, slots=True)
@@ -15,18 +19,26 @@ class BasisSpec:
     """u_a gains θ_k φ_k(t, y_d, ẏ_d); θ_k starts at theta0, adapts at rate, stays in
     [theta_min, theta_max] (eq. 29)."""
 
-    kind: EffectKind
-    term: Term  # one of KINDS[kind].terms
-    parameter: float  # period_m, frequency_hz, slope (s/m) or v_s (m/s); 0 for POSITION, ABS_VELOCITY
-    theta0: float  # θ_k(0), in [theta_min, theta_max]
-    theta_min: float
-    theta_max: float  # > theta_min
-    rate: float  # Γ_k ≥ 0 (0: fixed compensation)
+    kind: EffectKind = wire(Enum("B", EffectKind, "effect family (`effects.KINDS`)"))
+    term: Term = wire(Enum("B", Term, "regressor term (SIN, COS: of 2π y/P for position_periodic, "
+                           "of 2π f t for time_periodic, t the loop time; POSITION: y; "
+                           "ABS_VELOCITY: |ẏ|; ABS_COULOMB: |S_f(ẏ)|; STRIBECK: "
+                           "S_f(ẏ) exp(−(ẏ/v_s)²))",
+                           note="one of the kind's terms (`InconsistentFields`)"))
+    parameter: float = real("by term", 0.0, X.THETA_ABS_MAX,
+                            "P (m), f (Hz), the slope of S_f (s/m), v_s (m/s)",
+                            note="> 0 where the term has one, 0 for POSITION and ABS_VELOCITY "
+                                 "(`InconsistentFields`)")
+    theta0: float = real("θ_k's", *_THETA, "θ̂_k(0)", note="theta_min ≤ theta0 ≤ theta_max")
+    theta_min: float = real("θ_k's", *_THETA, "projection bound", note="< theta_max")
+    theta_max: float = real("θ_k's", *_THETA, "projection bound")
+    rate: float = real("", 0.0, X.THETA_ABS_MAX, "Γ_k (0: fixed compensation)")
 
 
 @dataclass(frozen=True, slots=True)
 class LawExtensions:
     """0 … EXTENSIONS_MAX specs, no two alike (kind, term, parameter)."""
 
-    specs: tuple[BasisSpec, ...]
-    origin: Origin = IN_PROCESS  # as a command: who sent it (replay protection); 0 in a reply
+    specs: tuple[BasisSpec, ...] = wire(Items(BasisSpec, "B", 0, X.EXTENSIONS_MAX,
+                                              "columns, no two alike (kind, term, parameter)"))
+    origin: Origin = _origin()  # as a command: who sent it (replay protection); 0 in a reply

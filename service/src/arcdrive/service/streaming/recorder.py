@@ -26,6 +26,7 @@ from pathlib import Path
 
 from arcdrive.protocol.enums import SampleFlags
 from arcdrive.protocol.errors import ConfigError
+from arcdrive.protocol.runtime import recording
 from arcdrive.service.streaming import recording_files as rf
 from arcdrive.service.streaming.outbox import Item
 
@@ -40,26 +41,23 @@ def _write_all(fd: int, data: bytes) -> None:
 
 class _Csv:
     def header(self) -> bytes:
-        return (",".join(rf.COLUMNS) + "\n").encode()
+        return recording.csv_header().encode()
 
     def batch(self, seq: int, samples) -> bytes:
-        return "".join(f"{seq},{s.cycle},{s.t_s!r},{s.y_d_m!r},{s.y_m!r},{s.e_m!r},{s.u_v!r},"
-                       f"{s.p_m_s!r},{int(s.flags)}\n" for s in samples).encode()
+        return recording.csv_rows(seq, samples).encode()
 
 
 class _Arrow:
     def __init__(self) -> None:
         import pyarrow as pa
         self.pa = pa
-        ints = {"seq": pa.uint32(), "cycle": pa.uint32(), "flags": pa.uint16()}
-        self.schema = pa.schema([(n, ints.get(n, pa.float64())) for n in rf.COLUMNS])
+        self.schema = recording.arrow_schema(pa)
 
     def header(self) -> bytes:
         return self.schema.serialize().to_pybytes()
 
     def batch(self, seq: int, samples) -> bytes:
-        cols = [[seq] * len(samples)] + [[getattr(s, n) for s in samples] for n in rf.COLUMNS[1:]]
-        cols[-1] = [int(f) for f in cols[-1]]
+        cols = recording.arrow_columns(seq, samples)
         return self.pa.record_batch(cols, schema=self.schema).serialize().to_pybytes()
 
 

@@ -14,16 +14,14 @@ partial message ``read_recording`` leaves out.
 """
 from __future__ import annotations
 
-import dataclasses
 import datetime as dt
 from pathlib import Path
 
 from arcdrive.protocol.errors import ConfigError
-from arcdrive.protocol.messages import TelemetrySample
+from arcdrive.protocol.runtime.recording import INT_COLUMNS, TELEMETRY_COLUMNS
 
 FORMATS = (".arrow", ".csv")
-COLUMNS = ("seq",) + tuple(f.name for f in dataclasses.fields(TelemetrySample))
-_INT_COLUMNS = {"seq", "cycle", "flags"}
+COLUMNS = TELEMETRY_COLUMNS
 
 
 def check_format(path: str | Path) -> str:
@@ -61,7 +59,7 @@ def read_recording(path: str | Path) -> dict[str, list]:
         lines = path.read_text().splitlines()
         names = lines[0].split(",")
         rows = [ln.split(",") for ln in lines[1:] if ln.count(",") == len(names) - 1]
-        return {n: [int(r[i]) if n in _INT_COLUMNS else float(r[i]) for r in rows]
+        return {n: [int(r[i]) if n in INT_COLUMNS else float(r[i]) for r in rows]
                 for i, n in enumerate(names)}
     import pyarrow as pa
     out: dict[str, list] = {n: [] for n in COLUMNS}
