@@ -40,7 +40,7 @@ bench-loop: $(STAMP)
 	$(PY) -m arcdrive.clients.compose.bench_loop 60 can --config deploy/axis-x.toml
 
 bench-tls: $(STAMP)
-	$(PY) -m arcdrive.service.bench_tls
+	$(PY) -m arcdrive.clients.compose.bench_tls
 
 bench-flood: $(STAMP)
 	$(PY) -m arcdrive.clients.compose.bench_flood 100

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from arcdrive.service.metrics import indices, rest_mask
+from arcdrive.clients.compose.metrics import indices, rest_mask
 
 
 def test_indices_match_hand_values():

@@ -17,7 +17,7 @@ from arcdrive.protocol.enums import DriveState
 from arcdrive.protocol.enums import SampleFlags as F
 from arcdrive.service.config import load_config
 from arcdrive.service.daemon.app import Daemon
-from arcdrive.service.metrics import indices
+from arcdrive.clients.compose.metrics import indices
 from arcdrive.service.streaming.publisher import MemorySink
 from arcdrive.twin import Stage
 from arcdrive.twin.node.can_node import CanTwinNode

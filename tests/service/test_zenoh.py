@@ -14,7 +14,7 @@ from arcdrive.protocol.enums import SampleFlags as F
 from arcdrive.service.config import load_config
 from arcdrive.service.daemon.app import Daemon
 from arcdrive.service.law import Controller, make_law
-from arcdrive.service.metrics import indices
+from arcdrive.clients.compose.metrics import indices
 from arcdrive.service.trajectory import Sine
 from arcdrive.twin import Stage
 

@@ -13,7 +13,7 @@ import numpy as np
 
 from arcdrive.protocol.enums import SampleFlags
 from arcdrive.clients.units import duration_text
-from arcdrive.service.metrics import indices
+from arcdrive.clients.compose.metrics import indices
 
 SEGMENTS = (("sine", "sinusoid"), ("p2p", "p2p"))
 ROWS = (("e_M_um", "e_M (µm)"), ("e_F_um", "e_F (µm)"), ("L2e_um", "L2[e] (µm)"), ("L2u_V", "L2[u] (V)"),

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from arcdrive.service.law import Controller
-from arcdrive.service.metrics import Indices, indices
+from arcdrive.clients.compose.metrics import Indices, indices
 from arcdrive.service.trajectory import Trajectory
 from arcdrive.twin import Stage
 

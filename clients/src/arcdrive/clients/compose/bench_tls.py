@@ -8,7 +8,9 @@ subscriber on drive/feedback, listening on 127.0.0.1); ``arcdrive twin`` (lockst
 subprocess and answers every command, so one round trip is the transport part of one lockstep
 cycle. Certificates come from deploy/make-certs.sh into a temporary directory. The transports
 are measured in interleaved rounds so that drift of the machine does not favour one of them.
-``python -m arcdrive.service.bench_tls [ROUND_TRIPS]`` prints the dict as JSON.
+``python -m arcdrive.clients.compose.bench_tls [ROUND_TRIPS]`` prints the dict as JSON. It needs
+deploy/make-certs.sh: from the repository root it is found, elsewhere name it in the environment
+variable ARCDRIVE_MAKE_CERTS.
 """
 from __future__ import annotations
 
@@ -30,7 +32,25 @@ from arcdrive.protocol.errors import TransportError
 from arcdrive.protocol.messages import DriveCommand
 
 PORT = 17680
-MAKE_CERTS = Path(__file__).resolve().parents[4] / "deploy" / "make-certs.sh"
+MAKE_CERTS_ENV = "ARCDRIVE_MAKE_CERTS"
+_CHECKOUT = Path(__file__).resolve().parents  # …/clients/src/arcdrive/clients/compose/bench_tls.py
+
+
+def make_certs_path() -> Path:
+    """deploy/make-certs.sh: $ARCDRIVE_MAKE_CERTS, else below the working directory, else in
+    the source checkout this file sits in; a clear error when none of them has it."""
+    if os.environ.get(MAKE_CERTS_ENV):
+        candidates = [Path(os.environ[MAKE_CERTS_ENV])]
+    else:
+        candidates = [Path.cwd() / "deploy" / "make-certs.sh"]
+        if len(_CHECKOUT) > 5:
+            candidates.append(_CHECKOUT[5] / "deploy" / "make-certs.sh")
+    for path in candidates:
+        if path.is_file():
+            return path
+    raise TransportError(
+        f"make-certs.sh not found (looked at {', '.join(map(str, candidates))}); run from the "
+        f"repository root or set {MAKE_CERTS_ENV}=/path/to/deploy/make-certs.sh")
 NO_SCOUTING = {"multicast": {"enabled": False}, "gossip": {"enabled": False}}
 
 
@@ -98,13 +118,12 @@ def _round_trips(kind: str, certs: Path, tmp: Path, port: int, n: int, warmup: i
 
 def run(round_trips: int = 3000, rounds: int = 3, warmup: int = 200) -> dict:
     """Round-trip percentiles (µs) per transport, and the lockstep rate they allow."""
-    if not MAKE_CERTS.is_file():
-        raise TransportError(f"{MAKE_CERTS} not found: bench_tls runs from a source checkout")
+    make_certs = make_certs_path()
     kinds = ("tcp", "tls", "mtls")
     samples: dict[str, list[np.ndarray]] = {k: [] for k in kinds}
     with tempfile.TemporaryDirectory() as tmp_name:
         tmp = Path(tmp_name)
-        subprocess.run(["sh", str(MAKE_CERTS), str(tmp / "certs")], check=True,
+        subprocess.run(["sh", str(make_certs), str(tmp / "certs")], check=True,
                        capture_output=True, timeout=60)
         for r in range(rounds):
             for j, kind in enumerate(kinds):
