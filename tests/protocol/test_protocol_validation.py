@@ -4,13 +4,14 @@ import struct
 
 import pytest
 
-from arcdrive.protocol import codec, samples
+from arcdrive.protocol import codec, layouts, samples
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.enums import ControlLaw, EventKind, Fault, Reason, SampleFlags
 from arcdrive.protocol.errors import (
     ArcdriveError, DecodeError, EncodeError, InconsistentFields, InvalidText, NonFiniteValue,
     OutOfRange, UnknownMessageType, UnsupportedVersion, WrongLength,
 )
+from arcdrive.protocol.fields import wire_fields
 from arcdrive.protocol.header import HEADER
 
 MOVE = codec.encode(m.Move(0.02, 0.1, 1.0), 3)
@@ -61,13 +62,23 @@ def test_telemetry_count_must_match_length():
         codec.decode(bytes(data))
 
 
+SAMPLE_BYTES = layouts.TELEMETRY_SAMPLE.size
+
+
+def _offset(name: str) -> int:
+    """Where field ``name`` starts inside one telemetry sample."""
+    codes = [r.code for r in wire_fields(m.TelemetrySample)]
+    k = [r.name for r in wire_fields(m.TelemetrySample)].index(name)
+    return struct.calcsize("<" + "".join(codes[:k]))
+
+
 def test_telemetry_time_must_increase():
     s = samples.telemetry(3).samples
     bad = m.Telemetry((s[0], s[2], s[1]))
     with pytest.raises(EncodeError, match="must increase"):
         codec.encode(bad)
     good = bytearray(codec.encode(m.Telemetry(s)))
-    second_t = 8 + 1 + 54 + 4  # header, count, first sample, cycle of the second
+    second_t = 8 + 1 + SAMPLE_BYTES + _offset("t_s")  # header, count, first sample, in the second
     struct.pack_into("<d", good, second_t, s[0].t_s)
     with pytest.raises(InconsistentFields, match="samples\\[1\\].t_s"):
         codec.decode(bytes(good))
@@ -78,16 +89,15 @@ def test_telemetry_time_must_increase():
 ])
 def test_telemetry_fast_path_still_names_the_field(column, value, cls):
     data = bytearray(codec.encode(samples.telemetry(50), 1))
-    offsets = [0, 4, 12, 20, 28, 36, 44]  # cycle, t, y_d, y, e, u, p inside a sample
-    struct.pack_into("<d", data, 8 + 1 + 54 * 30 + offsets[column], value)
     field = ["cycle", "t_s", "y_d_m", "y_m", "e_m", "u_v", "p_m_s"][column]
+    struct.pack_into("<d", data, 8 + 1 + SAMPLE_BYTES * 30 + _offset(field), value)
     with pytest.raises(cls, match=field):
         codec.decode(bytes(data))
 
 
 def test_telemetry_flags_outside_the_mask():
     data = bytearray(codec.encode(samples.telemetry(2), 1))
-    struct.pack_into("<H", data, 8 + 1 + 52, 0x8000)
+    struct.pack_into("<H", data, 8 + 1 + _offset("flags"), 0x8000)
     with pytest.raises(OutOfRange, match="SampleFlags"):
         codec.decode(bytes(data))
 
