@@ -20,6 +20,14 @@ def _count(record: Record) -> int:
     return sum(_count(f.record) if isinstance(f, Sub) else 1 for f in record.fields)
 
 
+def _head(head: struct.Struct, payload: bytes, name: str) -> tuple:
+    """The head's values, once the payload is long enough to hold it."""
+    if len(payload) < head.size:
+        raise DECODING.length(f"{name} payload is {len(payload)} bytes; at least "
+                              f"{head.size} are needed for its head")
+    return head.unpack_from(payload)
+
+
 class Fixed:
     def __init__(self, layout: struct.Struct, record: Record):
         assert _width(layout) == _count(record), record.cls
@@ -82,10 +90,7 @@ class Array:
 
     def decode(self, payload: bytes) -> Any:
         name = self.cls.__name__
-        if len(payload) < self.head.size:
-            raise DECODING.length(f"{name} payload is {len(payload)} bytes; at least "
-                                  f"{self.head.size} are needed for its head")
-        values = self.head.unpack_from(payload)
+        values = _head(self.head, payload, name)
         n = values[-1]
         if not self.count_min <= n <= self.count_max:
             raise DECODING.out_of_range(f"{name} count = {n}; {self.count_min} … "
@@ -121,10 +126,7 @@ class Text:
 
     def decode(self, payload: bytes) -> Any:
         name = self.cls.__name__
-        if len(payload) < self.head.size:
-            raise DECODING.length(f"{name} payload is {len(payload)} bytes; at least "
-                                  f"{self.head.size} are needed for its head")
-        values = self.head.unpack_from(payload)
+        values = _head(self.head, payload, name)
         n = values[-1]
         if n > self.max_bytes:
             raise DECODING.out_of_range(f"{name} text length = {n}; at most "

@@ -8,6 +8,7 @@ independent frequencies in the scanned band: (f_max - f_min) × span, span being
 """
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -28,6 +29,21 @@ def _sin_cos_filtered(prep: Prepared, cycles: np.ndarray) -> np.ndarray:
     return np.column_stack([filtered(prep, np.sin(phase)), filtered(prep, np.cos(phase))])
 
 
+def _sin_cos_builder(kind: str, prep: Prepared, full: np.ndarray, decimated: np.ndarray,
+                     unit: str, m: int, value: Callable[[float], float]):
+    """The candidate at frequency f (per metre or per second) of sin, cos of 2π f x: exact
+    columns through the preprocessing filter from ``full`` x, or plain ones on ``decimated``
+    x for the search; the candidate's value is ``value(f)`` (the period, or f itself)."""
+    def build(f: float, exact: bool) -> Candidate:
+        if exact:
+            cols = _sin_cos_filtered(prep, f * full)
+        else:
+            phase = 2.0 * np.pi * f * decimated
+            cols = np.column_stack([np.sin(phase), np.cos(phase)])
+        return Candidate(kind, value(f), ("sin", "cos"), (unit, unit), cols, m)
+    return build
+
+
 @dataclass(frozen=True, slots=True)
 class PositionPeriodic:
     """A force periodic in position, any period from 0.5 mm to half the travel."""
@@ -46,14 +62,7 @@ class PositionPeriodic:
         m = max(1, int(np.ceil((f_hi - f_lo) * travel)))
         unit = unit_of(spec, "")
 
-        def build(f: float, exact: bool) -> Candidate:
-            if exact:
-                cols = _sin_cos_filtered(prep, f * prep.y_raw)
-            else:
-                phase = 2.0 * np.pi * f * prep.y
-                cols = np.column_stack([np.sin(phase), np.cos(phase)])
-            return Candidate(self.kind, 1.0 / f, ("sin", "cos"), (unit, unit), cols, m)
-
+        build = _sin_cos_builder(self.kind, prep, prep.y_raw, prep.y, unit, m, lambda f: 1.0 / f)
         return _best_near_peaks(build, state, freq, amp, f_lo, f_hi, 0.75 / travel)
 
     def columns_on(self, prep: Prepared, spec: ModelSpec, cand: Candidate, names: tuple[str, ...]):
@@ -86,14 +95,7 @@ class TimePeriodic:
         m = max(1, int(np.ceil((f_hi - f_lo) * span)))
         unit = unit_of(spec, "")
 
-        def build(f: float, exact: bool) -> Candidate:
-            if exact:
-                cols = _sin_cos_filtered(prep, f * prep.t_full)
-            else:
-                phase = 2.0 * np.pi * f * prep.t
-                cols = np.column_stack([np.sin(phase), np.cos(phase)])
-            return Candidate(self.kind, f, ("sin", "cos"), (unit, unit), cols, m)
-
+        build = _sin_cos_builder(self.kind, prep, prep.t_full, prep.t, unit, m, lambda f: f)
         return _best_near_peaks(build, state, freq, amp, f_lo, f_hi, 0.75 / span)
 
     def columns_on(self, prep: Prepared, spec: ModelSpec, cand: Candidate, names: tuple[str, ...]):
