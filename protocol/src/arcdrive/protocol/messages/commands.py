@@ -51,7 +51,7 @@ class Move:
 
     target_m: float = real("m", -X.POSITION_MAX_M, X.POSITION_MAX_M, "target position")
     v_max_m_s: float = real("m/s", 0.0, X.VELOCITY_MAX_M_S, "velocity limit", lo_open=True)
-    a_max_m_s2: float = real("m/s²", 0.0, X.ACCEL_MAX_M_S2, "acceleration limit", lo_open=True)
+    a_max_m_s2: float = real("m/s^2", 0.0, X.ACCEL_MAX_M_S2, "acceleration limit", lo_open=True)
     dwell_s: float = real("s", 0.0, X.TIME_MAX_S, "time at rest at the target before the next "
                           "move of a sequence", note="default 0", default=0.0)
     origin: Origin = _origin()

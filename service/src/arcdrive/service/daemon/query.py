@@ -22,6 +22,7 @@ from arcdrive.protocol import codec, keys
 from arcdrive.protocol.enums import MessageType, QueryTopic, Reason
 from arcdrive.protocol.errors import DecodeError
 from arcdrive.protocol.messages import ConfigEntry, ConfigReply, ErrorReply, Query
+from arcdrive.protocol.units import unit_of
 from arcdrive.service.config import AxisConfig, DaemonConfig
 from arcdrive.service.daemon.paced import drain_paced
 from arcdrive.service.daemon.budget import QUERIES_AXIS, QUERIES_SESSION, Budget, Rate
@@ -29,8 +30,6 @@ from arcdrive.service.daemon.budget import QUERIES_AXIS, QUERIES_SESSION, Budget
 RING = 32                       # queries held per axis inside zenoh; beyond, the oldest go
 READS = Rate(1000.0, 100)       # queries taken from the ring per second (answered or BUSY)
 
-_UNITS = {"_s": "s", "_m": "m", "_mps": "m/s", "_mps2": "m/s^2", "_V": "V", "_hz": "Hz",
-          "_rad_s": "rad/s"}
 
 
 def config_entries(cfg: DaemonConfig, axis: AxisConfig) -> tuple[ConfigEntry, ...]:
@@ -42,8 +41,7 @@ def config_entries(cfg: DaemonConfig, axis: AxisConfig) -> tuple[ConfigEntry, ..
             v = getattr(obj, f.name)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or is_dataclass(v):
                 continue
-            suffix = max((s for s in _UNITS if f.name.endswith(s)), key=len, default="")
-            unit = _UNITS.get(suffix, "")  # the longest: omega_max_rad_s is rad/s, not s
+            unit = unit_of(f.name)  # the longest suffix: omega_max_rad_s is rad/s, not s
             out.append(ConfigEntry(f"{prefix}.{f.name}".lower()[:32], float(v), unit))
     return tuple(out[:64])
 
