@@ -120,7 +120,7 @@ def test_reset_estimates_starts_theta_again_from_theta0():
 
 
 def test_stop_decelerates_from_the_present_velocity_at_the_configured_rate():
-    rig = _enabled(safety={"stop_decel_mps2": 2.0})
+    rig = _enabled(safety={"stop_decel_m_s2": 2.0})
     rig.run(1250, {rig.n: [(SINE, 1)]})                    # 0.5 s in: y_d moving
     v0 = rig.core.ref.v_mps
     assert abs(v0) > 0.01
@@ -165,7 +165,7 @@ def test_the_following_error_window_faults_with_the_error_in_micrometres():
 
 
 def test_saturation_holds_u_at_the_limit():
-    rig = _enabled(safety={"u_limit_V": 0.05})
+    rig = _enabled(safety={"u_limit_v": 0.05})
     rig.run(1500, {rig.n: [(SINE, 1)]})
     u = [abs(c.u_v) for c in rig.sent]
     assert max(u) == pytest.approx(0.05, abs=1e-12)

@@ -53,11 +53,18 @@ def test_every_message_field_with_a_unit_suffix_has_that_unit_and_no_legacy_spel
     assert seen >= 20
 
 
-@pytest.mark.xfail(strict=True, reason="issue 13, open: the service's config keys still spell "
-                   "v_max_mps, a_max_mps2, stop_decel_mps2 (and the twin's mass_V_per_mps2 …); "
-                   "renaming them changes every shipped config")
+def _leftovers(cls):
+    return [k for k in _config_keys(cls) if units.suffix_of(k.rsplit(".", 1)[-1]) in units.LEGACY]
+
+
 def test_no_service_config_key_uses_a_legacy_spelling():
     from arcdrive.service.config.schema import DaemonConfig
-    leftovers = [k for k in _config_keys(DaemonConfig)
-                 if units.suffix_of(k.rsplit(".", 1)[-1]) in units.LEGACY]
-    assert leftovers == []
+    assert _leftovers(DaemonConfig) == []
+
+
+@pytest.mark.xfail(strict=True, reason="issue 13, open: the twin's stage keys still spell "
+                   "mass_V_per_mps2, viscous_V_per_mps, coulomb_V …; renaming them changes every "
+                   "twin config and the analyzer's --twin-out")
+def test_no_twin_config_key_uses_a_legacy_spelling():
+    from arcdrive.twin.params import StageParams
+    assert _leftovers(StageParams) == []

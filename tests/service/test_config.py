@@ -15,7 +15,7 @@ DEPLOY = Path(__file__).resolve().parents[2] / "deploy"
 
 @pytest.mark.parametrize("data, words", [
     ({"axes": {"x": {"law": "LQR"}}}, ["axes.x.law", "'LQR'", "DCARC1"]),
-    ({"axes": {"x": {"safety": {"u_limit_V": -1}}}}, ["axes.x.safety.u_limit_V", "-1", "(0.0, 100.0]"]),
+    ({"axes": {"x": {"safety": {"u_limit_v": -1}}}}, ["axes.x.safety.u_limit_v", "-1", "(0.0, 100.0]"]),
     ({"axes": {"x": {"safety": {"watchdog_s": "2"}}}}, ["watchdog_s", "'2'"]),
     ({"axes": {"x": {"safety": {"watchdog_cycles": 3}}}}, ["watchdog_cycles", "no longer", "watchdog_s"]),
     ({"axes": {"x": {"drive": {"backend": "serial"}}}}, ["axes.x.drive.backend", "'serial'", "'can'"]),

@@ -116,7 +116,7 @@ def test_feedback_watchdog_faults_on_the_3rd_silent_cycle_and_stays_until_cleare
 
 
 def test_saturation_clips_u_and_flags_it():
-    slot, drive, items, _ = scripted_run(config(safety={"u_limit_V": 0.05}), Stage(), 1500,
+    slot, drive, items, _ = scripted_run(config(safety={"u_limit_v": 0.05}), Stage(), 1500,
                                          commands=[m.Enable(), SINE])
     tel = telemetry(items)
     assert max(abs(s.u_v) for s in tel) <= 0.05

@@ -68,13 +68,13 @@ except at least one axis; units in the names):
     [axes.x.safety]
     stroke_min_m = -0.19
     stroke_max_m = 0.19
-    u_limit_V = 10.0
+    u_limit_v = 10.0
     watchdog_s = 0.05            # no fresh feedback for this long: FEEDBACK_WATCHDOG, safe stop
     tracking_error_max_m = 0.001 # following-error window: |e| beyond it: TRACKING_ERROR
-    v_max_mps = 2.0
-    a_max_mps2 = 50.0
+    v_max_m_s = 2.0
+    a_max_m_s2 = 50.0
     omega_max_rad_s = 200.0
-    stop_decel_mps2 = 5.0
+    stop_decel_m_s2 = 5.0
     [axes.x.motion]
     sine_ramp_s = 1.0
     start_tolerance_m = 0.001

@@ -176,14 +176,14 @@ def _safety(t: Table) -> SafetyConfig:
     if not lo < hi:
         raise ConfigError(f"{t.key('stroke_max_m')} = {hi!r} must be above stroke_min_m = {lo!r}")
     c = SafetyConfig(stroke_min_m=lo, stroke_max_m=hi,
-                     u_limit_V=t.real("u_limit_V", 10.0, lo=0.0, hi=100.0, lo_open=True),
+                     u_limit_v=t.real("u_limit_v", 10.0, lo=0.0, hi=100.0, lo_open=True),
                      watchdog_s=t.real("watchdog_s", 0.05, lo=1e-3, hi=10.0),
                      tracking_error_max_m=t.real("tracking_error_max_m", 1e-3, lo=0.0, hi=1.0,
                                                  lo_open=True),
-                     v_max_mps=t.real("v_max_mps", 2.0, lo=0.0, hi=100.0, lo_open=True),
-                     a_max_mps2=t.real("a_max_mps2", 50.0, lo=0.0, hi=1e4, lo_open=True),
+                     v_max_m_s=t.real("v_max_m_s", 2.0, lo=0.0, hi=100.0, lo_open=True),
+                     a_max_m_s2=t.real("a_max_m_s2", 50.0, lo=0.0, hi=1e4, lo_open=True),
                      omega_max_rad_s=t.real("omega_max_rad_s", 200.0, lo=0.0, hi=7854.0, lo_open=True),
-                     stop_decel_mps2=t.real("stop_decel_mps2", 5.0, lo=0.0, hi=1e4, lo_open=True))
+                     stop_decel_m_s2=t.real("stop_decel_m_s2", 5.0, lo=0.0, hi=1e4, lo_open=True))
     t.done()
     return c
 

@@ -71,13 +71,13 @@ class DriveConfig:
 class SafetyConfig:
     stroke_min_m: float = -0.19           # soft stroke, checked on y and on every trajectory
     stroke_max_m: float = 0.19
-    u_limit_V: float = 10.0               # |u| saturation
+    u_limit_v: float = 10.0               # |u| saturation
     watchdog_s: float = 0.05              # no fresh feedback for this long: FEEDBACK_WATCHDOG
     tracking_error_max_m: float = 1e-3    # |e| beyond this while closed: TRACKING_ERROR
-    v_max_mps: float = 2.0                # moves above this are INFEASIBLE
-    a_max_mps2: float = 50.0
+    v_max_m_s: float = 2.0                # moves above this are INFEASIBLE
+    a_max_m_s2: float = 50.0
     omega_max_rad_s: float = 200.0        # sinusoids faster than this are INFEASIBLE
-    stop_decel_mps2: float = 5.0          # deceleration of Stop
+    stop_decel_m_s2: float = 5.0          # deceleration of Stop
 
 
 @dataclass(frozen=True, slots=True)

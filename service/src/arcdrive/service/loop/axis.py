@@ -196,7 +196,7 @@ class AxisCore:
         if isinstance(msg, m.Hold):
             traj = HoldAt(y_d)
         elif isinstance(msg, m.Stop):
-            traj = Decel(y_d, ref.v_mps if ref else 0.0, self.cfg.safety.stop_decel_mps2)
+            traj = Decel(y_d, ref.v_mps if ref else 0.0, self.cfg.safety.stop_decel_m_s2)
         elif moving:
             raise reject(Reason.BUSY, "the axis is moving; send Stop or Hold before a new trajectory")
         elif isinstance(msg, m.Sinusoid):
@@ -314,7 +314,7 @@ class AxisCore:
                              f"safety.tracking_error_max_m = {window * 1e6:g} µm")
             self._u_out = 0.0
             return flags
-        limit = self.cfg.safety.u_limit_V
+        limit = self.cfg.safety.u_limit_v
         if abs(u) > limit:
             u = math.copysign(limit, u)
             flags |= F.SATURATED

@@ -41,12 +41,12 @@ def _in_stroke(lo: float, hi: float, s: SafetyConfig, what: str) -> None:
 def _move(mv: m.Move, s: SafetyConfig, what: str) -> None:
     _finite(mv, "target_m", "v_max_m_s", "a_max_m_s2", "dwell_s")
     _in_stroke(mv.target_m, mv.target_m, s, f"{what} target")
-    if not 0 < mv.v_max_m_s <= s.v_max_mps:
+    if not 0 < mv.v_max_m_s <= s.v_max_m_s:
         raise reject(Reason.INFEASIBLE, f"{what} v_max_m_s = {mv.v_max_m_s!r}; accepted: "
-                                        f"(0, {s.v_max_mps}] m/s")
-    if not 0 < mv.a_max_m_s2 <= s.a_max_mps2:
+                                        f"(0, {s.v_max_m_s}] m/s")
+    if not 0 < mv.a_max_m_s2 <= s.a_max_m_s2:
         raise reject(Reason.INFEASIBLE, f"{what} a_max_m_s2 = {mv.a_max_m_s2!r}; accepted: "
-                                        f"(0, {s.a_max_mps2}] m/s²")
+                                        f"(0, {s.a_max_m_s2}] m/s²")
     if mv.dwell_s < 0:
         raise reject(Reason.INFEASIBLE, f"{what} dwell_s = {mv.dwell_s!r}; a dwell ≥ 0 is required")
 
@@ -63,9 +63,9 @@ def validate(msg: object, s: SafetyConfig) -> None:
             raise reject(Reason.INFEASIBLE, f"Sinusoid omega_rad_s = {msg.omega_rad_s!r}; accepted: "
                                             f"(0, {s.omega_max_rad_s}] rad/s")
         v, a = msg.amplitude_m * msg.omega_rad_s, msg.amplitude_m * msg.omega_rad_s ** 2
-        if v > s.v_max_mps or a > s.a_max_mps2:
+        if v > s.v_max_m_s or a > s.a_max_m_s2:
             raise reject(Reason.INFEASIBLE, f"Sinusoid peaks at {v:.4g} m/s, {a:.4g} m/s²; the axis "
-                                            f"accepts {s.v_max_mps} m/s, {s.a_max_mps2} m/s²")
+                                            f"accepts {s.v_max_m_s} m/s, {s.a_max_m_s2} m/s²")
     elif isinstance(msg, m.Move):
         _move(msg, s, "Move")
     elif isinstance(msg, m.MoveSequence):

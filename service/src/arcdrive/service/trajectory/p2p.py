@@ -18,14 +18,14 @@ from arcdrive.service.trajectory.base import Stroke, TrajectorySample, finite, p
 @dataclass(frozen=True, slots=True)
 class Move:
     target_m: float
-    v_max_mps: float
-    a_max_mps2: float
+    v_max_m_s: float
+    a_max_m_s2: float
     dwell_s: float = 0.5        # time at rest at the target after arriving
 
     def __post_init__(self) -> None:
         finite("target_m", self.target_m)
-        positive("v_max_mps", self.v_max_mps)
-        positive("a_max_mps2", self.a_max_mps2)
+        positive("v_max_m_s", self.v_max_m_s)
+        positive("a_max_m_s2", self.a_max_m_s2)
         if finite("dwell_s", self.dwell_s) < 0.0:
             raise TrajectoryError(f"dwell_s = {self.dwell_s}; a dwell >= 0 s is required")
 
@@ -77,7 +77,7 @@ class MoveSequence:
 def _append_move(segments: list[_Segment], t: float, y: float, move: Move) -> tuple[float, float]:
     dist = move.target_m - y
     sign = 1.0 if dist >= 0.0 else -1.0
-    d, v, a = abs(dist), move.v_max_mps, move.a_max_mps2
+    d, v, a = abs(dist), move.v_max_m_s, move.a_max_m_s2
     if d > 0.0:
         if d >= v * v / a:            # trapezoid: reaches v_max
             t_acc, t_cruise = v / a, (d - v * v / a) / v
