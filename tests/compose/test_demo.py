@@ -7,7 +7,7 @@ import psutil
 import pytest
 
 from arcdrive.clients.compose.demo import EFFECTS, run_demo
-from arcdrive.protocol.tomlfile import parse_toml
+from arcdrive.protocol.runtime.tomlfile import parse_toml
 from arcdrive.twin.config import effects_from_list
 from arcdrive.clients.compose.simulate import run_closed_loop
 from arcdrive.service.law import Controller, make_law

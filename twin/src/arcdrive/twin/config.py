@@ -44,7 +44,7 @@ from typing import Any
 
 from arcdrive.protocol.effects import EffectKind
 from arcdrive.protocol.errors import ConfigError
-from arcdrive.protocol.tomlfile import read_toml
+from arcdrive.protocol.runtime.tomlfile import read_toml
 from arcdrive.twin.effects import (
     CableSpring, Disturbance, Effects, FrictionAsymmetry, InputDelay, PayloadStep, PositionPeriodic,
     TimePeriodic)

@@ -17,7 +17,7 @@ import zenoh
 
 from arcdrive.protocol.errors import ConfigError, TransportError
 from arcdrive.protocol.refusal import explain_config
-from arcdrive.protocol.zenoh_settings import error_text, zenoh_settings
+from arcdrive.protocol.runtime.zenoh_settings import error_text, zenoh_settings
 
 DEFAULT_CONNECT = ("tcp/127.0.0.1:7447",)  # where ``arcdrive serve`` listens by default
 ENV_CONNECT = "ARCDRIVE_CONNECT"  # comma-separated endpoints

@@ -21,7 +21,7 @@ from arcdrive.clients.api.cli_args import (
 from arcdrive.protocol.errors import ArcdriveError, ConfigError
 from arcdrive.protocol.extensions_toml import from_tables
 from arcdrive.protocol.messages import BasisSpec
-from arcdrive.protocol.tomlfile import read_toml
+from arcdrive.protocol.runtime.tomlfile import read_toml
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

@@ -40,7 +40,7 @@ def router_config(path: str | Path, allow_insecure: bool = False):
     import zenoh
 
     from arcdrive.protocol.errors import ConfigError
-    from arcdrive.protocol.zenoh_settings import check_exposure
+    from arcdrive.protocol.runtime.zenoh_settings import check_exposure
 
     if not Path(path).is_file():
         raise ConfigError(f"--config {path}: no such file; give the router's JSON5 config "

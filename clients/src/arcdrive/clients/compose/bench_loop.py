@@ -26,7 +26,7 @@ import numpy as np
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.enums import SampleFlags
 from arcdrive.protocol.errors import TransportError
-from arcdrive.protocol.tomlfile import read_toml
+from arcdrive.protocol.runtime.tomlfile import read_toml
 from arcdrive.service.config import load_config
 from arcdrive.service.daemon.app import Daemon
 from arcdrive.service.streaming.publisher import MemorySink

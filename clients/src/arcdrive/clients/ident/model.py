@@ -48,7 +48,7 @@ from pathlib import Path
 from typing import Any
 
 from arcdrive.protocol.errors import ConfigError
-from arcdrive.protocol.tomlfile import parse_toml
+from arcdrive.protocol.runtime.tomlfile import parse_toml
 
 KINDS = (
     "position_periodic",

@@ -1,7 +1,7 @@
 """A zenoh session from the daemon's [zenoh] table: ``config_file`` (JSON5: auth, TLS, ACL) as
 the base, the table's keys over it, multicast scouting off unless asked. The merged config is
 checked before anything opens: an endpoint beyond loopback that nothing authenticates is a
-ConfigError (``arcdrive.protocol.zenoh_settings.check_exposure``)."""
+ConfigError (``arcdrive.protocol.runtime.zenoh_settings.check_exposure``)."""
 from __future__ import annotations
 
 import json
@@ -11,7 +11,7 @@ import zenoh
 
 from arcdrive.protocol.errors import ConfigError, TransportError
 from arcdrive.protocol.refusal import explain_config
-from arcdrive.protocol.zenoh_settings import check_exposure
+from arcdrive.protocol.runtime.zenoh_settings import check_exposure
 from arcdrive.service.config import ZenohConfig
 from arcdrive.service.config.load import zenoh_settings_of
 

@@ -36,9 +36,9 @@ from pathlib import Path
 from typing import Any
 
 from arcdrive.protocol import keys, realtime
-from arcdrive.protocol.tomlfile import read_toml
+from arcdrive.protocol.runtime.tomlfile import read_toml
 from arcdrive.protocol.errors import ConfigError
-from arcdrive.protocol.zenoh_settings import check_exposure, zenoh_settings
+from arcdrive.protocol.runtime.zenoh_settings import check_exposure, zenoh_settings
 from arcdrive.twin.config import load_twin_config
 from arcdrive.twin.node.drive import VirtualDrive
 from arcdrive.twin.params import StageParams
@@ -155,7 +155,7 @@ def _zenoh_keys(z: dict) -> dict[str, Any]:
 
 
 def zenoh_settings_of(node: NodeConfig) -> dict[str, Any]:
-    """[node.zenoh] as zenoh config keys (``arcdrive.protocol.zenoh_settings``)."""
+    """[node.zenoh] as zenoh config keys (``arcdrive.protocol.runtime.zenoh_settings``)."""
     return zenoh_settings(mode=node.zenoh_mode, listen=node.listen, connect=node.connect,
                           multicast_scouting=node.multicast_scouting,
                           connect_timeout_s=node.connect_timeout_s,

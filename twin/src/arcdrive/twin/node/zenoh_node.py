@@ -19,7 +19,7 @@ import zenoh
 
 from arcdrive.protocol import codec, keys
 from arcdrive.protocol.errors import ConfigError, DecodeError, TransportError
-from arcdrive.protocol.zenoh_settings import check_exposure
+from arcdrive.protocol.runtime.zenoh_settings import check_exposure
 from arcdrive.protocol.messages import DriveCommand
 from arcdrive.twin.node.claim import DriveClaim
 from arcdrive.twin.node.drive import VirtualDrive
