@@ -51,6 +51,7 @@ def no_leaks() -> Iterator[None]:
     children = me.children(recursive=True)
     for child in children:  # end them (by pid) so one leak does not cascade, then fail
         child.kill()
+    psutil.wait_procs(children, timeout=5)   # and reap them: a zombie would be seen again
     # zenoh's runtime threads show up as dummy threads once they have run a callback: they
     # belong to the process-wide runtime, not to the test. zenoh-python also runs callbacks on
     # "pyo3-closure" threads that end shortly after their session closes: give them 5 s.

@@ -37,6 +37,8 @@ def no_leaks() -> Iterator[None]:
     children = psutil.Process().children(recursive=True)
     for child in children:
         child.kill()
+    # reaped here, so that a leak fails the test that made it and not every test after it
+    psutil.wait_procs(children, timeout=5)
     assert not children, f"test left child processes running: {[c.pid for c in children]}"
 
 
