@@ -1,5 +1,10 @@
 """sd_notify: READY=1, WATCHDOG=1, STOPPING=1 as unix datagrams to $NOTIFY_SOCKET.
-A no-op when not started by systemd (no $NOTIFY_SOCKET)."""
+A no-op when not started by systemd (no $NOTIFY_SOCKET).
+
+Sends never block: the socket is non-blocking, and a datagram the receiver has no room for
+is dropped (``send`` returns False). A blocking send to a receiver that was not reading
+(a full queue: 10 datagrams by default) stopped the daemon's main thread, which is where
+SIGTERM's safe stop runs: the daemon then ignored SIGTERM until it was killed."""
 from __future__ import annotations
 
 import os
@@ -20,7 +25,8 @@ class Notifier:
             return False
         try:
             if self._sock is None:
-                self._sock = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM | socket.SOCK_CLOEXEC)
+                self._sock = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM | socket.SOCK_CLOEXEC
+                                           | socket.SOCK_NONBLOCK)
             self._sock.sendto(state.encode(), self.address)
             return True
         except OSError:
