@@ -122,16 +122,11 @@ def run_all(quick: bool = False) -> dict:
         "controller_step": controller_steps(steps),
         "twin": twin_rate(steps),
     }
-    codec = optional("arcdrive.protocol.bench", repeats=200 if quick else 2000)
-    if codec is not None:
-        out["protocol"] = codec
-    analysis = optional("arcdrive.clients.ident.bench", repeats=1 if quick else 3)
-    if analysis is not None:
-        out["analysis"] = analysis
-    sink = optional("arcdrive.clients.monitor.bench", repeats=1 if quick else 3)
-    if sink is not None:
-        out["monitor_sink"] = sink
-    replayed = optional("arcdrive.clients.compose.replay.bench", repeats=1 if quick else 3)
-    if replayed is not None:
-        out["replay"] = replayed
+    for key, module, repeats in (("protocol", "arcdrive.protocol.bench", 200 if quick else 2000),
+                                 ("analysis", "arcdrive.clients.ident.bench", 1 if quick else 3),
+                                 ("monitor_sink", "arcdrive.clients.monitor.bench", 1 if quick else 3),
+                                 ("replay", "arcdrive.clients.compose.replay.bench", 1 if quick else 3)):
+        figures = optional(module, repeats=repeats)
+        if figures is not None:
+            out[key] = figures
     return out
