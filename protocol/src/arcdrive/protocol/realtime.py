@@ -1,11 +1,12 @@
 """Optional real-time settings for a thread and the threads it starts: CPU pinning,
 SCHED_FIFO, timer slack (each falls back with a log line when the machine does not permit
-it); the machine's CPU wake-up latency (``CpuLatencyHold``); and the process's
+it); keeping a process's threads off a CPU (``keep_off_cpus``); the machine's CPU wake-up latency (``CpuLatencyHold``); and the process's
 garbage-collection policy (``quiet_gc``).
 Shared by the daemon (its loop thread, and the process before zenoh starts its threads) and
 the twin (its process), so it lives here, below both; it touches no wire format."""
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import gc
 import logging
@@ -39,6 +40,44 @@ def apply(cpu: int | None, fifo_priority: int | None) -> dict[str, bool]:
     except (OSError, AttributeError):
         pass
     return done
+
+
+def keep_off_cpus(cpus: set[int], task_dir: str = "/proc/self/task") -> set[int] | None:
+    """Move every thread of this process (and so the threads they start later) off ``cpus``,
+    onto the other CPUs it may use: for a process of clients beside a loop pinned to one of
+    ``cpus``. Returns the CPUs now used; None, with a log line, where no CPU would remain or
+    the machine refuses (nothing changed then). ``kept_off_cpus`` undoes it on exit."""
+    rest = os.sched_getaffinity(0) - set(cpus)
+    if not rest:
+        log.warning("keeping off CPUs %s would leave none; threads stay where they are",
+                    sorted(cpus))
+        return None
+    try:
+        _pin_threads(rest, task_dir)
+    except OSError as err:
+        log.warning("moving threads off CPUs %s refused (%s); they stay", sorted(cpus), err)
+        return None
+    return rest
+
+
+@contextlib.contextmanager
+def kept_off_cpus(cpus: set[int]):
+    """``keep_off_cpus`` for the block; afterwards every thread may use the CPUs it had."""
+    before = os.sched_getaffinity(0)
+    used = keep_off_cpus(cpus)
+    try:
+        yield used
+    finally:
+        if used is not None:
+            _pin_threads(before, "/proc/self/task")
+
+
+def _pin_threads(cpus: set[int], task_dir: str) -> None:
+    for tid in sorted(int(t) for t in os.listdir(task_dir)):
+        try:
+            os.sched_setaffinity(tid, cpus)
+        except ProcessLookupError:      # the thread ended meanwhile
+            pass
 
 
 # ---- the CPUs' wake-up latency --------------------------------------------------------------

@@ -30,7 +30,14 @@ def _run(args: argparse.Namespace) -> int:
     result["tracking"] = verdict = tracking_verdict(result)
     print(json.dumps(result, indent=2) if args.json else format_demo(result) + format_story(result))
     if not verdict["ok"]:
-        print(f"TRACKING LOST: e_M {verdict['e_M_um']} µm against the demo's window of "
-              f"{verdict['threshold_um']:g} µm", flush=True)
+        print(verdict_line(verdict), flush=True)
         return 1
     return 0
+
+
+def verdict_line(verdict: dict) -> str:
+    """The lost-tracking line: e_M of each trajectory against the window, in µm."""
+    parts = ", ".join(f"{name} {'not run' if v is None else f'{v:.1f} µm'}"
+                      for name, v in verdict["e_M_um"].items())
+    return (f"TRACKING LOST: e_M {parts}, against the demo's window of "
+            f"{verdict['threshold_um']:g} µm")

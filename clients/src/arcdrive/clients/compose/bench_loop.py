@@ -30,7 +30,7 @@ from arcdrive.protocol.runtime.tomlfile import read_toml
 from arcdrive.service.config import load_config
 from arcdrive.service.daemon.app import Daemon
 from arcdrive.service.streaming.publisher import MemorySink
-from arcdrive.clients.compose import realtime_settings
+from arcdrive.clients.compose import host_stalls, realtime_settings
 
 ZENOH_PORT = 17490
 CAN_PORT = 43190
@@ -153,6 +153,8 @@ def run(duration_s: float, transport: str, loop: dict | None = None) -> dict:
     return {"transport": "udp_multicast (private netns)" if kind == "can" else "zenoh (loopback)",
             "cycle": "synchronous: each command is SYNC n, the twin answers each (protocol.can.cyclic)",
             "loop": loop,
+            # the machine alone first: its CPUs' own stalls, which bound e_M (host_stalls.py)
+            "host_stalls": host_stalls.measure(min(duration_s, 10.0)),
             # the same loop and law with an in-process plant: what the machine allows at all
             "baseline_inprocess": _measure("inprocess", "realtime", min(duration_s, 20.0), loop),
             "realtime": _measure(kind, "realtime", duration_s, loop),

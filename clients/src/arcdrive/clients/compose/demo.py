@@ -15,6 +15,7 @@ e_M exceeds ``TRACKING_E_MAX_UM`` is reported as lost tracking.
 """
 from __future__ import annotations
 
+import contextlib
 import socket
 import threading
 import time
@@ -29,6 +30,7 @@ from arcdrive.clients.compose.processes import ManagedProcess
 from arcdrive.clients.compose.truth import true_theta
 from arcdrive.clients.recording import RecordWriter, read_csv
 from arcdrive.clients.recording.session import Recorder
+from arcdrive.protocol import realtime
 from arcdrive.protocol.messages import Move
 from arcdrive.twin.params import StageParams
 
@@ -155,6 +157,23 @@ def _wait_monitor(sink, end_t_s: float) -> None:
         time.sleep(0.05)
 
 
+@contextlib.contextmanager
+def _clients_placement(clock: str, say):
+    """Real time: this process (the client: its zenoh sessions, the recorder, the rerun
+    monitor) leaves the daemon's loop CPU to the loop and the answer path. Measured on this
+    2-core machine (BENCHMARKS.md, "The demo in real time"): missed answers 5-15 % with the
+    clients floating, 1.3-1.7 % with them kept off. The daemon and the twin, started before,
+    keep their CPUs (a child takes its parent's when it starts)."""
+    if clock != "realtime":
+        yield None
+        return
+    loop_cpu = realtime_settings.LOOP["cpu"]
+    with realtime.kept_off_cpus({loop_cpu}) as used:
+        if used is not None:
+            say(f"clients on CPU {', '.join(map(str, sorted(used)))}, off the loop's CPU {loop_cpu}")
+        yield used
+
+
 def tracking_verdict(result: dict) -> dict:
     """e_M of each trajectory against ``TRACKING_E_MAX_UM``."""
     worst = {k: result[k]["e_M_um"] if result.get(k) else None for k in ("sine", "p2p")}
@@ -174,7 +193,8 @@ def run_demo(out: Path, clock: str = "lockstep", sine_duration_s: float = 10.0, 
     with ManagedProcess(["serve", "--config", str(daemon_cfg)], out / "serve.log", '"msg": "ready"'), \
             ManagedProcess(["twin", "--config", str(twin_cfg)], out / "twin.log", f"twin {AXIS} ready"):
         options = ZenohOptions.resolve([endpoint])
-        with DriveClient(AXIS, options) as drive, DriveClient(AXIS, options) as mon_drive:
+        with _clients_placement(clock, say), \
+                DriveClient(AXIS, options) as drive, DriveClient(AXIS, options) as mon_drive:
             monitor_bg, sink = _start_monitor(mon_drive, rrd)
             runs: list[dict] = []
             try:

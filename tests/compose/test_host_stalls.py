@@ -1,0 +1,47 @@
+"""The machine's own stalls, as the loop benchmark reports them beside its figures."""
+import pytest
+
+from arcdrive.clients.compose import host_stalls
+from arcdrive.clients.compose.host_stalls import NAP_S, probe, summary
+
+
+class _Clock:
+    """Each nap advances time by the nap, except the listed ones, which take ``long_s``."""
+
+    def __init__(self, long_naps: set[int], long_s: float) -> None:
+        self.t, self.n, self.long_naps, self.long_s = 100.0, 0, long_naps, long_s
+
+    def now(self) -> float:
+        return self.t
+
+    def nap(self, s: float) -> None:
+        self.n += 1
+        self.t += self.long_s if self.n in self.long_naps else s
+
+
+def test_only_wake_ups_later_than_the_threshold_count():
+    clock = _Clock({10, 500}, 0.0074)
+    found = probe(0.5, clock.now, clock.nap)
+    assert found == pytest.approx([0.0074, 0.0074])
+    edge = _Clock({3}, host_stalls.STALL_S)          # exactly at the threshold: not a stall
+    assert probe(0.01, edge.now, edge.nap) == []
+    # the probe ends at its duration: 0.5 s of 200 µs naps, less the two stalls' extra time
+    assert clock.n == pytest.approx((0.5 - 2 * (0.0074 - NAP_S)) / NAP_S, abs=2)
+
+
+def test_summary_by_hand():
+    s = summary([0.0074, 0.003, 0.0075, 0.0021], 10.0)
+    assert s == {"stalls": 4, "stalls_per_s": 0.4, "p50_ms": 7.4, "max_ms": 7.5,
+                 "stalled_fraction": pytest.approx(0.00200, abs=1e-5)}
+    assert summary([], 5.0) == {"stalls": 0, "stalls_per_s": 0.0, "p50_ms": 0.0, "max_ms": 0.0,
+                                "stalled_fraction": 0.0}
+
+
+def test_a_short_live_probe_reports_every_cpu():
+    import os
+    found = host_stalls.measure(0.2)
+    assert set(found) == {str(c) for c in os.sched_getaffinity(0)}
+    for cpu in found.values():
+        assert cpu["stalls_per_s"] == round(cpu["stalls"] / 0.2, 2)
+        assert cpu["max_ms"] >= cpu["p50_ms"] >= 0.0
+        assert isinstance(cpu["fifo"], bool)
