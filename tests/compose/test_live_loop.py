@@ -12,7 +12,8 @@ import pytest
 
 from arcdrive.clients.api.client import DriveClient
 from arcdrive.clients.api.session import ZenohOptions
-from arcdrive.clients.compose.demo import AXIS, COLUMNS, _run, free_port, write_configs
+from arcdrive.clients.compose.demo import (AXIS, COLUMNS, _clients_placement, _run, free_port,
+                                           write_configs)
 from arcdrive.clients.compose.processes import ManagedProcess
 from arcdrive.protocol.extensions_toml import from_tables
 
@@ -47,7 +48,7 @@ def test_record_analyze_augment_record_and_keep_it_across_a_restart(tmp_path):
     options = ZenohOptions.resolve([endpoint])
     with ManagedProcess(serve, tmp_path / "serve.log", '"msg": "ready"'):
         with ManagedProcess(["twin", "--config", str(twin_cfg)], tmp_path / "twin.log", f"twin {AXIS} ready"):
-            with DriveClient(AXIS, options) as drive:
+            with _clients_placement(CLOCK, lambda text: None), DriveClient(AXIS, options) as drive:
                 before = _run(drive, options, tmp_path / "run1.csv", 10.0, lambda text: None)
                 analyzed = cli("analyze", str(tmp_path / "run1.csv"), "--columns", COLUMNS, "--json")
                 assert analyzed.returncode == 0, analyzed.stderr
