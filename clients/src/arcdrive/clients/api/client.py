@@ -208,8 +208,10 @@ class DriveClient:
              wait_timeout_s: float | None = None) -> MoveResult:
         """Command a trajectory; with ``wait``, block until it ends and report it.
 
-        ``wait_timeout_s`` bounds the wait for completion (default: twice the nominal duration
-        plus 5 s). A fault raised meanwhile raises DriveFault.
+        ``wait_timeout_s`` bounds the wait for completion in wall time; without it the bound
+        is twice the nominal duration plus 5 s of the loop's own time (a lockstep loop on a
+        loaded machine runs slower than the wall clock). A fault raised meanwhile raises
+        DriveFault.
         """
         if not wait:
             seq, event = self.command(trajectory, timeout_s)
@@ -220,13 +222,14 @@ class DriveClient:
             try:
                 seq, event = self.command(trajectory, timeout_s)
                 tracker = CompletionTracker(trajectory)
-                limit = wait_timeout_s
-                if limit is None:
+                loop_limit = None
+                if wait_timeout_s is None:
                     _, y_d_now = watch.snapshot()
                     expected = nominal_duration_s(trajectory, y_d_now if y_d_now is not None
                                                   else _farthest_start(trajectory))
-                    limit = 2.0 * expected + 5.0
-                report = watch.until_done(tracker, event, seq, limit, keys.key_telemetry(self.axis))
+                    loop_limit = 2.0 * expected + 5.0
+                report = watch.until_done(tracker, event, seq, wait_timeout_s,
+                                          keys.key_telemetry(self.axis), loop_limit)
             finally:
                 stop_events()
         return MoveResult(seq, event, report)

@@ -32,8 +32,14 @@ class Watch:
         return self._latest
 
     def until_done(self, tracker: CompletionTracker, accepted: Event, seq: int,
-                   limit_s: float, key_expr: str) -> MoveReport:
+                   limit_s: float | None, key_expr: str, loop_limit_s: float | None = None
+                   ) -> MoveReport:
         """Feed the tracker the samples after acceptance until it is done.
+
+        Bounds: ``limit_s`` of wall time (None: none), ``loop_limit_s`` of the loop's own time
+        since acceptance (sample t_s), so that a lockstep loop slowed by a loaded machine is
+        not cut off while it advances; either way no telemetry for ``TELEMETRY_STALE_S`` is
+        an error.
 
         Zenoh orders messages within a key, not across keys: the event may arrive before or
         after the telemetry of its own cycle. Its t_s is loop time, so samples are taken from
@@ -43,7 +49,7 @@ class Watch:
         t_arrived, _ = self.snapshot()
         t0: float | None = None
         clock_checked = False
-        deadline = time.monotonic() + limit_s
+        deadline = time.monotonic() + (limit_s if limit_s is not None else float("inf"))
         while True:
             remaining = deadline - time.monotonic()
             if remaining <= 0:
@@ -63,6 +69,11 @@ class Watch:
                     t0 = (accepted.t_s if abs(accepted.t_s - first) < CLOCK_AGREEMENT_S
                           else t_arrived)
                 for sample in item.samples:
+                    if (loop_limit_s is not None and t0 is not None
+                            and sample.t_s - t0 > loop_limit_s):
+                        raise TransportTimeout(
+                            f"the trajectory (seq {seq}) had not ended after {loop_limit_s:g} s "
+                            "of the loop's time; raise --wait-timeout-s if it is that long")
                     if (t0 is None or sample.t_s > t0) and tracker.feed(sample):
                         if tracker.faulted:
                             raise DriveFault(f"the drive faulted during the trajectory (seq {seq}) "

@@ -42,7 +42,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         p.add_argument("--enable", action="store_true", help="send Enable first")
         p.add_argument("--wait", action="store_true", help="wait for the trajectory to end")
         p.add_argument("--wait-timeout-s", type=float, default=None, metavar="T",
-                       help="give up waiting after T s (default: 2 × nominal duration + 5)")
+                       help="give up waiting after T s of wall time (default: 2 × nominal "
+                            "duration + 5 s of the loop's own time)")
         p.add_argument("--max-error-um", type=float, default=MAX_ERROR_UM, metavar="E",
                        help=f"with --wait: exit {EXIT_TRACKING} when max |e| over the trajectory "
                             f"exceeds E µm (default {MAX_ERROR_UM:g}; the daemon itself faults "
