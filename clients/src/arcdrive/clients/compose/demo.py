@@ -138,23 +138,28 @@ def _start_monitor(drive: DriveClient, rrd: Path):
     return _Background(thread, monitor.stop), sink
 
 
-MONITOR_STALL_S = 10.0      # the monitor logged nothing new for this long: stop waiting for it
-MONITOR_WAIT_MAX_S = 180.0  # and never wait longer than this in all
+CATCH_UP_STALL_S = 10.0     # a client logged nothing new for this long: stop waiting for it
+CATCH_UP_MAX_S = 180.0      # and never wait longer than this in all
+
+
+def _wait_caught_up(t_of, n_of, end_t_s: float) -> None:
+    """Let a client (the rerun monitor, a recorder) take every sample up to loop time
+    ``end_t_s``: on a loaded machine it lags behind the loop, so wait while it makes progress
+    (``n_of()`` samples so far, ``t_of()`` the newest one's t_s), bounded."""
+    start = last_change = time.monotonic()
+    taken = n_of()
+    while (t_of() or 0.0) < end_t_s - 1e-9:
+        now = time.monotonic()
+        if n_of() != taken:
+            taken, last_change = n_of(), now
+        if now - last_change > CATCH_UP_STALL_S or now - start > CATCH_UP_MAX_S:
+            return
+        time.sleep(0.05)
 
 
 def _wait_monitor(sink, end_t_s: float) -> None:
-    """Let the monitor log up to the last recorded sample (loop time ``end_t_s``): it lags
-    behind on a loaded machine (rerun logging is the demo's heaviest work), so wait while it
-    makes progress, bounded."""
-    start = last_change = time.monotonic()
-    logged = sink.samples_logged
-    while sink.t_logged_s < end_t_s - 1e-9:
-        now = time.monotonic()
-        if sink.samples_logged != logged:
-            logged, last_change = sink.samples_logged, now
-        if now - last_change > MONITOR_STALL_S or now - start > MONITOR_WAIT_MAX_S:
-            return
-        time.sleep(0.05)
+    """The monitor up to the last recorded sample (rerun logging is the demo's heaviest work)."""
+    _wait_caught_up(lambda: sink.t_logged_s, lambda: sink.samples_logged, end_t_s)
 
 
 @contextlib.contextmanager
@@ -246,7 +251,10 @@ def _run(drive: DriveClient, options: ZenohOptions, telemetry: Path, sine_durati
             say("  point-to-point to +0.1 m and back at 1 m/s, 12 m/s^2 ...")
             p2p = drive.move_sequence(P2P_OUT_BACK, wait=True)
             drive.stop(wait=True)
-            drive.disable()
+            off = drive.disable()
+            # the record is complete only once it holds the cycle of the disable
+            _wait_caught_up(lambda: recorder.summary.t_last_s, lambda: recorder.summary.samples,
+                            off.t_s)
         finally:
             recorder_bg.stop()                  # the record is complete: all it kept is on disk
             recorder_bg.thread.join(30.0)

@@ -64,6 +64,8 @@ class Recorder:
         self._last_cycle: int | None = None
 
     def stop(self) -> None:
+        """End the recording: what was received before the call is still written (the queue
+        is drained up to this stop), what arrives after it is not."""
         self._stopped = True
         self._queue.put(("stop", 0, None))
 
@@ -84,9 +86,9 @@ class Recorder:
 
     def _loop(self, deadline: float | None) -> str:
         idle_until = time.monotonic() + self.idle_timeout_s
-        while not self._stopped:
+        while True:
             now = time.monotonic()
-            if deadline is not None and now >= deadline:
+            if deadline is not None and now >= deadline and not self._stopped:
                 return "duration"
             wait = idle_until - now if deadline is None else min(idle_until, deadline) - now
             try:
@@ -95,13 +97,14 @@ class Recorder:
                 if time.monotonic() >= idle_until:
                     return "idle"
                 continue
+            if kind == "stop":
+                return "interrupt"
             if kind == "tel":
                 idle_until = time.monotonic() + self.idle_timeout_s
                 if self._telemetry(seq, msg):
                     return "samples"
             elif kind == "est":
                 self._estimates(seq, msg)
-        return "interrupt"
 
     def _settle_estimates(self) -> None:
         """Zenoh orders each key, not the two together: estimates of the recorded span may
