@@ -14,7 +14,7 @@ import logging
 import time
 from collections.abc import Callable
 
-from arcdrive.protocol.enums import DriveState, EventKind
+from arcdrive.protocol.enums import DriveState, EventKind, fault_names
 from arcdrive.protocol.enums import SampleFlags as F
 from arcdrive.service.streaming.outbox import Item
 
@@ -52,7 +52,7 @@ class LogSink:
             raised = msg.kind is EventKind.FAULT_RAISED
             self._log(logging.WARNING if raised else logging.INFO,
                       "fault raised" if raised else "fault cleared", axis=axis, t_s=msg.t_s,
-                      faults=repr(msg.faults), text=msg.text)
+                      faults=fault_names(msg.faults), text=msg.text)
         elif item.kind == "telemetry":
             for s in msg.samples:
                 mode = mode_of(s.flags)
