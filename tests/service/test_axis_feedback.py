@@ -109,6 +109,8 @@ def test_seq_and_row_cycle_wrap_without_a_gap(lockstep):
     assert [s[1].t_s for s in law.steps] == [(n0 + 3 + i - lag) * T for i in range(4)]
     assert [s[2] for s in law.steps] == [None] * 4
     assert hand.core.stale == hand.core.late == hand.core.missed == 0
+    if not lockstep:                                # the row of SYNC n0 - 1: no command before it
+        assert (rows[0].cycle, rows[0].u_v, rows[0].flags) == (n0 - 1, 0.0, F.NONE)
 
 
 @pytest.mark.parametrize("lockstep", [True, False])
@@ -149,3 +151,24 @@ def test_the_soft_stroke_includes_its_bounds(y_um, outside):
     y = f"{y_um / 1e6:.6g}"
     assert hand.events() == {1: [m.Event(T, EventKind.FAULT_RAISED, faults=Fault.STROKE_LIMIT,
                                          text=f"y = {y} m is outside the soft stroke [-0.01, 0.01] m")]}
+
+
+@pytest.mark.parametrize("cycles", [3, 10])
+def test_the_watchdog_allows_1e_12_s_of_rounding_in_its_comparison(cycles):
+    """A watchdog of k T + 1e-12 s still fires on the k-th silent cycle: k T and the configured
+    time are compared with 1e-12 s to spare (a product k T is off by a rounding)."""
+    hand = enabled(make(safety={"watchdog_s": cycles * T + 1e-12}), law=StubLaw())
+    for _ in range(cycles):
+        hand.cycle(None)
+    [ev] = hand.events()[3 + cycles]
+    assert (ev.kind, ev.faults) == (EventKind.FAULT_RAISED, Fault.FEEDBACK_WATCHDOG)
+
+
+def test_the_watchdog_text_gives_the_silence_to_a_tenth_of_a_millisecond():
+    hand = enabled(make(safety={"watchdog_s": 0.1}), law=StubLaw())
+    for _ in range(250):
+        hand.cycle(None)
+    assert hand.events()[3 + 250] == [m.Event((3 + 250) * T, EventKind.FAULT_RAISED,
+                                              faults=Fault.FEEDBACK_WATCHDOG,
+                                              text="no drive feedback for 100.0 ms "
+                                                   "(safety.watchdog_s = 100 ms)")]

@@ -109,6 +109,14 @@ def test_the_following_error_window_includes_its_bound_and_faults_beyond_it_in_m
     assert [r.flags for r in hand.rows[3:]] == [OK, OK, F.FAULT, F.FAULT]
 
 
+def test_the_following_error_text_gives_micrometres_to_every_digit_shown():
+    hand = enabled(make(safety={"tracking_error_max_m": 0.9}), law=answers((0.1, 0.0, 0.0), (0.1, 0.95, 0.0)))
+    hand.cycle(EN, 0)
+    assert hand.events()[4] == [m.Event(4 * T, EventKind.FAULT_RAISED, faults=Fault.TRACKING_ERROR,
+                                        text="|e| = 950000.0 µm is beyond "
+                                             "safety.tracking_error_max_m = 900000 µm")]
+
+
 def test_saturation_clips_beyond_the_limit_on_either_side_and_not_at_it():
     hand = enabled(make(safety={"u_limit_v": 0.5}), law=StubLaw(us=[0.5, -0.7, 0.7, -0.5]))
     for _ in range(3):

@@ -146,7 +146,8 @@ def test_stop_and_hold_before_the_loop_closes_hold_the_measured_position():
         hand.cycle(S.SWITCHED_ON, 5)
         for _ in range(30):
             hand.cycle(EN, 5)
-        assert {r.y_d_m for r in hand.rows[3:]} == {row(0, y_um=5).y_m}
+        # before the loop closes the row's y_d is the measured y (e = 0); after, the hold's
+        assert {(r.y_d_m, r.e_m) for r in hand.rows} == {(row(0, y_um=5).y_m, 0.0)}
         assert hand.core.ref.v_mps == 0.0
 
 
@@ -198,9 +199,22 @@ def test_texts_are_cut_at_200_characters():
     hand = tracked()
     every = Fault(sum(int(f) for f in Fault))
     ev = answer(hand, LinkFault(every, "x" * 150 + "y" * 100), 0)
-    assert ev.text == "x" * 150 + "y" * 50 and ev.faults == every
+    assert ev == m.Event(4 * T, EventKind.FAULT_RAISED, faults=every, text="x" * 150 + "y" * 50)
     ev = answer(hand, m.Move(0.001, 0.1, 1.0), 5)
     assert ev.reason is Reason.FAULT_ACTIVE
     assert ev.text == ("clear the faults first with: arcdrive control clear-fault; active: "
                        "FEEDBACK_WATCHDOG, STROKE_LIMIT, SATURATION, NON_FINITE_INPUT, EMERGENCY_STOP, "
                        "DRIVE_FAULT, OVERRUN, TRACKING_ERROR, ESTIMATE_DIVERGE")
+
+
+@pytest.mark.parametrize("msg, state", [(m.Hold(), S.SWITCH_ON_DISABLED), (m.Move(0.001, 0.1, 1.0), None),
+                                        (m.Stop(), S.SWITCHED_ON)])
+def test_a_trajectory_for_an_axis_not_enabled_is_refused_naming_its_state(msg, state):
+    hand = Hand(make())
+    hand.cycle(state, 0)
+    hand.cycle(state, 0, [(msg, 8)])
+    name = type(msg).__name__
+    assert hand.events() == {1: [m.Event(T, EventKind.COMMAND_REJECTED, reason=Reason.NOT_ALLOWED_IN_STATE,
+                                         command=MessageType[name.upper()], command_seq=8,
+                                         text=f"{name} needs an enabled axis; the axis is "
+                                              f"{(state or S.NOT_READY).name}")]}

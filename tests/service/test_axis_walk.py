@@ -160,6 +160,19 @@ def test_the_fault_reset_walk_pulses_bit_7_for_the_window_then_faults_again(lock
     assert all(cmd.controlword & hand.mode == hand.mode for cmd in hand.sent)
 
 
+def test_a_window_that_ends_on_a_silent_cycle_sends_no_further_edge_and_the_next_answer_faults():
+    hand = Hand(make())
+    hand.cycle(S.FAULT, 0, [(m.ClearFault(), 1)])          # window from cycle 0
+    for _ in range(RESET_WINDOW_CYCLES - 1):
+        hand.cycle(S.FAULT, 0)
+    hand.cycle(None)                                       # cycle 50: the window is spent
+    hand.cycle(S.FAULT, 0)
+    k = RESET_WINDOW_CYCLES
+    assert [c.controlword & ~hand.mode for c in hand.sent[k - 2:]] == [RESET, 0, OFF, OFF]
+    assert list(hand.events()) == [0, k + 1]
+    assert hand.ev(k + 1) == [raised(k + 1, Fault.DRIVE_FAULT, DRIVE_FAULT_TEXT)]
+
+
 def test_a_second_clear_fault_while_the_drive_is_still_faulted_names_the_drive_fault():
     """The core's own faults are clear, the drive's FAULT is not: the clear names DRIVE_FAULT
     and the window starts again from it."""
@@ -177,6 +190,18 @@ def test_a_second_clear_fault_while_the_drive_is_still_faulted_names_the_drive_f
     assert hand.ev(k) == [raised(k, Fault.DRIVE_FAULT, DRIVE_FAULT_TEXT)]
     # the edge pattern runs on from the previous controlword: 0 at cycle 9, so bit 7 rises at 10
     assert [c.controlword & ~hand.mode for c in hand.sent[9:12]] == [0, RESET, 0]
+
+
+def test_the_watchdog_counts_afresh_from_a_clear_fault_on_a_silent_cycle():
+    hand = enabled(make(safety={"watchdog_s": 3 * T}), law=StubLaw())
+    hand.cycle(EN, 0, [(m.EmergencyStop(), 2)])
+    hand.cycle(None)
+    hand.cycle(None)
+    assert hand.core.missed == 2 and hand.core.stopped
+    hand.cycle(None, commands=[(m.ClearFault(), 3)])       # cycle 7, no answer
+    assert hand.core.missed == 0 and hand.core.faults == Fault.NONE
+    hand.cycle(None)
+    assert hand.core.missed == 1
 
 
 def test_a_drive_that_left_fault_and_falls_back_into_it_faults_at_once():
