@@ -177,22 +177,56 @@ def test_a_move_after_disable_and_enable_starts_from_y_not_from_the_old_moving_y
     assert hand.rows[104].flags == ACTIVE
 
 
-def test_a_move_from_a_y_d_that_a_stop_left_beyond_the_stroke_is_refused_as_infeasible():
-    """Stop at 0.1 m/s with 0.8 m/s² takes y_d 6.2 mm further, beyond the 10 mm stroke (a Stop
-    is never refused); a Move from there spans outside the stroke, so it is refused."""
-    hand = tracked(safety={"stroke_min_m": -0.01, "stroke_max_m": 0.01, "stop_decel_m_s2": 0.8})
-    answer(hand, m.Move(0.01, 0.1, 1.0, 0.0), 1)
-    run(hand, 4 + 250)
+def test_a_stop_near_the_stroke_brakes_harder_and_ends_inside_it():
+    """Stop cruising at 0.05 m/s 7.3 mm before the 10 mm stroke, with stop_decel 0.1 m/s²:
+    at 0.1 it would end 12.5 mm further, beyond the stroke; it brakes at v²/(2·room) ≈ 0.17
+    m/s² instead (within a_max) and ends on the stroke's edge, from where the next move is
+    accepted."""
+    hand = tracked(safety={"stroke_min_m": -0.01, "stroke_max_m": 0.01, "stop_decel_m_s2": 0.1})
+    answer(hand, m.Move(0.01, 0.05, 1.0, 0.0), 1)
+    run(hand, 4 + 200)
     y0, v0 = hand.core.ref.y_m, hand.core.ref.v_mps
+    assert 0.0025 < y0 < 0.003 and v0 == pytest.approx(0.05, abs=1e-15)   # cruising
+    assert y0 + v0 ** 2 / (2 * 0.1) > 0.015               # at 0.1 m/s² it would end beyond
+    s = hand.n
     answer(hand, m.Stop(), 2)
-    run(hand, hand.n + 320)
-    y_end = y0 + v0 ** 2 / (2 * 0.8)
-    assert hand.core.ref.y_m == pytest.approx(y_end, rel=1e-12) and y_end > 0.0101
+    run(hand, s + 800)                                    # 0.29 s to rest: 727 cycles
+    decel = v0 ** 2 / (2 * (0.01 - y0))
+    t = 100 * T
+    assert y_d(hand, s) == y0
+    assert y_d(hand, s + 100) == pytest.approx(y0 + v0 * t - 0.5 * decel * t * t, abs=1e-12)
+    assert hand.core.ref.y_m == pytest.approx(0.01, abs=1e-12)
     ev = answer(hand, m.Move(0.0, 0.1, 1.0), 3)
-    assert (ev.kind, ev.reason, ev.command, ev.command_seq) == \
-        (EventKind.COMMAND_REJECTED, Reason.INFEASIBLE, MessageType.MOVE, 3)
-    assert ev.text == (f"move sequence spans [0, {y_end:.6g}] m, beyond the stroke [-0.01, 0.01] m; "
-                       "keep every position inside the stroke")
+    assert (ev.kind, ev.command_seq) == (EventKind.COMMAND_ACCEPTED, 3)
+
+
+@pytest.mark.parametrize("y_d, v, expected", [
+    (0.0, 0.0, 5.0),              # at rest: the configured rate
+    (0.0, 1.0, 5.0),              # 0.1 m needed, 0.19 m of room: the configured rate
+    (0.0, -1.0, 5.0),
+    (0.14, 1.0, 10.0),            # 0.05 m of room: 1²/(2·0.05) = 10 m/s²
+    (-0.14, -1.0, 10.0),          # the same towards the lower end
+    (-0.14, 1.0, 5.0),            # moving away from the near end: 0.33 m of room ahead
+    (0.18, 2.0, 50.0),            # 2²/(2·0.01) = 200, capped at a_max = 50
+    (0.19, 0.5, 50.0),            # no room left: a_max
+    (0.2, 0.5, 50.0),             # beyond the edge: a_max
+])
+def test_the_stop_deceleration_by_hand(y_d, v, expected):
+    from arcdrive.service.loop.axis import stop_decel_m_s2
+    from arcdrive.service.trajectory import Stroke
+
+    class Safety:
+        stop_decel_m_s2, a_max_m_s2 = 5.0, 50.0
+    assert stop_decel_m_s2(y_d, v, Stroke(-0.19, 0.19), Safety) == pytest.approx(expected, rel=1e-12)
+
+
+def test_a_stop_never_brakes_softer_than_configured_even_above_a_max():
+    from arcdrive.service.loop.axis import stop_decel_m_s2
+    from arcdrive.service.trajectory import Stroke
+
+    class Safety:
+        stop_decel_m_s2, a_max_m_s2 = 8.0, 4.0
+    assert stop_decel_m_s2(0.18, 1.0, Stroke(-0.19, 0.19), Safety) == 8.0
 
 
 def test_texts_are_cut_at_200_characters():

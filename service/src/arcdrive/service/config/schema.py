@@ -77,7 +77,7 @@ class SafetyConfig:
     v_max_m_s: float = 2.0                # moves above this are INFEASIBLE
     a_max_m_s2: float = 50.0
     omega_max_rad_s: float = 200.0        # sinusoids faster than this are INFEASIBLE
-    stop_decel_m_s2: float = 5.0          # deceleration of Stop
+    stop_decel_m_s2: float = 5.0          # deceleration of Stop (harder, ≤ a_max, near the stroke)
 
 
 @dataclass(frozen=True, slots=True)

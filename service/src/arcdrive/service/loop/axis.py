@@ -33,6 +33,20 @@ MAX_DELAY_CYCLES = 2       # a measurement at most this many cycles older than t
                            # at the law's gains (law/robust.py, ks_max)
 
 
+def stop_decel_m_s2(y_d_m: float, v_mps: float, stroke: Stroke, safety) -> float:
+    """The deceleration of a Stop from (y_d, v): ``safety.stop_decel_m_s2``, or harder where
+    that would carry y_d past the stroke, v²/(2·room), up to ``safety.a_max_m_s2``. Every
+    accepted trajectory keeps its acceleration within a_max and its positions within the
+    stroke, so braking at a_max always ends inside it (a sinusoid at Aω² ≤ a_max stops before
+    its own extreme)."""
+    decel = safety.stop_decel_m_s2
+    if v_mps == 0.0:
+        return decel
+    room_m = stroke.max_m - y_d_m if v_mps > 0.0 else y_d_m - stroke.min_m
+    needed = v_mps * v_mps / (2.0 * room_m) if room_m > 0.0 else math.inf
+    return min(max(decel, needed), max(decel, safety.a_max_m_s2))
+
+
 class AxisCore:
     def __init__(self, cfg: AxisConfig, period_s: float, *, lockstep: bool = False,
                  extensions: tuple[m.BasisSpec, ...] = (),
@@ -196,7 +210,8 @@ class AxisCore:
         if isinstance(msg, m.Hold):
             traj = HoldAt(y_d)
         elif isinstance(msg, m.Stop):
-            traj = Decel(y_d, ref.v_mps if ref else 0.0, self.cfg.safety.stop_decel_m_s2)
+            v = ref.v_mps if ref else 0.0
+            traj = Decel(y_d, v, stop_decel_m_s2(y_d, v, self.stroke, self.cfg.safety))
         elif moving:
             raise reject(Reason.BUSY, "the axis is moving; send Stop or Hold before a new trajectory")
         elif isinstance(msg, m.Sinusoid):
