@@ -21,6 +21,8 @@ def test_short_soak_loses_no_data_across_a_restart_and_rides_through_injected_fa
     assert r["data_lost_samples"] == 0 and r["recorder_gaps"] == 0 and r["outbox_dropped"] == 0
     assert r["faults_injected"] > 100                       # the fault layer was really active
     assert all(any(a in f for a in ALLOWED) for f in r["faults_seen"]), r["faults_seen"]
+    # and each traced in the recording to a corrupted frame (soak_trace), none left unexplained
+    assert r["unexplained_safe_stops"] == 0, r["safe_stops_traced"]
     assert r["recoveries"] >= r["safe_stops"] - 1             # every safe stop was recovered from
     # sanity, not a performance target (that is `make bench`): the loop ran most of its grid
     assert r["cycles"] >= 0.5 * DURATION_S / 0.4e-3

@@ -7,8 +7,9 @@ faults and re-enables after each safe stop, and at the end reports what held.
 
 Thresholds (FAULTS.md): the injected faults are ones the daemon must ride through (loss capped
 at 2 in a row, far below the 20 ms watchdog; duplicates and reordering dropped by the SYNC
-order; corruption rejected by the codec or caught by the stroke and following-error guards),
-so a safe stop is a finding, listed with its fault in ``faults_seen``. The daemon is restarted
+order; corruption rejected by the codec or caught by the stroke and following-error guards), so a
+safe stop is a finding, listed with its fault in ``faults_seen``; each is traced in the
+recording to a corrupted frame or counted unexplained (``soak_trace``). The daemon is restarted
 at half time. Data lost counts outbox drops and batches missing from either recording.
 """
 from __future__ import annotations
@@ -21,9 +22,11 @@ import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+import numpy as np
+
 from arcdrive.clients.api.client import DriveClient
 from arcdrive.clients.api.session import ZenohOptions
-from arcdrive.clients.compose import realtime_settings
+from arcdrive.clients.compose import realtime_settings, soak_trace
 from arcdrive.clients.compose.processes import ManagedProcess
 from arcdrive.protocol.enums import DriveState, fault_names
 from arcdrive.protocol.errors import ArcdriveError
@@ -45,6 +48,8 @@ class Report:
     injected: dict
     safe_stops: int              # faults raised (each ended at 0 V, disabled), then recovered
     faults_seen: list            # which faults those were
+    safe_stops_traced: list      # each stop's onset in the recording and its cause (soak_trace)
+    unexplained_safe_stops: int  # stops that are none of what the injected faults may cause
     recoveries: int
     daemon_starts: int           # the daemon is restarted once, at half time
     recordings: int              # files of the recording series (one per start)
@@ -102,6 +107,13 @@ def _lost_batches(path: Path) -> tuple[int, int]:
     return len(rows), (seqs[-1] - seqs[0] + 1 - len(seqs)) if seqs else 0
 
 
+def _columns(path: Path) -> dict:
+    """t_s, y_m and flags of one recording, as arrays."""
+    rows = list(csv.DictReader(path.read_text().splitlines()))
+    return {k: np.array([float(r[k]) for r in rows]) for k in ("t_s", "y_m")} | \
+        {"flags": np.array([int(r["flags"]) for r in rows])}
+
+
 def run(duration_s: float = 120.0, workdir: Path | None = None, port: int = PORT) -> dict:
     """The soak, with the daemon restarted (SIGTERM, start again) at half time: both of its
     recordings must be complete. ``port``: the daemon's loopback port (tests pass their own)."""
@@ -141,12 +153,14 @@ def run(duration_s: float = 120.0, workdir: Path | None = None, port: int = PORT
                         injected[k[6:]] = injected.get(k[6:], 0) + v
         files = recordings(record)
         per_file = [_lost_batches(f) for f in files]
+        traced = soak_trace.trace([_columns(f) for f in files], tally["faults_seen"])
     missing = sum(m for _, m in per_file)
     report = Report(
         duration_s=duration_s, cycles=totals["cycles"], overruns=totals["overruns"],
         overrun_fraction=round(totals["overruns"] / max(totals["cycles"], 1), 5),
         missed_feedback=totals["missed_feedback"], faults_injected=totals["faults_injected"],
         injected=injected, safe_stops=tally["safe_stops"], faults_seen=tally["faults_seen"],
+        safe_stops_traced=traced, unexplained_safe_stops=sum(t["cause"] is None for t in traced),
         recoveries=tally["recoveries"], daemon_starts=2, recordings=len(files),
         recorded_rows=sum(r for r, _ in per_file), recorder_gaps=totals["recorder_gaps"],
         outbox_dropped=totals["outbox_dropped"],
@@ -155,4 +169,4 @@ def run(duration_s: float = 120.0, workdir: Path | None = None, port: int = PORT
 
 
 def format_report(r: dict) -> str:
-    return "\n".join(f"{k:18s} {json.dumps(v)}" for k, v in r.items())
+    return "\n".join(f"{k:22s} {json.dumps(v)}" for k, v in r.items())
