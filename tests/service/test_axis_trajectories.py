@@ -200,6 +200,16 @@ def test_a_stop_near_the_stroke_brakes_harder_and_ends_inside_it():
     assert (ev.kind, ev.command_seq) == (EventKind.COMMAND_ACCEPTED, 3)
 
 
+def test_a_move_beyond_the_stroke_is_refused_out_of_stroke_and_the_hold_goes_on():
+    hand = tracked(safety={"stroke_min_m": -0.01, "stroke_max_m": 0.01})
+    ev = answer(hand, m.MoveSequence((m.Move(0.005, 0.1, 1.0), m.Move(0.0125, 0.1, 1.0))), 1)
+    assert (ev.kind, ev.reason, ev.command, ev.command_seq) == \
+        (EventKind.COMMAND_REJECTED, Reason.OUT_OF_STROKE, MessageType.MOVE_SEQUENCE, 1)
+    assert ev.text == ("MoveSequence moves[1] target spans [0.0125, 0.0125] m, beyond the soft "
+                       "stroke [-0.01, 0.01] m")
+    assert hand.core.ref.y_m == 0.0 and hand.core.ref.v_mps == 0.0      # still holding
+
+
 @pytest.mark.parametrize("y_d, v, expected", [
     (0.0, 0.0, 5.0),              # at rest: the configured rate
     (0.0, 1.0, 5.0),              # 0.1 m needed, 0.19 m of room: the configured rate
