@@ -108,10 +108,10 @@ def _lost_batches(path: Path) -> tuple[int, int]:
 
 
 def _columns(path: Path) -> dict:
-    """t_s, y_m and flags of one recording, as arrays."""
+    """t_s, y_m, cycle and flags of one recording, as arrays."""
     rows = list(csv.DictReader(path.read_text().splitlines()))
     return {k: np.array([float(r[k]) for r in rows]) for k in ("t_s", "y_m")} | \
-        {"flags": np.array([int(r["flags"]) for r in rows])}
+        {k: np.array([int(r[k]) for r in rows]) for k in ("cycle", "flags")}
 
 
 def run(duration_s: float = 120.0, workdir: Path | None = None, port: int = PORT) -> dict:
