@@ -101,3 +101,15 @@ def test_encode_numbers_a_message_0_by_default_and_refuses_a_bool_seq():
     assert codec.decode_header(codec.encode(msg, 7)).seq == 7
     with pytest.raises(EncodeError):
         codec.encode(msg, True)
+
+
+class Even(IntFlag):  # no member of value 1: bit 0 lies outside its mask
+    TWO = 2
+    FOUR = 4
+
+
+def test_flags_mask_is_only_the_defined_members():
+    assert c.flags(6, Even, "even", D) == Even.TWO | Even.FOUR
+    for bad in (1, 7):
+        _refused(lambda: c.flags(bad, Even, "even", D), OutOfRange,
+                 f"even = {bad} has bits outside the defined Even mask 0x6")
