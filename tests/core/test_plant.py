@@ -404,3 +404,24 @@ def test_a_velocity_dependent_force_is_zero_while_stuck():
     f_s holds the stage (a damper evaluated at any other velocity would push it away)."""
     s = advance(initial_state(0.0), 0.05, _flat(), Effects(additive=(_Damper(3.0),)))
     assert s.x_m == 0.0 and s.v_mps == 0.0
+
+
+def test_the_stiction_decision_takes_a_time_dependent_force_at_the_stops_own_time():
+    """The stage moves towards +x under a disturbance that steps to -1 V at t = 0 (eq. 4's
+    Delta) and stops inside the first sample, at t_stop > 0. There the disturbance is on,
+    |Delta| > f_s, and the stage goes away backwards at once, as the solver has it. The force
+    taken at any time before 0 would be 0: the stage would stick for the rest of the sample
+    and end it about 3e-7 m from the solver (EVENT_TOL_M is 2e-8 m)."""
+    from arcdrive.twin.effects import Disturbance
+
+    p = StageParams(ripple=NO_RIPPLE)
+    effects = Effects(additive=(Disturbance(step_V=-1.0, step_time_s=0.0),))
+    ref, switches = _reference_motion(p, effects, 0.0, 0.0036, 0.0, 10 * T)
+    assert len(switches) == 1 and 0.2 * T < switches[0] < 0.8 * T
+    s = initial_state(0.0)._replace(v_mps=0.0036)
+    for k in range(1, 11):
+        s = advance(s, 0.0, p, effects)
+        xr, vr = ref(k * T)
+        assert s.x_m == pytest.approx(xr, abs=EVENT_TOL_M), k
+        assert s.v_mps == pytest.approx(vr, abs=EVENT_TOL_MPS), k
+    assert s.v_mps < 0.0
