@@ -87,6 +87,7 @@ def _probe():
         n: int = F.integer("H", "count", unit="count", lo=1, note="n2")
         k: int = F.integer("i", "signed", hi=7, default=3)
         q: int = F.integer("B", "byte", default=0)
+        z_v: float = F.real("V", -1.0, 1.0, "volts", default=0.25)
         origin: m.Origin = F.wire(F.Sub(m.Origin, "who", lead=True), m.IN_PROCESS)
         text: str = F.wire(F.Text(20, "words"), "")
     return Probe
@@ -105,21 +106,22 @@ def test_the_row_helpers_make_the_rows_they_are_given():
         F.Int("H", "count", 1, 0xFFFF, "count", "n2", "n"),
         F.Int("i", "", -0x8000_0000, 7, "signed", "", "k"),
         F.Int("B", "", 0, 0xFF, "byte", "", "q"),
+        F.Real("d", "V", -1.0, 1.0, "volts", False, "", "z_v"),
         F.Text(20, "words", "text", "B"),
     ]
     assert F.tail(Probe) == F.Text(20, "words", "text", "B")
-    assert [r.name for r in F.wire_fields(Probe)] == ["origin", "x_m", "y_s", "n", "k", "q"]
-    assert [r.name for r in F.wire_fields(Probe, ("origin", "k"))] == ["x_m", "y_s", "n", "q"]
+    assert [r.name for r in F.wire_fields(Probe)] == ["origin", "x_m", "y_s", "n", "k", "q", "z_v"]
+    assert [r.name for r in F.wire_fields(Probe, ("origin", "k"))] == ["x_m", "y_s", "n", "q", "z_v"]
 
 
 def test_the_row_helpers_keep_the_defaults_they_are_given():
     Probe = _probe()
     defaults = {f.name: f.default for f in dataclasses.fields(Probe)}
     assert defaults == {"x_m": dataclasses.MISSING, "y_s": dataclasses.MISSING,
-                        "n": dataclasses.MISSING, "k": 3, "q": 0, "origin": m.IN_PROCESS,
+                        "n": dataclasses.MISSING, "k": 3, "q": 0, "z_v": 0.25, "origin": m.IN_PROCESS,
                         "text": ""}
     p = Probe(0.5, 1.0, 2)
-    assert (p.k, p.q, p.origin, p.text) == (3, 0, m.IN_PROCESS, "")
+    assert (p.k, p.q, p.z_v, p.origin, p.text) == (3, 0, 0.25, m.IN_PROCESS, "")
     with pytest.raises(TypeError):
         Probe()  # the required rows stay required
 
@@ -130,7 +132,7 @@ def test_a_record_of_a_probe_puts_and_takes_its_values_in_wire_order():
     out: list = []
     p = Probe(0.5, 1.0, 2, k=-4, origin=m.Origin(7, 9))
     record.put(p, ENCODING, out)
-    assert out == [7, 9, 0.5, 1.0, 2, -4, 0]
+    assert out == [7, 9, 0.5, 1.0, 2, -4, 0, 0.25]
     assert F.Record.of(m.Move, omit=("origin",)).take(iter([0.1, 1.0, 2.0, 0.5]), ENCODING) \
         == m.Move(0.1, 1.0, 2.0, 0.5)
 
