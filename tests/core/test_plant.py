@@ -425,3 +425,66 @@ def test_the_stiction_decision_takes_a_time_dependent_force_at_the_stops_own_tim
         assert s.x_m == pytest.approx(xr, abs=EVENT_TOL_M), k
         assert s.v_mps == pytest.approx(vr, abs=EVENT_TOL_MPS), k
     assert s.v_mps < 0.0
+
+
+# A frictionless mass of 2 V/(m/s²), 1 ms samples, no ripple, stops far away: motion by hand.
+_FREE_M, _FREE_T = 2.0, 1e-3
+_FREE = StageParams(_FREE_M, FrictionParams(0.0, 0.0, 0.0), NO_RIPPLE,
+                    TwinOptions(sample_period_s=_FREE_T, stroke_min_m=-10.0, stroke_max_m=10.0))
+
+
+def _free_run(effects, u, n):
+    s, out = initial_state(), []
+    for k in range(n):
+        s = advance(s, u(k), _FREE, effects)
+        out.append(s)
+    return out
+
+
+def test_a_pulse_delayed_by_one_and_a_half_samples_acts_over_its_own_sample_length():
+    """1 V during sample 0 only, delayed 1.5 T (n = 1 whole sample, φ = 0.5): the force acts
+    from 1.5 T to 2.5 T, the second half of sample 1 (the newer command) and the first half of
+    sample 2 (the older one, two samples back). Then v = T/M and
+    x(kT) = T²/(2M) + (T/M)(kT − 2.5 T); taking the older command from the wrong end of the
+    history would end the pulse at 2 T."""
+    from arcdrive.twin import InputDelay
+
+    T_, M_ = _FREE_T, _FREE_M
+    states = _free_run(Effects(input_delay=InputDelay(1.5 * T_)), lambda k: 1.0 if k == 0 else 0.0, 10)
+    assert states[0].x_m == 0.0 and states[0].v_mps == 0.0
+    assert states[1].v_mps == pytest.approx(0.5 * T_ / M_, abs=1e-15)
+    assert states[2].v_mps == pytest.approx(T_ / M_, abs=1e-15)
+    for k in (3, 6, 10):
+        assert states[k - 1].x_m == pytest.approx(T_ * T_ / (2 * M_) + T_ / M_ * (k - 2.5) * T_,
+                                                  abs=1e-15), k
+
+
+def test_the_delayed_commands_kept_are_the_last_n_plus_one():
+    """With a delay of 2.7 T (n = 2) the state keeps u_k, u_k-1, u_k-2, newest first: the
+    older command of the next sample is the oldest of them, and nothing older is carried."""
+    from arcdrive.twin import InputDelay
+
+    states = _free_run(Effects(input_delay=InputDelay(2.7 * _FREE_T)), lambda k: float(k + 1), 5)
+    assert [s.u_past_V for s in states] == [(1.0,), (2.0, 1.0), (3.0, 2.0, 1.0), (4.0, 3.0, 2.0),
+                                            (5.0, 4.0, 3.0)]
+
+
+@pytest.mark.parametrize("delay_samples", [None, 1.5])
+def test_each_held_part_of_a_sample_sees_its_own_time(delay_samples):
+    """A 5.3 Hz force A cos(ωt) on the free mass from rest, with u = 0: v = A sin(ωt)/(Mω) and
+    x = A (1 − cos ωt)/(Mω²), whether a sample is one held part or two (a delay of 1.5 T splits
+    each sample at T/2). RK4 over ωT = 0.033 rad is off by at most 1.1e-12 m and 6.4e-12 m/s
+    over these 80 samples (the bounds are 10 times that); a part that started at the wrong
+    time (t0 − T/2 for the second part, or t0 + 1 s, which a whole number of hertz would hide)
+    is micrometres off. Cos, not sin: a force of 0 at t = 0 would leave the massless-friction
+    stage stuck for the first sample."""
+    from arcdrive.twin import InputDelay
+
+    A, w = 1.0, 2 * math.pi * 5.3
+    effects = Effects(additive=(TimePeriodic(frequency_hz=5.3, amplitude_V=A, phase_rad=math.pi / 2),),
+                      input_delay=None if delay_samples is None else InputDelay(delay_samples * _FREE_T))
+    states = _free_run(effects, lambda k: 0.0, 80)
+    for k in (1, 10, 80):
+        t = k * _FREE_T
+        assert states[k - 1].x_m == pytest.approx(A * (1 - math.cos(w * t)) / (_FREE_M * w * w), abs=1e-11), k
+        assert states[k - 1].v_mps == pytest.approx(A * math.sin(w * t) / (_FREE_M * w), abs=1e-10), k
