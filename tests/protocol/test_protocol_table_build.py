@@ -7,6 +7,7 @@ codec is built again through those functions and held to the golden vectors, and
 message declared with the row helpers is held to the rows written out by hand."""
 import dataclasses
 import json
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import ClassVar
@@ -22,7 +23,6 @@ from arcdrive.protocol.header import HEADER, SCHEMA_VERSION
 from arcdrive.protocol.shapes import Array
 
 VECTORS = Path(__file__).resolve().parents[1] / "vectors"
-import sys  # noqa: E402
 sys.path.insert(0, str(VECTORS))
 from vector_json import from_fields  # noqa: E402
 
