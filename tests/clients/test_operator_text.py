@@ -74,6 +74,51 @@ def test_help_names_the_real_keys_every_kind_and_the_exit_codes():
         assert not body.startswith("options:"), f"{command} --help has no description"
 
 
+def _every_parser():
+    """(command line, parser) for every command and subcommand of ``arcdrive``."""
+    import argparse
+    from arcdrive.clients.cli import COMMANDS, build_parser
+
+    def walk(words, parser):
+        yield words, parser
+        for action in parser._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                for name, child in action.choices.items():
+                    yield from walk(words + [name], child)
+
+    for name in COMMANDS:
+        parser = build_parser([name])
+        command = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+        yield from walk([name], command.choices[name])
+
+
+def test_every_command_and_subcommand_says_what_it_does_in_plain_text():
+    seen = []
+    for words, parser in _every_parser():
+        text = parser.format_help()
+        body = text.split("\n\n", 1)[1]
+        assert not body.startswith(("options:", "positional arguments:")), \
+            f"arcdrive {' '.join(words)} --help has no description"
+        assert "``" not in text, f"arcdrive {' '.join(words)} --help shows markup"
+        for source in (".py", "arcdrive.clients", "arcdrive.twin", "arcdrive.service"):
+            assert source not in text, f"arcdrive {' '.join(words)} --help sends the reader to {source}"
+        seen.append(" ".join(words))
+    assert {"experiment paper", "experiment close-loop", "move sine", "move p2p"} <= set(seen)
+
+
+def test_the_effect_help_lists_each_kind_with_its_keys():
+    import dataclasses
+    from arcdrive.twin.config import EFFECT_KINDS
+    text = _run("experiment", "close-loop", "--help").stdout
+    rows = {line.split()[0]: line.split()[1:] for line in text.split("their keys", 1)[1].splitlines()[1:]
+            if line.strip()}
+    assert set(rows) == set(EFFECT_KINDS)
+    for kind, cls in EFFECT_KINDS.items():
+        required = {f.name for f in dataclasses.fields(cls) if f.default is dataclasses.MISSING}
+        optional = {f.name for f in dataclasses.fields(cls)} - required
+        assert set(rows[kind]) == required | {f"[{k}]" for k in optional}, kind
+
+
 def _recording(path):
     import numpy as np
     t = np.arange(0.0, 2.0, 0.001)

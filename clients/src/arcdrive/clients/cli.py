@@ -8,6 +8,7 @@ import argparse
 import importlib
 import importlib.metadata
 import importlib.util
+import re
 import sys
 from collections.abc import Sequence
 
@@ -60,11 +61,23 @@ def build_parser(argv: Sequence[str]) -> argparse.ArgumentParser:
             mod = importlib.import_module(f"arcdrive.clients.commands.{module}")
             mod.register(sub)
             command = sub.choices[name]
-            if not command.description:  # every command's help opens with what it does
-                command.description = text
+            command.description = command.description or text
+            _describe(command)
         else:
             sub.add_parser(name, help=text, add_help=False)
     return parser
+
+
+def _describe(parser: argparse.ArgumentParser) -> None:
+    """Every command's help, subcommands included, opens with what it does (its one-line help
+    when it has no description), in plain text: the docstrings' ``literal`` marks are dropped."""
+    parser.description = re.sub(r"``([^`]+)``", r"\1", parser.description or "") or None
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            helps = {choice.dest: choice.help for choice in action._choices_actions}
+            for name, child in action.choices.items():
+                child.description = child.description or helps.get(name)
+                _describe(child)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 from pathlib import Path
 
@@ -19,10 +20,11 @@ def register(sub: argparse._SubParsersAction) -> None:
                        help="run only these scenarios (repeatable; default all)")
     paper.add_argument("--sine-duration-s", type=float, default=None, help="length of the sinusoid runs (10 s)")
     paper.set_defaults(func=_paper)
-    loop = kinds.add_parser("close-loop", help="run DCARC1 with undeclared effects, analyze, add what was found, rerun")
+    loop = kinds.add_parser("close-loop", help="run DCARC1 with undeclared effects, analyze, add what was found, rerun",
+                            epilog=effect_keys_help(), formatter_class=argparse.RawDescriptionHelpFormatter)
     loop.add_argument("--effect", action="append", default=[], metavar="KIND:key=value,...",
                       help="an undeclared twin effect, e.g. position_periodic:period_m=0.0237,amplitude_V=0.01 "
-                           f"(repeatable; kinds: {', '.join(EFFECT_KINDS)}; keys: twin/config.py)")
+                           "(repeatable; kinds and keys below)")
     loop.add_argument("--duration-s", type=float, default=10.0, help="length of each run (10 s)")
     loop.add_argument("--json", action="store_true", help="print one JSON object")
     loop.add_argument("--keep", type=Path, help="keep the recording of the first run in this folder")
@@ -33,6 +35,17 @@ def register(sub: argparse._SubParsersAction) -> None:
                        help="folder for the recording, the daemon config, the twins and the plots (out/twin-check)")
     check.add_argument("--json", action="store_true", help="print one JSON object")
     check.set_defaults(func=_twin_check)
+
+
+def effect_keys_help() -> str:
+    """Each effect kind with the keys it takes, [optional] ones in brackets, from the twin's
+    effect classes themselves (the keys are their fields)."""
+    lines = ["effect kinds and their keys ([optional]; units in the names):"]
+    for kind, cls in EFFECT_KINDS.items():
+        keys = [f.name if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
+                else f"[{f.name}]" for f in dataclasses.fields(cls)]
+        lines.append(f"  {kind:<20}{' '.join(keys)}")
+    return "\n".join(lines)
 
 
 def _paper(args: argparse.Namespace) -> int:

@@ -4,7 +4,8 @@
                      [--duration-s T | --samples N] [--pitch-m 0.06]
 
 Logs e, u, y/y_d, every θ̂_i with its bounds, and the ripple estimate Â_rᵀS_r(x) against
-position, with a blueprint that lays them out (entity paths: ``arcdrive.clients.monitor``).
+position, with a blueprint that lays them out (entity paths /tracking/e in µm, /input/u in
+V, /position/y in mm, /ripple/…, /theta/<name>, /theta_box/<name>, /events).
 ``--spawn`` (the default) starts a local viewer, ``--connect-viewer`` streams to a running one
 (e.g. rerun+http://127.0.0.1:9876/proxy), ``--save`` writes an .rrd. ``--web PORT`` serves
 rerun's web viewer at http://127.0.0.1:PORT with the blueprint applied, for an operator who

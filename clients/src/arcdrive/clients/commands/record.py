@@ -3,8 +3,8 @@
     arcdrive record --out run.csv [--duration-s T | --samples N] [--fail-on-gap] [--progress]
 
 Writes ``run.csv`` (one line per control cycle), ``run.estimates.csv`` (one line per θ̂
-message) and, at the end, ``run.summary.json``; the columns are documented in
-``arcdrive.clients.recording``. Every sequence gap is reported on stderr as it is found, with
+message) and, at the end, ``run.summary.json``; the telemetry columns are listed below, the
+estimates are each θ̂ with its bounds (``M,M_min,M_max,…``). Every sequence gap is reported on stderr as it is found, with
 the missing seq range and the missing cycles; the summary (samples, batches, gaps, duration)
 goes to stdout. Without --duration-s or --samples it records until Ctrl-C (or SIGTERM). It
 exits 4 if no telemetry arrives for --idle-timeout-s, and with --fail-on-gap 1 after a gap.
@@ -26,7 +26,7 @@ from arcdrive.clients.recording.session import IDLE_TIMEOUT_S, Recorder, Summary
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("record", help="record telemetry and estimates to a file",
-                                   description=__doc__,
+                                   description=__doc__, epilog=columns_help(),
                                    formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", required=True, metavar="FILE", help="telemetry CSV to write")
     until = parser.add_mutually_exclusive_group()
@@ -39,6 +39,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="print a line per batch once it is on disk")
     add_connection_args(parser)
     parser.set_defaults(func=run)
+
+
+def columns_help() -> str:
+    """The telemetry file's columns, each with its unit and meaning, from the field table."""
+    from arcdrive.protocol.fields import wire_fields
+    from arcdrive.protocol.messages import TelemetrySample
+
+    rows = [("seq", "", "the Telemetry batch the sample came in (+1 per batch)")]
+    rows += [(r.name, getattr(r, "unit", ""), r.meaning) for r in wire_fields(TelemetrySample)]
+    return "telemetry columns:\n" + "\n".join(
+        f"  {name:<8}{unit:<5}{meaning}" for name, unit, meaning in rows)
 
 
 def summary_lines(s: Summary, writer: RecordWriter) -> list[str]:
