@@ -14,7 +14,7 @@ from arcdrive.protocol.enums import Fault, fault_names
 from cli_rig import ARCDRIVE, cli_env
 
 INTERNALS = ("Traceback", "__init__", "<Fault", ".rs:", "site-packages", "RuntimeWarning",
-             "positional argument")
+             "positional argument", "Errno", "codec", "float64", "column index", "()")
 
 
 def _run(*args: str) -> subprocess.CompletedProcess:
@@ -138,6 +138,47 @@ def test_analyze_report_onto_a_file_is_refused_before_the_analysis(tmp_path, mak
     assert out.returncode == 2 and says in out.stderr, out.stderr
     assert "relative error" not in out.stdout  # refused first, not after the work
     _clean(out.stdout + out.stderr)
+
+
+@pytest.mark.parametrize("option, target, says", [
+    ("--report", "/proc/arcdrive-report", "--report /proc/arcdrive-report: cannot write there"),
+    ("--twin-out", "{d}", "is a folder; accepted: a file name in an existing folder"),
+    ("--twin-out", "{d}/no/twin.toml", "no does not exist; accepted: a file name in an existing folder"),
+    ("--twin-out", "{d}/r.csv/twin.toml", "r.csv is a file; accepted: a file name in an existing folder"),
+    ("--twin-out", "/proc/twin.toml", "--twin-out /proc/twin.toml: cannot write there"),
+])
+def test_analyze_outputs_are_checked_by_trying_them_before_the_analysis(tmp_path, capsys, option,
+                                                                        target, says):
+    data = _recording(tmp_path / "r.csv")
+    rc = main(["analyze", data, "--columns", "time=t_s,position=y_m,input=u_v", option,
+               target.format(d=tmp_path)])
+    out = capsys.readouterr()
+    assert rc == 2 and says in out.err, out.err
+    assert out.out == ""  # refused before the analysis printed anything
+    _clean(out.err)
+
+
+@pytest.mark.parametrize("name, content, says", [
+    ("missing.csv", None, "missing.csv: cannot read it (No such file or directory)"),
+    ("empty.csv", b"", "empty.csv: the file is empty; accepted: a CSV file with a header line"),
+    ("binary.csv", b"t_s,\xff\xfe\n", "binary.csv: not a text file (byte 0xff at offset 4 is not UTF-8)"),
+    ("word.csv", b"t_s,y_m,u_v\n0,1,2\n0.001,1,x\n", "word.csv: line 3, column u_v: 'x' is not a number"),
+    ("ragged.csv", b"t_s,y_m,u_v\n0,1,2\n0.001,1\n", "ragged.csv: line 3 has 2 values, the header 3"),
+    ("folder.csv", "dir", "folder.csv: is a folder; accepted: a CSV file"),
+    ("missing.arrow", None, "missing.arrow: cannot read it (No such file or directory)"),
+    ("empty.arrow", b"", "empty.arrow: the file is empty"),
+    ("text.arrow", b"t_s,y_m,u_v\n", "text.arrow: not an Arrow IPC stream; accepted: a daemon recording"),
+])
+def test_a_recording_that_cannot_be_read_says_why_in_plain_words(tmp_path, capsys, name, content, says):
+    path = tmp_path / name
+    if content == "dir":
+        path.mkdir()
+    elif content is not None:
+        path.write_bytes(content)
+    rc = main(["analyze", str(path), "--columns", "time=t_s,position=y_m,input=u_v"])
+    err = capsys.readouterr().err
+    assert rc == 2 and says in err, err
+    _clean(err)
 
 
 def test_a_header_only_csv_says_it_is_too_short_without_a_numpy_warning(tmp_path):

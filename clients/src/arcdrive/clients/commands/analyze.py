@@ -50,22 +50,45 @@ def _finite(x):
 
 
 def check_report_dir(directory: str) -> Path:
-    """Before any work: --report must name a folder that exists or can be made."""
+    """Before any work: --report must name a folder that exists or can be made (it is made
+    now, so a place the analysis could not write to is refused before the analysis runs)."""
     out = Path(directory)
     if out.exists() and not out.is_dir():
         raise ConfigError(f"--report {directory}: is a file; accepted: a folder, new or existing")
     parent = next((p for p in out.absolute().parents if p.exists()), None)
-    if not out.exists() and (parent is None or not parent.is_dir() or not os.access(parent, os.W_OK)):
-        raise ConfigError(f"--report {directory}: cannot be made under {parent}; accepted: a folder "
-                          "in a writable place")
+    if parent is not None and not parent.is_dir():
+        raise ConfigError(f"--report {directory}: cannot be made under {parent}, a file; accepted: "
+                          "a folder in a writable place")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        _writable(out)
+    except OSError as err:
+        raise ConfigError(f"--report {directory}: cannot write there ({err.strerror or err}); "
+                          "accepted: a folder in a writable place") from err
     return out
 
 
 def check_twin_out(path: str) -> None:
-    """Before any work: --twin-out must name a file in a folder that exists."""
+    """Before any work: --twin-out must name a file in a folder that exists and takes files."""
     p = Path(path)
-    if p.is_dir() or not p.absolute().parent.is_dir():
-        raise ConfigError(f"--twin-out {path}: accepted: a file name in an existing folder, e.g. twin.toml")
+    accepted = "accepted: a file name in an existing folder, e.g. twin.toml"
+    if p.is_dir():
+        raise ConfigError(f"--twin-out {path}: is a folder; {accepted}")
+    folder = p.absolute().parent
+    if not folder.is_dir():
+        what = "is a file" if folder.exists() else "does not exist"
+        raise ConfigError(f"--twin-out {path}: the folder {folder} {what}; {accepted}")
+    try:
+        _writable(p.absolute().parent)
+    except OSError as err:
+        raise ConfigError(f"--twin-out {path}: cannot write there ({err.strerror or err}); {accepted}") from err
+
+
+def _writable(folder: Path) -> None:
+    """OSError unless a file can be made in ``folder`` (tried, not inferred from its mode)."""
+    import tempfile
+    with tempfile.TemporaryFile(dir=folder):
+        pass
 
 
 def run(args: argparse.Namespace) -> int:

@@ -28,6 +28,7 @@ ROLES = ("time", "position", "input", "reference", "added_input")
 REQUIRED = ("time", "position", "input")
 MAX_JITTER = 0.05  # largest accepted |dt - median dt| / median dt
 MAX_FILL_PERIODS = 1000  # a gap of skipped cycles longer than this is not filled
+ARROW_STREAM_START = b"\xff\xff\xff\xff"  # an Arrow IPC stream opens with this continuation marker
 
 
 @dataclass(frozen=True, slots=True)
@@ -106,7 +107,8 @@ def from_arrays(
     if any(a.ndim != 1 or a.size != n for a in arrays) or (ref is not None and ref.shape != (n,)):
         raise AnalysisError(f"{source}: time, position, input (and reference) must be 1-D of equal length")
     if n < 200:
-        raise AnalysisError(f"{source}: {n} samples is too short to analyse; need at least 200")
+        raise AnalysisError(f"{source}: {n} sample{'' if n == 1 else 's'} is too short to analyse; "
+                            "need at least 200")
     for role, a in zip(("time", "position", "input"), arrays):
         if not np.all(np.isfinite(a)):
             raise AnalysisError(f"{source}: the {role} column holds non-finite values (NaN or inf)")
@@ -152,11 +154,7 @@ def _filled(arrays: list[np.ndarray], ref: np.ndarray | None, source: str, steps
 def load_csv(path: str | Path, mapping: Mapping[str, Column]) -> Recording:
     """Read a CSV file with a header line; the columns named in ``mapping`` are used."""
     path = Path(path)
-    try:
-        with path.open(newline="") as handle:
-            header = [h.strip() for h in next(csv.reader(handle))]
-    except (OSError, StopIteration, UnicodeDecodeError) as err:
-        raise AnalysisError(f"{path}: cannot read a CSV header ({err or 'empty file'})") from err
+    header = _csv_header(path)
     index = {}
     for role, col in mapping.items():
         if col.name not in header:
@@ -169,7 +167,8 @@ def load_csv(path: str | Path, mapping: Mapping[str, Column]) -> Recording:
             warnings.filterwarnings("ignore", "loadtxt: input contained no data", UserWarning)
             data = np.loadtxt(path, delimiter=",", skiprows=1, usecols=use, ndmin=2)
     except ValueError as err:
-        raise AnalysisError(f"{path}: a value is not a number ({err})") from err
+        raise AnalysisError(f"{path}: {_first_bad_value(path, header, use)}; accepted: numbers, "
+                            f"{len(header)} per line as in the header") from err
     if "flags" in extra:
         data = data[_measured(data[:, -1])]
     cols = {role: data[:, k] * mapping[role].scale for k, role in enumerate(index)}
@@ -184,6 +183,43 @@ def load_csv(path: str | Path, mapping: Mapping[str, Column]) -> Recording:
                        str(path), period_s=period, added_input=cols.get("added_input"))
 
 
+def _csv_header(path: Path) -> list[str]:
+    """The header line's column names; AnalysisError saying plainly why there is none."""
+    try:
+        with path.open(newline="") as handle:
+            return [h.strip() for h in next(csv.reader(handle))]
+    except IsADirectoryError as err:
+        raise AnalysisError(f"{path}: is a folder; accepted: a CSV file with a header line") from err
+    except OSError as err:
+        raise AnalysisError(f"{path}: cannot read it ({err.strerror or 'unreadable'})") from err
+    except StopIteration as err:
+        raise AnalysisError(f"{path}: the file is empty; accepted: a CSV file with a header line") from err
+    except UnicodeDecodeError as err:
+        raise AnalysisError(f"{path}: not a text file (byte {err.object[err.start]:#04x} at offset "
+                            f"{err.start} is not UTF-8); accepted: a CSV file with a header "
+                            "line") from err
+
+
+def _first_bad_value(path: Path, header: list[str], use: list[int]) -> str:
+    """Where a CSV first fails to be numbers (line numbers as an editor counts them)."""
+    line = 1
+    try:
+        with path.open(newline="") as handle:
+            for line, row in enumerate(csv.reader(handle), start=1):
+                if line == 1 or not row:
+                    continue
+                if len(row) != len(header):
+                    return f"line {line} has {len(row)} values, the header {len(header)}"
+                for k in use:
+                    try:
+                        float(row[k])
+                    except ValueError:
+                        return f"line {line}, column {header[k]}: {row[k].strip()!r} is not a number"
+    except UnicodeDecodeError:
+        return f"after line {line} it is not text (not UTF-8)"
+    return "a value is not a number"
+
+
 def _measured(flags: np.ndarray) -> np.ndarray:
     """Rows of arcdrive telemetry whose position was measured at the row's own sample: a
     FEEDBACK_STALE row holds an older one (a missed answer), so it is left out and becomes a
@@ -195,6 +231,19 @@ def load_arrow(path: str | Path, mapping: Mapping[str, Column]) -> Recording:
     """The daemon's own recording (Arrow IPC, ``record_path = "….arrow"``)."""
     from arcdrive.service.streaming.recording_files import read_recording
 
+    path = Path(path)
+    try:
+        with path.open("rb") as handle:
+            head = handle.read(4)
+    except IsADirectoryError as err:
+        raise AnalysisError(f"{path}: is a folder; accepted: a daemon recording (.arrow)") from err
+    except OSError as err:
+        raise AnalysisError(f"{path}: cannot read it ({err.strerror or 'unreadable'})") from err
+    if not head:
+        raise AnalysisError(f"{path}: the file is empty; accepted: a daemon recording (.arrow)")
+    if head != ARROW_STREAM_START:
+        raise AnalysisError(f"{path}: not an Arrow IPC stream; accepted: a daemon recording "
+                            "(record_path = \"….arrow\"), or a CSV file named .csv")
     cols = read_recording(path)
     for role, col in mapping.items():
         if col.name not in cols:
