@@ -10,3 +10,8 @@ def duration_text(seconds: float) -> str:
     if a < 1.0:
         return f"{seconds * 1e3:.3g} ms"
     return f"{seconds:.3g} s"
+
+
+def unit_text(unit: str) -> str:
+    """The wire's ASCII unit ("V*s^2/m") as a person reads it ("V·s²/m")."""
+    return unit.replace("*", "·").replace("^2", "²").replace("^3", "³")

@@ -9,9 +9,17 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from arcdrive.clients.compose.simulate import Run  # noqa: E402
+from arcdrive.clients.units import unit_text  # noqa: E402
 
 
 def plot_tracking(name: str, runs: dict[str, Run], out_dir: Path) -> Path:
+    path = out_dir / f"{name}_tracking.png"
+    _save(tracking_figure(name, runs), path, dpi=110)
+    return path
+
+
+def tracking_figure(name: str, runs: dict[str, Run]):
+    """y_d above each law's tracking error e in µm, against t (as the paper's Figs. 3-7)."""
     fig, axes = plt.subplots(len(runs) + 1, 1, figsize=(9, 2.2 * (len(runs) + 1)), sharex=True)
     first = next(iter(runs.values()))
     axes[0].plot(first.t_s, first.y_d_m * 1e3, "k", lw=0.8)
@@ -23,10 +31,12 @@ def plot_tracking(name: str, runs: dict[str, Run], out_dir: Path) -> Path:
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("t (s)")
     fig.tight_layout()
-    path = out_dir / f"{name}_tracking.png"
-    fig.savefig(path, dpi=110)
+    return fig
+
+
+def _save(fig, path: Path, dpi: int) -> None:
+    fig.savefig(path, dpi=dpi)
     plt.close(fig)
-    return path
 
 
 def plot_estimates(name: str, law: str, run: Run, out_dir: Path,
@@ -34,6 +44,12 @@ def plot_estimates(name: str, law: str, run: Run, out_dir: Path,
     """Each θ̂_i against time, with its projection bounds and the twin's true value."""
     if run.theta is None:
         return None
+    path = out_dir / f"{name}_{law}_estimates.png"
+    _save(estimates_figure(name, law, run, truth), path, dpi=100)
+    return path
+
+
+def estimates_figure(name: str, law: str, run: Run, truth: dict[str, float] | None = None):
     n = run.theta.shape[1]
     cols = 2
     rows = (n + 1) // cols
@@ -48,7 +64,7 @@ def plot_estimates(name: str, law: str, run: Run, out_dir: Path,
         ax.axhline(run.theta_max[i], color="r", ls="--", lw=0.6)
         if truth and label in truth:
             ax.axhline(truth[label], color="g", lw=0.9)
-        ax.set_ylabel(f"{label} ({unit})", fontsize=7)
+        ax.set_ylabel(f"{label} ({unit_text(unit)})", fontsize=7)
         ax.tick_params(labelsize=7)
         if i >= n - cols:
             ax.set_xlabel("t (s)", fontsize=7)
@@ -56,10 +72,7 @@ def plot_estimates(name: str, law: str, run: Run, out_dir: Path,
     fig.suptitle(f"{name}: {law} parameter estimates (red dashed: projection bounds, eq. 34; "
                  "green: the twin's true value)", fontsize=9)
     fig.tight_layout()
-    path = out_dir / f"{name}_{law}_estimates.png"
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return fig
 
 
 def write_plots(runs: dict[str, dict[str, Run]], out_dir: Path,

@@ -25,8 +25,8 @@ PAPER_TABLE1 = {
 }
 # Figures the text states for the other runs.
 PAPER_TEXT = {
-    "p2p_fast": "DCARC error within +-1 um while at rest",
-    "p2p_slow": "L2[e] 0.7 um (DCARC1) vs 1.0 um (DCARC2)",
+    "p2p_fast": "DCARC error within ±1 µm while at rest",
+    "p2p_slow": "L2[e] 0.7 µm (DCARC1) vs 1.0 µm (DCARC2)",
     "sine_unloaded": "both DCARC track well with the payload removed",
 }
 

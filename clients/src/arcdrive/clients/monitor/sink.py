@@ -22,6 +22,7 @@ import numpy as np
 import rerun as rr
 
 from arcdrive.protocol.messages import Estimates, Telemetry
+from arcdrive.clients.units import unit_text as unit_label
 from arcdrive.clients.monitor import ripple_plot
 from arcdrive.clients.monitor.ripple import (
     PITCH_M, RIPPLE_NAMES, position_grid, ripple_force, ripple_regressor,
@@ -44,11 +45,6 @@ PATHS = {key: path for key, (path, _, _, _) in SERIES.items()} | {
 ESTIMATE_COLOR, TRUE_COLOR, BOX_COLOR = [235, 130, 30], [70, 200, 110], [150, 150, 150]
 CURVE_COLOR, AXIS_COLOR = [235, 130, 30], [170, 170, 170]
 PENDING_MAX = 25_000  # samples (10 s at 2.5 kHz) held back at most for their Â_r
-
-
-def unit_label(unit: str) -> str:
-    """The wire's ASCII unit ("V*s^2/m") as a person reads it ("V·s²/m")."""
-    return unit.replace("*", "·").replace("^2", "²").replace("^3", "³")
 
 
 class RerunSink:
