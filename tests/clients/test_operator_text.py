@@ -33,6 +33,36 @@ def test_faults_are_named_not_reprs():
     assert fault_names(1 << 30) == "unknown bits 0x40000000"
 
 
+def test_the_daemon_log_names_raised_faults_and_how_to_clear_them(caplog):
+    import logging
+    from arcdrive.protocol.enums import DriveState, EventKind
+    from arcdrive.protocol.messages import Event
+    from arcdrive.service.streaming.logsink import LogSink
+    from arcdrive.service.streaming.outbox import Item
+
+    sink = LogSink(lambda axis: DriveState.FAULT)
+    event = Event(1.5, EventKind.FAULT_RAISED, faults=Fault.DUPLICATE_DRIVE | Fault.FEEDBACK_WATCHDOG,
+                  text="2 drives hold axis x")
+    with caplog.at_level(logging.INFO, logger="arcdrive.state"):
+        sink.deliver(Item("events", "x", event), b"", 0)
+    (record,) = [r for r in caplog.records if r.getMessage() == "fault raised"]
+    assert record.faults == "FEEDBACK_WATCHDOG, DUPLICATE_DRIVE"
+
+
+def test_a_duplicate_drive_fault_says_how_to_clear_it():
+    from arcdrive.service.daemon.ownership import Ownership
+    fault = Ownership._fault(_Owned(), "x")
+    assert fault.text.endswith("Stop all but one, then: arcdrive control clear-fault")
+
+
+class _Owned:
+    """What Ownership._fault reads: the drives holding each axis."""
+    def __init__(self):
+        import threading
+        self._lock = threading.Lock()
+        self._drives = {"x": {"a/1", "b/2"}}
+
+
 def test_loop_figures_read_in_their_own_units():
     assert duration_text(0.000641) == "641 µs" and duration_text(0.500708) == "501 ms"
     text = loop_text({"cycles": 10, "period_s": 0.000641, "jitter_s": 0.500708, "overruns": 0,
@@ -46,6 +76,28 @@ def test_config_units_take_the_longest_suffix():
     entries = {e.key: e.unit for e in config_entries(cfg, cfg.axes[0])}
     assert entries["safety.omega_max_rad_s"] == "rad/s"
     assert entries["loop.period_s"] == "s"
+
+
+def test_status_text_reads_units_as_a_person_does_and_says_how_to_clear_a_fault():
+    from arcdrive.clients.commands.status import text_lines
+    from arcdrive.protocol.enums import ControlLaw, DriveState
+    from arcdrive.protocol.messages import ConfigEntry, ConfigReply, Estimates, LoopStats, Status
+    from arcdrive.protocol.messages import ThetaEntry
+    from arcdrive.service.config import load_config
+    from arcdrive.service.daemon.query import config_entries
+
+    cfg = load_config({"loop": {"cpu_latency_us": 0},
+                       "axes": {"x": {"drive": {"backend": "inprocess"}}}})
+    config = ConfigReply(config_entries(cfg, cfg.axes[0]) + (ConfigEntry("count.query_answered", 5, ""),))
+    status = Status(1.0, DriveState.FAULT, Fault.FEEDBACK_WATCHDOG, ControlLaw.DCARC1,
+                    LoopStats(0.0004, 0.0005, 0, 0, 2500))
+    est = Estimates(1.0, (ThetaEntry("M", "V*s^2/m", 0.05, 0.01, 0.1),))
+    text = "\n".join(text_lines(status, config, est))
+    assert "faults FEEDBACK_WATCHDOG (once the cause is gone: arcdrive control clear-fault)" in text
+    assert "safety.a_max_m_s2 = 50 m/s²" in text and "safety.omega_max_rad_s = 200 rad/s" in text
+    assert "loop.cpu_latency_us = 0 µs" in text and "count.query_answered = 5\n" in text + "\n"
+    assert "θ̂ M        = +0.05 V·s²/m" in text
+    assert "^" not in text and "*" not in text
 
 
 def _default_config():

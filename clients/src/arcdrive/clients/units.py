@@ -13,5 +13,6 @@ def duration_text(seconds: float) -> str:
 
 
 def unit_text(unit: str) -> str:
-    """The wire's ASCII unit ("V*s^2/m") as a person reads it ("V·s²/m")."""
-    return unit.replace("*", "·").replace("^2", "²").replace("^3", "³")
+    """The wire's ASCII unit ("V*s^2/m", "us") as a person reads it ("V·s²/m", "µs")."""
+    text = unit.replace("*", "·").replace("^2", "²").replace("^3", "³")
+    return "µs" if text == "us" else text

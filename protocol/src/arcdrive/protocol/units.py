@@ -12,6 +12,7 @@ SUFFIXES: dict[str, str] = {
     "_hz": "Hz",
     "_m": "m",
     "_s": "s",
+    "_us": "us",
     "_v": "V",
 }
 LEGACY: dict[str, str] = {"_mps2": "_m_s2", "_mps": "_m_s", "_V": "_v"}

@@ -15,7 +15,7 @@ from arcdrive.protocol.enums import ControlLaw, DriveState, Fault
 from arcdrive.protocol.errors import ArcdriveError, CommandRejected
 from arcdrive.protocol.extensions_toml import to_dicts
 from arcdrive.protocol.messages import BasisSpec, ConfigReply, Estimates, Status
-from arcdrive.clients.units import duration_text
+from arcdrive.clients.units import duration_text, unit_text
 from arcdrive.clients.api.cli_args import EXIT_OK, add_connection_args, client_from_args, exit_code_of
 
 
@@ -45,7 +45,8 @@ def _faults(faults: Fault) -> list[str]:
 def text_lines(s: Status, config: ConfigReply | None, est: Estimates | None,
                extensions: tuple[BasisSpec, ...] | None = None) -> list[str]:
     d = status_dict(s)
-    lines = [f"state {d['state']}, law {d['law']}, faults {', '.join(d['faults']) or 'none'}",
+    cure = " (once the cause is gone: arcdrive control clear-fault)" if d["faults"] else ""
+    lines = [f"state {d['state']}, law {d['law']}, faults {', '.join(d['faults']) or 'none'}{cure}",
              f"loop: t = {s.t_s:.4f} s, {s.stats.cycles} cycles, mean period "
              f"{duration_text(s.stats.period_s)}, largest period deviation "
              f"{duration_text(s.stats.jitter_s)} (wall clock), {s.stats.overruns} overruns, "
@@ -57,9 +58,9 @@ def text_lines(s: Status, config: ConfigReply | None, est: Estimates | None,
                      + (" (arcdrive augment)" if extensions else ""))
         lines += describe_lines(extensions)
     if config is not None:
-        lines += [f"  {e.key} = {e.value:g} {e.unit}".rstrip() for e in config.entries]
+        lines += [f"  {e.key} = {e.value:g} {unit_text(e.unit)}".rstrip() for e in config.entries]
     if est is not None:
-        lines += [f"  θ̂ {e.name:<8} = {e.value:+.6g} {e.unit:<10} in [{e.min:+.6g}, {e.max:+.6g}]"
+        lines += [f"  θ̂ {e.name:<8} = {e.value:+.6g} {unit_text(e.unit):<10} in [{e.min:+.6g}, {e.max:+.6g}]"
                   for e in est.theta]
     return lines
 

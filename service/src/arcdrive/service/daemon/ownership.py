@@ -112,7 +112,7 @@ class Ownership:
             held = sorted(self._drives[axis])
         return LinkFault(Fault.DUPLICATE_DRIVE, f"{len(held)} drives hold axis {axis}: "
                          + "; ".join(keys.describe_holder(h) for h in held)
-                         + ". Stop all but one, then ClearFault")
+                         + ". Stop all but one, then: arcdrive control clear-fault")
 
     def _reassert(self) -> None:
         while not self._closing.wait(REASSERT_S):
