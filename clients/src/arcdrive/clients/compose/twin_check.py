@@ -22,6 +22,8 @@ from arcdrive.clients.ident import analyze, load, parse_columns
 from arcdrive.clients.ident.twinout import write_twin
 from arcdrive.clients.recording.writer import RecordWriter
 from arcdrive.protocol import messages as m
+from arcdrive.protocol.enums import fault_names
+from arcdrive.protocol.errors import DriveFault
 from arcdrive.service.config import load_config
 from arcdrive.service.drive.inprocess import InProcessDrive
 from arcdrive.service.loop.axis import AxisCore
@@ -83,7 +85,8 @@ def record_service_run(out: Path, effects: list[dict] = EFFECTS, params: StagePa
             seq += 1
     writer.close()
     if core.faults:
-        raise RuntimeError(f"the recorded run faulted: {core.faults!r}")
+        raise DriveFault(f"the recorded run faulted ({fault_names(core.faults)}); its recording, "
+                         f"{path}, holds what led to it")
     return path, daemon_config
 
 
