@@ -248,7 +248,7 @@ def _run(drive: DriveClient, options: ZenohOptions, telemetry: Path, sine_durati
             drive.enable()
             say(f"  sinusoid 0.05 sin 4t for {sine_duration_s:g} s ...")
             sine = drive.move_sine(**SINE, duration_s=sine_duration_s, wait=True)
-            say("  point-to-point to +0.1 m and back at 1 m/s, 12 m/s^2 ...")
+            say("  point-to-point to +0.1 m and back at 1 m/s, 12 m/s² ...")
             p2p = drive.move_sequence(P2P_OUT_BACK, wait=True)
             drive.stop(wait=True)
             off = drive.disable()

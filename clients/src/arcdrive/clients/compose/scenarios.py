@@ -49,6 +49,6 @@ def paper_scenarios(sine_duration_s: float = SINE_DURATION_S) -> dict[str, Scena
     return {
         "sine_loaded": Scenario("sine_loaded", StageParams(), sine, "y_r = 0.05 sin 4t, M = 0.06 (Table 1, Fig. 3)"),
         "sine_unloaded": Scenario("sine_unloaded", StageParams.unloaded(), sine, "same, payload removed, M = 0.02 (Fig. 4)"),
-        "p2p_fast": Scenario("p2p_fast", StageParams(), _moves(0.15, 1.0, 12.0), "v_max 1 m/s, a_max 12 m/s^2 (Figs. 5-6)"),
-        "p2p_slow": Scenario("p2p_slow", StageParams(), _moves(0.10, 0.1, 2.0), "v_max 0.1 m/s, a_max 2 m/s^2 (Fig. 7)"),
+        "p2p_fast": Scenario("p2p_fast", StageParams(), _moves(0.15, 1.0, 12.0), "v_max 1 m/s, a_max 12 m/s² (Figs. 5-6)"),
+        "p2p_slow": Scenario("p2p_slow", StageParams(), _moves(0.10, 0.1, 2.0), "v_max 0.1 m/s, a_max 2 m/s² (Fig. 7)"),
     }

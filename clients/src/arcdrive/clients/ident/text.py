@@ -1,6 +1,8 @@
 """The readable report ``arcdrive analyze`` prints without --json (and --report writes as Markdown)."""
 from __future__ import annotations
 
+from arcdrive.clients.units import unit_text
+
 from .analysis import AnalysisResult
 
 
@@ -19,7 +21,7 @@ def format_report(result: AnalysisResult, markdown: bool = False) -> str:
     lines += [f"{bullet}note: {n}" for n in d["data"]["notes"]] + [""]
     lines.append(f"{h}Base model")
     for name, value in d["base"]["parameters"].items():
-        lines.append(f"{bullet}{name:<12} {value: .6g} {units[name]}")
+        lines.append(f"{bullet}{name:<12} {value: .6g} {unit_text(units[name])}")
     lines.append(f"{bullet}residual rms {d['base']['residual_rms']:.4g} {result.spec.input_unit}, "
                  f"relative error {d['base']['relative_error']:.2%}")
     peaks = d["base_residual_peaks"]
