@@ -171,6 +171,24 @@ def test_the_effect_help_lists_each_kind_with_its_keys():
         assert set(rows[kind]) == required | {f"[{k}]" for k in optional}, kind
 
 
+@pytest.mark.parametrize("argv, says", [
+    (["demo", "--sine-duration-s", "-1"], "argument --sine-duration-s: '-1' is not accepted; a number > 0"),
+    (["experiment", "paper", "--sine-duration-s", "0"], "argument --sine-duration-s: '0' is not"),
+    (["experiment", "close-loop", "--duration-s", "nan"], "argument --duration-s: 'nan' is not accepted; a finite"),
+    (["status", "--timeout-s", "-1"], "argument --timeout-s: '-1' is not accepted; a number > 0"),
+    (["record", "--out", "x.csv", "--samples", "2.5"], "argument --samples: '2.5' is not accepted; a whole number"),
+    (["monitor", "--save", "x.rrd", "--duration-s", "0"], "argument --duration-s: '0' is not accepted"),
+    (["move", "sine", "--omega-rad-s", "inf"], "argument --omega-rad-s: 'inf' is not accepted; a finite"),
+    (["soak", "--duration-s", "-3"], "argument --duration-s: '-3' is not accepted"),
+])
+def test_a_bad_number_is_refused_naming_its_option_before_anything_starts(capsys, argv, says):
+    with pytest.raises(SystemExit) as done:
+        main(argv)
+    err = capsys.readouterr().err
+    assert done.value.code == 2 and says in err, err
+    _clean(err)
+
+
 def _recording(path):
     import numpy as np
     t = np.arange(0.0, 2.0, 0.001)

@@ -9,6 +9,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 
@@ -31,6 +32,35 @@ EXIT_CODES_HELP = ("exit codes: 0 done; 1 superseded by another command (record:
                    "ended but max |e| exceeded --max-error-um")
 
 
+def finite_float(text: str) -> float:
+    """An option's number: argparse's float, less nan and inf (refused naming the option)."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text!r} is not accepted; a finite number")
+    return value
+
+
+def positive_float(text: str) -> float:
+    """A duration, a timeout, a window: a finite number > 0."""
+    value = finite_float(text)
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"{text!r} is not accepted; a number > 0")
+    return value
+
+
+def positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"{text!r} is not accepted; a whole number > 0")
+    return value
+
+
 def add_connection_args(parser: argparse.ArgumentParser) -> None:
     g = parser.add_argument_group("connection")
     g.add_argument("--axis", default=os.environ.get("ARCDRIVE_AXIS", "x"),
@@ -40,7 +70,7 @@ def add_connection_args(parser: argparse.ArgumentParser) -> None:
                         "(default: $ARCDRIVE_CONNECT or tcp/127.0.0.1:7447)")
     g.add_argument("--zenoh-config", metavar="FILE", default=None,
                    help="zenoh JSON5 config file (default: $ARCDRIVE_ZENOH_CONFIG)")
-    g.add_argument("--timeout-s", type=float, default=REPLY_TIMEOUT_S, metavar="T",
+    g.add_argument("--timeout-s", type=positive_float, default=REPLY_TIMEOUT_S, metavar="T",
                    help="wait this long to connect and for each answer of the daemon "
                         f"(default {REPLY_TIMEOUT_S:g})")
 

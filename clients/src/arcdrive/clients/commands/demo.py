@@ -7,16 +7,19 @@ import argparse
 import json
 from pathlib import Path
 
+from arcdrive.clients.api.cli_args import positive_float
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("demo", help="the main job: twin, daemon and client on loopback")
     p.add_argument("--out", type=Path, default=Path("out/demo"), help="where files go (out/demo)")
     p.add_argument("--clock", choices=["realtime", "lockstep"], default="lockstep",
                    help="lockstep (default): the twin advances one T_s per command with no "
-                        "delay, repeatable to the digit; realtime: the service as deployed "
+                        "delay (runs repeat to the digit unless an undeclared effect depends on "
+                        "time, as the demo's 37 Hz force does); realtime: the service as deployed "
                         "(on a 2-core machine it does not yet hold the demo's 10 µm window: "
                         "BENCHMARKS.md)")
-    p.add_argument("--sine-duration-s", type=float, default=10.0, help="length of the sinusoid (10 s)")
+    p.add_argument("--sine-duration-s", type=positive_float, default=10.0, help="length of the sinusoid (10 s)")
     p.add_argument("--json", action="store_true", help="print one JSON object at the end")
     p.set_defaults(func=_run)
 

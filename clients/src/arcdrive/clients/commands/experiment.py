@@ -7,6 +7,7 @@ import dataclasses
 import json
 from pathlib import Path
 
+from arcdrive.clients.api.cli_args import positive_float
 from arcdrive.twin.config import EFFECT_KINDS
 
 
@@ -18,14 +19,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     paper.add_argument("--out", type=Path, help="write PNG plots of errors and estimates here")
     paper.add_argument("--scenario", action="append", choices=["sine_loaded", "sine_unloaded", "p2p_fast", "p2p_slow"],
                        help="run only these scenarios (repeatable; default all)")
-    paper.add_argument("--sine-duration-s", type=float, default=None, help="length of the sinusoid runs (10 s)")
+    paper.add_argument("--sine-duration-s", type=positive_float, default=None, help="length of the sinusoid runs (10 s)")
     paper.set_defaults(func=_paper)
     loop = kinds.add_parser("close-loop", help="run DCARC1 with undeclared effects, analyze, add what was found, rerun",
                             epilog=effect_keys_help(), formatter_class=argparse.RawDescriptionHelpFormatter)
     loop.add_argument("--effect", action="append", default=[], metavar="KIND:key=value,...",
                       help="an undeclared twin effect, e.g. position_periodic:period_m=0.0237,amplitude_V=0.01 "
                            "(repeatable; kinds and keys below)")
-    loop.add_argument("--duration-s", type=float, default=10.0, help="length of each run (10 s)")
+    loop.add_argument("--duration-s", type=positive_float, default=10.0, help="length of each run (10 s)")
     loop.add_argument("--json", action="store_true", help="print one JSON object")
     loop.add_argument("--keep", type=Path, help="keep the recording of the first run in this folder")
     loop.set_defaults(func=_close_loop)

@@ -30,7 +30,8 @@ import rerun as rr
 
 from arcdrive.protocol.errors import ArcdriveError, ConfigError
 from arcdrive.clients.api.cli_args import (
-    EXIT_OK, EXIT_TIMEOUT, add_connection_args, client_from_args, exit_code_of,
+    EXIT_OK, EXIT_TIMEOUT, add_connection_args, client_from_args, exit_code_of, positive_float,
+    positive_int,
 )
 from arcdrive.clients.monitor.blueprint import build_blueprint
 from arcdrive.clients.monitor.ripple import PITCH_M
@@ -51,11 +52,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     where.add_argument("--web", type=int, metavar="PORT",
                        help="serve the web viewer at http://127.0.0.1:PORT (data on PORT+1)")
     until = parser.add_mutually_exclusive_group()
-    until.add_argument("--duration-s", type=float, metavar="T", help="stop after T s of wall time")
-    until.add_argument("--samples", type=int, metavar="N", help="stop after N samples")
-    parser.add_argument("--idle-timeout-s", type=float, default=IDLE_TIMEOUT_S, metavar="T",
+    until.add_argument("--duration-s", type=positive_float, metavar="T", help="stop after T s of wall time")
+    until.add_argument("--samples", type=positive_int, metavar="N", help="stop after N samples")
+    parser.add_argument("--idle-timeout-s", type=positive_float, default=IDLE_TIMEOUT_S, metavar="T",
                         help=f"stop after T s without telemetry (default {IDLE_TIMEOUT_S:g})")
-    parser.add_argument("--pitch-m", type=float, default=PITCH_M,
+    parser.add_argument("--pitch-m", type=positive_float, default=PITCH_M,
                         help=f"magnet pitch P of S_r(x), m (default {PITCH_M:g})")
     add_connection_args(parser)
     parser.set_defaults(func=run)

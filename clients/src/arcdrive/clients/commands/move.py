@@ -14,7 +14,7 @@ from arcdrive.protocol.errors import ArcdriveError
 from arcdrive.protocol.messages import Move, Sinusoid
 from arcdrive.clients.api.cli_args import (
     EXIT_CODES_HELP, EXIT_INCOMPLETE, EXIT_OK, EXIT_TRACKING, add_connection_args, client_from_args,
-    exit_code_of,
+    exit_code_of, finite_float, positive_float,
 )
 from arcdrive.clients.api.client import MoveResult
 
@@ -28,23 +28,23 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     kinds = parser.add_subparsers(dest="kind", metavar="KIND", required=True)
     sine = kinds.add_parser("sine", help="y_d = offset + A sin(ω t) for a duration, then hold",
                             epilog=EXIT_CODES_HELP)
-    sine.add_argument("--amplitude-m", type=float, default=0.05, help="A, m (default 0.05)")
-    sine.add_argument("--omega-rad-s", type=float, default=4.0, help="ω, rad/s (default 4)")
-    sine.add_argument("--offset-m", type=float, default=0.0, help="offset, m (default 0)")
-    sine.add_argument("--duration-s", type=float, default=10.0, help="duration, s (default 10)")
+    sine.add_argument("--amplitude-m", type=finite_float, default=0.05, help="A, m (default 0.05)")
+    sine.add_argument("--omega-rad-s", type=finite_float, default=4.0, help="ω, rad/s (default 4)")
+    sine.add_argument("--offset-m", type=finite_float, default=0.0, help="offset, m (default 0)")
+    sine.add_argument("--duration-s", type=finite_float, default=10.0, help="duration, s (default 10)")
     p2p = kinds.add_parser("p2p", help="rest-to-rest move within v_max and a_max", epilog=EXIT_CODES_HELP)
-    p2p.add_argument("--to", type=float, required=True, metavar="X", help="target, m")
-    p2p.add_argument("--vmax", type=float, required=True, metavar="V", help="v_max, m/s")
-    p2p.add_argument("--amax", type=float, required=True, metavar="A", help="a_max, m/s²")
-    p2p.add_argument("--dwell-s", type=float, default=0.0, metavar="D",
+    p2p.add_argument("--to", type=finite_float, required=True, metavar="X", help="target, m")
+    p2p.add_argument("--vmax", type=finite_float, required=True, metavar="V", help="v_max, m/s")
+    p2p.add_argument("--amax", type=finite_float, required=True, metavar="A", help="a_max, m/s²")
+    p2p.add_argument("--dwell-s", type=finite_float, default=0.0, metavar="D",
                      help="rest at the target afterwards, s (default 0)")
     for p in (sine, p2p):
         p.add_argument("--enable", action="store_true", help="send Enable first")
         p.add_argument("--wait", action="store_true", help="wait for the trajectory to end")
-        p.add_argument("--wait-timeout-s", type=float, default=None, metavar="T",
+        p.add_argument("--wait-timeout-s", type=positive_float, default=None, metavar="T",
                        help="give up waiting after T s of wall time (default: 2 × nominal "
                             "duration + 5 s of the loop's own time)")
-        p.add_argument("--max-error-um", type=float, default=MAX_ERROR_UM, metavar="E",
+        p.add_argument("--max-error-um", type=positive_float, default=MAX_ERROR_UM, metavar="E",
                        help=f"with --wait: exit {EXIT_TRACKING} when max |e| over the trajectory "
                             f"exceeds E µm (default {MAX_ERROR_UM:g}; the daemon itself faults "
                             "beyond safety.tracking_error_max_m, 1 mm by default)")

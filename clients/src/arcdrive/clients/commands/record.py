@@ -19,6 +19,7 @@ import sys
 from arcdrive.protocol.errors import ArcdriveError
 from arcdrive.clients.api.cli_args import (
     EXIT_INCOMPLETE, EXIT_OK, EXIT_TIMEOUT, add_connection_args, client_from_args, exit_code_of,
+    positive_float, positive_int,
 )
 from arcdrive.clients.recording import RecordWriter, summary_path
 from arcdrive.clients.recording.session import IDLE_TIMEOUT_S, Recorder, Summary
@@ -30,9 +31,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                                    formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", required=True, metavar="FILE", help="telemetry CSV to write")
     until = parser.add_mutually_exclusive_group()
-    until.add_argument("--duration-s", type=float, metavar="T", help="record T s of wall time")
-    until.add_argument("--samples", type=int, metavar="N", help="record N samples")
-    parser.add_argument("--idle-timeout-s", type=float, default=IDLE_TIMEOUT_S, metavar="T",
+    until.add_argument("--duration-s", type=positive_float, metavar="T", help="record T s of wall time")
+    until.add_argument("--samples", type=positive_int, metavar="N", help="record N samples")
+    parser.add_argument("--idle-timeout-s", type=positive_float, default=IDLE_TIMEOUT_S, metavar="T",
                         help=f"give up after T s without telemetry (default {IDLE_TIMEOUT_S:g})")
     parser.add_argument("--fail-on-gap", action="store_true", help="exit 1 if any batch was lost")
     parser.add_argument("--progress", action="store_true",

@@ -4,10 +4,12 @@ from __future__ import annotations
 import argparse
 import json
 
+from arcdrive.clients.api.cli_args import positive_float
+
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("soak", help="real-time run with injected faults; report what held")
-    p.add_argument("--duration-s", type=float, default=120.0, metavar="T", help="wall time, s")
+    p.add_argument("--duration-s", type=positive_float, default=120.0, metavar="T", help="wall time, s")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.set_defaults(func=main)
 

@@ -71,7 +71,8 @@ def format_demo(result: dict) -> str:
     lines += ["(each column covers every sample its trajectory commands; the hold row is the "
               "largest error after it, until the next command)", "", loop_text(result["loop"], result["clock"])]
     rec = result["recorded"]
-    lines += [f"recorded {rec['samples']} samples, {rec['gaps']} gaps; monitor logged {result['monitor_samples']}",
+    lines += [f"recorded {rec['samples']} samples, {rec['gaps']} gaps; the monitor logged "
+              f"{result['monitor_samples']} samples to the .rrd (every run, from its start)",
               f"telemetry: {result['telemetry_file']}", f"estimates: {result['estimates_file']}",
               f"rerun:     {result['rrd_file']}  (open with: .venv/bin/rerun {result['rrd_file']})"]
     return "\n".join(lines)
