@@ -58,3 +58,29 @@ def test_unknown_start_is_taken_from_the_first_sample():
     assert tr.expected_s == pytest.approx(0.2)
     assert not tr.feed(sample(1, F.ENABLED | F.TRAJECTORY_ACTIVE))
     assert tr.feed(sample(2, F.ENABLED, y_d=0.05))
+
+
+def _accepted():
+    from arcdrive.protocol.enums import EventKind
+    from arcdrive.protocol.messages import Event
+    return Event(0.0, EventKind.COMMAND_ACCEPTED)
+
+
+def test_a_pause_in_telemetry_shorter_than_the_stale_limit_is_waited_through():
+    """A lockstep loop on a loaded machine pauses (the demo waits STALL_S); the wait goes on
+    when the telemetry comes back, and times out naming the limit when it does not."""
+    import threading
+
+    from arcdrive.clients.api.watch import Watch
+    from arcdrive.protocol.errors import TransportTimeout
+    from arcdrive.protocol.messages import Telemetry
+
+    watch = Watch()
+    move = Move(0.05, 0.5, 5.0)
+    late = threading.Timer(0.3, lambda: watch.on_telemetry(0, Telemetry((
+        sample(1, F.ENABLED | F.TRAJECTORY_ACTIVE), sample(2, F.ENABLED, y_d=0.05)))))
+    late.start()
+    report = watch.until_done(CompletionTracker(move, 0.0), _accepted(), 1, 10.0, "k", stale_s=5.0)
+    assert report.completed
+    with pytest.raises(TransportTimeout, match="no telemetry on k for 0.1 s"):
+        Watch().until_done(CompletionTracker(move, 0.0), _accepted(), 1, 10.0, "k", stale_s=0.1)

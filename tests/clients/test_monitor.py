@@ -66,3 +66,27 @@ def test_ripple_regressor_follows_the_paper_order():
     a = np.arange(1.0, 7.0)
     assert ripple_force(a, x) == pytest.approx(s @ a)
     assert RIPPLE_NAMES == ("A_r1s", "A_r1c", "A_r3s", "A_r3c", "A_r5s", "A_r5c")
+
+
+def test_the_viewer_the_monitor_spawns_listens_on_loopback_only():
+    """rerun's own spawn binds 0.0.0.0 (its server has no access control); ours binds
+    127.0.0.1, and a viewer already on the port is used rather than a second one started."""
+    import os
+    import signal
+
+    import psutil
+
+    from arcdrive.clients.monitor.viewer import spawn_viewer
+    from netports import free_port
+
+    port = free_port()
+    proc = spawn_viewer(port, extra=("--headless", "--renderer", "vulkan"))
+    try:
+        procs = [psutil.Process(proc.pid)] + psutil.Process(proc.pid).children(recursive=True)
+        listening = {c.laddr.ip for p in procs for c in p.net_connections("inet")
+                     if c.status == psutil.CONN_LISTEN and c.laddr.port == port}
+        assert listening == {"127.0.0.1"}
+        assert spawn_viewer(port) is None      # already there: streamed to, not started again
+    finally:
+        os.killpg(proc.pid, signal.SIGTERM)
+        proc.wait(30)

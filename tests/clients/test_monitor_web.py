@@ -14,7 +14,7 @@ import psutil
 import pytest
 from PIL import Image
 
-from arcdrive.clients.commands.monitor import web_viewer_url
+from arcdrive.clients.monitor.viewer import web_viewer_url
 from arcdrive.clients.monitor.sink import ESTIMATE_COLOR, TRUE_COLOR
 from chromium_rig import CHROMIUM, Chromium
 from cli_rig import CliProcess

@@ -58,7 +58,7 @@ def screenshot(rrd: Path, png: Path, end_s: float, size: str = "1800x1100",
         state = _wait_loaded(client, end_s, viewer, deadline)
         client.set_time("loop_time", duration=end_s, play_state="paused")
         _wait_still(client, max(deadline, time.monotonic() + 120.0))   # after a long load too
-        client.save_screenshot(str(png))
+        _patiently(lambda: client.save_screenshot(str(png)), max(deadline, time.monotonic() + 120.0))
         state = client.get_state()
         client.run_command("ui.quit")
         returncode = viewer.wait(30)
@@ -113,12 +113,25 @@ def _wait_still(client: ViewerClient, deadline: float) -> None:
     """Until the picture stops changing: every chunk of the file is in and painted."""
     previous = None
     while time.monotonic() < deadline:
-        shot = client.take_screenshot(max_size=600)
+        shot = _patiently(lambda: client.take_screenshot(max_size=600), deadline)
         if shot == previous:
             return
         previous = shot
         time.sleep(2.0)
     raise AssertionError("the viewer's picture kept changing until the deadline")
+
+
+def _patiently(call, deadline: float):
+    """``call()``, again while it times out before ``deadline``: a software renderer on a
+    loaded machine can take longer to paint a frame than the control API's own deadline
+    (seen: "Deadline expired before operation could complete" at load 8.8 on 2 cores)."""
+    while True:
+        try:
+            return call()
+        except TimeoutError:
+            if time.monotonic() > deadline:
+                raise
+            time.sleep(1.0)
 
 
 def _listening(pid: int) -> set[str]:

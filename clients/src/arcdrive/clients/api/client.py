@@ -46,7 +46,7 @@ from arcdrive.clients.api.completion import (
 )
 from arcdrive.clients.api.session import ZenohOptions, open_session
 from arcdrive.clients.api.streams import Matched, Subscription
-from arcdrive.clients.api.watch import Watch
+from arcdrive.clients.api.watch import TELEMETRY_STALE_S, Watch
 
 REPLY_TIMEOUT_S = 2.0  # default wait for an Event or a query reply
 _TRAJECTORY_TYPES = keys.KEYS["cmd_trajectory"].types
@@ -68,9 +68,13 @@ class DriveClient:
     """A remote client of one axis of ``arcdrive serve``. Use it as a context manager."""
 
     def __init__(self, axis: str = "x", zenoh_options: ZenohOptions | None = None, *,
-                 reply_timeout_s: float = REPLY_TIMEOUT_S) -> None:
+                 reply_timeout_s: float = REPLY_TIMEOUT_S,
+                 telemetry_stale_s: float = TELEMETRY_STALE_S) -> None:
+        """``telemetry_stale_s``: a waited-for move with no telemetry this long is a
+        TransportTimeout (a lockstep loop on a loaded machine may pause longer)."""
         self.axis = keys.check_axis(axis)
         self.reply_timeout_s = reply_timeout_s
+        self.telemetry_stale_s = telemetry_stale_s
         self._options = zenoh_options or ZenohOptions.resolve()
         self._session: zenoh.Session | None = None
         self._closers: list[Callable[[], None]] = []
@@ -229,7 +233,8 @@ class DriveClient:
                                                   else _farthest_start(trajectory))
                     loop_limit = 2.0 * expected + 5.0
                 report = watch.until_done(tracker, event, seq, wait_timeout_s,
-                                          keys.key_telemetry(self.axis), loop_limit)
+                                          keys.key_telemetry(self.axis), loop_limit,
+                                          self.telemetry_stale_s)
             finally:
                 stop_events()
         return MoveResult(seq, event, report)

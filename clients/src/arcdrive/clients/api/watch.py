@@ -32,13 +32,13 @@ class Watch:
         return self._latest
 
     def until_done(self, tracker: CompletionTracker, accepted: Event, seq: int,
-                   limit_s: float | None, key_expr: str, loop_limit_s: float | None = None
-                   ) -> MoveReport:
+                   limit_s: float | None, key_expr: str, loop_limit_s: float | None = None,
+                   stale_s: float = TELEMETRY_STALE_S) -> MoveReport:
         """Feed the tracker the samples after acceptance until it is done.
 
         Bounds: ``limit_s`` of wall time (None: none), ``loop_limit_s`` of the loop's own time
         since acceptance (sample t_s), so that a lockstep loop slowed by a loaded machine is
-        not cut off while it advances; either way no telemetry for ``TELEMETRY_STALE_S`` is
+        not cut off while it advances; either way no telemetry for ``stale_s`` is
         an error.
 
         Zenoh orders messages within a key, not across keys: the event may arrive before or
@@ -56,10 +56,10 @@ class Watch:
                 raise TransportTimeout(f"the trajectory (seq {seq}) had not ended after "
                                        f"{limit_s:g} s; raise --wait-timeout-s if it is that long")
             try:
-                tag, item = self.queue.get(timeout=min(remaining, TELEMETRY_STALE_S))
+                tag, item = self.queue.get(timeout=min(remaining, stale_s))
             except queue.Empty:
-                if remaining > TELEMETRY_STALE_S:
-                    raise TransportTimeout(f"no telemetry on {key_expr} for {TELEMETRY_STALE_S:g} s "
+                if remaining > stale_s:
+                    raise TransportTimeout(f"no telemetry on {key_expr} for {stale_s:g} s "
                                            "while waiting for the trajectory to end") from None
                 continue
             if tag == "telemetry":

@@ -6,25 +6,20 @@
 Logs e, u, y/y_d, every θ̂_i with its bounds, and the ripple estimate Â_rᵀS_r(x) against
 position, with a blueprint that lays them out (entity paths /tracking/e in µm, /input/u in
 V, /position/y in mm, /ripple/…, /theta/<name>, /theta_box/<name>, /events).
-``--spawn`` (the default) starts a local viewer, ``--connect-viewer`` streams to a running one
-(e.g. rerun+http://127.0.0.1:9876/proxy), ``--save`` writes an .rrd. ``--web PORT`` serves
+``--spawn`` (the default) opens a viewer window on 127.0.0.1:9876 (or streams to the one already
+there), ``--connect-viewer`` streams to a running one (e.g. rerun+http://127.0.0.1:9876/proxy),
+``--save`` writes an .rrd. ``--web PORT`` serves
 rerun's web viewer at http://127.0.0.1:PORT with the blueprint applied, for an operator who
 watches in a browser (through an SSH tunnel from another machine: the viewer's server has no
-access control, so it binds loopback only). Note that ``--connect`` is the zenoh endpoint of
+access control, so every viewer the monitor starts binds loopback only). Note that ``--connect`` is the zenoh endpoint of
 the daemon, as in every remote command.
 """
 from __future__ import annotations
 
 import argparse
 import contextlib
-import os
 import signal
-import socket
-import subprocess
 import sys
-import time
-import urllib.parse
-from pathlib import Path
 
 import rerun as rr
 
@@ -37,6 +32,9 @@ from arcdrive.clients.monitor.blueprint import build_blueprint
 from arcdrive.clients.monitor.ripple import PITCH_M
 from arcdrive.clients.monitor.session import IDLE_TIMEOUT_S, Monitor
 from arcdrive.clients.monitor.sink import RerunSink
+from arcdrive.clients.monitor.viewer import (
+    VIEWER_PORT, spawn_viewer, viewer_grpc_url, web_viewer, web_viewer_url,
+)
 
 APPLICATION_ID = "arcdrive_monitor"
 
@@ -73,55 +71,14 @@ def open_recording(args: argparse.Namespace) -> rr.RecordingStream:
         elif args.connect_viewer:
             rec.connect_grpc(args.connect_viewer, default_blueprint=blueprint)
         else:
-            rec.spawn(default_blueprint=blueprint)
+            spawn_viewer()
+            rec.connect_grpc(viewer_grpc_url(VIEWER_PORT), default_blueprint=blueprint)
     except Exception as err:  # rerun raises plain RuntimeError/OSError for a bad sink
         raise ConfigError(f"cannot open the rerun sink: {err}") from err
     return rec
 
 
-def web_viewer_url(port: int) -> tuple[str, str]:
-    """(the page a browser opens, the gRPC URL the data goes to) for ``--web PORT``."""
-    grpc = f"rerun+http://127.0.0.1:{port + 1}/proxy"
-    return f"http://127.0.0.1:{port}/?url={urllib.parse.quote(grpc, safe='')}", grpc
-
-
-@contextlib.contextmanager
-def web_viewer(port: int):
-    """rerun's web viewer and its gRPC server on loopback, ended by process group on exit."""
-    rerun = Path(sys.executable).with_name("rerun")
-    proc = subprocess.Popen([str(rerun), "--serve-web", "--bind", "127.0.0.1", "--port", str(port + 1),
-                             "--web-viewer-port", str(port), "--expect-data-soon"],
-                            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL, start_new_session=True)
-    try:
-        deadline = time.monotonic() + 30.0
-        while not _listens(port + 1):
-            if proc.poll() is not None or time.monotonic() > deadline:
-                raise ConfigError(f"the web viewer did not start on ports {port} and {port + 1}; "
-                                  "accepted: two free ports on this machine")
-            time.sleep(0.2)
-        print(f"web viewer: {web_viewer_url(port)[0]}", file=sys.stderr, flush=True)
-        yield proc
-    finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGTERM)
-            try:
-                proc.wait(10)
-            except subprocess.TimeoutExpired:
-                os.killpg(proc.pid, signal.SIGKILL)
-                proc.wait(10)
-
-
-def _listens(port: int) -> bool:
-    with socket.socket() as s:
-        s.settimeout(0.5)
-        return s.connect_ex(("127.0.0.1", port)) == 0
-
-
 def run(args: argparse.Namespace) -> int:
-    if args.pitch_m <= 0:
-        print("arcdrive monitor: --pitch-m must be > 0", file=sys.stderr)
-        return 2
     if args.web is not None and not 1024 <= args.web <= 65534:
         print(f"arcdrive monitor: --web {args.web}; accepted: a port in 1024..65534 "
               "(the data port is PORT+1)", file=sys.stderr)

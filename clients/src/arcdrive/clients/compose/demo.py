@@ -54,6 +54,11 @@ COLUMNS = "time=t_s,position=y_m,input=u_v,reference=y_d_m"   # of an `arcdrive 
 
 
 TRACKING_E_MAX_UM = 10.0   # e_M beyond this on either trajectory: the demo lost tracking
+# no telemetry this long: the daemon is gone (the recorder, the monitor, and in lockstep a
+# waited-for move: lockstep runs at the machine's pace, and on a loaded machine the composed
+# clients fall behind and telemetry pauses for seconds; over 2 s at load 8 on 2 cores ended a
+# waited-for move at the client's own limit)
+STALL_S = 30.0
 REALTIME_LOOP, REALTIME_NODE = realtime_settings.loop_toml(), realtime_settings.node_toml()
 # lockstep has no deadlines to pin or prioritise for, but its round trips wait for halted CPUs
 # just the same: the CPU latency hold alone
@@ -102,7 +107,7 @@ def _start_recorder(drive: DriveClient, path: Path) -> tuple[_Background, Record
     first = threading.Event()
     writer = RecordWriter(path)
     writer.__enter__()
-    recorder = Recorder(drive, writer, idle_timeout_s=30.0, on_batch=lambda seq, total: first.set())
+    recorder = Recorder(drive, writer, idle_timeout_s=STALL_S, on_batch=lambda seq, total: first.set())
 
     def run() -> None:
         try:
@@ -124,7 +129,7 @@ def _start_monitor(drive: DriveClient, rrd: Path):
     rec = open_recording(Args)
     # the demo's twin: the default stage plus undeclared effects, so no d_n truth
     sink = RerunSink(rec, truth=true_theta(StageParams(), undeclared_effects=True))
-    monitor = Monitor(drive, sink, idle_timeout_s=30.0)
+    monitor = Monitor(drive, sink, idle_timeout_s=STALL_S)
 
     def run() -> None:
         try:
@@ -198,8 +203,9 @@ def run_demo(out: Path, clock: str = "lockstep", sine_duration_s: float = 10.0, 
     with ManagedProcess(["serve", "--config", str(daemon_cfg)], out / "serve.log", '"msg": "ready"'), \
             ManagedProcess(["twin", "--config", str(twin_cfg)], out / "twin.log", f"twin {AXIS} ready"):
         options = ZenohOptions.resolve([endpoint])
-        with _clients_placement(clock, say), \
-                DriveClient(AXIS, options) as drive, DriveClient(AXIS, options) as mon_drive:
+        patience = {"telemetry_stale_s": STALL_S} if clock == "lockstep" else {}
+        with _clients_placement(clock, say), DriveClient(AXIS, options, **patience) as drive, \
+                DriveClient(AXIS, options) as mon_drive:
             monitor_bg, sink = _start_monitor(mon_drive, rrd)
             runs: list[dict] = []
             try:
