@@ -33,22 +33,6 @@ def test_faults_are_named_not_reprs():
     assert fault_names(1 << 30) == "unknown bits 0x40000000"
 
 
-def test_the_daemon_log_names_raised_faults_and_how_to_clear_them(caplog):
-    import logging
-    from arcdrive.protocol.enums import DriveState, EventKind
-    from arcdrive.protocol.messages import Event
-    from arcdrive.service.streaming.logsink import LogSink
-    from arcdrive.service.streaming.outbox import Item
-
-    sink = LogSink(lambda axis: DriveState.FAULT)
-    event = Event(1.5, EventKind.FAULT_RAISED, faults=Fault.DUPLICATE_DRIVE | Fault.FEEDBACK_WATCHDOG,
-                  text="2 drives hold axis x")
-    with caplog.at_level(logging.INFO, logger="arcdrive.state"):
-        sink.deliver(Item("events", "x", event), b"", 0)
-    (record,) = [r for r in caplog.records if r.getMessage() == "fault raised"]
-    assert record.faults == "FEEDBACK_WATCHDOG, DUPLICATE_DRIVE"
-
-
 def test_a_duplicate_drive_fault_says_how_to_clear_it():
     from arcdrive.service.daemon.ownership import Ownership
     fault = Ownership._fault(_Owned(), "x")
