@@ -41,5 +41,7 @@ def test_stop_wait_disable_disables_even_while_a_fault_is_active(daemon, endpoin
     assert daemon.commands[-1] == Disable()
     assert "disable: accepted" in out.out
     assert "FAULT_ACTIVE" in out.err and "disabling all the same" in out.err
+    assert "clear the fault" not in out.err       # disabling is not refused: no advice to clear first,
+    assert "still active: FEEDBACK_WATCHDOG, until: arcdrive control clear-fault" in out.out  # after
     assert "<Fault" not in out.err + out.out
     assert main(["stop", "--wait", "--connect", endpoint]) == 3  # without --disable: refused

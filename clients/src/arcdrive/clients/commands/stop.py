@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from arcdrive.protocol.enums import fault_names
 from arcdrive.protocol.errors import ArcdriveError, CommandRejected, DriveFault
 from arcdrive.clients.api.cli_args import EXIT_OK, add_connection_args, client_from_args, exit_code_of
 
@@ -35,13 +36,18 @@ def run(args: argparse.Namespace) -> int:
                 drive.emergency_stop()
                 print("emergency stop: accepted")
                 return EXIT_OK
+            faulted = False
             try:
                 result = drive.stop(wait=args.wait)
             except (CommandRejected, DriveFault) as err:
                 if not args.disable:
                     raise
                 # a faulted axis is already at zero force; disabling must always be possible
-                print(f"arcdrive stop: {err}; disabling all the same", file=sys.stderr)
+                refused_faulted = isinstance(err, CommandRejected) and err.reason == "FAULT_ACTIVE"
+                faulted = refused_faulted or isinstance(err, DriveFault)
+                said = ("refused (FAULT_ACTIVE): a faulted axis is already at zero force"
+                        if refused_faulted else str(err))
+                print(f"arcdrive stop: {said}; disabling all the same", file=sys.stderr)
             else:
                 print(f"stop: accepted (seq {result.seq})")
                 if result.report is not None:
@@ -49,7 +55,9 @@ def run(args: argparse.Namespace) -> int:
                     print(f"holding at y_d = {r.final_y_d_m:+.6f} m, y = {r.final_y_m:+.6f} m")
             if args.disable:
                 drive.disable()
-                print("disable: accepted")
+                still = fault_names(drive.status().faults) if faulted else "none"
+                print("disable: accepted" + (f"; still active: {still}, until: arcdrive control "
+                                             "clear-fault" if still != "none" else ""))
     except ArcdriveError as err:
         return exit_code_of("stop", err)
     return EXIT_OK
