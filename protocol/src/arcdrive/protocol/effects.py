@@ -18,6 +18,7 @@ unit of the input (a force that opposes motion has a positive θ_k, as the analy
 
 S_f in STRIBECK is the law's (2/π) atan(1000 ẏ) (Sec. 5.3).
 """
+import math
 from dataclasses import dataclass
 from enum import IntEnum
 
@@ -45,9 +46,16 @@ class Term(IntEnum):
     STRIBECK = 6  # S_f(ẏ) exp(-(ẏ/v_s)²)
 
 
+# each term's part of a law column's name (``extensions.names``: x<i>_<kind>_<term>)
+TERM_SHORT = {Term.SIN: "s", Term.COS: "c", Term.POSITION: "y", Term.ABS_VELOCITY: "abs_v",
+              Term.ABS_COULOMB: "abs_sf", Term.STRIBECK: "sv"}
+SF_SLOPE_S_PER_M = 1000.0  # S_f of the STRIBECK term, the law's (2/π) atan(1000 ẏ) (Sec. 5.3)
+
+
 @dataclass(frozen=True, slots=True)
 class KindInfo:
     name: str  # the analyzer's and the twin's name of the kind
+    short: str  # its part of a law column's name ("" = it adds no column)
     terms: tuple[Term, ...]  # the columns it may add to a law; () = none
     parameter: str  # what BasisSpec.parameter holds for its periodic/shape terms ("" = none)
     parameter_unit: str
@@ -56,18 +64,18 @@ class KindInfo:
 
 
 KINDS: dict[EffectKind, KindInfo] = {
-    EffectKind.POSITION_PERIODIC: KindInfo("position_periodic", (Term.SIN, Term.COS),
+    EffectKind.POSITION_PERIODIC: KindInfo("position_periodic", "pp", (Term.SIN, Term.COS),
                                            "period_m", "m", "V", True),
-    EffectKind.TIME_PERIODIC: KindInfo("time_periodic", (Term.SIN, Term.COS),
+    EffectKind.TIME_PERIODIC: KindInfo("time_periodic", "tp", (Term.SIN, Term.COS),
                                        "frequency_hz", "Hz", "V", True),
-    EffectKind.POSITION_SPRING: KindInfo("position_spring", (Term.POSITION,), "", "", "V/m", False),
-    EffectKind.FRICTION_ASYMMETRY: KindInfo("friction_asymmetry",
+    EffectKind.POSITION_SPRING: KindInfo("position_spring", "spring", (Term.POSITION,), "", "", "V/m", False),
+    EffectKind.FRICTION_ASYMMETRY: KindInfo("friction_asymmetry", "fa",
                                             (Term.ABS_VELOCITY, Term.ABS_COULOMB),
                                             "coulomb_slope_s_per_m", "s/m", "V", False),
-    EffectKind.STRIBECK: KindInfo("stribeck", (Term.STRIBECK,), "velocity_scale_mps", "m/s",
+    EffectKind.STRIBECK: KindInfo("stribeck", "stribeck", (Term.STRIBECK,), "velocity_scale_mps", "m/s",
                                   "V", False),
-    EffectKind.INPUT_DELAY: KindInfo("input_delay", (), "delay_s", "s", "", False),
-    EffectKind.PARAMETER_DRIFT: KindInfo("parameter_drift", (), "time_s", "s", "", True),
+    EffectKind.INPUT_DELAY: KindInfo("input_delay", "", (), "delay_s", "s", "", False),
+    EffectKind.PARAMETER_DRIFT: KindInfo("parameter_drift", "", (), "time_s", "s", "", True),
 }
 # terms whose column needs no parameter (BasisSpec.parameter must be 0)
 PARAMETERLESS = frozenset({Term.POSITION, Term.ABS_VELOCITY})
@@ -85,6 +93,26 @@ def kind_named(name: str) -> EffectKind:
 
 def theta_unit(kind: EffectKind, term: Term) -> str:
     return THETA_UNIT.get(term, KINDS[kind].theta_unit)
+
+
+def phi(kind: EffectKind, term: Term, parameter: float, t_s: float, y_m: float,
+        v_mps: float) -> float:
+    """φ_k(t, y, ẏ) of one column (the force per unit θ_k the input must supply): what a
+    ``BasisSpec`` of this kind, term and parameter means, for the law and for any reader."""
+    p = parameter
+    if term in (Term.SIN, Term.COS):
+        arg = 2.0 * math.pi * (y_m / p if kind is EffectKind.POSITION_PERIODIC else p * t_s)
+        return math.sin(arg) if term is Term.SIN else math.cos(arg)
+    if term is Term.POSITION:
+        return y_m
+    if term is Term.ABS_VELOCITY:
+        return abs(v_mps)
+    if term is Term.ABS_COULOMB:
+        return abs((2.0 / math.pi) * math.atan(p * v_mps))
+    if term is Term.STRIBECK:
+        s_f = (2.0 / math.pi) * math.atan(SF_SLOPE_S_PER_M * v_mps)
+        return s_f * math.exp(-(v_mps / p) ** 2)
+    raise AssertionError(term)                 # every Term has its branch above
 
 
 def term_named(name: str) -> Term:

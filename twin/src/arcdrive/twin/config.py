@@ -45,34 +45,12 @@ from typing import Any
 from arcdrive.protocol.effects import EffectKind
 from arcdrive.protocol.errors import ConfigError
 from arcdrive.protocol.runtime.tomlfile import read_toml
-from arcdrive.twin.effects import (
-    CableSpring, Disturbance, Effects, FrictionAsymmetry, InputDelay, PayloadStep, PositionPeriodic,
-    TimePeriodic)
+from arcdrive.twin.effects import EFFECTS, Effects, FrictionAsymmetry, InputDelay, PayloadStep
 from arcdrive.twin.params import FrictionParams, RippleParams, StageParams, TwinOptions
 
-EFFECT_KINDS: dict[str, type] = {
-    "cable_spring": CableSpring,
-    "position_spring": CableSpring,        # the analyzer's name for the same family
-    "position_periodic": PositionPeriodic,
-    "time_periodic": TimePeriodic,
-    "friction_asymmetry": FrictionAsymmetry,
-    "payload_step": PayloadStep,
-    "input_delay": InputDelay,
-    "disturbance": Disturbance,
-}
-# each twin effect as the kind the analyzer reports and a law extension takes
-# (arcdrive.protocol.effects.KINDS); None: declared in eq. (4), not an undeclared effect
-KIND_OF: dict[str, EffectKind | None] = {
-    "cable_spring": EffectKind.POSITION_SPRING,
-    "position_spring": EffectKind.POSITION_SPRING,
-    "position_periodic": EffectKind.POSITION_PERIODIC,
-    "time_periodic": EffectKind.TIME_PERIODIC,
-    "friction_asymmetry": EffectKind.FRICTION_ASYMMETRY,
-    "payload_step": EffectKind.PARAMETER_DRIFT,
-    "input_delay": EffectKind.INPUT_DELAY,
-    "disturbance": None,
-}
-assert set(KIND_OF) == set(EFFECT_KINDS)
+# both derived from arcdrive.twin.effects.EFFECTS: a config name -> its effect, and its kind
+EFFECT_KINDS: dict[str, type] = {name: cls for name, (cls, _) in EFFECTS.items()}
+KIND_OF: dict[str, EffectKind | None] = {name: kind for name, (_, kind) in EFFECTS.items()}
 _SECTIONS = {"stage", "friction", "ripple", "options", "effects"}
 
 

@@ -4,13 +4,24 @@ Each effect is a frozen dataclass; additive ones give ``force_V(x_m, v_mps, t_s)
 of an applied force (a positive value pushes towards +x, like u). The controller never sees these
 objects: they exist to test whether adaptation, the robust term and the analyzer cope with, or
 find, what nobody declared.
+
+``EFFECTS`` (the end of this file) names each one for the twin's config and says which kind of
+``arcdrive.protocol.effects`` it is: a new additive effect is its class and one line there.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Protocol
 
+from arcdrive.protocol.effects import EffectKind
 from arcdrive.protocol.errors import ConfigError
+
+
+class AdditiveEffect(Protocol):
+    """An effect that adds a force to the stage's (``plant.applied_force_V``)."""
+
+    def force_V(self, x_m: float, v_mps: float, t_s: float) -> float: ...
 
 
 def _check(name: str, **values: float) -> None:
@@ -129,7 +140,7 @@ class Effects:
     """Every undeclared effect the twin applies. Empty by default: the twin is then exactly the
     declared stage (eqs. 1-4 with Stribeck friction, ripple, quantization)."""
 
-    additive: tuple[CableSpring | PositionPeriodic | TimePeriodic | Disturbance, ...] = ()
+    additive: tuple[AdditiveEffect, ...] = ()
     friction_asymmetry: FrictionAsymmetry | None = None
     payload_steps: tuple[PayloadStep, ...] = field(default_factory=tuple)
     input_delay: InputDelay | None = None
@@ -147,3 +158,18 @@ class Effects:
     def empty(self) -> bool:
         return (not self.additive and self.friction_asymmetry is None and not self.payload_steps
                 and self.input_delay is None)
+
+
+# config name -> (effect, the kind the analyzer reports and a law extension takes:
+# arcdrive.protocol.effects.KINDS; None: declared in eq. (4), not an undeclared effect).
+# An effect without force_V is one of Effects' own fields (the config parser places it).
+EFFECTS: dict[str, tuple[type, EffectKind | None]] = {
+    "cable_spring": (CableSpring, EffectKind.POSITION_SPRING),
+    "position_spring": (CableSpring, EffectKind.POSITION_SPRING),  # the analyzer's name for it
+    "position_periodic": (PositionPeriodic, EffectKind.POSITION_PERIODIC),
+    "time_periodic": (TimePeriodic, EffectKind.TIME_PERIODIC),
+    "friction_asymmetry": (FrictionAsymmetry, EffectKind.FRICTION_ASYMMETRY),
+    "payload_step": (PayloadStep, EffectKind.PARAMETER_DRIFT),
+    "input_delay": (InputDelay, EffectKind.INPUT_DELAY),
+    "disturbance": (Disturbance, None),
+}

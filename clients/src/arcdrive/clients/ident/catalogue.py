@@ -15,23 +15,28 @@ best candidate against the current model), ``describe(candidate, coef, theta) ->
 ``columns_on(prep, spec, candidate, names) -> (columns, target or None)``, the candidate's exact
 columns on any prepared record (the same record, or a validation run), and
 ``basis(candidate, coef, prep, spec) -> BasisSpecs``, the accepted effect as law extensions
-(() where the law cannot take it). Whether a kind may repeat is ``protocol.effects.KINDS``.
+(() where the law cannot take it), and ``twin(draft, effect, result)``, the accepted effect
+as the twin's own config entry (``twinout``). Whether a kind may repeat is
+``protocol.effects.KINDS``; each family module lists the families it defines in its
+``FAMILIES``, so a new family in one of them is one class there.
 """
 from __future__ import annotations
 
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
 from arcdrive.protocol.effects import KINDS
 from arcdrive.protocol.messages import BasisSpec
 
+from . import dynamics, friction, periodic
 from .candidate import Candidate, State
-from .dynamics import InputDelay, ParameterDrift, PositionSpring
-from .friction import FrictionAsymmetry, Stribeck
 from .model import ModelSpec
-from .periodic import PositionPeriodic, TimePeriodic
 from .preprocess import Prepared
+from .twindraft import TwinDraft
+
+if TYPE_CHECKING:
+    from .analysis import AnalysisResult, Effect
 
 
 class Family(Protocol):
@@ -47,13 +52,15 @@ class Family(Protocol):
     def basis(self, cand: Candidate, coef: dict[str, float], prep: Prepared,
               spec: ModelSpec) -> tuple[BasisSpec, ...]: ...
 
+    def twin(self, draft: TwinDraft, effect: Effect, result: AnalysisResult) -> None: ...
 
-FAMILIES: dict[str, Family] = {
-    f.kind: f
-    for f in (PositionPeriodic(), TimePeriodic(), PositionSpring(), FrictionAsymmetry(), Stribeck(),
-              InputDelay(), ParameterDrift())
-}
+
+_DEFINED: dict[str, Family] = {f.kind: f for module in (periodic, friction, dynamics)
+                               for f in module.FAMILIES}
+# in the protocol's order of kinds
+FAMILIES: dict[str, Family] = {info.name: _DEFINED[info.name] for info in KINDS.values()
+                               if info.name in _DEFINED}
 # families that can only be added once (a second copy is collinear with the first): one fact
 # of the kind table the protocol, the twin and the law share
 ONCE = frozenset(info.name for info in KINDS.values() if not info.repeatable)
-assert set(FAMILIES) == {info.name for info in KINDS.values()}, "one family per effect kind"
+assert set(_DEFINED) == {info.name for info in KINDS.values()}, "one family per effect kind"

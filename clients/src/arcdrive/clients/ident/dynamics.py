@@ -33,6 +33,7 @@ possible step time, for each of the two parameters.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -41,6 +42,10 @@ from .candidate import Candidate, State, filtered, no_columns, scan_refine, scor
 from .model import ModelSpec
 from .preprocess import Prepared
 from .regress import Design, unit_of
+from .twindraft import TwinDraft, Value
+
+if TYPE_CHECKING:
+    from .analysis import AnalysisResult, Effect
 
 DELAY_GRID = 24          # the Bonferroni count of the delay's estimate (as the former scan)
 DRIFT_GRID = 60
@@ -129,6 +134,14 @@ class PositionSpring:
         return (law_column(self.kind, Term.POSITION, 0.0, coef["stiffness"], coef["stiffness"],
                            prep.y),)
 
+    def twin(self, d: TwinDraft, e: Effect, r: AnalysisResult) -> None:
+        """The twin's cable_spring, centre 0: the stage feels -k y (the offset stays Δ)."""
+        k = r.final.parameters[f"{e.label}.stiffness"]
+        d.effects.append(("cable_spring", [
+            Value("stiffness_V_per_m", d.force(k), d.said("k", k, f"{d.unit}/m")),
+            Value("centre_m", 0.0, "the constant part is the offset (the disturbance entry)"),
+        ]))
+
 
 @dataclass(frozen=True, slots=True)
 class InputDelay:
@@ -157,6 +170,22 @@ class InputDelay:
     def basis(self, cand: Candidate, coef: dict[str, float], prep: Prepared, spec: ModelSpec):
         """None: a delay is not a regressor column (the law would need u(t + δ))."""
         return ()
+
+    def twin(self, d: TwinDraft, e: Effect, r: AnalysisResult) -> None:
+        """The twin's input_delay: the delay beyond the hold's half sample when the model took
+        the input at its time stamp (``hold = "sample"``)."""
+        found = e.params["delay_s"]
+        # the twin holds each command over its sample (acting half a sample late on average); a
+        # model that took the input at its time stamp measured that half sample too
+        hold = 0.5 / r.prep.fs_hz if r.spec.input_hold == "sample" else 0.0
+        delay = found - hold
+        if delay <= 0.0:
+            d.notes.append(f"input_delay: {found * 1e3:.3g} ms after the time stamp, within the zero-order "
+                           "hold's own half sample; no delay added")
+            return
+        d.effects.append(("input_delay", [Value("delay_s", delay, f"{found * 1e3:.4g} ms fitted"
+                                                + (f" less the hold's half sample {hold * 1e3:.3g} ms" if hold else "")
+                                                + f"; {d.source}")]))
 
 
 @dataclass(frozen=True, slots=True)
@@ -198,3 +227,21 @@ class ParameterDrift:
     def basis(self, cand: Candidate, coef: dict[str, float], prep: Prepared, spec: ModelSpec):
         """None: the law already adapts the mass (θ_1) and the offset (d_n) it would step."""
         return ()
+
+    def twin(self, d: TwinDraft, e: Effect, r: AnalysisResult) -> None:
+        """A payload_step (mass) or a disturbance step (offset), timed from the first sample."""
+        p = e.params
+        t = p["time_s"] - d.t0_s
+        if p["parameter"] == "mass":
+            d.effects.append(("payload_step", [
+                Value("time_s", t, f"from the recording's first sample; {d.source}"),
+                Value("mass_delta_V_per_mps2", d.force(p["change"]), d.said("ΔM", p["change"], d.mass_unit)),
+            ]))
+        else:
+            d.effects.append(("disturbance", [
+                Value("step_V", d.force(-p["change"]), d.said("-Δd (the stage feels -d)", -p["change"], d.unit)),
+                Value("step_time_s", t, f"from the recording's first sample; {d.source}"),
+            ]))
+
+
+FAMILIES = (PositionSpring(), InputDelay(), ParameterDrift())  # the families this module defines (catalogue.FAMILIES)

@@ -15,6 +15,7 @@ the velocity scale v_s found by a log scan and a bounded minimizer.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -23,6 +24,10 @@ from .lawterms import Term, law_column
 from .model import ModelSpec
 from .preprocess import Prepared
 from .regress import coulomb_shape, unit_of
+from .twindraft import TwinDraft, Value
+
+if TYPE_CHECKING:
+    from .analysis import AnalysisResult, Effect
 
 STRIBECK_GRID = 24
 
@@ -69,6 +74,17 @@ class FrictionAsymmetry:
                                   np.abs(coulomb_shape(spec, prep.v))))
         return tuple(out)
 
+    def twin(self, d: TwinDraft, e: Effect, r: AnalysisResult) -> None:
+        """The twin's friction_asymmetry: δB, δf_c as fitted (with ``coulomb = "sign"`` the
+        offset carries δf_c)."""
+        theta = r.final.parameters
+        dv = theta[f"{e.label}.abs_v"]
+        values = [Value("viscous_delta_V_per_mps", d.force(dv), d.said("δB (+ for v > 0)", dv, f"{d.unit}·s/m"))]
+        dc = theta.get(f"{e.label}.abs_coulomb")
+        if dc is not None:
+            values.append(Value("coulomb_delta_V", d.force(dc), d.said("δf_c (+ for v > 0)", dc, d.unit)))
+        d.effects.append(("friction_asymmetry", values))
+
 
 @dataclass(frozen=True, slots=True)
 class Stribeck:
@@ -114,3 +130,38 @@ class Stribeck:
         if "coulomb" in theta:
             out["static_friction"] = theta["coulomb"] + coef["excess"]
         return out
+
+    def twin(self, d: TwinDraft, e: Effect, r: AnalysisResult) -> None:
+        """The twin's [friction] stiction_V, stribeck_velocity_mps and ξ = 2."""
+        excess = r.final.parameters[f"{e.label}.excess"]
+        fc = r.final.parameters.get("coulomb", 0.0)
+        vs = e.params["velocity_scale_mps"]
+        fc_twin, fs_twin, how = _twin_friction(r, fc, excess, vs)
+        d.put("friction", "coulomb_V", d.force(fc_twin), d.said(f"f_c, {how}", fc_twin, d.unit))
+        d.put("friction", "stiction_V", d.force(fs_twin), d.said(f"f_s = f_c + Stribeck excess, {how}", fs_twin, d.unit))
+        d.put("friction", "stribeck_velocity_mps", vs, f"v_s, fitted; {d.source}")
+        d.put("friction", "stribeck_exponent", 2.0, "ξ: the analyzer's shape exp(-(v/v_s)²)")
+
+
+def _twin_friction(r: AnalysisResult, fc: float, excess: float, vs: float) -> tuple[float, float, str]:
+    """(f_c, f_s) of the twin's sgn-shaped Stribeck curve f_c + (f_s − f_c) g, g = exp(−(v/v_s)²).
+
+    With ``coulomb = "sign"`` the fitted curve is that one (f_s = f_c + excess). With the smooth
+    S_f the fitted magnitude (f_c + excess g)|S_f(v)| falls to 0 at rest, which a twin with
+    stiction cannot: f_c, f_s are then the least-squares match of the two curves over the
+    recorded velocities where |S_f| ≥ 1/2 (below, the twin is stuck or breaking away).
+    """
+    if r.spec.coulomb != "smooth":
+        return fc, fc + excess, "sgn(v)"
+    v = np.abs(r.prep.v)
+    shape = np.abs(coulomb_shape(r.spec, v))
+    keep = shape >= 0.5
+    if keep.sum() < 10:
+        return fc, fc + excess, "as fitted"
+    g = np.exp(-np.square(v[keep] / vs))
+    fitted = (fc + excess * g) * shape[keep]
+    (a, b), *_ = np.linalg.lstsq(np.column_stack([1.0 - g, g]), fitted, rcond=None)
+    return float(a), float(b), "the fitted smooth curve matched by sgn over the recorded speeds"
+
+
+FAMILIES = (FrictionAsymmetry(), Stribeck())  # the families this module defines (catalogue.FAMILIES)

@@ -47,18 +47,12 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from arcdrive.protocol.effects import KINDS as EFFECT_KINDS
 from arcdrive.protocol.errors import ConfigError
+from arcdrive.protocol.runtime.table import Table
 from arcdrive.protocol.runtime.tomlfile import parse_toml
 
-KINDS = (
-    "position_periodic",
-    "time_periodic",
-    "position_spring",
-    "friction_asymmetry",
-    "stribeck",
-    "input_delay",
-    "parameter_drift",
-)
+KINDS = tuple(info.name for info in EFFECT_KINDS.values())  # every family, in the protocol's order
 INPUT_UNITS = ("V", "N")
 INPUT_HOLDS = ("zoh", "sample")
 COULOMB_FORMS = ("smooth", "sign", "none")
@@ -178,14 +172,14 @@ def parse_model(data: dict[str, Any], name: str = "model") -> ModelSpec:
             raise ConfigError(f"{name}: unknown section [{section}]; accepted: {', '.join(f'[{s}]' for s in SCHEMA)}")
         if not isinstance(table, dict):
             raise ConfigError(f"{name}: {section} = {table!r} must be a table [{section}]")
-        for key, value in table.items():
-            if key not in keys:
-                raise ConfigError(f"{name}: unknown key {section}.{key} = {value!r}; accepted in [{section}]: {', '.join(keys)}")
-            field, check = keys[key]
-            try:
-                values[field] = check(value)
-            except TypeError as err:
-                raise ConfigError(f"{name}: {section}.{key} = {value!r} is not accepted; expected {err}") from None
+        t = Table(table, section)
+        try:
+            for key, (field, check) in keys.items():
+                if (value := t.checked(key, check, None)) is not None:
+                    values[field] = value
+            t.done()
+        except ConfigError as err:
+            raise ConfigError(f"{name}: {err}") from None
     spec = ModelSpec(**values)
     if not (spec.mass or spec.viscous or spec.coulomb != "none" or spec.offset or spec.ripple_harmonics):
         raise ConfigError(f"{name}: the model declares no term at all; enable at least one in [terms] or [ripple]")

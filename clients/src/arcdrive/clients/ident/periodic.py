@@ -8,8 +8,10 @@ independent frequencies in the scanned band: (f_max - f_min) × span, span being
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -19,6 +21,10 @@ from .model import ModelSpec
 from .preprocess import Prepared
 from .regress import unit_of
 from .spectrum import amplitude_spectrum, position_grid, top_peaks
+from .twindraft import TwinDraft, Value, wrap
+
+if TYPE_CHECKING:
+    from .analysis import AnalysisResult, Effect
 
 PEAKS = 3  # spectral peaks refined per family and round
 MIN_PERIOD_M = 0.5e-3
@@ -77,6 +83,12 @@ class PositionPeriodic:
         return {"period_m": cand.value, "amplitude": float(np.hypot(s, c)), "phase_rad": float(np.arctan2(c, s)),
                 "sin": s, "cos": c}
 
+    def twin(self, d: TwinDraft, e: Effect, r: AnalysisResult) -> None:
+        """The twin's position_periodic: the stage feels -(s sin + c cos) of the fit."""
+        p = e.params
+        _twin_pair(d, self.kind, "period_m", "P", p, math.atan2(p["cos"], p["sin"]) + math.pi,
+                   "the force on the stage is -(sin·s + cos·c) of the fit")
+
 
 @dataclass(frozen=True, slots=True)
 class TimePeriodic:
@@ -110,11 +122,29 @@ class TimePeriodic:
         return {"frequency_hz": cand.value, "amplitude": float(np.hypot(s, c)), "phase_rad": float(np.arctan2(c, s)),
                 "sin": s, "cos": c}
 
+    def twin(self, d: TwinDraft, e: Effect, r: AnalysisResult) -> None:
+        """The twin's time_periodic, its phase moved to the recording's first sample (t = 0)."""
+        p = e.params
+        phase = math.atan2(p["cos"], p["sin"]) + math.pi + 2.0 * math.pi * p["frequency_hz"] * d.t0_s
+        _twin_pair(d, self.kind, "frequency_hz", "f", p, phase,
+                   f"at the recording's first sample (t = {d.t0_s:.6g} s), the twin's t = 0")
+
 
 def _pair(kind: str, parameter: float, coef: dict[str, float], phase: np.ndarray):
     amplitude = float(np.hypot(coef["sin"], coef["cos"]))
     return (law_column(kind, Term.SIN, parameter, coef["sin"], amplitude, np.sin(phase)),
             law_column(kind, Term.COS, parameter, coef["cos"], amplitude, np.cos(phase)))
+
+
+def _twin_pair(d: TwinDraft, kind: str, key: str, symbol: str, p: dict, phase: float,
+               why: str) -> None:
+    """A sin/cos pair as the twin's effect of the same name: its period or frequency, the
+    amplitude in the twin's unit and the phase of the force the stage feels."""
+    d.effects.append((kind, [
+        Value(key, p[key], f"{symbol}, fitted; {d.source}"),
+        Value("amplitude_V", d.force(p["amplitude"]), d.said("amplitude", p["amplitude"], d.unit)),
+        Value("phase_rad", wrap(phase), why),
+    ]))
 
 
 def _best_near_peaks(build, state: State, freq: np.ndarray, amp: np.ndarray, f_lo: float, f_hi: float,
@@ -127,3 +157,6 @@ def _best_near_peaks(build, state: State, freq: np.ndarray, amp: np.ndarray, f_l
         if best is None or cand.rss < best.rss:
             best = cand
     return best
+
+
+FAMILIES = (PositionPeriodic(), TimePeriodic())  # the families this module defines (catalogue.FAMILIES)
