@@ -8,7 +8,7 @@ from typing import Any
 from arcdrive.protocol import keys
 from arcdrive.protocol.errors import ConfigError
 from arcdrive.protocol.runtime.zenoh_settings import check_exposure, zenoh_settings
-from arcdrive.service.config.reader import Table
+from arcdrive.protocol.runtime.table import Table
 from arcdrive.service.config.schema import (
     AxisConfig, ClockMode, DaemonConfig, DriveConfig, LoopConfig, MotionConfig, SafetyConfig,
     StreamConfig, ZenohConfig)

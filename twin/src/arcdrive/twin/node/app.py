@@ -38,18 +38,13 @@ from typing import Any
 from arcdrive.protocol import keys, realtime
 from arcdrive.protocol.runtime.tomlfile import read_toml
 from arcdrive.protocol.errors import ConfigError
-from arcdrive.protocol.runtime.zenoh_settings import check_exposure, zenoh_settings
+from arcdrive.protocol.runtime.table import Table
+from arcdrive.protocol.runtime.zenoh_settings import MODES, check_exposure, zenoh_settings
 from arcdrive.twin.config import load_twin_config
 from arcdrive.twin.node.drive import VirtualDrive
 from arcdrive.twin.params import StageParams
 from arcdrive.twin.effects import Effects
 from arcdrive.twin.stage import Stage
-
-_NODE_KEYS = {"axis", "transport", "x0_m", "fifo_priority", "cpu_latency_us", "zenoh", "can"}
-_ZENOH_KEYS = {"mode", "listen", "connect", "multicast_scouting", "config_file",
-               "connect_timeout_s", "allow_insecure"}
-_CAN_KEYS = {"interface", "channel", "port", "node_id"}
-
 
 @dataclass(frozen=True, slots=True)
 class NodeConfig:
@@ -71,86 +66,41 @@ class NodeConfig:
     node_id: int = 1
 
 
-def _table(data: Any, where: str, accepted: set[str]) -> dict:
-    if not isinstance(data, dict):
-        raise ConfigError(f"{where} = {data!r}; a table is required")
-    for k in data:
-        if k not in accepted:
-            raise ConfigError(f"{where}.{k} is not a known key; accepted: {', '.join(sorted(accepted))}")
-    return data
-
-
-def _choice(t: dict, where: str, key: str, accepted: tuple, default: Any) -> Any:
-    v = t.get(key, default)
-    if v not in accepted:
-        raise ConfigError(f"{where}.{key} = {v!r}; accepted: {', '.join(map(repr, accepted))}")
-    return v
-
-
-def _strings(t: dict, where: str, key: str) -> tuple[str, ...] | None:
-    if key not in t:
-        return None
-    v = t[key]
-    if not isinstance(v, list) or not all(isinstance(s, str) and s for s in v):
-        raise ConfigError(f"{where}.{key} = {v!r}; a list of endpoint strings is accepted")
-    return tuple(v)
-
-
 def parse_node(data: Any) -> NodeConfig:
     if isinstance(data, dict) and "clock" in data:
         raise ConfigError(f"node.clock = {data['clock']!r} is no longer a key: the twin follows "
                           "the daemon's loop.clock (each drive command says lockstep or "
                           "synchronous); remove it")
-    n = _table(data, "node", _NODE_KEYS)
-    z = _table(n.get("zenoh", {}), "node.zenoh", _ZENOH_KEYS)
-    c = _table(n.get("can", {}), "node.can", _CAN_KEYS)
-    axis = keys.check_axis(n.get("axis", "x"))
-    x0 = n.get("x0_m", 0.0)
-    if isinstance(x0, bool) or not isinstance(x0, (int, float)) or abs(x0) > 10:
-        raise ConfigError(f"node.x0_m = {x0!r}; a number in [-10, 10] m is accepted")
-    port, node_id = c.get("port"), c.get("node_id", 1)
-    if port is not None and (not isinstance(port, int) or not 1 <= port <= 65535):
-        raise ConfigError(f"node.can.port = {port!r}; an integer in [1, 65535] is accepted")
-    if isinstance(node_id, bool) or not isinstance(node_id, int) or not 1 <= node_id <= 127:
-        raise ConfigError(f"node.can.node_id = {node_id!r}; an integer in [1, 127] is accepted")
-    for key in ("interface", "channel"):
-        if not isinstance(c.get(key, "x"), str) or not c.get(key, "x"):
-            raise ConfigError(f"node.can.{key} = {c.get(key)!r}; a non-empty string is accepted")
-    fifo = n.get("fifo_priority")
-    if fifo is not None and (isinstance(fifo, bool) or not isinstance(fifo, int)
-                             or not 1 <= fifo <= 99):
-        raise ConfigError(f"node.fifo_priority = {fifo!r}; an integer in [1, 99] is accepted")
-    latency = n.get("cpu_latency_us")
-    if latency is not None and (isinstance(latency, bool) or not isinstance(latency, int)
-                                or not 0 <= latency <= 1_000_000):
-        raise ConfigError(f"node.cpu_latency_us = {latency!r}; an integer in [0, 1000000] µs "
-                          "is accepted")
-    zenoh = _zenoh_keys(z)
-    return NodeConfig(axis=axis, fifo_priority=fifo, cpu_latency_us=latency, transport=_choice(n, "node", "transport", ("zenoh", "can"), "zenoh"),
-                      x0_m=float(x0), **zenoh,
-                      can_interface=c.get("interface", "virtual"),
-                      can_channel=c.get("channel", "arcdrive"), can_port=port, node_id=node_id)
+    n = Table(data, "node")
+    axis = keys.check_axis(n.text("axis", "x"))
+    transport = n.choice("transport", ("zenoh", "can"), "zenoh")
+    x0 = n.real("x0_m", 0.0, lo=-10.0, hi=10.0, unit="m")
+    fifo = n.optional_int("fifo_priority", lo=1, hi=99)
+    latency = n.optional_int("cpu_latency_us", lo=0, hi=1_000_000, unit="µs")
+    c = n.table("can")
+    can = dict(can_interface=c.text("interface", "virtual"), can_channel=c.text("channel", "arcdrive"),
+               can_port=c.optional_int("port", lo=1, hi=65535), node_id=c.integer("node_id", 1, lo=1, hi=127))
+    c.done()
+    zenoh = _zenoh_keys(n.table("zenoh"))
+    n.done()
+    return NodeConfig(axis=axis, transport=transport, x0_m=x0, fifo_priority=fifo,
+                      cpu_latency_us=latency, **zenoh, **can)
 
 
-def _zenoh_keys(z: dict) -> dict[str, Any]:
-    w = "node.zenoh"
-    for key in ("multicast_scouting", "allow_insecure"):
-        if key in z and not isinstance(z[key], bool):
-            raise ConfigError(f"{w}.{key} = {z[key]!r}; true or false is accepted")
-    timeout = z.get("connect_timeout_s", 5.0)
-    if isinstance(timeout, bool) or not isinstance(timeout, (int, float)) or not 0 < timeout <= 3600:
-        raise ConfigError(f"{w}.connect_timeout_s = {timeout!r}; a number in (0, 3600] s is accepted")
-    path = z.get("config_file")
-    if path is not None and (not isinstance(path, str) or not Path(path).is_file()):
-        raise ConfigError(f"{w}.config_file = {path!r} does not exist; give a readable zenoh "
+def _zenoh_keys(z: Table) -> dict[str, Any]:
+    path = z.optional_text("config_file")
+    if path is not None and not Path(path).is_file():
+        raise ConfigError(f"{z.key('config_file')} = {path!r} does not exist; give a readable zenoh "
                           "JSON5 config file")
-    flags = dict(zenoh_mode=_choice(z, w, "mode", ("peer", "client"), "peer") if "mode" in z else None,
-                 listen=_strings(z, w, "listen"), connect=_strings(z, w, "connect"),
-                 multicast_scouting=z.get("multicast_scouting"), zenoh_config_file=path,
-                 connect_timeout_s=float(timeout), allow_insecure=z.get("allow_insecure", False))
+    flags = dict(zenoh_mode=z.choice("mode", MODES, None),
+                 listen=z.strings("listen", None), connect=z.strings("connect", None),
+                 multicast_scouting=z.boolean("multicast_scouting", None), zenoh_config_file=path,
+                 connect_timeout_s=z.real("connect_timeout_s", 5.0, lo=0.0, hi=3600.0, lo_open=True, unit="s"),
+                 allow_insecure=z.boolean("allow_insecure", False))
+    z.done()
     if path is None:                # with a file, the session checks the merged config
         check_exposure(zenoh_settings_of(NodeConfig(**flags)).get,
-                       allow_insecure=flags["allow_insecure"], where=w)
+                       allow_insecure=flags["allow_insecure"], where=z.where)
     return flags
 
 
