@@ -7,7 +7,6 @@ turns it on.
 """
 from __future__ import annotations
 
-import json
 import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -15,9 +14,9 @@ from pathlib import Path
 
 import zenoh
 
-from arcdrive.protocol.errors import ConfigError, TransportError
-from arcdrive.protocol.refusal import explain_config
-from arcdrive.protocol.runtime.zenoh_settings import error_text, zenoh_settings
+from arcdrive.protocol.errors import ConfigError
+from arcdrive.protocol.runtime import zenoh_session
+from arcdrive.protocol.runtime.zenoh_settings import zenoh_settings
 
 DEFAULT_CONNECT = ("tcp/127.0.0.1:7447",)  # where ``arcdrive serve`` listens by default
 ENV_CONNECT = "ARCDRIVE_CONNECT"  # comma-separated endpoints
@@ -51,53 +50,19 @@ class ZenohOptions:
 
 def build_config(options: ZenohOptions) -> zenoh.Config:
     """The zenoh.Config of ``options``; ConfigError naming the file or key that is wrong."""
-    if options.config_file is not None:
-        if not options.config_file.is_file():
-            raise ConfigError(f"zenoh config file {options.config_file} does not exist; "
-                              "pass an existing JSON5 file or drop --zenoh-config")
-        try:
-            config = zenoh.Config.from_file(str(options.config_file))
-        except zenoh.ZError as err:
-            raise ConfigError(f"zenoh config file {options.config_file} is not valid: "
-                              f"{error_text(err)}") from err
-    else:
-        config = zenoh.Config()
     from_file = options.config_file is not None
     settings = zenoh_settings(mode=options.mode, connect=options.connect or None,
                               connect_timeout_s=options.connect_timeout_s, from_file=from_file,
                               default_mode="client")
     if not from_file and not options.connect:
         settings["connect/endpoints"] = list(DEFAULT_CONNECT)
-    for key, value in settings.items():
-        _insert(config, key, value)
-    return config
-
-
-def _insert(config: zenoh.Config, key: str, value: object) -> None:
-    try:
-        config.insert_json5(key, json.dumps(value))
-    except zenoh.ZError as err:
-        raise ConfigError(f"zenoh config key {key} = {value!r} is not accepted: {error_text(err)}") from err
+    # no exposure check: a client listens nowhere, and what it connects to is its choice
+    return zenoh_session.zenoh_config(settings, options.config_file, where="zenoh config",
+                                      exposure=False)
 
 
 def open_session(options: ZenohOptions) -> zenoh.Session:
     """An open session; TransportError (not a zenoh error) if no endpoint answers."""
     config = build_config(options)
-    try:
-        return zenoh.open(config)
-    except zenoh.ZError as err:
-        try:
-            where = ", ".join(json.loads(config.get_json("connect/endpoints"))) or "no endpoint"
-        except (zenoh.ZError, TypeError, ValueError):
-            where = "the configured endpoints"
-        raise TransportError(f"cannot reach a zenoh peer at {where}: {_why(config)}") from err
-
-
-def _why(config: zenoh.Config) -> str:
-    """What the endpoint says when probed (``arcdrive.protocol.refusal``), never zenoh's text."""
-    def get(key: str) -> object:
-        try:
-            return json.loads(config.get_json(key))
-        except (zenoh.ZError, TypeError, ValueError):
-            return None
-    return explain_config(get)
+    where = ", ".join(zenoh_session.endpoints(config, "connect")) or "no endpoint"
+    return zenoh_session.open_session(config, what=f"cannot reach a zenoh peer at {where}")

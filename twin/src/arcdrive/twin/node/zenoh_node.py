@@ -8,7 +8,6 @@ slows the stage's clock.
 """
 from __future__ import annotations
 
-import json
 import logging
 import threading
 import time
@@ -18,8 +17,8 @@ from typing import Any
 import zenoh
 
 from arcdrive.protocol import codec, keys
-from arcdrive.protocol.errors import ConfigError, DecodeError, TransportError
-from arcdrive.protocol.runtime.zenoh_settings import check_exposure
+from arcdrive.protocol.errors import DecodeError
+from arcdrive.protocol.runtime import zenoh_session
 from arcdrive.protocol.messages import DriveCommand
 from arcdrive.twin.node.claim import DriveClaim
 from arcdrive.twin.node.drive import VirtualDrive
@@ -31,33 +30,18 @@ def zenoh_config(settings: Mapping[str, Any], config_file: str | None = None, *,
                  allow_insecure: bool = False, where: str = "node.zenoh") -> zenoh.Config:
     """``config_file`` (JSON5) as the base, ``settings`` (``zenoh_settings``) over it, then the
     exposure check on the merged result (ConfigError, or warnings that are logged)."""
-    try:
-        conf = zenoh.Config.from_file(config_file) if config_file else zenoh.Config()
-    except zenoh.ZError as err:
-        raise ConfigError(f"{where}.config_file = {config_file!r} is not a valid zenoh JSON5 "
-                          f"config: {err}") from err
-    for key, value in settings.items():
-        try:
-            conf.insert_json5(key, json.dumps(value))
-        except zenoh.ZError as err:
-            raise ConfigError(f"{where}: {key} = {value!r} is not accepted: {err}") from err
-    for warning in check_exposure(lambda k: json.loads(conf.get_json(k)), where=where,
-                                  allow_insecure=allow_insecure, source=config_file or ""):
-        log.warning(warning)
-    return conf
+    return zenoh_session.zenoh_config(settings, config_file, where=where,
+                                      allow_insecure=allow_insecure, log=log)
 
 
 def open_session(settings: Mapping[str, Any], config_file: str | None = None, *,
                  allow_insecure: bool = False, axis: str = "x") -> zenoh.Session:
     """An open session; TransportError if it cannot connect within connect/timeout_ms."""
     conf = zenoh_config(settings, config_file, allow_insecure=allow_insecure)
-    try:
-        return zenoh.open(conf)
-    except zenoh.ZError as err:
-        raise TransportError(f"twin {axis}: zenoh session did not open (connect "
-                             f"{json.loads(conf.get_json('connect/endpoints'))}): "
-                             f"{str(err).split(' at /')[0]}; check the endpoints, the router "
-                             "and the credentials of node.zenoh.config_file") from err
+    return zenoh_session.open_session(
+        conf, what=f"twin {axis}: zenoh session did not open (connect "
+                   f"{zenoh_session.endpoints(conf, 'connect')})",
+        hint="check the endpoints, the router and the credentials of node.zenoh.config_file")
 
 
 class ZenohTwinNode:
