@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 from arcdrive.protocol import codec
 from arcdrive.protocol.errors import DecodeError
 from arcdrive.protocol.messages import DriveCommand, DriveFeedback
+from arcdrive.protocol.runtime.faults import FaultSchedule, corrupt_bytes
 from arcdrive.service.drive.base import DriveLink
 
 KINDS = ("lost", "blackout_lost", "delayed", "duplicated", "reordered", "corrupt_rejected",
@@ -51,14 +52,6 @@ class FaultPlan:
                     or self.corrupt_p or self.command_loss_p or self.blackouts)
 
 
-def corrupt_bytes(data: bytes, rng: random.Random) -> bytes:
-    """``data`` with 1-3 bytes XORed by non-zero masks (so every result differs from ``data``)."""
-    out = bytearray(data)
-    for _ in range(rng.randint(1, 3)):
-        out[rng.randrange(len(out))] ^= rng.randint(1, 255)
-    return bytes(out)
-
-
 class FaultyLink(DriveLink):
     """``inner`` with the faults of ``plan`` on its feedback (and commands). ``injected`` counts
     each kind (``KINDS``); other attributes (``malformed``, ``applied_V``, ...) are the inner
@@ -71,10 +64,12 @@ class FaultyLink(DriveLink):
         self.injected = dict.fromkeys(KINDS, 0)
         self.calls = 0                       # receive calls so far (the cycle index of the model)
         self.frames = 0                      # frames the inner link delivered
-        self._rng = random.Random(plan.seed)
-        self._in_row = 0                     # random losses in a row
-        self._pending: list[tuple[float, int, DriveFeedback]] = []   # (arrival, order, frame)
-        self._order = 0
+        # the shared seeded schedule (arcdrive.protocol.runtime.faults); its rng also draws
+        # the lost commands
+        self._faults: FaultSchedule[DriveFeedback] = FaultSchedule(
+            loss_p=plan.loss_p, delay=plan.delay_cycles, duplicate_p=plan.duplicate_p,
+            reorder_p=plan.reorder_p, corrupt_p=plan.corrupt_p, seed=plan.seed,
+            max_consecutive_loss=plan.max_consecutive_loss, injected=self.injected)
 
     def __getattr__(self, name: str):
         # only called for attributes FaultyLink lacks: the inner link's counters and state
@@ -91,7 +86,7 @@ class FaultyLink(DriveLink):
         return out
 
     def send(self, command: DriveCommand) -> None:
-        if self.plan.command_loss_p and self._rng.random() < self.plan.command_loss_p:
+        if self.plan.command_loss_p and self._faults.rng.random() < self.plan.command_loss_p:
             self.injected["commands_lost"] += 1
             return
         self.inner.send(command)
@@ -102,52 +97,23 @@ class FaultyLink(DriveLink):
         fb = self.inner.receive(timeout_s, seq)
         if fb is not None:
             self.frames += 1
-            self._schedule(k, fb)
-        due = [p for p in self._pending if p[0] < k + 1]
-        if not due:
+            blackout = any(first <= k < first + count for first, count in self.plan.blackouts)
+            self._faults.offer(k, fb, lambda f, rng: self._corrupt(k, f, rng), blackout)
+        due = self._faults.due(k)
+        return due[-1] if due else None        # the frame that arrived last in this cycle
+
+    def _corrupt(self, k: int, fb: DriveFeedback, rng: random.Random) -> DriveFeedback | None:
+        """Through the codec: what it refuses is lost, what still decodes is delivered."""
+        data = corrupt_bytes(codec.encode(fb, k & 0xFFFF_FFFF), rng)
+        try:
+            msg = codec.decode(data).message
+        except DecodeError:
+            msg = None
+        if type(msg) is not DriveFeedback:
+            self.injected["corrupt_rejected"] += 1
             return None
-        self._pending = [p for p in self._pending if p[0] >= k + 1]
-        return max(due)[2]
-
-    def _schedule(self, k: int, fb: DriveFeedback) -> None:
-        plan, rng, n = self.plan, self._rng, self.injected
-        # one draw per fault kind per frame, whatever the branch: the same plan and frames
-        # always give the same faults
-        lose, corrupt, reorder, dup = rng.random(), rng.random(), rng.random(), rng.random()
-        if any(first <= k < first + count for first, count in plan.blackouts):
-            n["blackout_lost"] += 1
-            return
-        cap = plan.max_consecutive_loss
-        if lose < plan.loss_p and (cap <= 0 or self._in_row < cap):
-            self._in_row += 1
-            n["lost"] += 1
-            return
-        self._in_row = 0
-        if corrupt < plan.corrupt_p:
-            data = corrupt_bytes(codec.encode(fb, k & 0xFFFF_FFFF), rng)
-            try:
-                msg = codec.decode(data).message
-            except DecodeError:
-                msg = None
-            if type(msg) is not DriveFeedback:
-                n["corrupt_rejected"] += 1
-                return
-            n["corrupt_accepted"] += 1
-            fb = msg
-        arrival = float(k + plan.delay_cycles)
-        if plan.delay_cycles:
-            n["delayed"] += 1
-        if reorder < plan.reorder_p:
-            arrival += 1.5
-            n["reordered"] += 1
-        self._push(arrival, fb)
-        if dup < plan.duplicate_p:
-            n["duplicated"] += 1
-            self._push(arrival + 1.5, fb)
-
-    def _push(self, arrival: float, fb: DriveFeedback) -> None:
-        self._order += 1
-        self._pending.append((arrival, self._order, fb))
+        self.injected["corrupt_accepted"] += 1
+        return msg
 
     def disable(self, seq: int = 0) -> None:
         self.inner.disable(seq)

@@ -7,7 +7,7 @@ meets them. Seeded and deterministic per sequence of frames.
     FaultyPublisher.install(node, WirePlan(duplicate_p=0.05, seed=1))
 
 ``WirePlan`` has the fields of the daemon's ``FaultPlan`` that make sense on a wire (the twin
-does not import the service, so the plan is declared again here). Time is counted in frames:
+does not import the service; both run ``arcdrive.protocol.runtime.faults``). Time is counted in frames:
 a frame delayed by ``delay_frames`` leaves after that many later frames have been offered.
 """
 from __future__ import annotations
@@ -15,6 +15,8 @@ from __future__ import annotations
 import random
 import threading
 from dataclasses import dataclass
+
+from arcdrive.protocol.runtime.faults import FaultSchedule, corrupt_bytes
 
 KINDS = ("lost", "delayed", "duplicated", "reordered", "corrupted")
 
@@ -37,11 +39,13 @@ class FaultyPublisher:
     def __init__(self, publisher, plan: WirePlan) -> None:
         self.publisher, self.plan = publisher, plan
         self.injected = dict.fromkeys(KINDS, 0)
-        self._rng = random.Random(plan.seed)
+        # the daemon's FaultyLink runs the same schedule (arcdrive.protocol.runtime.faults)
+        self._faults: FaultSchedule[bytes] = FaultSchedule(
+            loss_p=plan.loss_p, delay=plan.delay_frames, duplicate_p=plan.duplicate_p,
+            reorder_p=plan.reorder_p, corrupt_p=plan.corrupt_p, seed=plan.seed,
+            max_consecutive_loss=plan.max_consecutive_loss, injected=self.injected)
         self._lock = threading.Lock()
         self._k = 0
-        self._in_row = 0
-        self._pending: list[tuple[float, int, bytes]] = []
 
     @classmethod
     def install(cls, node, plan: WirePlan) -> "FaultyPublisher":
@@ -52,39 +56,15 @@ class FaultyPublisher:
 
     def put(self, data: bytes) -> None:
         with self._lock:
-            out = self._offer(bytes(data))
+            k, self._k = self._k, self._k + 1
+            self._faults.offer(k, bytes(data), self._corrupt)
+            out = self._faults.due(k)
         for payload in out:
             self.publisher.put(payload)
 
-    def _offer(self, data: bytes) -> list[bytes]:
-        plan, rng, n = self.plan, self._rng, self.injected
-        k, self._k = self._k, self._k + 1
-        lose, corrupt, reorder, dup = rng.random(), rng.random(), rng.random(), rng.random()
-        cap = plan.max_consecutive_loss
-        if lose < plan.loss_p and (cap <= 0 or self._in_row < cap):
-            self._in_row += 1
-            n["lost"] += 1
-        else:
-            self._in_row = 0
-            if corrupt < plan.corrupt_p:
-                buf = bytearray(data)
-                for _ in range(rng.randint(1, 3)):
-                    buf[rng.randrange(len(buf))] ^= rng.randint(1, 255)
-                data = bytes(buf)
-                n["corrupted"] += 1
-            t = float(k + plan.delay_frames)
-            if plan.delay_frames:
-                n["delayed"] += 1
-            if reorder < plan.reorder_p:
-                t += 1.5
-                n["reordered"] += 1
-            self._pending.append((t, k, data))
-            if dup < plan.duplicate_p:
-                n["duplicated"] += 1
-                self._pending.append((t + 1.5, k, data))
-        due = sorted(p for p in self._pending if p[0] < k + 1)
-        self._pending = [p for p in self._pending if p[0] >= k + 1]
-        return [p[2] for p in due]
+    def _corrupt(self, data: bytes, rng: random.Random) -> bytes:
+        self.injected["corrupted"] += 1
+        return corrupt_bytes(data, rng)
 
     def undeclare(self) -> None:
         self.publisher.undeclare()
