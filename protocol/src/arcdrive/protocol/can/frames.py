@@ -10,10 +10,9 @@ from dataclasses import dataclass
 
 from arcdrive.protocol import layouts
 from arcdrive.protocol.checks import ENCODING
-from arcdrive.protocol.enums import MessageType
 from arcdrive.protocol.errors import ConfigError, EncodeError, WrongLength
 from arcdrive.protocol.messages import DriveCommand, DriveFeedback
-from arcdrive.protocol.payloads import CODECS
+from arcdrive.protocol.payloads import CODECS, TYPE_OF
 
 NMT_COB_ID = 0x000
 SYNC_COB_ID = 0x080
@@ -67,26 +66,34 @@ def _data(data: bytes | bytearray | memoryview, size: int, what: str) -> bytes:
     return bytes(data)
 
 
+def _encode(pdo: str, cls: type, message: object) -> bytes:
+    """The PDO's 8 data bytes: the zenoh payload of the one message class it carries."""
+    if type(message) is not cls:
+        raise EncodeError(f"{pdo} carries a {cls.__name__}, got {type(message).__name__}")
+    return CODECS[TYPE_OF[cls]].encode(message, ENCODING)
+
+
+def _decode(pdo: str, cls: type, data: bytes | bytearray | memoryview):
+    codec = CODECS[TYPE_OF[cls]]
+    return codec.decode(_data(data, codec.layout.size, pdo))
+
+
 def encode_rpdo1(command: DriveCommand) -> bytes:
     """8 data bytes; u_v is rounded to the nearest µV. EncodeError if out of range."""
-    if type(command) is not DriveCommand:
-        raise EncodeError(f"RPDO1 carries a DriveCommand, got {type(command).__name__}")
-    return CODECS[MessageType.DRIVE_COMMAND].encode(command, ENCODING)
+    return _encode("RPDO1", DriveCommand, command)
 
 
 def decode_rpdo1(data: bytes | bytearray | memoryview) -> DriveCommand:
-    return CODECS[MessageType.DRIVE_COMMAND].decode(_data(data, RPDO1.size, "RPDO1"))
+    return _decode("RPDO1", DriveCommand, data)
 
 
 def encode_tpdo1(feedback: DriveFeedback) -> bytes:
-    if type(feedback) is not DriveFeedback:
-        raise EncodeError(f"TPDO1 carries a DriveFeedback, got {type(feedback).__name__}")
-    return CODECS[MessageType.DRIVE_FEEDBACK].encode(feedback, ENCODING)
+    return _encode("TPDO1", DriveFeedback, feedback)
 
 
 def decode_tpdo1(data: bytes | bytearray | memoryview) -> DriveFeedback:
     """Raises a DecodeError subclass (e.g. a statusword that is no CiA 402 state)."""
-    return CODECS[MessageType.DRIVE_FEEDBACK].decode(_data(data, TPDO1.size, "TPDO1"))
+    return _decode("TPDO1", DriveFeedback, data)
 
 
 @dataclass(frozen=True, slots=True)
