@@ -53,8 +53,10 @@ def test_presets_keep_the_other_changes():
 
 
 def test_parameter_names_and_units_of_the_paper_theta():
+    from arcdrive.protocol.messages import PAPER_THETA
+    assert parameter_names() == list(PAPER_THETA)        # one spelling of θ's units (issue 13)
     assert parameter_names() == [
-        ("M", "V/(m/s^2)"), ("B", "V/(m/s)"), ("A_f", "V"), ("A_r1s", "V"), ("A_r1c", "V"),
+        ("M", "V*s^2/m"), ("B", "V*s/m"), ("A_f", "V"), ("A_r1s", "V"), ("A_r1c", "V"),
         ("A_r3s", "V"), ("A_r3c", "V"), ("A_r5s", "V"), ("A_r5c", "V"), ("d_n", "V")]
     law = Dcarc()
     params = law.parameters(law.initial_state(0.0))

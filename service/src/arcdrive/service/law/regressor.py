@@ -13,9 +13,13 @@ from __future__ import annotations
 
 import math
 
+from arcdrive.protocol.effects import SF_SLOPE_S_PER_M
+from arcdrive.protocol.messages import PAPER_THETA
+
 PAPER_PITCH_M = 0.060          # P, Sec. 5.1
 PAPER_HARMONICS = (1, 3, 5)    # eq. (33)
-SF_GAIN_S_PER_M = 1000.0       # S_f(v) = (2/pi) atan(1000 v), Sec. 5.3
+SF_GAIN_S_PER_M = SF_SLOPE_S_PER_M  # 1000 s/m: S_f(v) = (2/pi) atan(1000 v), Sec. 5.3; the
+#                                     STRIBECK extension term uses the same S_f (protocol)
 
 
 def s_f(v_mps: float) -> float:
@@ -43,9 +47,11 @@ def phi_d(t_s: float, y_d: float, v_d: float, a_d: float, pitch_m: float,
 
 
 def parameter_names(harmonics: tuple[int, ...] = PAPER_HARMONICS) -> list[tuple[str, str]]:
-    """(name, unit) of each entry of the paper's theta, in order."""
-    names = [("M", "V/(m/s^2)"), ("B", "V/(m/s)"), ("A_f", "V")]
+    """(name, unit) of each entry of the paper's theta, in order; the units are the protocol's
+    (``PAPER_THETA``: θ_M in V*s^2/m, θ_B in V*s/m), the ripple's harmonics as configured."""
+    unit = dict(PAPER_THETA)
+    names = [(n, unit[n]) for n in ("M", "B", "A_f")]
     for k in harmonics:
         names += [(f"A_r{k}s", "V"), (f"A_r{k}c", "V")]
-    names.append(("d_n", "V"))
+    names.append(("d_n", unit["d_n"]))
     return names
