@@ -68,11 +68,11 @@ def test_sine_starts_and_ends_at_rest_and_between_is_the_paper_sinusoid():
 
 
 @pytest.mark.parametrize("make", [
-    lambda: Move(float("nan"), 1.0, 1.0),
-    lambda: Move(0.1, 0.0, 1.0),
-    lambda: Move(0.1, 1.0, -2.0),
-    lambda: Move(0.1, float("inf"), 1.0),
-    lambda: Move(0.1, 1.0, 1.0, dwell_s=-1.0),
+    lambda: MoveSequence(0.0, [Move(float("nan"), 1.0, 1.0)]),
+    lambda: MoveSequence(0.0, [Move(0.1, 0.0, 1.0)]),
+    lambda: MoveSequence(0.0, [Move(0.1, 1.0, -2.0)]),
+    lambda: MoveSequence(0.0, [Move(0.1, float("inf"), 1.0)]),
+    lambda: MoveSequence(0.0, [Move(0.1, 1.0, 1.0, dwell_s=-1.0)]),
     lambda: MoveSequence(0.0, [Move(0.5, 1.0, 1.0)], stroke=Stroke()),
     lambda: MoveSequence(0.0, []),
     lambda: Sine(amplitude_m=0.3).checked(Stroke()),

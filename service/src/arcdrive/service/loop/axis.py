@@ -23,7 +23,7 @@ from arcdrive.service.law import Controller, make_law
 from arcdrive.service.loop.refs import Decel, HoldAt, Segment
 from arcdrive.service.safety.link_fault import LinkFault
 from arcdrive.service.safety.validate import reason_of, reject, validate
-from arcdrive.service.trajectory import Move, MoveSequence, Sine, Stroke
+from arcdrive.service.trajectory import MoveSequence, Sine, Stroke
 
 ENABLED, DISABLED = DriveState.OPERATION_ENABLED, DriveState.SWITCH_ON_DISABLED
 RESET_WINDOW_CYCLES = 50   # cycles a drive gets to leave FAULT after a fault reset
@@ -223,8 +223,7 @@ class AxisCore:
                         self.cfg.motion.sine_ramp_s).checked(self.stroke)
         else:
             moves = (msg,) if isinstance(msg, m.Move) else msg.moves
-            traj = MoveSequence(y_d, [Move(v.target_m, v.v_max_m_s, v.a_max_m_s2, v.dwell_s)
-                                      for v in moves], initial_dwell_s=0.0, stroke=self.stroke)
+            traj = MoveSequence(y_d, moves, initial_dwell_s=0.0, stroke=self.stroke)
         self.segment = Segment(traj, self.period_s)
 
     # ---- the cycle ---------------------------------------------------------------------------

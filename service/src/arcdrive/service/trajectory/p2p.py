@@ -3,7 +3,8 @@
 Each move is the time-optimal profile under those limits: constant acceleration a_max, a cruise
 at v_max if the distance allows (trapezoid), else a triangle; then a dwell. The whole sequence
 is stored as segments of constant acceleration, so y_d, y_d' and y_d'' are exactly consistent
-(y_d'' is piecewise constant, y_d' piecewise linear, y_d piecewise quadratic).
+(y_d'' is piecewise constant, y_d' piecewise linear, y_d piecewise quadratic). A move is the
+protocol's ``Move`` (target_m, v_max_m_s, a_max_m_s2, dwell_s), checked when a sequence takes it.
 """
 from __future__ import annotations
 
@@ -12,22 +13,19 @@ import math
 from dataclasses import dataclass
 
 from arcdrive.protocol.errors import TrajectoryError
+from arcdrive.protocol.messages import Move
 from arcdrive.service.trajectory.base import Stroke, TrajectorySample, finite, positive
 
 
-@dataclass(frozen=True, slots=True)
-class Move:
-    target_m: float
-    v_max_m_s: float
-    a_max_m_s2: float
-    dwell_s: float = 0.5        # time at rest at the target after arriving
-
-    def __post_init__(self) -> None:
-        finite("target_m", self.target_m)
-        positive("v_max_m_s", self.v_max_m_s)
-        positive("a_max_m_s2", self.a_max_m_s2)
-        if finite("dwell_s", self.dwell_s) < 0.0:
-            raise TrajectoryError(f"dwell_s = {self.dwell_s}; a dwell >= 0 s is required")
+def check_move(move: Move) -> Move:
+    """``move`` (the protocol's ``Move``: the wire's message is the planner's input, no copy)
+    when it can be planned; TrajectoryError naming the field otherwise."""
+    finite("target_m", move.target_m)
+    positive("v_max_m_s", move.v_max_m_s)
+    positive("a_max_m_s2", move.a_max_m_s2)
+    if finite("dwell_s", move.dwell_s) < 0.0:
+        raise TrajectoryError(f"dwell_s = {move.dwell_s}; a dwell >= 0 s is required")
+    return move
 
 
 @dataclass(frozen=True, slots=True)
@@ -45,7 +43,7 @@ class MoveSequence:
     def __init__(self, start_m: float, moves: tuple[Move, ...] | list[Move], initial_dwell_s: float = 0.5,
                  stroke: Stroke | None = None) -> None:
         self.start_m = finite("start_m", start_m)
-        self.moves = tuple(moves)
+        self.moves = tuple(check_move(m) for m in moves)
         if not self.moves:
             raise TrajectoryError("a move sequence needs at least one move")
         if finite("initial_dwell_s", initial_dwell_s) < 0.0:
