@@ -22,7 +22,7 @@ RIPPLE = """
 [[effects]]
 kind = "position_periodic"
 period_m = 0.0173
-amplitude_V = 0.015
+amplitude_v = 0.015
 """
 # real time once it holds its figures on this machine (issue 9): ARCDRIVE_LIVE_CLOCK=realtime
 CLOCK = os.environ.get("ARCDRIVE_LIVE_CLOCK", "lockstep")

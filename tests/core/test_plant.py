@@ -28,7 +28,7 @@ def _flat(**opts):
 @pytest.mark.parametrize("sign", [1.0, -1.0])
 def test_stiction_holds_below_fs_and_breaks_away_above(sign):
     p = _flat()
-    fs = p.friction.stiction_V
+    fs = p.friction.stiction_v
     s = initial_state(0.01)
     for _ in range(2000):
         s = advance(s, sign * (fs - 1e-4), p)
@@ -39,13 +39,13 @@ def test_stiction_holds_below_fs_and_breaks_away_above(sign):
 
 
 def _friction(v, fr):
-    return fr.viscous_V_per_mps * v + math.copysign(
-        fr.coulomb_V + (fr.stiction_V - fr.coulomb_V) * math.exp(-abs(v / fr.stribeck_velocity_mps) ** fr.stribeck_exponent), v)
+    return fr.viscous_v_per_m_s * v + math.copysign(
+        fr.coulomb_v + (fr.stiction_v - fr.coulomb_v) * math.exp(-abs(v / fr.stribeck_velocity_m_s) ** fr.stribeck_exponent), v)
 
 
 def test_free_deceleration_matches_friction_and_stops_for_good():
     p = _flat()
-    fr, m = p.friction, p.mass_V_per_mps2
+    fr, m = p.friction, p.mass_v_per_m_s2
     v0 = 0.05
     s = initial_state(0.0)._replace(v_mps=v0)
     xs, vs = [0.0], [v0]
@@ -88,7 +88,7 @@ def test_ripple_has_period_P_and_the_declared_harmonics():
 def test_one_sample_matches_a_fine_reference_with_ripple():
     p = StageParams()
     terms = ripple_terms(p)
-    fr, m = p.friction, p.mass_V_per_mps2
+    fr, m = p.friction, p.mass_v_per_m_s2
 
     def rhs(t, y):
         return [y[1], (applied_force_V(y[0], y[1], t, 0.3, terms, Effects()) - _friction(y[1], fr)) / m]
@@ -121,7 +121,7 @@ def test_noise_is_deterministic_for_a_seed():
 
 
 def test_input_saturation_limits_the_applied_force():
-    a = Stage(_flat(input_limit_V=0.5))
+    a = Stage(_flat(input_limit_v=0.5))
     b = Stage(_flat())
     for _ in range(100):
         a.step(5.0)
@@ -155,11 +155,11 @@ def test_hard_stroke_limit_stops_the_stage():
 
 
 def test_undeclared_effects_change_the_motion():
-    spring = Effects(additive=(CableSpring(stiffness_V_per_m=2.0, centre_m=0.0),))
+    spring = Effects(additive=(CableSpring(stiffness_v_per_m=2.0, centre_m=0.0),))
     st = Stage(_flat(), spring, x0_m=0.1)                     # spring force 0.2 V > f_s
     st.step(0.0)
     assert st.state.v_mps < 0
-    tp = Effects(additive=(TimePeriodic(frequency_hz=37.0, amplitude_V=0.5),))
+    tp = Effects(additive=(TimePeriodic(frequency_hz=37.0, amplitude_v=0.5),))
     a, b = Stage(_flat(), tp), Stage(_flat())
     for _ in range(200):
         a.step(0.0)
@@ -168,8 +168,8 @@ def test_undeclared_effects_change_the_motion():
 
 
 def test_asymmetric_friction_breaks_away_at_different_levels():
-    asym = Effects(friction_asymmetry=FrictionAsymmetry(coulomb_delta_V=0.02))
-    fs = FrictionParams().stiction_V
+    asym = Effects(friction_asymmetry=FrictionAsymmetry(coulomb_delta_v=0.02))
+    fs = FrictionParams().stiction_v
     for u, moves in ((fs + 0.01, False), (-(fs + 0.01), True)):   # + side needs fs + 0.02
         st = Stage(_flat(), asym)
         for _ in range(50):
@@ -178,7 +178,7 @@ def test_asymmetric_friction_breaks_away_at_different_levels():
 
 
 def test_payload_step_changes_the_mass_at_its_time():
-    step = Effects(payload_steps=(PayloadStep(time_s=0.04, mass_delta_V_per_mps2=0.06),))
+    step = Effects(payload_steps=(PayloadStep(time_s=0.04, mass_delta_v_per_m_s2=0.06),))
     a, b = Stage(_flat(), step), Stage(_flat())
     for _ in range(100):       # 0.04 s: same as without
         a.step(0.5)
@@ -196,16 +196,16 @@ def _reference_motion(p, effects, x0, v0, u, t_end):
     stiction law decides (stuck while |net applied force| <= f_s, else away along the force).
     Written from eqs. (1)-(4) alone (none of the plant's helpers), so a fault in them cannot
     hide in the reference too. Returns (t -> (x, v), the times of each stop)."""
-    fr, m = p.friction, p.mass_V_per_mps2
+    fr, m = p.friction, p.mass_v_per_m_s2
     asym = effects.friction_asymmetry
 
     def applied(x, v, t):
         return u - p.ripple.force_V(x) + sum(e.force_V(x, v, t) for e in effects.additive)
 
     def levels(d):
-        b, fc, fs = fr.viscous_V_per_mps, fr.coulomb_V, fr.stiction_V
+        b, fc, fs = fr.viscous_v_per_m_s, fr.coulomb_v, fr.stiction_v
         if asym is not None:
-            b, fc, fs = b + d * asym.viscous_delta_V_per_mps, fc + d * asym.coulomb_delta_V, fs + d * asym.coulomb_delta_V
+            b, fc, fs = b + d * asym.viscous_delta_v_per_m_s, fc + d * asym.coulomb_delta_v, fs + d * asym.coulomb_delta_v
         return b, fc, fs
 
     segments, t, x, v = [], 0.0, x0, v0
@@ -221,7 +221,7 @@ def _reference_motion(p, effects, x0, v0, u, t_end):
         b, fc, fs = levels(direction)
 
         def rhs(tt, y, d=direction, b=b, fc=fc, fs=fs):
-            stribeck = fc + (fs - fc) * math.exp(-abs(y[1] / fr.stribeck_velocity_mps) ** fr.stribeck_exponent)
+            stribeck = fc + (fs - fc) * math.exp(-abs(y[1] / fr.stribeck_velocity_m_s) ** fr.stribeck_exponent)
             return [y[1], (applied(y[0], y[1], tt) - b * y[1] - d * stribeck) / m]
 
         stop = lambda tt, y: y[1]
@@ -241,7 +241,7 @@ def _reference_motion(p, effects, x0, v0, u, t_end):
     return at, [s[0] for s in segments[1:]]
 
 
-PUMP = Effects(additive=(TimePeriodic(frequency_hz=150.0, amplitude_V=0.3, phase_rad=1.0),))
+PUMP = Effects(additive=(TimePeriodic(frequency_hz=150.0, amplitude_v=0.3, phase_rad=1.0),))
 
 
 @pytest.mark.parametrize("x0, v0, u, effects", [
@@ -269,9 +269,9 @@ def test_forced_reversal_matches_solve_ivp(x0, v0, u, effects):
 
 @pytest.mark.parametrize("u, effects", [
     (0.1, Effects()),                                                        # just above f_s
-    (0.3, Effects(additive=(CableSpring(stiffness_V_per_m=2.0, centre_m=0.05),))),
-    (-0.2, Effects(friction_asymmetry=FrictionAsymmetry(coulomb_delta_V=0.01, viscous_delta_V_per_mps=0.05))),
-    (0.2, Effects(friction_asymmetry=FrictionAsymmetry(coulomb_delta_V=0.01, viscous_delta_V_per_mps=0.05))),
+    (0.3, Effects(additive=(CableSpring(stiffness_v_per_m=2.0, centre_m=0.05),))),
+    (-0.2, Effects(friction_asymmetry=FrictionAsymmetry(coulomb_delta_v=0.01, viscous_delta_v_per_m_s=0.05))),
+    (0.2, Effects(friction_asymmetry=FrictionAsymmetry(coulomb_delta_v=0.01, viscous_delta_v_per_m_s=0.05))),
 ])
 def test_breakaway_from_rest_matches_solve_ivp(u, effects):
     """From rest through the Stribeck dip: the twin's samples against the solver (``EVENT_TOL_M``;
@@ -314,18 +314,18 @@ class _Damper:
 def _one_sample_reference(p, effects, x0, v0, t0, drive):
     """One sliding sample from (x0, v0) at t0 with the drive force ``drive(t - t0)``, by the solver,
     written from eq. (1) alone."""
-    fr, m = p.friction, p.mass_V_per_mps2
+    fr, m = p.friction, p.mass_v_per_m_s2
 
     def rhs(t, y):
         f = drive(t - t0) - p.ripple.force_V(y[0]) + sum(e.force_V(y[0], y[1], t) for e in effects.additive)
-        stribeck = fr.coulomb_V + (fr.stiction_V - fr.coulomb_V) * math.exp(-abs(y[1] / fr.stribeck_velocity_mps) ** fr.stribeck_exponent)
-        return [y[1], (f - fr.viscous_V_per_mps * y[1] - math.copysign(stribeck, y[1])) / m]
+        stribeck = fr.coulomb_v + (fr.stiction_v - fr.coulomb_v) * math.exp(-abs(y[1] / fr.stribeck_velocity_m_s) ** fr.stribeck_exponent)
+        return [y[1], (f - fr.viscous_v_per_m_s * y[1] - math.copysign(stribeck, y[1])) / m]
 
     return solve_ivp(rhs, (t0, t0 + T), [x0, v0], rtol=1e-12, atol=1e-15).y[:, -1]
 
 
 @pytest.mark.parametrize("effects", [
-    Effects(additive=(TimePeriodic(frequency_hz=200.0, amplitude_V=0.5, phase_rad=0.3),)),
+    Effects(additive=(TimePeriodic(frequency_hz=200.0, amplitude_v=0.5, phase_rad=0.3),)),
     Effects(additive=(_Damper(3.0),)),
 ])
 def test_a_time_and_a_velocity_dependent_force_over_a_sample_match_solve_ivp(effects):
@@ -356,7 +356,7 @@ def test_the_current_loop_lag_inside_a_sample_matches_solve_ivp():
 
 
 def test_negative_commands_saturate_at_minus_the_limit():
-    a, b = Stage(_flat(input_limit_V=0.5)), Stage(_flat())
+    a, b = Stage(_flat(input_limit_v=0.5)), Stage(_flat())
     for _ in range(100):
         a.step(-5.0)
         b.step(-0.5)
@@ -415,7 +415,7 @@ def test_the_stiction_decision_takes_a_time_dependent_force_at_the_stops_own_tim
     from arcdrive.twin.effects import Disturbance
 
     p = StageParams(ripple=NO_RIPPLE)
-    effects = Effects(additive=(Disturbance(step_V=-1.0, step_time_s=0.0),))
+    effects = Effects(additive=(Disturbance(step_v=-1.0, step_time_s=0.0),))
     ref, switches = _reference_motion(p, effects, 0.0, 0.0036, 0.0, 10 * T)
     assert len(switches) == 1 and 0.2 * T < switches[0] < 0.8 * T
     s = initial_state(0.0)._replace(v_mps=0.0036)
@@ -481,7 +481,7 @@ def test_each_held_part_of_a_sample_sees_its_own_time(delay_samples):
     from arcdrive.twin import InputDelay
 
     A, w = 1.0, 2 * math.pi * 5.3
-    effects = Effects(additive=(TimePeriodic(frequency_hz=5.3, amplitude_V=A, phase_rad=math.pi / 2),),
+    effects = Effects(additive=(TimePeriodic(frequency_hz=5.3, amplitude_v=A, phase_rad=math.pi / 2),),
                       input_delay=None if delay_samples is None else InputDelay(delay_samples * _FREE_T))
     states = _free_run(effects, lambda k: 0.0, 80)
     for k in (1, 10, 80):

@@ -7,22 +7,22 @@ from arcdrive.twin.config import load_twin_config, parse_effect_spec
 
 TOML = """
 [stage]
-mass_V_per_mps2 = 0.02
+mass_v_per_m_s2 = 0.02
 [friction]
-stiction_V = 0.09
+stiction_v = 0.09
 [ripple]
 pitch_m = 0.05
 harmonics = [[1, 0.01, 0.0]]
 [options]
-input_limit_V = 4.0
+input_limit_v = 4.0
 seed = 3
 [[effects]]
 kind = "cable_spring"
-stiffness_V_per_m = 0.8
+stiffness_v_per_m = 0.8
 centre_m = 0.01
 [[effects]]
 kind = "friction_asymmetry"
-coulomb_delta_V = 0.01
+coulomb_delta_v = 0.01
 """
 
 
@@ -30,22 +30,22 @@ def test_file_round_trip(tmp_path):
     path = tmp_path / "twin.toml"
     path.write_text(TOML)
     params, effects = load_twin_config(path)
-    assert params.mass_V_per_mps2 == 0.02 and params.friction.stiction_V == 0.09
+    assert params.mass_v_per_m_s2 == 0.02 and params.friction.stiction_v == 0.09
     assert params.ripple.pitch_m == 0.05 and params.ripple.harmonics == ((1, 0.01, 0.0),)
-    assert params.options.input_limit_V == 4.0 and params.options.seed == 3
+    assert params.options.input_limit_v == 4.0 and params.options.seed == 3
     assert effects.additive == (CableSpring(0.8, 0.01),)
-    assert effects.friction_asymmetry == FrictionAsymmetry(coulomb_delta_V=0.01)
+    assert effects.friction_asymmetry == FrictionAsymmetry(coulomb_delta_v=0.01)
 
 
 @pytest.mark.parametrize("data, fragment", [
     ({"stagee": {}}, "unknown section"),
-    ({"friction": {"coulomb": 0.1}}, "accepted: ['coulomb_V'"),
-    ({"friction": {"coulomb_V": 0.1, "stiction_V": -0.05}}, "breakaway level must be >= 0"),
+    ({"friction": {"coulomb": 0.1}}, "accepted: ['coulomb_v'"),
+    ({"friction": {"coulomb_v": 0.1, "stiction_v": -0.05}}, "breakaway level must be >= 0"),
     ({"options": {"computation_delay_samples": 2}}, "accepted: 0 or 1"),
     ({"effects": [{"kind": "magnetic_gremlin"}]}, "accepted: ['cable_spring'"),
-    ({"effects": [{"kind": "position_periodic", "period_m": -1.0, "amplitude_V": 0.1}]}, "must be > 0"),
-    ({"effects": [{"kind": "time_periodic", "frequency_hz": 3.0, "amplitude_V": float("nan")}]}, "finite"),
-    ({"stage": {"mass_V_per_mps2": 0.0}}, "positive mass"),
+    ({"effects": [{"kind": "position_periodic", "period_m": -1.0, "amplitude_v": 0.1}]}, "must be > 0"),
+    ({"effects": [{"kind": "time_periodic", "frequency_hz": 3.0, "amplitude_v": float("nan")}]}, "finite"),
+    ({"stage": {"mass_v_per_m_s2": 0.0}}, "positive mass"),
 ])
 def test_bad_config_is_refused_with_what_is_accepted(data, fragment):
     with pytest.raises(ConfigError, match=None) as info:
@@ -65,7 +65,7 @@ def test_missing_and_malformed_files(tmp_path):
 def test_cli_effect_spec():
     spec = parse_effect_spec("position_periodic:period_m=0.0237,amplitude_v=0.01")
     _, effects = load_twin_config({"effects": [spec]})
-    assert effects.additive == (PositionPeriodic(period_m=0.0237, amplitude_V=0.01),)
+    assert effects.additive == (PositionPeriodic(period_m=0.0237, amplitude_v=0.01),)
     with pytest.raises(ConfigError, match="not a number"):
         parse_effect_spec("time_periodic:frequency_hz=fast")
     with pytest.raises(ConfigError, match="not key=value"):

@@ -54,12 +54,12 @@ def test_a_real_delay_of_one_sample_comes_out_at_its_size(tmp_path, effects):
     assert delays[0] == pytest.approx(DELAY_S, abs=0.1e-3)
 
 
-def _in_process(coulomb_V: float, resolution_m: float, delay_s: float):
+def _in_process(coulomb_v: float, resolution_m: float, delay_s: float):
     """DCARC1 on the sinusoid, 10 s, on the paper's stage with Coulomb = stiction. Its 60 mm
     ripple is what tells a delay from a change of M and B away from the reversals (on a pure
     sinusoid a shift of u is a phase; ident README, Limits)."""
     p = StageParams()
-    p = replace(p, friction=replace(p.friction, coulomb_V=coulomb_V, stiction_V=coulomb_V),
+    p = replace(p, friction=replace(p.friction, coulomb_v=coulomb_v, stiction_v=coulomb_v),
                 options=replace(p.options, encoder_resolution_m=resolution_m))
     effects = effects_from_list([DELAY | {"delay_s": delay_s}] if delay_s else [])
     run = run_closed_loop(Controller(make_law("DCARC1")), Stage(p, effects), Sine(duration_s=10.0).checked(Stroke()))

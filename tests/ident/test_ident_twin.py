@@ -28,7 +28,7 @@ def _analyse(effects: Effects):
 
 def test_twin_base_fit_and_its_undeclared_stiction():
     params, result = _analyse(Effects())
-    assert result.base.parameters["mass"] == pytest.approx(params.mass_V_per_mps2, rel=0.05)
+    assert result.base.parameters["mass"] == pytest.approx(params.mass_v_per_m_s2, rel=0.05)
     kinds = [e.kind for e in result.effects]
     assert "stribeck" in kinds, kinds
     stribeck = result.effects[kinds.index("stribeck")].params
@@ -36,11 +36,11 @@ def test_twin_base_fit_and_its_undeclared_stiction():
     # the scale found: 4.79 mm/s seen against the twin's 5 mm/s (the analyzer's shape is the
     # law's S_f(v) exp(-(v/v_s)^2), the twin's sgn(v) exp(-(v/v_s)^2)); held at 15 %, the demo's
     # run finds 5.4 mm/s (README)
-    assert stribeck["velocity_scale_mps"] == pytest.approx(params.friction.stribeck_velocity_mps, rel=0.15)
+    assert stribeck["velocity_scale_mps"] == pytest.approx(params.friction.stribeck_velocity_m_s, rel=0.15)
 
 
 def test_twin_undeclared_ripple_is_found():
-    _, result = _analyse(Effects(additive=(PositionPeriodic(period_m=0.007, amplitude_V=0.01),)))
+    _, result = _analyse(Effects(additive=(PositionPeriodic(period_m=0.007, amplitude_v=0.01),)))
     first = result.effects[0]
     assert first.kind == "position_periodic"
     assert first.params["period_m"] == pytest.approx(0.007, rel=0.03)

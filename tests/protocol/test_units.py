@@ -1,11 +1,13 @@
 """One unit-suffix rule (``arcdrive.protocol.units``) over every message field and config key."""
 import dataclasses
+import re
 import typing
 
 import pytest
 
 from arcdrive.protocol import units
 from arcdrive.protocol.fields import Items, Sub, table
+from arcdrive.protocol.messages import PAPER_THETA
 from arcdrive.protocol.payloads import CODECS
 
 
@@ -62,9 +64,46 @@ def test_no_service_config_key_uses_a_legacy_spelling():
     assert _leftovers(DaemonConfig) == []
 
 
-@pytest.mark.xfail(strict=True, reason="issue 13, open: the twin's stage keys still spell "
-                   "mass_V_per_mps2, viscous_V_per_mps, coulomb_V …; renaming them changes every "
-                   "twin config and the analyzer's --twin-out")
 def test_no_twin_config_key_uses_a_legacy_spelling():
+    from arcdrive.twin.effects import EFFECTS
     from arcdrive.twin.params import StageParams
     assert _leftovers(StageParams) == []
+    for name, (cls, _) in EFFECTS.items():
+        assert _leftovers(cls) == [], name
+
+
+def test_every_twin_config_key_with_a_suffix_names_a_unit():
+    from arcdrive.twin.params import StageParams
+    keys = [k.rsplit(".", 1)[-1] for k in _config_keys(StageParams)]
+    assert units.unit_of("mass_v_per_m_s2") == "V*s^2/m" == dict(PAPER_THETA)["M"]
+    assert units.unit_of("viscous_v_per_m_s") == "V*s/m" == dict(PAPER_THETA)["B"]
+    assert [units.unit_of(k) for k in ("coulomb_v", "stribeck_velocity_m_s", "pitch_m")] == \
+        ["V", "m/s", "m"]
+    assert sum(1 for k in keys if units.unit_of(k)) >= 12
+
+
+_FA = {"kind": "friction_asymmetry"}
+_PP = {"kind": "position_periodic", "period_m": 0.01}
+
+
+@pytest.mark.parametrize(("section", "old", "new", "value"), [
+    ("stage", "mass_V_per_mps2", "mass_v_per_m_s2", 0.06),
+    ("friction", "coulomb_V", "coulomb_v", 0.06),
+    ("friction", "stribeck_velocity_mps", "stribeck_velocity_m_s", 0.005),
+    ("options", "input_limit_V", "input_limit_v", 5.0),
+    (_FA, "viscous_delta_V_per_mps", "viscous_delta_v_per_m_s", 0.1),
+    (_PP, "amplitude_V", "amplitude_v", 0.01),
+])
+def test_an_old_twin_key_is_refused_with_its_new_name(section, old, new, value):
+    from arcdrive.protocol.errors import ConfigError
+    from arcdrive.twin.config import load_twin_config
+
+    def config(key):
+        if isinstance(section, dict):
+            return {"effects": [{**section, key: value}]}
+        return {section: {key: value}}
+
+    where = "effects[0]" if isinstance(section, dict) else section
+    with pytest.raises(ConfigError, match=rf"{re.escape(where)}.*{old} is no longer a key; it is spelled {new}"):
+        load_twin_config(config(old))
+    load_twin_config(config(new))                          # the new spelling is accepted

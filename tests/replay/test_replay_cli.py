@@ -20,7 +20,7 @@ def twin_file(tmp_path_factory):
 
 def test_twin_out_writes_the_twin_and_its_base(twin_file):
     text = twin_file.read_text()
-    assert 'kind = "friction_asymmetry"' in text and "stribeck_velocity_mps" in text
+    assert 'kind = "friction_asymmetry"' in text and "stribeck_velocity_m_s" in text
     assert twin_file.with_name("emps.base.toml").exists()
 
 

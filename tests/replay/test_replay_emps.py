@@ -22,7 +22,7 @@ PUBLISHED = StageParams(95.1089 / G_TAU, FrictionParams(203.5034 / G_TAU, 20.393
                         RippleParams(0.06, ()),
                         TwinOptions(sample_period_s=1e-3, encoder_resolution_m=5e-8, stroke_min_m=-0.1,
                                     stroke_max_m=0.4))
-PUBLISHED_EFFECTS = Effects((Disturbance(offset_V=3.1648 / G_TAU),))
+PUBLISHED_EFFECTS = Effects((Disturbance(offset_v=3.1648 / G_TAU),))
 
 
 def _replay(rec, twin, baseline=None):

@@ -30,8 +30,8 @@ def test_the_twin_found_what_the_service_twin_had(checked):
     assert any(p == pytest.approx(0.0237, rel=0.01) for p in periods), periods
     assert any(f == pytest.approx(37.0, rel=1e-3) for f in freqs), freqs
     # the twin's stiction (0.08 V above f_c = 0.06 V) found through the Stribeck family
-    assert params.friction.stiction_V == pytest.approx(0.08, abs=0.01)
-    assert params.friction.coulomb_V == pytest.approx(0.06, abs=0.005)
+    assert params.friction.stiction_v == pytest.approx(0.08, abs=0.01)
+    assert params.friction.coulomb_v == pytest.approx(0.06, abs=0.005)
 
 
 def test_the_replayed_tracking_error_is_the_recorded_one(checked):

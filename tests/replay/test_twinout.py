@@ -49,11 +49,11 @@ def test_the_analysis_found_the_three_effects(fitted):
 def test_stage_and_friction_are_the_fit_divided_by_the_gain(fitted):
     result, _, (params, _) = fitted
     theta = result.final.parameters
-    assert params.mass_V_per_mps2 == pytest.approx(theta["mass"] / G, rel=1e-9)
-    assert params.friction.viscous_V_per_mps == pytest.approx(theta["viscous"] / G, rel=1e-9)
-    assert params.friction.coulomb_V == params.friction.stiction_V == pytest.approx(theta["coulomb"] / G, rel=1e-9)
+    assert params.mass_v_per_m_s2 == pytest.approx(theta["mass"] / G, rel=1e-9)
+    assert params.friction.viscous_v_per_m_s == pytest.approx(theta["viscous"] / G, rel=1e-9)
+    assert params.friction.coulomb_v == params.friction.stiction_v == pytest.approx(theta["coulomb"] / G, rel=1e-9)
     # and near the truth: 40 kg / 20 N/V = 2 V/(m/s²)
-    assert params.mass_V_per_mps2 == pytest.approx(2.0, rel=0.01)
+    assert params.mass_v_per_m_s2 == pytest.approx(2.0, rel=0.01)
     assert params.options.sample_period_s == pytest.approx(1e-3)
     assert params.options.encoder_resolution_m == pytest.approx(1e-7, rel=1e-6)
 
@@ -70,7 +70,7 @@ def test_each_effect_pushes_the_stage_as_the_hand_calculation(fitted):
         twin = sum(r.force_V(x, 0.0, 0.0) for r in ripples)
         assert twin == pytest.approx(hand, abs=0.02 * 1.7 / G)
         assert by_type[CableSpring].force_V(x, 0.0, 0.0) == pytest.approx(-tr["k"] * x / G, abs=0.03 * 3 / G)
-    assert by_type[Disturbance].offset_V == pytest.approx(-tr["offset"] / G, abs=0.03 / G)
+    assert by_type[Disturbance].offset_v == pytest.approx(-tr["offset"] / G, abs=0.03 / G)
     for t_twin in (0.0, 0.123, 1.7):
         ph = 2 * math.pi * tr["f"] * (t_twin + T0)     # the twin's t = 0 is the recording's T0
         hand = -(tr["ts"] * math.sin(ph) + tr["tc"] * math.cos(ph)) / G
@@ -81,7 +81,7 @@ def test_every_value_says_where_it_came_from(fitted):
     _, text, _ = fitted
     values = [ln for ln in text.splitlines() if "=" in ln and not ln.startswith(("#", "kind", "["))]
     assert values and all("#" in ln for ln in values), [ln for ln in values if "#" not in ln]
-    mass_line = text.split("mass_V_per_mps2")[1].split("\n")[0]
+    mass_line = text.split("mass_v_per_m_s2")[1].split("\n")[0]
     kg = float(mass_line.split("M: ")[1].split(" kg")[0])              # the fitted value, in N units
     assert kg == pytest.approx(40.0, rel=0.01) and "/ 20 N/V" in mass_line
 
@@ -89,7 +89,7 @@ def test_every_value_says_where_it_came_from(fitted):
 def test_the_base_model_is_the_base_fit_without_effects(fitted):
     result, _, _ = fitted
     params, effects = load_twin_config(tomllib.loads(base_toml(result, "synthetic.csv", G)))
-    assert params.mass_V_per_mps2 == pytest.approx(result.base.parameters["mass"] / G, rel=1e-9)
+    assert params.mass_v_per_m_s2 == pytest.approx(result.base.parameters["mass"] / G, rel=1e-9)
     assert [type(e) for e in effects.additive] == [Disturbance]
 
 

@@ -51,7 +51,7 @@ def test_the_deployed_samples_load():
     assert [a.name for a in cfg.axes] == ["x"] and cfg.axes[0].drive.backend == "zenoh"
     params, effects, node = load_node_config(DEPLOY / "twin-x.toml")
     assert node.axis == "x" and node.transport == "zenoh"
-    assert params.mass_V_per_mps2 == 0.06
+    assert params.mass_v_per_m_s2 == 0.06
 
 
 def test_the_shipped_real_time_settings_are_the_ones_every_composed_run_measures():

@@ -1,12 +1,12 @@
 """Twin configuration from TOML (or an equivalent dict): declared stage and undeclared effects.
 
     [stage]
-    mass_V_per_mps2 = 0.06                  # M; 0.02 without the 20 lb payload
+    mass_v_per_m_s2 = 0.06                  # M; 0.02 without the 20 lb payload
     [friction]                               # eq. (3), friction opposing motion
-    viscous_V_per_mps = 0.25
-    coulomb_V = 0.06
-    stiction_V = 0.08
-    stribeck_velocity_mps = 0.005
+    viscous_v_per_m_s = 0.25
+    coulomb_v = 0.06
+    stiction_v = 0.08
+    stribeck_velocity_m_s = 0.005
     stribeck_exponent = 2.0
     [ripple]                                 # eq. (5)
     pitch_m = 0.060
@@ -16,7 +16,7 @@
     encoder_resolution_m = 1e-6
     stroke_min_m = -0.2
     stroke_max_m = 0.2
-    input_limit_V = 5.0                      # omit for no saturation
+    input_limit_v = 5.0                      # omit for no saturation
     computation_delay_samples = 0            # 0 or 1
     current_loop_tau_s = 0.0                 # 0 = ideal current loop
     noise_std_m = 0.0
@@ -24,17 +24,17 @@
     [[effects]]                              # undeclared: the controller never sees these
     kind = "position_periodic"               # see EFFECT_KINDS for every kind and its keys
     period_m = 0.0237
-    amplitude_V = 0.01
+    amplitude_v = 0.01
     [[effects]]
     kind = "input_delay"                     # the drive force acts delay_s after the command
     delay_s = 0.0003                         # any delay up to 1 s, fractions of T_s included
 
-``stiction_V`` below ``coulomb_V`` is a friction that rises with speed at low speed (a
+``stiction_v`` below ``coulomb_v`` is a friction that rises with speed at low speed (a
 negative Stribeck excess, measured on the EMPS rig). ``arcdrive analyze --twin-out`` writes
 this format from a recording.
 
 Every section and key is optional; an unknown one is an error that names it and lists what is
-accepted. Effect keys match case-insensitively (``amplitude_v`` is ``amplitude_V``).
+accepted. Effect keys match case-insensitively (``amplitude_v`` is ``amplitude_v``).
 """
 from __future__ import annotations
 
@@ -45,6 +45,7 @@ from typing import Any
 from arcdrive.protocol.effects import EffectKind
 from arcdrive.protocol.errors import ConfigError
 from arcdrive.protocol.runtime.tomlfile import read_toml
+from arcdrive.protocol.units import respelled
 from arcdrive.twin.effects import EFFECTS, Effects, FrictionAsymmetry, InputDelay, PayloadStep
 from arcdrive.twin.params import FrictionParams, RippleParams, StageParams, TwinOptions
 
@@ -68,7 +69,7 @@ def load_twin_config(source: str | Path | dict[str, Any]) -> tuple[StageParams, 
     options = _build(TwinOptions, data.get("options", {}), "options")
     stage = dict(data.get("stage", {}))
     params = _build(StageParams, {**stage, "friction": friction, "ripple": ripple, "options": options}, "stage",
-                    allowed={"mass_V_per_mps2"} | {"friction", "ripple", "options"})
+                    allowed={"mass_v_per_m_s2"} | {"friction", "ripple", "options"})
     effects = effects_from_list(data.get("effects", []))
     return params, effects
 
@@ -113,8 +114,17 @@ def parse_effect_spec(spec: str) -> dict[str, Any]:
     return out
 
 
+def _refuse_legacy(keys: Any, where: str) -> None:
+    for key in keys:
+        new = respelled(key)
+        if new is not None:
+            raise ConfigError(f"{where}: {key} is no longer a key; it is spelled {new} (one "
+                              "unit-suffix rule for every config key and message field)")
+
+
 def _match_case(cls: type, item: dict[str, Any], where: str) -> dict[str, Any]:
     fields = {f.name.lower(): f.name for f in dataclasses.fields(cls)}
+    _refuse_legacy(item, where)
     out = {}
     for key, value in item.items():
         name = fields.get(key.lower())
@@ -126,6 +136,7 @@ def _match_case(cls: type, item: dict[str, Any], where: str) -> dict[str, Any]:
 
 def _build(cls: type, values: dict[str, Any], where: str, allowed: set[str] | None = None):
     names = allowed or {f.name for f in dataclasses.fields(cls)}
+    _refuse_legacy(values, where)
     unknown = set(values) - names
     if unknown:
         raise ConfigError(f"{where}: unknown key(s) {sorted(unknown)}; accepted: {sorted(names)}")

@@ -34,14 +34,14 @@ def _check(name: str, **values: float) -> None:
 class CableSpring:
     """Cable carrier pulling the stage back towards its rest point: F = -k (x - x_c)."""
 
-    stiffness_V_per_m: float
+    stiffness_v_per_m: float
     centre_m: float = 0.0
 
     def __post_init__(self) -> None:
-        _check("cable_spring", stiffness_V_per_m=self.stiffness_V_per_m, centre_m=self.centre_m)
+        _check("cable_spring", stiffness_v_per_m=self.stiffness_v_per_m, centre_m=self.centre_m)
 
     def force_V(self, x_m: float, v_mps: float, t_s: float) -> float:
-        return -self.stiffness_V_per_m * (x_m - self.centre_m)
+        return -self.stiffness_v_per_m * (x_m - self.centre_m)
 
 
 @dataclass(frozen=True, slots=True)
@@ -49,17 +49,17 @@ class PositionPeriodic:
     """A position-periodic force of any period (e.g. a second magnet track, a cogging slot)."""
 
     period_m: float
-    amplitude_V: float
+    amplitude_v: float
     phase_rad: float = 0.0
 
     def __post_init__(self) -> None:
-        _check("position_periodic", period_m=self.period_m, amplitude_V=self.amplitude_V,
+        _check("position_periodic", period_m=self.period_m, amplitude_v=self.amplitude_v,
                phase_rad=self.phase_rad)
         if self.period_m <= 0:
             raise ConfigError(f"effect position_periodic.period_m = {self.period_m}; must be > 0")
 
     def force_V(self, x_m: float, v_mps: float, t_s: float) -> float:
-        return self.amplitude_V * math.sin(2.0 * math.pi * x_m / self.period_m + self.phase_rad)
+        return self.amplitude_v * math.sin(2.0 * math.pi * x_m / self.period_m + self.phase_rad)
 
 
 @dataclass(frozen=True, slots=True)
@@ -67,32 +67,32 @@ class TimePeriodic:
     """A time-periodic disturbance (e.g. a pump or a fan on the machine base)."""
 
     frequency_hz: float
-    amplitude_V: float
+    amplitude_v: float
     phase_rad: float = 0.0
 
     def __post_init__(self) -> None:
-        _check("time_periodic", frequency_hz=self.frequency_hz, amplitude_V=self.amplitude_V,
+        _check("time_periodic", frequency_hz=self.frequency_hz, amplitude_v=self.amplitude_v,
                phase_rad=self.phase_rad)
         if self.frequency_hz <= 0:
             raise ConfigError(f"effect time_periodic.frequency_hz = {self.frequency_hz}; must be > 0")
 
     def force_V(self, x_m: float, v_mps: float, t_s: float) -> float:
-        return self.amplitude_V * math.sin(2.0 * math.pi * self.frequency_hz * t_s + self.phase_rad)
+        return self.amplitude_v * math.sin(2.0 * math.pi * self.frequency_hz * t_s + self.phase_rad)
 
 
 @dataclass(frozen=True, slots=True)
 class Disturbance:
     """The declared lumped disturbance Delta(t) of eq. (4): a constant plus an optional step."""
 
-    offset_V: float = 0.0
-    step_V: float = 0.0
+    offset_v: float = 0.0
+    step_v: float = 0.0
     step_time_s: float = 0.0
 
     def __post_init__(self) -> None:
-        _check("disturbance", offset_V=self.offset_V, step_V=self.step_V, step_time_s=self.step_time_s)
+        _check("disturbance", offset_v=self.offset_v, step_v=self.step_v, step_time_s=self.step_time_s)
 
     def force_V(self, x_m: float, v_mps: float, t_s: float) -> float:
-        return self.offset_V + (self.step_V if t_s >= self.step_time_s else 0.0)
+        return self.offset_v + (self.step_v if t_s >= self.step_time_s else 0.0)
 
 
 @dataclass(frozen=True, slots=True)
@@ -100,12 +100,12 @@ class FrictionAsymmetry:
     """Direction-dependent friction: Coulomb (and stiction) and viscous levels are raised by the
     deltas when moving towards +x and lowered by them when moving towards -x."""
 
-    coulomb_delta_V: float = 0.0
-    viscous_delta_V_per_mps: float = 0.0
+    coulomb_delta_v: float = 0.0
+    viscous_delta_v_per_m_s: float = 0.0
 
     def __post_init__(self) -> None:
-        _check("friction_asymmetry", coulomb_delta_V=self.coulomb_delta_V,
-               viscous_delta_V_per_mps=self.viscous_delta_V_per_mps)
+        _check("friction_asymmetry", coulomb_delta_v=self.coulomb_delta_v,
+               viscous_delta_v_per_m_s=self.viscous_delta_v_per_m_s)
 
 
 @dataclass(frozen=True, slots=True)
@@ -113,10 +113,10 @@ class PayloadStep:
     """A payload added (or removed, if negative) at a given time: M -> M + delta."""
 
     time_s: float
-    mass_delta_V_per_mps2: float
+    mass_delta_v_per_m_s2: float
 
     def __post_init__(self) -> None:
-        _check("payload_step", time_s=self.time_s, mass_delta_V_per_mps2=self.mass_delta_V_per_mps2)
+        _check("payload_step", time_s=self.time_s, mass_delta_v_per_m_s2=self.mass_delta_v_per_m_s2)
 
 
 @dataclass(frozen=True, slots=True)
@@ -145,11 +145,11 @@ class Effects:
     payload_steps: tuple[PayloadStep, ...] = field(default_factory=tuple)
     input_delay: InputDelay | None = None
 
-    def mass_V_per_mps2(self, base: float, t_s: float) -> float:
+    def mass_v_per_m_s2(self, base: float, t_s: float) -> float:
         mass = base
         for step in self.payload_steps:
             if t_s >= step.time_s:
-                mass += step.mass_delta_V_per_mps2
+                mass += step.mass_delta_v_per_m_s2
         if mass <= 0:
             raise ConfigError(f"payload_step makes the mass {mass} <= 0 at t = {t_s} s")
         return mass

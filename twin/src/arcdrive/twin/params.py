@@ -19,23 +19,23 @@ class FrictionParams:
     stage holds as long as |net applied force| <= f_s.
     """
 
-    viscous_V_per_mps: float = 0.25      # B, identified value eq. (32)
-    coulomb_V: float = 0.06              # f_c, the level A_f of eq. (32)
-    stiction_V: float = 0.08             # f_s: breakaway level (not given by the paper); may be < f_c
-    stribeck_velocity_mps: float = 0.005  # v_s: velocity scale of the Stribeck dip
+    viscous_v_per_m_s: float = 0.25      # B, identified value eq. (32)
+    coulomb_v: float = 0.06              # f_c, the level A_f of eq. (32)
+    stiction_v: float = 0.08             # f_s: breakaway level (not given by the paper); may be < f_c
+    stribeck_velocity_m_s: float = 0.005  # v_s: velocity scale of the Stribeck dip
     stribeck_exponent: float = 2.0       # xi: shape of the dip (Gaussian for 2)
 
     def __post_init__(self) -> None:
-        _finite(self, "viscous_V_per_mps", "coulomb_V", "stiction_V",
-                "stribeck_velocity_mps", "stribeck_exponent")
-        if self.viscous_V_per_mps < 0 or self.coulomb_V < 0:
-            raise ConfigError("friction: viscous_V_per_mps and coulomb_V must be >= 0")
-        if self.stiction_V < 0:
+        _finite(self, "viscous_v_per_m_s", "coulomb_v", "stiction_v",
+                "stribeck_velocity_m_s", "stribeck_exponent")
+        if self.viscous_v_per_m_s < 0 or self.coulomb_v < 0:
+            raise ConfigError("friction: viscous_v_per_m_s and coulomb_v must be >= 0")
+        if self.stiction_v < 0:
             # f_s below f_c is allowed: friction that rises with speed at low speed (a negative
             # Stribeck excess), as the analyzer measures on the EMPS ball screw
-            raise ConfigError(f"friction.stiction_V = {self.stiction_V}; the breakaway level must be >= 0")
-        if self.stribeck_velocity_mps <= 0 or self.stribeck_exponent <= 0:
-            raise ConfigError("friction: stribeck_velocity_mps and stribeck_exponent must be > 0")
+            raise ConfigError(f"friction.stiction_v = {self.stiction_v}; the breakaway level must be >= 0")
+        if self.stribeck_velocity_m_s <= 0 or self.stribeck_exponent <= 0:
+            raise ConfigError("friction: stribeck_velocity_m_s and stribeck_exponent must be > 0")
 
 
 # Default ripple: (harmonic, sin amplitude V, cos amplitude V). Peak about 0.04 V, i.e. two thirds
@@ -78,7 +78,7 @@ class TwinOptions:
     encoder_resolution_m: float = 1e-6         # 1 um after quadrature, Sec. 5.1
     stroke_min_m: float = -0.2                 # hard end stops: a 0.4 m stroke centred on 0
     stroke_max_m: float = 0.2
-    input_limit_V: float | None = None         # saturation of u, off when None
+    input_limit_v: float | None = None         # saturation of u, off when None
     computation_delay_samples: int = 0         # 0 or 1: u computed at k applied from k+1
     current_loop_tau_s: float = 0.0            # first-order current-loop lag, off when 0
     noise_std_m: float = 0.0                   # seeded Gaussian position noise before quantization
@@ -92,8 +92,8 @@ class TwinOptions:
         if not self.stroke_min_m < self.stroke_max_m:
             raise ConfigError(
                 f"options: stroke_min_m = {self.stroke_min_m} must be below stroke_max_m = {self.stroke_max_m}")
-        if self.input_limit_V is not None and not (math.isfinite(self.input_limit_V) and self.input_limit_V > 0):
-            raise ConfigError(f"options.input_limit_V = {self.input_limit_V}; a positive volt limit or none")
+        if self.input_limit_v is not None and not (math.isfinite(self.input_limit_v) and self.input_limit_v > 0):
+            raise ConfigError(f"options.input_limit_v = {self.input_limit_v}; a positive volt limit or none")
         if self.computation_delay_samples not in (0, 1):
             raise ConfigError(
                 f"options.computation_delay_samples = {self.computation_delay_samples}; accepted: 0 or 1")
@@ -105,20 +105,20 @@ class TwinOptions:
 class StageParams:
     """The stage as the paper identified it with the 20 lb payload (eq. 32)."""
 
-    mass_V_per_mps2: float = 0.06              # M, 0.02 without the payload
+    mass_v_per_m_s2: float = 0.06              # M, 0.02 without the payload
     friction: FrictionParams = field(default_factory=FrictionParams)
     ripple: RippleParams = field(default_factory=RippleParams)
     options: TwinOptions = field(default_factory=TwinOptions)
 
     def __post_init__(self) -> None:
-        _finite(self, "mass_V_per_mps2")
-        if self.mass_V_per_mps2 <= 0:
-            raise ConfigError(f"mass_V_per_mps2 = {self.mass_V_per_mps2}; a positive mass is required")
+        _finite(self, "mass_v_per_m_s2")
+        if self.mass_v_per_m_s2 <= 0:
+            raise ConfigError(f"mass_v_per_m_s2 = {self.mass_v_per_m_s2}; a positive mass is required")
 
     @classmethod
     def unloaded(cls, **changes) -> "StageParams":
         """The stage with the payload removed (M = 0.02, Sec. 5.3)."""
-        return cls(mass_V_per_mps2=0.02, **changes)
+        return cls(mass_v_per_m_s2=0.02, **changes)
 
 
 def _finite(obj: object, *names: str) -> None:

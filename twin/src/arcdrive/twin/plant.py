@@ -56,12 +56,12 @@ def applied_force_V(x_m: float, v_mps: float, t_s: float, drive_V: float,
 def friction_levels(direction: float, params: StageParams, effects: Effects) -> tuple[float, float, float]:
     """(B, f_c, f_s) for motion in ``direction`` (+1 or -1), with any direction asymmetry."""
     fr = params.friction
-    b, fc, fs = fr.viscous_V_per_mps, fr.coulomb_V, fr.stiction_V
+    b, fc, fs = fr.viscous_v_per_m_s, fr.coulomb_v, fr.stiction_v
     asym = effects.friction_asymmetry
     if asym is not None:
-        b += direction * asym.viscous_delta_V_per_mps
-        fc += direction * asym.coulomb_delta_V
-        fs += direction * asym.coulomb_delta_V
+        b += direction * asym.viscous_delta_v_per_m_s
+        fc += direction * asym.coulomb_delta_v
+        fs += direction * asym.coulomb_delta_v
     return b, fc, fs
 
 
@@ -82,14 +82,14 @@ def advance(state: PlantState, u_V: float, params: StageParams, effects: Effects
     opt = params.options
     if ripple is None:
         ripple = ripple_terms(params)
-    if opt.input_limit_V is not None:
-        u_V = min(max(u_V, -opt.input_limit_V), opt.input_limit_V)
+    if opt.input_limit_v is not None:
+        u_V = min(max(u_V, -opt.input_limit_v), opt.input_limit_v)
     if opt.computation_delay_samples:
         u_now, queued = state.u_queued_V, u_V
     else:
         u_now, queued = u_V, 0.0
     t0 = state.k * opt.sample_period_s
-    mass = effects.mass_V_per_mps2(params.mass_V_per_mps2, t0) if effects.payload_steps else params.mass_V_per_mps2
+    mass = effects.mass_v_per_m_s2(params.mass_v_per_m_s2, t0) if effects.payload_steps else params.mass_v_per_m_s2
     past = state.u_past_V
     if effects.input_delay is None:
         segments: tuple[tuple[float, float], ...] = ((opt.sample_period_s, u_now),)
@@ -127,7 +127,7 @@ def _held(x: float, v: float, i0: float, u_now: float, t0: float, length: float,
             return u_now + (i0 - u_now) * math.exp(-t_local / tau)
         return u_now
 
-    v_s, xi = params.friction.stribeck_velocity_mps, params.friction.stribeck_exponent
+    v_s, xi = params.friction.stribeck_velocity_m_s, params.friction.stribeck_exponent
     t_local, remaining = 0.0, length
     for _ in range(4):  # at most a few stick/slip events inside one sample
         if remaining <= 0.0:

@@ -21,7 +21,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     paper.set_defaults(func=_paper)
     loop = kinds.add_parser("close-loop", help="run DCARC1 with undeclared effects, analyze, add what was found, rerun")
     loop.add_argument("--effect", action="append", default=[], metavar="KIND:key=value,...",
-                      help="an undeclared twin effect, e.g. position_periodic:period_m=0.0237,amplitude_V=0.01 "
+                      help="an undeclared twin effect, e.g. position_periodic:period_m=0.0237,amplitude_v=0.01 "
                            f"(repeatable; kinds: {', '.join(EFFECT_KINDS)}; keys: twin/config.py)")
     loop.add_argument("--duration-s", type=float, default=10.0, help="length of each run (10 s)")
     loop.add_argument("--json", action="store_true", help="print one JSON object")

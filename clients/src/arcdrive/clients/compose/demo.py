@@ -44,11 +44,11 @@ EFFECTS = """
 [[effects]]
 kind = "position_periodic"   # a second magnet track: 23.7 mm is no harmonic of 60 mm
 period_m = 0.0237
-amplitude_V = 0.01
+amplitude_v = 0.01
 [[effects]]
 kind = "time_periodic"       # a pump on the machine base
 frequency_hz = 37.0
-amplitude_V = 0.01
+amplitude_v = 0.01
 """
 COLUMNS = "time=t_s,position=y_m,input=u_v,reference=y_d_m"   # of an `arcdrive record` file
 

@@ -15,8 +15,8 @@ PITCH_M = 0.06  # the law's P; another pitch states no ripple truth
 
 def true_theta(params: StageParams, undeclared_effects: bool = False,
                pitch_m: float = PITCH_M) -> dict[str, float]:
-    truth = {"M": params.mass_V_per_mps2, "B": params.friction.viscous_V_per_mps,
-             "A_f": params.friction.coulomb_V}
+    truth = {"M": params.mass_v_per_m_s2, "B": params.friction.viscous_v_per_m_s,
+             "A_f": params.friction.coulomb_v}
     if abs(params.ripple.pitch_m - pitch_m) < 1e-12:
         by_order = {k: (a, b) for k, a, b in params.ripple.harmonics}
         if set(by_order) <= {1, 3, 5}:

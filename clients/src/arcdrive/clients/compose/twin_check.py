@@ -41,8 +41,8 @@ law = "DCARC1"
 backend = "inprocess"
 """
 # the demo's undeclared effects (README): a 23.7 mm ripple and a 37 Hz force
-EFFECTS = [{"kind": "position_periodic", "period_m": 0.0237, "amplitude_V": 0.01},
-           {"kind": "time_periodic", "frequency_hz": 37.0, "amplitude_V": 0.01}]
+EFFECTS = [{"kind": "position_periodic", "period_m": 0.0237, "amplitude_v": 0.01},
+           {"kind": "time_periodic", "frequency_hz": 37.0, "amplitude_v": 0.01}]
 SINE = {"amplitude_m": 0.05, "omega_rad_s": 4.0, "duration_s": 10.0}   # the paper's, Sec. 5.3
 HOLD_S = 0.5   # recorded after the sinusoid ends
 

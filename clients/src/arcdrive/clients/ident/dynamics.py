@@ -138,7 +138,7 @@ class PositionSpring:
         """The twin's cable_spring, centre 0: the stage feels -k y (the offset stays Δ)."""
         k = r.final.parameters[f"{e.label}.stiffness"]
         d.effects.append(("cable_spring", [
-            Value("stiffness_V_per_m", d.force(k), d.said("k", k, f"{d.unit}/m")),
+            Value("stiffness_v_per_m", d.force(k), d.said("k", k, f"{d.unit}/m")),
             Value("centre_m", 0.0, "the constant part is the offset (the disturbance entry)"),
         ]))
 
@@ -235,11 +235,11 @@ class ParameterDrift:
         if p["parameter"] == "mass":
             d.effects.append(("payload_step", [
                 Value("time_s", t, f"from the recording's first sample; {d.source}"),
-                Value("mass_delta_V_per_mps2", d.force(p["change"]), d.said("ΔM", p["change"], d.mass_unit)),
+                Value("mass_delta_v_per_m_s2", d.force(p["change"]), d.said("ΔM", p["change"], d.mass_unit)),
             ]))
         else:
             d.effects.append(("disturbance", [
-                Value("step_V", d.force(-p["change"]), d.said("-Δd (the stage feels -d)", -p["change"], d.unit)),
+                Value("step_v", d.force(-p["change"]), d.said("-Δd (the stage feels -d)", -p["change"], d.unit)),
                 Value("step_time_s", t, f"from the recording's first sample; {d.source}"),
             ]))
 

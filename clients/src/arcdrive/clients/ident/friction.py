@@ -79,10 +79,10 @@ class FrictionAsymmetry:
         offset carries δf_c)."""
         theta = r.final.parameters
         dv = theta[f"{e.label}.abs_v"]
-        values = [Value("viscous_delta_V_per_mps", d.force(dv), d.said("δB (+ for v > 0)", dv, f"{d.unit}·s/m"))]
+        values = [Value("viscous_delta_v_per_m_s", d.force(dv), d.said("δB (+ for v > 0)", dv, f"{d.unit}·s/m"))]
         dc = theta.get(f"{e.label}.abs_coulomb")
         if dc is not None:
-            values.append(Value("coulomb_delta_V", d.force(dc), d.said("δf_c (+ for v > 0)", dc, d.unit)))
+            values.append(Value("coulomb_delta_v", d.force(dc), d.said("δf_c (+ for v > 0)", dc, d.unit)))
         d.effects.append(("friction_asymmetry", values))
 
 
@@ -132,14 +132,14 @@ class Stribeck:
         return out
 
     def twin(self, d: TwinDraft, e: Effect, r: AnalysisResult) -> None:
-        """The twin's [friction] stiction_V, stribeck_velocity_mps and ξ = 2."""
+        """The twin's [friction] stiction_v, stribeck_velocity_m_s and ξ = 2."""
         excess = r.final.parameters[f"{e.label}.excess"]
         fc = r.final.parameters.get("coulomb", 0.0)
         vs = e.params["velocity_scale_mps"]
         fc_twin, fs_twin, how = _twin_friction(r, fc, excess, vs)
-        d.put("friction", "coulomb_V", d.force(fc_twin), d.said(f"f_c, {how}", fc_twin, d.unit))
-        d.put("friction", "stiction_V", d.force(fs_twin), d.said(f"f_s = f_c + Stribeck excess, {how}", fs_twin, d.unit))
-        d.put("friction", "stribeck_velocity_mps", vs, f"v_s, fitted; {d.source}")
+        d.put("friction", "coulomb_v", d.force(fc_twin), d.said(f"f_c, {how}", fc_twin, d.unit))
+        d.put("friction", "stiction_v", d.force(fs_twin), d.said(f"f_s = f_c + Stribeck excess, {how}", fs_twin, d.unit))
+        d.put("friction", "stribeck_velocity_m_s", vs, f"v_s, fitted; {d.source}")
         d.put("friction", "stribeck_exponent", 2.0, "ξ: the analyzer's shape exp(-(v/v_s)²)")
 
 

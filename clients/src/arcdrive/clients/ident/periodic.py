@@ -142,7 +142,7 @@ def _twin_pair(d: TwinDraft, kind: str, key: str, symbol: str, p: dict, phase: f
     amplitude in the twin's unit and the phase of the force the stage feels."""
     d.effects.append((kind, [
         Value(key, p[key], f"{symbol}, fitted; {d.source}"),
-        Value("amplitude_V", d.force(p["amplitude"]), d.said("amplitude", p["amplitude"], d.unit)),
+        Value("amplitude_v", d.force(p["amplitude"]), d.said("amplitude", p["amplitude"], d.unit)),
         Value("phase_rad", wrap(phase), why),
     ]))
 

@@ -10,7 +10,7 @@ kind (each family's ``twin()``; one family per kind of ``protocol.effects.KINDS`
 | time_periodic | `[[effects]] time_periodic` | as above, phase moved to the recording's first sample (the twin's t = 0) |
 | position_spring | `[[effects]] cable_spring`, centre 0 | u = … + k y: the stage feels −k y (the offset stays Δ) |
 | friction_asymmetry | `[[effects]] friction_asymmetry` | δB, δf_c as fitted (with `coulomb = "sign"` the offset carries δf_c) |
-| stribeck | `[friction] stiction_V`, `stribeck_velocity_mps`, ξ = 2 | f_s = f_c + excess (below f_c for a negative excess) |
+| stribeck | `[friction] stiction_v`, `stribeck_velocity_m_s`, ξ = 2 | f_s = f_c + excess (below f_c for a negative excess) |
 | input_delay | `[[effects]] input_delay` | the delay beyond the zero-order hold's half sample when the model took the input at its time stamp (`hold = "sample"`) |
 | parameter_drift | `payload_step` (mass) or a `disturbance` step (offset) | time from the recording's first sample |
 
@@ -60,14 +60,14 @@ def _toml(result: AnalysisResult, source: str, input_scale: float, base: bool) -
     what = "base fit" if base else "final fit"
     d = TwinDraft(input_scale * spec.input_gain, unit,
                   f"{what}, analyze {Path(source).name} (model {spec.name})", float(prep.t_full[0]))
-    d.put("stage", "mass_V_per_mps2", d.force(theta["mass"]), d.said("M", theta["mass"], d.mass_unit))
+    d.put("stage", "mass_v_per_m_s2", d.force(theta["mass"]), d.said("M", theta["mass"], d.mass_unit))
     b = theta.get("viscous", 0.0)
-    d.put("friction", "viscous_V_per_mps", d.force(b), d.said("B", b, f"{unit}·s/m"))
+    d.put("friction", "viscous_v_per_m_s", d.force(b), d.said("B", b, f"{unit}·s/m"))
     fc = theta.get("coulomb", 0.0)
     shape = {"sign": "sgn(v)", "smooth": f"(2/π) atan({spec.coulomb_slope_s_per_m:g} v), the twin's sgn with stiction",
              "none": "none declared"}[spec.coulomb]
-    d.put("friction", "coulomb_V", d.force(fc), d.said(f"f_c, {shape}", fc, unit))
-    d.put("friction", "stiction_V", d.force(fc), "f_s = f_c: the base model has no Stribeck term")
+    d.put("friction", "coulomb_v", d.force(fc), d.said(f"f_c, {shape}", fc, unit))
+    d.put("friction", "stiction_v", d.force(fc), "f_s = f_c: the base model has no Stribeck term")
     harmonics = [(k, d.force(theta[f"ripple_{k}s"]), d.force(theta[f"ripple_{k}c"])) for k in spec.ripple_harmonics]
     if harmonics:
         d.put("ripple", "pitch_m", spec.ripple_pitch_m, f"P, declared by the model; {d.source}")
@@ -80,7 +80,7 @@ def _toml(result: AnalysisResult, source: str, input_scale: float, base: bool) -
     d.put("options", "stroke_min_m", float(y.min()) - margin, "hard stop: the lowest position recorded less 10 % of the travel")
     d.put("options", "stroke_max_m", float(y.max()) + margin, "hard stop: the highest position recorded plus 10 % of the travel")
     offset = theta.get("offset", 0.0)
-    d.effects.append(("disturbance", [Value("offset_V", d.force(-offset), d.said("Δ = -d, the offset", -offset, unit))]))
+    d.effects.append(("disturbance", [Value("offset_v", d.force(-offset), d.said("Δ = -d, the offset", -offset, unit))]))
     for effect in () if base else result.effects:
         FAMILIES[effect.kind].twin(d, effect, result)
     text = _render(d, harmonics, result, base)

@@ -2,7 +2,7 @@
 
 Not the wire (that is the rest of ``arcdrive.protocol``), but what every process that speaks
 it needs once: the telemetry recording formats (``recording``), TOML config reading
-(``tomlfile``) and zenoh configs (``zenoh_settings``). The twin and the service both import
-it, never each other. Still to come here (issue 13): opening zenoh sessions, seeded fault
-plans and deadline schedules, each written today in more than one package.
+(``tomlfile``) and typed table reads (``table``), zenoh configs (``zenoh_settings``) and
+opening a session (``zenoh_session``, the one module here that imports zenoh), and seeded
+fault schedules (``faults``). The twin and the service both import it, never each other.
 """

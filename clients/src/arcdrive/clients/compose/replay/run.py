@@ -70,7 +70,7 @@ class ReplayResult:
 
 def rigid_base(params: StageParams, effects: Effects) -> tuple[StageParams, Effects]:
     """The twin as the base model sees it: no Stribeck, only the declared disturbance."""
-    fr = dataclasses.replace(params.friction, stiction_V=params.friction.coulomb_V)
+    fr = dataclasses.replace(params.friction, stiction_v=params.friction.coulomb_v)
     declared = tuple(e for e in effects.additive if isinstance(e, Disturbance))
     return dataclasses.replace(params, friction=fr), Effects(declared)
 
