@@ -64,7 +64,7 @@ def test_an_effect_without_its_amplitude_names_the_missing_key(capsys):
 
 def test_help_names_the_real_keys_every_kind_and_the_exit_codes():
     text = _run("experiment", "close-loop", "--help").stdout
-    assert "amplitude_v" in text and "amplitude_v" not in text and "position_spring" in text
+    assert "amplitude_v" in text and "amplitude_V" not in text and "position_spring" in text
     move = _run("move", "p2p", "--help").stdout
     assert "exit codes: 0 done" in move and "arcdrive.clients" not in move
     assert _run("--version").stdout.startswith("arcdrive ")

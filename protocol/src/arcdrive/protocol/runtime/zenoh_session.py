@@ -36,8 +36,8 @@ def zenoh_config(settings: Mapping[str, Any], config_file: str | Path | None = N
         try:
             conf = zenoh.Config.from_file(str(config_file))
         except zenoh.ZError as err:
-            raise ConfigError(f"{where}.config_file = {str(config_file)!r} is not a valid zenoh "
-                              f"JSON5 config: {error_text(err)}") from err
+            raise ConfigError(f"{where}.config_file = {str(config_file)!r} is not valid as a "
+                              f"zenoh JSON5 config: {error_text(err)}") from err
     else:
         conf = zenoh.Config()
     for key, value in settings.items():
