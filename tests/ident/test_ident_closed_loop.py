@@ -89,8 +89,8 @@ def test_a_recording_with_long_rests_is_fitted_on_the_motion():
 @pytest.mark.parametrize("effect, kind, key, true", [
     ("cable_spring:stiffness_v_per_m=0.3", "position_spring", "stiffness_per_m", 0.3),
     ("cable_spring:stiffness_v_per_m=0.8", "position_spring", "stiffness_per_m", 0.8),
-    ("friction_asymmetry:viscous_delta_v_per_mps=0.05", "friction_asymmetry", "viscous_asymmetry", 0.05),
-    ("friction_asymmetry:viscous_delta_v_per_mps=-0.08", "friction_asymmetry", "viscous_asymmetry", -0.08),
+    ("friction_asymmetry:viscous_delta_v_per_m_s=0.05", "friction_asymmetry", "viscous_asymmetry", 0.05),
+    ("friction_asymmetry:viscous_delta_v_per_m_s=-0.08", "friction_asymmetry", "viscous_asymmetry", -0.08),
 ])
 def test_spring_and_asymmetry_on_the_point_to_point_moves(effect, kind, key, true):
     """On a sinusoid a spring is a force periodic at its frequency; the paper's fast moves
