@@ -79,9 +79,7 @@ class PositionPeriodic:
         return _pair(self.kind, cand.value, coef, 2.0 * np.pi * prep.y / cand.value)
 
     def describe(self, cand: Candidate, coef: dict[str, float], theta: dict[str, float]) -> dict[str, float]:
-        s, c = coef["sin"], coef["cos"]
-        return {"period_m": cand.value, "amplitude": float(np.hypot(s, c)), "phase_rad": float(np.arctan2(c, s)),
-                "sin": s, "cos": c}
+        return _described_pair("period_m", cand, coef)
 
     def twin(self, d: TwinDraft, e: Effect, r: AnalysisResult) -> None:
         """The twin's position_periodic: the stage feels -(s sin + c cos) of the fit."""
@@ -118,9 +116,7 @@ class TimePeriodic:
         return _pair(self.kind, cand.value, coef, 2.0 * np.pi * cand.value * prep.t)
 
     def describe(self, cand: Candidate, coef: dict[str, float], theta: dict[str, float]) -> dict[str, float]:
-        s, c = coef["sin"], coef["cos"]
-        return {"frequency_hz": cand.value, "amplitude": float(np.hypot(s, c)), "phase_rad": float(np.arctan2(c, s)),
-                "sin": s, "cos": c}
+        return _described_pair("frequency_hz", cand, coef)
 
     def twin(self, d: TwinDraft, e: Effect, r: AnalysisResult) -> None:
         """The twin's time_periodic, its phase moved to the recording's first sample (t = 0)."""
@@ -134,6 +130,13 @@ def _pair(kind: str, parameter: float, coef: dict[str, float], phase: np.ndarray
     amplitude = float(np.hypot(coef["sin"], coef["cos"]))
     return (law_column(kind, Term.SIN, parameter, coef["sin"], amplitude, np.sin(phase)),
             law_column(kind, Term.COS, parameter, coef["cos"], amplitude, np.cos(phase)))
+
+
+def _described_pair(key: str, cand: Candidate, coef: dict[str, float]) -> dict[str, float]:
+    """A sin/cos pair's parameters: its period or frequency (``key``), amplitude and phase."""
+    s, c = coef["sin"], coef["cos"]
+    return {key: cand.value, "amplitude": float(np.hypot(s, c)), "phase_rad": float(np.arctan2(c, s)),
+            "sin": s, "cos": c}
 
 
 def _twin_pair(d: TwinDraft, kind: str, key: str, symbol: str, p: dict, phase: float,
