@@ -70,6 +70,11 @@ def hosts():
 
 
 @pytest.mark.netns
+@pytest.mark.xfail(strict=False, reason="issue 9/10, open: in 2 of the day's full bare-clone runs "
+                   "(2026-12-16, the last at 15:10 UTC) `move --wait` on host c ended with 'no "
+                   "telemetry for 2 s' in real time through the TLS router under the suite's load; "
+                   "it passed alone each time; the host's vCPU stalls (7.4 ms) do not explain a 2 s "
+                   "gap, not yet traced")
 def test_two_axes_tracked_across_three_hosts(hosts, tmp_path, certs, shipped_acl):
     endpoint = f"tls/{HOSTS['r']}:{PORT}"
     router = router_json5(tmp_path / "router.json5", [endpoint], certs=certs, mtls=True,
