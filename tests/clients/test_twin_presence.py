@@ -5,33 +5,16 @@ peers do not forward liveliness queries for one another, so on a peer network on
 sees both). Twin and daemon share only the key expressions of ``arcdrive.protocol.keys``."""
 from __future__ import annotations
 
-import json
 import time
 
 import pytest
-import zenoh
+from zenoh_peer import peer_session, until
 
 from arcdrive.protocol import keys
 from arcdrive.protocol.enums import Fault
 from arcdrive.protocol.errors import ConfigError
 from arcdrive.service.daemon.ownership import Ownership
 from arcdrive.twin.node.claim import DriveClaim
-
-
-def _session(listen=(), connect=()):
-    c = zenoh.Config()
-    for key, value in (("mode", "peer"), ("scouting/multicast/enabled", False),
-                       ("scouting/gossip/enabled", False), ("listen/endpoints", list(listen)),
-                       ("connect/endpoints", list(connect))):
-        c.insert_json5(key, json.dumps(value))
-    return zenoh.open(c)
-
-
-def _until(predicate, timeout_s=10.0):
-    deadline = time.monotonic() + timeout_s
-    while not predicate() and time.monotonic() < deadline:
-        time.sleep(0.05)
-    return predicate()
 
 
 class _Link:
@@ -45,16 +28,16 @@ class _Link:
 
 
 def test_a_twin_that_sees_another_drive_on_its_axis_refuses_to_start(endpoint):
-    first, second = _session(listen=[endpoint]), None
+    first, second = peer_session(listen=[endpoint]), None
     try:
         claim = DriveClaim(first, "x")
-        second = _session(connect=[endpoint])
+        second = peer_session(connect=[endpoint])
         with pytest.raises(ConfigError, match="another drive already holds axis 'x'") as err:
             DriveClaim(second, "x")
         assert keys.describe_holder(claim.holder) in str(err.value)   # host, pid, session
         DriveClaim(second, "y").close()    # another axis is another drive's business
         claim.close()                      # the first one gone, its token goes with it
-        assert _until(lambda: not [r for r in second.liveliness().get(
+        assert until(lambda: not [r for r in second.liveliness().get(
             keys.key_owner("x", "drive"), timeout=0.3) if r.ok])
         DriveClaim(second, "x").close()
     finally:
@@ -64,25 +47,25 @@ def test_a_twin_that_sees_another_drive_on_its_axis_refuses_to_start(endpoint):
 
 
 def test_the_daemon_faults_an_axis_with_two_drives_and_takes_only_the_holders_feedback(endpoint):
-    hub = _session(listen=[endpoint])
-    twins = [_session(connect=[endpoint]) for _ in range(2)]
+    hub = peer_session(listen=[endpoint])
+    twins = [peer_session(connect=[endpoint]) for _ in range(2)]
     owner = Ownership(hub, ["x"])
     link, faults = _Link(), []
     try:
         owner.watch_drive("x", link, faults.append)
         first = DriveClaim(twins[0], "x", look_s=0.2)
-        assert _until(lambda: owner.drives("x") == 1)
-        assert _until(lambda: link.holders[-1] == first.attachment)   # its feedback only
+        assert until(lambda: owner.drives("x") == 1)
+        assert until(lambda: link.holders[-1] == first.attachment)   # its feedback only
         second = DriveClaim(twins[1], "x", look_s=0.2)   # peers: it cannot see the first
-        assert _until(lambda: owner.drives("x") == 2)
-        assert _until(lambda: bool(faults))
+        assert until(lambda: owner.drives("x") == 2)
+        assert until(lambda: bool(faults))
         assert link.holders[-1] is None                  # two streams: neither is taken
         assert faults[0].fault is Fault.DUPLICATE_DRIVE
         assert keys.describe_holder(second.holder) in faults[0].text
         assert owner.duplicates["x"] == 1
         second.close()
-        assert _until(lambda: owner.drives("x") == 1)
-        assert _until(lambda: link.holders[-1] == first.attachment)
+        assert until(lambda: owner.drives("x") == 1)
+        assert until(lambda: link.holders[-1] == first.attachment)
         n = len(faults)
         time.sleep(0.2)                                  # REASSERT_S: no fault while one holds
         assert len(faults) == n

@@ -4,12 +4,12 @@ safety key costs the loop a bounded number of reads a cycle, and anything but a 
 key is refused on its header."""
 from __future__ import annotations
 
-import json
+import functools
 import threading
-import time
 
 import pytest
 import zenoh
+from zenoh_peer import peer_session, until
 
 from arcdrive.protocol import codec, keys
 from arcdrive.protocol import messages as m
@@ -26,20 +26,7 @@ from arcdrive.service.streaming.outbox import Outbox
 D = 0x5AFE
 
 
-def _session(listen=(), connect=()):
-    c = zenoh.Config()
-    for key, value in (("mode", "peer"), ("scouting/multicast/enabled", False),
-                       ("scouting/gossip/enabled", False), ("listen/endpoints", list(listen)),
-                       ("connect/endpoints", list(connect))):
-        c.insert_json5(key, json.dumps(value))
-    return zenoh.open(c)
-
-
-def _until(predicate, timeout_s=10.0):
-    deadline = time.monotonic() + timeout_s
-    while not predicate() and time.monotonic() < deadline:
-        time.sleep(0.002)
-    return predicate()
+_until = functools.partial(until, every_s=0.002)   # stops land within ms: look often
 
 
 @pytest.fixture
@@ -51,13 +38,13 @@ def daemon_side():
     outbox = Outbox(1_000_000)
     loop, slot = inprocess_loop(cfg, Stage(), MonotonicClock(), outbox)
     intake = Intake({"x": slot}, outbox, lambda: loop.n * cfg.loop.period_s, daemon_id=D)
-    hub = _session(listen=[ep])
+    hub = peer_session(listen=[ep])
     client = None
     stop = threading.Event()
     runner = threading.Thread(target=loop.run, args=(stop,), name="test-loop")
     try:
         intake.subscribe(hub)
-        client = _session(connect=[ep])
+        client = peer_session(connect=[ep])
         runner.start()
         assert _until(lambda: loop.running.is_set())
         yield intake, slot, client, outbox
@@ -125,7 +112,7 @@ def test_a_replayed_stop_and_a_foreign_command_on_the_safety_key_are_refused(dae
 
 def test_the_loop_reads_a_bounded_number_of_safety_payloads_a_cycle():
     ep = f"tcp/127.0.0.1:{free_port()}"
-    hub = _session(listen=[ep])
+    hub = peer_session(listen=[ep])
     seen: list[bytes] = []
     tap = SafetyTap(hub, keys.key("cmd_safety", "x"), lambda data: seen.append(data) or (data, 0))
     try:
