@@ -8,10 +8,11 @@ import base64
 import json
 import os
 import shutil
-import signal
 import subprocess
 import time
 from pathlib import Path
+
+from arcdrive.clients.compose.processes import end_group
 
 CHROMIUM = shutil.which("chromium")
 FLAGS = ["--headless", "--no-sandbox", "--disable-quic", "--no-first-run",
@@ -97,13 +98,7 @@ class Chromium:
         raise AssertionError(f"the page kept changing for {timeout_s} s")
 
     def close(self) -> None:
-        if self.proc.poll() is None:
-            os.killpg(self.proc.pid, signal.SIGTERM)
-            try:
-                self.proc.wait(20)
-            except subprocess.TimeoutExpired:
-                os.killpg(self.proc.pid, signal.SIGKILL)
-                self.proc.wait(20)
+        end_group(self.proc, 20.0, kill_wait_s=20.0)
         for fd in (self._to_chrome, self._from_chrome):
             os.close(fd)
         self.proc.stderr.close()

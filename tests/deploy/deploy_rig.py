@@ -5,13 +5,14 @@ from __future__ import annotations
 import json
 import os
 import queue
-import signal
 import subprocess
 import sys
 import threading
 import time
 from collections.abc import Sequence
 from pathlib import Path
+
+from arcdrive.clients.compose.processes import end_group
 
 REPO = Path(__file__).resolve().parents[2]
 DEPLOY = REPO / "deploy"
@@ -106,13 +107,7 @@ class Proc:
 
     def terminate(self, timeout_s: float = 20.0) -> int:
         """SIGTERM to the group; the exit code (SIGKILL if it outlives ``timeout_s``)."""
-        if self.proc.poll() is None:
-            os.killpg(self.proc.pid, signal.SIGTERM)
-        try:
-            rc = self.proc.wait(timeout=timeout_s)
-        except subprocess.TimeoutExpired:
-            os.killpg(self.proc.pid, signal.SIGKILL)
-            rc = self.proc.wait(timeout=10)
+        rc = end_group(self.proc, timeout_s)
         self._reader.join(timeout=5)
         return rc
 
@@ -127,14 +122,7 @@ class Proc:
 
     def __exit__(self, *exc: object) -> None:
         if self.proc.poll() is None:
-            try:
-                os.killpg(self.proc.pid, signal.SIGTERM)
-                self.proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                os.killpg(self.proc.pid, signal.SIGKILL)
-                self.proc.wait(timeout=10)
-            except ProcessLookupError:
-                pass
+            end_group(self.proc, 10.0)
         self._reader.join(timeout=5)
         self.proc.stdout.close()
 

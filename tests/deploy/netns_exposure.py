@@ -148,14 +148,8 @@ class Serve:
         return False
 
     def stop(self) -> int:
-        import os
-        import signal
-        if self.proc.poll() is None:
-            os.killpg(self.proc.pid, signal.SIGTERM)
-            try:
-                self.proc.wait(20)
-            except subprocess.TimeoutExpired:
-                os.killpg(self.proc.pid, signal.SIGKILL)
+        from arcdrive.clients.compose.processes import end_group
+        end_group(self.proc, 20.0)
         rest = self.proc.stdout.read()
         self.lines += rest.splitlines()
         return self.proc.wait(10)

@@ -12,6 +12,20 @@ from pathlib import Path
 from arcdrive.protocol.errors import TransportError, TransportTimeout
 
 
+def end_group(proc: subprocess.Popen, timeout_s: float = 20.0, kill_wait_s: float = 10.0) -> int:
+    """End ``proc`` and its process group: SIGTERM (for the daemon, its safe stop), SIGKILL if
+    it outlives ``timeout_s``; its exit code. A process already ended is only reaped."""
+    try:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGTERM)
+        return proc.wait(timeout_s)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        return proc.wait(kill_wait_s)
+    except ProcessLookupError:
+        return proc.wait(kill_wait_s)
+
+
 class ManagedProcess:
     """``arcdrive <args>`` as a child; use as a context manager so it always ends."""
 
@@ -50,14 +64,7 @@ class ManagedProcess:
         """SIGTERM to the process group (the daemon's safe stop), SIGKILL if it has not ended."""
         if self.proc is None or self.returncode is not None:
             return self.returncode or 0
-        try:
-            os.killpg(self.proc.pid, signal.SIGTERM)
-            self.returncode = self.proc.wait(timeout_s)
-        except subprocess.TimeoutExpired:
-            os.killpg(self.proc.pid, signal.SIGKILL)
-            self.returncode = self.proc.wait(5)
-        except ProcessLookupError:
-            self.returncode = self.proc.wait(5)
+        self.returncode = end_group(self.proc, timeout_s, kill_wait_s=5.0)
         self._reader.join(5)
         return self.returncode
 
