@@ -238,7 +238,7 @@ def test_a_recording_that_cannot_be_read_says_why_in_plain_words(tmp_path, capsy
 def test_the_analysis_prints_units_as_a_person_reads_them(tmp_path, capsys):
     assert main(["analyze", _recording(tmp_path / "r.csv"), "--columns", "time=t_s,position=y_m,input=u_v"]) == 0
     out = capsys.readouterr().out
-    assert "V/(m/s²)" in out and "^" not in out
+    assert "V·s²/m" in out and "^" not in out and "*" not in out   # θ_M as the monitor prints it
 
 
 def test_a_header_only_csv_says_it_is_too_short_without_a_numpy_warning(tmp_path):

@@ -114,8 +114,8 @@ def test_the_command_carries_its_parts():
     assert c.u_V == c.u_a_V + c.u_s_V and c.u_a_V != 0.0 and c.u_s_V != 0.0
 
 
-@pytest.mark.parametrize("changes", [{"k_p_V_per_m": -1.0}, {"k_i_V_per_m_s": -1.0},
-                                     {"k_d_V_per_mps": -1.0}, {"sample_period_s": 0.0}])
+@pytest.mark.parametrize("changes", [{"k_p_v_per_m": -1.0}, {"k_i_v_per_m_per_s": -1.0},
+                                     {"k_d_v_per_m_s": -1.0}, {"sample_period_s": 0.0}])
 def test_pid_config_refuses_negative_gains_and_a_zero_period(changes):
     with pytest.raises(ConfigError) as err:
         PidConfig(**changes)
@@ -123,7 +123,7 @@ def test_pid_config_refuses_negative_gains_and_a_zero_period(changes):
 
 
 def test_pid_config_accepts_zero_gains_and_poles_keep_other_changes():
-    PidConfig(k_p_V_per_m=0.0, k_i_V_per_m_s=0.0, k_d_V_per_mps=0.0, sample_period_s=1e-6)
+    PidConfig(k_p_v_per_m=0.0, k_i_v_per_m_per_s=0.0, k_d_v_per_m_s=0.0, sample_period_s=1e-6)
     assert PidConfig.from_poles(300.0) == PidConfig()          # poles at -300 for M = 0.02
     assert PidConfig.from_poles(300.0, sample_period_s=1e-3).sample_period_s == 1e-3
     assert Pid().config == PidConfig()
@@ -134,7 +134,7 @@ def test_pid_config_accepts_zero_gains_and_poles_keep_other_changes():
 
 
 def test_pid_integral_is_the_trapezoid_sum_and_velocity_the_difference():
-    pid = Pid(PidConfig(k_p_V_per_m=0.0, k_d_V_per_mps=0.0, k_i_V_per_m_s=1.0, mass_ff=0.0,
+    pid = Pid(PidConfig(k_p_v_per_m=0.0, k_d_v_per_m_s=0.0, k_i_v_per_m_per_s=1.0, mass_ff=0.0,
                         viscous_ff=1.0, coulomb_ff=0.0))
     rest = TrajectorySample(0.0, 0.001, 0.0, 0.0, False)
     s = pid.initial_state(0.001)
@@ -148,6 +148,6 @@ def test_pid_integral_is_the_trapezoid_sum_and_velocity_the_difference():
             integral += 0.5 * (errors[k] + errors[k - 1]) * T
         v = (yk - y_prev) / T
         y_prev = yk
-        assert s.integral_m_s == pytest.approx(integral, rel=1e-12, abs=1e-30)
+        assert s.e_integral == pytest.approx(integral, rel=1e-12, abs=1e-30)
         assert c.u_a_V == pytest.approx(v, rel=1e-12)       # viscous_ff * measured velocity
         assert c.u_s_V == pytest.approx(-integral, rel=1e-12, abs=1e-30)

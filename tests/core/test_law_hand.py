@@ -85,8 +85,8 @@ def test_pid_matches_eq_37_by_hand():
 def test_pid_pole_placement_reproduces_paper_gains():
     c300 = PidConfig.from_poles(300, 0.02)
     c320 = PidConfig.from_poles(320, 0.02)
-    assert (c300.k_p_V_per_m, c300.k_i_V_per_m_s, c300.k_d_V_per_mps) == pytest.approx((5.4e3, 5.4e5, 18))
-    assert (c320.k_p_V_per_m, c320.k_i_V_per_m_s, c320.k_d_V_per_mps) == pytest.approx((6144, 655360, 19.2))
+    assert (c300.k_p_v_per_m, c300.k_i_v_per_m_per_s, c300.k_d_v_per_m_s) == pytest.approx((5.4e3, 5.4e5, 18))
+    assert (c320.k_p_v_per_m, c320.k_i_v_per_m_per_s, c320.k_d_v_per_m_s) == pytest.approx((6144, 655360, 19.2))
 
 
 @pytest.mark.parametrize("make, k1", [(lambda: Dcarc(DcarcConfig.dcarc1()), 400.0), (lambda: Pid(PidConfig()), 0.0)])

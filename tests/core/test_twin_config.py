@@ -53,6 +53,14 @@ def test_bad_config_is_refused_with_what_is_accepted(data, fragment):
     assert fragment in str(info.value)
 
 
+def test_a_wrong_stage_key_lists_only_what_the_stage_section_holds():
+    with pytest.raises(ConfigError) as info:
+        load_twin_config({"stage": {"mass": 0.06}})
+    assert str(info.value) == "stage: unknown key(s) ['mass']; accepted: ['mass_v_per_m_s2']"
+    with pytest.raises(ConfigError, match=r"stage: unknown key\(s\) \['friction'\]"):
+        load_twin_config({"stage": {"friction": {"coulomb_v": 0.1}}})   # a section, not a key
+
+
 def test_missing_and_malformed_files(tmp_path):
     with pytest.raises(ConfigError, match="(?i)no such file"):
         load_twin_config(tmp_path / "absent.toml")

@@ -15,25 +15,12 @@ import sys
 import time
 
 from arcdrive.clients.api import DriveClient, ZenohOptions
+from arcdrive.clients.compose.bench_flood import FLOODER   # the bench's flooding operator session
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.enums import DriveState, EventKind, Fault
 from deploy_rig import Proc, daemon_toml, twin_toml
 
 FLOOD_S = 6.0
-FLOODER = """
-import sys, time, zenoh
-from arcdrive.clients.api import DriveClient, ZenohOptions
-from arcdrive.protocol import codec, keys, messages as m
-with DriveClient("x", ZenohOptions.resolve([sys.argv[1]], env={})) as c:
-    c.status()                                    # a real operator session: knows the daemon
-    o = m.Origin(c.daemon_id, c.session_id)
-    pub = c.session.declare_publisher(keys.key_cmd_control("x"))
-    payloads = [codec.encode(m.ResetEstimates(o), s) for s in range(1, 4097)]
-    t0, n = time.monotonic(), 0
-    while time.monotonic() - t0 < float(sys.argv[2]):
-        pub.put(payloads[n & 4095]); n += 1
-    print(n, flush=True)
-"""
 
 
 def test_one_session_flooding_cannot_fault_another_axis_or_hold_up_a_stop(tmp_path, port):

@@ -22,8 +22,8 @@ CASES: dict[str, tuple[Stage, str | None, str | None, float]] = {
     "asym-0.15": (Stage(asym_dB=0.15), "friction_asymmetry", "viscous_asymmetry", 0.15),
     # Coulomb 0.09 V forward, 0.06 V backward, smooth shape: |S_f| is not the offset
     "coulomb-asym-0.015": (Stage(A_f=0.075, asym_dA=0.015), "friction_asymmetry", "coulomb_asymmetry", 0.015),
-    "stribeck-10mm/s": (Stage(stribeck_v=0.03, stribeck_vs_mps=0.01), "stribeck", "velocity_scale_mps", 0.01),
-    "stribeck-25mm/s": (Stage(stribeck_v=0.05, stribeck_vs_mps=0.025), "stribeck", "velocity_scale_mps", 0.025),
+    "stribeck-10mm/s": (Stage(stribeck_v=0.03, stribeck_vs_mps=0.01), "stribeck", "velocity_scale_m_s", 0.01),
+    "stribeck-25mm/s": (Stage(stribeck_v=0.05, stribeck_vs_mps=0.025), "stribeck", "velocity_scale_m_s", 0.025),
     "delay-1.2ms": (Stage(delay_s=0.0012), "input_delay", "delay_s", 0.0012),
     "delay-3.2ms": (Stage(delay_s=0.0032), "input_delay", "delay_s", 0.0032),
     "mass-step-6s": (Stage(drift_t_s=6.0, drift_dM=0.02), "parameter_drift", "time_s", 6.0),

@@ -9,6 +9,8 @@ import pytest
 
 from arcdrive.clients.ident import ModelSpec, from_arrays
 from arcdrive.clients.ident.preprocess import prepare
+from arcdrive.protocol import units
+from arcdrive.protocol.messages import PAPER_THETA
 from arcdrive.clients.ident.regress import (Design, base_design, coulomb_shape, lstsq,
                                             relative_error, rms, unit_of)
 
@@ -28,7 +30,7 @@ def test_columns_are_the_prepared_signals_in_the_declared_order(prep):
     d = base_design(spec, prep)
     assert d.names == ("mass", "viscous", "coulomb", "ripple_1s", "ripple_1c", "ripple_3s",
                        "ripple_3c", "ripple_5s", "ripple_5c", "offset")
-    assert d.units == ("V/(m/s^2)", "V/(m/s)", "V", "V", "V", "V", "V", "V", "V", "V")
+    assert d.units == ("V*s^2/m", "V*s/m", "V", "V", "V", "V", "V", "V", "V", "V")
     assert d.X.shape == (prep.n, 10)
     np.testing.assert_array_equal(d.X[:, 0], prep.a)
     np.testing.assert_array_equal(d.X[:, 1], prep.v)
@@ -64,7 +66,10 @@ def test_units_in_newtons_and_volts():
     n = ModelSpec(input_unit="N")
     assert [unit_of(n, p) for p in ("m/s^2", "m/s", "", "m", "s")] == ["kg", "N·s/m", "N", "N/m", "N/(s)"]
     v = ModelSpec()
-    assert [unit_of(v, p) for p in ("m/s^2", "", "m")] == ["V/(m/s^2)", "V", "V/(m)"]
+    assert [unit_of(v, p) for p in ("m/s^2", "m/s", "", "m", "s")] == \
+        [units.unit_of("mass_v_per_m_s2"), units.unit_of("viscous_v_per_m_s"), "V",
+         units.unit_of("stiffness_v_per_m"), "V/(s)"]
+    assert unit_of(v, "m/s^2") == dict(PAPER_THETA)["M"]      # θ_M spelled as the protocol spells it
 
 
 def test_lstsq_recovers_parameters_of_columns_decades_apart_and_tolerates_a_zero_column():

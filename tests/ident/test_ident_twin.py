@@ -36,7 +36,7 @@ def test_twin_base_fit_and_its_undeclared_stiction():
     # the scale found: 4.79 mm/s seen against the twin's 5 mm/s (the analyzer's shape is the
     # law's S_f(v) exp(-(v/v_s)^2), the twin's sgn(v) exp(-(v/v_s)^2)); held at 15 %, the demo's
     # run finds 5.4 mm/s (README)
-    assert stribeck["velocity_scale_mps"] == pytest.approx(params.friction.stribeck_velocity_m_s, rel=0.15)
+    assert stribeck["velocity_scale_m_s"] == pytest.approx(params.friction.stribeck_velocity_m_s, rel=0.15)
 
 
 def test_twin_undeclared_ripple_is_found():

@@ -107,3 +107,66 @@ def test_an_old_twin_key_is_refused_with_its_new_name(section, old, new, value):
     with pytest.raises(ConfigError, match=rf"{re.escape(where)}.*{old} is no longer a key; it is spelled {new}"):
         load_twin_config(config(old))
     load_twin_config(config(new))                          # the new spelling is accepted
+
+
+def test_no_law_gain_key_uses_a_legacy_spelling_and_the_suffixed_ones_name_their_units():
+    from arcdrive.service.law.controller import LAWS, gain_keys
+    for law, entry in LAWS.items():
+        assert _leftovers(entry.config) == [], law
+        for name, cls in entry.nested.items():
+            assert _leftovers(cls) == [], (law, name)
+    # by hand: K_p e, K_i ∫e dt and K_d ė are volts; k1 e is a velocity (eq. 12)
+    pid = {k: units.unit_of(k) for k in gain_keys("PID") if units.unit_of(k)}
+    assert pid == {"k_p_v_per_m": "V/m", "k_i_v_per_m_per_s": "V/(m*s)", "k_d_v_per_m_s": "V*s/m"}
+    assert units.unit_of("k1_per_s") == "1/s" and "k1_per_s" in gain_keys("DCARC1")
+
+
+@pytest.mark.parametrize(("law", "old_gains", "old", "new"), [
+    ("PID", {"k_p_V_per_m": 1.0}, "k_p_V_per_m", "k_p_v_per_m"),
+    ("PID", {"k_i_V_per_m_s": 1.0}, "k_i_V_per_m_s", "k_i_v_per_m_per_s"),
+    ("PID", {"k_d_V_per_mps": 1.0}, "k_d_V_per_mps", "k_d_v_per_m_s"),
+    ("DCARC1", {"robust": {"delta_d_V": 0.1}}, "robust.delta_d_V", "delta_d_v"),
+    ("DCARC2", {"robust": {"p0_mps": 0.02}}, "robust.p0_mps", "p0_m_s"),
+])
+def test_an_old_law_gain_key_is_refused_with_its_new_name(law, old_gains, old, new):
+    from arcdrive.protocol.errors import ConfigError
+    from arcdrive.service.law.controller import make_law
+    with pytest.raises(ConfigError, match=rf"law\.{re.escape(old)} is no longer a key; it is spelled {new}\b"):
+        make_law(law, old_gains)
+    table, _, key = old.rpartition(".")
+    value = old_gains[table][key] if table else old_gains[key]
+    law_made = make_law(law, {table: {new: value}} if table else {new: value})   # the new spelling
+    config = law_made.config.robust if table else law_made.config
+    assert getattr(config, new) == value
+
+
+def test_every_effect_parameter_is_spelled_in_its_unit():
+    from arcdrive.protocol.effects import KINDS
+    named = [info for info in KINDS.values() if info.parameter]
+    assert len(named) >= 6
+    for info in named:
+        assert units.suffix_of(info.parameter) not in units.LEGACY, info.parameter
+        assert units.unit_of(info.parameter) == info.parameter_unit, info.name
+
+
+def _toml_keys(data, prefix=""):
+    for k, v in data.items():
+        if isinstance(v, dict):
+            yield from _toml_keys(v, f"{prefix}{k}.")
+        elif isinstance(v, list) and v and all(isinstance(i, dict) for i in v):
+            for i, item in enumerate(v):
+                yield from _toml_keys(item, f"{prefix}{k}[{i}].")
+        else:
+            yield prefix + k
+
+
+def test_no_shipped_config_uses_a_legacy_spelling():
+    import pathlib
+    import tomllib
+    root = pathlib.Path(__file__).resolve().parents[2]
+    shipped = sorted([*root.glob("deploy/*.toml"), *root.glob("*/src/arcdrive/**/*.toml")])
+    assert len(shipped) >= 4
+    for path in shipped:
+        keys = list(_toml_keys(tomllib.loads(path.read_text())))
+        old = [k for k in keys if units.respelled(k.rsplit(".", 1)[-1])]
+        assert old == [], f"{path.relative_to(root)}: {old}"

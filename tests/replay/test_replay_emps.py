@@ -37,7 +37,7 @@ def test_the_rigs_loop_is_the_one_the_data_show(emps_runs):
     (a, b), *_ = np.linalg.lstsq(np.column_stack([e, v]), u[2:], rcond=None)
     residual = np.linalg.norm(u[2:] - a * e - b * v) / np.linalg.norm(u[2:])
     g = EmpsGains()
-    assert -b == pytest.approx(g.k_v_V_per_mps, rel=1e-3)
+    assert -b == pytest.approx(g.k_v_v_per_m_s, rel=1e-3)
     assert a / -b == pytest.approx(g.k_p_per_s, rel=1e-3)
     assert residual < 0.0025                       # 0.24 % in the issue
 

@@ -144,8 +144,8 @@ def test_the_configured_gains_and_sample_period_go_to_the_configured_law_only():
 
 
 def test_a_configured_pid_keeps_its_gains_and_an_adaptive_law_selected_after_gets_none():
-    core = make(law={"name": "PID", "k_p_V_per_m": 1000.0})
-    assert core.controller.law.config == PidConfig(k_p_V_per_m=1000.0)
+    core = make(law={"name": "PID", "k_p_v_per_m": 1000.0})
+    assert core.controller.law.config == PidConfig(k_p_v_per_m=1000.0)
     core.apply(m.SelectLaw(ControlLaw.DCARC1), 1, 0.0, 0)
     assert core.controller.law.config.k1_per_s == 400.0 and core.estimates(0.0) is not None
 

@@ -82,7 +82,7 @@ def test_gains_from_the_law_table_and_errors_that_name_the_key(tmp_path):
         load_config({"axes": {"x": {"law": {"name": "DCARC1", "k1": 1.0}}}})
     with pytest.raises(ConfigError, match=r"axes.x.law.gamma = 'fast'; a list of numbers"):
         load_config({"axes": {"x": {"law": {"gamma": "fast"}}}})
-    assert set(LAWS) == set(ControlLaw) and "k_p_V_per_m" in gain_keys("PID")
+    assert set(LAWS) == set(ControlLaw) and "k_p_v_per_m" in gain_keys("PID")
     path = tmp_path / "axis.toml"
     path.write_text('[axes.x]\nlaw = "DCARC1"\n')
     assert load_config(path).axes[0].extensions_file == str(tmp_path / "x.extensions.toml")

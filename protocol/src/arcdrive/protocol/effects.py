@@ -12,7 +12,7 @@ unit of the input (a force that opposes motion has a positive θ_k, as the analy
 | time_periodic | 2 | SIN, COS of 2π f t (t: loop time) | f, frequency_hz (Hz) | yes |
 | position_spring | 3 | POSITION: y | none (0) | no |
 | friction_asymmetry | 4 | ABS_VELOCITY: abs(ẏ); ABS_COULOMB: abs(S_f(ẏ)) | ABS_COULOMB: slope of S_f (s/m) | no |
-| stribeck | 5 | STRIBECK: S_f(ẏ) exp(-(ẏ/v_s)²) | v_s, velocity_scale_mps (m/s) | no |
+| stribeck | 5 | STRIBECK: S_f(ẏ) exp(-(ẏ/v_s)²) | v_s, velocity_scale_m_s (m/s) | no |
 | input_delay | 6 | none: not a column of the law | – | no |
 | parameter_drift | 7 | none: θ_1 / d_n already adapt a step | – | yes |
 
@@ -72,7 +72,7 @@ KINDS: dict[EffectKind, KindInfo] = {
     EffectKind.FRICTION_ASYMMETRY: KindInfo("friction_asymmetry", "fa",
                                             (Term.ABS_VELOCITY, Term.ABS_COULOMB),
                                             "coulomb_slope_s_per_m", "s/m", "V", False),
-    EffectKind.STRIBECK: KindInfo("stribeck", "stribeck", (Term.STRIBECK,), "velocity_scale_mps", "m/s",
+    EffectKind.STRIBECK: KindInfo("stribeck", "stribeck", (Term.STRIBECK,), "velocity_scale_m_s", "m/s",
                                   "V", False),
     EffectKind.INPUT_DELAY: KindInfo("input_delay", "", (), "delay_s", "s", "", False),
     EffectKind.PARAMETER_DRIFT: KindInfo("parameter_drift", "", (), "time_s", "s", "", True),

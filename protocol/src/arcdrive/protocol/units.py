@@ -7,20 +7,24 @@ carries them.
 ``respelled`` gives a legacy key's new name, for a refusal that names it.
 """
 SUFFIXES: dict[str, str] = {
+    "_v_per_m_per_s": "V/(m*s)",  # an integral gain (K_i)
     "_v_per_m_s2": "V*s^2/m",  # a mass with the input in volts (θ_M)
     "_v_per_m_s": "V*s/m",     # a viscous coefficient (θ_B)
     "_v_per_m2": "V/m^2",
     "_v_per_m": "V/m",         # a stiffness
+    "_s_per_m": "s/m",        # a slope over velocity
     "_m_s2": "m/s^2",
     "_m_s": "m/s",
     "_rad_s": "rad/s",
+    "_per_s": "1/s",           # a rate or a bandwidth (k1)
     "_hz": "Hz",
     "_m": "m",
     "_s": "s",
     "_us": "us",
     "_v": "V",
 }
-LEGACY: dict[str, str] = {"_V_per_mps2": "_v_per_m_s2", "_V_per_mps": "_v_per_m_s",
+LEGACY: dict[str, str] = {"_V_per_m_s": "_v_per_m_per_s", "_V_per_mps2": "_v_per_m_s2",
+                          "_V_per_mps": "_v_per_m_s",
                           "_V_per_m": "_v_per_m", "_mps2": "_m_s2", "_mps": "_m_s", "_V": "_v"}
 
 

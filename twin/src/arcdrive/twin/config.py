@@ -34,7 +34,7 @@ negative Stribeck excess, measured on the EMPS rig). ``arcdrive analyze --twin-o
 this format from a recording.
 
 Every section and key is optional; an unknown one is an error that names it and lists what is
-accepted. Effect keys match case-insensitively (``amplitude_v`` is ``amplitude_v``).
+accepted. Effect keys match case-insensitively (``Period_M`` is ``period_m``).
 """
 from __future__ import annotations
 
@@ -53,6 +53,8 @@ from arcdrive.twin.params import FrictionParams, RippleParams, StageParams, Twin
 EFFECT_KINDS: dict[str, type] = {name: cls for name, (cls, _) in EFFECTS.items()}
 KIND_OF: dict[str, EffectKind | None] = {name: kind for name, (_, kind) in EFFECTS.items()}
 _SECTIONS = {"stage", "friction", "ripple", "options", "effects"}
+_PARTS = {"friction", "ripple", "options"}   # StageParams fields that are sections of their own
+_STAGE_KEYS = {f.name for f in dataclasses.fields(StageParams)} - _PARTS   # what [stage] holds
 
 
 def load_twin_config(source: str | Path | dict[str, Any]) -> tuple[StageParams, Effects]:
@@ -68,8 +70,8 @@ def load_twin_config(source: str | Path | dict[str, Any]) -> tuple[StageParams, 
     ripple = _build(RippleParams, ripple_data, "ripple")
     options = _build(TwinOptions, data.get("options", {}), "options")
     stage = dict(data.get("stage", {}))
-    params = _build(StageParams, {**stage, "friction": friction, "ripple": ripple, "options": options}, "stage",
-                    allowed={"mass_v_per_m_s2"} | {"friction", "ripple", "options"})
+    _check_keys(stage, "stage", _STAGE_KEYS)
+    params = _build(StageParams, {**stage, "friction": friction, "ripple": ripple, "options": options}, "stage")
     effects = effects_from_list(data.get("effects", []))
     return params, effects
 
@@ -134,12 +136,16 @@ def _match_case(cls: type, item: dict[str, Any], where: str) -> dict[str, Any]:
     return out
 
 
-def _build(cls: type, values: dict[str, Any], where: str, allowed: set[str] | None = None):
-    names = allowed or {f.name for f in dataclasses.fields(cls)}
+def _check_keys(values: dict[str, Any], where: str, names: set[str]) -> None:
     _refuse_legacy(values, where)
     unknown = set(values) - names
     if unknown:
         raise ConfigError(f"{where}: unknown key(s) {sorted(unknown)}; accepted: {sorted(names)}")
+
+
+def _build(cls: type, values: dict[str, Any], where: str):
+    names = {f.name for f in dataclasses.fields(cls)}
+    _check_keys(values, where, names)
     required = {f.name for f in dataclasses.fields(cls) if f.default is dataclasses.MISSING
                 and f.default_factory is dataclasses.MISSING and f.name in names}
     if required - set(values):

@@ -18,11 +18,12 @@ import os
 from pathlib import Path
 
 from arcdrive.protocol.errors import ConfigError
+from arcdrive.clients.commands import command_parser
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    p = subparsers.add_parser("analyze", help="fit a model to measured data, trace and add what it lacks",
-                              description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = command_parser(subparsers, "analyze", "fit a model to measured data, trace and add what it lacks",
+                       __doc__)
     p.add_argument("data", metavar="DATA", help="a recording or any CSV file with a header line")
     p.add_argument("--columns", required=True,
                    help="ROLE=COLUMN[*SCALE] for time, position, input (and reference), e.g. "

@@ -22,12 +22,12 @@ from arcdrive.protocol.errors import ArcdriveError, ConfigError
 from arcdrive.protocol.extensions_toml import from_tables
 from arcdrive.protocol.messages import BasisSpec
 from arcdrive.protocol.runtime.tomlfile import read_toml
+from arcdrive.clients.commands import command_parser
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    p = subparsers.add_parser("augment", help="send the analyzer's law extensions to a daemon",
-                              description=__doc__,
-                              formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = command_parser(subparsers, "augment", "send the analyzer's law extensions to a daemon",
+                       __doc__)
     p.add_argument("source", nargs="?", metavar="ANALYSIS",
                    help="`arcdrive analyze --json` output, or a TOML file of [[extensions]]")
     p.add_argument("--clear", action="store_true", help="remove every law extension")

@@ -12,6 +12,7 @@ import argparse
 from arcdrive.protocol.enums import ControlLaw
 from arcdrive.protocol.errors import ArcdriveError
 from arcdrive.clients.api.cli_args import EXIT_OK, add_connection_args, client_from_args, exit_code_of
+from arcdrive.clients.commands import command_parser
 
 ACTIONS = {
     "enable": "enable",
@@ -23,9 +24,8 @@ ACTIONS = {
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("control", help="enable, disable, clear a fault, select the law, ...",
-                                   description=__doc__,
-                                   formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = command_parser(subparsers, "control", "enable, disable, clear a fault, select the law, ...",
+                            __doc__)
     parser.add_argument("action", choices=[*ACTIONS, "law"], help="what to do")
     parser.add_argument("law", nargs="?", choices=[law.name for law in ControlLaw],
                         help="with 'law': the control law to select")

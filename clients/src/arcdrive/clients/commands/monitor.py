@@ -35,14 +35,14 @@ from arcdrive.clients.monitor.sink import RerunSink
 from arcdrive.clients.monitor.viewer import (
     VIEWER_PORT, spawn_viewer, viewer_grpc_url, web_viewer, web_viewer_url,
 )
+from arcdrive.clients.commands import command_parser
 
 APPLICATION_ID = "arcdrive_monitor"
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("monitor", help="stream telemetry and estimates to rerun",
-                                   description=__doc__,
-                                   formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = command_parser(subparsers, "monitor", "stream telemetry and estimates to rerun",
+                            __doc__)
     where = parser.add_mutually_exclusive_group()
     where.add_argument("--spawn", action="store_true", help="spawn a local viewer (default)")
     where.add_argument("--connect-viewer", metavar="URL", help="stream to a running viewer")

@@ -17,14 +17,14 @@ from arcdrive.clients.api.cli_args import (
     exit_code_of, finite_float, positive_float,
 )
 from arcdrive.clients.api.client import MoveResult
+from arcdrive.clients.commands import command_parser
 
 MAX_ERROR_UM = 100.0   # move --wait: a run whose max |e| exceeds this lost tracking
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("move", help="command a trajectory on a running daemon",
-                                   description=__doc__, epilog=EXIT_CODES_HELP,
-                                   formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = command_parser(subparsers, "move", "command a trajectory on a running daemon",
+                            __doc__, epilog=EXIT_CODES_HELP)
     kinds = parser.add_subparsers(dest="kind", metavar="KIND", required=True)
     sine = kinds.add_parser("sine", help="y_d = offset + A sin(ω t) for a duration, then hold",
                             epilog=EXIT_CODES_HELP)

@@ -23,12 +23,12 @@ from arcdrive.clients.api.cli_args import (
 )
 from arcdrive.clients.recording import RecordWriter, summary_path
 from arcdrive.clients.recording.session import IDLE_TIMEOUT_S, Recorder, Summary
+from arcdrive.clients.commands import command_parser
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("record", help="record telemetry and estimates to a file",
-                                   description=__doc__, epilog=columns_help(),
-                                   formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = command_parser(subparsers, "record", "record telemetry and estimates to a file",
+                            __doc__, epilog=columns_help())
     parser.add_argument("--out", required=True, metavar="FILE", help="telemetry CSV to write")
     until = parser.add_mutually_exclusive_group()
     until.add_argument("--duration-s", type=positive_float, metavar="T", help="record T s of wall time")

@@ -19,11 +19,12 @@ import json
 from pathlib import Path
 
 from arcdrive.protocol.errors import ConfigError
+from arcdrive.clients.commands import command_parser
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    p = subparsers.add_parser("replay", help="replay a twin under the axis's controller on a recording",
-                              description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = command_parser(subparsers, "replay", "replay a twin under the axis's controller on a recording",
+                       __doc__)
     p.add_argument("twin", metavar="TWIN.toml", help="a twin config (e.g. from analyze --twin-out)")
     p.add_argument("data", metavar="RECORDING", help="a recording or any CSV file with a header line")
     p.add_argument("--columns", required=True,

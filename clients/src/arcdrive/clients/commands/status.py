@@ -17,12 +17,11 @@ from arcdrive.protocol.extensions_toml import to_dicts
 from arcdrive.protocol.messages import BasisSpec, ConfigReply, Estimates, Status
 from arcdrive.clients.units import duration_text, unit_text
 from arcdrive.clients.api.cli_args import EXIT_OK, add_connection_args, client_from_args, exit_code_of
+from arcdrive.clients.commands import command_parser
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("status", help="print a running daemon's status",
-                                   description=__doc__,
-                                   formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = command_parser(subparsers, "status", "print a running daemon's status", __doc__)
     parser.add_argument("--config", action="store_true", help="also print the daemon's config")
     parser.add_argument("--estimates", action="store_true", help="also print θ̂ with its bounds")
     parser.add_argument("--json", action="store_true", help="print one JSON object instead")

@@ -15,12 +15,11 @@ import sys
 from arcdrive.protocol.enums import fault_names
 from arcdrive.protocol.errors import ArcdriveError, CommandRejected, DriveFault
 from arcdrive.clients.api.cli_args import EXIT_OK, add_connection_args, client_from_args, exit_code_of
+from arcdrive.clients.commands import command_parser
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("stop", help="stop the motion on a running daemon",
-                                   description=__doc__,
-                                   formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = command_parser(subparsers, "stop", "stop the motion on a running daemon", __doc__)
     parser.add_argument("--wait", action="store_true", help="wait until the axis holds")
     parser.add_argument("--disable", action="store_true", help="then disable the drive")
     parser.add_argument("--emergency", action="store_true",

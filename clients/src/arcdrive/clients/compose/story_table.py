@@ -5,7 +5,7 @@ from __future__ import annotations
 from arcdrive.clients.compose.table import ROWS, _fmt
 
 PARAMS = {"position_periodic": ("period_m", 1e3, "mm"), "time_periodic": ("frequency_hz", 1.0, "Hz"),
-          "position_spring": ("stiffness_per_m", 1.0, "V/m"), "stribeck": ("velocity_scale_mps", 1e3, "mm/s"),
+          "position_spring": ("stiffness_per_m", 1.0, "V/m"), "stribeck": ("velocity_scale_m_s", 1e3, "mm/s"),
           "input_delay": ("delay_s", 1e3, "ms"), "parameter_drift": ("time_s", 1.0, "s")}
 
 

@@ -6,7 +6,7 @@
 | time_periodic      | sin, cos of 2π f t                      | frequency_hz (2/T .. 0.9 cutoff), amplitude |
 | position_spring    | y (and 1 without an offset)             | stiffness_per_m, centre_m              |
 | friction_asymmetry | abs(v), abs(S_f) (smooth S_f or no offset) | per-direction viscous / Coulomb     |
-| stribeck           | S_f(v) exp(-(v/v_s)^2)                  | velocity_scale_mps, excess             |
+| stribeck           | S_f(v) exp(-(v/v_s)^2)                  | velocity_scale_m_s, excess             |
 | input_delay        | none: the target becomes u(t - delay)   | delay_s (1 sample .. 50 ms)            |
 | parameter_drift    | ÿ H(t - t0) or H(t - t0)                | time_s, parameter (mass/offset), change|
 

@@ -126,7 +126,7 @@ class Stribeck:
         return (law_column(self.kind, Term.STRIBECK, cand.value, coef["excess"], coef["excess"], col),)
 
     def describe(self, cand: Candidate, coef: dict[str, float], theta: dict[str, float]) -> dict[str, float]:
-        out = {"velocity_scale_mps": cand.value, "excess": coef["excess"]}
+        out = {"velocity_scale_m_s": cand.value, "excess": coef["excess"]}
         if "coulomb" in theta:
             out["static_friction"] = theta["coulomb"] + coef["excess"]
         return out
@@ -135,7 +135,7 @@ class Stribeck:
         """The twin's [friction] stiction_v, stribeck_velocity_m_s and ξ = 2."""
         excess = r.final.parameters[f"{e.label}.excess"]
         fc = r.final.parameters.get("coulomb", 0.0)
-        vs = e.params["velocity_scale_mps"]
+        vs = e.params["velocity_scale_m_s"]
         fc_twin, fs_twin, how = _twin_friction(r, fc, excess, vs)
         d.put("friction", "coulomb_v", d.force(fc_twin), d.said(f"f_c, {how}", fc_twin, d.unit))
         d.put("friction", "stiction_v", d.force(fs_twin), d.said(f"f_s = f_c + Stribeck excess, {how}", fs_twin, d.unit))

@@ -38,7 +38,8 @@ def unit_of(spec: ModelSpec, per: str) -> str:
     u = spec.input_unit
     if u == "N":
         return {"m/s^2": "kg", "m/s": "N·s/m", "": "N", "m": "N/m"}.get(per, f"N/({per})")
-    return u if not per else f"{u}/({per})"
+    # the protocol's unit table spells these (V*s^2/m for θ_M, as arcdrive.protocol.units)
+    return {"m/s^2": f"{u}*s^2/m", "m/s": f"{u}*s/m", "": u, "m": f"{u}/m"}.get(per, f"{u}/({per})")
 
 
 def base_design(spec: ModelSpec, prep: Prepared) -> Design:

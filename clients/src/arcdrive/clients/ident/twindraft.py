@@ -46,7 +46,7 @@ class TwinDraft:
     @property
     def mass_unit(self) -> str:
         """The unit of a fitted mass in the model's input unit."""
-        return "kg" if self.unit == "N" else f"{self.unit}/(m/s²)"
+        return "kg" if self.unit == "N" else f"{self.unit}·s²/m"
 
 
 def wrap(phase: float) -> float:

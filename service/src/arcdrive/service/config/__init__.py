@@ -47,8 +47,8 @@ except at least one axis; units in the names):
                                  # restarts (protocol/extensions_toml.py)
     k1_per_s = 400.0             # any field of the law's config: DcarcConfig (k1_per_s, theta0,
     gamma = [25, 10, 10, 500, 500, 500, 500, 100, 100, 1200]  # theta_min, theta_max, gamma,
-    [axes.x.law.robust]          # pitch_m, harmonics, [robust]) or PidConfig (k_p_V_per_m,
-    k_p1 = 20.0                  # k_i_V_per_m_s, k_d_V_per_mps, mass_ff, viscous_ff, coulomb_ff);
+    [axes.x.law.robust]          # pitch_m, harmonics, [robust]) or PidConfig (k_p_v_per_m,
+    k_p1 = 20.0                  # k_i_v_per_m_per_s, k_d_v_per_m_s, mass_ff, viscous_ff, coulomb_ff);
                                  # they apply to this law (SelectLaw to another uses its defaults)
     [axes.x.drive]
     backend = "zenoh"            # inprocess | zenoh | can

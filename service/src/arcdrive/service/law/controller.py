@@ -15,6 +15,7 @@ from typing import Any
 from arcdrive.protocol.enums import ControlLaw
 from arcdrive.protocol.errors import ConfigError
 from arcdrive.protocol.messages import BasisSpec
+from arcdrive.protocol.units import respelled
 from arcdrive.service.law.command import Command, Parameter
 from arcdrive.service.law.dcarc import GAMMA_DCARC1, GAMMA_DCARC2, Dcarc, DcarcConfig
 from arcdrive.service.law.pid import Pid, PidConfig
@@ -76,6 +77,9 @@ def _value(where: str, value: Any, default: Any, nested: type | None) -> Any:
 def _known(where: str, gains: Mapping[str, Any], cls: type) -> Mapping[str, Any]:
     accepted = [f.name for f in dataclasses.fields(cls) if f.name not in _NOT_GAINS]
     for key in gains:
+        if respelled(key) in accepted:
+            raise ConfigError(f"{where}.{key} is no longer a key; it is spelled {respelled(key)} "
+                              "(one unit-suffix rule for every config key and message field)")
         if key not in accepted:
             raise ConfigError(f"{where}.{key} is not a gain of this law; accepted: "
                               + ", ".join(accepted))

@@ -167,7 +167,7 @@ class Dcarc:
         else:
             theta = self.update(state.theta, state.phi_prev, state.e_prev_m, phi, e, dt_s)
         u_a = -sum(f * t for f, t in zip(phi, theta))                    # eq. (20)
-        h = h_bound(self._theta_range_norm, norm(phi), cfg.robust.delta_d_V)
+        h = h_bound(self._theta_range_norm, norm(phi), cfg.robust.delta_d_v)
         u_s = -ks_prime(p, h, cfg.robust) * p                            # eq. (38)
         new_state = DcarcState(tuple(theta), y_m, e, tuple(phi))
         return new_state, Command(u_a + u_s, e, p, u_a, u_s)

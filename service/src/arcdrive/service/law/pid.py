@@ -22,26 +22,26 @@ def pole_placement_gains(pole_rad_s: float, mass: float) -> tuple[float, float, 
 
 @dataclass(frozen=True, slots=True)
 class PidConfig:
-    k_p_V_per_m: float = 5.4e3           # poles at -300 for theta1 = 0.02 (NOTES.md item 5)
-    k_i_V_per_m_s: float = 5.4e5
-    k_d_V_per_mps: float = 18.0
+    k_p_v_per_m: float = 5.4e3           # poles at -300 for theta1 = 0.02 (NOTES.md item 5)
+    k_i_v_per_m_per_s: float = 5.4e5
+    k_d_v_per_m_s: float = 18.0
     mass_ff: float = 0.05                # theta1(0), V/(m/s^2)
     viscous_ff: float = 0.25             # theta2(0), V/(m/s)
     coulomb_ff: float = 0.06             # theta3(0), V
     sample_period_s: float = 0.4e-3
 
     def __post_init__(self) -> None:
-        if min(self.k_p_V_per_m, self.k_i_V_per_m_s, self.k_d_V_per_mps) < 0 or self.sample_period_s <= 0:
+        if min(self.k_p_v_per_m, self.k_i_v_per_m_per_s, self.k_d_v_per_m_s) < 0 or self.sample_period_s <= 0:
             raise ConfigError("pid: gains must be >= 0 and sample_period_s > 0")
 
     @classmethod
     def from_poles(cls, pole_rad_s: float, mass: float = 0.02, **changes) -> "PidConfig":
         kp, ki, kd = pole_placement_gains(pole_rad_s, mass)
-        return cls(k_p_V_per_m=kp, k_i_V_per_m_s=ki, k_d_V_per_mps=kd, **changes)
+        return cls(k_p_v_per_m=kp, k_i_v_per_m_per_s=ki, k_d_v_per_m_s=kd, **changes)
 
 
 class PidState(NamedTuple):
-    integral_m_s: float
+    e_integral: float
     y_prev_m: float
     e_prev_m: float | None
 
@@ -73,9 +73,9 @@ class Pid:
         e = y_m - ref.y_m
         v = (y_m - state.y_prev_m) / dt
         e_dot = v - ref.v_mps
-        integral = state.integral_m_s
+        integral = state.e_integral
         if state.e_prev_m is not None:
             integral += 0.5 * (e + state.e_prev_m) * dt                  # trapezoid
         u_ff = c.mass_ff * ref.a_mps2 + c.viscous_ff * v + c.coulomb_ff * s_f(v)
-        u_fb = -c.k_p_V_per_m * e - c.k_i_V_per_m_s * integral - c.k_d_V_per_mps * e_dot
+        u_fb = -c.k_p_v_per_m * e - c.k_i_v_per_m_per_s * integral - c.k_d_v_per_m_s * e_dot
         return PidState(integral, y_m, e), Command(u_ff + u_fb, e, e_dot, u_ff, u_fb)

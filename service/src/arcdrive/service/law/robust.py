@@ -12,15 +12,15 @@ class RobustGains:
     k_p1: float = 20.0          # V/(m/s)
     k_p2: float = 30.0          # V/(m/s)
     epsilon: float = 10.0       # eps', V*(m/s) ... the attenuation level of eq. (25)
-    p0_mps: float = 0.02        # p_0
+    p0_m_s: float = 0.02        # p_0
     c: float = 2e5              # V/(m/s)^3, applied only while |p| > p_0
-    delta_d_V: float = 0.1      # delta_d of eq. (9): our bound on |d - d_n| (paper leaves it open)
+    delta_d_v: float = 0.1      # delta_d of eq. (9): our bound on |d - d_n| (paper leaves it open)
     ks_max: float = 40.0        # V/(m/s), ours: the cap on k_s' (see ``ks_prime``)
 
 
-def h_bound(theta_range_norm: float, phi_norm: float, delta_d_V: float) -> float:
+def h_bound(theta_range_norm: float, phi_norm: float, delta_d_v: float) -> float:
     """h = ||theta_M|| ||phi_d|| + delta_d, the smallest h allowed after eq. (25)."""
-    return theta_range_norm * phi_norm + delta_d_V
+    return theta_range_norm * phi_norm + delta_d_v
 
 
 def ks_prime(p_mps: float, h: float, g: RobustGains) -> float:
@@ -36,7 +36,7 @@ def ks_prime(p_mps: float, h: float, g: RobustGains) -> float:
     passes 40 at |p| = 0.027 m/s, after a loop pause for instance, and without the cap would
     make its own error grow (seen on this machine: 3.5 mm excursions, u at its limit).
     ``tests/core/test_robust_margin.py`` computes these radii."""
-    excess = abs(p_mps) - g.p0_mps
+    excess = abs(p_mps) - g.p0_m_s
     nonlinear = g.k_p2 + (g.c * excess * excess if excess > 0.0 else 0.0)
     return min(max(g.k_p1 + h * h / (4.0 * g.epsilon), nonlinear), g.ks_max)
 

@@ -18,7 +18,7 @@ from arcdrive.service.trajectory.base import TrajectorySample
 @dataclass(frozen=True, slots=True)
 class EmpsGains:
     k_p_per_s: float = 160.18          # position gain, 1/s
-    k_v_V_per_mps: float = 243.40      # velocity gain, V/(m/s)
+    k_v_v_per_m_s: float = 243.40      # velocity gain, V/(m/s)
     limit_V: float = 10.0              # the amplifier's input saturation, V
 
 
@@ -41,5 +41,5 @@ class EmpsController:
         f = 0.5 * (y_m + self._y_prev)
         v = (f - self._f_prev) / self.T
         self._y_prev, self._f_prev = y_m, f
-        u = g.k_v_V_per_mps * (g.k_p_per_s * (ref.y_m - y_m) - v)
+        u = g.k_v_v_per_m_s * (g.k_p_per_s * (ref.y_m - y_m) - v)
         return min(max(u, -g.limit_V), g.limit_V)
