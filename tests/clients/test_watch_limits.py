@@ -1,16 +1,17 @@
 """Waiting for a trajectory's end (sans-IO: the watch's queue fed by hand). Without an explicit
 wall-time bound the wait is bounded on the loop's own clock: a lockstep loop that a loaded
-machine slows is waited for while it advances, a loop whose trajectory never ends is not."""
+machine slows is waited for while it advances, a loop whose trajectory never ends is not. A
+pause in the telemetry asks the daemon's Status (a fake probe here) before the wait gives up."""
 import threading
 import time
 
 import pytest
 
 from arcdrive.clients.api.completion import CompletionTracker
-from arcdrive.clients.api.watch import Watch
-from arcdrive.protocol.enums import EventKind, SampleFlags as F
-from arcdrive.protocol.errors import TransportTimeout
-from arcdrive.protocol.messages import Event, Move, Telemetry, TelemetrySample
+from arcdrive.clients.api.watch import SILENT_PROBES, Watch
+from arcdrive.protocol.enums import ControlLaw, DriveState, EventKind, Fault, SampleFlags as F
+from arcdrive.protocol.errors import DriveFault, TransportTimeout
+from arcdrive.protocol.messages import Event, LoopStats, Move, Status, Telemetry, TelemetrySample
 
 T_S = 0.0004
 MOVE = Move(0.05, 0.5, 5.0)          # 0.2 s nominal (a trapezoid: 0.1 s cruise, two 0.05 ramps)
@@ -72,3 +73,67 @@ def test_an_explicit_bound_is_wall_time():
     assert 0.3 <= time.monotonic() - start < 2.0
     assert str(err.value) == ("the trajectory (seq 7) had not ended after 0.3 s; raise "
                               "--wait-timeout-s if it is that long")
+
+
+# Telemetry is best effort; a pause in it asks the daemon's Status (a query) before giving up.
+def status(t_s: float, faults: Fault = Fault.NONE) -> Status:
+    state = DriveState.FAULT if faults else DriveState.OPERATION_ENABLED
+    return Status(t_s, state, faults, ControlLaw.DCARC1, LoopStats(T_S, 0.0, 0, 0, int(t_s / T_S)))
+
+
+class Probe:
+    def __init__(self, answer):
+        self.answer, self.asked = answer, 0
+
+    def __call__(self) -> Status:
+        self.asked += 1
+        if isinstance(self.answer, Exception):
+            raise self.answer
+        return self.answer
+
+
+def test_a_pause_in_the_telemetry_is_waited_for_while_the_daemon_answers():
+    # 10 batches, then 0.35 s of silence (three stale times of 0.1 s), then the rest of the move
+    watch, probe = Watch(), Probe(status(0.1))
+    batches = [batch(50 * i, 50, active=50 * i < 500) for i in range(12)]
+    t = feed(watch, batches[:5], 0.0)
+    t.join()
+    later = threading.Timer(0.35, lambda: [watch.on_telemetry(0, b) for b in batches[5:]])
+    later.start()
+    report = watch.until_done(CompletionTracker(MOVE, 0.0), accepted(), 7, 5.0, "x/telemetry",
+                              stale_s=0.1, probe=probe)
+    later.join()
+    assert report.completed and report.samples == 500
+    assert report.telemetry_pauses == probe.asked and 3 <= probe.asked <= 4
+
+
+@pytest.mark.parametrize(("answer", "error", "says"), [
+    (TransportTimeout("no reply to the STATUS query in 1 s"), TransportTimeout,
+     "no telemetry on x/telemetry for 0.1 s while waiting for the trajectory to end, and no "
+     "answer to a status query: no reply to the STATUS query in 1 s"),
+    (status(0.05, Fault.FEEDBACK_WATCHDOG), DriveFault,
+     "fault raised during the trajectory (seq 7): FEEDBACK_WATCHDOG (read from a status query: "
+     "the telemetry had stopped reaching this client)"),
+    (status(0.5), TransportTimeout,          # the loop is 0.5 s on: beyond the 0.3 s loop bound
+     "the trajectory (seq 7) had not ended after 0.3 s of the loop's time; raise "
+     "--wait-timeout-s if it is that long"),
+])
+def test_a_pause_ends_the_wait_when_the_status_says_so(answer, error, says):
+    watch, probe = Watch(), Probe(answer)
+    feed(watch, [batch(0, 50, active=True)], 0.0).join()
+    with pytest.raises(error) as err:
+        watch.until_done(CompletionTracker(MOVE, 0.0), accepted(), 7, 5.0, "x/telemetry",
+                         loop_limit_s=0.3, stale_s=0.1, probe=probe)
+    assert str(err.value) == says and probe.asked == 1
+
+
+def test_telemetry_that_never_returns_is_an_error_though_the_daemon_answers():
+    watch, probe = Watch(), Probe(status(0.05))
+    feed(watch, [batch(0, 50, active=True)], 0.0).join()
+    start = time.monotonic()
+    with pytest.raises(TransportTimeout) as err:
+        watch.until_done(CompletionTracker(MOVE, 0.0), accepted(), 7, 5.0, "x/telemetry",
+                         stale_s=0.1, probe=probe)
+    assert probe.asked == SILENT_PROBES and time.monotonic() - start < 2.0
+    assert str(err.value).startswith(f"no telemetry on x/telemetry for {SILENT_PROBES * 0.1:g} s")
+    assert "although the daemon answers status queries" in str(err.value)

@@ -26,20 +26,29 @@ def fault_events(client):
 
 
 def recover_and_track(client, timeout_s=20.0):
-    """ClearFault, Enable, a 10 mm move: accepted, enabled, at the target within 5 µm."""
-    deadline = time.monotonic() + timeout_s
-    while True:                      # the drive link may take a moment to carry feedback again
+    """ClearFault, Enable, a 10 mm move: accepted, enabled, at the target within 5 µm.
+
+    The links may take a moment to carry feedback steadily again after an outage; until they
+    do, the watchdog may fault the axis again between the Enable and the Move, which is then
+    refused as not allowed (the state) or as a fault. Either is the safe answer, and an operator
+    clears again: so does this, until ``timeout_s``. Any other refusal fails at once."""
+    deadline, tries = time.monotonic() + timeout_s, 0
+    while True:
+        tries += 1
         ev = client.command(m.ClearFault())
         time.sleep(0.1)
         ev = client.command(m.Enable())
         if ev.kind is EventKind.COMMAND_ACCEPTED and client.wait_for(
                 lambda g: g["status"] and g["status"][-1].state is DriveState.OPERATION_ENABLED
                 and not g["status"][-1].faults, 2):
-            break
-        assert time.monotonic() < deadline, f"did not recover: {ev}"
-    y = client.samples()[-1].y_d_m
-    target = max(min(y + 0.01, 0.15), -0.15)
-    assert client.command(m.Move(target, 0.05, 0.5)).kind is EventKind.COMMAND_ACCEPTED
+            y = client.samples()[-1].y_d_m
+            target = max(min(y + 0.01, 0.15), -0.15)
+            ev = client.command(m.Move(target, 0.05, 0.5))
+            if ev.kind is EventKind.COMMAND_ACCEPTED:
+                break
+            assert ev.reason in (Reason.NOT_ALLOWED_IN_STATE, Reason.FAULT_ACTIVE), ev
+        assert time.monotonic() < deadline, f"did not recover in {tries} tries: {ev}"
+    print(f"\nrecovered on try {tries}")
     n0 = client.samples()[-1].cycle
     assert client.wait_for(lambda g: any(abs(s.y_m - target) < 5e-6 and s.cycle > n0 + 1000
                                          for s in g["telemetry"][-1].samples), 20)
@@ -91,7 +100,6 @@ def test_twin_crash_faults_within_3_cycles_stays_faulted_then_recovers(tmp_path)
             close()
 
 
-@pytest.mark.xfail(strict=False, reason="open after the merge of issue 10: once under load the Move after recovery was refused (COMMAND_REJECTED) following the router restart")
 @pytest.mark.slow
 def test_router_restart_faults_safely_and_recovers_on_clear_fault(tmp_path):
     """Daemon, twin and client are zenoh clients of a router (a session in router mode in this
@@ -182,26 +190,31 @@ def test_a_command_flood_is_bounded_counted_and_the_loop_is_not_starved(tmp_path
         received = after["intake_received"] - before["intake_received"]
         rejected = after["intake_rejected"] - before["intake_rejected"]
         busy = after["intake_busy"] - before["intake_busy"]
-        # the loop was not starved: loop time kept up with the wall clock and most cycles ran on
-        # time (a sanity bound, not a performance target: those are in `make bench`)
-        assert dt == pytest.approx(tq1 - tq0, rel=0.35)
-        assert overruns / cycles < 0.5               # starved would be most cycles late
-        # what the drain did not read stayed in zenoh's ring (oldest dropped there, uncounted)
-        assert 0 < received <= sent
         dropped = after["intake_flood_dropped"] - before["intake_flood_dropped"]
-        assert dropped > 0 and rejected > 0     # beyond the session's budget: counted, undecoded
-        # nothing unvalidated applied: while a trajectory ran, y_d stayed on the accepted ones
-        # (|target| <= 10 mm); a fault, if the starved real-time loop raised one, was a safe
-        # stop (0 V from its first sample)
-        s = client.samples()
-        moving = [x for x in s if x.flags & F.TRAJECTORY_ACTIVE and not x.flags & F.FAULT]
-        assert moving and max(abs(x.y_d_m) for x in moving) <= 0.0101
-        assert all(x.u_v == 0.0 for x in s if x.flags & F.FAULT)
         print(f"\nflood: {sent} commands in {flood_s:.2f} s; loop {cycles} cycles in {dt:.2f} s "
               f"({cycles / dt:.0f} Hz, overruns {overruns}, missed feedback "
               f"{s1.stats.missed_feedback - s0.stats.missed_feedback}); rejected {rejected:.0f}, "
               f"busy {busy:.0f}, dropped undecoded {dropped:.0f}, events held back {after['intake_events_suppressed']:.0f}, "
               f"outbox dropped {after['outbox_dropped']:.0f}")
+        # the loop was not starved: loop time kept up with the wall clock and most cycles ran on
+        # time (a sanity bound, not a performance target: those are in `make bench`)
+        assert dt == pytest.approx(tq1 - tq0, rel=0.35), f"loop {dt:.2f} s in {tq1 - tq0:.2f} s of wall time"
+        assert overruns / cycles < 0.5, f"{overruns} overruns in {cycles} cycles"   # starved: most late
+        # what the drain did not read stayed in zenoh's ring (oldest dropped there, uncounted)
+        assert 0 < received <= sent
+        assert dropped > 0 and rejected > 0     # beyond the session's budget: counted, undecoded
+        accounted = dropped + rejected + sum(after[f"intake_{k}"] - before[f"intake_{k}"]
+                                             for k in ("urgent", "queued"))
+        assert accounted == received            # each read payload counted once more (FAULTS.md)
+        # nothing unvalidated applied: while a trajectory ran, y_d stayed on the accepted ones
+        # (|target| <= 10 mm); a fault, if the starved real-time loop raised one, was a safe
+        # stop (0 V from its first sample)
+        s = client.samples()
+        moving = [x for x in s if x.flags & F.TRAJECTORY_ACTIVE and not x.flags & F.FAULT]
+        faulted = [x.cycle for x in s if x.flags & F.FAULT]
+        assert moving, f"no trajectory ran unfaulted (first fault at cycle {min(faulted, default=None)})"
+        assert max(abs(x.y_d_m) for x in moving) <= 0.0101
+        assert all(x.u_v == 0.0 for x in s if x.flags & F.FAULT)
     finally:
         for close in reversed(made):
             close()

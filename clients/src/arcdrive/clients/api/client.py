@@ -70,8 +70,8 @@ class DriveClient:
     def __init__(self, axis: str = "x", zenoh_options: ZenohOptions | None = None, *,
                  reply_timeout_s: float = REPLY_TIMEOUT_S,
                  telemetry_stale_s: float = TELEMETRY_STALE_S) -> None:
-        """``telemetry_stale_s``: a waited-for move with no telemetry this long is a
-        TransportTimeout (a lockstep loop on a loaded machine may pause longer)."""
+        """``telemetry_stale_s``: a waited-for move with no telemetry this long asks the
+        daemon's Status (``Watch.until_done``) before it waits on."""
         self.axis = keys.check_axis(axis)
         self.reply_timeout_s = reply_timeout_s
         self.telemetry_stale_s = telemetry_stale_s
@@ -234,7 +234,7 @@ class DriveClient:
                     loop_limit = 2.0 * expected + 5.0
                 report = watch.until_done(tracker, event, seq, wait_timeout_s,
                                           keys.key_telemetry(self.axis), loop_limit,
-                                          self.telemetry_stale_s)
+                                          self.telemetry_stale_s, probe=self.status)
             finally:
                 stop_events()
         return MoveResult(seq, event, report)

@@ -53,6 +53,7 @@ class MoveReport:
     final_y_d_m: float  # desired position at the end
     final_e_m: float  # tracking error e = y - y_d (Xu & Yao 2000, eq. 11) at the end
     max_abs_e_m: float  # max |e| while the trajectory ran
+    telemetry_pauses: int = 0  # times no telemetry came for the stale time and Status was asked
 
 
 class CompletionTracker:

@@ -3,14 +3,17 @@ from __future__ import annotations
 
 import queue
 import time
+from collections.abc import Callable
+from dataclasses import replace
 
 from arcdrive.protocol import keys
 from arcdrive.protocol.enums import EventKind, fault_names
-from arcdrive.protocol.errors import DriveFault, TransportTimeout
-from arcdrive.protocol.messages import Event, Telemetry
+from arcdrive.protocol.errors import ArcdriveError, DriveFault, TransportTimeout
+from arcdrive.protocol.messages import Event, Status, Telemetry
 from arcdrive.clients.api.completion import CompletionTracker, MoveReport
 
-TELEMETRY_STALE_S = 2.0  # while waiting for completion: no telemetry this long is an error
+TELEMETRY_STALE_S = 2.0  # while waiting for completion: no telemetry this long asks the daemon
+SILENT_PROBES = 5  # that many stale times in a row is an error, even while the daemon answers
 CLOCK_AGREEMENT_S = 5.0  # an event t_s this close to the samples' is on the loop clock
 _TRAJECTORY_TYPES = keys.KEYS["cmd_trajectory"].types
 
@@ -33,13 +36,20 @@ class Watch:
 
     def until_done(self, tracker: CompletionTracker, accepted: Event, seq: int,
                    limit_s: float | None, key_expr: str, loop_limit_s: float | None = None,
-                   stale_s: float = TELEMETRY_STALE_S) -> MoveReport:
+                   stale_s: float = TELEMETRY_STALE_S,
+                   probe: Callable[[], Status] | None = None) -> MoveReport:
         """Feed the tracker the samples after acceptance until it is done.
 
         Bounds: ``limit_s`` of wall time (None: none), ``loop_limit_s`` of the loop's own time
         since acceptance (sample t_s), so that a lockstep loop slowed by a loaded machine is
-        not cut off while it advances; either way no telemetry for ``stale_s`` is
-        an error.
+        not cut off while it advances.
+
+        Telemetry is a best-effort stream (dropped, not queued, when a link is congested);
+        queries are answered or time out. So no telemetry for ``stale_s`` asks ``probe`` (the
+        daemon's Status): no answer is an error, a fault is DriveFault, a running loop is
+        waited for, up to ``SILENT_PROBES`` stale times of silence in a row and within both bounds
+        (the loop's time then read from the Status). Without ``probe`` the silence is an error
+        at once. The report counts the pauses (``telemetry_pauses``).
 
         Zenoh orders messages within a key, not across keys: the event may arrive before or
         after the telemetry of its own cycle. Its t_s is loop time, so samples are taken from
@@ -49,6 +59,7 @@ class Watch:
         t_arrived, _ = self.snapshot()
         t0: float | None = None
         clock_checked = False
+        pauses, silent = 0, 0                 # stale times: in all, and in a row now
         deadline = time.monotonic() + (limit_s if limit_s is not None else float("inf"))
         while True:
             remaining = deadline - time.monotonic()
@@ -58,11 +69,15 @@ class Watch:
             try:
                 tag, item = self.queue.get(timeout=min(remaining, stale_s))
             except queue.Empty:
-                if remaining > stale_s:
-                    raise TransportTimeout(f"no telemetry on {key_expr} for {stale_s:g} s "
-                                           "while waiting for the trajectory to end") from None
+                if remaining <= stale_s:
+                    continue
+                silent += 1
+                self._ask(probe, seq, key_expr, stale_s, silent, loop_limit_s,
+                          accepted.t_s if t0 is None else t0)
+                pauses += 1
                 continue
             if tag == "telemetry":
+                silent = 0
                 if not clock_checked:
                     clock_checked = True
                     first = item.samples[0].t_s if t_arrived is None else t_arrived
@@ -79,10 +94,36 @@ class Watch:
                             raise DriveFault(f"the drive faulted during the trajectory (seq {seq}) "
                                              f"at t = {sample.t_s:.4f} s; see `arcdrive status`, "
                                              "then clear the fault")
-                        return tracker.report(completed=True)
+                        return replace(tracker.report(completed=True), telemetry_pauses=pauses)
             elif item.kind == EventKind.FAULT_RAISED:
                 raise DriveFault(f"fault raised during the trajectory (seq {seq}): "
                                  f"{fault_names(item.faults)}" + (f": {item.text}" if item.text else ""))
             elif (item.kind == EventKind.COMMAND_ACCEPTED and item.command in _TRAJECTORY_TYPES
                   and item.command_seq != seq):
-                return tracker.report(completed=False)
+                return replace(tracker.report(completed=False), telemetry_pauses=pauses)
+
+    @staticmethod
+    def _ask(probe: Callable[[], Status] | None, seq: int, key_expr: str, stale_s: float,
+             silent: int, loop_limit_s: float | None, t0: float) -> None:
+        """After ``silent`` stale times without telemetry: return if the daemon's loop runs
+        on, else raise."""
+        silence = (f"no telemetry on {key_expr} for {silent * stale_s:g} s while waiting for the "
+                   "trajectory to end")
+        if probe is None:
+            raise TransportTimeout(silence)
+        try:
+            status = probe()
+        except ArcdriveError as err:
+            raise TransportTimeout(f"{silence}, and no answer to a status query: {err}") from None
+        if status.faults:
+            raise DriveFault(f"fault raised during the trajectory (seq {seq}): "
+                             f"{fault_names(status.faults)} (read from a status query: the "
+                             "telemetry had stopped reaching this client)")
+        if loop_limit_s is not None and status.t_s - t0 > loop_limit_s:
+            raise TransportTimeout(f"the trajectory (seq {seq}) had not ended after "
+                                   f"{loop_limit_s:g} s of the loop's time; raise "
+                                   "--wait-timeout-s if it is that long")
+        if silent >= SILENT_PROBES:
+            raise TransportTimeout(f"{silence}, although the daemon answers status queries: "
+                                   "its telemetry does not reach this client (a router's ACL or "
+                                   "a congested link?)")

@@ -71,9 +71,13 @@ def report_lines(result: MoveResult) -> list[str]:
     if r is None:
         return []
     how = "completed" if r.completed else "superseded by another trajectory"
-    return [f"{how} after {r.duration_s:.4f} s of loop time ({r.samples} samples): "
-            f"y = {r.final_y_m:+.6f} m, y_d = {r.final_y_d_m:+.6f} m, "
-            f"e = {r.final_e_m * 1e6:+.3f} µm, max |e| = {r.max_abs_e_m * 1e6:.3f} µm"]
+    lines = [f"{how} after {r.duration_s:.4f} s of loop time ({r.samples} samples): "
+             f"y = {r.final_y_m:+.6f} m, y_d = {r.final_y_d_m:+.6f} m, "
+             f"e = {r.final_e_m * 1e6:+.3f} µm, max |e| = {r.max_abs_e_m * 1e6:.3f} µm"]
+    if r.telemetry_pauses:
+        lines.append(f"telemetry paused {r.telemetry_pauses} time(s) (the daemon answered its "
+                     "status meanwhile): max |e| is over the samples that came")
+    return lines
 
 
 def run(args: argparse.Namespace) -> int:

@@ -62,6 +62,7 @@ class Intake:
         self._window_s, self._window_events = 0.0, 0
         self.flood_dropped = 0                # beyond a session's or the axis' budget, undecoded
         self.urgent = 0                       # safety commands queued ahead of the others
+        self.queued = 0                       # other commands queued for the loop
         self._budgets = {a: Budget(COMMANDS_AXIS, COMMANDS_SESSION, time.monotonic()) for a in slots}
         self._lock = threading.Lock()
         self._subs: list = []
@@ -171,6 +172,8 @@ class Intake:
             self._reject(axis, Reason.BUSY, f"{INBOX_MAX} commands are already queued for axis "
                          f"{axis}; send fewer (the loop takes 8 per cycle)", kind, seq)
             return False
+        with self._lock:
+            self.queued += 1
         slot.inbox.put((message, seq))
         return True
 
@@ -191,12 +194,18 @@ class Intake:
                 command=command, command_seq=seq, text=text.encode()[:200].decode(errors="ignore")))
 
     def counters(self) -> dict[str, int]:
+        """Every payload read is counted once more, as one of: ``flood_dropped`` (beyond a
+        budget, undecoded), ``rejected`` (answered with its reason; ``malformed`` and ``busy``
+        are parts of it), ``urgent`` or ``queued``. So ``received`` equals their sum, always;
+        what zenoh's ring dropped before the drain read it is not received (zenoh keeps no
+        count of it)."""
         read = sum(t.read for t in self._taps)          # the taps count in the loop thread
         taken = sum(t.taken for t in self._taps)
         with self._lock:
             return {"received": self.received + read, "malformed": self.malformed,
                     "rejected": self.rejected, "busy": self.busy,
                     "flood_dropped": self.flood_dropped, "urgent": self.urgent + taken,
+                    "queued": self.queued,
                     "replay_refused": self.replay.refused,
                     "events_suppressed": self.events_suppressed}
 
