@@ -1,5 +1,6 @@
-"""Makes the helpers at the top of tests/ (``netports``) importable from every test folder;
-keeps each checkout's temporary files in its own folder; holds the CPU latency as shipped."""
+"""Makes the helpers at the top of tests/ (``netports``, ``host_watch``) importable from every
+test folder; keeps each checkout's temporary files in its own folder; holds the CPU latency as
+shipped; watches the host's stalls for the real-time tests that ask (``host_stalls``)."""
 import sys
 from pathlib import Path
 
@@ -18,6 +19,15 @@ def cpu_latency_as_shipped():
     Where the device is not writable this is a log line, as in the daemon."""
     with realtime.CpuLatencyHold(0):
         yield
+
+
+@pytest.fixture
+def host_stalls():
+    """The host's stalls of the virtual CPUs while the test runs (``host_watch.HostWatch``),
+    for a real-time test to tell a failure the host caused (``host_watch.blame_host``)."""
+    from host_watch import HostWatch
+    with HostWatch() as watch:
+        yield watch
 
 
 @pytest.hookimpl(tryfirst=True)

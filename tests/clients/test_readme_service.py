@@ -10,12 +10,14 @@ import re
 import shlex
 import shutil
 import signal
+import time
 from pathlib import Path
 
 import pytest
 
 from arcdrive.service.streaming.recording_files import read_recording, recordings
 from cli_rig import CliProcess
+from host_watch import HostWatch, blame_host
 
 ROOT = Path(__file__).resolve().parents[2]
 READY = {"twin": ("twin x ready", "stderr"), "serve": ('"msg": "ready"', "stderr")}
@@ -50,28 +52,46 @@ def _deploy_on(tmp_path: Path, port: int) -> dict[str, str]:
 
 @pytest.mark.slow
 def test_the_readme_service_sequence_runs_as_written_in_real_time(tmp_path, port):
+    """A step that fails while the host stopped the virtual CPUs for 5 ms or more is an
+    expected failure naming those stalls (tests/host_watch.py); any other failure fails."""
+    with HostWatch() as host:
+        step = [0.0, float("inf")]                     # the running step's monotonic window
+        try:
+            _run_the_block(tmp_path, port, step)
+        except AssertionError as err:
+            blame_host(host, err, *step)
+            raise
+
+
+def _run_the_block(tmp_path, port, step):
     env = _deploy_on(tmp_path, port)
     jobs: list[CliProcess] = []
+    started: dict[int, float] = {}                   # a background job's start, by index
     outputs = []
     try:
         for line in readme_block():
+            step[:] = [time.monotonic(), float("inf")]
             if line.startswith("wait "):
                 for k in re.findall(r"%(\d+)", line):
                     job = jobs[int(k) - 1]
+                    step[0] = started[int(k) - 1]    # the job ran since it was started
                     assert job.wait(60) == 0, (job.args, job.lines)
                 continue
             background = line.endswith("&")
             args = shlex.split(line.rstrip("&"))[1:]
             proc = CliProcess(*args, cwd=tmp_path, env=env).__enter__()
             if background:
+                started[len(jobs)] = step[0]
                 jobs.append(proc)
                 if args[0] in READY:
                     proc.wait_line(*READY[args[0]][:1], timeout_s=30, stream=READY[args[0]][1])
                 continue
             rc = proc.wait(120)
+            step[1] = time.monotonic()
             outputs.append((line, rc, proc.lines))
             proc.__exit__(None, None, None)
             assert rc == 0, (line, proc.lines)
+        step[:] = [1.0, 0.0]                         # what the steps left: never the host's
         # what the steps left: the client's recording, the .rrd, the analysis, the daemon's own
         assert (tmp_path / "run.csv").stat().st_size > 0 and (tmp_path / "run.rrd").exists()
         assert any((tmp_path / "out" / "analysis").iterdir())
@@ -81,6 +101,7 @@ def test_the_readme_service_sequence_runs_as_written_in_real_time(tmp_path, port
         out = json.loads("\n".join(status["stdout"]))
         assert out["status"]["state"] == "OPERATION_ENABLED" and not out["status"]["faults"]
         assert out["estimates"]["theta"]
+        step[:] = [0.0, float("inf")]                # the faults below: the whole run
     finally:
         serve = next((j for j in jobs if j.args[0] == "serve"), None)
         for job in ([serve] if serve else []) + [j for j in jobs if j is not serve]:

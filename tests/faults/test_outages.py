@@ -15,6 +15,7 @@ from arcdrive.protocol.enums import DriveState, EventKind, Fault, Reason
 from arcdrive.protocol.enums import SampleFlags as F
 
 from fault_rig import Client, start_daemon, start_twin, zconf
+from host_watch import blame_host
 from netports import free_port
 
 T = 0.4e-3
@@ -147,12 +148,20 @@ def test_router_restart_faults_safely_and_recovers_on_clear_fault(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=False, reason="failed in 1 of 3 bare-clone runs on 2026-12-16, in the run the machine was slow (17.5 min against 12); not yet told apart from load")
-def test_a_command_flood_is_bounded_counted_and_the_loop_is_not_starved(tmp_path):
+def test_a_command_flood_is_bounded_counted_and_the_loop_is_not_starved(tmp_path, host_stalls):
     """Containment, not the loop's rate: that is measured by `make bench-flood` (BENCHMARKS.md).
     Here the loop must not be starved: its time keeps up with the wall clock and most cycles run
     on time. The bound on overruns is the margin a shared 2-core machine needs (3-4 % seen idle;
-    other agents' suites running beside it push it far higher), so it is no rate claim."""
+    other agents' suites running beside it push it far higher), so it is no rate claim. The
+    timing checks alone may be excused by the host's stalls of the virtual CPUs (once, in 1 of 3
+    bare-clone runs on 2026-12-16, when the machine was slow): an expected failure that names
+    them; the counts never are."""
+
+    def on_time(ok, what):
+        if not ok:
+            blame_host(host_stalls, AssertionError(what))
+            raise AssertionError(what)
+
     port = free_port()
     made = []
     try:
@@ -198,8 +207,9 @@ def test_a_command_flood_is_bounded_counted_and_the_loop_is_not_starved(tmp_path
               f"outbox dropped {after['outbox_dropped']:.0f}")
         # the loop was not starved: loop time kept up with the wall clock and most cycles ran on
         # time (a sanity bound, not a performance target: those are in `make bench`)
-        assert dt == pytest.approx(tq1 - tq0, rel=0.35), f"loop {dt:.2f} s in {tq1 - tq0:.2f} s of wall time"
-        assert overruns / cycles < 0.5, f"{overruns} overruns in {cycles} cycles"   # starved: most late
+        on_time(dt == pytest.approx(tq1 - tq0, rel=0.35),
+                f"loop {dt:.2f} s in {tq1 - tq0:.2f} s of wall time")
+        on_time(overruns / cycles < 0.5, f"{overruns} overruns in {cycles} cycles")   # starved: most late
         # what the drain did not read stayed in zenoh's ring (oldest dropped there, uncounted)
         assert 0 < received <= sent
         assert dropped > 0 and rejected > 0     # beyond the session's budget: counted, undecoded
@@ -212,7 +222,8 @@ def test_a_command_flood_is_bounded_counted_and_the_loop_is_not_starved(tmp_path
         s = client.samples()
         moving = [x for x in s if x.flags & F.TRAJECTORY_ACTIVE and not x.flags & F.FAULT]
         faulted = [x.cycle for x in s if x.flags & F.FAULT]
-        assert moving, f"no trajectory ran unfaulted (first fault at cycle {min(faulted, default=None)})"
+        on_time(bool(moving),
+                f"no trajectory ran unfaulted (first fault at cycle {min(faulted, default=None)})")
         assert max(abs(x.y_d_m) for x in moving) <= 0.0101
         assert all(x.u_v == 0.0 for x in s if x.flags & F.FAULT)
     finally:

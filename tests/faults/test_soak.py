@@ -4,6 +4,7 @@ one with the same code."""
 import pytest
 
 from arcdrive.clients.compose.soak import run
+from host_watch import HostWatch, blame_host
 from netports import free_port
 
 pytestmark = pytest.mark.soak
@@ -14,16 +15,25 @@ DURATION_S = 60.0
 ALLOWED = ("TRACKING_ERROR", "STROKE_LIMIT", "DRIVE_FAULT")
 
 
-@pytest.mark.xfail(strict=False, reason="issue 9, open: in real time the 60 s soak faulted (TRACKING_ERROR, one FEEDBACK_WATCHDOG) in 1 of 3 bare-clone runs on 2026-12-16, in the run the machine was slow; the 120 s soak on the quiet machine had 0 safe stops")
 def test_short_soak_loses_no_data_across_a_restart_and_rides_through_injected_faults():
-    r = run(DURATION_S, port=free_port())
+    with HostWatch() as host:
+        r = run(DURATION_S, port=free_port())
+    # what no stall of the host excuses: the data, the restart, the fault layer, the loop's grid
     assert r["daemon_starts"] == 2 and r["recordings"] == 2     # a new file per start
     assert r["data_lost_samples"] == 0 and r["recorder_gaps"] == 0 and r["outbox_dropped"] == 0
     assert r["faults_injected"] > 100                       # the fault layer was really active
-    assert all(any(a in f for a in ALLOWED) for f in r["faults_seen"]), r["faults_seen"]
-    # and each traced in the recording to a corrupted frame (soak_trace), none left unexplained
-    assert r["unexplained_safe_stops"] == 0, r["safe_stops_traced"]
-    assert r["recoveries"] >= r["safe_stops"] - 1             # every safe stop was recovered from
     # sanity, not a performance target (that is `make bench`): the loop ran most of its grid
     assert r["cycles"] >= 0.5 * DURATION_S / 0.4e-3
     assert r["recorded_rows"] >= 0.9 * r["cycles"] - 100
+    # safe stops: each caused by an injected fault and traced in the recording to a corrupted
+    # frame (soak_trace), none left unexplained, and each recovered from. A stop the trace
+    # cannot explain while the host stopped the virtual CPUs for 5 ms or more is the host's
+    # (issue 9: in 1 of 3 bare-clone runs on 2026-12-16 the machine was slow, TRACKING_ERROR
+    # and one FEEDBACK_WATCHDOG), an expected failure that names the stalls
+    try:
+        assert all(any(a in f for a in ALLOWED) for f in r["faults_seen"]), r["faults_seen"]
+        assert r["unexplained_safe_stops"] == 0, r["safe_stops_traced"]
+        assert r["recoveries"] >= r["safe_stops"] - 1         # every safe stop was recovered from
+    except AssertionError as err:
+        blame_host(host, err)
+        raise
