@@ -194,11 +194,12 @@ class Intake:
                 command=command, command_seq=seq, text=text.encode()[:200].decode(errors="ignore")))
 
     def counters(self) -> dict[str, int]:
-        """Every payload read is counted once more, as one of: ``flood_dropped`` (beyond a
-        budget, undecoded), ``rejected`` (answered with its reason; ``malformed`` and ``busy``
-        are parts of it), ``urgent`` or ``queued``. So ``received`` equals their sum, always;
-        what zenoh's ring dropped before the drain read it is not received (zenoh keeps no
-        count of it)."""
+        """Every payload read from the network is counted once more, as one of:
+        ``flood_dropped`` (beyond a budget, undecoded), ``rejected`` (answered with its reason;
+        ``malformed`` and ``busy`` are parts of it), ``urgent`` or ``queued``. So ``received``
+        equals their sum while no command is given in process (``submit``, the composer's
+        benches: those add to ``urgent``, ``queued`` or ``rejected`` only). What zenoh's ring
+        dropped before the drain read it is not received (zenoh keeps no count of it)."""
         read = sum(t.read for t in self._taps)          # the taps count in the loop thread
         taken = sum(t.taken for t in self._taps)
         with self._lock:
