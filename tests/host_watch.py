@@ -44,7 +44,10 @@ class HostWatch:
         if self._p is None:
             return
         p, self._p = self._p, None
-        os.killpg(p.pid, signal.SIGTERM)
+        try:
+            os.killpg(p.pid, signal.SIGTERM)
+        except ProcessLookupError:
+            pass                                  # it ended at its limit: its lines are there
         out, _ = p.communicate(timeout=10)
         for line in out.splitlines():
             if line and not line.startswith("#"):
@@ -57,20 +60,20 @@ class HostWatch:
         self.stop()
         return [s for s in self.stalls if s[2] >= over_ms and t0_s <= s[1] <= t1_s]
 
-    def text(self, t0_s: float = 0.0, t1_s: float = float("inf")) -> str:
-        long = self.long_ones(t0_s, t1_s)
+    def text(self, t0_s: float = 0.0, t1_s: float = float("inf"), over_ms: float = BLAME_MS) -> str:
+        long = self.long_ones(t0_s, t1_s, over_ms)
         if not long:
-            return f"no host stall of {BLAME_MS:g} ms or more"
-        return (f"{len(long)} host stall(s) of {BLAME_MS:g} ms or more while it ran (max "
+            return f"no host stall of {over_ms:g} ms or more"
+        return (f"{len(long)} host stall(s) of {over_ms:g} ms or more while it ran (max "
                 f"{max(s[2] for s in long):.1f} ms; {len(self.stalls)} over 2 ms in the test's "
                 f"{time.monotonic() - self.t0_s:.0f} s)")
 
 
 def blame_host(watch: HostWatch, err: BaseException, t0_s: float = 0.0,
-               t1_s: float = float("inf")) -> None:
-    """Inside ``except``: an expected failure naming the host's stalls, if any long enough to
-    cause it ended between ``t0_s`` and ``t1_s`` (the failing step); otherwise return, for
-    the caller to re-raise."""
-    if watch.long_ones(t0_s, t1_s):
-        pytest.xfail(f"the host stopped the virtual CPUs ({watch.text(t0_s, t1_s)}), issue 9: "
-                     f"{err}"[:600])
+               t1_s: float = float("inf"), over_ms: float = BLAME_MS) -> None:
+    """Inside ``except``: an expected failure naming the host's stalls, if any of ``over_ms``
+    or more (long enough to cause it) ended between ``t0_s`` and ``t1_s`` (the failing step);
+    otherwise return, for the caller to re-raise."""
+    if watch.long_ones(t0_s, t1_s, over_ms):
+        pytest.xfail(f"the host stopped the virtual CPUs ({watch.text(t0_s, t1_s, over_ms)}), "
+                     f"issue 9: {err}"[:600])

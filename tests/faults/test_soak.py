@@ -4,7 +4,8 @@ one with the same code."""
 import pytest
 
 from arcdrive.clients.compose.soak import run
-from host_watch import HostWatch, blame_host
+from arcdrive.service.config.schema import SafetyConfig
+from host_watch import BLAME_MS, HostWatch, blame_host
 from netports import free_port
 
 pytestmark = pytest.mark.soak
@@ -35,5 +36,7 @@ def test_short_soak_loses_no_data_across_a_restart_and_rides_through_injected_fa
         assert r["unexplained_safe_stops"] == 0, r["safe_stops_traced"]
         assert r["recoveries"] >= r["safe_stops"] - 1         # every safe stop was recovered from
     except AssertionError as err:
-        blame_host(host, err)
+        # no fresh feedback for the watchdog's time needs a stall that long (once: 101.8 ms)
+        watchdog = any("FEEDBACK_WATCHDOG" in f for f in r["faults_seen"])
+        blame_host(host, err, over_ms=SafetyConfig().watchdog_s * 1e3 if watchdog else BLAME_MS)
         raise

@@ -6,7 +6,7 @@ faults and re-enables after each safe stop, and at the end reports what held.
     report = run(duration_s=120.0)        # dict, see ``Report``
 
 Thresholds (FAULTS.md): the injected faults are ones the daemon must ride through (loss capped
-at 2 in a row, far below the 20 ms watchdog; duplicates and reordering dropped by the SYNC
+at 2 in a row, far below the 50 ms watchdog (``safety.watchdog_s``); duplicates and reordering dropped by the SYNC
 order; corruption rejected by the codec or caught by the stroke and following-error guards), so a
 safe stop is a finding, listed with its fault in ``faults_seen``; each is traced in the
 recording to a corrupted frame or counted unexplained (``soak_trace``). The daemon is restarted
