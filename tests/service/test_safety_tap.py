@@ -8,9 +8,9 @@ import functools
 import threading
 
 import pytest
-import zenoh
 from zenoh_peer import peer_session, until
 
+from arcdrive.clients.api.client import command_qos
 from arcdrive.protocol import codec, keys
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.enums import EventKind, Fault, MessageType, Reason
@@ -59,8 +59,7 @@ def daemon_side():
 
 
 def _publisher(client, axis="x"):
-    pub = client.declare_publisher(keys.key("cmd_safety", axis), express=True,
-                                   priority=zenoh.Priority.REAL_TIME)
+    pub = client.declare_publisher(keys.key("cmd_safety", axis), **command_qos("cmd_safety"))
     assert _until(lambda: pub.matching_status.matching), "the daemon's safety key is not matched"
     return pub
 
@@ -78,11 +77,10 @@ def test_a_stop_is_applied_while_another_daemon_thread_holds_the_intake(daemon_s
     assert intake.counters()["urgent"] == 1 and intake.counters()["received"] == 1
 
 
-@pytest.mark.xfail(strict=False, reason="issue 10, open: in 1 of the day's full bare-clone runs "
-                   "(2026-12-16 15:10 UTC) fewer than the 5 answers arrived within 10 s under the "
-                   "suite's load; it passed 3 of 3 times alone right after; the assertion now names "
-                   "the answers that came, to trace it")
 def test_a_replayed_stop_and_a_foreign_command_on_the_safety_key_are_refused(daemon_side):
+    """Five puts in a row, as the client publishes them (``command_qos``). With zenoh's default
+    (drop after 1 ms without room in the 2-batch queue) fewer than 5 answers came in 2 of the
+    day's bare-clone runs (2026-12-16 15:10 and 17:25 UTC) under the suite's load."""
     intake, slot, client, outbox = daemon_side
     pub = _publisher(client)
     stop = codec.encode(m.Disable(m.Origin(D, 9)), 5)

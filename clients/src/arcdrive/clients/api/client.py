@@ -64,6 +64,18 @@ class MoveResult:
     report: MoveReport | None = None  # None unless waited for
 
 
+def command_qos(name: str) -> dict[str, object]:
+    """How a command key is published. Never dropped on the way out: zenoh's default for a
+    put is to drop it when its priority's queue (2 batches) has had no room for 1 ms, which a
+    loaded machine or a stalled CPU makes happen to the third of three quick puts; a command
+    then waits for room instead (``BLOCK``, up to zenoh's ``wait_before_close``). The safety key
+    also goes first and unbatched."""
+    qos: dict[str, object] = {"congestion_control": zenoh.CongestionControl.BLOCK}
+    if name == "cmd_safety":
+        qos |= {"priority": zenoh.Priority.REAL_TIME, "express": True}
+    return qos
+
+
 class DriveClient:
     """A remote client of one axis of ``arcdrive serve``. Use it as a context manager."""
 
@@ -92,9 +104,8 @@ class DriveClient:
             events = Subscription(self._session, keys.key_events(self.axis), Event, self._on_event)
             self._closers.append(events.close)
             for name in _COMMAND_KEYS:
-                pub = self._session.declare_publisher(keys.key(name, self.axis), **(
-                    {"priority": zenoh.Priority.REAL_TIME, "express": True}
-                    if name == "cmd_safety" else {}))
+                pub = self._session.declare_publisher(keys.key(name, self.axis),
+                                                      **command_qos(name))
                 matched = Matched(pub)
                 self._closers += [pub.undeclare, matched.close]
                 self._publishers[name] = (pub, matched)
