@@ -107,7 +107,7 @@ def test_a_second_twin_faults_the_axis_and_its_feedback_is_never_taken(tmp_path,
                 assert c.enable().kind is EventKind.COMMAND_ACCEPTED
                 assert not c.status().faults & Fault.DUPLICATE_DRIVE
                 assert _until(_state_is(c, DriveState.OPERATION_ENABLED), 10)  # its feedback is taken
-        assert serve.terminate() == 0
+        assert serve.terminate() == 0, serve.lines[-8:]
 
 
 def _clear(c: DriveClient) -> bool:
@@ -147,7 +147,7 @@ def test_a_second_daemon_is_refused_naming_the_holder_and_the_recording_survives
         assert list(rec.glob("x-*")) == [csv]
         size = csv.stat().st_size
         assert _until(lambda: csv.stat().st_size > size, 10)
-        assert serve.terminate() == 0
+        assert serve.terminate() == 0, serve.lines[-8:]
     data = csv.read_bytes()
     assert b"\0" not in data and data.startswith(b"seq,cycle,")
     # control: with the first daemon gone the same second config starts (and then, alone,
@@ -175,7 +175,7 @@ def test_a_router_on_the_viewers_key_pair_is_refused_by_the_daemon(tmp_path, por
             if accepted:                         # control: the router's own certificate serves
                 with Proc("serve", "--config", str(toml)) as serve:
                     serve.wait_line('"msg": "ready"', 30)
-                    assert serve.terminate() == 0
+                    assert serve.terminate() == 0, serve.lines[-8:]
             else:
                 s = run_cli("serve", "--config", str(toml), timeout_s=60)
                 assert s.returncode == 2, s.stderr
@@ -184,7 +184,7 @@ def test_a_router_on_the_viewers_key_pair_is_refused_by_the_daemon(tmp_path, por
                                   mtls=True, timeout_ms=1500)
                 e = run_cli("control", "enable", "--zenoh-config", str(op), timeout_s=60)
                 assert e.returncode != 0 and "TLS failed" in e.stderr, e.stderr
-            assert r.terminate() == 0
+            assert r.terminate() == 0, r.lines[-8:]
     x509 = subprocess.run(["openssl", "x509", "-in", str(certs / "viewer.pem"), "-noout", "-ext",
                            "extendedKeyUsage,subjectAltName"], capture_output=True, text=True)
     assert "Server Authentication" not in x509.stdout and "127.0.0.1" not in x509.stdout
@@ -244,7 +244,7 @@ def test_a_captured_enable_replayed_later_is_refused(tmp_path, port):
                 assert c.enable().kind is EventKind.COMMAND_ACCEPTED
                 c.disable()
                 tap.undeclare()
-            assert serve.terminate() == 0
+            assert serve.terminate() == 0, serve.lines[-8:]
         with Proc("serve", "--config", str(serve_cfg)) as serve:  # a new run of the daemon
             serve.wait_line('"msg": "ready"', 30)
             with _client(ep) as c:
@@ -252,7 +252,7 @@ def test_a_captured_enable_replayed_later_is_refused(tmp_path, port):
                 answer = _replay(c, key, enable, seq)
                 assert answer.reason is Reason.WRONG_DAEMON, answer
                 assert c.status().state is DriveState.SWITCH_ON_DISABLED
-            assert serve.terminate() == 0
+            assert serve.terminate() == 0, serve.lines[-8:]
 
 
 def _replay(c: DriveClient, key: str, payload: bytes, seq: int) -> m.Event:
@@ -303,7 +303,7 @@ def test_each_refusal_names_its_cause_and_the_router_logs_it(tmp_path, port, cer
             seen.add(out.stderr)
         assert len(seen) == len(cases)                 # five causes, five different answers
         time.sleep(0.5)
-        assert r.terminate() == 0
+        assert r.terminate() == 0, r.lines[-8:]
     log = "\n".join(r.lines)
     assert "peer sent no certificates" in log                        # no certificate
     assert "Invalid password" in log                                 # wrong password ...

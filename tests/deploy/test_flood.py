@@ -74,4 +74,4 @@ def test_one_session_flooding_cannot_fault_another_axis_or_hold_up_a_stop(tmp_pa
         print(f"\nflood: {sent} payloads in {FLOOD_S:g} s ({sent / FLOOD_S:,.0f}/s); Hold on x "
               f"answered ({hold.kind.name}) in {hold_s * 1e3:.0f} ms, x faults then {x_faults!r}; intake read {counts['count.intake_received']:.0f}, "
               f"dropped over budget {counts['count.intake_flood_dropped']:.0f}")
-        assert serve.terminate() == 0
+        assert serve.terminate() == 0, serve.lines[-8:]

@@ -125,7 +125,7 @@ def test_two_axes_tracked_across_three_hosts(hosts, tmp_path, certs, shipped_acl
             assert serve.terminate() == 0, serve.lines[-5:]
             twin_x.terminate()
             twin_y.terminate()
-        assert r.terminate() == 0
+        assert r.terminate() == 0, r.lines[-8:]
 
     for a, amp in SINE.items():
         data = read_csv(tmp_path / f"{a}.csv")

@@ -19,7 +19,7 @@ def test_router_notifies_systemd_and_stops_on_sigterm(tmp_path, port):
             assert f"tcp/127.0.0.1:{port}" in line
             assert notify.recv(64) == b"READY=1"
             assert notify.recv(64) == b"WATCHDOG=1"
-            assert r.terminate() == 0
+            assert r.terminate() == 0, r.lines[-8:]
             assert notify.recv(64) == b"STOPPING=1"
             assert any('"msg": "router stopped"' in x for x in r.lines)
     with socket.socket() as s:

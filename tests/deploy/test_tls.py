@@ -57,5 +57,5 @@ def test_tls_on_loopback_and_who_is_refused(mtls, tmp_path, port, certs, shipped
                 r2 = run_cli("status", "--zenoh-config", str(cfg), timeout_s=30)
                 assert r2.returncode != 0, what
                 assert "cannot reach a zenoh peer" in r2.stderr, (what, r2.stderr)
-            assert serve.terminate() == 0
-        assert r.terminate() == 0
+            assert serve.terminate() == 0, serve.lines[-8:]
+        assert r.terminate() == 0, r.lines[-8:]
