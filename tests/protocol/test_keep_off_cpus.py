@@ -12,8 +12,12 @@ from arcdrive.protocol.realtime import keep_off_cpus
 @pytest.fixture
 def restore_affinity():
     before = os.sched_getaffinity(0)
-    tids = [int(t) for t in os.listdir("/proc/self/task")]
-    saved = {t: os.sched_getaffinity(t) for t in tids}
+    saved = {}
+    for t in (int(t) for t in os.listdir("/proc/self/task")):
+        try:
+            saved[t] = os.sched_getaffinity(t)
+        except ProcessLookupError:          # a thread of an earlier test ended meanwhile
+            pass                            # (run 4 of 2026-12-16 18:18: this raised)
     yield before
     for t, cpus in saved.items():
         try:
