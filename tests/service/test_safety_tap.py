@@ -71,8 +71,9 @@ def test_a_stop_is_applied_while_another_daemon_thread_holds_the_intake(daemon_s
         pub.put(codec.encode(m.EmergencyStop(m.Origin(D, 7)), 1))
         applied = _until(lambda: bool(slot.core.faults & Fault.EMERGENCY_STOP), 5.0)
     assert applied, "the stop waited for a lock of the intake's other threads"
-    events = [e for _, _, e in drain(outbox) if isinstance(e, m.Event)
-              and e.command is MessageType.EMERGENCY_STOP]
+    events: list = []                    # its event goes out with the cycle's streams: wait
+    _until(lambda: (events.extend(e for _, _, e in drain(outbox) if isinstance(e, m.Event)
+                                  and e.command is MessageType.EMERGENCY_STOP), bool(events))[1])
     assert [e.kind for e in events] == [EventKind.COMMAND_ACCEPTED]
     assert intake.counters()["urgent"] == 1 and intake.counters()["received"] == 1
 
