@@ -77,3 +77,10 @@ def blame_host(watch: HostWatch, err: BaseException, t0_s: float = 0.0,
     if watch.long_ones(t0_s, t1_s, over_ms):
         pytest.xfail(f"the host stopped the virtual CPUs ({watch.text(t0_s, t1_s, over_ms)}), "
                      f"issue 9: {err}"[:600])
+
+
+def require(watch: HostWatch, ok: bool, what: str) -> None:
+    """An assertion the host's stalls may excuse (``blame_host`` over the whole test)."""
+    if not ok:
+        blame_host(watch, AssertionError(what))
+        raise AssertionError(what)

@@ -20,7 +20,7 @@ import pytest
 from arcdrive.clients.recording import read_csv
 from arcdrive.protocol.enums import SampleFlags
 from deploy_rig import Proc, client_json5, daemon_toml, router_json5, twin_toml
-from host_watch import blame_host
+from host_watch import require
 
 PORT = 17670
 HOSTS = {"r": "10.77.0.1", "d": "10.77.0.2", "c": "10.77.0.3"}
@@ -76,11 +76,6 @@ def test_two_axes_tracked_across_three_hosts(hosts, tmp_path, certs, shipped_acl
     stopped the virtual CPUs for 5 ms or more is an expected failure naming the stalls (issue
     9; twice on 2026-12-16 under the suite's load, `move --wait` ended on 'no telemetry for
     2 s', which now asks the daemon's Status instead); everything else fails as it is."""
-    def tracked(ok, what):
-        if not ok():
-            blame_host(host_stalls, AssertionError(what))
-            raise AssertionError(what)
-
     endpoint = f"tls/{HOSTS['r']}:{PORT}"
     router = router_json5(tmp_path / "router.json5", [endpoint], certs=certs, mtls=True,
                           acl=shipped_acl)
@@ -122,8 +117,8 @@ def test_two_axes_tracked_across_three_hosts(hosts, tmp_path, certs, shipped_acl
                                      "host c through the TLS router for 10 s while the daemon "
                                      "answered status queries (2026-12-16 18:38; before the "
                                      "status probe, 'no telemetry for 2 s' twice); not traced")
-                    tracked(lambda: rc == 0 and any(line.startswith("completed after")
-                                                    for line in lines), (a, rc, lines))
+                    require(host_stalls, rc == 0 and any(line.startswith("completed after")
+                                                         for line in lines), str((a, rc, lines)))
             finally:
                 for rec in records.values():
                     rec.terminate()          # SIGTERM: the record is complete on disk
@@ -141,4 +136,4 @@ def test_two_axes_tracked_across_three_hosts(hosts, tmp_path, certs, shipped_acl
         assert abs(np.max(np.abs(y_d)) - amp) < 0.1 * amp        # its own sinusoid, not the other's
         l2_um = float(np.sqrt(np.mean(e ** 2))) * 1e6
         print(f"axis {a}: L2[e] = {l2_um:.3f} um over {active.sum()} samples")
-        tracked(lambda: l2_um < 2.0, f"axis {a}: L2[e] = {l2_um:.3f} um")
+        require(host_stalls, l2_um < 2.0, f"axis {a}: L2[e] = {l2_um:.3f} um")

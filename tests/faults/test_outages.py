@@ -15,7 +15,7 @@ from arcdrive.protocol.enums import DriveState, EventKind, Fault, Reason
 from arcdrive.protocol.enums import SampleFlags as F
 
 from fault_rig import Client, start_daemon, start_twin, zconf
-from host_watch import blame_host
+from host_watch import require
 from netports import free_port
 
 T = 0.4e-3
@@ -157,11 +157,6 @@ def test_a_command_flood_is_bounded_counted_and_the_loop_is_not_starved(tmp_path
     bare-clone runs on 2026-12-16, when the machine was slow): an expected failure that names
     them; the counts never are."""
 
-    def on_time(ok, what):
-        if not ok:
-            blame_host(host_stalls, AssertionError(what))
-            raise AssertionError(what)
-
     port = free_port()
     made = []
     try:
@@ -207,9 +202,10 @@ def test_a_command_flood_is_bounded_counted_and_the_loop_is_not_starved(tmp_path
               f"outbox dropped {after['outbox_dropped']:.0f}")
         # the loop was not starved: loop time kept up with the wall clock and most cycles ran on
         # time (a sanity bound, not a performance target: those are in `make bench`)
-        on_time(dt == pytest.approx(tq1 - tq0, rel=0.35),
+        require(host_stalls, dt == pytest.approx(tq1 - tq0, rel=0.35),
                 f"loop {dt:.2f} s in {tq1 - tq0:.2f} s of wall time")
-        on_time(overruns / cycles < 0.5, f"{overruns} overruns in {cycles} cycles")   # starved: most late
+        require(host_stalls, overruns / cycles < 0.5,        # starved would be most cycles late
+                f"{overruns} overruns in {cycles} cycles")
         # what the drain did not read stayed in zenoh's ring (oldest dropped there, uncounted)
         assert 0 < received <= sent
         assert dropped > 0 and rejected > 0     # beyond the session's budget: counted, undecoded
@@ -222,7 +218,7 @@ def test_a_command_flood_is_bounded_counted_and_the_loop_is_not_starved(tmp_path
         s = client.samples()
         moving = [x for x in s if x.flags & F.TRAJECTORY_ACTIVE and not x.flags & F.FAULT]
         faulted = [x.cycle for x in s if x.flags & F.FAULT]
-        on_time(bool(moving),
+        require(host_stalls, bool(moving),
                 f"no trajectory ran unfaulted (first fault at cycle {min(faulted, default=None)})")
         assert max(abs(x.y_d_m) for x in moving) <= 0.0101
         assert all(x.u_v == 0.0 for x in s if x.flags & F.FAULT)
