@@ -106,3 +106,64 @@ def test_lockstep_has_no_deadlines_and_runs_every_cycle():
     clock, drive, _, report = run({"work_s": 1e-3}, 50, clock_mode="lockstep")
     assert clock.sleeps == [] and report.overruns == 0
     assert drive.steps >= 50 and drive.drive.samples == drive.steps
+
+
+def _recorded(pause_at: int, pause_s: float, tmp_path, cycles: int = 160):
+    """A real-time run on the fake clock with one pause, its telemetry through the daemon's
+    recorder; returns (the samples in order, the recorder)."""
+    from arcdrive.service.streaming.outbox import Outbox
+    from arcdrive.service.streaming.recorder import Recorder
+    from loop_rig import drain
+
+    clock = FakeClock(100.0)
+    drive = WorkingDrive(clock, 0.1e-3, pause_at=pause_at, pause_s=pause_s)
+    cfg = config("realtime")
+    outbox = Outbox(100_000)
+    loop = ControlLoop([AxisSlot(AxisCore(cfg.axes[0], T), drive)], cfg.loop, clock, outbox,
+                       cfg.stream)
+    loop.run(threading.Event(), max_cycles=cycles)
+    rec = Recorder("x", tmp_path / f"rec-{pause_at}.csv", cfg.stream.telemetry_batch)
+    telemetry = [i for i in drain(outbox) if i.kind == "telemetry"]
+    for seq, item in enumerate(telemetry):
+        rec.deliver(item, b"", seq)
+    rec.close()
+    return [s for i in telemetry for s in i.message.samples], rec
+
+
+@pytest.mark.parametrize("pause_s", [2e-3, 30e-3])     # 5 and 75 deadlines: below and above N
+def test_a_pause_in_any_cycle_flags_its_own_sample_and_the_recorder_sees_no_lost_data(
+        pause_s, tmp_path):
+    """The cycle that overran carries OVERRUN in its own sample, also when that sample
+    completed a telemetry batch (N = 50): the skip is known only at the cycle's end, so the
+    batch leaves after it. The recorder then counts the jump as skipped deadlines, not lost
+    data. (A 75-deadline skip in a batch's last cycle, a 30 ms stall of the host, was counted
+    as a recording gap in a soak on 2026-12-16.)"""
+    from arcdrive.protocol.enums import SampleFlags
+    skipped = round(pause_s / T)
+    for pause_at in range(40, 100):      # every position in a batch, its last one included
+        out, rec = _recorded(pause_at, pause_s, tmp_path)
+        jumps = [(a, b) for a, b in zip(out, out[1:]) if b.cycle != a.cycle + 1]
+        assert len(jumps) == 1, (pause_at, [(a.cycle, b.cycle) for a, b in jumps])
+        a, b = jumps[0]
+        assert b.cycle - a.cycle - 1 == skipped, pause_at
+        assert a.flags & SampleFlags.OVERRUN, f"pause in step {pause_at}: sample {a.cycle} unflagged"
+        assert [s.cycle for s in out if s.flags & SampleFlags.OVERRUN] == [a.cycle]
+        assert (rec.gap_count, rec.gap_samples) == (0, 0), pause_at
+        assert rec.rows == len(out)
+
+
+def test_the_recorder_counts_a_lost_batch_and_an_unflagged_jump_as_lost_data(tmp_path):
+    """The other side of the check above: without OVERRUN, a jump in ``cycle`` is lost data,
+    a whole batch (50) or a few cycles at a batch boundary alike."""
+    from arcdrive.service.streaming.outbox import Item
+    from arcdrive.service.streaming.recorder import Recorder
+    from arcdrive.protocol import messages as m
+
+    def batch(first: int):
+        return Item("telemetry", "x", m.Telemetry(tuple(
+            m.TelemetrySample(c, c * T, 0.0, 0.0, 0.0, 0.0, 0.0) for c in range(first, first + 50))))
+    rec = Recorder("x", tmp_path / "lost.csv", 50)
+    for seq, first in enumerate((0, 50, 150, 203)):      # 100..149 lost, then 200..202 unflagged
+        rec.deliver(batch(first), b"", seq)
+    rec.close()
+    assert (rec.gap_count, rec.gap_samples, rec.rows) == (2, 53, 200)

@@ -91,6 +91,7 @@ class ControlLoop:
                     self.stats.end(skipped)
                     if skipped:
                         self._flag_overrun()
+                self._emit_batches()      # after the flag: the batch's last cycle may be the one
                 if stopping:
                     if all(s.core.stopped for s in self.axes) or stopping >= STOP_CYCLES_MAX:
                         break
@@ -144,10 +145,6 @@ class ControlLoop:
         if core.last_sample is not None:
             slot.batch.append(core.last_sample)
         out = self.outbox
-        if len(slot.batch) >= self.stream.telemetry_batch:
-            if out is not None:
-                out.offer("telemetry", name, m.Telemetry(tuple(slot.batch)))
-            slot.batch = []
         if out is None:
             core.events.clear()
             return
@@ -165,10 +162,19 @@ class ControlLoop:
                         law=core.law, stats=self.stats.loop_stats())
 
     def _flag_overrun(self) -> None:
+        """OVERRUN on the sample of the cycle that overran (the skip is known only at its end,
+        so a full batch leaves after this, in ``_emit_batches``)."""
         for slot in self.axes:
             if slot.batch:
                 s = slot.batch[-1]
                 slot.batch[-1] = dataclasses.replace(s, flags=s.flags | SampleFlags.OVERRUN)
+
+    def _emit_batches(self) -> None:
+        for slot in self.axes:
+            if len(slot.batch) >= self.stream.telemetry_batch:
+                if self.outbox is not None:
+                    self.outbox.offer("telemetry", slot.core.cfg.name, m.Telemetry(tuple(slot.batch)))
+                slot.batch = []
 
     def _flush(self) -> None:
         for slot in self.axes:

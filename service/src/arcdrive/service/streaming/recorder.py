@@ -12,10 +12,8 @@ Gaps: sequence numbers are given by the publisher after the outbox, so a batch t
 dropped leaves no seq gap; the recorder therefore checks the cycle counter instead. A jump in
 ``cycle`` after a sample flagged OVERRUN is deadlines the loop skipped (nothing was computed,
 nothing is lost); any other jump is lost data, counted in ``gap_count``/``gap_samples`` and
-logged as a warning naming the cycles. One exception: the loop flags an overrun on the sample
-still in its batch, so an overrun in the cycle that completed a batch loses its flag; a jump of
-fewer than N cycles at a batch boundary is therefore counted as ``unflagged_skips`` (a lost
-batch is always N samples, so this never hides lost data).
+logged as a warning naming the cycles. The loop flags the sample of the cycle that overran
+before that sample's batch leaves, also when it is the batch's last, so every skip is flagged.
 """
 from __future__ import annotations
 
@@ -74,7 +72,7 @@ class Recorder:
         self.files: list[Path] = []
         self._open()
         self.rows = 0
-        self.gap_count = self.gap_samples = self.unflagged_skips = 0
+        self.gap_count = self.gap_samples = 0
         self._last_cycle: int | None = None
         self._last_overrun = False
 
@@ -117,10 +115,7 @@ class Recorder:
     def _check_gap(self, cycle: int, t_s: float) -> None:
         if self._last_cycle is None or self._last_overrun:
             return
-        jump = (cycle - self._last_cycle - 1) & 0xFFFF_FFFF
-        if 0 < jump < self.batch:
-            self.unflagged_skips += 1
-        elif jump:
+        if (cycle - self._last_cycle - 1) & 0xFFFF_FFFF:
             self._gap(self._last_cycle, cycle, t_s)
 
     def _gap(self, last: int, cycle: int, t_s: float) -> None:
