@@ -5,6 +5,8 @@ import threading
 
 import pytest
 
+from arcdrive.protocol import messages as m
+from arcdrive.protocol.enums import SampleFlags
 from arcdrive.service.loop.clock import FakeClock
 from arcdrive.service.loop.timing import Schedule, TimingStats
 from arcdrive.twin import Stage
@@ -12,8 +14,10 @@ from arcdrive.twin import Stage
 from arcdrive.service.drive.inprocess import InProcessDrive
 from arcdrive.service.loop.axis import AxisCore
 from arcdrive.service.loop.runner import AxisSlot, ControlLoop
+from arcdrive.service.streaming.outbox import Item, Outbox
+from arcdrive.service.streaming.recorder import Recorder
 
-from loop_rig import config
+from loop_rig import config, drain
 
 T = 0.4e-3
 
@@ -36,11 +40,11 @@ class WorkingDrive(InProcessDrive):
         super().send(command)
 
 
-def run(drive_kw, cycles, t0=100.0, clock_mode="realtime", clock=None):
+def run(drive_kw, cycles, t0=100.0, clock_mode="realtime", clock=None, outbox=None):
     clock = clock or FakeClock(t0)
     drive = WorkingDrive(clock, **drive_kw)
     cfg = config(clock_mode)
-    loop = ControlLoop([AxisSlot(AxisCore(cfg.axes[0], T), drive)], cfg.loop, clock, None,
+    loop = ControlLoop([AxisSlot(AxisCore(cfg.axes[0], T), drive)], cfg.loop, clock, outbox,
                        cfg.stream)
     report = loop.run(threading.Event(), max_cycles=cycles)
     return clock, drive, loop, report
@@ -111,18 +115,9 @@ def test_lockstep_has_no_deadlines_and_runs_every_cycle():
 def _recorded(pause_at: int, pause_s: float, tmp_path, cycles: int = 160):
     """A real-time run on the fake clock with one pause, its telemetry through the daemon's
     recorder; returns (the samples in order, the recorder)."""
-    from arcdrive.service.streaming.outbox import Outbox
-    from arcdrive.service.streaming.recorder import Recorder
-    from loop_rig import drain
-
-    clock = FakeClock(100.0)
-    drive = WorkingDrive(clock, 0.1e-3, pause_at=pause_at, pause_s=pause_s)
-    cfg = config("realtime")
     outbox = Outbox(100_000)
-    loop = ControlLoop([AxisSlot(AxisCore(cfg.axes[0], T), drive)], cfg.loop, clock, outbox,
-                       cfg.stream)
-    loop.run(threading.Event(), max_cycles=cycles)
-    rec = Recorder("x", tmp_path / f"rec-{pause_at}.csv", cfg.stream.telemetry_batch)
+    run({"work_s": 0.1e-3, "pause_at": pause_at, "pause_s": pause_s}, cycles, outbox=outbox)
+    rec = Recorder("x", tmp_path / f"rec-{pause_at}.csv")
     telemetry = [i for i in drain(outbox) if i.kind == "telemetry"]
     for seq, item in enumerate(telemetry):
         rec.deliver(item, b"", seq)
@@ -138,7 +133,6 @@ def test_a_pause_in_any_cycle_flags_its_own_sample_and_the_recorder_sees_no_lost
     batch leaves after it. The recorder then counts the jump as skipped deadlines, not lost
     data. (A 75-deadline skip in a batch's last cycle, a 30 ms stall of the host, was counted
     as a recording gap in a soak on 2026-12-16.)"""
-    from arcdrive.protocol.enums import SampleFlags
     skipped = round(pause_s / T)
     for pause_at in range(40, 100):      # every position in a batch, its last one included
         out, rec = _recorded(pause_at, pause_s, tmp_path)
@@ -155,14 +149,10 @@ def test_a_pause_in_any_cycle_flags_its_own_sample_and_the_recorder_sees_no_lost
 def test_the_recorder_counts_a_lost_batch_and_an_unflagged_jump_as_lost_data(tmp_path):
     """The other side of the check above: without OVERRUN, a jump in ``cycle`` is lost data,
     a whole batch (50) or a few cycles at a batch boundary alike."""
-    from arcdrive.service.streaming.outbox import Item
-    from arcdrive.service.streaming.recorder import Recorder
-    from arcdrive.protocol import messages as m
-
     def batch(first: int):
         return Item("telemetry", "x", m.Telemetry(tuple(
             m.TelemetrySample(c, c * T, 0.0, 0.0, 0.0, 0.0, 0.0) for c in range(first, first + 50))))
-    rec = Recorder("x", tmp_path / "lost.csv", 50)
+    rec = Recorder("x", tmp_path / "lost.csv")
     for seq, first in enumerate((0, 50, 150, 203)):      # 100..149 lost, then 200..202 unflagged
         rec.deliver(batch(first), b"", seq)
     rec.close()

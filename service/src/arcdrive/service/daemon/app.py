@@ -94,7 +94,7 @@ class Daemon:
                 self.ownership.watch_drive(a.name, link, lambda f, q=slot.urgent: q.put((f, 0)))
         self.outbox = Outbox(cfg.stream.queue_size)
         sinks: list[Sink] = [ZenohSink(self.session)] + self._extra_sinks
-        self.recorders = [Recorder(a.name, a.record_path, cfg.stream.telemetry_batch,
+        self.recorders = [Recorder(a.name, a.record_path,
                                    rotate_bytes=int(a.record_rotate_mb * 2**20), keep=a.record_keep)
                           for a in cfg.axes if a.record_path]
         sinks += self.recorders + [LogSink(lambda axis: self.slots[axis].core.state)]

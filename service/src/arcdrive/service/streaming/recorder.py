@@ -60,9 +60,9 @@ class _Arrow:
 
 
 class Recorder:
-    def __init__(self, axis: str, path: str | Path, batch: int = 50, *,
+    def __init__(self, axis: str, path: str | Path, *,
                  rotate_bytes: int = 256 << 20, keep: int = 20) -> None:
-        self.axis, self.base, self.batch = axis, Path(path), batch
+        self.axis, self.base = axis, Path(path)
         self.rotate_bytes, self.keep = rotate_bytes, keep
         self._format = _Arrow() if rf.check_format(self.base) == ".arrow" else _Csv()
         self.base.parent.mkdir(parents=True, exist_ok=True)
