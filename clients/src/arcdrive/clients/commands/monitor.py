@@ -24,6 +24,7 @@ import sys
 import rerun as rr
 
 from arcdrive.protocol.errors import ArcdriveError, ConfigError
+from arcdrive.protocol.runtime.stop_signals import StopSignals
 from arcdrive.clients.api.cli_args import (
     EXIT_OK, EXIT_TIMEOUT, add_connection_args, client_from_args, exit_code_of, positive_float,
     positive_int,
@@ -101,13 +102,13 @@ def _monitor(args: argparse.Namespace) -> int:
                 monitor = Monitor(drive, sink, samples=args.samples, duration_s=args.duration_s,
                                   idle_timeout_s=args.idle_timeout_s,
                                   on_text=lambda text: print(text, file=sys.stderr, flush=True))
-                previous = signal.signal(signal.SIGTERM, lambda *_: monitor.stop())
                 try:
-                    ended = monitor.run()
+                    with StopSignals((signal.SIGTERM,)) as sigterm:
+                        sigterm.watch(monitor.stop)
+                        ended = monitor.run()
                 except KeyboardInterrupt:
                     ended = "interrupt"
                 finally:
-                    signal.signal(signal.SIGTERM, previous)
                     sink.close()
             finally:
                 rec.flush()

@@ -17,6 +17,7 @@ import signal
 import sys
 
 from arcdrive.protocol.errors import ArcdriveError
+from arcdrive.protocol.runtime.stop_signals import StopSignals
 from arcdrive.clients.api.cli_args import (
     EXIT_INCOMPLETE, EXIT_OK, EXIT_TIMEOUT, add_connection_args, client_from_args, exit_code_of,
     positive_float, positive_int,
@@ -108,14 +109,13 @@ def run(args: argparse.Namespace) -> int:
                                 idle_timeout_s=args.idle_timeout_s,
                                 on_gap=lambda text: print(text, file=sys.stderr, flush=True),
                                 on_batch=progress if args.progress else lambda seq, total: None)
-            previous = signal.signal(signal.SIGTERM, lambda *_: recorder.stop())
             try:
-                summary = recorder.run()
+                with StopSignals((signal.SIGTERM,)) as sigterm:
+                    sigterm.watch(recorder.stop)
+                    summary = recorder.run()
             except KeyboardInterrupt:
                 summary = recorder.summary
                 summary.ended_by = "interrupt"
-            finally:
-                signal.signal(signal.SIGTERM, previous)
             summary_path(writer.path).write_text(json.dumps(summary_json(summary, writer), indent=1))
             print("\n".join(summary_lines(summary, writer)), flush=True)
     except ArcdriveError as err:

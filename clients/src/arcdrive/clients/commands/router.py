@@ -12,8 +12,7 @@ from __future__ import annotations
 import argparse
 import json
 import logging
-import signal
-import threading
+from contextlib import closing
 from pathlib import Path
 
 PING_S = 1.0  # WATCHDOG=1 period; the unit's WatchdogSec must be several times this
@@ -61,17 +60,14 @@ def main(args: argparse.Namespace) -> int:
     import zenoh
 
     from arcdrive.protocol.errors import TransportError
+    from arcdrive.protocol.runtime.stop_signals import StopSignals
     from arcdrive.service.daemon import jsonlog
     from arcdrive.service.daemon.notify import Notifier
 
     jsonlog.setup(getattr(logging, args.log_level))
     zenoh.init_log_from_env_or(ZENOH_LOG)
     conf = router_config(args.config, args.allow_insecure)
-    stop = threading.Event()
-    previous = {s: signal.signal(s, lambda signum, frame: stop.set())
-                for s in (signal.SIGTERM, signal.SIGINT)}
-    notifier = Notifier()
-    try:
+    with StopSignals() as stop, closing(Notifier()) as notifier:
         try:
             session = zenoh.open(conf)
         except zenoh.ZError as err:
@@ -96,10 +92,6 @@ def main(args: argparse.Namespace) -> int:
             log.info("router stopping", extra={"signal": True})
             if listener is not None:
                 listener.undeclare()
-    finally:
-        for s, h in previous.items():
-            signal.signal(s, h)
-        notifier.close()
     log.info("router stopped")
     return 0
 

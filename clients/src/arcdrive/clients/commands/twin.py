@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import argparse
-import signal
 import sys
 import threading
 
@@ -14,14 +13,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
+    from arcdrive.protocol.runtime.stop_signals import StopSignals
     from arcdrive.twin.node.app import load_node_config, serve
 
     params, effects, node = load_node_config(args.config)
     stop, ready = threading.Event(), threading.Event()
-    for s in (signal.SIGTERM, signal.SIGINT):
-        signal.signal(s, lambda signum, frame: stop.set())
     watcher = threading.Thread(target=lambda: ready.wait() and print(
         f"twin {node.axis} ready on {node.transport}", file=sys.stderr, flush=True), daemon=True)
     watcher.start()
-    serve(params, effects, node, stop, ready)
+    with StopSignals() as signals:
+        signals.watch(stop.set)
+        serve(params, effects, node, stop, ready)
     return 0
