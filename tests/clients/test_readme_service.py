@@ -15,6 +15,7 @@ from pathlib import Path
 
 import pytest
 
+from arcdrive.clients.recording import summary_path
 from arcdrive.service.streaming.recording_files import read_recording, recordings
 from cli_rig import CliProcess
 from host_watch import HostWatch, blame_host
@@ -35,6 +36,23 @@ def test_the_block_is_what_this_test_runs():
     assert lines[0].startswith("arcdrive serve --config deploy/axis-x.toml")
     assert any(ln.startswith("arcdrive analyze run.csv") for ln in lines)
     assert all(ln.startswith(("arcdrive ", "wait ")) for ln in lines)
+
+
+def test_a_record_with_a_gap_or_short_of_its_run_is_not_whole(tmp_path):
+    out = tmp_path / "run.csv"
+    whole = {"samples": 49950, "batches": 999, "loop_duration_s": 19.98, "wall_s": 20.3,
+             "ended_by": "duration", "gaps": [], "discontinuities": []}
+    for change, why in (({}, None),
+                        ({"gaps": [{"first_seq": 9, "last_seq": 9, "batches": 1,
+                                    "samples": 50}]}, "not whole"),
+                        ({"ended_by": "interrupt"}, "not whole"),
+                        ({"loop_duration_s": 1.2}, "short")):
+        summary_path(out).write_text(json.dumps(whole | change))
+        if why is None:
+            _the_record_is_whole(out)
+        else:
+            with pytest.raises(AssertionError, match=why):
+                _the_record_is_whole(out)
 
 
 def _deploy_on(tmp_path: Path, port: int) -> dict[str, str]:
@@ -63,6 +81,18 @@ def test_the_readme_service_sequence_runs_as_written_in_real_time(tmp_path, port
             raise
 
 
+def _the_record_is_whole(out: Path) -> None:
+    """The client's recording holds the loop's telemetry of its whole run, with no gap: a
+    record short of it (2026-12-17: `analyze` later found under 100 moving samples in a 20 s
+    run.csv) fails here, with the recorder's own summary, and not later as a bad analysis."""
+    summary = json.loads(summary_path(out).read_text())
+    brief = {k: summary[k] for k in ("samples", "batches", "loop_duration_s", "wall_s",
+                                     "ended_by", "gaps", "discontinuities")}
+    assert summary["ended_by"] == "duration" and not summary["gaps"] \
+        and not summary["discontinuities"], f"run.csv is not whole: {brief}"
+    assert summary["loop_duration_s"] >= 0.9 * summary["wall_s"], f"run.csv is short: {brief}"
+
+
 def _run_the_block(tmp_path, port, step):
     env = _deploy_on(tmp_path, port)
     jobs: list[CliProcess] = []
@@ -76,6 +106,8 @@ def _run_the_block(tmp_path, port, step):
                     job = jobs[int(k) - 1]
                     step[0] = started[int(k) - 1]    # the job ran since it was started
                     assert job.wait(60) == 0, (job.args, job.lines)
+                    if job.args[0] == "record":
+                        _the_record_is_whole(tmp_path / job.args[job.args.index("--out") + 1])
                 continue
             background = line.endswith("&")
             args = shlex.split(line.rstrip("&"))[1:]
