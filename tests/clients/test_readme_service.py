@@ -131,7 +131,8 @@ def _run_the_block(tmp_path, port, step):
         assert len(read_recording(own)["cycle"]) > 2500 * 10
         status = next(o for ln, _, o in outputs if ln.startswith("arcdrive status"))
         out = json.loads("\n".join(status["stdout"]))
-        assert out["status"]["state"] == "OPERATION_ENABLED" and not out["status"]["faults"]
+        assert out["status"]["state"] == "OPERATION_ENABLED" and not out["status"]["faults"], \
+            out["status"]                              # which fault, when the state is FAULT
         assert out["estimates"]["theta"]
         step[:] = [0.0, float("inf")]                # the faults below: the whole run
     finally:
