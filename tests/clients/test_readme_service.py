@@ -131,10 +131,13 @@ def _run_the_block(tmp_path, port, step):
         assert len(read_recording(own)["cycle"]) > 2500 * 10
         status = next(o for ln, _, o in outputs if ln.startswith("arcdrive status"))
         out = json.loads("\n".join(status["stdout"]))
+        assert out["estimates"]["theta"]
+        # a fault in the status was raised in any step before it: the same window as the
+        # daemon's fault log below (the whole run), so one fault is judged one way wherever
+        # it shows first
+        step[:] = [0.0, float("inf")]
         assert out["status"]["state"] == "OPERATION_ENABLED" and not out["status"]["faults"], \
             out["status"]                              # which fault, when the state is FAULT
-        assert out["estimates"]["theta"]
-        step[:] = [0.0, float("inf")]                # the faults below: the whole run
     finally:
         serve = next((j for j in jobs if j.args[0] == "serve"), None)
         for job in ([serve] if serve else []) + [j for j in jobs if j is not serve]:
