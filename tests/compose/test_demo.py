@@ -2,10 +2,14 @@
 loopback, a client that monitors and tells the story: run 1 recorded, analyzed, the running law
 augmented, run 2 recorded. Lockstep, so run 1's sinusoid repeats the in-process run."""
 import os
+import signal
+import threading
+import time
 
 import psutil
 import pytest
 
+from arcdrive.clients.api.client import DriveClient
 from arcdrive.clients.compose.demo import EFFECTS, run_demo
 from arcdrive.protocol.runtime.tomlfile import parse_toml
 from arcdrive.twin.config import effects_from_list
@@ -30,6 +34,10 @@ def test_demo_tracks_reports_and_cleans_up(tmp_path):
                       effects=POSITION_ONLY)
     left = [p for p in psutil.Process().children(recursive=True) if p.pid not in before]
     assert not left, f"demo left processes running: {left}"
+    # stopped first, while the twin still answered its safe stop: on SIGTERM, not SIGKILL
+    assert result["daemon_exit"] == 0
+    log = (tmp_path / "serve.log").read_text()
+    assert '"msg": "daemon stopped"' in log, log[-2000:]
 
     stage = Stage(effects=effects_from_list(parse_toml(POSITION_ONLY, "demo effects")["effects"]))
     ref = run_closed_loop(Controller(make_law("DCARC1")), stage, Sine(duration_s=5.0)).indices()
@@ -58,15 +66,60 @@ def test_demo_tracks_reports_and_cleans_up(tmp_path):
     # the .rrd holds both runs
     assert result["monitor_samples"] >= before["recorded"]["samples"] + after["recorded"]["samples"]
 
-def test_lockstep_demo_repeats_its_indices_run_to_run(tmp_path):
+def _pause_twin_during_p2p(monkeypatch, twin_cfg, pause_s: float, paused: list) -> None:
+    """Stop the demo's twin process (SIGSTOP, found among this process's children by its
+    config file) for ``pause_s`` 0.2 s after the point-to-point command is sent, then SIGCONT.
+    ``paused`` gets (pid, the move still running at SIGSTOP, and at SIGCONT)."""
+    send = DriveClient.move_sequence
+
+    def move_sequence(self, moves, **kw):
+        twins = [p.pid for p in psutil.Process().children(recursive=True)
+                 if str(twin_cfg) in p.cmdline()]
+        returned = threading.Event()
+
+        def pause():
+            time.sleep(0.2)
+            for pid in twins:
+                os.kill(pid, signal.SIGSTOP)
+            at_stop = not returned.is_set()
+            time.sleep(pause_s)
+            at_cont = not returned.is_set()
+            for pid in twins:
+                os.kill(pid, signal.SIGCONT)
+            paused.extend((pid, at_stop, at_cont) for pid in twins)
+        thread = None
+        if not paused:
+            thread = threading.Thread(target=pause, name="pause-twin")
+            thread.start()
+        try:
+            return send(self, moves, **kw)
+        finally:
+            returned.set()
+            if thread is not None:
+                thread.join()
+    monkeypatch.setattr(DriveClient, "move_sequence", move_sequence)
+
+
+def test_lockstep_demo_repeats_its_indices_run_to_run(tmp_path, monkeypatch):
     """What the README claims for lockstep: two demo runs print the same figures, to the
     digit, when no undeclared effect depends on time (a time-periodic force's phase at the
     trajectory's start depends on when the client's command arrives, which no lockstep fixes;
-    with the demo's 37 Hz force two runs differed: L2[e] 0.838 vs 0.858 µm)."""
+    with the demo's 37 Hz force two runs differed: L2[e] 0.838 vs 0.858 µm), however slowly
+    the machine runs: run b's twin is stopped for 1 s in the middle of the move. With the
+    demo's lockstep timeout at 0.5 s, as before, that pause cost one missed answer and the
+    p2p's e_M went from 5.67 to 72 µm; one suite run had differed by 5.667 vs 6.107 µm."""
     assert "time_periodic" not in POSITION_ONLY and "position_periodic" in POSITION_ONLY
-    runs = [run_demo(tmp_path / k, "lockstep", sine_duration_s=3.0, say=lambda text: None,
-                     effects=POSITION_ONLY) for k in "ab"]
+    a = run_demo(tmp_path / "a", "lockstep", sine_duration_s=3.0, say=lambda text: None,
+                 effects=POSITION_ONLY)
+    paused: list[int] = []
+    _pause_twin_during_p2p(monkeypatch, tmp_path / "b" / "twin.toml", 1.0, paused)
+    b = run_demo(tmp_path / "b", "lockstep", sine_duration_s=3.0, say=lambda text: None,
+                 effects=POSITION_ONLY)
+    loops = f"loop a {a['loop']}, loop b {b['loop']}"
+    # the twin was found and stopped while the move ran, from start to end of the pause (the
+    # loop cannot step a stopped twin in lockstep, unless it counts the answer missed)
+    assert paused and all(at_stop and at_cont for _, at_stop, at_cont in paused), paused
+    assert a["loop"]["missed_feedback"] == b["loop"]["missed_feedback"] == 0, loops
     for seg in ("sine", "p2p"):
-        a, b = runs[0][seg], runs[1][seg]
-        differ = {k: (a[k], b[k]) for k in a if a[k] != b[k]}
-        assert not differ, f"{seg}: run to run, {differ}"
+        differ = {k: (a[seg][k], b[seg][k]) for k in a[seg] if a[seg][k] != b[seg][k]}
+        assert not differ, f"{seg}: run to run, {differ}; {loops}"

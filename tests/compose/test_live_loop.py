@@ -46,21 +46,25 @@ def test_record_analyze_augment_record_and_keep_it_across_a_restart(tmp_path):
     connect = ["--connect", endpoint, "--axis", AXIS]
     serve = ["serve", "--config", str(daemon_cfg)]
     options = ZenohOptions.resolve([endpoint])
-    with ManagedProcess(serve, tmp_path / "serve.log", '"msg": "ready"'):
+    with ManagedProcess(serve, tmp_path / "serve.log", '"msg": "ready"') as daemon:
         with ManagedProcess(["twin", "--config", str(twin_cfg)], tmp_path / "twin.log", f"twin {AXIS} ready"):
-            with _clients_placement(CLOCK, lambda text: None), DriveClient(AXIS, options) as drive:
-                before = _run(drive, options, tmp_path / "run1.csv", 10.0, lambda text: None)
-                analyzed = cli("analyze", str(tmp_path / "run1.csv"), "--columns", COLUMNS, "--json")
-                assert analyzed.returncode == 0, analyzed.stderr
-                (tmp_path / "analysis.json").write_text(analyzed.stdout)
-                doc = json.loads(analyzed.stdout)
-                ripple = [e for e in doc["effects"] if e["kind"] == "position_periodic"]
-                assert ripple and ripple[0]["params"]["period_m"] == pytest.approx(0.0173, rel=0.03)
-                sent = cli("augment", str(tmp_path / "analysis.json"), *connect)
-                assert sent.returncode == 0, sent.stdout + sent.stderr
-                assert "accepted and kept" in sent.stdout
-                after = _run(drive, options, tmp_path / "run2.csv", 10.0, lambda text: None)
-                active = drive.extensions()
+            try:
+                with _clients_placement(CLOCK, lambda text: None), DriveClient(AXIS, options) as drive:
+                    before = _run(drive, options, tmp_path / "run1.csv", 10.0, lambda text: None)
+                    analyzed = cli("analyze", str(tmp_path / "run1.csv"), "--columns", COLUMNS, "--json")
+                    assert analyzed.returncode == 0, analyzed.stderr
+                    (tmp_path / "analysis.json").write_text(analyzed.stdout)
+                    doc = json.loads(analyzed.stdout)
+                    ripple = [e for e in doc["effects"] if e["kind"] == "position_periodic"]
+                    assert ripple and ripple[0]["params"]["period_m"] == pytest.approx(0.0173, rel=0.03)
+                    sent = cli("augment", str(tmp_path / "analysis.json"), *connect)
+                    assert sent.returncode == 0, sent.stdout + sent.stderr
+                    assert "accepted and kept" in sent.stdout
+                    after = _run(drive, options, tmp_path / "run2.csv", 10.0, lambda text: None)
+                    active = drive.extensions()
+            finally:
+                daemon.stop()     # while the twin answers its safe stop (as the demo does)
+    assert daemon.returncode == 0, (tmp_path / "serve.log").read_text()[-2000:]
     assert after["sine"]["L2e_um"] <= 0.8 * before["sine"]["L2e_um"], (before["sine"], after["sine"])
     n_before, ok_before = estimates_within_bounds(before["estimates_file"])
     n_after, ok_after = estimates_within_bounds(after["estimates_file"])

@@ -16,7 +16,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--clock", choices=["realtime", "lockstep"], default="lockstep",
                    help="lockstep (default): the twin advances one T_s per command with no "
                         "delay (runs repeat to the digit unless an undeclared effect depends on "
-                        "time, as the demo's 37 Hz force does); realtime: the service as deployed "
+                        "time, as the demo's 37 Hz force does, or a cycle missed its answer: "
+                        "the loop line counts them); realtime: the service as deployed "
                         "(on a 2-core machine it does not yet hold the demo's 10 µm window: "
                         "BENCHMARKS.md)")
     p.add_argument("--sine-duration-s", type=positive_float, default=10.0, help="length of the sinusoid (10 s)")

@@ -60,6 +60,12 @@ TRACKING_E_MAX_UM = 10.0   # e_M beyond this on either trajectory: the demo lost
 # waited-for move at the client's own limit)
 STALL_S = 30.0
 REALTIME_LOOP, REALTIME_NODE = realtime_settings.loop_toml(), realtime_settings.node_toml()
+# lockstep's promise is that two runs repeat, and an answer counted missed breaks it: the held
+# command acts for one more cycle (with the twin stopped 0.8 s mid-move and 0.5 s here, as
+# before, one answer was missed and the p2p's e_M went from 5.67 to 72 um). 2 s is 90 times the
+# longest host stall measured (22 ms, BENCHMARKS.md); later than that, the twin is gone or hung,
+# and the demo's clients give up on it after STALL_S.
+LOCKSTEP_TIMEOUT_S = 2.0
 # lockstep has no deadlines to pin or prioritise for, but its round trips wait for halted CPUs
 # just the same: the CPU latency hold alone
 LOCKSTEP_LOOP = LOCKSTEP_NODE = f"cpu_latency_us = {realtime_settings.LOOP['cpu_latency_us']}\n"
@@ -76,7 +82,7 @@ def write_configs(out: Path, endpoint: str, clock: str, effects: str = EFFECTS) 
     axis.write_text(f'''# written by arcdrive demo
 [loop]
 clock = "{clock}"
-lockstep_timeout_s = 0.5     # lockstep: a late answer on a busy machine is waited for, not missed
+lockstep_timeout_s = {LOCKSTEP_TIMEOUT_S:g}       # lockstep: a late answer is waited for, not missed
 {REALTIME_LOOP if clock == "realtime" else LOCKSTEP_LOOP}[zenoh]
 listen = ["{endpoint}"]
 [axes.{AXIS}]
@@ -200,30 +206,16 @@ def run_demo(out: Path, clock: str = "lockstep", sine_duration_s: float = 10.0, 
     (out / f"{AXIS}.extensions.toml").unlink(missing_ok=True)    # the story starts unlearned
     rrd = out / "demo.rrd"
     say(f"daemon and twin on {endpoint} ({clock}); logs in {out}")
-    with ManagedProcess(["serve", "--config", str(daemon_cfg)], out / "serve.log", '"msg": "ready"'), \
+    with ManagedProcess(["serve", "--config", str(daemon_cfg)], out / "serve.log", '"msg": "ready"') as daemon, \
             ManagedProcess(["twin", "--config", str(twin_cfg)], out / "twin.log", f"twin {AXIS} ready"):
-        options = ZenohOptions.resolve([endpoint])
-        patience = {"telemetry_stale_s": STALL_S} if clock == "lockstep" else {}
-        with _clients_placement(clock, say), DriveClient(AXIS, options, **patience) as drive, \
-                DriveClient(AXIS, options) as mon_drive:
-            monitor_bg, sink = _start_monitor(mon_drive, rrd)
-            runs: list[dict] = []
-            try:
-                say("run 1: the law as configured (the paper's regressor)")
-                runs.append(_run(drive, options, out / "run1.csv", sine_duration_s, say))
-                say(f"analyzing {out / 'run1.csv'} (the recording alone) ...")
-                analysis = _analyze(out / "run1.csv", out / "analysis.json")
-                if analysis["specs"]:
-                    drive.augment(analysis["specs"])   # accepted: the axis is disabled
-                say(f"augmented the running law with {len(analysis['specs'])} column(s); run 2")
-                runs.append(_run(drive, options, out / "run2.csv", sine_duration_s, say))
-                status = drive.status()
-                active = drive.extensions()
-            finally:
-                if runs:
-                    _wait_monitor(sink, runs[-1]["end_t_s"])
-                monitor_bg.stop()
-                monitor_bg.thread.join(30.0)
+        try:
+            runs, analysis, status, active, sink = _story(endpoint, clock, out, rrd,
+                                                          sine_duration_s, say)
+        finally:
+            # the daemon first, while its drive still answers: its safe stop (zero force,
+            # disable) is acknowledged, and no lockstep cycle waits out its timeout for a twin
+            # that is gone
+            daemon.stop()
     stats = status.stats
     before, after = runs
     return {
@@ -234,11 +226,40 @@ def run_demo(out: Path, clock: str = "lockstep", sine_duration_s: float = 10.0, 
         "recorded": before["recorded"],
         "telemetry_file": before["telemetry_file"], "estimates_file": before["estimates_file"],
         "rrd_file": str(rrd), "monitor_samples": sink.samples_logged,
+        "daemon_exit": daemon.returncode,     # 0: it stopped safely on SIGTERM
         "story": {"effects": analysis["effects"], "not_law_columns": analysis["not_law_columns"],
                   "law_extensions": analysis["law_extensions"], "analysis_file": analysis["file"],
                   "extensions_file": str(out / f"{AXIS}.extensions.toml"),
                   "active_after": len(active), "before": before, "after": after},
     }
+
+
+def _story(endpoint: str, clock: str, out: Path, rrd: Path, sine_duration_s: float, say):
+    """As a client of the running daemon: the monitor to ``rrd`` throughout, run 1, the
+    analysis of its recording, the law augmented, run 2."""
+    options = ZenohOptions.resolve([endpoint])
+    patience = {"telemetry_stale_s": STALL_S} if clock == "lockstep" else {}
+    with _clients_placement(clock, say), DriveClient(AXIS, options, **patience) as drive, \
+            DriveClient(AXIS, options) as mon_drive:
+        monitor_bg, sink = _start_monitor(mon_drive, rrd)
+        runs: list[dict] = []
+        try:
+            say("run 1: the law as configured (the paper's regressor)")
+            runs.append(_run(drive, options, out / "run1.csv", sine_duration_s, say))
+            say(f"analyzing {out / 'run1.csv'} (the recording alone) ...")
+            analysis = _analyze(out / "run1.csv", out / "analysis.json")
+            if analysis["specs"]:
+                drive.augment(analysis["specs"])   # accepted: the axis is disabled
+            say(f"augmented the running law with {len(analysis['specs'])} column(s); run 2")
+            runs.append(_run(drive, options, out / "run2.csv", sine_duration_s, say))
+            status = drive.status()
+            active = drive.extensions()
+        finally:
+            if runs:
+                _wait_monitor(sink, runs[-1]["end_t_s"])
+            monitor_bg.stop()
+            monitor_bg.thread.join(30.0)
+    return runs, analysis, status, active, sink
 
 
 def _run(drive: DriveClient, options: ZenohOptions, telemetry: Path, sine_duration_s: float,
