@@ -1,6 +1,7 @@
 """The main job end to end: twin (with undeclared effects) and daemon as processes over zenoh on
 loopback, a client that monitors and tells the story: run 1 recorded, analyzed, the running law
 augmented, run 2 recorded. Lockstep, so run 1's sinusoid repeats the in-process run."""
+import contextlib
 import os
 import signal
 import threading
@@ -79,13 +80,16 @@ def _pause_twin_during_p2p(monkeypatch, twin_cfg, pause_s: float, paused: list) 
 
         def pause():
             time.sleep(0.2)
-            for pid in twins:
-                os.kill(pid, signal.SIGSTOP)
-            at_stop = not returned.is_set()
-            time.sleep(pause_s)
-            at_cont = not returned.is_set()
-            for pid in twins:
-                os.kill(pid, signal.SIGCONT)
+            try:
+                for pid in twins:
+                    os.kill(pid, signal.SIGSTOP)
+                at_stop = not returned.is_set()
+                time.sleep(pause_s)
+                at_cont = not returned.is_set()
+            finally:                              # never leave a twin stopped
+                for pid in twins:
+                    with contextlib.suppress(ProcessLookupError):
+                        os.kill(pid, signal.SIGCONT)
             paused.extend((pid, at_stop, at_cont) for pid in twins)
         thread = None
         if not paused:
@@ -106,12 +110,13 @@ def test_lockstep_demo_repeats_its_indices_run_to_run(tmp_path, monkeypatch):
     trajectory's start depends on when the client's command arrives, which no lockstep fixes;
     with the demo's 37 Hz force two runs differed: L2[e] 0.838 vs 0.858 µm), however slowly
     the machine runs: run b's twin is stopped for 1 s in the middle of the move. With the
-    demo's lockstep timeout at 0.5 s, as before, that pause cost one missed answer and the
-    p2p's e_M went from 5.67 to 72 µm; one suite run had differed by 5.667 vs 6.107 µm."""
+    demo's lockstep timeout at 0.5 s, as before, that pause cost two missed answers (a 0.8 s
+    one: one, and the p2p's e_M went from 5.67 to 72 µm); one suite run had differed by
+    5.667 vs 6.107 µm."""
     assert "time_periodic" not in POSITION_ONLY and "position_periodic" in POSITION_ONLY
     a = run_demo(tmp_path / "a", "lockstep", sine_duration_s=3.0, say=lambda text: None,
                  effects=POSITION_ONLY)
-    paused: list[int] = []
+    paused: list[tuple[int, bool, bool]] = []
     _pause_twin_during_p2p(monkeypatch, tmp_path / "b" / "twin.toml", 1.0, paused)
     b = run_demo(tmp_path / "b", "lockstep", sine_duration_s=3.0, say=lambda text: None,
                  effects=POSITION_ONLY)
