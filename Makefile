@@ -26,6 +26,7 @@ demo: $(STAMP)
 	$(VENV)/bin/arcdrive demo
 
 test: $(STAMP)
+	tests/system_packages.sh
 	$(PY) -m pytest $(PYTEST_ARGS)
 
 bench: $(STAMP)

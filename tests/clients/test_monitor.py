@@ -90,3 +90,17 @@ def test_the_viewer_the_monitor_spawns_listens_on_loopback_only():
     finally:
         os.killpg(proc.pid, signal.SIGTERM)
         proc.wait(30)
+
+
+def test_a_viewer_that_does_not_start_is_named_with_its_exit_code_and_what_it_printed():
+    """The operator sees why: rerun's own message, not only that it did not start."""
+    from arcdrive.clients.monitor.viewer import spawn_viewer
+    from arcdrive.protocol.errors import ConfigError
+    from netports import free_port
+
+    port = free_port()
+    with pytest.raises(ConfigError) as err:
+        spawn_viewer(port, extra=("--no-such-option",))
+    text = str(err.value)
+    assert f"did not start on port {port} (it exited with " in text
+    assert "--no-such-option" in text          # rerun's own words about it

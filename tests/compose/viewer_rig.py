@@ -53,9 +53,9 @@ def screenshot(rrd: Path, png: Path, end_s: float, size: str = "1800x1100",
                                   start_new_session=True)
     try:
         deadline = time.monotonic() + timeout_s
-        client = _connect(f"rerun+http://127.0.0.1:{port}/proxy", viewer, deadline)
+        client = _connect(f"rerun+http://127.0.0.1:{port}/proxy", viewer, deadline, log_path)
         listening = _listening(viewer.pid)
-        state = _wait_loaded(client, end_s, viewer, deadline)
+        state = _wait_loaded(client, end_s, viewer, deadline, log_path)
         client.set_time("loop_time", duration=end_s, play_state="paused")
         _wait_still(client, max(deadline, time.monotonic() + 120.0))   # after a long load too
         _patiently(lambda: client.save_screenshot(str(png)), max(deadline, time.monotonic() + 120.0))
@@ -69,10 +69,16 @@ def screenshot(rrd: Path, png: Path, end_s: float, size: str = "1800x1100",
     return Shot(png, state, returncode, listening, log_path.read_text(errors="replace"))
 
 
-def _connect(url: str, viewer: subprocess.Popen, deadline: float) -> ViewerClient:
+def _exited(viewer: subprocess.Popen, when: str, log_path: Path) -> AssertionError:
+    """The viewer ended on its own: its exit code and the end of what it printed."""
+    return AssertionError(f"the viewer exited with {viewer.returncode} {when}; it printed: "
+                          f"{log_path.read_text(errors='replace')[-1500:]!r}")
+
+
+def _connect(url: str, viewer: subprocess.Popen, deadline: float, log_path: Path) -> ViewerClient:
     while True:
         if viewer.poll() is not None:
-            raise AssertionError(f"the viewer exited with {viewer.returncode} before it served")
+            raise _exited(viewer, "before it served", log_path)
         try:
             client = ViewerClient.connect(url)
             client.get_state()
@@ -84,7 +90,7 @@ def _connect(url: str, viewer: subprocess.Popen, deadline: float) -> ViewerClien
 
 
 def _wait_loaded(client: ViewerClient, end_s: float, viewer: subprocess.Popen, deadline: float,
-                 stall_s: float = 90.0):
+                 log_path: Path, stall_s: float = 90.0):
     """Until the active recording's loop_time reaches the last sample of the file. A slow
     machine may take longer than ``deadline`` while the viewer keeps ingesting: the wait goes
     on as long as the loaded range grew within the last ``stall_s`` (up to three times the
@@ -93,7 +99,7 @@ def _wait_loaded(client: ViewerClient, end_s: float, viewer: subprocess.Popen, d
     loaded, grew_at = -1.0, time.monotonic()
     while True:
         if viewer.poll() is not None:
-            raise AssertionError(f"the viewer exited with {viewer.returncode} while loading")
+            raise _exited(viewer, "while loading", log_path)
         state = client.get_state()
         for rec in state.recordings:
             for line in rec.timelines:

@@ -10,6 +10,7 @@ import signal
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 import urllib.parse
 from collections.abc import Sequence
@@ -36,17 +37,26 @@ def _rerun() -> str:
 
 
 def _start(argv: list[str], port: int, what: str) -> subprocess.Popen:
-    """Start a viewer in its own process group; wait until it listens on ``port``."""
-    proc = subprocess.Popen(argv, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL, start_new_session=True)
-    deadline = time.monotonic() + START_S
-    while not listens(port):
-        if proc.poll() is not None or time.monotonic() > deadline:
-            _end(proc)
-            raise ConfigError(f"{what} did not start on port {port}; accepted: a free port on "
-                              "this machine (and, for a viewer window, a display; else use "
-                              "--save FILE.rrd or --web PORT)")
-        time.sleep(0.2)
+    """Start a viewer in its own process group; wait until it listens on ``port``. What it
+    prints goes to a file that is unlinked once it listens (the viewer may outlive us), and
+    quoted in the error when it does not start."""
+    with tempfile.TemporaryFile(prefix="arcdrive-viewer-") as out:
+        proc = subprocess.Popen(argv, stdin=subprocess.DEVNULL, stdout=out,
+                                stderr=subprocess.STDOUT, start_new_session=True)
+        deadline = time.monotonic() + START_S
+        while not listens(port):
+            if proc.poll() is not None or time.monotonic() > deadline:
+                ended = proc.poll()
+                _end(proc)
+                out.seek(0)
+                printed = out.read()[-1500:].decode(errors="replace").strip()
+                how = (f"it exited with {ended}" if ended is not None
+                       else f"it did not listen within {START_S:g} s")
+                raise ConfigError(f"{what} did not start on port {port} ({how}; it printed: "
+                                  f"{printed or 'nothing'}); accepted: a free port on this "
+                                  "machine (and, for a viewer window, a display; else use "
+                                  "--save FILE.rrd or --web PORT)")
+            time.sleep(0.2)
     return proc
 
 
