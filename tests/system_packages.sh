@@ -11,8 +11,10 @@ command -v chromium >/dev/null 2>&1 || missing+=(chromium)
 [ ${#missing[@]} -eq 0 ] && exit 0
 if [ "$(id -u)" -eq 0 ] && command -v apt-get >/dev/null 2>&1; then
   echo "installing ${missing[*]} (the viewer tests need them)"
-  apt-get update -q
-  DEBIAN_FRONTEND=noninteractive apt-get install -y -q "${missing[@]}"
+  if ! { apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q "${missing[@]}"; }; then
+    echo "could not install ${missing[*]}: the viewer tests fail and the browser test is" \
+         "skipped" >&2
+  fi
 else
   echo "missing: ${missing[*]}; install them (sudo apt-get install ${missing[*]}), else the" \
        "viewer tests fail and the browser test is skipped" >&2

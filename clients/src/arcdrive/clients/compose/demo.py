@@ -61,8 +61,8 @@ TRACKING_E_MAX_UM = 10.0   # e_M beyond this on either trajectory: the demo lost
 STALL_S = 30.0
 REALTIME_LOOP, REALTIME_NODE = realtime_settings.loop_toml(), realtime_settings.node_toml()
 # lockstep's promise is that two runs repeat, and an answer counted missed breaks it: the held
-# command acts for one more cycle (with the twin stopped 0.8 s mid-move and 0.5 s here, as
-# before, one answer was missed and the p2p's e_M went from 5.67 to 72 um). 2 s is 90 times the
+# command acts for one more cycle (at 0.5 s here, as before, a twin stopped 0.8 s mid-move cost
+# one missed answer, and the p2p's e_M went from 5.67 to 72 um). 2 s is 90 times the
 # longest host stall measured (22 ms, BENCHMARKS.md); later than that, the twin is gone or hung,
 # and the demo's clients give up on it after STALL_S.
 LOCKSTEP_TIMEOUT_S = 2.0

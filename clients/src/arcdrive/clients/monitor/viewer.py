@@ -38,8 +38,8 @@ def _rerun() -> str:
 
 def _start(argv: list[str], port: int, what: str) -> subprocess.Popen:
     """Start a viewer in its own process group; wait until it listens on ``port``. What it
-    prints goes to a file that is unlinked once it listens (the viewer may outlive us), and
-    quoted in the error when it does not start."""
+    prints goes to an unnamed temporary file (it may outlive us and write on), quoted in the
+    error when it does not start."""
     with tempfile.TemporaryFile(prefix="arcdrive-viewer-") as out:
         proc = subprocess.Popen(argv, stdin=subprocess.DEVNULL, stdout=out,
                                 stderr=subprocess.STDOUT, start_new_session=True)
