@@ -218,8 +218,14 @@ def test_a_command_flood_is_bounded_counted_and_the_loop_is_not_starved(tmp_path
         s = client.samples()
         moving = [x for x in s if x.flags & F.TRAJECTORY_ACTIVE and not x.flags & F.FAULT]
         faulted = [x.cycle for x in s if x.flags & F.FAULT]
+        active = sum(1 for x in s if x.flags & F.TRAJECTORY_ACTIVE)
+        span = f"cycles {s[0].cycle}-{s[-1].cycle}" if s else "none"
+        # with what the next failure needs to be traced (seen once, 2026-12-17 06:48, random
+        # order seed 8: 411 missed answers in 2870 cycles, no host stall of 5 ms)
         require(host_stalls, bool(moving),
-                f"no trajectory ran unfaulted (first fault at cycle {min(faulted, default=None)})")
+                f"no trajectory ran unfaulted (first fault at cycle {min(faulted, default=None)}; "
+                f"faults after the flood {s1.faults!r}; the flood began at t = {s0.t_s:.4f} s; "
+                f"samples: {span}, {active} with a trajectory active)")
         assert max(abs(x.y_d_m) for x in moving) <= 0.0101
         assert all(x.u_v == 0.0 for x in s if x.flags & F.FAULT)
     finally:
