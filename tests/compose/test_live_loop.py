@@ -12,8 +12,8 @@ import pytest
 
 from arcdrive.clients.api.client import DriveClient
 from arcdrive.clients.api.session import ZenohOptions
-from arcdrive.clients.compose.demo import (AXIS, COLUMNS, _clients_placement, _run, free_port,
-                                           write_configs)
+from arcdrive.clients.compose.demo import (AXIS, COLUMNS, _clients_placement, _run,
+                                           daemon_and_twin, free_port, write_configs)
 from arcdrive.clients.compose.processes import ManagedProcess
 from arcdrive.protocol.extensions_toml import from_tables
 
@@ -46,24 +46,20 @@ def test_record_analyze_augment_record_and_keep_it_across_a_restart(tmp_path):
     connect = ["--connect", endpoint, "--axis", AXIS]
     serve = ["serve", "--config", str(daemon_cfg)]
     options = ZenohOptions.resolve([endpoint])
-    with ManagedProcess(serve, tmp_path / "serve.log", '"msg": "ready"') as daemon:
-        with ManagedProcess(["twin", "--config", str(twin_cfg)], tmp_path / "twin.log", f"twin {AXIS} ready"):
-            try:
-                with _clients_placement(CLOCK, lambda text: None), DriveClient(AXIS, options) as drive:
-                    before = _run(drive, options, tmp_path / "run1.csv", 10.0, lambda text: None)
-                    analyzed = cli("analyze", str(tmp_path / "run1.csv"), "--columns", COLUMNS, "--json")
-                    assert analyzed.returncode == 0, analyzed.stderr
-                    (tmp_path / "analysis.json").write_text(analyzed.stdout)
-                    doc = json.loads(analyzed.stdout)
-                    ripple = [e for e in doc["effects"] if e["kind"] == "position_periodic"]
-                    assert ripple and ripple[0]["params"]["period_m"] == pytest.approx(0.0173, rel=0.03)
-                    sent = cli("augment", str(tmp_path / "analysis.json"), *connect)
-                    assert sent.returncode == 0, sent.stdout + sent.stderr
-                    assert "accepted and kept" in sent.stdout
-                    after = _run(drive, options, tmp_path / "run2.csv", 10.0, lambda text: None)
-                    active = drive.extensions()
-            finally:
-                daemon.stop()     # while the twin answers its safe stop (as the demo does)
+    with daemon_and_twin(daemon_cfg, twin_cfg, tmp_path) as daemon:
+        with _clients_placement(CLOCK, lambda text: None), DriveClient(AXIS, options) as drive:
+            before = _run(drive, options, tmp_path / "run1.csv", 10.0, lambda text: None)
+            analyzed = cli("analyze", str(tmp_path / "run1.csv"), "--columns", COLUMNS, "--json")
+            assert analyzed.returncode == 0, analyzed.stderr
+            (tmp_path / "analysis.json").write_text(analyzed.stdout)
+            doc = json.loads(analyzed.stdout)
+            ripple = [e for e in doc["effects"] if e["kind"] == "position_periodic"]
+            assert ripple and ripple[0]["params"]["period_m"] == pytest.approx(0.0173, rel=0.03)
+            sent = cli("augment", str(tmp_path / "analysis.json"), *connect)
+            assert sent.returncode == 0, sent.stdout + sent.stderr
+            assert "accepted and kept" in sent.stdout
+            after = _run(drive, options, tmp_path / "run2.csv", 10.0, lambda text: None)
+            active = drive.extensions()
     assert daemon.returncode == 0, (tmp_path / "serve.log").read_text()[-2000:]
     assert after["sine"]["L2e_um"] <= 0.8 * before["sine"]["L2e_um"], (before["sine"], after["sine"])
     n_before, ok_before = estimates_within_bounds(before["estimates_file"])

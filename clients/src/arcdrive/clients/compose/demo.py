@@ -190,6 +190,20 @@ def _clients_placement(clock: str, say):
         yield used
 
 
+@contextlib.contextmanager
+def daemon_and_twin(daemon_cfg: Path, twin_cfg: Path, logs: Path):
+    """``arcdrive serve`` (listening), then ``arcdrive twin`` (connecting to it), their logs in
+    ``logs``; yields the daemon's ``ManagedProcess``. Ended the other way round from how
+    they started: the daemon first, while its drive still answers, so its safe stop (zero force,
+    disable) is acknowledged and no lockstep cycle waits out its timeout for a twin that is gone."""
+    with ManagedProcess(["serve", "--config", str(daemon_cfg)], logs / "serve.log", '"msg": "ready"') as daemon, \
+            ManagedProcess(["twin", "--config", str(twin_cfg)], logs / "twin.log", f"twin {AXIS} ready"):
+        try:
+            yield daemon
+        finally:
+            daemon.stop()
+
+
 def tracking_verdict(result: dict) -> dict:
     """e_M of each trajectory against ``TRACKING_E_MAX_UM``."""
     worst = {k: result[k]["e_M_um"] if result.get(k) else None for k in ("sine", "p2p")}
@@ -206,16 +220,8 @@ def run_demo(out: Path, clock: str = "lockstep", sine_duration_s: float = 10.0, 
     (out / f"{AXIS}.extensions.toml").unlink(missing_ok=True)    # the story starts unlearned
     rrd = out / "demo.rrd"
     say(f"daemon and twin on {endpoint} ({clock}); logs in {out}")
-    with ManagedProcess(["serve", "--config", str(daemon_cfg)], out / "serve.log", '"msg": "ready"') as daemon, \
-            ManagedProcess(["twin", "--config", str(twin_cfg)], out / "twin.log", f"twin {AXIS} ready"):
-        try:
-            runs, analysis, status, active, sink = _story(endpoint, clock, out, rrd,
-                                                          sine_duration_s, say)
-        finally:
-            # the daemon first, while its drive still answers: its safe stop (zero force,
-            # disable) is acknowledged, and no lockstep cycle waits out its timeout for a twin
-            # that is gone
-            daemon.stop()
+    with daemon_and_twin(daemon_cfg, twin_cfg, out) as daemon:
+        runs, analysis, status, active, sink = _story(endpoint, clock, out, rrd, sine_duration_s, say)
     stats = status.stats
     before, after = runs
     return {
