@@ -12,6 +12,7 @@ import secrets
 import sys
 import threading
 import time
+import tomllib
 from pathlib import Path
 
 import zenoh
@@ -30,6 +31,23 @@ from arcdrive.service.streaming.outbox import Outbox
 
 PY = sys.executable
 T = 0.4e-3
+DEPLOY = Path(__file__).resolve().parents[2] / "deploy"
+# the real-time keys of the shipped configs; the rest of each file (ports, clock, axes) is the rig's
+LOOP_REALTIME = ("cpu", "fifo_priority", "process_fifo_priority", "spin_s", "feedback_wait_s",
+                 "gil_switch_s", "cpu_latency_us")
+NODE_REALTIME = ("fifo_priority", "cpu_latency_us")
+
+
+def _toml_lines(table: dict, names: tuple[str, ...]) -> str:
+    return "".join(f"{k} = {json.dumps(table[k])}\n" for k in names if k in table)
+
+
+def deployed_realtime() -> tuple[str, str]:
+    """The real-time settings of deploy/axis-x.toml's [loop] and deploy/twin-x.toml's [node], as
+    lines for ``start_daemon(extra=...)`` and ``start_twin(node_extra=...)``."""
+    loop = tomllib.loads((DEPLOY / "axis-x.toml").read_text())["loop"]
+    node = tomllib.loads((DEPLOY / "twin-x.toml").read_text())["node"]
+    return _toml_lines(loop, LOOP_REALTIME), _toml_lines(node, NODE_REALTIME)
 
 
 def config(clock: str = "lockstep", **axis):
@@ -159,15 +177,17 @@ class Proc:
         return self.finish(5)
 
 
-def twin_toml(tmp: Path, port: int, name: str = "twin", mode: str = "peer") -> Path:
+def twin_toml(tmp: Path, port: int, name: str = "twin", mode: str = "peer",
+              node_extra: str = "") -> Path:
     cfg = tmp / f"{name}.toml"
-    cfg.write_text(f'[node]\naxis = "x"\ntransport = "zenoh"\n'
+    cfg.write_text(f'[node]\naxis = "x"\ntransport = "zenoh"\n{node_extra}'
                    f'[node.zenoh]\nmode = "{mode}"\nconnect = ["tcp/127.0.0.1:{port}"]\n')
     return cfg
 
 
-def start_twin(tmp: Path, port: int, name: str = "twin", mode: str = "peer") -> Proc:
-    proc = Proc(["twin", "--config", str(twin_toml(tmp, port, name, mode))])
+def start_twin(tmp: Path, port: int, name: str = "twin", mode: str = "peer",
+               node_extra: str = "") -> Proc:
+    proc = Proc(["twin", "--config", str(twin_toml(tmp, port, name, mode, node_extra))])
     if not proc.wait_line("ready", 30.0):
         proc.kill()
         raise RuntimeError("the twin did not start: " + "".join(proc.lines))

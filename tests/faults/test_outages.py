@@ -14,7 +14,7 @@ from arcdrive.protocol import messages as m
 from arcdrive.protocol.enums import DriveState, EventKind, Fault, Reason
 from arcdrive.protocol.enums import SampleFlags as F
 
-from fault_rig import Client, start_daemon, start_twin, zconf
+from fault_rig import Client, deployed_realtime, start_daemon, start_twin, zconf
 from host_watch import require
 from netports import free_port
 
@@ -160,12 +160,18 @@ def test_a_command_flood_is_bounded_counted_and_the_loop_is_not_starved(tmp_path
     port = free_port()
     made = []
     try:
-        # as deployed (deploy/axis-x.toml): the loop thread pinned and SCHED_FIFO where permitted,
-        # so a flooding client on the same two cores cannot starve it
+        # as deployed (deploy/axis-x.toml, deploy/twin-x.toml): the loop thread pinned and
+        # SCHED_FIFO, the daemon's other threads and the twin's SCHED_FIFO below it, where
+        # permitted, so a flooding client on the same two cores cannot starve the loop or its
+        # feedback. Without the last two (only the loop thread real time), the axis faulted
+        # 140-600 cycles into the flood in 8 runs of 8 (2026-12-17: 6 FEEDBACK_WATCHDOG, the
+        # twin's answers gone for 40 ms; 2 TRACKING_ERROR), once (random order, seed 8) before
+        # any trajectory had started; with them, in none of 13.
+        loop_rt, node_rt = deployed_realtime()
         daemon = start_daemon(tmp_path, listen=[f"tcp/127.0.0.1:{port}"], watchdog_s=0.04,
-                              extra="cpu = 1\nfifo_priority = 50")
+                              extra=loop_rt)
         made.append(daemon.kill)
-        twin = start_twin(tmp_path, port)
+        twin = start_twin(tmp_path, port, node_extra=node_rt)
         made.append(twin.kill)
         client = Client([f"tcp/127.0.0.1:{port}"])
         made.append(client.close)
@@ -220,8 +226,10 @@ def test_a_command_flood_is_bounded_counted_and_the_loop_is_not_starved(tmp_path
         faulted = [x.cycle for x in s if x.flags & F.FAULT]
         active = sum(1 for x in s if x.flags & F.TRAJECTORY_ACTIVE)
         span = f"cycles {s[0].cycle}-{s[-1].cycle}" if s else "none"
-        # with what the next failure needs to be traced (seen once, 2026-12-17 06:48, random
-        # order seed 8: 411 missed answers in 2870 cycles, no host stall of 5 ms)
+        print(f"\nsamples {span}: {len(moving)} on a trajectory unfaulted, {len(faulted)} faulted; "
+              f"faults after the flood {s1.faults!r}")
+        # with what a failure needs to be traced (seen once before the twin and the daemon's
+        # threads ran as deployed, above: random order seed 8, 411 missed answers in 2870 cycles)
         require(host_stalls, bool(moving),
                 f"no trajectory ran unfaulted (first fault at cycle {min(faulted, default=None)}; "
                 f"faults after the flood {s1.faults!r}; the flood began at t = {s0.t_s:.4f} s; "
