@@ -9,6 +9,7 @@ import json
 import os
 import shutil
 import subprocess
+import tempfile
 import time
 from pathlib import Path
 
@@ -21,7 +22,13 @@ FLAGS = ["--headless", "--no-sandbox", "--disable-quic", "--no-first-run",
 
 
 class Chromium:
+    """``tmp`` holds the temporary files the browser makes, and goes with it: its
+    singleton-socket folder outlives a browser ended by its group, and in the system's /tmp one
+    was left behind per run of the suite. (Not under the test's tmp_path: the socket's path
+    there is 111 bytes, beyond the 107 a Unix socket's may have, and the browser did not start.)"""
+
     def __init__(self, profile: Path, size: tuple[int, int] = (1600, 1000)) -> None:
+        self.tmp = Path(tempfile.mkdtemp(prefix="arcdrive-chromium-"))
         to_chrome_r, self._to_chrome = os.pipe()
         self._from_chrome, from_chrome_w = os.pipe()
         # the child reads commands on fd 3 and writes replies on fd 4 (dup'd out of the way
@@ -34,7 +41,7 @@ class Chromium:
             [CHROMIUM, *FLAGS, f"--user-data-dir={profile}", f"--window-size={size[0]},{size[1]}",
              "about:blank"], preexec_fn=fds, close_fds=False,
             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-            start_new_session=True)
+            env={**os.environ, "TMPDIR": str(self.tmp)}, start_new_session=True)
         os.close(to_chrome_r)
         os.close(from_chrome_w)
         self._buf, self._id, self.session = b"", 0, None
@@ -102,6 +109,7 @@ class Chromium:
         for fd in (self._to_chrome, self._from_chrome):
             os.close(fd)
         self.proc.stderr.close()
+        shutil.rmtree(self.tmp, ignore_errors=True)
 
     def __enter__(self) -> "Chromium":
         return self

@@ -59,6 +59,9 @@ def test_the_web_viewer_shows_the_monitor_in_a_browser(daemon, endpoint, tmp_pat
             browser.open(web_viewer_url(port)[0])
             browser.still_screenshot(png, timeout_s=150, every_s=3)
             console = "\n".join(browser.console)
+            made = sorted(p.name for p in browser.tmp.iterdir())
+        assert made, "the browser made no temporary file in its own tmp: where did they go?"
+        assert not browser.tmp.exists()                  # and they went with it
         os.killpg(cli.proc.pid, signal.SIGTERM)
         assert cli.wait(60) == 0, cli.lines
     SHOTS.mkdir(parents=True, exist_ok=True)

@@ -164,7 +164,7 @@ def test_a_command_flood_is_bounded_counted_and_the_loop_is_not_starved(tmp_path
         # SCHED_FIFO, the daemon's other threads and the twin's SCHED_FIFO below it, where
         # permitted, so a flooding client on the same two cores cannot starve the loop or its
         # feedback. Without the last two (only the loop thread real time), the axis faulted
-        # 140-600 cycles into the flood in 8 runs of 8 (2026-12-17: 6 FEEDBACK_WATCHDOG, the
+        # 140-710 cycles into the flood in 8 runs of 8 (2026-12-17: 6 FEEDBACK_WATCHDOG, the
         # twin's answers gone for 40 ms; 2 TRACKING_ERROR), once (random order, seed 8) before
         # any trajectory had started; with them, in none of 13.
         loop_rt, node_rt = deployed_realtime()

@@ -1,6 +1,8 @@
 """The CSV reader and the --columns mapping."""
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -80,3 +82,25 @@ def test_stale_telemetry_rows_become_filled_skipped_cycles(tmp_path):
     assert rec.filled is not None and rec.filled.sum() == stale[:n - 1].sum()
     assert np.all(rec.position_m > -0.5)                 # no stale position got in
     assert np.allclose(rec.position_m[~rec.filled], y[:n - 1][~stale[:n - 1]])
+
+
+def test_a_moving_record_lost_to_gaps_says_so_with_its_counts():
+    """A stage that moves, whose drive misses 3 answers in every 20 cycles: each sample is
+    within the filter's reach (cutoff 100 Hz at 2.5 kHz: 25 samples) of a run of more than two
+    filled cycles, so nothing is left to fit. The error names the time lost near those runs
+    and how many cycles were filled, not only the time at rest (here none)."""
+    from arcdrive.clients.ident import ModelSpec
+    from arcdrive.clients.ident.preprocess import prepare
+    n, T = 5000, 0.4e-3
+    t = np.arange(n) * T
+    keep = ~np.isin(np.arange(n) % 20, (10, 11, 12))
+    keep[-1] = True
+    rec = from_arrays(t[keep], 1e-3 * np.sin(20 * t[keep]), 0.1 * np.cos(20 * t[keep]))
+    filled = int((~keep).sum())                                  # 250 runs of 3
+    assert rec.filled.sum() == filled == 750
+    with pytest.raises(AnalysisError, match=rf"only 0 samples remain .* 0 s at rest, "
+                       rf"(\S+) s more near runs of more than two skipped or stale cycles "
+                       rf"\({filled} cycles filled\)") as err:
+        prepare(rec, ModelSpec())
+    lost_s = float(re.search(r"at rest, (\S+) s more", str(err.value)).group(1))
+    assert lost_s == pytest.approx((n - 2 * 50) * T, abs=0.01)   # all but the edges

@@ -187,10 +187,13 @@ def prepare(rec: Recording, spec: ModelSpec) -> Prepared:
         notes.append(f"{n_filled} skipped cycles filled (position interpolated, input held); "
                      f"{int(gaps[kept].sum()) if gaps.size else 0} decimated samples near gaps "
                      "of more than two left out")
+    near_gap_s = float((gaps[kept] & ~rest[kept]).sum() * q / fs) if gaps.size else 0.0
     kept = kept[~left_out[kept]]
     if kept.size < 100:
         raise AnalysisError(f"{rec.source}: only {kept.size} samples remain after dropping {edge} at each edge, "
-                            f"{rest_s:.3g} s at rest and decimating by {q}; need 100 (does the stage move?)")
+                            f"{rest_s:.3g} s at rest, {near_gap_s:.3g} s more near runs of more than two "
+                            f"skipped or stale cycles ({n_filled} cycles filled) and decimating by {q}; "
+                            "need 100 (does the stage move? does the drive answer every cycle?)")
     sos_lp = signal.butter(spec.filter_order, spec.cutoff_hz, fs=fs, output="sos")
     sos_aa = antialias(q)
     y_f = signal.sosfiltfilt(sos_lp, rec.position_m)
