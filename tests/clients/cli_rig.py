@@ -11,6 +11,8 @@ import threading
 import time
 from pathlib import Path
 
+from arcdrive.clients.compose.processes import end_group
+
 VENV_BIN = Path(sys.executable).parent
 ARCDRIVE = str(VENV_BIN / "arcdrive")
 
@@ -83,8 +85,9 @@ class CliProcess:
         return self.wait()
 
     def __exit__(self, *exc: object) -> None:
-        if self.proc.poll() is None:
-            os.killpg(self.proc.pid, signal.SIGKILL)
+        # SIGTERM first: a monitor ends the viewer it spawned in a group of its own (SIGKILL
+        # left one running each time a test failed inside the block)
+        end_group(self.proc, 10.0)
         self.wait()
         self.proc.stdout.close()
         self.proc.stderr.close()
