@@ -8,7 +8,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import pytest  # noqa: E402
 
-from arcdrive.protocol import realtime  # noqa: E402
+from arcdrive.runtime import realtime  # noqa: E402
 
 
 @pytest.fixture(scope="session", autouse=True)

@@ -251,7 +251,7 @@ def test_a_header_only_csv_says_it_is_too_short_without_a_numpy_warning(tmp_path
 
 
 def test_a_failed_connection_reads_without_rust_internals():
-    from arcdrive.protocol.runtime.zenoh_settings import error_text
+    from arcdrive.runtime.zenoh_settings import error_text
     raw = ("Unable to connect to any of [Single(tcp/127.0.0.1:1)]. Timeout! at /root/.cargo/git/"
            "checkouts/zenoh-9c5/cc8/zenoh/src/net/runtime/orchestrator.rs:388.")
     assert error_text(Exception(raw)) == "Unable to connect to any of tcp/127.0.0.1:1. Timeout"

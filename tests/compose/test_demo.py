@@ -12,7 +12,7 @@ import pytest
 
 from arcdrive.clients.api.client import DriveClient
 from arcdrive.clients.compose.demo import EFFECTS, run_demo
-from arcdrive.protocol.runtime.tomlfile import parse_toml
+from arcdrive.runtime.tomlfile import parse_toml
 from arcdrive.twin.config import effects_from_list
 from arcdrive.clients.compose.simulate import run_closed_loop
 from arcdrive.service.law import Controller, make_law

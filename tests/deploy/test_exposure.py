@@ -1,6 +1,6 @@
 """Access control on by default: nothing listens or connects beyond loopback unauthenticated.
 
-The pure check (arcdrive.protocol.runtime.zenoh_settings), the daemon's and the twin's config, and the
+The pure check (arcdrive.runtime.zenoh_settings), the daemon's and the twin's config, and the
 processes themselves (``arcdrive serve`` exits 2 and never opens the port), plus the shipped
 deploy files, which must load as they are.
 """
@@ -14,7 +14,7 @@ import pytest
 import zenoh
 
 from arcdrive.protocol.errors import ConfigError
-from arcdrive.protocol.runtime.zenoh_settings import check_exposure, is_loopback, zenoh_settings
+from arcdrive.runtime.zenoh_settings import check_exposure, is_loopback, zenoh_settings
 from arcdrive.service.config import load_config
 from arcdrive.service.daemon.session import zenoh_config
 from arcdrive.twin.node.app import load_node_config

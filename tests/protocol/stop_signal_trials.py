@@ -17,7 +17,7 @@ import sys
 import threading
 import time
 
-from arcdrive.protocol.runtime.stop_signals import StopSignals
+from arcdrive.runtime.stop_signals import StopSignals
 
 TIMEOUT_S = 0.02           # one wait's timeout: a late signal makes a trial time out first
 

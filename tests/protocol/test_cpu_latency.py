@@ -6,7 +6,7 @@ import struct
 
 import pytest
 
-from arcdrive.protocol import realtime
+from arcdrive.runtime import realtime
 
 
 def test_the_hold_writes_the_limit_as_a_native_32_bit_integer_and_keeps_the_file_open(tmp_path):

@@ -6,7 +6,7 @@ import threading
 
 import pytest
 
-from arcdrive.protocol.realtime import keep_off_cpus
+from arcdrive.runtime.realtime import keep_off_cpus
 
 
 @pytest.fixture
@@ -71,7 +71,7 @@ def test_a_refusal_changes_nothing_and_says_so(restore_affinity, caplog, tmp_pat
 
 @pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason="needs two usable CPUs")
 def test_the_block_form_gives_the_cpus_back(restore_affinity):
-    from arcdrive.protocol.realtime import kept_off_cpus
+    from arcdrive.runtime.realtime import kept_off_cpus
 
     allowed = restore_affinity
     with kept_off_cpus({min(allowed)}) as used:

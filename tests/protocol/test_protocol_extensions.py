@@ -6,7 +6,7 @@ from arcdrive.protocol import messages as m
 from arcdrive.protocol.effects import KINDS, EffectKind, Term, kind_named
 from arcdrive.protocol.errors import ConfigError, EncodeError, InconsistentFields
 from arcdrive.protocol.extensions_toml import from_tables, to_dicts, to_toml
-from arcdrive.protocol.runtime.tomlfile import parse_toml
+from arcdrive.runtime.tomlfile import parse_toml
 
 P = EffectKind.POSITION_PERIODIC
 

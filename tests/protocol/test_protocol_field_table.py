@@ -9,7 +9,7 @@ from arcdrive.protocol.enums import SampleFlags
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.fields import Real, table, wire_fields
 from arcdrive.protocol.payloads import CODECS
-from arcdrive.protocol.runtime import recording
+from arcdrive.runtime import recording
 
 README = Path(__file__).parents[2] / "protocol" / "README.md"
 

@@ -1,6 +1,6 @@
-"""The shared fault schedule (arcdrive.protocol.runtime.faults) and the twin's FaultyPublisher,
+"""The shared fault schedule (arcdrive.runtime.faults) and the twin's FaultyPublisher,
 which runs it in front of a publisher."""
-from arcdrive.protocol.runtime.faults import FaultSchedule, corrupt_bytes
+from arcdrive.runtime.faults import FaultSchedule, corrupt_bytes
 from arcdrive.twin.node.faults import FaultyPublisher, WirePlan
 
 

@@ -15,7 +15,7 @@ import threading
 import time
 from pathlib import Path
 
-from arcdrive.protocol.runtime.stop_signals import StopSignals
+from arcdrive.runtime.stop_signals import StopSignals
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]

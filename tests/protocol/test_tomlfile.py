@@ -2,7 +2,7 @@
 import pytest
 
 from arcdrive.protocol.errors import ConfigError
-from arcdrive.protocol.runtime.tomlfile import parse_toml, read_toml
+from arcdrive.runtime.tomlfile import parse_toml, read_toml
 
 
 def test_path_and_mapping(tmp_path):

@@ -1,4 +1,4 @@
-"""The loop's garbage-collection policy (protocol/realtime.py): no full collection runs by
+"""The loop's garbage-collection policy (runtime/realtime.py): no full collection runs by
 itself while a daemon runs; the loop runs one only while every axis is disabled, at most every
 IDLE_GC_EVERY_S; the collector is given back when the daemon closes."""
 from __future__ import annotations
@@ -7,7 +7,7 @@ import gc
 import threading
 
 from arcdrive.protocol import messages as m
-from arcdrive.protocol import realtime
+from arcdrive.runtime import realtime
 from arcdrive.service.loop import runner
 from arcdrive.service.loop.clock import FakeClock
 from arcdrive.service.loop.runner import AxisSlot, ControlLoop

@@ -44,7 +44,7 @@ from typing import Any
 
 from arcdrive.protocol.effects import EffectKind
 from arcdrive.protocol.errors import ConfigError
-from arcdrive.protocol.runtime.tomlfile import read_toml
+from arcdrive.runtime.tomlfile import read_toml
 from arcdrive.protocol.units import respelled
 from arcdrive.twin.effects import EFFECTS, Effects, FrictionAsymmetry, InputDelay, PayloadStep
 from arcdrive.twin.params import FrictionParams, RippleParams, StageParams, TwinOptions

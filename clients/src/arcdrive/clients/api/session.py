@@ -15,8 +15,8 @@ from pathlib import Path
 import zenoh
 
 from arcdrive.protocol.errors import ConfigError
-from arcdrive.protocol.runtime import zenoh_session
-from arcdrive.protocol.runtime.zenoh_settings import zenoh_settings
+from arcdrive.runtime import zenoh_session
+from arcdrive.runtime.zenoh_settings import zenoh_settings
 
 DEFAULT_CONNECT = ("tcp/127.0.0.1:7447",)  # where ``arcdrive serve`` listens by default
 ENV_CONNECT = "ARCDRIVE_CONNECT"  # comma-separated endpoints

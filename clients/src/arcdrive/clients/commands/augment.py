@@ -21,7 +21,7 @@ from arcdrive.clients.api.cli_args import (
 from arcdrive.protocol.errors import ArcdriveError, ConfigError
 from arcdrive.protocol.extensions_toml import from_tables
 from arcdrive.protocol.messages import BasisSpec
-from arcdrive.protocol.runtime.tomlfile import read_toml
+from arcdrive.runtime.tomlfile import read_toml
 from arcdrive.clients.commands import command_parser
 
 

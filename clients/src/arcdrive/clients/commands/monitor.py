@@ -24,7 +24,7 @@ import sys
 import rerun as rr
 
 from arcdrive.protocol.errors import ArcdriveError, ConfigError
-from arcdrive.protocol.runtime.stop_signals import StopSignals
+from arcdrive.runtime.stop_signals import StopSignals
 from arcdrive.clients.api.cli_args import (
     EXIT_OK, EXIT_TIMEOUT, add_connection_args, client_from_args, exit_code_of, positive_float,
     positive_int,

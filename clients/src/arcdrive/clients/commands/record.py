@@ -17,7 +17,7 @@ import signal
 import sys
 
 from arcdrive.protocol.errors import ArcdriveError
-from arcdrive.protocol.runtime.stop_signals import StopSignals
+from arcdrive.runtime.stop_signals import StopSignals
 from arcdrive.clients.api.cli_args import (
     EXIT_INCOMPLETE, EXIT_OK, EXIT_TIMEOUT, add_connection_args, client_from_args, exit_code_of,
     positive_float, positive_int,

@@ -39,7 +39,7 @@ def router_config(path: str | Path, allow_insecure: bool = False):
     import zenoh
 
     from arcdrive.protocol.errors import ConfigError
-    from arcdrive.protocol.runtime.zenoh_settings import check_exposure
+    from arcdrive.runtime.zenoh_settings import check_exposure
 
     if not Path(path).is_file():
         raise ConfigError(f"--config {path}: no such file; give the router's JSON5 config "
@@ -60,7 +60,7 @@ def main(args: argparse.Namespace) -> int:
     import zenoh
 
     from arcdrive.protocol.errors import TransportError
-    from arcdrive.protocol.runtime.stop_signals import StopSignals
+    from arcdrive.runtime.stop_signals import StopSignals
     from arcdrive.service.daemon import jsonlog
     from arcdrive.service.daemon.notify import Notifier
 

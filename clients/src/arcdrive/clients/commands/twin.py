@@ -13,7 +13,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    from arcdrive.protocol.runtime.stop_signals import StopSignals
+    from arcdrive.runtime.stop_signals import StopSignals
     from arcdrive.twin.node.app import load_node_config, serve
 
     params, effects, node = load_node_config(args.config)

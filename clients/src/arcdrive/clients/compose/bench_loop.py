@@ -26,7 +26,7 @@ import numpy as np
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.enums import SampleFlags
 from arcdrive.protocol.errors import TransportError
-from arcdrive.protocol.runtime.tomlfile import read_toml
+from arcdrive.runtime.tomlfile import read_toml
 from arcdrive.service.config import load_config
 from arcdrive.service.daemon.app import Daemon
 from arcdrive.service.streaming.publisher import MemorySink
@@ -159,7 +159,7 @@ def run(duration_s: float, transport: str, loop: dict | None = None) -> dict:
             "baseline_inprocess": _measure("inprocess", "realtime", min(duration_s, 20.0), loop),
             "realtime": _measure(kind, "realtime", duration_s, loop),
             # the same, with the CPUs free to halt when idle (no cpu_latency_us): what the
-            # PM QoS hold buys (protocol/realtime.py, CpuLatencyHold)
+            # PM QoS hold buys (runtime/realtime.py, CpuLatencyHold)
             "realtime_cpus_may_halt": _measure(kind, "realtime", min(duration_s, 20.0),
                                                {k: v for k, v in loop.items()
                                                 if k != "cpu_latency_us"}),

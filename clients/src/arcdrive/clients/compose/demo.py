@@ -30,7 +30,7 @@ from arcdrive.clients.compose.processes import ManagedProcess
 from arcdrive.clients.compose.truth import true_theta
 from arcdrive.clients.recording import RecordWriter, read_csv
 from arcdrive.clients.recording.session import Recorder
-from arcdrive.protocol import realtime
+from arcdrive.runtime import realtime
 from arcdrive.protocol.messages import Move
 from arcdrive.twin.params import StageParams
 

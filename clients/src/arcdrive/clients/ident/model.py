@@ -49,8 +49,8 @@ from typing import Any
 
 from arcdrive.protocol.effects import KINDS as EFFECT_KINDS
 from arcdrive.protocol.errors import ConfigError
-from arcdrive.protocol.runtime.table import Table
-from arcdrive.protocol.runtime.tomlfile import parse_toml
+from arcdrive.runtime.table import Table
+from arcdrive.runtime.tomlfile import parse_toml
 
 KINDS = tuple(info.name for info in EFFECT_KINDS.values())  # every family, in the protocol's order
 INPUT_UNITS = ("V", "N")

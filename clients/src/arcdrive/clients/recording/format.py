@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from arcdrive.protocol.runtime.recording import TELEMETRY_COLUMNS  # noqa: F401 (re-exported)
+from arcdrive.runtime.recording import TELEMETRY_COLUMNS  # noqa: F401 (re-exported)
 
 ESTIMATES_SUFFIX = ".estimates.csv"
 SUMMARY_SUFFIX = ".summary.json"

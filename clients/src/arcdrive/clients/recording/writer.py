@@ -6,7 +6,7 @@ from pathlib import Path
 
 from arcdrive.protocol.errors import ConfigError
 from arcdrive.protocol.messages import Estimates, Telemetry
-from arcdrive.protocol.runtime import recording
+from arcdrive.runtime import recording
 from arcdrive.clients.recording.format import estimates_columns, estimates_path
 
 

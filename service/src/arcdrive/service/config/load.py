@@ -7,15 +7,15 @@ from typing import Any
 
 from arcdrive.protocol import keys
 from arcdrive.protocol.errors import ConfigError
-from arcdrive.protocol.runtime.zenoh_settings import check_exposure, zenoh_settings
-from arcdrive.protocol.runtime.table import Table
+from arcdrive.runtime.zenoh_settings import check_exposure, zenoh_settings
+from arcdrive.runtime.table import Table
 from arcdrive.service.config.schema import (
     AxisConfig, ClockMode, DaemonConfig, DriveConfig, LoopConfig, MotionConfig, SafetyConfig,
     StreamConfig, ZenohConfig)
 from arcdrive.service.drive import BACKENDS, backend_class
 from arcdrive.service.streaming.recording_files import check_format
 from arcdrive.service.drive.faults import FaultPlan
-from arcdrive.protocol.runtime.tomlfile import read_toml
+from arcdrive.runtime.tomlfile import read_toml
 from arcdrive.service.law import LAW_NAMES, make_law
 
 
@@ -69,7 +69,7 @@ def _zenoh(t: Table) -> ZenohConfig:
 
 
 def zenoh_settings_of(c: ZenohConfig) -> dict[str, Any]:
-    """The [zenoh] table as zenoh config keys (``arcdrive.protocol.runtime.zenoh_settings``)."""
+    """The [zenoh] table as zenoh config keys (``arcdrive.runtime.zenoh_settings``)."""
     return zenoh_settings(mode=c.mode, listen=c.listen, connect=c.connect,
                           multicast_scouting=c.multicast_scouting,
                           connect_timeout_s=c.connect_timeout_s,

@@ -26,7 +26,7 @@ from arcdrive.service.daemon.ownership import Ownership
 from arcdrive.service.daemon.query import QueryServer
 from arcdrive.service.daemon.session import open_session
 from arcdrive.service.drive import open_drive
-from arcdrive.protocol import realtime
+from arcdrive.runtime import realtime
 from arcdrive.service.drive.zenoh_link import ZenohDrive
 from arcdrive.service.loop.axis import AxisCore
 from arcdrive.service.loop.clock import Clock, MonotonicClock

@@ -14,7 +14,7 @@ from pathlib import Path
 from arcdrive.protocol.errors import ConfigError
 from arcdrive.protocol.extensions_toml import from_tables, to_toml
 from arcdrive.protocol.messages import BasisSpec
-from arcdrive.protocol.runtime.tomlfile import read_toml
+from arcdrive.runtime.tomlfile import read_toml
 
 log = logging.getLogger("arcdrive.daemon")
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 import logging
 
 from arcdrive.protocol.errors import DriveFault
-from arcdrive.protocol.runtime.stop_signals import StopSignals
+from arcdrive.runtime.stop_signals import StopSignals
 from arcdrive.service.config import DaemonConfig
 from arcdrive.service.daemon.app import Daemon
 from arcdrive.service.daemon.notify import Notifier

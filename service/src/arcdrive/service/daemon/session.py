@@ -1,14 +1,14 @@
 """A zenoh session from the daemon's [zenoh] table: ``config_file`` (JSON5: auth, TLS, ACL) as
 the base, the table's keys over it, multicast scouting off unless asked. The merged config is
 checked before anything opens: an endpoint beyond loopback that nothing authenticates is a
-ConfigError (``arcdrive.protocol.runtime.zenoh_session``, shared with the twin and clients)."""
+ConfigError (``arcdrive.runtime.zenoh_session``, shared with the twin and clients)."""
 from __future__ import annotations
 
 import logging
 
 import zenoh
 
-from arcdrive.protocol.runtime import zenoh_session
+from arcdrive.runtime import zenoh_session
 from arcdrive.service.config import ZenohConfig
 from arcdrive.service.config.load import zenoh_settings_of
 

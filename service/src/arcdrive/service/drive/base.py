@@ -25,7 +25,7 @@ class DriveLink(abc.ABC):
 
     @classmethod
     def parse_options(cls, table) -> dict:
-        """This backend's own keys of [axes.<n>.drive] (an ``arcdrive.protocol.runtime.table.Table``), as
+        """This backend's own keys of [axes.<n>.drive] (an ``arcdrive.runtime.table.Table``), as
         ``DriveConfig`` fields; the loader refuses every key no parser read. None by default."""
         return {}
 

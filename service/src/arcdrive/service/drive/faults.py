@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 from arcdrive.protocol import codec
 from arcdrive.protocol.errors import DecodeError
 from arcdrive.protocol.messages import DriveCommand, DriveFeedback
-from arcdrive.protocol.runtime.faults import FaultSchedule, corrupt_bytes
+from arcdrive.runtime.faults import FaultSchedule, corrupt_bytes
 from arcdrive.service.drive.base import DriveLink
 
 KINDS = ("lost", "blackout_lost", "delayed", "duplicated", "reordered", "corrupt_rejected",
@@ -64,7 +64,7 @@ class FaultyLink(DriveLink):
         self.injected = dict.fromkeys(KINDS, 0)
         self.calls = 0                       # receive calls so far (the cycle index of the model)
         self.frames = 0                      # frames the inner link delivered
-        # the shared seeded schedule (arcdrive.protocol.runtime.faults); its rng also draws
+        # the shared seeded schedule (arcdrive.runtime.faults); its rng also draws
         # the lost commands
         self._faults: FaultSchedule[DriveFeedback] = FaultSchedule(
             loss_p=plan.loss_p, delay=plan.delay_cycles, duplicate_p=plan.duplicate_p,

@@ -21,7 +21,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from arcdrive.protocol import messages as m
-from arcdrive.protocol import realtime
+from arcdrive.runtime import realtime
 from arcdrive.protocol.enums import SampleFlags
 from arcdrive.service.config import ClockMode, LoopConfig, StreamConfig
 from arcdrive.service.drive.base import DriveLink

@@ -24,7 +24,7 @@ from pathlib import Path
 
 from arcdrive.protocol.enums import SampleFlags
 from arcdrive.protocol.errors import ConfigError
-from arcdrive.protocol.runtime import recording
+from arcdrive.runtime import recording
 from arcdrive.service.streaming import recording_files as rf
 from arcdrive.service.streaming.outbox import Item
 

@@ -18,7 +18,7 @@ import datetime as dt
 from pathlib import Path
 
 from arcdrive.protocol.errors import ConfigError
-from arcdrive.protocol.runtime.recording import INT_COLUMNS, TELEMETRY_COLUMNS
+from arcdrive.runtime.recording import INT_COLUMNS, TELEMETRY_COLUMNS
 
 FORMATS = (".arrow", ".csv")
 COLUMNS = TELEMETRY_COLUMNS

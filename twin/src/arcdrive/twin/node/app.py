@@ -35,11 +35,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from arcdrive.protocol import keys, realtime
-from arcdrive.protocol.runtime.tomlfile import read_toml
+from arcdrive.protocol import keys
+from arcdrive.runtime import realtime
+from arcdrive.runtime.tomlfile import read_toml
 from arcdrive.protocol.errors import ConfigError
-from arcdrive.protocol.runtime.table import Table
-from arcdrive.protocol.runtime.zenoh_settings import MODES, check_exposure, zenoh_settings
+from arcdrive.runtime.table import Table
+from arcdrive.runtime.zenoh_settings import MODES, check_exposure, zenoh_settings
 from arcdrive.twin.config import load_twin_config
 from arcdrive.twin.node.drive import VirtualDrive
 from arcdrive.twin.params import StageParams
@@ -105,7 +106,7 @@ def _zenoh_keys(z: Table) -> dict[str, Any]:
 
 
 def zenoh_settings_of(node: NodeConfig) -> dict[str, Any]:
-    """[node.zenoh] as zenoh config keys (``arcdrive.protocol.runtime.zenoh_settings``)."""
+    """[node.zenoh] as zenoh config keys (``arcdrive.runtime.zenoh_settings``)."""
     return zenoh_settings(mode=node.zenoh_mode, listen=node.listen, connect=node.connect,
                           multicast_scouting=node.multicast_scouting,
                           connect_timeout_s=node.connect_timeout_s,

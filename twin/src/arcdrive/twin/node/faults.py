@@ -7,7 +7,7 @@ meets them. Seeded and deterministic per sequence of frames.
     FaultyPublisher.install(node, WirePlan(duplicate_p=0.05, seed=1))
 
 ``WirePlan`` has the fields of the daemon's ``FaultPlan`` that make sense on a wire (the twin
-does not import the service; both run ``arcdrive.protocol.runtime.faults``). Time is counted in frames:
+does not import the service; both run ``arcdrive.runtime.faults``). Time is counted in frames:
 a frame delayed by ``delay_frames`` leaves after that many later frames have been offered.
 """
 from __future__ import annotations
@@ -16,7 +16,7 @@ import random
 import threading
 from dataclasses import dataclass
 
-from arcdrive.protocol.runtime.faults import FaultSchedule, corrupt_bytes
+from arcdrive.runtime.faults import FaultSchedule, corrupt_bytes
 
 KINDS = ("lost", "delayed", "duplicated", "reordered", "corrupted")
 
@@ -39,7 +39,7 @@ class FaultyPublisher:
     def __init__(self, publisher, plan: WirePlan) -> None:
         self.publisher, self.plan = publisher, plan
         self.injected = dict.fromkeys(KINDS, 0)
-        # the daemon's FaultyLink runs the same schedule (arcdrive.protocol.runtime.faults)
+        # the daemon's FaultyLink runs the same schedule (arcdrive.runtime.faults)
         self._faults: FaultSchedule[bytes] = FaultSchedule(
             loss_p=plan.loss_p, delay=plan.delay_frames, duplicate_p=plan.duplicate_p,
             reorder_p=plan.reorder_p, corrupt_p=plan.corrupt_p, seed=plan.seed,

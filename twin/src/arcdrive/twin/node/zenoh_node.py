@@ -18,7 +18,7 @@ import zenoh
 
 from arcdrive.protocol import codec, keys
 from arcdrive.protocol.errors import DecodeError
-from arcdrive.protocol.runtime import zenoh_session
+from arcdrive.runtime import zenoh_session
 from arcdrive.protocol.messages import DriveCommand
 from arcdrive.twin.node.claim import DriveClaim
 from arcdrive.twin.node.drive import VirtualDrive

@@ -14,7 +14,7 @@ import ssl
 from collections.abc import Callable, Mapping
 from typing import Any
 
-from arcdrive.protocol.runtime.zenoh_settings import split_endpoint
+from arcdrive.runtime.zenoh_settings import split_endpoint
 
 PROBE_S = 1.5
 

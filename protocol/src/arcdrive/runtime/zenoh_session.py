@@ -19,8 +19,8 @@ from typing import Any
 import zenoh
 
 from arcdrive.protocol.errors import ConfigError, TransportError
-from arcdrive.protocol.refusal import explain_config
-from arcdrive.protocol.runtime.zenoh_settings import check_exposure, error_text
+from arcdrive.runtime.refusal import explain_config
+from arcdrive.runtime.zenoh_settings import check_exposure, error_text
 
 
 def zenoh_config(settings: Mapping[str, Any], config_file: str | Path | None = None, *,
@@ -71,7 +71,7 @@ def endpoints(conf: zenoh.Config, side: str) -> list[str]:
 
 def open_session(conf: zenoh.Config, *, what: str, hint: str = "") -> zenoh.Session:
     """``zenoh.open(conf)``; if it cannot, TransportError ``what: why; hint``, why being what
-    the endpoint says when probed (``arcdrive.protocol.refusal``), or, with nothing to
+    the endpoint says when probed (``arcdrive.runtime.refusal``), or, with nothing to
     connect to, zenoh's reason without its Rust internals."""
     try:
         return zenoh.open(conf)
