@@ -153,8 +153,8 @@ def cases() -> list[tuple[str, bytes, str, str]]:
          "state = 8 is not a DriveState; accepted: 0 (NOT_READY), 1 (SWITCH_ON_DISABLED), "
          "2 (READY_TO_SWITCH_ON), 3 (SWITCHED_ON), 4 (OPERATION_ENABLED), 5 (QUICK_STOP_ACTIVE), "
          "6 (FAULT_REACTION_ACTIVE), 7 (FAULT)"),
-        ("heartbeat_fault_bit_11", msg("HEARTBEAT", struct.pack(HEARTBEAT, 1.0, 4, 1 << 11)),
-         "OutOfRange", "faults = 2048 has bits outside the defined Fault mask 0x7FF"),
+        ("heartbeat_fault_bit_12", msg("HEARTBEAT", struct.pack(HEARTBEAT, 1.0, 4, 1 << 12)),
+         "OutOfRange", "faults = 4096 has bits outside the defined Fault mask 0xFFF"),
         # a nested record (Status.stats)
         ("status_period_above",
          msg("STATUS", struct.pack(STATUS, 1.0, 4, 0, 1, 2.0, 1e-5, 0, 0, 10, 7)), "OutOfRange",

@@ -68,6 +68,7 @@ class Fault(IntFlag):
     ESTIMATE_DIVERGED = 1 << 8  # an adapted parameter hit its bound persistently
     COMMUNICATION = 1 << 9  # the drive link (CAN/zenoh) dropped frames or sequence numbers
     DUPLICATE_DRIVE = 1 << 10  # a second drive or twin holds the axis: feedback not trusted
+    LAW_ERROR = 1 << 11  # the control law raised an error: that axis stopped, the others run
 
 
 def fault_names(faults: int) -> str:

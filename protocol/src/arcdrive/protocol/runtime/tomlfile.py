@@ -27,4 +27,7 @@ def read_toml(source: str | Path | Mapping[str, Any], what: str) -> dict[str, An
         text = path.read_text()
     except OSError as err:
         raise ConfigError(f"{what} {path}: {err.strerror}; give a readable TOML file") from err
+    except UnicodeDecodeError as err:
+        raise ConfigError(f"{what} {path} is not UTF-8 text (byte {err.start}: "
+                          f"0x{err.object[err.start]:02x}); TOML files are UTF-8") from err
     return parse_toml(text, f"{what} {path}")

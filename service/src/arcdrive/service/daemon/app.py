@@ -32,6 +32,7 @@ from arcdrive.service.loop.axis import AxisCore
 from arcdrive.service.loop.clock import Clock, MonotonicClock
 from arcdrive.service.loop.runner import AxisSlot, ControlLoop
 from arcdrive.service.loop.timing import TimingReport
+from arcdrive.service.safety import extension_ranges
 from arcdrive.service.streaming.logsink import LogSink
 from arcdrive.service.streaming.outbox import Outbox
 from arcdrive.service.streaming.publisher import Publisher, Sink
@@ -85,7 +86,9 @@ class Daemon:
         self.ownership.claim()              # AxisHeld (exit 2) if another daemon has an axis
         for a in cfg.axes:
             store = self.stores[a.name] = ExtensionStore(a.name, a.extensions_file)
-            core = AxisCore(a, cfg.loop.period_s, extensions=store.load(), on_extensions=store.save)
+            persisted = store.load(lambda specs, a=a: extension_ranges.refusal(
+                specs, a.safety, cfg.loop.period_s))
+            core = AxisCore(a, cfg.loop.period_s, extensions=persisted, on_extensions=store.save)
             link = self._links_in.get(a.name) or open_drive(a, session=self.session,
                                                             plant=self._plants.get(a.name))
             self._opened.append(link)

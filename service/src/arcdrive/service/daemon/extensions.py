@@ -9,6 +9,7 @@ from __future__ import annotations
 import logging
 import os
 import threading
+from collections.abc import Callable
 from pathlib import Path
 
 from arcdrive.protocol.errors import ConfigError
@@ -30,7 +31,10 @@ class ExtensionStore:
         self.failed: str | None = None        # the last write error, for the log and tests
         self._threads: list[threading.Thread] = []
 
-    def load(self) -> tuple[BasisSpec, ...]:
+    def load(self, refusal: Callable[[tuple[BasisSpec, ...]], str] | None = None
+             ) -> tuple[BasisSpec, ...]:
+        """The persisted set; ConfigError naming the file if it is unreadable, malformed, or
+        ``refusal`` (the axis's physical ranges) says what is wrong with a spec."""
         if self.path is None or not self.path.exists():
             return ()
         data = read_toml(self.path, f"law extensions of axis {self.axis}:")
@@ -39,6 +43,10 @@ class ExtensionStore:
             raise ConfigError(f"{self.path}: {unknown[0]} is not a known key; the file holds "
                               "[[extensions]] tables only")
         specs = from_tables(data.get("extensions", []), f"{self.path}: extensions")
+        why = refusal(specs) if refusal is not None else ""
+        if why:
+            raise ConfigError(f"{self.path}: {why}; this axis refuses the file at start (fix "
+                              "or remove the spec, or the file, then start again)")
         log.info("law extensions loaded", extra={"axis": self.axis, "path": str(self.path),
                                                  "columns": len(specs)})
         return specs

@@ -21,6 +21,7 @@ from arcdrive.protocol.errors import CommandRejected, DecodeError, TrajectoryErr
 from arcdrive.service.config import AxisConfig
 from arcdrive.service.law import Controller, make_law
 from arcdrive.service.loop.refs import Decel, HoldAt, Segment
+from arcdrive.service.safety import extension_ranges
 from arcdrive.service.safety.link_fault import LinkFault
 from arcdrive.service.safety.validate import reason_of, reject, validate
 from arcdrive.service.trajectory import MoveSequence, Sine, Stroke
@@ -186,6 +187,7 @@ class AxisCore:
         if self.closed and self.segment is not None and self.segment.active(n):
             raise reject(Reason.BUSY, "a trajectory is running; law extensions are accepted "
                          "while the axis is disabled or holding (send Hold or wait for its end)")
+        extension_ranges.check(specs, self.cfg.safety, self.period_s)
         self.extensions = tuple(specs)
         if self.closed:                       # holding: the θ̂ adapted so far carries over
             self.controller.extend(self.extensions)
@@ -309,8 +311,14 @@ class AxisCore:
             self._m_law = at
             # loop time at the measurement, not trajectory time: an extension periodic in t
             # keeps its phase from one trajectory to the next
-            self._held = self.controller.step(self.y_m, ref._replace(t_s=at * self.period_s),
-                                              span * self.period_s if span != 1 else None)
+            try:
+                self._held = self.controller.step(self.y_m, ref._replace(t_s=at * self.period_s),
+                                                  span * self.period_s if span != 1 else None)
+            except Exception as err:  # noqa: BLE001 - this axis stops; the loop and others run
+                self.raise_fault(Fault.LAW_ERROR, n * self.period_s,
+                                 f"the {self.law.name} law raised {type(err).__name__}: {err}")
+                self._held = None
+                return 0.0, 0.0, 0.0, y_here
         cmd = self._held
         return cmd.u_V, cmd.e_m, cmd.p_mps, self.ref.y_m
 
