@@ -103,6 +103,17 @@ def holder_of(key_expr: object) -> str:
     return str(key_expr).rsplit("/", 1)[-1]
 
 
+def literal_holder(key_expr: object, axis: str, role: str) -> str | None:
+    """The holder of an owner token that is exactly ``arcdrive/<axis>/owner/<role>/<holder>``,
+    or None for any other key that a subscriber or a query on that axis sees, such as a
+    wildcard token (``arcdrive/*/owner/drive/…``) that would claim every axis at once."""
+    text = str(key_expr)
+    holder = holder_of(text)
+    if HOLDER_PATTERN.fullmatch(holder) and text == key_owner(axis, role, holder):
+        return holder
+    return None
+
+
 def describe_holder(holder: str) -> str:
     """A holder as an operator reads it: ``host stage-1, pid 4242, zenoh session 9f…``."""
     host, _, rest = holder.partition(".")

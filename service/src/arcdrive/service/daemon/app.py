@@ -206,6 +206,7 @@ class Daemon:
         if self.ownership is not None:
             out["drives_holding"] = self.ownership.drives(axis)
             out["drive_duplicates"] = self.ownership.duplicates.get(axis, 0)
+            out["owner_tokens_ignored"] = self.ownership.ignored.get(axis, 0)
         out["query_answered"] = self.query.answered if getattr(self, "query", None) else 0
         out["query_malformed"] = self.query.malformed if getattr(self, "query", None) else 0
         out["query_busy"] = self.query.busy if getattr(self, "query", None) else 0

@@ -38,9 +38,11 @@ class AxisHeld(ConfigError):
     """Another daemon holds an axis this one is configured for."""
 
 
-def _ask(session: zenoh.Session, key_expr: str, timeout_s: float) -> set[str]:
-    return {keys.holder_of(r.ok.key_expr) for r in session.liveliness().get(key_expr, timeout=timeout_s)
-            if r.ok is not None}
+def _ask(session: zenoh.Session, axis: str, role: str, timeout_s: float) -> set[str]:
+    """The holders of ``role`` tokens on ``axis``; a token on any other key is not one."""
+    replies = session.liveliness().get(keys.key_owner(axis, role), timeout=timeout_s)
+    holders = {keys.literal_holder(r.ok.key_expr, axis, role) for r in replies if r.ok is not None}
+    return holders - {None}
 
 
 class Ownership:
@@ -55,16 +57,17 @@ class Ownership:
         self._closing = threading.Event()
         self._thread: threading.Thread | None = None
         self.duplicates = {a: 0 for a in axes}   # times a second drive appeared, per axis
+        self.ignored = {a: 0 for a in axes}      # tokens on a key that is not the literal axis
 
     # ---- the daemon's own claim --------------------------------------------------------------
     def claim(self, timeout_s: float = ASK_TIMEOUT_S) -> None:
         """Declare this daemon's token on every axis, or AxisHeld naming who holds one."""
         for axis in self.axes:
-            self._refuse_if_held(axis, _ask(self.session, keys.key_owner(axis, "daemon"), timeout_s))
+            self._refuse_if_held(axis, _ask(self.session, axis, "daemon", timeout_s))
         self._tokens = [self.session.liveliness().declare_token(
             keys.key_owner(a, "daemon", self.holder)) for a in self.axes]
         for axis in self.axes:          # two daemons that asked at the same instant: one stays
-            others = _ask(self.session, keys.key_owner(axis, "daemon"), timeout_s) - {self.holder}
+            others = _ask(self.session, axis, "daemon", timeout_s) - {self.holder}
             if any(o < self.holder for o in others):
                 self.close()
                 self._refuse_if_held(axis, others)
@@ -80,26 +83,31 @@ class Ownership:
         """Follow the drive tokens of ``axis``: ``link.accept_only`` the sole holder, and call
         ``on_conflict`` (queue a LinkFault for the loop) while there are two or more."""
         self._conflicts[axis] = lambda: on_conflict(self._fault(axis))
+        # closed before the subscriber exists: its first callback (zenoh's thread, the history)
+        # may open the link for the holder before declare_subscriber returns
+        link.accept_only(None)          # until a drive token is seen, no feedback is taken
         self._subs.append(self.session.liveliness().declare_subscriber(
             keys.key_owner(axis, "drive"),
             lambda sample, axis=axis, link=link: self._on_drive(axis, link, sample), history=True))
-        link.accept_only(None)          # until a drive token is seen, no feedback is taken
         if self._thread is None:
             self._thread = threading.Thread(target=self._reassert, name="ownership", daemon=True)
             self._thread.start()
 
     def _on_drive(self, axis: str, link, sample: zenoh.Sample) -> None:
-        holder = keys.holder_of(sample.key_expr)
-        with self._lock:
+        holder = keys.literal_holder(sample.key_expr, axis, "drive")
+        if holder is None:
+            self.ignored[axis] += 1
+            log.warning("owner token ignored: not a literal drive token of this axis",
+                        extra={"axis": axis, "key": str(sample.key_expr)})
+            return
+        with self._lock:                # callbacks may overlap: the link follows the set in order
             held = self._drives[axis]
             was = len(held)
             (held.add if sample.kind == zenoh.SampleKind.PUT else held.discard)(holder)
             now = sorted(held)
+            link.accept_only(now[0].encode() if len(now) == 1 else None)
         if len(now) == 1:
-            link.accept_only(now[0].encode())
             log.info("drive holds axis", extra={"axis": axis, "drive": keys.describe_holder(now[0])})
-        else:
-            link.accept_only(None)
         if len(now) > 1:
             if was <= 1:
                 self.duplicates[axis] += 1

@@ -29,8 +29,10 @@ class DriveClaim:
     def __init__(self, session: zenoh.Session, axis: str, look_s: float = LOOK_S) -> None:
         self.holder = keys.holder_name(socket.gethostname(), os.getpid(), str(session.zid()))
         self.attachment = self.holder.encode()
-        held = sorted(keys.holder_of(r.ok.key_expr) for r in session.liveliness().get(
-            keys.key_owner(axis, "drive"), timeout=look_s) if r.ok is not None)
+        replies = session.liveliness().get(keys.key_owner(axis, "drive"), timeout=look_s)
+        # a token on any key but the literal axis's (a wildcard) claims no axis
+        held = sorted({keys.literal_holder(r.ok.key_expr, axis, "drive")
+                       for r in replies if r.ok is not None} - {None})
         if held:
             raise ConfigError(
                 f"twin {axis}: another drive already holds axis {axis!r} ("
