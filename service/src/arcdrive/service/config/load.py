@@ -111,6 +111,7 @@ def _axis(name: str, t: Table, home: Path | None) -> AxisConfig:
                    record_path=record,
                    record_rotate_mb=t.real("record_rotate_mb", 256.0, lo=1.0, hi=1e6),
                    record_keep=t.integer("record_keep", 20, lo=1, hi=100000),
+                   record_required=t.boolean("record_required", False),
                    drive=_drive(t.table("drive")), safety=_safety(t.table("safety")),
                    motion=_motion(t.table("motion")))
     t.done()

@@ -95,6 +95,8 @@ class AxisConfig:
     record_path: str | None = None        # a recording series: a new .arrow/.csv file per start
     record_rotate_mb: float = 256.0       # a new segment file once the current one is this big
     record_keep: int = 20                 # files of the series kept; the oldest are deleted
+    record_required: bool = False         # refuse to start if the recording cannot be written
+                                          # (else: run with it degraded, lost rows counted)
     drive: DriveConfig = field(default_factory=DriveConfig)
     safety: SafetyConfig = field(default_factory=SafetyConfig)
     motion: MotionConfig = field(default_factory=MotionConfig)

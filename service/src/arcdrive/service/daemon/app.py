@@ -98,7 +98,8 @@ class Daemon:
         self.outbox = Outbox(cfg.stream.queue_size)
         sinks: list[Sink] = [ZenohSink(self.session)] + self._extra_sinks
         self.recorders = [Recorder(a.name, a.record_path,
-                                   rotate_bytes=int(a.record_rotate_mb * 2**20), keep=a.record_keep)
+                                   rotate_bytes=int(a.record_rotate_mb * 2**20), keep=a.record_keep,
+                                   required=a.record_required)
                           for a in cfg.axes if a.record_path]
         sinks += self.recorders + [LogSink(lambda axis: self.slots[axis].core.state)]
         self.publisher = Publisher(self.outbox, sinks).start()
@@ -214,6 +215,8 @@ class Daemon:
         for r in getattr(self, "recorders", ()):
             if r.axis == axis:
                 out["recorder_rows"], out["recorder_gaps"] = r.rows, r.gap_count
+                out["recorder_degraded"] = int(r.degraded is not None)
+                out["recorder_lost_rows"] = r.lost_rows
         return out
 
     def _answer(self, axis: str, topic: QueryTopic) -> object:

@@ -5,7 +5,8 @@ file system.
 ``record_path = "/var/lib/arcdrive/x.arrow"`` names a series, not one file: every daemon start
 writes ``x-<UTC start, µs>-<segment>.arrow`` beside it (``.csv`` for CSV), a new segment when
 the current one reaches ``record_rotate_mb``, and the oldest are deleted beyond
-``record_keep`` files, so a restart never overwrites the last run and the disk use is bounded.
+``record_keep`` files (least recently written first, never the file being written), so a
+restart never overwrites the last run and the disk use is bounded.
 
 Formats: CSV (a header, one row per sample) and Arrow IPC streams (one record batch per
 telemetry batch; ``pyarrow.ipc.open_stream`` reads them, as do polars and pandas). Each batch
@@ -43,10 +44,21 @@ def recordings(base: str | Path) -> list[Path]:
     return sorted(base.parent.glob(f"{base.stem}-*{base.suffix}"))
 
 
-def prune(base: Path, keep: int) -> list[Path]:
-    """Delete the oldest files of the series beyond ``keep``; return what was deleted."""
-    files = recordings(base)
-    gone = files[:max(len(files) - keep, 0)]
+def _written_order(path: Path) -> tuple[int, str]:
+    try:
+        return path.stat().st_mtime_ns, path.name
+    except FileNotFoundError:
+        return 0, path.name
+
+
+def prune(base: Path, keep: int, current: Path) -> list[Path]:
+    """Delete the series' files beyond ``keep``, least recently written first, never
+    ``current`` (the file being written; it counts as one of ``keep``); return what was
+    deleted. The order is the files' mtime, not their names: a name holds the wall clock at
+    a start, and after the clock went back (or beside files named in the future) the file
+    being written would sort first."""
+    others = sorted((f for f in recordings(base) if f != current), key=_written_order)
+    gone = others[:max(len(others) + 1 - keep, 0)]
     for f in gone:
         f.unlink(missing_ok=True)
     return gone
