@@ -22,7 +22,7 @@ from arcdrive.protocol.errors import TransportError, TransportTimeout
 from deploy_rig import (Proc, client_json5, daemon_toml, router_json5, run_cli, twin_toml,
                       write_json)
 
-USERS = {"daemon": "d-pw", "twin": "t-pw", "operator": "o-pw", "viewer": "v-pw"}
+USERS = {"daemon": "d-pw", "twin-x": "t-pw", "operator": "o-pw", "viewer": "v-pw"}
 
 
 def _dictionary(tmp_path):
@@ -82,7 +82,7 @@ def test_wrong_password_is_refused_loudly(router, tmp_path):
 @pytest.fixture
 def rig(router, tmp_path):
     daemon_cfg = _identity(tmp_path, "daemon", router)
-    twin_cfg = _identity(tmp_path, "twin", router)
+    twin_cfg = _identity(tmp_path, "twin-x", router)
     toml = daemon_toml(tmp_path / "axis.toml", f'mode = "client"\nconfig_file = "{daemon_cfg}"')
     with Proc("serve", "--config", str(toml)) as serve:
         serve.wait_line('"msg": "ready"', 30)

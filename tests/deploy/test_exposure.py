@@ -141,7 +141,7 @@ def test_shipped_configs_load():
         else:
             load_config(DEPLOY / name)
     load_node_config(DEPLOY / "twin-x.toml")
-    for who in ("daemon", "twin", "operator", "viewer"):
+    for who in ("daemon", "twin-x", "twin-y", "operator", "viewer"):
         conf = zenoh.Config.from_file(str(DEPLOY / "zenoh" / f"{who}.json5"))
         assert json.loads(conf.get_json("transport/link/tls/connect_certificate")).endswith(f"{who}.pem")
     units = {p.name: p.read_text() for p in DEPLOY.glob("*.service")}

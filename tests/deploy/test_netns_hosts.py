@@ -80,11 +80,12 @@ def test_two_axes_tracked_across_three_hosts(hosts, tmp_path, certs, shipped_acl
     router = router_json5(tmp_path / "router.json5", [endpoint], certs=certs, mtls=True,
                           acl=shipped_acl)
     ids = {who: client_json5(tmp_path / f"{who}.json5", endpoint, certs=certs, who=who,
-                             mtls=True, timeout_ms=5000) for who in ("daemon", "twin", "operator")}
+                             mtls=True, timeout_ms=5000)
+           for who in ("daemon", "twin-x", "twin-y", "operator")}
     daemon = daemon_toml(tmp_path / "axis-xy.toml",
                          f'mode = "client"\nconfig_file = "{ids["daemon"]}"', axes=("x", "y"))
     twins = {a: twin_toml(tmp_path / f"twin-{a}.toml", a,
-                          f'mode = "client"\nconfig_file = "{ids["twin"]}"') for a in SINE}
+                          f'mode = "client"\nconfig_file = "{ids["twin-" + a]}"') for a in SINE}
     op = ("--zenoh-config", str(ids["operator"]), "--timeout-s", "5")
     with Proc("router", "--config", str(router), prefix=hosts["r"]) as r:
         r.wait_line('"msg": "router ready"', 30)
