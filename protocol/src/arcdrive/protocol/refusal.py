@@ -101,6 +101,10 @@ def _tls_probe(sock: socket.socket, host: str, tls: Mapping[str, Any],
         why = err.verify_message or str(err)
         if "issuer" in why or "self-signed" in why or "self signed" in why:
             why = "it is not signed by your root_ca_certificate"
+        elif "signature failure" in why:
+            why = ("it is signed by another CA than your root_ca_certificate, one of the same "
+                   "name (another make-certs.sh run makes one): use the ca.pem of this "
+                   "installation")
         elif "Hostname mismatch" in why or "IP address mismatch" in why:
             why = f"it is not issued for {host!r} (not in its subjectAltName)"
         elif "purpose" in why:
@@ -112,6 +116,10 @@ def _tls_probe(sock: socket.socket, host: str, tls: Mapping[str, Any],
                                                and not tls.get("connect_certificate")):
             return ("TLS failed: the router wants a client certificate; set enable_mtls, "
                     "connect_certificate and connect_private_key")
+        if "decrypt error" in text:             # it found our issuer by name; the signature
+            return ("TLS failed: the router refused your certificate: it is signed by another "
+                    "CA than the router's, one of the same name (another make-certs.sh run "
+                    "makes one); use a certificate made by this installation's CA")
         if "unknown ca" in text or "bad certificate" in text or "certificate unknown" in text \
                 or "unsupported certificate" in text:
             return ("TLS failed: the router refused your certificate (not signed by its CA, "
