@@ -34,6 +34,7 @@ from arcdrive.protocol.enums import SampleFlags
 from arcdrive.protocol.errors import ConfigError
 from arcdrive.protocol.runtime import recording
 from arcdrive.service.streaming import recording_files as rf
+from arcdrive.service.streaming.arrow_batches import Encoder
 from arcdrive.service.streaming.outbox import Item
 
 log = logging.getLogger("arcdrive.recorder")
@@ -54,27 +55,13 @@ class _Csv:
         return recording.csv_rows(seq, samples).encode()
 
 
-class _Arrow:
-    def __init__(self) -> None:
-        import pyarrow as pa
-        self.pa = pa
-        self.schema = recording.arrow_schema(pa)
-
-    def header(self) -> bytes:
-        return self.schema.serialize().to_pybytes()
-
-    def batch(self, seq: int, samples) -> bytes:
-        cols = recording.arrow_columns(seq, samples)
-        return self.pa.record_batch(cols, schema=self.schema).serialize().to_pybytes()
-
-
 class Recorder:
     def __init__(self, axis: str, path: str | Path, *, rotate_bytes: int = 256 << 20,
                  keep: int = 20, required: bool = False,
                  now: Callable[[], float] = time.monotonic) -> None:
         self.axis, self.base = axis, Path(path)
         self.rotate_bytes, self.keep = rotate_bytes, keep
-        self._format = _Arrow() if rf.check_format(self.base) == ".arrow" else _Csv()
+        self._format = Encoder() if rf.check_format(self.base) == ".arrow" else _Csv()
         self._now = now
         self._started = dt.datetime.now(dt.timezone.utc)
         self._segment = 0

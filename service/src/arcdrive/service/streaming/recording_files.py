@@ -9,17 +9,21 @@ the current one reaches ``record_rotate_mb``, and the oldest are deleted beyond
 restart never overwrites the last run and the disk use is bounded.
 
 Formats: CSV (a header, one row per sample) and Arrow IPC streams (one record batch per
-telemetry batch; ``pyarrow.ipc.open_stream`` reads them, as do polars and pandas). Each batch
-is written with one write(2), so a kill -9 leaves complete rows (CSV) or a stream whose last,
-partial message ``read_recording`` leaves out.
+telemetry batch, each with its CRC32, ``arrow_batches``; ``pyarrow.ipc.open_stream`` reads
+them, as do polars and pandas). Each batch is written with one write(2), so a kill -9 leaves
+complete rows (CSV) or a stream whose last, partial message ``read_recording`` leaves out.
 """
 from __future__ import annotations
 
 import datetime as dt
+import logging
 from pathlib import Path
 
 from arcdrive.protocol.errors import ConfigError
 from arcdrive.protocol.runtime.recording import INT_COLUMNS, TELEMETRY_COLUMNS
+from arcdrive.service.streaming.arrow_batches import read_batches
+
+log = logging.getLogger("arcdrive.recording")
 
 FORMATS = (".arrow", ".csv")
 COLUMNS = TELEMETRY_COLUMNS
@@ -64,8 +68,11 @@ def prune(base: Path, keep: int, current: Path) -> list[Path]:
     return gone
 
 
-def read_recording(path: str | Path) -> dict[str, list]:
-    """The columns of one recording file as lists (a partial last batch left out)."""
+def read_recording(path: str | Path, damaged: list[str] | None = None) -> dict[str, list]:
+    """The columns of one recording file as lists. Arrow: a batch that does not decode or
+    fails its CRC32 is left out, logged as a warning and told to ``damaged`` (one line each,
+    the file named), and the batches after it are read (``arrow_batches``); a partial last
+    batch (a kill) likewise. CSV: a partial last line is left out."""
     path = Path(path)
     if path.suffix == ".csv":
         lines = path.read_text().splitlines()
@@ -73,12 +80,13 @@ def read_recording(path: str | Path) -> dict[str, list]:
         rows = [ln.split(",") for ln in lines[1:] if ln.count(",") == len(names) - 1]
         return {n: [int(r[i]) if n in INT_COLUMNS else float(r[i]) for r in rows]
                 for i, n in enumerate(names)}
-    import pyarrow as pa
     out: dict[str, list] = {n: [] for n in COLUMNS}
-    try:
-        for batch in pa.ipc.open_stream(path.read_bytes()):
-            for n in COLUMNS:
-                out[n].extend(batch.column(n).to_pylist())
-    except (OSError, pa.ArrowInvalid):      # a batch cut short by a kill: the rest is whole
-        pass
+    found: list[str] = []
+    for batch in read_batches(path.read_bytes(), found):
+        for n in COLUMNS:
+            out[n].extend(batch.column(n).to_pylist())
+    for line in found:
+        log.warning("%s: %s", path, line)
+    if damaged is not None:
+        damaged.extend(f"{path}: {line}" for line in found)
     return out
