@@ -97,8 +97,10 @@ class Ownership:
         holder = keys.literal_holder(sample.key_expr, axis, "drive")
         if holder is None:
             self.ignored[axis] += 1
-            log.warning("owner token ignored: not a literal drive token of this axis",
-                        extra={"axis": axis, "key": str(sample.key_expr)})
+            if self.ignored[axis] == 1:       # a token flood costs a count, not a log flood
+                log.warning("owner token ignored: not a literal drive token of this axis; "
+                            "further ones are counted (owner_tokens_ignored)",
+                            extra={"axis": axis, "key": str(sample.key_expr)})
             return
         with self._lock:                # callbacks may overlap: the link follows the set in order
             held = self._drives[axis]
