@@ -32,6 +32,7 @@ from arcdrive.service.loop.axis import AxisCore
 from arcdrive.service.loop.clock import Clock, MonotonicClock
 from arcdrive.service.loop.runner import AxisSlot, ControlLoop
 from arcdrive.service.loop.timing import TimingReport
+from arcdrive.service.safety import extension_ranges
 from arcdrive.service.streaming.logsink import LogSink
 from arcdrive.service.streaming.outbox import Outbox
 from arcdrive.service.streaming.publisher import Publisher, Sink
@@ -85,7 +86,9 @@ class Daemon:
         self.ownership.claim()              # AxisHeld (exit 2) if another daemon has an axis
         for a in cfg.axes:
             store = self.stores[a.name] = ExtensionStore(a.name, a.extensions_file)
-            core = AxisCore(a, cfg.loop.period_s, extensions=store.load(), on_extensions=store.save)
+            persisted = store.load(lambda specs, a=a: extension_ranges.refusal(
+                specs, a.safety, cfg.loop.period_s))
+            core = AxisCore(a, cfg.loop.period_s, extensions=persisted, on_extensions=store.save)
             link = self._links_in.get(a.name) or open_drive(a, session=self.session,
                                                             plant=self._plants.get(a.name))
             self._opened.append(link)
@@ -95,7 +98,8 @@ class Daemon:
         self.outbox = Outbox(cfg.stream.queue_size)
         sinks: list[Sink] = [ZenohSink(self.session)] + self._extra_sinks
         self.recorders = [Recorder(a.name, a.record_path,
-                                   rotate_bytes=int(a.record_rotate_mb * 2**20), keep=a.record_keep)
+                                   rotate_bytes=int(a.record_rotate_mb * 2**20), keep=a.record_keep,
+                                   required=a.record_required)
                           for a in cfg.axes if a.record_path]
         sinks += self.recorders + [LogSink(lambda axis: self.slots[axis].core.state)]
         self.publisher = Publisher(self.outbox, sinks).start()
@@ -203,6 +207,7 @@ class Daemon:
         if self.ownership is not None:
             out["drives_holding"] = self.ownership.drives(axis)
             out["drive_duplicates"] = self.ownership.duplicates.get(axis, 0)
+            out["owner_tokens_ignored"] = self.ownership.ignored.get(axis, 0)
         out["query_answered"] = self.query.answered if getattr(self, "query", None) else 0
         out["query_malformed"] = self.query.malformed if getattr(self, "query", None) else 0
         out["query_busy"] = self.query.busy if getattr(self, "query", None) else 0
@@ -210,6 +215,8 @@ class Daemon:
         for r in getattr(self, "recorders", ()):
             if r.axis == axis:
                 out["recorder_rows"], out["recorder_gaps"] = r.rows, r.gap_count
+                out["recorder_degraded"] = int(r.degraded is not None)
+                out["recorder_lost_rows"] = r.lost_rows
         return out
 
     def _answer(self, axis: str, topic: QueryTopic) -> object:
