@@ -1,6 +1,7 @@
 """``arcdrive monitor --save``: a valid .rrd holding exactly the θ̂ series that were published."""
 from __future__ import annotations
 
+import dataclasses
 import subprocess
 
 import numpy as np
@@ -8,7 +9,8 @@ import pytest
 
 from arcdrive.clients.monitor.ripple import RIPPLE_NAMES, ripple_force, ripple_regressor
 from cli_rig import VENV_BIN, CliProcess, cli_env
-from fake_daemon import PERIOD_S
+from arcdrive.clients.recording import read_csv
+from fake_daemon import PERIOD_S, FakeDaemon
 from rrd_read import entities, scalar_series
 
 RERUN = str(VENV_BIN / "rerun")
@@ -104,3 +106,60 @@ def test_a_viewer_that_does_not_start_is_named_with_its_exit_code_and_what_it_pr
     text = str(err.value)
     assert f"did not start on port {port} (it exited with " in text
     assert "--no-such-option" in text          # rerun's own words about it
+
+
+class PeakyDaemon(FakeDaemon):
+    """The fake daemon with a tracking error that moves and peaks, so that a decimated log
+    that lost a peak or an average that flattened one would show."""
+
+    def _sample(self):
+        s = super()._sample()
+        c = s.cycle
+        e = 1e-6 * np.sin(0.05 * c) + (3e-6 * (1 + (c // 250) % 4) if c % 250 == 117 else 0.0)
+        return dataclasses.replace(s, e_m=e)
+
+
+def test_monitor_save_holds_every_row_that_record_wrote_over_the_same_run(port, tmp_path):
+    """``monitor --save`` and ``record`` side by side on one run: the .rrd covers the record
+    from its first row to its last, every 100 ms of it with the same min and max of e, and
+    the summary counts each sample, saying how many it did not log as points."""
+    endpoint, rrd, csv = f"tcp/127.0.0.1:{port}", tmp_path / "run.rrd", tmp_path / "run.csv"
+    with PeakyDaemon(port) as daemon, \
+            CliProcess("monitor", "--save", str(rrd), "--idle-timeout-s", "3", "--connect", endpoint) as mon:
+        daemon.wait_for_telemetry_subscriber(estimates=True)     # the monitor's
+        with CliProcess("record", "--out", str(csv), "--progress", "--idle-timeout-s", "3",
+                        "--connect", endpoint) as rec:
+            before = 0
+            for before in range(1, 200):              # until the recorder has a batch on disk
+                daemon.publish_batches(1)
+                try:
+                    rec.wait_line("on disk", timeout_s=0.2)
+                    break
+                except AssertionError:
+                    continue
+            daemon.publish_batches(600)               # 30,000 samples, 12 s of loop time
+            rec.wait_line(f"batch seq {before + 599} on disk", timeout_s=120)
+            rec.proc.terminate()                      # SIGTERM, by pid: the record is whole
+            assert rec.wait(60) == 0, rec.lines
+        assert mon.wait(120) == 0, mon.lines
+    rows = read_csv(csv)
+    n, total = len(rows["t_s"]), (before + 600) * 50
+    summary = mon.lines["stdout"][-1]
+    assert n >= 600 * 50 and f"monitored {total} samples in {before + 600} batches" in summary, summary
+    assert f"0 gaps, loop time 0.000-{(total - 1) * PERIOD_S:.3f} s" in summary, summary
+    t, e = scalar_series(rrd)["/tracking/e"]
+    assert t[0] == pytest.approx(0.0, abs=1e-9) and t[-1] == pytest.approx(rows["t_s"][-1], abs=1e-9)
+    e_rec = rows["e_m"] * 1e6
+    assert np.max(np.abs(e[:, 0])) == pytest.approx(np.max(np.abs(e_rec)), abs=1e-6)   # the peak
+    # every 100 ms the record holds whole: the same min and max of e in the .rrd
+    window = np.round(rows["t_s"] * 1e9).astype(np.int64) // 100_000_000
+    window_rrd = np.round(t * 1e9).astype(np.int64) // 100_000_000
+    whole = sorted(set(window))[1:]
+    assert len(whole) >= 119 and set(whole) <= set(window_rrd)
+    for w in whole:
+        assert e[window_rrd == w, 0].max() == pytest.approx(e_rec[window == w].max(), abs=1e-6), w
+        assert e[window_rrd == w, 0].min() == pytest.approx(e_rec[window == w].min(), abs=1e-6), w
+    not_logged = total - len(t)
+    assert ("every sample logged" in summary) == (not_logged == 0), summary
+    if not_logged:
+        assert f"{not_logged} samples not logged as points" in summary, summary

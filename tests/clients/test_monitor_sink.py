@@ -63,6 +63,7 @@ class AllColumns(CapturingRecording):
     def __init__(self) -> None:
         super().__init__()
         self.sent: dict[str, list[np.ndarray]] = {}
+        self.times: dict[str, list[np.ndarray]] = {}   # loop time in s of what was sent
         self.logged: dict[str, list] = {}
 
     def log(self, path, archetype, **kw) -> None:
@@ -72,6 +73,7 @@ class AllColumns(CapturingRecording):
         array = list(columns)[0].as_arrow_array()
         values = np.asarray(array.flatten().flatten() if hasattr(array.flatten(), "flatten") else array.flatten())
         self.sent.setdefault(path, []).append(values)
+        self.times.setdefault(path, []).append(np.asarray(indexes[0].as_arrow_array().cast("int64")) * 1e-9)
 
 
 def _one_batch(truth=None, run=""):

@@ -63,7 +63,7 @@ def test_the_sink_logs_every_sample_and_estimate_of_a_batch_stream(tmp_path):
         sink.close()
     finally:
         rec.disconnect()
-    assert sink.samples_logged == 20 * 50 and sink.batches_logged == 20
+    assert sink.samples_taken == sink.points_logged == 20 * 50 and sink.batches_taken == 20
     assert sink.estimates_logged == 10
     assert sink.t_logged_s == tel[-1].samples[-1].t_s
     assert (tmp_path / "sink.rrd").stat().st_size > 20 * 50 * 8

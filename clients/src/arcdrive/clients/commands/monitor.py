@@ -23,23 +23,20 @@ import sys
 
 import rerun as rr
 
-from arcdrive.protocol.errors import ArcdriveError, ConfigError
+from arcdrive.protocol.errors import ArcdriveError
 from arcdrive.protocol.runtime.stop_signals import StopSignals
 from arcdrive.clients.api.cli_args import (
     EXIT_OK, EXIT_TIMEOUT, add_connection_args, client_from_args, exit_code_of, positive_float,
     positive_int,
 )
-from arcdrive.clients.monitor.blueprint import build_blueprint
 from arcdrive.clients.monitor.ripple import PITCH_M
 from arcdrive.clients.monitor.session import IDLE_TIMEOUT_S, Monitor
 from arcdrive.clients.monitor.sink import RerunSink
+from arcdrive.clients.monitor.stream import open_stream
 from arcdrive.clients.monitor.viewer import (
     VIEWER_PORT, spawn_viewer, viewer_grpc_url, web_viewer, web_viewer_url,
 )
 from arcdrive.clients.commands import command_parser
-
-APPLICATION_ID = "arcdrive_monitor"
-
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = command_parser(subparsers, "monitor", "stream telemetry and estimates to rerun",
@@ -61,22 +58,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
-def open_recording(args: argparse.Namespace) -> rr.RecordingStream:
-    rec = rr.RecordingStream(APPLICATION_ID)  # a fresh recording id per run
-    blueprint = build_blueprint()
-    try:
-        if args.save:
-            rec.save(args.save, default_blueprint=blueprint)
-        elif getattr(args, "web", None):
-            rec.connect_grpc(web_viewer_url(args.web)[1], default_blueprint=blueprint)
-        elif args.connect_viewer:
-            rec.connect_grpc(args.connect_viewer, default_blueprint=blueprint)
-        else:
-            spawn_viewer()
-            rec.connect_grpc(viewer_grpc_url(VIEWER_PORT), default_blueprint=blueprint)
-    except Exception as err:  # rerun raises plain RuntimeError/OSError for a bad sink
-        raise ConfigError(f"cannot open the rerun sink: {err}") from err
-    return rec
+def _open(args: argparse.Namespace) -> rr.RecordingStream:
+    if args.save:
+        return open_stream(save=args.save)
+    if args.web is not None:
+        return open_stream(connect=web_viewer_url(args.web)[1])
+    if args.connect_viewer:
+        return open_stream(connect=args.connect_viewer)
+    spawn_viewer()
+    return open_stream(connect=viewer_grpc_url(VIEWER_PORT))
 
 
 def run(args: argparse.Namespace) -> int:
@@ -96,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
 def _monitor(args: argparse.Namespace) -> int:
     try:
         with client_from_args(args) as drive:
-            rec = open_recording(args)
+            rec = _open(args)
             try:
                 sink = RerunSink(rec, pitch_m=args.pitch_m)
                 monitor = Monitor(drive, sink, samples=args.samples, duration_s=args.duration_s,
@@ -115,7 +105,6 @@ def _monitor(args: argparse.Namespace) -> int:
                 rec.disconnect()
     except ArcdriveError as err:
         return exit_code_of("monitor", err)
-    print(f"monitored {sink.samples_logged} samples in {sink.batches_logged} batches, "
-          f"{sink.estimates_logged} estimates, "
-          f"{len(monitor.gaps)} gaps; ended by {ended}" + (f"; saved {args.save}" if args.save else ""))
-    return EXIT_TIMEOUT if ended == "idle" and sink.samples_logged == 0 else EXIT_OK
+    monitor.ended_by = ended
+    print(monitor.summary() + (f"; saved {args.save}" if args.save else ""))
+    return EXIT_TIMEOUT if ended == "idle" and sink.samples_taken == 0 else EXIT_OK

@@ -1,8 +1,17 @@
-"""One monitoring run: a DriveClient's streams into a RerunSink, batched as they queue up.
+"""One monitoring run: a DriveClient's streams into a RerunSink, keeping up with the loop.
 
-The zenoh callbacks only enqueue. The loop takes whatever has queued since its last pass
-(up to ``DRAIN_MAX`` messages) and hands it to the sink in one call per kind, so a slow
-pass makes the next one bigger rather than letting the queue grow.
+The zenoh callbacks only enqueue, each message with the time it arrived. Each pass of the loop
+takes everything queued since the last one and hands it to the sink in one call per kind (the
+sink pairs every sample with its Â_r by loop time, whatever order the keys arrived in), so a
+pass costs about the same whatever it holds.
+
+Keeping up: a pass whose oldest message waited longer than ``LAG_HIGH_S`` raises the
+decimation one step (``BINS_S``; the sink then logs each series as the min and max of every
+bin, ``decimate``), and passes that waited less than ``LAG_LOW_S`` for ``CALM_S`` lower it
+again. So the log stays within about a second of the loop on a machine that cannot log every
+sample, and every part of the run is in it, at the resolution the machine could afford. When
+the run ends, whatever had arrived by then is logged before ``run`` returns: no tail is
+dropped. ``summary()`` counts what was taken, what was not logged as itself, and the lag.
 """
 from __future__ import annotations
 
@@ -16,8 +25,9 @@ from arcdrive.clients.api.client import DriveClient
 from arcdrive.clients.monitor.sink import RerunSink
 from arcdrive.clients.recording.gaps import Gap, SeqTracker
 
-DRAIN_MAX = 200
 IDLE_TIMEOUT_S = 5.0
+BINS_S = (0.0, 0.001, 0.002, 0.005, 0.01, 0.02, 0.05)   # decimation steps (0: every sample), each a divisor of 0.1 s
+LAG_HIGH_S, LAG_LOW_S, CALM_S = 0.25, 0.05, 2.0
 
 
 class Monitor:
@@ -29,21 +39,28 @@ class Monitor:
         self.on_text = on_text
         self.gaps: list[Gap] = []
         self.ended_by = ""
+        self.lag_max_s = 0.0        # longest a message waited in the queue before it was logged
+        self.bin_max_s = 0.0        # the widest decimation bin used
         self._queue: queue.Queue = queue.Queue()
         self._stopped = False
         self._seq = {"tel": SeqTracker(), "est": SeqTracker()}
         self._last_t: float | None = None
+        self._step, self._calm_since = 0, time.monotonic()
 
     def stop(self) -> None:
         self._stopped = True
-        self._queue.put(("stop", 0, None))
+        self._queue.put(("stop", 0, None, time.monotonic()))
 
     def run(self) -> str:
-        put = self._queue.put
-        with self.drive.subscribe_telemetry(lambda q, m: put(("tel", q, m))), \
-                self.drive.subscribe_estimates(lambda q, m: put(("est", q, m))), \
-                self.drive.subscribe("events", lambda q, m: put(("ev", q, m))):
+        put, now = self._queue.put, time.monotonic
+        with self.drive.subscribe_telemetry(lambda q, m: put(("tel", q, m, now()))), \
+                self.drive.subscribe_estimates(lambda q, m: put(("est", q, m, now()))), \
+                self.drive.subscribe("events", lambda q, m: put(("ev", q, m, now()))):
             self.ended_by = self._loop()
+        if self.ended_by != "samples":   # what arrived before the end (nothing more comes)
+            tail = self._drain([])
+            if tail:
+                self._pass(tail)
         return self.ended_by
 
     def _loop(self) -> str:
@@ -56,27 +73,36 @@ class Monitor:
                 return "duration"
             limit = idle_until if deadline is None else min(idle_until, deadline)
             try:
-                items = [self._queue.get(timeout=max(limit - now, 0.0))]
+                items = self._drain([self._queue.get(timeout=max(limit - now, 0.0))])
             except queue.Empty:
                 if time.monotonic() >= idle_until:
                     return "idle"
                 continue
-            while len(items) < DRAIN_MAX:
-                try:
-                    items.append(self._queue.get_nowait())
-                except queue.Empty:
-                    break
-            if any(kind == "tel" for kind, _, _ in items):
+            if any(kind == "tel" for kind, *_ in items):
                 idle_until = time.monotonic() + self.idle_timeout_s
-            if self._handle(items):
+            if self._pass(items):
                 return "samples"
         return "interrupt"
 
-    def _handle(self, items: list) -> bool:
-        """Hand ``items`` to the sink in arrival order, each run of one kind in one call, so
-        every sample's ripple value uses the Â_r that had arrived before it."""
-        run_kind, run = "", []
-        for kind, seq, msg in items:
+    def _drain(self, items: list) -> list:
+        """``items`` and everything queued now (a count taken first: the queue keeps filling)."""
+        for _ in range(self._queue.qsize()):
+            try:
+                items.append(self._queue.get_nowait())
+            except queue.Empty:
+                break
+        return [item for item in items if item[0] != "stop"]
+
+    def _pass(self, items: list) -> bool:
+        """Log ``items``: events as they come, then all telemetry in one call and all estimates
+        in another. True once ``samples`` samples are taken."""
+        if not items:
+            return False
+        self._keep_up(time.monotonic() - items[0][3])
+        tel, est, room = [], [], None
+        if self.samples_max is not None:
+            room = self.samples_max - self.sink.samples_taken
+        for kind, seq, msg, _ in items:
             if kind in self._seq:
                 jump = self._seq[kind].feed(seq)
                 if jump is not None:
@@ -85,28 +111,46 @@ class Monitor:
                     self._say(f"{'telemetry' if kind == 'tel' else 'estimates'}: {jump}")
             if kind == "ev":
                 self._event(msg)
-                continue
-            if kind == "tel":
-                if self.samples_max is not None:
-                    room = self.samples_max - self.sink.samples_logged - sum(len(t.samples) for t in run
-                                                                             if run_kind == "tel")
-                    if room <= 0:
-                        break
-                    if len(msg.samples) > room:
-                        msg = type(msg)(msg.samples[:room])
+            elif kind == "est":
+                est.append(msg)
+            elif room is None or room > 0:
+                if room is not None:
+                    msg = msg if len(msg.samples) <= room else type(msg)(msg.samples[:room])
+                    room -= len(msg.samples)
+                tel.append(msg)
                 self._last_t = msg.samples[-1].t_s
-            if kind != run_kind:
-                self._flush(run_kind, run)
-                run_kind, run = kind, []
-            run.append(msg)
-        self._flush(run_kind, run)
-        return self.samples_max is not None and self.sink.samples_logged >= self.samples_max
+        self.sink.telemetry(tel, BINS_S[self._step])
+        self.sink.estimates(est)
+        return room is not None and room <= 0
 
-    def _flush(self, kind: str, run: list) -> None:
-        if kind == "tel":
-            self.sink.telemetry(run)
-        elif kind == "est":
-            self.sink.estimates(run)
+    def _keep_up(self, lag_s: float) -> None:
+        """One decimation step up when a pass waited too long, one down after ``CALM_S`` calm."""
+        now = time.monotonic()
+        self.lag_max_s = max(self.lag_max_s, lag_s)
+        if lag_s > LAG_HIGH_S:
+            self._step = min(self._step + 1, len(BINS_S) - 1)
+            self._calm_since = now
+        elif lag_s >= LAG_LOW_S:
+            self._calm_since = now
+        elif self._step > 0 and now - self._calm_since >= CALM_S:
+            self._step -= 1
+            self._calm_since = now
+        self.bin_max_s = max(self.bin_max_s, BINS_S[self._step])
+
+    def summary(self) -> str:
+        """What was taken, what of it was not logged as itself, and how far behind it got."""
+        s = self.sink
+        text = (f"monitored {s.samples_taken} samples in {s.batches_taken} batches, "
+                f"{s.estimates_logged} estimates, {len(self.gaps)} gaps")
+        if s.samples_taken:
+            text += f", loop time {s.t_first_s:.3f}-{s.t_logged_s:.3f} s"
+        if s.samples_binned:
+            text += (f"; {s.samples_taken - s.points_logged} samples not logged as points: "
+                     f"{s.samples_binned} went into bins of up to {self.bin_max_s * 1e3:g} ms, "
+                     "each logged as its min and max (the monitor fell behind)")
+        elif s.samples_taken:
+            text += "; every sample logged"
+        return text + f"; lag max {self.lag_max_s:.2f} s; ended by {self.ended_by}"
 
     def _event(self, ev: Event) -> None:
         if ev.kind == EventKind.FAULT_RAISED:

@@ -2,7 +2,11 @@
 
 A per-sample ``rr.log`` costs ~90 µs, more than a 2.5 kHz loop leaves; ``send_columns`` sends a
 whole batch (or several queued batches joined) per entity in one call. The curve of the ripple
-estimate over position changes only with θ̂, so it is logged at most ``curve_rate_hz``.
+estimate over position changes only with θ̂, so it is logged at most ``curve_rate_hz``. A
+caller that falls behind passes ``bin_s``: each series is then logged as the min and max of
+each bin (``decimate``), and the counters say how many samples stand behind how many points.
+Every series is drawn with rerun's MinMax aggregation, so that a plot narrower than its points
+still shows the peaks (rerun's default averages them away).
 
 What is logged is in the units an operator reads (``SERIES``): e in µm, u in V, positions in
 mm, ripple forces in mV; θ̂ in its own unit. ``run`` prefixes every path ("/before/…"), so two
@@ -24,6 +28,7 @@ import rerun as rr
 from arcdrive.protocol.messages import Estimates, Telemetry
 from arcdrive.clients.units import unit_text as unit_label
 from arcdrive.clients.monitor import ripple_plot
+from arcdrive.clients.monitor.decimate import bin_index, minmax_bins
 from arcdrive.clients.monitor.ripple import (
     PITCH_M, RIPPLE_NAMES, position_grid, ripple_force, ripple_regressor,
 )
@@ -45,6 +50,8 @@ PATHS = {key: path for key, (path, _, _, _) in SERIES.items()} | {
 ESTIMATE_COLOR, TRUE_COLOR, BOX_COLOR = [235, 130, 30], [70, 200, 110], [150, 150, 150]
 CURVE_COLOR, AXIS_COLOR = [235, 130, 30], [170, 170, 170]
 PENDING_MAX = 25_000  # samples (10 s at 2.5 kHz) held back at most for their Â_r
+# a pixel column of a plot covers many samples: keep both extremes of it, not their average
+AGGREGATION = rr.components.AggregationPolicy.MinMax
 
 
 class RerunSink:
@@ -66,49 +73,64 @@ class RerunSink:
         self._hist_a: list[np.ndarray] = []
         self._pending: list[np.ndarray] = []  # (n, 2) arrays of [t_s, y] awaiting their Â_r
         self._t_seen = -np.inf  # newest sample time seen
+        self.t_first_s = np.inf  # oldest
         self._theta_styled: set[str] = set()
         self._last_curve_t: float | None = None
         self._y_lo = self._y_hi = None
-        self.samples_logged = self.batches_logged = self.estimates_logged = 0
+        self._bin_s = 0.0
+        # samples taken (each logged as itself or within a bin's min and max), the points of e
+        # that stand for them, and the samples that went into bins of more than two
+        self.samples_taken = self.points_logged = self.samples_binned = 0
+        self.batches_taken = self.estimates_logged = 0
         label = f"{self.prefix[1:]}: " if self.prefix else ""  # the run, where runs are overlaid
         for key, (_, _, unit, names) in SERIES.items():
-            self.rec.log(self.path(key), rr.SeriesLines(names=[f"{label}{n} [{unit}]" for n in names]),
+            self.rec.log(self.path(key), rr.SeriesLines(names=[f"{label}{n} [{unit}]" for n in names],
+                                                        aggregation_policy=AGGREGATION),
                          static=True)
 
     @property
     def t_logged_s(self) -> float:
-        """Loop time of the newest telemetry sample logged (-inf before the first)."""
+        """Loop time of the newest telemetry sample taken (-inf before the first)."""
         return self._t_seen
 
     def path(self, key: str, **fields: str) -> str:
         return self.prefix + PATHS[key].format(**fields)
 
-    def _send(self, key: str, t: np.ndarray, values_si: np.ndarray) -> None:
+    def _send(self, key: str, t: np.ndarray, values_si: np.ndarray) -> int:
+        """Log ``key``'s samples (decimated to ``self._bin_s``); the number of points sent."""
         _, scale, _, names = SERIES[key]
-        values = np.asarray(values_si, dtype=np.float64) * scale
+        t, values = minmax_bins(t, np.asarray(values_si, dtype=np.float64) * scale, self._bin_s)
         scalars = rr.Scalars.columns(scalars=values)
         if len(names) > 1:
             scalars = scalars.partition([len(names)] * len(t))
         self.rec.send_columns(self.path(key), [rr.TimeColumn(TIMELINE, duration=t)], scalars)
+        return len(t)
 
-    def telemetry(self, batches: Sequence[Telemetry]) -> None:
-        """One send_columns per entity for all ``batches`` (consecutive, in order)."""
+    def telemetry(self, batches: Sequence[Telemetry], bin_s: float = 0.0) -> None:
+        """One send_columns per entity for all ``batches`` (consecutive, in order); with
+        ``bin_s`` > 0, each series as the min and max of every ``bin_s`` of loop time."""
         samples = [s for b in batches for s in b.samples]
         if not samples:
             return
+        self._bin_s = bin_s
         cols = np.array([(s.t_s, s.y_m, s.y_d_m, s.e_m, s.u_v) for s in samples], dtype=np.float64)
         t, y = cols[:, 0], cols[:, 1]
-        self._send("e", t, cols[:, 3])
+        points = self._send("e", t, cols[:, 3])
         self._send("u", t, cols[:, 4])
         self._send("position", t, cols[:, 1:3])
         self._pending.append(cols[:, :2])
-        self._t_seen = max(self._t_seen, float(t[-1]))
+        self._t_seen = max(self._t_seen, float(t.max()))
+        self.t_first_s = min(self.t_first_s, float(t.min()))
         self._resolve()
         lo, hi = float(y.min()), float(y.max())
         self._y_lo = lo if self._y_lo is None else min(lo, self._y_lo)
         self._y_hi = hi if self._y_hi is None else max(hi, self._y_hi)
-        self.samples_logged += len(t)
-        self.batches_logged += len(batches)
+        self.samples_taken += len(t)
+        self.points_logged += points
+        if points < len(t):
+            _, counts = np.unique(bin_index(t, bin_s), return_counts=True)
+            self.samples_binned += int(counts[counts > 2].sum())
+        self.batches_taken += len(batches)
 
     def estimates(self, items: Sequence[Estimates]) -> None:
         """θ̂ with bounds, one send_columns per parameter for all ``items``; then the curve."""
@@ -156,7 +178,8 @@ class RerunSink:
         self.rec.log(self.path("theta", name=name),
                      rr.SeriesLines(names=[f"{name} estimate{shown}", "min", "max"],
                                     colors=[ESTIMATE_COLOR, BOX_COLOR, BOX_COLOR], widths=[2.0, 1.0, 1.0],
-                                    visible_series=[True, False, False]), static=True)
+                                    visible_series=[True, False, False],
+                                    aggregation_policy=AGGREGATION), static=True)
         self.rec.log(self.path("theta_box", name=name), rr.SeriesLines(names=[name]), static=True)
         if name in self.truth:
             self.rec.log(self.path("theta_true", name=name),
