@@ -24,6 +24,9 @@ class CapturingRecording:
     def set_time(self, *args, **kw) -> None:
         pass
 
+    def disable_timeline(self, *args, **kw) -> None:
+        pass
+
     def send_columns(self, path, indexes, columns) -> None:
         if path == "/ripple/at_y":
             self.t.append(np.asarray(indexes[0].as_arrow_array().cast("int64")) * 1e-9)

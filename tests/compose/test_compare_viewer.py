@@ -11,7 +11,8 @@ import rerun as rr
 
 from arcdrive.clients.compose.truth import true_theta
 from arcdrive.clients.monitor.blueprint import build_blueprint, view_names
-from arcdrive.clients.monitor.sink import ESTIMATE_COLOR, RerunSink
+from arcdrive.clients.monitor.sink import ESTIMATE_COLOR, RUN_TIMELINE, RerunSink
+from arcdrive.protocol.enums import SampleFlags
 from arcdrive.protocol.messages import PAPER_THETA, Estimates, Telemetry, TelemetrySample, ThetaEntry
 from arcdrive.twin.params import StageParams
 
@@ -31,7 +32,8 @@ def _log_run(rec, run: str, error_um: float, truth: dict) -> float:
             t = c * T_S
             y_d = 0.05 * np.sin(4 * t)
             e = error_um * 1e-6 * np.sin(60 * t)
-            samples.append(TelemetrySample(c, t, y_d, y_d + e, e, 0.1 * np.sin(4 * t), 0.0))
+            samples.append(TelemetrySample(c, t, y_d, y_d + e, e, 0.1 * np.sin(4 * t), 0.0,
+                                           SampleFlags.TRAJECTORY_ACTIVE))
         sink.telemetry([Telemetry(tuple(samples))])
         k = b / 100
         sink.estimates([Estimates(samples[-1].t_s, tuple(
@@ -52,7 +54,7 @@ def test_before_and_after_side_by_side(tmp_path):
     rec.disconnect()
 
     SHOTS.mkdir(parents=True, exist_ok=True)
-    shot = screenshot(rrd, SHOTS / "compare_viewer.png", end_s, size="2400x1300")
+    shot = screenshot(rrd, SHOTS / "compare_viewer.png", end_s, size="2400x1300", timeline=RUN_TIMELINE)
     assert shot.returncode == 0 and "panicked" not in shot.log, shot.log[-3000:]
     shown = {v.name: v for v in shot.state.views}
     expected = set(view_names(blueprint))

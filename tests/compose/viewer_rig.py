@@ -43,7 +43,9 @@ class Shot:
 
 
 def screenshot(rrd: Path, png: Path, end_s: float, size: str = "1800x1100",
-               timeout_s: float = 300.0) -> Shot:
+               timeout_s: float = 300.0, timeline: str = "loop_time", at_s: float | None = None) -> Shot:
+    """``end_s``: the last sample's loop time (loaded when the viewer's loop_time reaches it);
+    the time cursor then goes to ``at_s`` (``end_s`` if not given) on ``timeline``."""
     port = free_port()
     log_path = png.with_suffix(".viewer.log")
     with open(log_path, "w") as log:
@@ -56,7 +58,7 @@ def screenshot(rrd: Path, png: Path, end_s: float, size: str = "1800x1100",
         client = _connect(f"rerun+http://127.0.0.1:{port}/proxy", viewer, deadline, log_path)
         listening = _listening(viewer.pid)
         state = _wait_loaded(client, end_s, viewer, deadline, log_path)
-        client.set_time("loop_time", duration=end_s, play_state="paused")
+        client.set_time(timeline, duration=end_s if at_s is None else at_s, play_state="paused")
         _wait_still(client, max(deadline, time.monotonic() + 120.0))   # after a long load too
         _patiently(lambda: client.save_screenshot(str(png)), max(deadline, time.monotonic() + 120.0))
         state = client.get_state()

@@ -32,7 +32,7 @@ from arcdrive.clients.api.cli_args import (
 from arcdrive.clients.monitor.ripple import PITCH_M
 from arcdrive.clients.monitor.session import IDLE_TIMEOUT_S, Monitor
 from arcdrive.clients.monitor.sink import RerunSink
-from arcdrive.clients.monitor.stream import open_stream
+from arcdrive.clients.monitor.stream import LiveBlueprint, open_stream
 from arcdrive.clients.monitor.viewer import (
     VIEWER_PORT, spawn_viewer, viewer_grpc_url, web_viewer, web_viewer_url,
 )
@@ -88,7 +88,7 @@ def _monitor(args: argparse.Namespace) -> int:
         with client_from_args(args) as drive:
             rec = _open(args)
             try:
-                sink = RerunSink(rec, pitch_m=args.pitch_m)
+                sink = RerunSink(rec, pitch_m=args.pitch_m, on_theta=LiveBlueprint(rec).for_run())
                 monitor = Monitor(drive, sink, samples=args.samples, duration_s=args.duration_s,
                                   idle_timeout_s=args.idle_timeout_s,
                                   on_text=lambda text: print(text, file=sys.stderr, flush=True))

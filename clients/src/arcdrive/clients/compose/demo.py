@@ -1,10 +1,12 @@
 """The main job (``make demo``): on loopback, with zenoh's embedded peer mode and no router,
 1. start the twin as a zenoh node with undeclared effects configured on the twin alone (a
    ripple of a period off the law's 60 mm harmonics and a time-periodic force), 2. start the
-   daemon, 3. as a client, stream telemetry and estimates to a rerun .rrd for the whole story
-   and: run 1 (the paper's sinusoid, then a fast point-to-point move out and back), recorded;
-   analyze that recording alone; augment the running daemon's law with what was found (the
-   daemon persists it); run 2, the same trajectories, recorded. Return the effects found, the
+   daemon, 3. as a client: run 1 (the paper's sinusoid, then a fast point-to-point move out and
+   back), recorded; analyze that recording alone; augment the running daemon's law with what
+   was found (the daemon persists it); run 2, the same trajectories, recorded. Each run is also
+   monitored into one rerun .rrd, run 1 as "before" and run 2 as "after", side by side, their
+   tracking errors overlaid from the first cycle of each run's sinusoid, the law extensions'
+   θ̂ of run 2 in panels of their own. Return the effects found, the
    indices of both runs and the loop statistics, and name the files left.
 
 ``clock = "lockstep"`` (default) advances the twin by exactly T_s per cycle with no delay, so
@@ -28,6 +30,10 @@ from arcdrive.clients.compose.demo_summary import segment_indices
 from arcdrive.clients.compose import realtime_settings
 from arcdrive.clients.compose.processes import ManagedProcess
 from arcdrive.clients.compose.truth import true_theta
+from arcdrive.clients.monitor.blueprint import build_blueprint
+from arcdrive.clients.monitor.session import Monitor
+from arcdrive.clients.monitor.sink import RerunSink
+from arcdrive.clients.monitor.stream import LiveBlueprint, open_stream
 from arcdrive.clients.recording import RecordWriter, read_csv
 from arcdrive.clients.recording.session import Recorder
 from arcdrive.protocol import realtime
@@ -51,6 +57,7 @@ frequency_hz = 37.0
 amplitude_v = 0.01
 """
 COLUMNS = "time=t_s,position=y_m,input=u_v,reference=y_d_m"   # of an `arcdrive record` file
+RUNS = ("before", "after")   # the .rrd's names of run 1 and run 2
 
 
 TRACKING_E_MAX_UM = 10.0   # e_M beyond this on either trajectory: the demo lost tracking
@@ -125,28 +132,39 @@ def _start_recorder(drive: DriveClient, path: Path) -> tuple[_Background, Record
     return _Background(thread, recorder.stop), recorder, first
 
 
-def _start_monitor(drive: DriveClient, rrd: Path):
-    from arcdrive.clients.commands.monitor import open_recording
-    from arcdrive.clients.monitor.session import Monitor
-    from arcdrive.clients.monitor.sink import RerunSink
+@dataclass(frozen=True)
+class _Viewer:
+    """Where the runs are monitored to: one recording, its blueprint kept up to date, and
+    the client whose streams the monitors take."""
 
-    class Args:
-        save, connect_viewer = str(rrd), None
-    rec = open_recording(Args)
+    drive: DriveClient
+    rec: object
+    blueprint: LiveBlueprint
+
+
+def _start_monitor(viewer: _Viewer, run: str) -> tuple[_Background, RerunSink]:
+    """A monitor of run ``run`` into the demo's recording; returns once it has a sample."""
     # the demo's twin: the default stage plus undeclared effects, so no d_n truth
-    sink = RerunSink(rec, truth=true_theta(StageParams(), undeclared_effects=True))
-    monitor = Monitor(drive, sink, idle_timeout_s=STALL_S)
+    sink = RerunSink(viewer.rec, run=run, truth=true_theta(StageParams(), undeclared_effects=True),
+                     on_theta=viewer.blueprint.for_run(run))
+    monitor = Monitor(viewer.drive, sink, idle_timeout_s=STALL_S)
 
-    def run() -> None:
+    def go() -> None:
         try:
             monitor.run()
         finally:
             sink.close()
-            rec.flush()
-            rec.disconnect()
-    thread = threading.Thread(target=run, name="demo-monitor")
+    thread = threading.Thread(target=go, name=f"demo-monitor-{run}")
     thread.start()
-    return _Background(thread, monitor.stop), sink
+    background = _Background(thread, monitor.stop)
+    deadline = time.monotonic() + 30.0
+    while sink.samples_taken == 0:
+        if time.monotonic() > deadline or not thread.is_alive():
+            background.stop()
+            thread.join(30.0)
+            raise TimeoutError("the monitor got no telemetry from the daemon within 30 s")
+        time.sleep(0.02)
+    return background, sink
 
 
 CATCH_UP_STALL_S = 10.0     # a client logged nothing new for this long: stop waiting for it
@@ -170,7 +188,7 @@ def _wait_caught_up(t_of, n_of, end_t_s: float) -> None:
 
 def _wait_monitor(sink, end_t_s: float) -> None:
     """The monitor up to the last recorded sample (rerun logging is the demo's heaviest work)."""
-    _wait_caught_up(lambda: sink.t_logged_s, lambda: sink.samples_logged, end_t_s)
+    _wait_caught_up(lambda: sink.t_logged_s, lambda: sink.samples_taken, end_t_s)
 
 
 @contextlib.contextmanager
@@ -221,7 +239,7 @@ def run_demo(out: Path, clock: str = "lockstep", sine_duration_s: float = 10.0, 
     rrd = out / "demo.rrd"
     say(f"daemon and twin on {endpoint} ({clock}); logs in {out}")
     with daemon_and_twin(daemon_cfg, twin_cfg, out) as daemon:
-        runs, analysis, status, active, sink = _story(endpoint, clock, out, rrd, sine_duration_s, say)
+        runs, analysis, status, active = _story(endpoint, clock, out, rrd, sine_duration_s, say)
     stats = status.stats
     before, after = runs
     return {
@@ -231,7 +249,7 @@ def run_demo(out: Path, clock: str = "lockstep", sine_duration_s: float = 10.0, 
         "loop": {k: getattr(stats, k) for k in stats.__dataclass_fields__},
         "recorded": before["recorded"],
         "telemetry_file": before["telemetry_file"], "estimates_file": before["estimates_file"],
-        "rrd_file": str(rrd), "monitor_samples": sink.samples_logged,
+        "rrd_file": str(rrd), "monitor_samples": sum(r["monitored"]["samples"] for r in runs),
         "daemon_exit": daemon.returncode,     # 0: it stopped safely on SIGTERM
         "story": {"effects": analysis["effects"], "not_law_columns": analysis["not_law_columns"],
                   "law_extensions": analysis["law_extensions"], "analysis_file": analysis["file"],
@@ -241,39 +259,44 @@ def run_demo(out: Path, clock: str = "lockstep", sine_duration_s: float = 10.0, 
 
 
 def _story(endpoint: str, clock: str, out: Path, rrd: Path, sine_duration_s: float, say):
-    """As a client of the running daemon: the monitor to ``rrd`` throughout, run 1, the
-    analysis of its recording, the law augmented, run 2."""
+    """As a client of the running daemon: run 1, the analysis of its recording, the law
+    augmented, run 2; each run monitored into ``rrd``."""
     options = ZenohOptions.resolve([endpoint])
     patience = {"telemetry_stale_s": STALL_S} if clock == "lockstep" else {}
     with _clients_placement(clock, say), DriveClient(AXIS, options, **patience) as drive, \
             DriveClient(AXIS, options) as mon_drive:
-        monitor_bg, sink = _start_monitor(mon_drive, rrd)
-        runs: list[dict] = []
+        rec = open_stream(save=rrd, blueprint=build_blueprint(runs=RUNS))
+        viewer = _Viewer(mon_drive, rec, LiveBlueprint(rec, RUNS))
         try:
             say("run 1: the law as configured (the paper's regressor)")
-            runs.append(_run(drive, options, out / "run1.csv", sine_duration_s, say))
+            runs = [_run(drive, options, out / "run1.csv", sine_duration_s, say, (viewer, RUNS[0]))]
             say(f"analyzing {out / 'run1.csv'} (the recording alone) ...")
             analysis = _analyze(out / "run1.csv", out / "analysis.json")
             if analysis["specs"]:
                 drive.augment(analysis["specs"])   # accepted: the axis is disabled
             say(f"augmented the running law with {len(analysis['specs'])} column(s); run 2")
-            runs.append(_run(drive, options, out / "run2.csv", sine_duration_s, say))
+            runs.append(_run(drive, options, out / "run2.csv", sine_duration_s, say, (viewer, RUNS[1])))
             status = drive.status()
             active = drive.extensions()
         finally:
-            if runs:
-                _wait_monitor(sink, runs[-1]["end_t_s"])
-            monitor_bg.stop()
-            monitor_bg.thread.join(30.0)
-    return runs, analysis, status, active, sink
+            rec.flush()
+            rec.disconnect()
+    return runs, analysis, status, active
 
 
 def _run(drive: DriveClient, options: ZenohOptions, telemetry: Path, sine_duration_s: float,
-         say) -> dict:
-    """One run of the story, recorded to ``telemetry``: enable (θ̂ starts from θ̂(0)), the
-    sinusoid, the point-to-point move out and back, disable."""
+         say, monitored: tuple[_Viewer, str]) -> dict:
+    """One run of the story, monitored as ``monitored`` = (viewer, run name) from before its
+    record starts to after it ends, and recorded to ``telemetry``: enable (θ̂ starts from
+    θ̂(0)), the sinusoid, the point-to-point move out and back, disable."""
     with DriveClient(AXIS, options) as rec_drive:
-        recorder_bg, recorder, first = _start_recorder(rec_drive, telemetry)
+        monitor_bg, sink = _start_monitor(*monitored)
+        try:
+            recorder_bg, recorder, first = _start_recorder(rec_drive, telemetry)
+        except BaseException:
+            monitor_bg.stop()
+            monitor_bg.thread.join(30.0)
+            raise
         try:
             if not first.wait(30.0):
                 raise TimeoutError("no telemetry from the daemon within 30 s")
@@ -291,10 +314,15 @@ def _run(drive: DriveClient, options: ZenohOptions, telemetry: Path, sine_durati
         finally:
             recorder_bg.stop()                  # the record is complete: all it kept is on disk
             recorder_bg.thread.join(30.0)
+            _wait_monitor(sink, recorder.summary.t_last_s or 0.0)
+            monitor_bg.stop()
+            monitor_bg.thread.join(30.0)
     data = read_csv(telemetry)
     return {"sine": segment_indices(data, 0), "p2p": segment_indices(data, 1),
             "sine_report": _report(sine), "p2p_report": _report(p2p),
             "recorded": {"samples": recorder.summary.samples, "gaps": len(recorder.summary.gaps)},
+            "monitored": {"samples": sink.samples_taken, "points": sink.points_logged,
+                          "not_logged": sink.samples_taken - sink.points_logged},
             "telemetry_file": str(telemetry), "estimates_file": str(recorder.writer.estimates_path),
             "end_t_s": float(data["t_s"][-1])}
 
@@ -303,12 +331,11 @@ def _analyze(recording: Path, out_json: Path) -> dict:
     """The analyzer on the recording alone; its JSON (what `arcdrive augment` reads) is kept."""
     import json
 
-    from arcdrive.clients.commands.analyze import _finite
-    from arcdrive.clients.ident import analyze, law_extensions, load, parse_columns
+    from arcdrive.clients.ident import analyze, finite, law_extensions, load, parse_columns
 
     result = analyze(load(recording, parse_columns(COLUMNS)))
     doc = result.to_dict()
-    out_json.write_text(json.dumps(_finite(doc), indent=2))
+    out_json.write_text(json.dumps(finite(doc), indent=2))
     return {"effects": doc["effects"], "law_extensions": doc["law_extensions"],
             "not_law_columns": doc["not_law_columns"], "specs": law_extensions(result).specs,
             "file": str(out_json)}

@@ -11,11 +11,12 @@ only when asked for. See README.md beside this file for the model-file format an
 from .analysis import AnalysisResult, Effect, analyze, evaluate, evaluate_base
 from .basis import LawBasis, law_extensions
 from .catalogue import FAMILIES
+from .document import finite, json_document
 from .model import KINDS, ModelSpec, bundled_models, load_model, parse_model
 from .recording import Recording, from_arrays, load, load_csv, parse_columns
 
 __all__ = [
     "AnalysisResult", "Effect", "LawBasis", "FAMILIES", "KINDS", "ModelSpec", "Recording", "analyze",
-    "bundled_models", "law_extensions", "evaluate", "evaluate_base", "from_arrays", "load", "load_csv", "load_model",
+    "bundled_models", "finite", "json_document", "law_extensions", "evaluate", "evaluate_base", "from_arrays", "load", "load_csv", "load_model",
     "parse_columns", "parse_model",
 ]

@@ -10,7 +10,11 @@ still shows the peaks (rerun's default averages them away).
 
 What is logged is in the units an operator reads (``SERIES``): e in µm, u in V, positions in
 mm, ripple forces in mV; θ̂ in its own unit. ``run`` prefixes every path ("/before/…"), so two
-runs can be logged into one recording and compared side by side (``build_blueprint(runs=…)``).
+runs can be logged into one recording and compared side by side (``build_blueprint(runs=…)``);
+a run's sink then also logs on ``RUN_TIMELINE``, loop time since the first cycle of its first
+trajectory, so that the runs' plots line up cycle for cycle (what comes before that cycle is on
+``TIMELINE`` alone). ``on_theta`` is told the (name, unit) of every θ̂ each time a new one
+arrives (a law extended by ``augment``), for a blueprint that gives each its panel.
 
 Zenoh keeps order within a key, not across keys: an Estimates can arrive before or after the
 telemetry of the same instant. So Â_rᵀS_r(y) of a sample is computed once an Estimates at or
@@ -20,11 +24,12 @@ settles the rest with the newest one); samples older than the first Estimates ge
 from __future__ import annotations
 
 import bisect
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 import rerun as rr
 
+from arcdrive.protocol.enums import SampleFlags
 from arcdrive.protocol.messages import Estimates, Telemetry
 from arcdrive.clients.units import unit_text as unit_label
 from arcdrive.clients.monitor import ripple_plot
@@ -34,6 +39,7 @@ from arcdrive.clients.monitor.ripple import (
 )
 
 TIMELINE = "loop_time"
+RUN_TIMELINE = "run_time"   # of a run's sink: loop time since its first trajectory started
 # key -> (entity path under the run's prefix, scale from SI, unit shown, series names)
 SERIES: dict[str, tuple[str, float, str, tuple[str, ...]]] = {
     "e": ("/tracking/e", 1e6, "µm", ("e",)),
@@ -63,9 +69,13 @@ class RerunSink:
 
     def __init__(self, recording: rr.RecordingStream, pitch_m: float = PITCH_M,
                  curve_rate_hz: float = 10.0, run: str = "",
-                 truth: Mapping[str, float] | None = None) -> None:
+                 truth: Mapping[str, float] | None = None,
+                 on_theta: Callable[[tuple[tuple[str, str], ...]], None] | None = None) -> None:
         self.rec, self.pitch_m = recording, pitch_m
         self.prefix = f"/{run.strip('/')}" if run.strip("/") else ""
+        self.on_theta = on_theta
+        self.t_origin_s: float | None = None   # RUN_TIMELINE's zero, once seen (runs only)
+        self._theta_units: dict[str, str] = {}
         self.truth = dict(truth or {})
         self._curve_period_s = 1.0 / curve_rate_hz
         self._a_r: np.ndarray | None = None  # newest Â_r (by t_s), in RIPPLE_NAMES order
@@ -100,11 +110,33 @@ class RerunSink:
         """Log ``key``'s samples (decimated to ``self._bin_s``); the number of points sent."""
         _, scale, _, names = SERIES[key]
         t, values = minmax_bins(t, np.asarray(values_si, dtype=np.float64) * scale, self._bin_s)
-        scalars = rr.Scalars.columns(scalars=values)
-        if len(names) > 1:
-            scalars = scalars.partition([len(names)] * len(t))
-        self.rec.send_columns(self.path(key), [rr.TimeColumn(TIMELINE, duration=t)], scalars)
+        self._columns(self.path(key), t, values)
         return len(t)
+
+    def _columns(self, path: str, t: np.ndarray, values: np.ndarray) -> None:
+        """Scalars ``values`` (one row per time in ``t``) to ``path``, on RUN_TIMELINE too from
+        the run's origin on."""
+        t, values = np.asarray(t, dtype=np.float64), np.asarray(values, dtype=np.float64)
+        both = np.zeros(len(t), bool) if self.t_origin_s is None else t >= self.t_origin_s
+        for rows in (~both, both):
+            if not rows.any():
+                continue
+            times = [rr.TimeColumn(TIMELINE, duration=t[rows])]
+            if rows is both:
+                times.append(rr.TimeColumn(RUN_TIMELINE, duration=t[rows] - self.t_origin_s))
+            v = values[rows]
+            scalars = rr.Scalars.columns(scalars=v.ravel())
+            if v.ndim > 1 and v.shape[1] > 1:
+                scalars = scalars.partition([v.shape[1]] * len(v))
+            self.rec.send_columns(path, times, scalars)
+
+    def _at(self, t_s: float) -> None:
+        """Set the time of the next ``log`` calls."""
+        self.rec.set_time(TIMELINE, duration=t_s)
+        if self.t_origin_s is not None and t_s >= self.t_origin_s:
+            self.rec.set_time(RUN_TIMELINE, duration=t_s - self.t_origin_s)
+        elif self.prefix:
+            self.rec.disable_timeline(RUN_TIMELINE)
 
     def telemetry(self, batches: Sequence[Telemetry], bin_s: float = 0.0) -> None:
         """One send_columns per entity for all ``batches`` (consecutive, in order); with
@@ -113,6 +145,9 @@ class RerunSink:
         if not samples:
             return
         self._bin_s = bin_s
+        if self.prefix and self.t_origin_s is None:
+            self.t_origin_s = next((s.t_s for s in samples
+                                    if s.flags & SampleFlags.TRAJECTORY_ACTIVE), None)
         cols = np.array([(s.t_s, s.y_m, s.y_d_m, s.e_m, s.u_v) for s in samples], dtype=np.float64)
         t, y = cols[:, 0], cols[:, 1]
         points = self._send("e", t, cols[:, 3])
@@ -144,19 +179,19 @@ class RerunSink:
                 times.append(est.t_s)
                 rows.append((entry.value, entry.min, entry.max))
                 units[entry.name] = entry.unit
+        new = [name for name in by_name if name not in self._theta_units]
+        self._theta_units.update((name, units[name]) for name in new)
+        if new and self.on_theta is not None:
+            self.on_theta(tuple(self._theta_units.items()))
         for name, (times, rows) in by_name.items():
             self._style_theta(name, units[name])
-            time = [rr.TimeColumn(TIMELINE, duration=times)]
             values = np.array(rows, dtype=np.float64)
-            self.rec.send_columns(self.path("theta", name=name), time,
-                                  rr.Scalars.columns(scalars=values).partition([3] * len(rows)))
+            self._columns(self.path("theta", name=name), times, values)
             width = values[:, 2] - values[:, 1]
             share = np.where(width > 0, (values[:, 0] - values[:, 1]) / np.where(width > 0, width, 1.0), 0.5)
-            self.rec.send_columns(self.path("theta_box", name=name), time,
-                                  rr.Scalars.columns(scalars=100.0 * share))
+            self._columns(self.path("theta_box", name=name), times, 100.0 * share)
             if name in self.truth:
-                self.rec.send_columns(self.path("theta_true", name=name), time,
-                                      rr.Scalars.columns(scalars=np.full(len(times), self.truth[name])))
+                self._columns(self.path("theta_true", name=name), times, np.full(len(times), self.truth[name]))
         for est in items:
             values = {e.name: e.value for e in est.theta}
             if all(n in values for n in RIPPLE_NAMES):
@@ -236,7 +271,7 @@ class RerunSink:
         # a legend: one labelled point per curve, above the top left corner
         key_xy = [(lo_mm + (0.12 * i) * (hi_mm - lo_mm), -1.25 * f_lim * scale) for i in range(len(forces))]
         base = self.path("ripple_curve")
-        self.rec.set_time(TIMELINE, duration=t_s)
+        self._at(t_s)
         self.rec.log(base + "/axes", rr.LineStrips2D(grid.strips, colors=AXIS_COLOR,
                                                      radii=rr.Radius.ui_points(0.75), draw_order=1.0))
         self.rec.log(base + "/ticks", rr.Points2D(grid.label_xy, labels=grid.labels, colors=AXIS_COLOR,
@@ -250,5 +285,5 @@ class RerunSink:
 
     def text(self, t_s: float | None, message: str, level: str = "WARN") -> None:
         if t_s is not None:
-            self.rec.set_time(TIMELINE, duration=t_s)
+            self._at(t_s)
         self.rec.log(self.path("events"), rr.TextLog(message, level=level))

@@ -1,13 +1,15 @@
-"""The rerun RecordingStream a monitoring run logs into: to an .rrd file or to a viewer."""
+"""The rerun RecordingStream a monitoring run logs into (an .rrd file or a viewer), and the
+blueprint it keeps up to date with the θ̂ that arrive."""
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import rerun as rr
 import rerun.blueprint as rrb
 
 from arcdrive.protocol.errors import ConfigError
-from arcdrive.clients.monitor.blueprint import build_blueprint
+from arcdrive.clients.monitor.blueprint import THETA_DEFAULT, build_blueprint
 
 APPLICATION_ID = "arcdrive_monitor"
 
@@ -29,3 +31,27 @@ def open_stream(*, save: str | Path | None = None, connect: str | None = None,
     except Exception as err:  # rerun raises plain RuntimeError/OSError for a bad sink
         raise ConfigError(f"cannot open the rerun sink: {err}") from err
     return rec
+
+
+class LiveBlueprint:
+    """Sends the blueprint again whenever a run's θ̂ are not those it lays out (a law that
+    ``augment`` extended, or one with fewer parameters), so that every θ̂ has its panel.
+    ``for_run(run)`` is the ``on_theta`` of that run's RerunSink."""
+
+    def __init__(self, rec: rr.RecordingStream, runs: Sequence[str] = ()) -> None:
+        self.rec, self.runs = rec, tuple(runs)
+        self.theta: dict[str, tuple[tuple[str, str], ...]] = {}
+        self.sent = 0
+
+    def for_run(self, run: str = "") -> Callable[[tuple[tuple[str, str], ...]], None]:
+        return lambda theta: self._update(run, theta)
+
+    def _update(self, run: str, theta: tuple[tuple[str, str], ...]) -> None:
+        shown = self.theta.get(run, THETA_DEFAULT)
+        if {n for n, _ in theta} == {n for n, _ in shown}:
+            return
+        self.theta[run] = tuple(theta)
+        blueprint = (build_blueprint(runs=self.runs, run_theta=self.theta) if self.runs
+                     else build_blueprint(self.theta[run]))
+        self.rec.send_blueprint(blueprint, make_active=True, make_default=True)
+        self.sent += 1
