@@ -40,3 +40,15 @@ def scalar_series(path: Path, timeline: str = "loop_time") -> dict[str, tuple[np
 
 def entities(path: Path) -> set[str]:
     return {chunk.entity_path for chunk in RrdReader(path).stream()}
+
+
+def static_component(path: Path, entity: str, component: str) -> list:
+    """The values of ``component`` (e.g. "SeriesLines:aggregation_policy") logged statically
+    at ``entity``, last logged first; [] when there is none."""
+    found = []
+    for chunk in RrdReader(path).stream():
+        if chunk.is_static and chunk.entity_path == entity:
+            batch = chunk.to_record_batch()
+            if component in batch.schema.names:
+                found = batch.column(batch.schema.names.index(component)).to_pylist() + found
+    return found
