@@ -126,11 +126,11 @@ def test_monitor_save_holds_every_row_that_record_wrote_over_the_same_run(port, 
     endpoint, rrd, csv = f"tcp/127.0.0.1:{port}", tmp_path / "run.rrd", tmp_path / "run.csv"
     with PeakyDaemon(port) as daemon, \
             CliProcess("monitor", "--save", str(rrd), "--idle-timeout-s", "3", "--connect", endpoint) as mon:
-        daemon.wait_for_telemetry_subscriber(estimates=True)     # the monitor's
+        daemon.wait_for_telemetry_subscriber(30.0, estimates=True)   # the monitor's (a process start)
         with CliProcess("record", "--out", str(csv), "--progress", "--idle-timeout-s", "3",
                         "--connect", endpoint) as rec:
             before = 0
-            for before in range(1, 200):              # until the recorder has a batch on disk
+            for before in range(1, 600):              # until the recorder has a batch on disk
                 daemon.publish_batches(1)
                 try:
                     rec.wait_line("on disk", timeout_s=0.2)

@@ -30,13 +30,18 @@ from arcdrive.clients.api.cli_args import (
     positive_int,
 )
 from arcdrive.clients.monitor.ripple import PITCH_M
-from arcdrive.clients.monitor.session import IDLE_TIMEOUT_S, Monitor
+from arcdrive.clients.monitor.session import BINS_S, IDLE_TIMEOUT_S, Monitor
 from arcdrive.clients.monitor.sink import RerunSink
 from arcdrive.clients.monitor.stream import LiveBlueprint, open_stream
 from arcdrive.clients.monitor.viewer import (
     VIEWER_PORT, spawn_viewer, viewer_grpc_url, web_viewer, web_viewer_url,
 )
 from arcdrive.clients.commands import command_parser
+
+# a browser's viewer draws every point in one thread (and, headless, in software): a live
+# page that ingests 2.5 kHz falls behind the stream; 200 points a second per series keep up
+WEB_BIN_S = 0.01
+
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = command_parser(subparsers, "monitor", "stream telemetry and estimates to rerun",
@@ -52,6 +57,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     until.add_argument("--samples", type=positive_int, metavar="N", help="stop after N samples")
     parser.add_argument("--idle-timeout-s", type=positive_float, default=IDLE_TIMEOUT_S, metavar="T",
                         help=f"stop after T s without telemetry (default {IDLE_TIMEOUT_S:g})")
+    parser.add_argument("--bin-ms", type=float, default=None, metavar="B",
+                        choices=[b * 1e3 for b in BINS_S],
+                        help="log each series as the min and max of every B ms of loop time "
+                             f"(one of {', '.join(f'{b * 1e3:g}' for b in BINS_S)}; default: "
+                             f"{WEB_BIN_S * 1e3:g} with --web, else 0, every sample while the "
+                             "monitor keeps up; it logs coarser bins when it falls behind)")
     parser.add_argument("--pitch-m", type=positive_float, default=PITCH_M,
                         help=f"magnet pitch P of S_r(x), m (default {PITCH_M:g})")
     add_connection_args(parser)
@@ -89,8 +100,11 @@ def _monitor(args: argparse.Namespace) -> int:
             rec = _open(args)
             try:
                 sink = RerunSink(rec, pitch_m=args.pitch_m, on_theta=LiveBlueprint(rec).for_run())
+                bin_ms = args.bin_ms if args.bin_ms is not None else (
+                    WEB_BIN_S * 1e3 if args.web is not None else 0.0)
                 monitor = Monitor(drive, sink, samples=args.samples, duration_s=args.duration_s,
                                   idle_timeout_s=args.idle_timeout_s,
+                                  bin_min_s=next(b for b in BINS_S if abs(b * 1e3 - bin_ms) < 1e-9),
                                   on_text=lambda text: print(text, file=sys.stderr, flush=True))
                 try:
                     with StopSignals((signal.SIGTERM,)) as sigterm:

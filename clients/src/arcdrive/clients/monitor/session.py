@@ -20,6 +20,7 @@ import time
 from collections.abc import Callable
 
 from arcdrive.protocol.enums import EventKind, fault_names
+from arcdrive.protocol.errors import ConfigError
 from arcdrive.protocol.messages import Event
 from arcdrive.clients.api.client import DriveClient
 from arcdrive.clients.monitor.sink import RerunSink
@@ -33,7 +34,13 @@ LAG_HIGH_S, LAG_LOW_S, CALM_S = 0.25, 0.05, 2.0
 class Monitor:
     def __init__(self, drive: DriveClient, sink: RerunSink, *, samples: int | None = None,
                  duration_s: float | None = None, idle_timeout_s: float = IDLE_TIMEOUT_S,
+                 bin_min_s: float = 0.0,
                  on_text: Callable[[str], None] = lambda text: None) -> None:
+        """``bin_min_s``: log no finer than min/max bins this wide (0: every sample while the
+        monitor keeps up); it must be one of ``BINS_S``."""
+        if bin_min_s not in BINS_S:
+            raise ConfigError(f"bin_min_s {bin_min_s!r}; accepted: one of "
+                              f"{', '.join(f'{b:g}' for b in BINS_S)} s")
         self.drive, self.sink = drive, sink
         self.samples_max, self.duration_s, self.idle_timeout_s = samples, duration_s, idle_timeout_s
         self.on_text = on_text
@@ -45,7 +52,9 @@ class Monitor:
         self._stopped = False
         self._seq = {"tel": SeqTracker(), "est": SeqTracker()}
         self._last_t: float | None = None
-        self._step, self._calm_since = 0, time.monotonic()
+        self._floor = BINS_S.index(bin_min_s)
+        self._step, self._calm_since = self._floor, time.monotonic()
+        self.bin_max_s = bin_min_s
 
     def stop(self) -> None:
         self._stopped = True
@@ -132,7 +141,7 @@ class Monitor:
             self._calm_since = now
         elif lag_s >= LAG_LOW_S:
             self._calm_since = now
-        elif self._step > 0 and now - self._calm_since >= CALM_S:
+        elif self._step > self._floor and now - self._calm_since >= CALM_S:
             self._step -= 1
             self._calm_since = now
         self.bin_max_s = max(self.bin_max_s, BINS_S[self._step])
@@ -145,9 +154,12 @@ class Monitor:
         if s.samples_taken:
             text += f", loop time {s.t_first_s:.3f}-{s.t_logged_s:.3f} s"
         if s.samples_binned:
+            why = ("as asked" if self.bin_max_s == BINS_S[self._floor] else
+                   f"from {BINS_S[self._floor] * 1e3:g} ms as asked, wider where the monitor fell behind"
+                   if self._floor else "the monitor fell behind")
             text += (f"; {s.samples_taken - s.points_logged} samples not logged as points: "
                      f"{s.samples_binned} went into bins of up to {self.bin_max_s * 1e3:g} ms, "
-                     "each logged as its min and max (the monitor fell behind)")
+                     f"each logged as its min and max ({why})")
         elif s.samples_taken:
             text += "; every sample logged"
         return text + f"; lag max {self.lag_max_s:.2f} s; ended by {self.ended_by}"
