@@ -13,6 +13,14 @@ rerun's web viewer at http://127.0.0.1:PORT with the blueprint applied, for an o
 watches in a browser (through an SSH tunnel from another machine: the viewer's server has no
 access control, so every viewer the monitor starts binds loopback only). Note that ``--connect`` is the zenoh endpoint of
 the daemon, as in every remote command.
+
+Every sample that arrives is taken. While the monitor keeps up it logs each one (``--bin-ms``
+asks for coarser: each series as the min and max of every B ms); when a batch waited more than
+0.25 s it logs min/max bins, wider step by step, and finer again once it has caught up, so the
+log stays within about a second of the loop and holds every part of the run with its peaks.
+What arrived before the end is logged before it exits. The summary line counts the samples
+taken, the loop time they span, the samples not logged as points (and the widest bin), the
+gaps and the longest wait.
 """
 from __future__ import annotations
 

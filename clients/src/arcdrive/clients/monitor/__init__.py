@@ -1,6 +1,7 @@
 """``arcdrive monitor``: telemetry and θ̂ of a running daemon, logged to rerun in columns.
 
-Entity paths (all on the ``loop_time`` timeline, a duration from the loop's own t_s):
+Entity paths (all on the ``loop_time`` timeline, a duration from the loop's own t_s; under a
+run's prefix, /before/…, also on ``run_time``, from the run's first trajectory cycle):
 
     /tracking/e          e = y − y_d, m (Xu & Yao 2000, eq. 11)
     /input/u             u, V
