@@ -24,6 +24,9 @@ class CapturingRecording:
     def set_time(self, *args, **kw) -> None:
         pass
 
+    def disable_timeline(self, *args, **kw) -> None:
+        pass
+
     def send_columns(self, path, indexes, columns) -> None:
         if path == "/ripple/at_y":
             self.t.append(np.asarray(indexes[0].as_arrow_array().cast("int64")) * 1e-9)
@@ -63,6 +66,7 @@ class AllColumns(CapturingRecording):
     def __init__(self) -> None:
         super().__init__()
         self.sent: dict[str, list[np.ndarray]] = {}
+        self.times: dict[str, list[np.ndarray]] = {}   # loop time in s of what was sent
         self.logged: dict[str, list] = {}
 
     def log(self, path, archetype, **kw) -> None:
@@ -72,6 +76,7 @@ class AllColumns(CapturingRecording):
         array = list(columns)[0].as_arrow_array()
         values = np.asarray(array.flatten().flatten() if hasattr(array.flatten(), "flatten") else array.flatten())
         self.sent.setdefault(path, []).append(values)
+        self.times.setdefault(path, []).append(np.asarray(indexes[0].as_arrow_array().cast("int64")) * 1e-9)
 
 
 def _one_batch(truth=None, run=""):

@@ -13,6 +13,14 @@ rerun's web viewer at http://127.0.0.1:PORT with the blueprint applied, for an o
 watches in a browser (through an SSH tunnel from another machine: the viewer's server has no
 access control, so every viewer the monitor starts binds loopback only). Note that ``--connect`` is the zenoh endpoint of
 the daemon, as in every remote command.
+
+Every sample that arrives is taken. While the monitor keeps up it logs each one (``--bin-ms``
+asks for coarser: each series as the min and max of every B ms); when a batch waited more than
+0.25 s it logs min/max bins, wider step by step, and finer again once it has caught up, so the
+log stays within about a second of the loop and holds every part of the run with its peaks.
+What arrived before the end is logged before it exits. The summary line counts the samples
+taken, the loop time they span, the samples not logged as points (and the widest bin), the
+gaps and the longest wait.
 """
 from __future__ import annotations
 
@@ -23,22 +31,24 @@ import sys
 
 import rerun as rr
 
-from arcdrive.protocol.errors import ArcdriveError, ConfigError
+from arcdrive.protocol.errors import ArcdriveError
 from arcdrive.runtime.stop_signals import StopSignals
 from arcdrive.clients.api.cli_args import (
     EXIT_OK, EXIT_TIMEOUT, add_connection_args, client_from_args, exit_code_of, positive_float,
     positive_int,
 )
-from arcdrive.clients.monitor.blueprint import build_blueprint
 from arcdrive.clients.monitor.ripple import PITCH_M
-from arcdrive.clients.monitor.session import IDLE_TIMEOUT_S, Monitor
+from arcdrive.clients.monitor.session import BINS_S, IDLE_TIMEOUT_S, Monitor
 from arcdrive.clients.monitor.sink import RerunSink
+from arcdrive.clients.monitor.stream import LiveBlueprint, open_stream
 from arcdrive.clients.monitor.viewer import (
     VIEWER_PORT, spawn_viewer, viewer_grpc_url, web_viewer, web_viewer_url,
 )
 from arcdrive.clients.commands import command_parser
 
-APPLICATION_ID = "arcdrive_monitor"
+# a browser's viewer draws every point in one thread (and, headless, in software): a live
+# page that ingests 2.5 kHz falls behind the stream; 200 points a second per series keep up
+WEB_BIN_S = 0.01
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -55,28 +65,27 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     until.add_argument("--samples", type=positive_int, metavar="N", help="stop after N samples")
     parser.add_argument("--idle-timeout-s", type=positive_float, default=IDLE_TIMEOUT_S, metavar="T",
                         help=f"stop after T s without telemetry (default {IDLE_TIMEOUT_S:g})")
+    parser.add_argument("--bin-ms", type=float, default=None, metavar="B",
+                        choices=[b * 1e3 for b in BINS_S],
+                        help="log each series as the min and max of every B ms of loop time "
+                             f"(one of {', '.join(f'{b * 1e3:g}' for b in BINS_S)}; default: "
+                             f"{WEB_BIN_S * 1e3:g} with --web, else 0, every sample while the "
+                             "monitor keeps up; it logs coarser bins when it falls behind)")
     parser.add_argument("--pitch-m", type=positive_float, default=PITCH_M,
                         help=f"magnet pitch P of S_r(x), m (default {PITCH_M:g})")
     add_connection_args(parser)
     parser.set_defaults(func=run)
 
 
-def open_recording(args: argparse.Namespace) -> rr.RecordingStream:
-    rec = rr.RecordingStream(APPLICATION_ID)  # a fresh recording id per run
-    blueprint = build_blueprint()
-    try:
-        if args.save:
-            rec.save(args.save, default_blueprint=blueprint)
-        elif getattr(args, "web", None):
-            rec.connect_grpc(web_viewer_url(args.web)[1], default_blueprint=blueprint)
-        elif args.connect_viewer:
-            rec.connect_grpc(args.connect_viewer, default_blueprint=blueprint)
-        else:
-            spawn_viewer()
-            rec.connect_grpc(viewer_grpc_url(VIEWER_PORT), default_blueprint=blueprint)
-    except Exception as err:  # rerun raises plain RuntimeError/OSError for a bad sink
-        raise ConfigError(f"cannot open the rerun sink: {err}") from err
-    return rec
+def _open(args: argparse.Namespace) -> rr.RecordingStream:
+    if args.save:
+        return open_stream(save=args.save)
+    if args.web is not None:
+        return open_stream(connect=web_viewer_url(args.web)[1])
+    if args.connect_viewer:
+        return open_stream(connect=args.connect_viewer)
+    spawn_viewer()
+    return open_stream(connect=viewer_grpc_url(VIEWER_PORT))
 
 
 def run(args: argparse.Namespace) -> int:
@@ -96,11 +105,14 @@ def run(args: argparse.Namespace) -> int:
 def _monitor(args: argparse.Namespace) -> int:
     try:
         with client_from_args(args) as drive:
-            rec = open_recording(args)
+            rec = _open(args)
             try:
-                sink = RerunSink(rec, pitch_m=args.pitch_m)
+                sink = RerunSink(rec, pitch_m=args.pitch_m, on_theta=LiveBlueprint(rec).for_run())
+                bin_ms = args.bin_ms if args.bin_ms is not None else (
+                    WEB_BIN_S * 1e3 if args.web is not None else 0.0)
                 monitor = Monitor(drive, sink, samples=args.samples, duration_s=args.duration_s,
                                   idle_timeout_s=args.idle_timeout_s,
+                                  bin_min_s=next(b for b in BINS_S if abs(b * 1e3 - bin_ms) < 1e-9),
                                   on_text=lambda text: print(text, file=sys.stderr, flush=True))
                 try:
                     with StopSignals((signal.SIGTERM,)) as sigterm:
@@ -115,7 +127,6 @@ def _monitor(args: argparse.Namespace) -> int:
                 rec.disconnect()
     except ArcdriveError as err:
         return exit_code_of("monitor", err)
-    print(f"monitored {sink.samples_logged} samples in {sink.batches_logged} batches, "
-          f"{sink.estimates_logged} estimates, "
-          f"{len(monitor.gaps)} gaps; ended by {ended}" + (f"; saved {args.save}" if args.save else ""))
-    return EXIT_TIMEOUT if ended == "idle" and sink.samples_logged == 0 else EXIT_OK
+    monitor.ended_by = ended
+    print(monitor.summary() + (f"; saved {args.save}" if args.save else ""))
+    return EXIT_TIMEOUT if ended == "idle" and sink.samples_taken == 0 else EXIT_OK
