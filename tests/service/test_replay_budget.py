@@ -2,12 +2,14 @@
 control (the same command with the seq that differs is taken)."""
 from __future__ import annotations
 
+from collections import OrderedDict
+
 import pytest
 
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.enums import Reason
 from arcdrive.service.daemon.budget import Budget, Rate
-from arcdrive.service.daemon.replay import SESSIONS_MAX, WINDOW, ReplayGuard
+from arcdrive.service.daemon.replay import IDLE_MIN_S, SESSIONS_MAX, WINDOW, Forgotten, ReplayGuard
 
 D = 0x5EED
 
@@ -39,11 +41,47 @@ def test_another_daemon_run_and_no_session_are_refused():
     assert "restart" in g.check(m.Origin(D + 1, 7), 3)[1]
 
 
-def test_sessions_are_not_forgotten_so_a_full_table_refuses_new_ones():
+def _full(g: ReplayGuard, used_s: float) -> None:
+    g._sessions = OrderedDict((s, (0, 1, used_s)) for s in range(1, SESSIONS_MAX + 1))
+
+
+def test_a_table_full_of_sessions_in_use_refuses_new_ones_but_never_a_stop():
     g = ReplayGuard(D)
-    g._sessions = {s: (0, 1) for s in range(1, SESSIONS_MAX + 1)}
-    assert g.check(m.Origin(D, SESSIONS_MAX + 1), 1)[0] is Reason.NO_SESSION
-    assert g.check(m.Origin(D, 5), 1) is None                         # known ones go on
+    _full(g, used_s=100.0)
+    t = 100.0 + IDLE_MIN_S - 0.5                                      # all used within IDLE_MIN_S
+    assert g.check(m.Origin(D, SESSIONS_MAX + 1), 1, t_s=t)[0] is Reason.NO_SESSION
+    assert g.check(m.Origin(D, 5), 1, t_s=t) is None                  # known ones go on
+    for sid in (SESSIONS_MAX + 2, 0):                                 # a new session, or none
+        assert g.check(m.Origin(D, sid), 1, safety=True, t_s=t) is None
+    assert g.check(m.Origin(D + 1, 9), 1, safety=True, t_s=t) is None   # any daemon id
+    assert len(g._sessions) == SESSIONS_MAX and g.evicted == 0
+
+
+def test_the_least_recently_used_idle_session_is_forgotten_and_stays_refused():
+    g = ReplayGuard(D)
+    _full(g, used_s=0.0)
+    g._sessions.move_to_end(1)                                        # 1 used last: 2 is the oldest
+    t = IDLE_MIN_S + 1.0
+    assert g.check(m.Origin(D, SESSIONS_MAX + 1), 7, t_s=t) is None   # room made
+    assert 2 not in g._sessions and 1 in g._sessions and g.evicted == 1
+    # a command captured from the forgotten session, replayed: refused, and says why
+    refusal = g.check(m.Origin(D, 2), 5, t_s=t)
+    assert refusal[0] is Reason.REPLAYED and "forgotten" in refusal[1]
+    assert g.check(m.Origin(D, 2), 5, safety=True, t_s=t) is None     # a stop still stops
+    assert 2 not in g._sessions                                       # and is not remembered
+    assert g.check(m.Origin(D, SESSIONS_MAX + 1), 7, t_s=t)[0] is Reason.REPLAYED  # control
+
+
+def test_the_forgotten_filter_holds_what_it_was_given_and_little_else():
+    f = Forgotten(bits=1 << 16, hashes=4)
+    ids = [(i * 0x9E3779B97F4A7C15) & (2**64 - 1) for i in range(1, 1001)]
+    assert not any(i in f for i in ids)                               # empty: nothing
+    for i in ids:
+        f.add(i)
+    assert all(i in f for i in ids)
+    others = [i + 1 for i in ids]
+    # 1000 ids in 65,536 bits with 4 hashes: (1 - e^(-4000/65536))^4 = 1.2e-5 false positives
+    assert sum(i in f for i in others) <= 2
 
 
 def test_a_session_spends_its_own_budget_not_the_axis_and_the_bucket_refills():

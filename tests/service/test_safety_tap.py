@@ -1,7 +1,8 @@
 """The stop path (issue 10): EmergencyStop, Disable and Stop on ``cmd/safety`` are read from
 zenoh by the loop thread itself, so no other daemon thread can hold a stop up, a flood of the
-safety key costs the loop a bounded number of reads a cycle, and anything but a stop on that
-key is refused on its header."""
+safety key cannot push a stop out of the loop's sight (every pending payload is looked at,
+the strongest stop admitted first), and anything but a stop on that key is refused on its
+header."""
 from __future__ import annotations
 
 import functools
@@ -15,7 +16,8 @@ from arcdrive.protocol import codec, keys
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.enums import EventKind, Fault, MessageType, Reason
 from arcdrive.service.daemon.intake import Intake
-from arcdrive.service.daemon.safety_tap import READS_PER_CYCLE, SafetyTap
+from arcdrive.service.daemon.safety_tap import (ADMITS_PER_CYCLE, REFUSALS_ANSWERED, STRENGTH,
+                                                SafetyTap)
 from arcdrive.service.loop.clock import MonotonicClock
 from arcdrive.twin import Stage
 
@@ -109,24 +111,46 @@ def test_a_replayed_stop_and_a_foreign_command_on_the_safety_key_are_refused(dae
     assert intake.counters()["malformed"] == 1
 
 
-def test_the_loop_reads_a_bounded_number_of_safety_payloads_a_cycle():
+def test_every_pending_payload_is_looked_at_and_the_strongest_stop_comes_first():
+    """A flood of the safety key leaves a stop in the ring behind and in front of it: one call
+    finds it among all of them (before, 4 payloads a cycle were read and the ring's 64 newest
+    kept, so a stop under a flood was pushed out unread)."""
+    ep = f"tcp/127.0.0.1:{free_port()}"
+    hub = peer_session(listen=[ep])
+    seen: list[bytes] = []
+    tap = SafetyTap(hub, keys.key("cmd_safety", "x"), lambda data: seen.append(data) or (
+        (data[0], 0) if data[0] in STRENGTH else None))
+    try:
+        key = keys.key("cmd_safety", "x")
+        flood = codec.encode(m.Enable(m.Origin(D, 3)), 1)           # not a stop
+        stop = codec.encode(m.Stop(m.Origin(D, 3)), 2)
+        estop = codec.encode(m.EmergencyStop(m.Origin(D, 3)), 3)
+        for p in [flood] * 500 + [stop, estop] + [flood] * 500:
+            hub.put(key, p)                               # this session's own subscriber
+        taken = tap()
+        assert taken == [(MessageType.EMERGENCY_STOP, 0), (MessageType.STOP, 0)]
+        assert tap.read == 1002
+        assert tap.skipped == 1000 - REFUSALS_ANSWERED    # counted, not decoded
+        assert seen.count(flood) == REFUSALS_ANSWERED     # the first ones are answered
+        assert tap() == [] and tap.taken == 2
+    finally:
+        tap.close()
+        hub.close()
+
+
+def test_stops_beyond_the_cycles_admissions_are_counted_not_decoded():
     ep = f"tcp/127.0.0.1:{free_port()}"
     hub = peer_session(listen=[ep])
     seen: list[bytes] = []
     tap = SafetyTap(hub, keys.key("cmd_safety", "x"), lambda data: seen.append(data) or (data, 0))
     try:
-        payloads = [codec.encode(m.EmergencyStop(m.Origin(D, 3)), s) for s in range(1, 11)]
+        payloads = [codec.encode(m.Disable(m.Origin(D, 3)), s) for s in range(1, 11)]
         for p in payloads:
-            hub.put(keys.key("cmd_safety", "x"), p)       # this session's own subscriber
-        assert _until(lambda: len(tap()) > 0 or bool(seen))
-        while len(seen) < len(payloads):
-            before = len(seen)
-            assert len(tap()) <= READS_PER_CYCLE
-            assert len(seen) - before <= READS_PER_CYCLE
-            if len(seen) == before:
-                break
-        assert seen == payloads                            # in order, none lost below the ring
-        assert tap() == [] and tap.read == len(payloads) == tap.taken
+            hub.put(keys.key("cmd_safety", "x"), p)
+        taken = tap()
+        assert [d for d, _ in taken] == payloads[:ADMITS_PER_CYCLE]   # in arrival order
+        assert tap.skipped == len(payloads) - ADMITS_PER_CYCLE and tap.read == len(payloads)
+        assert tap() == []
     finally:
         tap.close()
         hub.close()

@@ -11,7 +11,11 @@ Flood isolation, from the outside in:
   ``READS`` a second, so a flooded key costs the process bounded time and another axis (other
   rings, other threads) does not notice.
 - What the drain reads is charged to the sender's session and to the axis (``budget``) before
-  decoding; beyond either it is counted (``flood_dropped``) and dropped.
+  decoding; beyond either it is counted (``flood_dropped``) and dropped. The session id is
+  the client's own choice, so its bucket bounds only a client that keeps it (a runaway
+  script); the axis bucket bounds the whole intake. Zenoh tells a subscriber nothing the
+  sender cannot choose (a sample's source info is set by its publisher; the authenticated
+  identity stays in the router's access control), so there is no finer key to charge.
 - EmergencyStop, Disable and Stop are never charged. Clients send them on ``cmd/safety``, whose
   ring the loop thread reads itself every cycle (``safety_tap``): no callback, queue or drain
   thread lies between the network and the cycle that applies them. Sent on another key they
@@ -140,7 +144,8 @@ class Intake:
             self._reject(axis, Reason.UNKNOWN_COMMAND, f"{kind.name if kind else '?'} is not "
                          f"accepted on {keys.key(key_name, axis)}", kind, env.seq)
             return None
-        refusal = self.replay.check(env.message.origin, env.seq, safety=kind in keys.SAFETY)
+        refusal = self.replay.check(env.message.origin, env.seq, safety=kind in keys.SAFETY,
+                                    t_s=time.monotonic())
         if refusal is not None:
             self._reject(axis, refusal[0], refusal[1], kind, env.seq)
             return None
@@ -195,19 +200,23 @@ class Intake:
 
     def counters(self) -> dict[str, int]:
         """Every payload read from the network is counted once more, as one of:
-        ``flood_dropped`` (beyond a budget, undecoded), ``rejected`` (answered with its reason;
+        ``flood_dropped`` (beyond a budget, or skipped on the safety key: ``safety_skipped``;
+        undecoded), ``rejected`` (answered with its reason;
         ``malformed`` and ``busy`` are parts of it), ``urgent`` or ``queued``. So ``received``
         equals their sum while no command is given in process (``submit``, the composer's
         benches: those add to ``urgent``, ``queued`` or ``rejected`` only). What zenoh's ring
         dropped before the drain read it is not received (zenoh keeps no count of it)."""
         read = sum(t.read for t in self._taps)          # the taps count in the loop thread
         taken = sum(t.taken for t in self._taps)
+        skipped = sum(t.skipped for t in self._taps)
         with self._lock:
             return {"received": self.received + read, "malformed": self.malformed,
                     "rejected": self.rejected, "busy": self.busy,
-                    "flood_dropped": self.flood_dropped, "urgent": self.urgent + taken,
+                    "flood_dropped": self.flood_dropped + skipped,
+                    "safety_skipped": skipped, "urgent": self.urgent + taken,
                     "queued": self.queued,
                     "replay_refused": self.replay.refused,
+                    "sessions_forgotten": self.replay.evicted,
                     "events_suppressed": self.events_suppressed}
 
     def close(self) -> None:

@@ -8,39 +8,74 @@ stop there is no Python callback, no queue and no other thread to wake: the stop
 for zenoh's delivery and for the next deadline, whatever floods the other keys (their
 subscribers, rings and drain threads are their own, ``intake``).
 
-A flood of the safety key itself is bounded here: at most ``READS_PER_CYCLE`` payloads a cycle
-are looked at, the ring keeps the newest ``RING``, and a payload that is not a safety command
-costs a header peek, not a decode. Everything the safety key carries can only take force away.
+A flood of the safety key itself cannot hide a stop:
+- every pending payload is looked at each cycle (up to ``RING``, all the ring holds), so a stop
+  is never left in the ring for newer payloads to push out; ``RING`` holds what a flood of
+  10 million payloads a second brings between two 400 µs cycles, or 4 ms of a 1 million/s one;
+- looking costs one byte: the message type is the header's first byte. A payload that is not a
+  stop is counted (``skipped``) and only the first ``REFUSALS_ANSWERED`` of a cycle are
+  decoded far enough to answer them;
+- of the stops, the strongest kind is admitted first (EmergencyStop, then Disable, then Stop;
+  in arrival order within a kind), at most ``ADMITS_PER_CYCLE``; the loop applies them in that
+  order, so the strongest takes effect in that cycle and latches (an EmergencyStop is a fault
+  until ClearFault; a Stop after it is refused FAULT_ACTIVE). The stops beyond are counted
+  (``skipped``), unanswered: the axis is already stopped at least as hard.
+Everything the safety key carries can only take force away.
 """
 from __future__ import annotations
 
 import zenoh
 
-RING = 64              # safety payloads kept between two cycles; beyond, the oldest go
-READS_PER_CYCLE = 4    # payloads the loop looks at per cycle (10,000/s at 2.5 kHz)
+from arcdrive.protocol.enums import MessageType
+
+RING = 4096              # safety payloads zenoh holds between two cycles; beyond, the oldest go
+ADMITS_PER_CYCLE = 4     # stops decoded and checked per cycle, strongest first
+REFUSALS_ANSWERED = 2    # non-stop payloads per cycle decoded far enough to be answered
+STRENGTH = {MessageType.EMERGENCY_STOP: 3, MessageType.DISABLE: 2, MessageType.STOP: 1}
+_RANK = {int(k): v for k, v in STRENGTH.items()}   # by the header's first byte
 
 
 class SafetyTap:
     """Called by the loop thread once a cycle: the safety commands that came since the last
-    call, admitted by ``admit(data) -> (message, seq) | None`` (decode, replay guard, checks)."""
+    call, strongest first, admitted by ``admit(data) -> (message, seq) | None`` (decode,
+    replay guard, checks; it answers a refusal itself)."""
 
     def __init__(self, session: zenoh.Session, key_expr: str, admit) -> None:
         self._sub = session.declare_subscriber(key_expr, zenoh.handlers.RingChannel(RING))
         self._rx = self._sub.handler          # the channel itself (see twin.node.zenoh_node)
         self._admit = admit
-        self.read = self.taken = 0           # written by the loop thread only
+        self.read = self.taken = self.skipped = 0    # written by the loop thread only
 
     def __call__(self) -> list[tuple[object, int]]:
-        taken = []
-        for _ in range(READS_PER_CYCLE):
+        stops: list[tuple[int, int, bytes]] = []     # (-rank, arrival, payload)
+        answered = got = 0
+        for n in range(RING):
             try:
                 sample = self._rx.try_recv()
             except (zenoh.ZError, RuntimeError):
                 break                         # closing: the loop's safe stop does the rest
             if sample is None:
                 break
-            self.read += 1
-            command = self._admit(sample.payload.to_bytes())
+            got += 1
+            data = sample.payload.to_bytes()
+            rank = _RANK.get(data[0]) if data else None
+            if rank is not None:
+                stops.append((-rank, n, data))
+            elif answered < REFUSALS_ANSWERED:
+                answered += 1
+                self._admit(data)             # refused on its header, and answered
+            else:
+                self.skipped += 1
+        self.read += got
+        if not stops:
+            return []
+        stops.sort()
+        taken = []
+        for i, (_, _, data) in enumerate(stops):
+            if len(taken) >= ADMITS_PER_CYCLE:
+                self.skipped += len(stops) - i
+                break
+            command = self._admit(data)
             if command is not None:
                 taken.append(command)
         self.taken += len(taken)
