@@ -104,7 +104,8 @@ class Daemon:
         self.intake = Intake(self.slots, self.outbox, lambda: self.loop.n * cfg.loop.period_s,
                              self.daemon_id)
         self.intake.subscribe(self.session)
-        self.query = QueryServer(self.session, cfg, self._answer, self.counters)
+        self.query = QueryServer(self.session, cfg, self._answer, self.counters,
+                                 lambda axis, c=self.slots: _shown(c[axis].core))
         self._gc = realtime.quiet_gc()   # no full collection stalls the loop (it runs them idle)
         self._thread = threading.Thread(target=self._run_loop, name="arcdrive-loop", daemon=True)
         self._thread.start()
@@ -206,6 +207,7 @@ class Daemon:
         out["query_answered"] = self.query.answered if getattr(self, "query", None) else 0
         out["query_malformed"] = self.query.malformed if getattr(self, "query", None) else 0
         out["query_busy"] = self.query.busy if getattr(self, "query", None) else 0
+        out["query_status_cached"] = self.query.status_cached if getattr(self, "query", None) else 0
         out["outbox_dropped"] = self.outbox.dropped
         for r in getattr(self, "recorders", ()):
             if r.axis == axis:
@@ -221,6 +223,11 @@ class Daemon:
         if topic is QueryTopic.EXTENSIONS:
             return LawExtensions(core.extensions)
         return None
+
+
+def _shown(core: AxisCore) -> tuple:
+    """What a Status reply shows at once when it changes (a cached reply is rebuilt)."""
+    return core.state, core.faults, core.law
 
 
 def loggable_config(cfg: DaemonConfig) -> dict[str, Any]:

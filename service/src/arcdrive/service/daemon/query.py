@@ -1,12 +1,20 @@
 """The queryable ``arcdrive/<axis>/query``: a Query in, the typed reply (Status, ConfigReply,
 Estimates) or an ErrorReply out. It reads the loop's state; it never touches the loop.
 
-Queries are budgeted like commands (``budget``): per axis and per asking session. Each axis'
-queryable holds at most ``RING`` pending queries inside zenoh, and one thread takes at most
-``READS`` a second from it. A query that does not decode is answered MALFORMED; a valid one
-within both budgets (its ``session_id`` and the axis) is answered, beyond either BUSY (an
-ErrorReply, cheap, counted ``query_busy``); what a flood puts beyond ``READS`` stays in
-zenoh's ring, where the oldest are dropped unanswered. A querier that waits for each answer
+Every client asks Status before its first command (it learns the daemon run from it), and a
+viewer asks it too, so Status must not be rationed: the daemon cannot tell who asks (a query
+carries no identity the asker cannot choose; its ``session_id`` is its own invention). Status is
+therefore answered from a cached reply, never BUSY: the encoded reply is kept while the axis'
+state, faults and law are those it shows and for at most ``STATUS_MAX_AGE_S`` (its t_s and
+loop statistics may be that old), so an answer costs a receive and a send. Config, Estimates
+and Extensions are budgeted like commands (``budget``: per axis and per asking session;
+beyond either BUSY, an ErrorReply, counted ``query_busy``).
+
+Each axis' queryable holds at most ``RING`` pending queries inside zenoh, and one thread takes
+at most ``READS`` a second from it; what a flood puts beyond stays in zenoh's ring, where the
+oldest are dropped unanswered. A viewer asking 1,300 Status a second is answered in full and
+an operator's Status beside it waits at most ``RING / READS.per_s`` (85 ms) in the ring; only
+a flood beyond ``READS`` can make a query go unanswered. A querier that waits for each answer
 is never met with silence; a viewer asking at full speed cannot slow the loop.
 """
 from __future__ import annotations
@@ -27,9 +35,13 @@ from arcdrive.service.config import AxisConfig, DaemonConfig
 from arcdrive.service.daemon.paced import drain_paced
 from arcdrive.service.daemon.budget import QUERIES_AXIS, QUERIES_SESSION, Budget, Rate
 
-RING = 32                       # queries held per axis inside zenoh; beyond, the oldest go
-READS = Rate(1000.0, 100)       # queries taken from the ring per second (answered or BUSY)
+RING = 256                      # queries held per axis inside zenoh; beyond, the oldest go
+READS = Rate(3000.0, 300)       # queries taken from the ring per second (answered or BUSY)
+STATUS_MAX_AGE_S = 0.02         # a cached Status reply is rebuilt at least this often
 
+
+
+_STATUS_QUERY_SIZE = len(codec.encode(Query(QueryTopic.STATUS, 1), 0))
 
 
 def config_entries(cfg: DaemonConfig, axis: AxisConfig) -> tuple[ConfigEntry, ...]:
@@ -59,8 +71,14 @@ class QueryServer:
 
     def __init__(self, session: zenoh.Session, cfg: DaemonConfig,
                  answer: Callable[[str, QueryTopic], object],
-                 counters: Callable[[str], dict[str, float]] | None = None) -> None:
+                 counters: Callable[[str], dict[str, float]] | None = None,
+                 status_key: Callable[[str], object] = lambda axis: None) -> None:
+        """``status_key(axis)``: what a Status reply must show at once when it changes (the
+        daemon gives state, faults and law); a cached reply with another key is rebuilt."""
         self.cfg, self.answer, self.counters = cfg, answer, counters
+        self.status_key = status_key
+        self._status: dict[str, tuple[object, float, bytes]] = {}   # axis → (key, built s, reply)
+        self.status_cached = 0
         self._session = session
         self.seq = 0
         self.answered = self.malformed = self.busy = 0
@@ -87,10 +105,38 @@ class QueryServer:
             pass                              # the querier left before its answer
         finally:
             query.drop()
+
     def _on_query(self, axis: str, query: zenoh.Query) -> None:
-        reply = self.reply(axis, query.payload.to_bytes() if query.payload is not None else b"")
+        data = query.payload.to_bytes() if query.payload is not None else b""
+        payload = self.cached_status(axis, data, time.monotonic())
+        if payload is None:
+            reply = self.reply(axis, data)
+            self.seq = (self.seq + 1) & 0xFFFF_FFFF
+            payload = codec.encode(reply, self.seq)
+        query.reply(keys.key_query(axis), payload)
+
+    def cached_status(self, axis: str, data: bytes, t_s: float) -> bytes | None:
+        """The encoded Status reply for a well-formed Status query, built at most once per
+        ``STATUS_MAX_AGE_S`` while ``status_key(axis)`` holds; None for any other query."""
+        if len(data) != _STATUS_QUERY_SIZE or data[0] != MessageType.QUERY:
+            return None
+        try:
+            env = codec.decode(data)
+        except DecodeError:
+            return None
+        if type(env.message) is not Query or env.message.topic is not QueryTopic.STATUS:
+            return None
+        key = self.status_key(axis)
+        cached = self._status.get(axis)
+        if cached is not None and cached[0] == key and t_s - cached[1] < STATUS_MAX_AGE_S:
+            self.status_cached += 1
+            self.answered += 1
+            return cached[2]
+        self.answered += 1
         self.seq = (self.seq + 1) & 0xFFFF_FFFF
-        query.reply(keys.key_query(axis), codec.encode(reply, self.seq))
+        payload = codec.encode(self.answer(axis, QueryTopic.STATUS), self.seq)
+        self._status[axis] = (key, t_s, payload)
+        return payload
 
     def reply(self, axis: str, data: bytes) -> object:
         try:
@@ -102,13 +148,15 @@ class QueryServer:
             self.malformed += 1
             return ErrorReply(Reason.UNKNOWN_COMMAND, codec.message_type(env.message), env.seq,
                               "the query key accepts Query messages only")
-        if not self._budgets[axis].take(env.message.session_id, time.monotonic()):
+        topic = env.message.topic
+        if topic is not QueryTopic.STATUS and not self._budgets[axis].take(
+                env.message.session_id, time.monotonic()):
             self.busy += 1
             return ErrorReply(Reason.BUSY, MessageType.QUERY, env.seq,
-                              f"more than {QUERIES_SESSION.per_s:g} queries a second from this "
-                              f"session or {QUERIES_AXIS.per_s:g} for axis {axis}; ask less often")
+                              f"more than {QUERIES_SESSION.per_s:g} {topic.name} queries a second "
+                              f"from this session or {QUERIES_AXIS.per_s:g} for axis {axis} "
+                              "(Status is not rationed); ask less often")
         self.answered += 1
-        topic = env.message.topic
         if topic is QueryTopic.CONFIG:
             entries = config_entries(self.cfg, self.cfg.axis(axis))
             if self.counters is not None:
