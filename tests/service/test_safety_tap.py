@@ -128,28 +128,31 @@ def test_every_pending_payload_is_looked_at_and_the_strongest_stop_comes_first()
         for p in [flood] * 500 + [stop, estop] + [flood] * 500:
             hub.put(key, p)                               # this session's own subscriber
         taken = tap()
-        assert taken == [(MessageType.EMERGENCY_STOP, 0), (MessageType.STOP, 0)]
-        assert tap.read == 1002
-        assert tap.skipped == 1000 - REFUSALS_ANSWERED    # counted, not decoded
-        assert seen.count(flood) == REFUSALS_ANSWERED     # the first ones are answered
-        assert tap() == [] and tap.taken == 2
+        assert taken == [(MessageType.EMERGENCY_STOP, 0)]   # the strongest wins
+        assert tap.read == 1002 and stop not in seen         # the weaker stop: not decoded
+        assert tap.skipped == 1000 - REFUSALS_ANSWERED + 1   # counted
+        assert seen.count(flood) == REFUSALS_ANSWERED        # the first ones are answered
+        assert tap() == [] and tap.taken == 1
     finally:
         tap.close()
         hub.close()
 
 
-def test_stops_beyond_the_cycles_admissions_are_counted_not_decoded():
+def test_a_refused_stop_lets_the_next_in_and_those_beyond_the_cycles_admissions_are_counted():
     ep = f"tcp/127.0.0.1:{free_port()}"
     hub = peer_session(listen=[ep])
     seen: list[bytes] = []
-    tap = SafetyTap(hub, keys.key("cmd_safety", "x"), lambda data: seen.append(data) or (data, 0))
+    replayed = codec.encode(m.EmergencyStop(m.Origin(D, 3)), 1)
+    tap = SafetyTap(hub, keys.key("cmd_safety", "x"), lambda data: seen.append(data) or (
+        None if data == replayed else (data, 0)))           # the guard refuses the copy
     try:
-        payloads = [codec.encode(m.Disable(m.Origin(D, 3)), s) for s in range(1, 11)]
-        for p in payloads:
+        payloads = [codec.encode(m.Disable(m.Origin(D, 3)), s) for s in range(2, 12)]
+        for p in [replayed] + payloads:
             hub.put(keys.key("cmd_safety", "x"), p)
         taken = tap()
         assert [d for d, _ in taken] == payloads[:ADMITS_PER_CYCLE]   # in arrival order
-        assert tap.skipped == len(payloads) - ADMITS_PER_CYCLE and tap.read == len(payloads)
+        assert seen[0] == replayed
+        assert tap.skipped == len(payloads) - ADMITS_PER_CYCLE and tap.read == len(payloads) + 1
         assert tap() == []
     finally:
         tap.close()
