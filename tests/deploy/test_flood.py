@@ -15,7 +15,6 @@ import sys
 import time
 
 from arcdrive.clients.api import DriveClient, ZenohOptions
-from arcdrive.clients.compose.bench_flood import FLOODER   # the bench's flooding operator session
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.enums import DriveState, EventKind, Fault
 from deploy_rig import Proc, daemon_toml, twin_toml
@@ -46,7 +45,8 @@ def test_one_session_flooding_cannot_fault_another_axis_or_hold_up_a_stop(tmp_pa
                 time.sleep(0.1)
             assert c.enable().kind is EventKind.COMMAND_ACCEPTED
         before = y.status()
-        flooder = subprocess.Popen([sys.executable, "-c", FLOODER, ep, str(FLOOD_S)],
+        flooder = subprocess.Popen([sys.executable, "-m", "arcdrive.clients.compose.flooders",
+                                    "control", "x", str(FLOOD_S), ep],
                                    stdout=subprocess.PIPE, text=True, start_new_session=True)
         try:
             time.sleep(2.0)                                   # the flood is running
@@ -61,7 +61,7 @@ def test_one_session_flooding_cannot_fault_another_axis_or_hold_up_a_stop(tmp_pa
             assert stop.kind is EventKind.COMMAND_ACCEPTED
             assert x.emergency_stop().kind is EventKind.COMMAND_ACCEPTED   # on the flooded one
             assert x.status().faults & Fault.EMERGENCY_STOP
-            sent = int(flooder.communicate(timeout=FLOOD_S + 30)[0].strip())
+            sent = int(flooder.communicate(timeout=FLOOD_S + 30)[0].split()[-1])
         finally:
             if flooder.poll() is None:
                 flooder.kill()

@@ -1,48 +1,45 @@
-"""``python -m arcdrive.clients.compose.bench_flood [TRIALS]``: issue 10's flood figures.
+"""``python -m arcdrive.clients.compose.bench_flood [TRIALS]``: emergency stops under each flood
+of the adversarial trials, and without one, in the same run.
 
-Daemon (axes x, y, real time, loop thread SCHED_FIFO where permitted) and two twins as
-processes on loopback; a flooder process (one operator session) puts ResetEstimates on
-``x/cmd/control`` as fast as it can. Measured, each without and with the flood:
-- y's loop rate (Status cycles over loop time) and missed feedback,
-- TRIALS emergency stops on y from another session: cycles from the instant before the
-  client's call to the deadline of the cycle whose command carried the stop (the accepted
-  event's t_s against the loop's t = 0, which the daemon's "ready" line gives on this host's
-  monotonic clock), how many within 2 cycles, and the wall time until the answer came back,
-- whether either axis raised FEEDBACK_WATCHDOG.
+Daemon (axes x, y, real time, the [loop] settings of ``realtime_settings``) and two twins as
+processes on loopback. Phases, each with its flooder process (``flooders``) running through
+all of its trials:
+- ``baseline``: no flood;
+- ``safety``: non-stops and copies of one captured Stop on y's own safety key;
+- ``sessions``: refused Moves on x, each from a new session id; the trials start once the
+  daemon's session table is full (``SESSIONS_MAX``), so every new session makes an eviction;
+- ``viewer``: Status queries on y with invented session ids, 64 in flight;
+- ``other_axis``: ResetEstimates from one session on x's control key.
+Each trial is what a new CLI call does: a new session asks Status, clears the fault, enables
+y, then sends an EmergencyStop. Per phase: trials whose stop was applied (COMMAND_ACCEPTED, and
+y's Status shows EMERGENCY_STOP after it), trials whose Status/ClearFault/Enable failed, the
+cycles from the instant before the stop was sent to the deadline of the cycle that carried
+it (the accepted event's t_s against the loop's t = 0, which the daemon's "ready" line gives
+on this host's monotonic clock), and the wall time until its answer came back (p50/p99/max).
 The watchdog is set to 4 s (and the following-error window to 20 mm) so the figures run to
-the end on a shared host; the deployed 50 ms watchdog would trip on the twins' starvation.
+the end on a shared host; the deployed watchdog would trip on the twins' starvation.
 """
 from __future__ import annotations
 
 import json
+import secrets
 import subprocess
 import sys
 import tempfile
-import threading
 import time
 from pathlib import Path
 
 from arcdrive.clients.api import DriveClient, ZenohOptions
 from arcdrive.clients.compose import realtime_settings
 from arcdrive.clients.compose.demo import free_port
-from arcdrive.clients.compose.processes import ManagedProcess
-from arcdrive.protocol.enums import EventKind
+from arcdrive.clients.compose.processes import ManagedProcess, end_group
+from arcdrive.protocol.enums import EventKind, Fault
 
 PERIOD_S = 0.0004
-FLOODER = """
-import sys, time
-from arcdrive.clients.api import DriveClient, ZenohOptions
-from arcdrive.protocol import codec, keys, messages as m
-with DriveClient("x", ZenohOptions.resolve([sys.argv[1]], env={})) as c:
-    c.status()
-    o = m.Origin(c.daemon_id, c.session_id)
-    pub = c.session.declare_publisher(keys.key_cmd_control("x"))
-    payloads = [codec.encode(m.ResetEstimates(o), s) for s in range(1, 4097)]
-    t0, n = time.monotonic(), 0
-    while time.monotonic() - t0 < float(sys.argv[2]):
-        pub.put(payloads[n & 4095]); n += 1
-    print(n, flush=True)
-"""
+PHASES = {"baseline": None, "safety": ("safety", "y"), "sessions": ("sessions", "x"),
+          "viewer": ("viewer", "y"), "other_axis": ("control", "x")}
+SESSIONS_FULL = 65_536        # the daemon's session table (service.daemon.replay.SESSIONS_MAX)
+FILL_S_MAX = 120.0            # the sessions phase starts its trials after this at the latest
 
 
 def _configs(work: Path, ep: str) -> tuple[Path, list[Path]]:
@@ -70,56 +67,102 @@ def loop_origin_s(serve_log: Path) -> float:
     raise RuntimeError(f"no ready line in {serve_log}")
 
 
-def _estop_trials(y: DriveClient, trials: int, t0_s: float) -> tuple[list[float], list[float]]:
-    """Per E-stop: cycles from the instant before the client's call to the deadline of the
-    cycle whose command carried it (the accepted event's t_s), and wall seconds until its
-    answer came back."""
-    cycles, answered = [], []
-    for _ in range(trials):
+def flooder(kind: str, axis: str, ep: str, duration_s: float = 3600.0) -> subprocess.Popen:
+    """A flooder process in its own group, flooding once it prints "flooding"."""
+    p = subprocess.Popen([sys.executable, "-m", "arcdrive.clients.compose.flooders", kind, axis,
+                          str(duration_s), ep], stdout=subprocess.PIPE, text=True,
+                         start_new_session=True)
+    line = p.stdout.readline()
+    if "flooding" not in line:
+        end_group(p, 5.0)
+        raise RuntimeError(f"the {kind} flooder did not start: {line!r}")
+    return p
+
+
+def sent_by(p: subprocess.Popen) -> int:
+    """End a flooder (SIGTERM: it stops and prints its count); what it sent."""
+    end_group(p, 10.0)
+    out = p.stdout.read().split()
+    return int(out[-1]) if out and out[-1].isdigit() else 0
+
+
+def _trial(y: DriveClient, t0_s: float) -> dict:
+    """One new CLI call's worth: a new session asks Status, clears, enables, stops."""
+    y.session_id, y.daemon_id = secrets.randbits(64) | 1, None
+    setup_failed = None
+    try:
         y.clear_fault()
         y.enable()
         time.sleep(0.02)
-        t_put = time.monotonic()
-        ev = y.emergency_stop()
-        answered.append(time.monotonic() - t_put)
-        assert ev.kind is EventKind.COMMAND_ACCEPTED
-        cycles.append((t0_s + ev.t_s - t_put) / PERIOD_S)
-    return cycles, answered
-
-
-def _phase(x: DriveClient, y: DriveClient, trials: int, flood_s: float | None, ep: str,
-           t0_s: float) -> dict:
-    flooder = None
-    if flood_s:
-        flooder = subprocess.Popen([sys.executable, "-c", FLOODER, ep, str(flood_s)],
-                                   stdout=subprocess.PIPE, text=True, start_new_session=True)
-        time.sleep(1.5)
+    except Exception as err:  # noqa: BLE001 - counted: what a flood did to the operator
+        setup_failed = str(err)[:120]
+    t_put = time.monotonic()
     try:
-        s0, t0 = y.status(), time.monotonic()
-        cycles, answered = _estop_trials(y, trials, t0_s)
-        s1 = y.status()
-        sent = int(flooder.communicate(timeout=flood_s + 60)[0]) if flooder else 0
-    finally:
-        if flooder is not None and flooder.poll() is None:
-            flooder.kill()
-            flooder.wait(10)
-    cyc, ans = sorted(cycles), sorted(answered)
+        ev = y.emergency_stop()
+    except Exception as err:  # noqa: BLE001 - counted as not applied, with why
+        return {"applied": False, "why": str(err)[:120], "setup_failed": setup_failed}
+    answer_s = time.monotonic() - t_put
+    applied = ev.kind is EventKind.COMMAND_ACCEPTED
+    try:
+        applied = applied and bool(y.status().faults & Fault.EMERGENCY_STOP)
+    except Exception:  # noqa: BLE001 - accepted; its effect unconfirmed is not applied
+        applied = False
+    return {"applied": applied, "setup_failed": setup_failed, "answer_s": answer_s,
+            "cycles": (t0_s + ev.t_s - t_put) / PERIOD_S}
 
-    def pct(v: list[float], q: float) -> float:
-        return round(v[min(len(v) - 1, int(len(v) * q))], 2)
-    wd = [c for c in (x, y) if c.status().faults & 1]
-    return {"flood_per_s": round(sent / flood_s) if flood_s else 0,
-            "y_rate_hz": round((s1.stats.cycles - s0.stats.cycles) / (s1.t_s - s0.t_s), 1),
-            "y_overruns": s1.stats.overruns - s0.stats.overruns,
+
+def _pct(v: list[float], q: float) -> float | None:
+    return v[min(len(v) - 1, int(len(v) * q))] if v else None
+
+
+def _phase(name: str, y: DriveClient, x: DriveClient, trials: int, ep: str, t0_s: float) -> dict:
+    flood = PHASES[name]
+    p = flooder(*flood, ep) if flood else None
+    t_start = time.monotonic()
+    try:
+        if name == "sessions":
+            while time.monotonic() - t_start < FILL_S_MAX:
+                if _count(x, "intake_sessions") >= SESSIONS_FULL:
+                    break
+                time.sleep(2.0)
+        s0, t0 = y.status(), time.monotonic()
+        results = [_trial(y, t0_s) for _ in range(trials)]
+        wall_s = time.monotonic() - t0
+        s1 = y.status()
+    finally:
+        sent = sent_by(p) if p is not None else 0
+    ok = [r for r in results if r["applied"]]
+    cyc = sorted(r["cycles"] for r in ok)
+    ans = sorted(r["answer_s"] * 1e3 for r in ok)
+    return {"phase": name, "flood_per_s": round(sent / (time.monotonic() - t_start)) if p else 0,
+            "applied": len(ok), "trials": trials,
+            "setup_failed": sum(r["setup_failed"] is not None for r in results),
+            "why_not": sorted({r.get("why") or r.get("setup_failed") for r in results
+                               if not r["applied"] or r["setup_failed"]} - {None})[:3],
+            "cycles": [_pct(cyc, 0.5), _pct(cyc, 0.99), cyc[-1] if cyc else None],
+            "answer_ms": [_pct(ans, 0.5), _pct(ans, 0.99), ans[-1] if ans else None],
             "y_missed_feedback": s1.stats.missed_feedback - s0.stats.missed_feedback,
-            "wall_s": round(time.monotonic() - t0, 1),
-            "estop_cycles_p50": pct(cyc, 0.5), "estop_cycles_p90": pct(cyc, 0.9),
-            "estop_cycles_p99": pct(cyc, 0.99), "estop_cycles_max": round(cyc[-1], 2),
-            "estop_within_2_cycles": sum(c <= 2.0 for c in cyc),
-            "trials": trials,
-            "estop_answer_ms_p50": round(ans[len(ans) // 2] * 1e3, 2),
-            "estop_answer_ms_max": round(ans[-1] * 1e3, 2),
-            "feedback_watchdog_axes": len(wd)}
+            "y_overruns": s1.stats.overruns - s0.stats.overruns, "wall_s": round(wall_s, 1),
+            "sessions_forgotten": _count(x, "intake_sessions_forgotten")}
+
+
+def _count(c: DriveClient, name: str) -> float:
+    return next((e.value for e in c.config().entries if e.key == f"count.{name}"), 0.0)
+
+
+def format_table(rows: list[dict]) -> str:
+    def f(v) -> str:
+        return "-" if v is None else f"{v:.3g}" if abs(v) < 1000 else f"{v:.0f}"
+    head = (f"{'flood':<11}{'per s':>8}{'applied':>9}{'setup failed':>13}"
+            f"{'cycles p50/p99/max':>22}{'answer ms p50/p99/max':>25}{'y missed fb':>12}")
+    lines = [head, "-" * len(head)]
+    for r in rows:
+        lines.append(f"{r['phase']:<11}{r['flood_per_s']:>8}{r['applied']:>5}/{r['trials']:<3}"
+                     f"{r['setup_failed']:>13}{'/'.join(map(f, r['cycles'])):>22}"
+                     f"{'/'.join(map(f, r['answer_ms'])):>25}{r['y_missed_feedback']:>12}")
+        for why in r["why_not"]:
+            lines.append(f"{'':<11}  {why}")
+    return "\n".join(lines)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -136,15 +179,10 @@ def main(argv: list[str] | None = None) -> int:
             with DriveClient("x", opts) as x, DriveClient("y", opts) as y:
                 x.status()
                 x.enable()
-                quiet = _phase(x, y, trials, None, ep, t0_s)
-                x.clear_fault()
-                x.enable()
-                flood = _phase(x, y, trials, 3.0 + trials * 0.15, ep, t0_s)
-                counts = {e.key: e.value for e in x.config().entries}
-    print(json.dumps({"quiet": quiet, "flood": flood,
-                      "x_intake_flood_dropped": counts.get("count.intake_flood_dropped"),
-                      "x_intake_received": counts.get("count.intake_received")}, indent=1))
-    return 0
+                rows = [_phase(name, y, x, trials, ep, t0_s) for name in PHASES]
+    print(format_table(rows))
+    print(json.dumps(rows))
+    return 0 if all(r["applied"] == r["trials"] for r in rows) else 1
 
 
 if __name__ == "__main__":

@@ -216,6 +216,7 @@ class Intake:
                     "safety_skipped": skipped, "urgent": self.urgent + taken,
                     "queued": self.queued,
                     "replay_refused": self.replay.refused,
+                    "sessions": self.replay.sessions,
                     "sessions_forgotten": self.replay.evicted,
                     "events_suppressed": self.events_suppressed}
 

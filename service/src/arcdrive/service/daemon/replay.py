@@ -79,6 +79,11 @@ class ReplayGuard:
         self.refused = 0
         self.evicted = 0
 
+    @property
+    def sessions(self) -> int:
+        """Client sessions remembered now."""
+        return len(self._sessions)
+
     def check(self, origin: Origin, seq: int, safety: bool = False,
               t_s: float = 0.0) -> tuple[Reason, str] | None:
         """None if the command is new; else (reason, text) — and the seq is not taken."""

@@ -1,0 +1,202 @@
+"""The second adversarial trial's floods, each in the form in which it broke (real processes,
+each flood from a process of its own: ``compose.flooders``), each with its control.
+
+1. a flood of the axis' own safety key   -> the CLI's emergency stop is applied, every time
+2. a full session table                  -> emergency stop, stop and a new session's enable
+                                            still taken; the oldest idle session is forgotten
+4. a viewer polling Status (shipped ACL) -> the operator's `control enable` is accepted
+12. a flood of another axis              -> the stop's answer comes back within ANSWER_S_MAX
+
+The daemon runs in real time with its threads at the deployed SCHED_FIFO priorities
+(deploy/axis-x.toml, as test_flood.py); the watchdog stays at the rig's 4 s so that a twin
+starved of CPU by the flooder on this shared host does not fault the axis for another reason.
+"""
+from __future__ import annotations
+
+import secrets
+import subprocess
+import sys
+import time
+
+from arcdrive.clients.api import DriveClient, ZenohOptions
+from arcdrive.protocol.enums import DriveState, EventKind, Fault
+from deploy_rig import Proc, client_json5, daemon_toml, router_json5, run_cli, twin_toml
+
+SESSIONS_MAX = 65_536        # service.daemon.replay.SESSIONS_MAX: the table the flood fills
+ANSWER_S_MAX = 0.5           # a stop's answer under a flood of another axis (it was > 1 s)
+REALTIME = "[loop]\nfifo_priority = 50\nprocess_fifo_priority = 10\n"
+
+
+def _realtime(path, zenoh, axes):
+    cfg = daemon_toml(path, zenoh, axes=axes, clock="realtime")
+    cfg.write_text(cfg.read_text().replace("[loop]\n", REALTIME)
+                   .replace("watchdog_s = 4.0\n", "watchdog_s = 4.0\ntracking_error_max_m = 0.02\n"))
+    return cfg
+
+
+def _flooder(kind: str, axis: str, *target: str, duration_s: float = 600.0) -> subprocess.Popen:
+    p = subprocess.Popen([sys.executable, "-m", "arcdrive.clients.compose.flooders", kind, axis,
+                          str(duration_s), *target], stdout=subprocess.PIPE, text=True,
+                         start_new_session=True)
+    assert "flooding" in p.stdout.readline(), f"the {kind} flooder did not start"
+    return p
+
+
+def _sent(p: subprocess.Popen) -> int:
+    from arcdrive.clients.compose.processes import end_group
+    end_group(p, 10.0)
+    out = p.stdout.read().split()
+    p.stdout.close()
+    return int(out[-1])
+
+
+def _ready(c: DriveClient, timeout_s: float = 20.0) -> None:
+    deadline = time.monotonic() + timeout_s
+    while True:
+        try:
+            if c.status(1.0).state is DriveState.SWITCH_ON_DISABLED:
+                return
+        except Exception:  # noqa: BLE001 - not answering yet
+            pass
+        assert time.monotonic() < deadline, "the axis did not become ready"
+        time.sleep(0.1)
+
+
+def _count(c: DriveClient, name: str) -> float:
+    return next(e.value for e in c.config().entries if e.key == f"count.{name}")
+
+
+def _pair(tmp_path, ep: str, axes=("x",)):
+    cfg = _realtime(tmp_path / "axes.toml", f'mode = "peer"\nlisten = ["{ep}"]', axes)
+    twins = [twin_toml(tmp_path / f"t{a}.toml", a, f'mode = "peer"\nconnect = ["{ep}"]')
+             for a in axes]
+    return cfg, twins
+
+
+# ---- 1 -------------------------------------------------------------------------------------------
+def test_a_flood_of_the_axis_own_safety_key_does_not_lose_the_emergency_stop(tmp_path, port):
+    ep = f"tcp/127.0.0.1:{port}"
+    cfg, [twin] = _pair(tmp_path, ep)
+    opts = ZenohOptions.resolve([ep], env={}, connect_timeout_s=10.0)
+    with Proc("serve", "--config", str(cfg)) as serve, Proc("twin", "--config", str(twin)), \
+            DriveClient("x", opts) as x:
+        serve.wait_line('"msg": "ready"', 30)
+        _ready(x)
+        flood = _flooder("safety", "x", ep)
+        try:
+            for trial in range(3):
+                x.clear_fault()
+                assert x.enable().kind is EventKind.COMMAND_ACCEPTED
+                r = run_cli("control", "emergency-stop", "--axis", "x", "--connect", ep)
+                assert r.returncode == 0, (trial, r.stdout, r.stderr)
+                status = x.status()
+                assert status.faults & Fault.EMERGENCY_STOP and status.state is DriveState.FAULT
+            counts = {e.key: e.value for e in x.config().entries}
+        finally:
+            sent = _sent(flood)
+        assert counts["count.intake_safety_skipped"] > 0           # the flood reached the loop
+        print(f"\nsafety-key flood: {sent} payloads; the loop skipped "
+              f"{counts['count.intake_safety_skipped']:.0f} on their first byte")
+        assert serve.terminate() == 0, serve.lines[-8:]
+
+
+# ---- 2 -------------------------------------------------------------------------------------------
+def test_a_full_session_table_refuses_no_stop_and_forgets_an_idle_session(tmp_path, port):
+    ep = f"tcp/127.0.0.1:{port}"
+    cfg, twins = _pair(tmp_path, ep, axes=("x", "y"))
+    opts = ZenohOptions.resolve([ep], env={}, connect_timeout_s=10.0)
+    with Proc("serve", "--config", str(cfg)) as serve, Proc("twin", "--config", str(twins[0])), \
+            Proc("twin", "--config", str(twins[1])), DriveClient("y", opts) as y:
+        serve.wait_line('"msg": "ready"', 30)
+        _ready(y)
+        flood = _flooder("sessions", "x", ep)          # the table is shared by all axes
+        try:
+            deadline = time.monotonic() + 150
+            while _count(y, "intake_sessions") < SESSIONS_MAX:
+                assert time.monotonic() < deadline, f"{_count(y, 'intake_sessions')} sessions"
+                time.sleep(2.0)
+            # new CLI calls, each a new session, while the flood goes on
+            for args in (("control", "emergency-stop"), ("control", "clear-fault"),
+                         ("control", "enable"), ("stop",)):
+                r = run_cli(*args, "--axis", "y", "--connect", ep)
+                assert r.returncode == 0, (args, r.stdout, r.stderr)
+            assert y.status().state is DriveState.OPERATION_ENABLED
+            r = run_cli("control", "emergency-stop", "--axis", "y", "--connect", ep)
+            assert r.returncode == 0, r.stderr
+            assert y.status().faults & Fault.EMERGENCY_STOP
+            forgotten = _count(y, "intake_sessions_forgotten")
+        finally:
+            _sent(flood)
+        assert forgotten >= 1                         # room was made by forgetting, LRU
+        assert serve.terminate() == 0, serve.lines[-8:]
+
+
+# ---- 4 -------------------------------------------------------------------------------------------
+USERS = {"daemon": "d-pw", "twin": "t-pw", "operator": "o-pw", "viewer": "v-pw"}
+
+
+def test_a_viewer_polling_status_does_not_starve_the_operators_commands(tmp_path, port,
+                                                                        shipped_acl):
+    ep = f"tcp/127.0.0.1:{port}"
+    users = tmp_path / "users.txt"
+    users.write_text("".join(f"{u}:{p}\n" for u, p in USERS.items()))
+    who = {u: client_json5(tmp_path / f"{u}.json5", ep, user=u, password=p)
+           for u, p in USERS.items()}
+    router = router_json5(tmp_path / "router.json5", [ep], acl=shipped_acl, dictionary=users)
+    cfg = _realtime(tmp_path / "axis.toml", f'mode = "client"\nconfig_file = "{who["daemon"]}"',
+                    ("x",))
+    twin = twin_toml(tmp_path / "twin.toml", "x", f'mode = "client"\nconfig_file = "{who["twin"]}"')
+    operator = ZenohOptions.resolve(config_file=who["operator"], env={})
+    with Proc("router", "--config", str(router)) as r:
+        r.wait_line('"msg": "router ready"', 30)
+        with Proc("serve", "--config", str(cfg)) as serve, Proc("twin", "--config", str(twin)), \
+                DriveClient("x", operator) as x:
+            serve.wait_line('"msg": "ready"', 30)
+            _ready(x)
+            before = _count(x, "query_answered")
+            flood = _flooder("viewer", "x", "--zenoh-config", str(who["viewer"]))
+            try:
+                time.sleep(2.0)
+                for trial in range(5):
+                    for args in (("control", "enable"), ("control", "disable")):
+                        out = run_cli(*args, "--zenoh-config", str(who["operator"]))
+                        assert out.returncode == 0, (trial, args, out.stdout, out.stderr)
+                answered = _count(x, "query_answered") - before
+                busy = _count(x, "query_busy")
+            finally:
+                sent = _sent(flood)
+            assert answered > 0.5 * sent, (answered, sent)   # the viewer was answered too
+            assert busy == 0
+            print(f"\nviewer: {sent} Status queries, {answered:.0f} answered; the operator's "
+                  "10 commands all accepted")
+            assert serve.terminate() == 0, serve.lines[-8:]
+        assert r.terminate() == 0, r.lines[-5:]
+
+
+# ---- 12 ------------------------------------------------------------------------------------------
+def test_a_flood_of_another_axis_leaves_this_axis_answers_within_the_bound(tmp_path, port):
+    ep = f"tcp/127.0.0.1:{port}"
+    cfg, twins = _pair(tmp_path, ep, axes=("x", "y"))
+    opts = ZenohOptions.resolve([ep], env={}, connect_timeout_s=10.0)
+    with Proc("serve", "--config", str(cfg)) as serve, Proc("twin", "--config", str(twins[0])), \
+            Proc("twin", "--config", str(twins[1])), DriveClient("y", opts) as y:
+        serve.wait_line('"msg": "ready"', 30)
+        _ready(y)
+        flood = _flooder("control", "x", ep)
+        answers = []
+        try:
+            time.sleep(1.0)
+            for _ in range(20):
+                y.session_id, y.daemon_id = secrets.randbits(64) | 1, None   # a new CLI call
+                y.clear_fault()
+                y.enable()
+                t0 = time.monotonic()
+                assert y.emergency_stop().kind is EventKind.COMMAND_ACCEPTED
+                answers.append(time.monotonic() - t0)
+        finally:
+            _sent(flood)
+        answers.sort()
+        print(f"\nE-stop answers on y under a flood of x: p50 {answers[10] * 1e3:.1f} ms, "
+              f"max {answers[-1] * 1e3:.1f} ms")
+        assert answers[-1] < ANSWER_S_MAX, answers
+        assert serve.terminate() == 0, serve.lines[-8:]
