@@ -38,7 +38,7 @@ def _payloads(kind: str, c: DriveClient) -> tuple[str, list[bytes]]:
     axis, o = c.axis, m.Origin(c.daemon_id, c.session_id)
     if kind == "safety":
         stop = codec.encode(m.Stop(o), 1)
-        other = [codec.encode(m.ResetEstimates(o), s) for s in range(2, BATCH + 1)]
+        other = [codec.encode(m.ResetEstimates(o), s) for s in range(2, BATCH + 2)]
         return keys.key("cmd_safety", axis), [stop if i % 8 == 0 else p for i, p in enumerate(other)]
     if kind == "sessions":
         move = m.Move(0.001, 50.0, 1.0)
