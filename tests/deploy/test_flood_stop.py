@@ -19,12 +19,13 @@ import sys
 import time
 
 from arcdrive.clients.api import DriveClient, ZenohOptions
+from arcdrive.clients.compose import realtime_settings
 from arcdrive.protocol.enums import DriveState, EventKind, Fault
 from deploy_rig import Proc, client_json5, daemon_toml, router_json5, run_cli, twin_toml
 
 SESSIONS_MAX = 65_536        # service.daemon.replay.SESSIONS_MAX: the table the flood fills
 ANSWER_S_MAX = 0.5           # a stop's answer under a flood of another axis (it was > 1 s)
-REALTIME = "[loop]\nfifo_priority = 50\nprocess_fifo_priority = 10\n"
+REALTIME = ("[loop]\nfifo_priority = 50\nprocess_fifo_priority = 10\n")   # as deploy/axis-x.toml
 
 
 def _realtime(path, zenoh, axes):
@@ -66,10 +67,16 @@ def _count(c: DriveClient, name: str) -> float:
     return next(e.value for e in c.config().entries if e.key == f"count.{name}")
 
 
+def _twin(path, axis: str, zenoh: str):
+    """A twin as deploy/twin-x.toml runs it: SCHED_FIFO, CPU wake-up latency held."""
+    t = twin_toml(path, axis, zenoh)
+    t.write_text(t.read_text().replace("[node.zenoh]\n", realtime_settings.node_toml() + "[node.zenoh]\n"))
+    return t
+
+
 def _pair(tmp_path, ep: str, axes=("x",)):
     cfg = _realtime(tmp_path / "axes.toml", f'mode = "peer"\nlisten = ["{ep}"]', axes)
-    twins = [twin_toml(tmp_path / f"t{a}.toml", a, f'mode = "peer"\nconnect = ["{ep}"]')
-             for a in axes]
+    twins = [_twin(tmp_path / f"t{a}.toml", a, f'mode = "peer"\nconnect = ["{ep}"]') for a in axes]
     return cfg, twins
 
 
@@ -145,7 +152,7 @@ def test_a_viewer_polling_status_does_not_starve_the_operators_commands(tmp_path
     router = router_json5(tmp_path / "router.json5", [ep], acl=shipped_acl, dictionary=users)
     cfg = _realtime(tmp_path / "axis.toml", f'mode = "client"\nconfig_file = "{who["daemon"]}"',
                     ("x",))
-    twin = twin_toml(tmp_path / "twin.toml", "x", f'mode = "client"\nconfig_file = "{who["twin"]}"')
+    twin = _twin(tmp_path / "twin.toml", "x", f'mode = "client"\nconfig_file = "{who["twin"]}"')
     operator = ZenohOptions.resolve(config_file=who["operator"], env={})
     with Proc("router", "--config", str(router)) as r:
         r.wait_line('"msg": "router ready"', 30)

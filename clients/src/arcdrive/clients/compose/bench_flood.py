@@ -52,7 +52,7 @@ def _configs(work: Path, ep: str) -> tuple[Path, list[Path]]:
     twins = []
     for a in ("x", "y"):
         t = work / f"twin-{a}.toml"
-        t.write_text(f'[node]\naxis = "{a}"\ntransport = "zenoh"\n'
+        t.write_text(f'[node]\naxis = "{a}"\ntransport = "zenoh"\n' + realtime_settings.node_toml() +
                      f'[node.zenoh]\nmode = "peer"\nconnect = ["{ep}"]\n')
         twins.append(t)
     return work / "xy.toml", twins
