@@ -153,8 +153,8 @@ def test_a_viewer_polling_status_does_not_starve_the_operators_commands(tmp_path
     cfg = _realtime(tmp_path / "axis.toml", f'mode = "client"\nconfig_file = "{who["daemon"]}"',
                     ("x",))
     # the router relays the feedback here and is an ordinary process beside the flooder: a
-    # 30 s watchdog keeps its starvation on this shared host from faulting the axis first
-    cfg.write_text(cfg.read_text().replace("watchdog_s = 4.0", "watchdog_s = 30.0"))
+    # 10 s watchdog keeps its starvation on this shared host from faulting the axis first
+    cfg.write_text(cfg.read_text().replace("watchdog_s = 4.0", "watchdog_s = 10.0"))
     twin = _twin(tmp_path / "twin.toml", "x", f'mode = "client"\nconfig_file = "{who["twin"]}"')
     operator = ZenohOptions.resolve(config_file=who["operator"], env={})
     with Proc("router", "--config", str(router)) as r:
