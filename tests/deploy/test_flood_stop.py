@@ -5,7 +5,8 @@ each flood from a process of its own: ``compose.flooders``), each with its contr
 2. a full session table                  -> emergency stop, stop and a new session's enable
                                             still taken; the oldest idle session is forgotten
 4. a viewer polling Status (shipped ACL) -> the operator's `control enable` is accepted
-12. a flood of another axis              -> the stop's answer comes back within ANSWER_S_MAX
+12. floods of another axis (its control   -> the stop's answer comes back within ANSWER_S_MAX
+    and safety keys, Status queries)         (peer mode; it held on the old daemon too here)
 
 The daemon runs in real time with its threads at the deployed SCHED_FIFO priorities
 (deploy/axis-x.toml, as test_flood.py); the watchdog stays at the rig's 4 s so that a twin
@@ -13,6 +14,7 @@ starved of CPU by the flooder on this shared host does not fault the axis for an
 """
 from __future__ import annotations
 
+import contextlib
 import secrets
 import subprocess
 import sys
@@ -52,14 +54,15 @@ def _sent(p: subprocess.Popen) -> int:
 
 
 def _ready(c: DriveClient, timeout_s: float = 20.0) -> None:
-    deadline = time.monotonic() + timeout_s
+    deadline, last = time.monotonic() + timeout_s, None
     while True:
         try:
-            if c.status(1.0).state is DriveState.SWITCH_ON_DISABLED:
+            last = c.status(1.0)
+            if last.state is DriveState.SWITCH_ON_DISABLED:
                 return
-        except Exception:  # noqa: BLE001 - not answering yet
-            pass
-        assert time.monotonic() < deadline, "the axis did not become ready"
+        except Exception as err:  # noqa: BLE001 - not answering yet
+            last = err
+        assert time.monotonic() < deadline, f"axis {c.axis} did not become ready: {last}"
         time.sleep(0.1)
 
 
@@ -138,53 +141,84 @@ def test_a_full_session_table_refuses_no_stop_and_forgets_an_idle_session(tmp_pa
         assert serve.terminate() == 0, serve.lines[-8:]
 
 
-# ---- 4 -------------------------------------------------------------------------------------------
+# ---- the routed deployment: the shipped ACL, one identity per role (usrpwd) ----------------------
 USERS = {"daemon": "d-pw", "twin": "t-pw", "operator": "o-pw", "viewer": "v-pw"}
 
 
-def test_a_viewer_polling_status_does_not_starve_the_operators_commands(tmp_path, port,
-                                                                        shipped_acl):
+@contextlib.contextmanager
+def _routed(tmp_path, port, acl, axes=("x",)):
+    """Router (shipped ACL), daemon and twins as its clients; yields (identity configs, the
+    operator's client of the last axis). The watchdog is 10 s: the router relaying the
+    feedback is an ordinary process beside the flooders on this shared host."""
     ep = f"tcp/127.0.0.1:{port}"
     users = tmp_path / "users.txt"
     users.write_text("".join(f"{u}:{p}\n" for u, p in USERS.items()))
     who = {u: client_json5(tmp_path / f"{u}.json5", ep, user=u, password=p)
            for u, p in USERS.items()}
-    router = router_json5(tmp_path / "router.json5", [ep], acl=shipped_acl, dictionary=users)
-    cfg = _realtime(tmp_path / "axis.toml", f'mode = "client"\nconfig_file = "{who["daemon"]}"',
-                    ("x",))
-    # the router relays the feedback here and is an ordinary process beside the flooder: a
-    # 10 s watchdog keeps its starvation on this shared host from faulting the axis first
+    router = router_json5(tmp_path / "router.json5", [ep], acl=acl, dictionary=users)
+    cfg = _realtime(tmp_path / "axes.toml", f'mode = "client"\nconfig_file = "{who["daemon"]}"',
+                    axes)
     cfg.write_text(cfg.read_text().replace("watchdog_s = 4.0", "watchdog_s = 10.0"))
-    twin = _twin(tmp_path / "twin.toml", "x", f'mode = "client"\nconfig_file = "{who["twin"]}"')
-    operator = ZenohOptions.resolve(config_file=who["operator"], env={})
+    twins = [_twin(tmp_path / f"t{a}.toml", a, f'mode = "client"\nconfig_file = "{who["twin"]}"')
+             for a in axes]
     with Proc("router", "--config", str(router)) as r:
         r.wait_line('"msg": "router ready"', 30)
-        with Proc("serve", "--config", str(cfg)) as serve, Proc("twin", "--config", str(twin)), \
-                DriveClient("x", operator) as x:
+        with contextlib.ExitStack() as stack:
+            serve = stack.enter_context(Proc("serve", "--config", str(cfg)))
+            for t in twins:
+                stack.enter_context(Proc("twin", "--config", str(t)))
+            c = stack.enter_context(DriveClient(axes[-1], ZenohOptions.resolve(
+                config_file=who["operator"], env={})))
             serve.wait_line('"msg": "ready"', 30)
-            _ready(x)
-            before = _count(x, "query_answered")
-            flood = _flooder("viewer", "x", "--zenoh-config", str(who["viewer"]))
             try:
-                time.sleep(2.0)
-                for trial in range(5):
-                    for args in (("control", "enable"), ("control", "disable")):
-                        out = run_cli(*args, "--zenoh-config", str(who["operator"]))
-                        assert out.returncode == 0, (trial, args, out.stdout, out.stderr)
-                answered = _count(x, "query_answered") - before
-                busy = _count(x, "query_busy")
-            finally:
-                sent = _sent(flood)
-            assert answered > 0.5 * sent, (answered, sent)   # the viewer was answered too
-            assert busy == 0
-            print(f"\nviewer: {sent} Status queries, {answered:.0f} answered; the operator's "
-                  "10 commands all accepted")
+                _ready(c)
+            except AssertionError as err:
+                raise AssertionError(f"{err}; the daemon said: {serve.lines[-6:]}") from None
+            yield who, c
             assert serve.terminate() == 0, serve.lines[-8:]
         assert r.terminate() == 0, r.lines[-5:]
 
 
+# ---- 4 -------------------------------------------------------------------------------------------
+def test_a_viewer_polling_status_does_not_starve_the_operators_commands(tmp_path, port,
+                                                                        shipped_acl):
+    with _routed(tmp_path, port, shipped_acl) as (who, x):
+        before = _count(x, "query_answered")
+        flood = _flooder("viewer", "x", "--zenoh-config", str(who["viewer"]))
+        try:
+            time.sleep(2.0)
+            for trial in range(5):
+                for args in (("control", "enable"), ("control", "disable")):
+                    out = run_cli(*args, "--zenoh-config", str(who["operator"]))
+                    assert out.returncode == 0, (trial, args, out.stdout, out.stderr)
+            answered = _count(x, "query_answered") - before
+            busy = _count(x, "query_busy")
+        finally:
+            sent = _sent(flood)
+        assert answered > 0.5 * sent, (answered, sent)   # the viewer was answered too
+        assert busy == 0
+        print(f"\nviewer: {sent} Status queries, {answered:.0f} answered; the operator's "
+              "10 commands all accepted")
+
+
 # ---- 12 ------------------------------------------------------------------------------------------
-def test_a_flood_of_another_axis_leaves_this_axis_answers_within_the_bound(tmp_path, port):
+def _answers_on_y(y: DriveClient, n: int) -> list[float]:
+    """Wall seconds from an E-stop's put to its answer, each from a new session (a CLI call)."""
+    answers = []
+    for _ in range(n):
+        y.session_id, y.daemon_id = secrets.randbits(64) | 1, None
+        y.clear_fault()
+        y.enable()
+        t0 = time.monotonic()
+        assert y.emergency_stop().kind is EventKind.COMMAND_ACCEPTED
+        answers.append(time.monotonic() - t0)
+    return sorted(answers)
+
+
+def test_floods_of_another_axis_leave_this_axis_answers_within_the_bound(tmp_path, port):
+    """Peer mode: through the router, two real-time twins' feedback (10,000 messages a second)
+    already starve the ordinary router process on this shared 2-core host, and its answers
+    time out without any flood."""
     ep = f"tcp/127.0.0.1:{port}"
     cfg, twins = _pair(tmp_path, ep, axes=("x", "y"))
     opts = ZenohOptions.resolve([ep], env={}, connect_timeout_s=10.0)
@@ -192,21 +226,15 @@ def test_a_flood_of_another_axis_leaves_this_axis_answers_within_the_bound(tmp_p
             Proc("twin", "--config", str(twins[1])), DriveClient("y", opts) as y:
         serve.wait_line('"msg": "ready"', 30)
         _ready(y)
-        flood = _flooder("control", "x", ep)
-        answers = []
+        quiet = _answers_on_y(y, 10)
+        floods = [_flooder(kind, "x", ep) for kind in ("control", "safety", "viewer")]
         try:
             time.sleep(1.0)
-            for _ in range(20):
-                y.session_id, y.daemon_id = secrets.randbits(64) | 1, None   # a new CLI call
-                y.clear_fault()
-                y.enable()
-                t0 = time.monotonic()
-                assert y.emergency_stop().kind is EventKind.COMMAND_ACCEPTED
-                answers.append(time.monotonic() - t0)
+            answers = _answers_on_y(y, 20)
         finally:
-            _sent(flood)
-        answers.sort()
-        print(f"\nE-stop answers on y under a flood of x: p50 {answers[10] * 1e3:.1f} ms, "
-              f"max {answers[-1] * 1e3:.1f} ms")
+            sent = [_sent(f) for f in floods]
+        print(f"\nE-stop answers on y: quiet p50 {quiet[5] * 1e3:.1f} ms, max "
+              f"{quiet[-1] * 1e3:.1f} ms; under floods of x ({sent} sent) p50 "
+              f"{answers[10] * 1e3:.1f} ms, max {answers[-1] * 1e3:.1f} ms")
         assert answers[-1] < ANSWER_S_MAX, answers
         assert serve.terminate() == 0, serve.lines[-8:]
