@@ -128,11 +128,11 @@ def test_every_pending_payload_is_looked_at_and_the_strongest_stop_comes_first()
         for p in [flood] * 500 + [stop, estop] + [flood] * 500:
             hub.put(key, p)                               # this session's own subscriber
         taken = tap()
-        assert taken == [(MessageType.EMERGENCY_STOP, 0)]   # the strongest wins
-        assert tap.read == 1002 and stop not in seen         # the weaker stop: not decoded
-        assert tap.skipped == 1000 - REFUSALS_ANSWERED + 1   # counted
+        assert taken == [(MessageType.EMERGENCY_STOP, 0), (MessageType.STOP, 0)]  # strongest first
+        assert tap.read == 1002
+        assert tap.skipped == 1000 - REFUSALS_ANSWERED       # counted, not decoded
         assert seen.count(flood) == REFUSALS_ANSWERED        # the first ones are answered
-        assert tap() == [] and tap.taken == 1
+        assert tap() == [] and tap.taken == 2
     finally:
         tap.close()
         hub.close()

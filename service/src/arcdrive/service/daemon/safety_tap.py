@@ -15,11 +15,13 @@ A flood of the safety key itself cannot hide a stop:
 - looking costs one byte: the message type is the header's first byte. A payload that is not a
   stop is counted (``skipped``) and only the first ``REFUSALS_ANSWERED`` of a cycle are
   decoded far enough to answer them;
-- of the stops, only the strongest kind of the cycle is admitted (EmergencyStop over Disable
-  over Stop; in arrival order, at most ``ADMITS_PER_CYCLE``): it wins, and an EmergencyStop
-  latches (a fault until ClearFault). A stop that its guard refuses (a replayed copy) lets the
-  next one in. The weaker ones and those beyond are counted (``skipped``) and unanswered:
-  the axis is already stopped at least as hard.
+- of the stops, the strongest kind is admitted first (EmergencyStop, then Disable, then Stop;
+  in arrival order within a kind), at most ``ADMITS_PER_CYCLE``; the loop applies them in that
+  order, so the strongest takes effect in that cycle and latches (an EmergencyStop is a fault
+  until ClearFault; a Stop after it is refused FAULT_ACTIVE, a Disable changes nothing). A
+  stop its guard refuses (a replayed copy) is answered and lets the next one in. The stops
+  beyond are counted (``skipped``) and unanswered: the axis is already stopped at least as
+  hard as they ask.
 Everything the safety key carries can only take force away.
 """
 from __future__ import annotations
@@ -70,15 +72,14 @@ class SafetyTap:
         if not stops:
             return []
         stops.sort()
-        taken, strongest = [], 0
-        for i, (rank, _, data) in enumerate(stops):
-            if len(taken) >= ADMITS_PER_CYCLE or -rank < strongest:
-                self.skipped += len(stops) - i    # the rest are weaker, or as strong and late
+        taken = []
+        for i, (_, _, data) in enumerate(stops):
+            if len(taken) >= ADMITS_PER_CYCLE:
+                self.skipped += len(stops) - i    # as strong or weaker, and later
                 break
             command = self._admit(data)
             if command is not None:
                 taken.append(command)
-                strongest = -rank
         self.taken += len(taken)
         return taken
 
