@@ -16,12 +16,11 @@ from __future__ import annotations
 
 import contextlib
 import secrets
-import subprocess
-import sys
 import time
 
 from arcdrive.clients.api import DriveClient, ZenohOptions
 from arcdrive.clients.compose import realtime_settings
+from arcdrive.clients.compose.bench_flood import flooder, sent_by
 from arcdrive.protocol.enums import DriveState, EventKind, Fault
 from deploy_rig import Proc, client_json5, daemon_toml, router_json5, run_cli, twin_toml
 
@@ -37,20 +36,8 @@ def _realtime(path, zenoh, axes):
     return cfg
 
 
-def _flooder(kind: str, axis: str, *target: str, duration_s: float = 600.0) -> subprocess.Popen:
-    p = subprocess.Popen([sys.executable, "-m", "arcdrive.clients.compose.flooders", kind, axis,
-                          str(duration_s), *target], stdout=subprocess.PIPE, text=True,
-                         start_new_session=True)
-    assert "flooding" in p.stdout.readline(), f"the {kind} flooder did not start"
-    return p
 
 
-def _sent(p: subprocess.Popen) -> int:
-    from arcdrive.clients.compose.processes import end_group
-    end_group(p, 10.0)
-    out = p.stdout.read().split()
-    p.stdout.close()
-    return int(out[-1])
 
 
 def _ready(c: DriveClient, timeout_s: float = 20.0) -> None:
@@ -92,7 +79,7 @@ def test_a_flood_of_the_axis_own_safety_key_does_not_lose_the_emergency_stop(tmp
             DriveClient("x", opts) as x:
         serve.wait_line('"msg": "ready"', 30)
         _ready(x)
-        flood = _flooder("safety", "x", ep)
+        flood = flooder("safety", "x", ep)
         try:
             for trial in range(3):
                 x.clear_fault()
@@ -103,7 +90,7 @@ def test_a_flood_of_the_axis_own_safety_key_does_not_lose_the_emergency_stop(tmp
                 assert status.faults & Fault.EMERGENCY_STOP and status.state is DriveState.FAULT
             counts = {e.key: e.value for e in x.config().entries}
         finally:
-            sent = _sent(flood)
+            sent = sent_by(flood)
         assert counts["count.intake_safety_skipped"] > 0           # the flood reached the loop
         print(f"\nsafety-key flood: {sent} payloads; the loop skipped "
               f"{counts['count.intake_safety_skipped']:.0f} on their first byte")
@@ -119,7 +106,7 @@ def test_a_full_session_table_refuses_no_stop_and_forgets_an_idle_session(tmp_pa
             Proc("twin", "--config", str(twins[1])), DriveClient("y", opts) as y:
         serve.wait_line('"msg": "ready"', 30)
         _ready(y)
-        flood = _flooder("sessions", "x", ep)          # the table is shared by all axes
+        flood = flooder("sessions", "x", ep)          # the table is shared by all axes
         try:
             deadline = time.monotonic() + 150
             while _count(y, "intake_sessions") < SESSIONS_MAX:
@@ -136,7 +123,7 @@ def test_a_full_session_table_refuses_no_stop_and_forgets_an_idle_session(tmp_pa
             assert y.status().faults & Fault.EMERGENCY_STOP
             forgotten = _count(y, "intake_sessions_forgotten")
         finally:
-            _sent(flood)
+            sent_by(flood)
         assert forgotten >= 1                         # room was made by forgetting, LRU
         assert serve.terminate() == 0, serve.lines[-8:]
 
@@ -184,7 +171,7 @@ def test_a_viewer_polling_status_does_not_starve_the_operators_commands(tmp_path
                                                                         shipped_acl):
     with _routed(tmp_path, port, shipped_acl) as (who, x):
         before = _count(x, "query_answered")
-        flood = _flooder("viewer", "x", "--zenoh-config", str(who["viewer"]))
+        flood = flooder("viewer", "x", "--zenoh-config", str(who["viewer"]))
         try:
             time.sleep(2.0)
             for trial in range(5):
@@ -194,7 +181,7 @@ def test_a_viewer_polling_status_does_not_starve_the_operators_commands(tmp_path
             answered = _count(x, "query_answered") - before
             busy = _count(x, "query_busy")
         finally:
-            sent = _sent(flood)
+            sent = sent_by(flood)
         assert answered > 0.5 * sent, (answered, sent)   # the viewer was answered too
         assert busy == 0
         print(f"\nviewer: {sent} Status queries, {answered:.0f} answered; the operator's "
@@ -227,12 +214,12 @@ def test_floods_of_another_axis_leave_this_axis_answers_within_the_bound(tmp_pat
         serve.wait_line('"msg": "ready"', 30)
         _ready(y)
         quiet = _answers_on_y(y, 10)
-        floods = [_flooder(kind, "x", ep) for kind in ("control", "safety", "viewer")]
+        floods = [flooder(kind, "x", ep) for kind in ("control", "safety", "viewer")]
         try:
             time.sleep(1.0)
             answers = _answers_on_y(y, 20)
         finally:
-            sent = [_sent(f) for f in floods]
+            sent = [sent_by(f) for f in floods]
         print(f"\nE-stop answers on y: quiet p50 {quiet[5] * 1e3:.1f} ms, max "
               f"{quiet[-1] * 1e3:.1f} ms; under floods of x ({sent} sent) p50 "
               f"{answers[10] * 1e3:.1f} ms, max {answers[-1] * 1e3:.1f} ms")

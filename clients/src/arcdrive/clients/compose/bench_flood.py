@@ -1,4 +1,4 @@
-"""``python -m arcdrive.clients.compose.bench_flood [TRIALS]``: emergency stops under each flood
+"""``python -m arcdrive.clients.compose.bench_flood [TRIALS [PORT]]``: emergency stops under each flood
 of the adversarial trials, and without one, in the same run.
 
 Daemon (axes x, y, real time, the [loop] settings of ``realtime_settings``) and two twins as
@@ -67,10 +67,11 @@ def loop_origin_s(serve_log: Path) -> float:
     raise RuntimeError(f"no ready line in {serve_log}")
 
 
-def flooder(kind: str, axis: str, ep: str, duration_s: float = 3600.0) -> subprocess.Popen:
-    """A flooder process in its own group, flooding once it prints "flooding"."""
+def flooder(kind: str, axis: str, *target: str, duration_s: float = 3600.0) -> subprocess.Popen:
+    """A flooder process in its own group, flooding once it prints "flooding"; ``target`` is
+    an endpoint or ``--zenoh-config FILE``."""
     p = subprocess.Popen([sys.executable, "-m", "arcdrive.clients.compose.flooders", kind, axis,
-                          str(duration_s), ep], stdout=subprocess.PIPE, text=True,
+                          str(duration_s), *target], stdout=subprocess.PIPE, text=True,
                          start_new_session=True)
     line = p.stdout.readline()
     if "flooding" not in line:
@@ -80,10 +81,12 @@ def flooder(kind: str, axis: str, ep: str, duration_s: float = 3600.0) -> subpro
 
 
 def sent_by(p: subprocess.Popen) -> int:
-    """End a flooder (SIGTERM: it stops and prints its count); what it sent."""
+    """End a flooder (SIGTERM: it stops and prints its count); what it sent, as far as it
+    said (it prints its count now and then, in case it must be killed)."""
     end_group(p, 10.0)
-    out = p.stdout.read().split()
-    return int(out[-1]) if out and out[-1].isdigit() else 0
+    counts = [w for w in p.stdout.read().split() if w.isdigit()]
+    p.stdout.close()
+    return int(counts[-1]) if counts else 0
 
 
 def _trial(y: DriveClient, t0_s: float) -> dict:
@@ -166,8 +169,11 @@ def format_table(rows: list[dict]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    trials = int((argv or sys.argv[1:] or ["100"])[0])
-    ep = f"tcp/127.0.0.1:{free_port()}"   # a fixed port collides with another run
+    """``[TRIALS [PORT]]``: 100 trials a phase, on a free loopback port, unless given."""
+    args = sys.argv[1:] if argv is None else argv
+    trials = int(args[0]) if args else 100
+    port = int(args[1]) if len(args) > 1 else free_port()   # a fixed port collides with another run
+    ep = f"tcp/127.0.0.1:{port}"
     with tempfile.TemporaryDirectory(prefix="arcdrive-flood-") as tmp:
         work = Path(tmp)
         daemon, twins = _configs(work, ep)

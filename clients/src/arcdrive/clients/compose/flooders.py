@@ -1,7 +1,7 @@
 """``python -m arcdrive.clients.compose.flooders KIND AXIS DURATION_S ZENOH_ARG...``: one flood
 of the adversarial trials, from a process of its own, as fast as one Python process can,
-until DURATION_S has passed or SIGTERM comes; prints "flooding" once it floods, and at its
-end how many payloads it sent. ``ZENOH_ARG`` is an endpoint or ``--zenoh-config FILE``
+until DURATION_S has passed or SIGTERM comes; prints "flooding" once it floods, then how
+many payloads it has sent, now and then and at its end (the last number is the count). ``ZENOH_ARG`` is an endpoint or ``--zenoh-config FILE``
 (an identity's client config, for a run through the router).
 
 - ``safety``: on ``AXIS/cmd/safety``, payloads that are not stops (a ResetEstimates) and, one
@@ -62,6 +62,8 @@ def flood(kind: str, c: DriveClient, duration_s: float, stop: threading.Event) -
                 payloads = _payloads(kind, c)[1]          # never the same session twice
             pub.put(payloads[n % BATCH])
             n += 1
+            if n % BATCH == 0:
+                print(n, flush=True)                  # the count so far, should it be killed
         return n
     slots = threading.Semaphore(IN_FLIGHT)
 
@@ -76,6 +78,8 @@ def flood(kind: str, c: DriveClient, duration_s: float, stop: threading.Event) -
         c.session.get(key, zenoh.handlers.Callback(answered, finished),
                       payload=payloads[n % BATCH], timeout=2.0)
         n += 1
+        if n % IN_FLIGHT == 0:
+            print(n, flush=True)                      # the count so far, should it be killed
     return n
 
 
