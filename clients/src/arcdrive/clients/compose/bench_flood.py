@@ -8,7 +8,7 @@ all of its trials:
 - ``safety``: non-stops and copies of one captured Stop on y's own safety key;
 - ``sessions``: refused Moves on x, each from a new session id; the trials start once the
   daemon's session table is full (``SESSIONS_MAX``), so every new session makes an eviction;
-- ``viewer``: Status queries on y with invented session ids, 64 in flight;
+- ``viewer``: Status queries on y with invented session ids, not waiting for answers;
 - ``other_axis``: ResetEstimates from one session on x's control key.
 Each trial is what a new CLI call does: a new session asks Status, clears the fault, enables
 y, then sends an EmergencyStop. Per phase: trials whose stop was applied (COMMAND_ACCEPTED, and
@@ -39,7 +39,7 @@ PERIOD_S = 0.0004
 PHASES = {"baseline": None, "safety": ("safety", "y"), "sessions": ("sessions", "x"),
           "viewer": ("viewer", "y"), "other_axis": ("control", "x")}
 SESSIONS_FULL = 65_536        # the daemon's session table (service.daemon.replay.SESSIONS_MAX)
-FILL_S_MAX = 120.0            # the sessions phase starts its trials after this at the latest
+FILL_S_MAX = 300.0            # the sessions phase starts its trials after this at the latest
 
 
 def _configs(work: Path, ep: str) -> tuple[Path, list[Path]]:
@@ -128,6 +128,7 @@ def _phase(name: str, y: DriveClient, x: DriveClient, trials: int, ep: str, t0_s
                 if _count(x, "intake_sessions") >= SESSIONS_FULL:
                     break
                 time.sleep(2.0)
+        sessions = _count(x, "intake_sessions")
         s0, t0 = y.status(), time.monotonic()
         results = [_trial(y, t0_s) for _ in range(trials)]
         wall_s = time.monotonic() - t0
@@ -146,7 +147,8 @@ def _phase(name: str, y: DriveClient, x: DriveClient, trials: int, ep: str, t0_s
             "answer_ms": [_pct(ans, 0.5), _pct(ans, 0.99), ans[-1] if ans else None],
             "y_missed_feedback": s1.stats.missed_feedback - s0.stats.missed_feedback,
             "y_overruns": s1.stats.overruns - s0.stats.overruns, "wall_s": round(wall_s, 1),
-            "sessions_forgotten": _count(x, "intake_sessions_forgotten")}
+            "sessions_at_start": int(sessions),
+            "sessions_forgotten": int(_count(x, "intake_sessions_forgotten"))}
 
 
 def _count(c: DriveClient, name: str) -> float:
@@ -165,6 +167,10 @@ def format_table(rows: list[dict]) -> str:
                      f"{'/'.join(map(f, r['answer_ms'])):>25}{r['y_missed_feedback']:>12}")
         for why in r["why_not"]:
             lines.append(f"{'':<11}  {why}")
+        if r["phase"] == "sessions":
+            lines.append(f"{'':<11}  session table at the first trial: {r['sessions_at_start']} of "
+                         f"{SESSIONS_FULL}; {r['sessions_forgotten']} idle sessions forgotten by "
+                         "the end")
     return "\n".join(lines)
 
 
