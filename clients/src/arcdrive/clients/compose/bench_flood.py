@@ -8,7 +8,7 @@ all of its trials:
 - ``safety``: non-stops and copies of one captured Stop on y's own safety key;
 - ``sessions``: refused Moves on x, each from a new session id; the trials start once the
   daemon's session table is full (``SESSIONS_MAX``), so every new session makes an eviction;
-- ``viewer``: Status queries on y with invented session ids, not waiting for answers;
+- ``viewer``: Status queries on y with invented session ids, 64 waiting for answers at once;
 - ``other_axis``: ResetEstimates from one session on x's control key.
 Each trial is what a new CLI call does: a new session asks Status, clears the fault, enables
 y, then sends an EmergencyStop. Per phase: trials whose stop was applied (COMMAND_ACCEPTED, and

@@ -9,7 +9,7 @@ many payloads it has sent, now and then and at its end (the last number is the c
 - ``sessions``: refused Moves (v_max 50 m/s) on ``AXIS/cmd/trajectory``, each from a new,
   invented session id — what filled the daemon's session table;
 - ``viewer``: Status queries on ``AXIS/query``, each with an invented session id, up to
-  up to ``IN_FLIGHT`` unanswered at once — a read-only viewer polling as fast as it can;
+  ``IN_FLIGHT`` at once — a read-only viewer polling as fast as the answers let it;
 - ``control``: ResetEstimates from one session on ``AXIS/cmd/control`` — a flood of one axis
   while another is stopped.
 """
@@ -30,7 +30,8 @@ from arcdrive.protocol import messages as m
 from arcdrive.protocol.enums import QueryTopic
 
 KINDS = ("safety", "sessions", "viewer", "control")
-IN_FLIGHT = 2048        # viewer queries unanswered at once: it does not wait for answers
+IN_FLIGHT = 64          # viewer queries waiting for their answer at once (the trial's viewer
+                        # reached 1,300 a second so)
 BATCH = 4096            # payloads encoded ahead
 
 
@@ -76,7 +77,7 @@ def flood(kind: str, c: DriveClient, duration_s: float, stop: threading.Event) -
         if not slots.acquire(timeout=1.0):
             continue
         c.session.get(key, zenoh.handlers.Callback(answered, finished),
-                      payload=payloads[n % BATCH], timeout=1.0)
+                      payload=payloads[n % BATCH], timeout=2.0)
         n += 1
         if n % IN_FLIGHT == 0:
             print(n, flush=True)                      # the count so far, should it be killed

@@ -2,12 +2,14 @@
 a blocking ``recv`` no faster than a token bucket allows (``budget.Bucket``), so that a flood
 waits in zenoh's bounded ring instead of costing the daemon's CPU.
 
-The thread that runs it leaves the real-time policy the daemon's threads inherit
-(``loop.process_fifo_priority``) for SCHED_OTHER: its work is what clients send, so at a
-real-time priority a flood would take the CPU from every ordinary process on the host — the
-router that relays the drive's feedback among them, whose starvation faults the axis
-FEEDBACK_WATCHDOG. The stop path does not run here: the loop thread reads the safety key
-itself."""
+With ``ordinary``, the thread that runs it leaves the real-time policy the daemon's threads
+inherit (``loop.process_fifo_priority``) for SCHED_OTHER. The query server asks for it: what
+it serves is read-only and may wait, and at a real-time priority a viewer's flood of queries
+takes the CPU from every ordinary process on the host — the router that relays the drive's
+feedback among them, whose starvation faults the axis FEEDBACK_WATCHDOG. The command drains
+keep the real-time policy, so that an operator's command is not queued behind the host's
+ordinary load; the stop path does not run here at all (the loop thread reads the safety key
+itself)."""
 from __future__ import annotations
 
 import os
@@ -23,11 +25,13 @@ from arcdrive.service.daemon.budget import Bucket, Rate
 
 def drain_paced(recv: Callable[[], Any], rate: Rate, closing: threading.Event,
                 handle: Callable[[Any], None],
-                discard: Callable[[Any], None] = lambda item: None) -> None:
+                discard: Callable[[Any], None] = lambda item: None,
+                ordinary: bool = False) -> None:
     """Until ``closing`` is set or the channel closes: wait for a token, ``recv()`` one item,
     ``handle`` it. An item that arrives once closing is ``discard``-ed (close() wakes a blocked
     recv with one)."""
-    _ordinary_policy()
+    if ordinary:
+        _ordinary_policy()
     reads = Bucket(rate, time.monotonic())
     while not closing.is_set():
         wait = reads.wait_s(time.monotonic())

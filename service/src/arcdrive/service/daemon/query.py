@@ -96,7 +96,8 @@ class QueryServer:
 
     def _drain(self, axis: str, queryable: zenoh.Queryable) -> None:
         drain_paced(queryable.recv, READS, self._closing,
-                    lambda query: self._answer_dropping(axis, query), lambda query: query.drop())
+                    lambda query: self._answer_dropping(axis, query), lambda query: query.drop(),
+                    ordinary=True)
 
     def _answer_dropping(self, axis: str, query: zenoh.Query) -> None:
         try:
