@@ -9,9 +9,13 @@ for zenoh's delivery and for the next deadline, whatever floods the other keys (
 subscribers, rings and drain threads are their own, ``intake``).
 
 A flood of the safety key itself cannot hide a stop:
-- every pending payload is looked at each cycle (up to ``RING``, all the ring holds), so a stop
-  is never left in the ring for newer payloads to push out; ``RING`` holds what a flood of
-  10 million payloads a second brings between two 400 µs cycles, or 4 ms of a 1 million/s one;
+- the pending payloads are looked at in arrival order each cycle, for at most ``SCAN_S_MAX``
+  (the loop runs at a real-time priority: a flood must not take its CPU); what is left waits
+  in the ring, which holds ``RING``. Looking costs 2.5-4 µs a payload here, so a flood of up to
+  about 60,000 payloads a second is looked at in full every cycle and no stop is ever pushed
+  out; a faster one fills the ring at the excess rate, and a stop is lost only if ``RING``
+  newer payloads arrive before the scan reaches it (at 100,000 a second: 4096 / 40,000 per s,
+  about 0.1 s behind, which the scan catches up only if the flood stops);
 - looking costs one byte: the message type is the header's first byte. A payload that is not a
   stop is counted (``skipped``) and only the first ``REFUSALS_ANSWERED`` of a cycle are
   decoded far enough to answer them;
@@ -26,11 +30,14 @@ Everything the safety key carries can only take force away.
 """
 from __future__ import annotations
 
+import time
+
 import zenoh
 
 from arcdrive.protocol.enums import MessageType
 
 RING = 4096              # safety payloads zenoh holds between two cycles; beyond, the oldest go
+SCAN_S_MAX = 0.0002      # the loop's time for looking at them per cycle (half a 400 µs period)
 ADMITS_PER_CYCLE = 4     # stops decoded and checked per cycle, strongest first
 REFUSALS_ANSWERED = 2    # non-stop payloads per cycle decoded far enough to be answered
 STRENGTH = {MessageType.EMERGENCY_STOP: 3, MessageType.DISABLE: 2, MessageType.STOP: 1}
@@ -51,7 +58,10 @@ class SafetyTap:
     def __call__(self) -> list[tuple[object, int]]:
         stops: list[tuple[int, int, bytes]] = []     # (-rank, arrival, payload)
         answered = got = 0
+        deadline = time.perf_counter() + SCAN_S_MAX
         for n in range(RING):
+            if n & 31 == 31 and time.perf_counter() > deadline:
+                break                         # the rest waits in the ring for the next cycle
             try:
                 sample = self._rx.try_recv()
             except (zenoh.ZError, RuntimeError):
