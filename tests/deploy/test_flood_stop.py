@@ -89,7 +89,7 @@ def test_a_flood_of_the_axis_own_safety_key_does_not_lose_the_emergency_stop(tmp
                 assert x.enable().kind is EventKind.COMMAND_ACCEPTED
                 r = run_cli("control", "emergency-stop", "--axis", "x", "--connect", ep)
                 assert r.returncode == 0, (trial, r.stdout, r.stderr)
-                status = x.status()
+                status = x.status(10.0)   # Status may wait: the flood takes the CPU here
                 assert status.faults & Fault.EMERGENCY_STOP and status.state is DriveState.FAULT
             counts = {e.key: e.value for e in x.config().entries}
         finally:

@@ -13,9 +13,9 @@ A flood of the safety key itself cannot hide a stop:
   (the loop runs at a real-time priority: a flood must not take its CPU); what is left waits
   in the ring, which holds ``RING``. Looking costs 2.5-4 µs a payload here, so a flood of up to
   about 60,000 payloads a second is looked at in full every cycle and no stop is ever pushed
-  out; a faster one fills the ring at the excess rate, and a stop is lost only if ``RING``
-  newer payloads arrive before the scan reaches it (at 100,000 a second: 4096 / 40,000 per s,
-  about 0.1 s behind, which the scan catches up only if the flood stops);
+  out. A faster flood F fills the ring, which then drops its oldest payload for each one
+  beyond the scan rate S: a stop reaches the front within RING / F (41 ms at 100,000 a
+  second) and is then read with probability S / F, dropped with (F - S) / F;
 - looking costs one byte: the message type is the header's first byte. A payload that is not a
   stop is counted (``skipped``) and only the first ``REFUSALS_ANSWERED`` of a cycle are
   decoded far enough to answer them;
