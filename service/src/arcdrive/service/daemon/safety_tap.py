@@ -10,12 +10,13 @@ subscribers, rings and drain threads are their own, ``intake``).
 
 A flood of the safety key itself cannot hide a stop:
 - the pending payloads are looked at in arrival order each cycle, for at most ``SCAN_S_MAX``
-  (the loop runs at a real-time priority: a flood must not take its CPU); what is left waits
-  in the ring, which holds ``RING``. Looking costs 2.5-4 µs a payload here, so a flood of up to
-  about 60,000 payloads a second is looked at in full every cycle and no stop is ever pushed
-  out. A faster flood F fills the ring, which then drops its oldest payload for each one
-  beyond the scan rate S: a stop reaches the front within RING / F (41 ms at 100,000 a
-  second) and is then read with probability S / F, dropped with (F - S) / F;
+  (the loop runs at a real-time priority: a flood may stretch its cycle to two periods, not
+  take its CPU for good); what is left waits in the ring, which holds ``RING``. Looking costs
+  2.5-4 µs a payload here, so a flood of up to about 250,000 payloads a second (more than one
+  Python process sends) is looked at in full every cycle and no stop is ever pushed out. A
+  faster flood F fills the ring, which then drops its oldest payload for each one beyond the
+  scan rate S: a stop reaches the front within RING / F (8 ms at 500,000 a second) and is
+  then read with probability S / F, dropped with (F - S) / F;
 - looking costs one byte: the message type is the header's first byte. A payload that is not a
   stop is counted (``skipped``) and only the first ``REFUSALS_ANSWERED`` of a cycle are
   decoded far enough to answer them;
@@ -37,7 +38,7 @@ import zenoh
 from arcdrive.protocol.enums import MessageType
 
 RING = 4096              # safety payloads zenoh holds between two cycles; beyond, the oldest go
-SCAN_S_MAX = 0.0002      # the loop's time for looking at them per cycle (half a 400 µs period)
+SCAN_S_MAX = 0.0004      # the loop's time for looking at them per cycle (one 400 µs period)
 ADMITS_PER_CYCLE = 4     # stops decoded and checked per cycle, strongest first
 REFUSALS_ANSWERED = 2    # non-stop payloads per cycle decoded far enough to be answered
 STRENGTH = {MessageType.EMERGENCY_STOP: 3, MessageType.DISABLE: 2, MessageType.STOP: 1}
