@@ -33,7 +33,7 @@ PY = sys.executable
 T = 0.4e-3
 DEPLOY = Path(__file__).resolve().parents[2] / "deploy"
 # the real-time keys of the shipped configs; the rest of each file (ports, clock, axes) is the rig's
-LOOP_REALTIME = ("cpu", "fifo_priority", "process_fifo_priority", "spin_s", "feedback_wait_s",
+LOOP_REALTIME = ("cpu", "fifo_priority", "process_fifo_priority", "spin_s",
                  "gil_switch_s", "cpu_latency_us")
 NODE_REALTIME = ("fifo_priority", "cpu_latency_us")
 

@@ -1,5 +1,6 @@
 """The zenoh drive link's freshness rule: duplicates and overtaken frames are dropped, a
 restarted twin (numbering from 1 again) is followed."""
+import threading
 import time
 from types import SimpleNamespace
 
@@ -10,17 +11,15 @@ from arcdrive.service.drive.zenoh_link import RESYNC_AFTER_S, ZenohDrive
 
 
 class _Session:
-    """Only what the link declares; ``callback`` queues a frame where the link's channel
-    (``try_recv``) takes it at the next receive."""
+    """Only what the link declares; ``callback`` is the link's subscriber callback, which zenoh
+    calls from its own thread for each frame."""
 
     def declare_publisher(self, *a, **k):
         return SimpleNamespace(put=lambda payload: None, undeclare=lambda: None)
 
     def declare_subscriber(self, key, handler):
-        queue: list = []
-        self.callback = queue.append
-        return SimpleNamespace(undeclare=lambda: None,
-                               try_recv=lambda: queue.pop(0) if queue else None)
+        self.callback = handler
+        return SimpleNamespace(undeclare=lambda: None)
 
 
 def _frame(header_seq: int, counts: int) -> SimpleNamespace:
@@ -61,4 +60,34 @@ def test_quiet_gap_shorter_than_the_resync_time_still_drops_old_frames(monkeypat
     assert link.receive(0.0) is None and link.stale == 1
     session.callback(_frame(41, 3))          # and the link is alive: the next newer frame is taken
     assert link.receive(0.0).position_counts == 3
+    link.close()
+
+
+def _answer(header_seq: int, sync: int) -> SimpleNamespace:
+    data = codec.encode(DriveFeedback(seq=sync, statusword=0x0237, position_counts=sync), header_seq)
+    return SimpleNamespace(payload=SimpleNamespace(to_bytes=lambda: data), attachment=None)
+
+
+def test_a_waiting_receive_wakes_on_the_answer_and_never_polls(monkeypatch):
+    def no_sleep(_s):
+        raise AssertionError("the link slept to poll: a waiting receive must block on the arrival")
+    monkeypatch.setattr(zenoh_link.time, "sleep", no_sleep)
+    session = _Session()
+    link = ZenohDrive(session, "x")
+    session.callback(_answer(1, 6))
+    delivered = threading.Event()
+
+    def deliver():                            # zenoh's thread, later: the answer to SYNC 7
+        session.callback(_answer(2, 7))
+        delivered.set()
+    threading.Timer(0.05, deliver).start()
+    t = time.monotonic()
+    assert link.wait_answer(7, 5.0)           # the answer to 6 is in, but not the one waited for
+    took = time.monotonic() - t
+    assert delivered.is_set() and took < 2.0
+    fb = link.receive(0.0)                    # the wait took no frame: the cycle takes it
+    assert fb.seq == 7 and link.receive(0.0) is None
+    t = time.monotonic()
+    assert not link.wait_answer(8, 0.02)      # nothing comes: False after the timeout
+    assert time.monotonic() - t >= 0.02
     link.close()

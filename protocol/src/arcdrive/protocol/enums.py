@@ -84,7 +84,7 @@ class SampleFlags(IntFlag):
     ENABLED = 1 << 0  # drive in OPERATION_ENABLED, force applied
     SATURATED = 1 << 1  # u was clipped to the voltage limit this cycle
     PROJECTION_ACTIVE = 1 << 2  # the parameter projection (Xu & Yao, eq. 9) clipped an update
-    FEEDBACK_STALE = 1 << 3  # this cycle reused the previous position (missed feedback)
+    FEEDBACK_STALE = 1 << 3  # y is not this row's own SYNC's: its answer missed its deadline
     TRAJECTORY_ACTIVE = 1 << 4  # a trajectory is running (not holding)
     FAULT = 1 << 5  # at least one Fault bit is active
     OVERRUN = 1 << 6  # this cycle overran its period

@@ -26,7 +26,8 @@ class LoopStats:
     period_s: float = real("s", 0.0, X.PERIOD_MAX_S, "mean measured cycle period")
     jitter_s: float = real("s", 0.0, X.PERIOD_MAX_S, "max |measured period − nominal period|")
     overruns: int = integer("I", "cycles that took longer than the period")
-    missed_feedback: int = integer("I", "cycles without fresh drive feedback")
+    missed_feedback: int = integer("I", "rows flagged FEEDBACK_STALE: answers not in by the "
+                                                 "deadline that needed them")
     cycles: int = integer("Q", "cycles run")
 
 

@@ -14,8 +14,6 @@ except at least one axis; units in the names):
     cpu_latency_us = 0           # optional: hold every CPU's wake-up latency at this while the
                                  # daemon runs (/dev/cpu_dma_latency; 0 = idle CPUs poll, which
                                  # costs power); not permitted: a log line
-    feedback_wait_s = 0.0001     # realtime: wait for the drive's answer until this long after
-                                 # the deadline (then hold the last command); < period_s
     gil_switch_s = 0.0001        # sys.setswitchinterval: GIL hand-over latency to the loop
 
     [zenoh]                      # a key not given: the config_file's value, else the default

@@ -42,7 +42,6 @@ def _loop(t: Table) -> LoopConfig:
                    process_fifo_priority=t.optional_int("process_fifo_priority", lo=1, hi=99),
                    spin_s=t.real("spin_s", 0.0, lo=0.0, hi=0.01),
                    cpu_latency_us=t.optional_int("cpu_latency_us", lo=0, hi=1_000_000),
-                   feedback_wait_s=t.real("feedback_wait_s", 1e-4, lo=0.0, hi=1.0),
                    gil_switch_s=t.real("gil_switch_s", 1e-4, lo=1e-6, hi=0.1))
     t.done()
     return c

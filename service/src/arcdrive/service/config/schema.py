@@ -31,8 +31,6 @@ class LoopConfig:
     spin_s: float = 0.0                   # busy-wait this long before each deadline (0 = pure sleep)
     cpu_latency_us: int | None = None     # hold the CPUs' wake-up latency at this (PM QoS,
                                           # /dev/cpu_dma_latency) while the daemon runs
-    feedback_wait_s: float = 1e-4         # realtime: wait for the answer to the previous SYNC
-                                          # until this long after the deadline, then go on
     gil_switch_s: float = 1e-4            # sys.setswitchinterval: how long another thread may
                                           # hold the GIL before the loop thread gets it
 

@@ -5,7 +5,9 @@ and the drive answers it with the feedback of that SYNC (``arcdrive.protocol.can
 says which position that is, synchronous or lockstep). ``receive`` returns the newest
 feedback that arrived since the previous call (older ones are dropped), or None when nothing
 new came within ``timeout_s``; with ``seq`` it waits for the feedback that echoes that command
-(lockstep). ``disable`` is the exit path's last word: zero force and "disable voltage", best
+(lockstep). ``wait_answer`` lets the real-time loop spend the time before its next deadline
+blocked until the answer is in (a link that cannot block returns at once; the loop then takes
+what arrived at the deadline). ``disable`` is the exit path's last word: zero force and "disable voltage", best
 effort, never raising.
 
 What a link counts is declared here (``counters``), so the daemon never probes for it.
@@ -34,6 +36,12 @@ class DriveLink(abc.ABC):
 
     @abc.abstractmethod
     def receive(self, timeout_s: float, seq: int | None = None) -> DriveFeedback | None: ...
+
+    def wait_answer(self, seq: int, timeout_s: float) -> bool:
+        """Block until the answer to SYNC ``seq`` is in, or ``timeout_s`` has passed; the
+        answer stays for the next ``receive``. True when it is in. By default the link cannot
+        tell without taking the frame, and returns False at once."""
+        return False
 
     def counters(self) -> dict[str, int]:
         """What the link refused or had injected, for the daemon's ``count.*`` figures."""

@@ -91,6 +91,9 @@ class FaultyLink(DriveLink):
             return
         self.inner.send(command)
 
+    def wait_answer(self, seq: int, timeout_s: float) -> bool:
+        return self.inner.wait_answer(seq, timeout_s)   # takes no frame: the model is unchanged
+
     def receive(self, timeout_s: float, seq: int | None = None) -> DriveFeedback | None:
         k = self.calls
         self.calls += 1

@@ -13,10 +13,17 @@ A restarted publisher (a new twin) numbers from 1 again: a seq more than ``RESTA
 behind is taken at once, and so is any frame that comes ``RESYNC_AFTER_S`` or more after the
 last one taken (duplicates and overtaken frames trail their originals by a cycle or two; a
 new twin starts after the old one has been silent for at least the watchdog's cycles).
+
+Waiting: zenoh's thread hands each feedback sample to a bounded ring (the newest
+``RING_FRAMES``) and sets an event; a waiting ``receive`` or ``wait_answer`` blocks on that
+event, so an answer is taken the moment it arrives and a waiting loop uses no CPU. Decoding
+happens in the loop's thread, when it reads.
 """
 from __future__ import annotations
 
+import threading
 import time
+from collections import deque
 
 import zenoh
 
@@ -28,7 +35,6 @@ from arcdrive.service.drive.base import DriveLink
 RESTART_WINDOW = 1024     # header seqs: further behind than this is a new publisher
 RESYNC_AFTER_S = 0.005    # 12.5 cycles of silence: whatever comes next starts a new stream
 RING_FRAMES = 16          # feedback frames kept between two reads (the newest ones)
-POLL_S = 20e-6            # how often a waiting receive looks again
 
 
 def is_fresh(seq: int, last: int | None) -> bool:
@@ -50,10 +56,11 @@ class ZenohDrive(DriveLink):
         self._latest: DriveFeedback | None = None
         self._pub = session.declare_publisher(keys.key_drive_command(axis), express=True,
                                               priority=zenoh.Priority.REAL_TIME)
-        # a channel, not a callback: zenoh's threads queue frames without taking the GIL, and
-        # the loop thread decodes them when it reads (no GIL hand-over inside the cycle)
-        self._sub = session.declare_subscriber(keys.key_drive_feedback(axis),
-                                               zenoh.handlers.RingChannel(RING_FRAMES))
+        # the callback only queues the sample and wakes the reader (a few µs of zenoh's thread);
+        # the loop thread decodes when it reads, off zenoh's path
+        self._ring: deque = deque(maxlen=RING_FRAMES)
+        self._arrived = threading.Event()
+        self._sub = session.declare_subscriber(keys.key_drive_feedback(axis), self._on_sample)
         self._closed = False
         self.foreign = 0                      # frames from a drive that does not hold the axis
         self._holder: bytes | None = None
@@ -71,6 +78,19 @@ class ZenohDrive(DriveLink):
     @classmethod
     def from_axis(cls, axis, *, session=None, plant=None) -> "ZenohDrive":
         return cls(session, axis.name)
+
+    def _on_sample(self, sample: zenoh.Sample) -> None:
+        """zenoh's thread: queue, wake the reader, nothing more."""
+        self._ring.append(sample)
+        self._arrived.set()
+
+    def _drain(self) -> None:
+        while True:
+            try:
+                sample = self._ring.popleft()
+            except IndexError:
+                return
+            self._on_feedback(sample)
 
     def _on_feedback(self, sample: zenoh.Sample) -> None:
         if self._owned and (sample.attachment is None
@@ -98,18 +118,28 @@ class ZenohDrive(DriveLink):
         self._seq = (self._seq + 1) & 0xFFFF_FFFF
         self._pub.put(codec.encode(command, self._seq))
 
-    def receive(self, timeout_s: float, seq: int | None = None) -> DriveFeedback | None:
+    def _wait(self, timeout_s: float, seq: int | None) -> bool:
+        """Block until the newest fresh frame answers ``seq`` (any frame: None), or timeout."""
         end = time.monotonic() + timeout_s
         while True:
-            while (sample := self._sub.try_recv()) is not None:
-                self._on_feedback(sample)
+            self._arrived.clear()             # before draining: a frame after it sets it again
+            self._drain()
             fb = self._latest
             if fb is not None and (seq is None or fb.seq == seq):
-                self._latest = None
-                return fb
-            if time.monotonic() >= end:
-                return None                  # an older frame stays for the next call
-            time.sleep(POLL_S)
+                return True
+            left = end - time.monotonic()
+            if left <= 0.0:
+                return False
+            self._arrived.wait(left)
+
+    def wait_answer(self, seq: int, timeout_s: float) -> bool:
+        return self._wait(timeout_s, seq)
+
+    def receive(self, timeout_s: float, seq: int | None = None) -> DriveFeedback | None:
+        if not self._wait(timeout_s, seq):
+            return None                      # an older frame stays for the next call
+        fb, self._latest = self._latest, None
+        return fb
 
     def close(self) -> None:
         if not self._closed:

@@ -69,6 +69,7 @@ class AxisCore:
         self.segment: Segment | None = None
         self.closed = False                   # the law is running (OPERATION_ENABLED, no fault)
         self.missed = 0                       # consecutive cycles without fresh feedback
+        self.answer_missed = False            # this cycle's row is FEEDBACK_STALE (_record_row)
         self.stale = 0                        # frames dropped: their SYNC was not newer
         self.late = 0                         # frames not acted on: older than MAX_DELAY_CYCLES
         self.armed = False                    # watchdog armed by the first feedback
@@ -283,7 +284,7 @@ class AxisCore:
                 self.raise_fault(Fault.FEEDBACK_WATCHDOG, t_s, f"no drive feedback for "
                                  f"{silent_s * 1e3:.1f} ms (safety.watchdog_s = "
                                  f"{self.cfg.safety.watchdog_s * 1e3:g} ms)")
-            return F.FEEDBACK_STALE
+            return F.NONE                     # the row's FEEDBACK_STALE: _record_row
         self._n_fb, self._m_fb, self._fresh_at = n, at, at
         self._feedback(fb, t_s)
         return F.NONE
@@ -343,7 +344,12 @@ class AxisCore:
         """The telemetry row of grid index r = n - lag: y_d, y and e at r, and the u in force
         from r on (the command of cycle r) with that command's flags (ENABLED, SATURATED,
         FAULT), so that a recording's rows are consistent in time in either cycle semantics.
-        A row whose y is not the position at r is FEEDBACK_STALE."""
+
+        A row whose y is not the position at r is FEEDBACK_STALE: once a drive has answered,
+        the answer to SYNC r was not in by the deadline of the command computed from it (lost,
+        late, or dropped as stale). That row is the loop's one definition of a missed answer
+        (``answer_missed``, counted in Status ``missed_feedback``)."""
+        self.answer_missed = False
         command_flags = F.ENABLED | F.SATURATED | F.FAULT
         self._sent.append((u, flags & command_flags))
         r = n - self._lag
@@ -353,8 +359,9 @@ class AxisCore:
         self._r_last = r
         u_r, flags_r = self._sent[-1 - self._lag] if len(self._sent) > self._lag else (0.0, F.NONE)
         flags = (flags & ~command_flags) | flags_r
-        if self._fresh_at is not None and self._fresh_at != r:
+        if self.armed and self._fresh_at != r:
             flags |= F.FEEDBACK_STALE
+            self.answer_missed = True
         self._last_sample = m.TelemetrySample(r & 0xFFFF_FFFF, r * self.period_s, y_d,
                                               self.y_m or 0.0, e, u_r, p, flags)
 

@@ -1,9 +1,12 @@
 """The timed loop: every axis, every cycle, against absolute deadlines (or in lockstep).
 
-Real time: the daemon is the cycle master. Each cycle starts at t0 + n T; it takes the newest
-feedback (the drive's answer to SYNC n - 1, waiting at most ``feedback_wait_s`` for it), runs
-the axis and sends command n, which is SYNC n: the drive steps over the grid time since SYNC
-n - 1, latches and answers (``arcdrive.protocol.can.cyclic``). The command leaves first; the
+Real time: the daemon is the cycle master. Between two deadlines the loop blocks until the
+answer to its last SYNC is in (``DriveLink.wait_answer``, up to ``spin_s`` before the deadline),
+then sleeps to the deadline t0 + n T. At the deadline it takes the newest feedback that has
+arrived, whatever it is (normally the answer to SYNC n - 1), runs the axis and sends command n,
+which is SYNC n: the drive steps over the grid time since SYNC n - 1, latches and answers
+(``arcdrive.protocol.can.cyclic``). So every command leaves at its deadline: a late answer is
+taken one cycle later and never delays the next command. The command leaves first; the
 streams' bookkeeping follows it. An overrun skips to the next future deadline
 (``timing.Schedule``), and the drive's plant follows the skip.
 Lockstep: no deadlines; each cycle waits (up to ``lockstep_timeout_s``) for the feedback that
@@ -78,6 +81,7 @@ class ControlLoop:
                     stopping = 1
                 if not self.lockstep:
                     self._deadline_s = sched.deadline_s
+                    self._await_answers(sched.deadline_s - self.cfg.spin_s)
                     self.clock.sleep_until(sched.deadline_s)
                     self.stats.start(self.clock.now_s(), sched.deadline_s)
                     self.n = sched.n
@@ -125,20 +129,27 @@ class ControlLoop:
             cmd = core.cycle(n, fb, commands)
             slot.link.send(cmd)
             slot.sent_seq = cmd.seq
-            if core.missed:
+            if core.answer_missed:
                 self.stats.missed_feedback += 1
         for slot in self.axes:                 # bookkeeping after every command has left
             self._stream(slot, n)
 
+    def _await_answers(self, until_s: float) -> None:
+        """Real time, before the deadline: block until each axis's answer to its last SYNC is
+        in, or ``until_s``; the frames stay in the links for the cycle to take."""
+        for slot in self.axes:
+            left = until_s - self.clock.now_s()
+            if left <= 0.0:
+                return
+            if slot.sent_seq is not None:
+                slot.link.wait_answer(slot.sent_seq, left)
+
     def _answer(self, link: DriveLink, seq: int):
-        """The drive's answer to SYNC ``seq``. Lockstep: wait for it. Real time: wait for it
-        until ``feedback_wait_s`` after this cycle's deadline, then take the newest frame
-        that did arrive (an older answer, or none)."""
+        """The drive's answer to SYNC ``seq``. Lockstep: wait for it. Real time: the newest
+        frame that has arrived by the deadline (that answer, an older one, or none)."""
         if self.lockstep:
             return link.receive(self.cfg.lockstep_timeout_s, seq)
-        wait = self._deadline_s + self.cfg.feedback_wait_s - self.clock.now_s()
-        fb = link.receive(wait, seq) if wait > 0 else None
-        return fb if fb is not None else link.receive(0.0)
+        return link.receive(0.0)
 
     def _stream(self, slot: AxisSlot, n: int) -> None:
         core, name = slot.core, slot.core.cfg.name
