@@ -6,6 +6,8 @@ namespace, never on the host's interfaces).
 
 The twin is started as ``arcdrive twin`` in a subprocess (this module never imports the twin),
 the axis is enabled and follows the paper's sinusoid for the whole run, so the law is loaded.
+Beside the loop figures: the CPU the daemon's process (this one) and the twin's used over the
+measured window, in cores (1.0 = one core busy the whole time).
 ``python -m arcdrive.clients.compose.bench_loop DURATION TRANSPORT`` prints the dict as JSON.
 """
 from __future__ import annotations
@@ -59,6 +61,15 @@ def _twin(tmp: Path, transport: str, loop: dict) -> subprocess.Popen:
     return p
 
 
+def _cpu_s(pid: int | None = None) -> float:
+    """User + system CPU time of a process so far (this one: None), from /proc (Linux)."""
+    if pid is None:
+        t = os.times()
+        return t.user + t.system
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 class _Mass:
     """The baseline's plant: a frictionless mass, one Euler step per command (no transport)."""
 
@@ -91,8 +102,13 @@ def _measure(transport: str, clock: str, duration_s: float, loop: dict) -> dict:
             time.sleep(0.5)                                    # connect, enable, settle
             d.loop.stats.reset()                               # measure the steady state only
             n0 = d.loop.n
+            cpu0 = (_cpu_s(), None if twin is None else _cpu_s(twin.pid), time.monotonic())
             time.sleep(duration_s)
             report, missed, n = d.loop.stats.report(), d.loop.stats.missed_feedback, d.loop.n - n0
+            wall_s = time.monotonic() - cpu0[2]
+            cpu = {"cpu_daemon_cores": round((_cpu_s() - cpu0[0]) / wall_s, 3)}
+            if twin is not None:
+                cpu["cpu_twin_cores"] = round((_cpu_s(twin.pid) - cpu0[1]) / wall_s, 3)
         finally:
             d.stop()
             if twin is not None:
@@ -100,7 +116,7 @@ def _measure(transport: str, clock: str, duration_s: float, loop: dict) -> dict:
                 twin.wait(10)
     out = {"cycles": report.cycles, "rate_hz": round(report.rate_hz, 1),
            "missed_feedback_fraction": round(missed / max(report.cycles, 1), 5),
-           "faults": int(d.core("x").faults)}
+           "faults": int(d.core("x").faults), **cpu}
     rows = [x for t in sink.of("telemetry") for x in t.samples if x.cycle >= n0
             and x.flags & SampleFlags.TRAJECTORY_ACTIVE and not x.flags & SampleFlags.FEEDBACK_STALE]
     if rows and not inprocess:          # the in-process baseline's plant is a bare mass
