@@ -10,6 +10,7 @@ class Command(NamedTuple):
     p_mps: float        # p = e' + k1 e (eq. 12); for PID the measured e'
     u_a_V: float        # model compensation (DCARC u_a of eq. 20; PID feedforward)
     u_s_V: float        # feedback part (DCARC u_s of eq. 38; PID's PID terms)
+    h_V: float = 0.0    # DCARC: the bound h of eq. (38) u_s was computed with
 
 
 class Parameter(NamedTuple):

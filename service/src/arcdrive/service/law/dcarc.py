@@ -19,7 +19,7 @@ from arcdrive.service.law import extensions as ext
 from arcdrive.service.law.command import Command, Parameter
 from arcdrive.service.law.projection import project
 from arcdrive.service.law.regressor import PAPER_HARMONICS, PAPER_PITCH_M, parameter_names, phi_d
-from arcdrive.service.law.robust import RobustGains, h_bound, ks_prime, norm
+from arcdrive.service.law.robust import RobustGains, error_terms, h_bound, norm, robust_u
 from arcdrive.service.trajectory.base import TrajectorySample
 
 # eq. (34): bounds; Sec. 5.3: initial estimates (theta5(0) = 0, NOTES.md item 3) and rates.
@@ -158,9 +158,7 @@ class Dcarc:
         deadlines); the velocity difference and the eq. (31) integral span that time."""
         cfg = self.config
         dt = dt_s or cfg.sample_period_s
-        e = y_m - ref.y_m
-        e_dot = (y_m - state.y_prev_m) / dt - ref.v_mps
-        p = e_dot + cfg.k1_per_s * e                                     # eq. (12)
+        e, p = error_terms(y_m, state.y_prev_m, dt, ref.y_m, ref.v_mps, cfg.k1_per_s)  # eq. (12)
         phi = self.phi(ref)
         if state.e_prev_m is None:
             theta = list(state.theta)
@@ -168,6 +166,6 @@ class Dcarc:
             theta = self.update(state.theta, state.phi_prev, state.e_prev_m, phi, e, dt_s)
         u_a = -sum(f * t for f, t in zip(phi, theta))                    # eq. (20)
         h = h_bound(self._theta_range_norm, norm(phi), cfg.robust.delta_d_v)
-        u_s = -ks_prime(p, h, cfg.robust) * p                            # eq. (38)
+        u_s = robust_u(p, h, cfg.robust)                                 # eq. (38)
         new_state = DcarcState(tuple(theta), y_m, e, tuple(phi))
-        return new_state, Command(u_a + u_s, e, p, u_a, u_s)
+        return new_state, Command(u_a + u_s, e, p, u_a, u_s, h)

@@ -1,0 +1,231 @@
+"""The drive's half of DCARC, sans-IO: the master↔drive contract of the horizon split.
+
+Theory of operation. DCARC's model compensation u_a = −φ_dᵀθ̂ (eq. 20) depends only on θ̂ and
+the desired trajectory, so the master computes it ahead. Each command carries a horizon of
+``Element``s, one per SYNC: y_d, ẏ_d, u_a and h, the bound of eq. (38) from ‖φ_d‖. The drive
+closes the feedback itself, on its own position at SYNC n (``HorizonLaw.step``):
+
+    e = y − y_d,  p = ė + k₁e                                (12), ė by the position difference
+    u[n] = sat(u_a[n] + u_s(p[n])),  u_s = −k_s′(p, h)·p      (20), (38)
+
+The arithmetic of p and u_s is these functions (``error_terms``, ``robust_u``), and the
+master's own law calls the same ones, so a lockstep run gives the same u to the digit
+whichever side adds u_a and u_s.
+
+A late or lost command costs nothing while the horizon lasts: the drive goes on with the
+elements it holds. When SYNC n has no element, the horizon is exhausted: the drive tracks a
+deceleration of its own from the last (y_d, ẏ_d) to rest (``stop_decel_m_s2``, harder where the
+stroke's end is near, never beyond ``a_max_m_s2``), with u_a = 0, holds the rest position for
+``SETTLE_SAMPLES``, then latches ``exhausted`` and applies u = 0 until ``reset``: the fault
+COMMAND_HORIZON_EXHAUSTED. Elements that arrive once the stop has begun are refused: only the
+master's fault reset (``reset``) takes the drive back to its horizon.
+
+H: ``HORIZON_MIN`` = 50 samples, 20 ms at 2.5 kHz. It must cover the longest silence of the
+master that should not stop the axis: the 2–9 ms scheduling stalls measured on ordinary hosts
+plus one round trip (about 1 ms), with room; and it stays below the 50 ms watchdog, so a master
+that is gone is stopped by the drive first.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+HORIZON_MIN = 50               # elements per command: 20 ms at T_s = 0.4 ms (see above)
+SETTLE_SAMPLES = 50            # samples held at rest after an exhausted horizon's stop
+
+
+@dataclass(frozen=True, slots=True)
+class RobustGains:
+    """Gains of eq. (38) with the paper's values (Sec. 5.3)."""
+
+    k_p1: float = 20.0          # V/(m/s)
+    k_p2: float = 30.0          # V/(m/s)
+    epsilon: float = 10.0       # eps', V*(m/s) ... the attenuation level of eq. (25)
+    p0_m_s: float = 0.02        # p_0
+    c: float = 2e5              # V/(m/s)^3, applied only while |p| > p_0
+    delta_d_v: float = 0.1      # delta_d of eq. (9): our bound on |d - d_n| (paper leaves it open)
+    ks_max: float = 40.0        # V/(m/s), ours: the cap on k_s' (see ``ks_prime``)
+
+
+def h_bound(theta_range_norm: float, phi_norm: float, delta_d_v: float) -> float:
+    """h = ||theta_M|| ||phi_d|| + delta_d, the smallest h allowed after eq. (25)."""
+    return theta_range_norm * phi_norm + delta_d_v
+
+
+def ks_prime(p_mps: float, h: float, g: RobustGains) -> float:
+    """k_s' = max{k_p1 + h^2/(4 eps'), k_p2 + c (|p| - p0)^2}, c = 0 while |p| <= p0 (eq. 38),
+    capped at ``ks_max``.
+
+    The cap is ours: a drive computes u from the position of an earlier SYNC, one cycle
+    before in the synchronous semantics and two when an answer came late
+    (``protocol.can.cyclic``, ``loop.axis.MAX_DELAY_CYCLES``). For the sampled loop of the
+    paper's stage (M = 0.06, k1 = 400, T_s = 0.4 ms) the spectral radius at k_s' = 40 is 0.84
+    with one cycle of delay and 0.96 with two; at 60 it is 0.88 and 1.02 (unstable), and the
+    loop is stable only up to 96 and 54 respectively (255 without delay). The quadratic branch
+    passes 40 at |p| = 0.027 m/s, after a loop pause for instance, and without the cap would
+    make its own error grow (seen on this machine: 3.5 mm excursions, u at its limit).
+    ``tests/core/test_robust_margin.py`` computes these radii."""
+    excess = abs(p_mps) - g.p0_m_s
+    nonlinear = g.k_p2 + (g.c * excess * excess if excess > 0.0 else 0.0)
+    return min(max(g.k_p1 + h * h / (4.0 * g.epsilon), nonlinear), g.ks_max)
+
+
+def error_terms(y_m: float, y_prev_m: float, dt_s: float, y_d_m: float, v_d_mps: float,
+                k1_per_s: float) -> tuple[float, float]:
+    """(e, p) of eq. (12), ė as the position difference over ``dt_s`` (NOTES.md item 9)."""
+    e = y_m - y_d_m
+    e_dot = (y_m - y_prev_m) / dt_s - v_d_mps
+    return e, e_dot + k1_per_s * e
+
+
+def robust_u(p_mps: float, h: float, g: RobustGains) -> float:
+    """u_s = −k_s′ p (eq. 38)."""
+    return -ks_prime(p_mps, h, g) * p_mps
+
+
+def saturate(u_v: float, limit_v: float) -> float:
+    return math.copysign(limit_v, u_v) if abs(u_v) > limit_v else u_v
+
+
+def stop_decel_m_s2(y_d_m: float, v_mps: float, stroke_min_m: float, stroke_max_m: float,
+                    decel_m_s2: float, a_max_m_s2: float) -> float:
+    """The deceleration that stops (y_d, v): ``decel_m_s2``, or harder where that would carry
+    y_d past the stroke, v²/(2·room), up to ``a_max_m_s2``."""
+    if v_mps == 0.0:
+        return decel_m_s2
+    room_m = stroke_max_m - y_d_m if v_mps > 0.0 else y_d_m - stroke_min_m
+    needed = v_mps * v_mps / (2.0 * room_m) if room_m > 0.0 else math.inf
+    return min(max(decel_m_s2, needed), max(decel_m_s2, a_max_m_s2))
+
+
+class Element(NamedTuple):
+    """What the drive needs for one SYNC."""
+
+    y_d_m: float
+    v_d_mps: float
+    u_a_v: float               # −φ_dᵀθ̂, eq. (20)
+    h_v: float                 # the bound of eq. (38)
+
+
+@dataclass(frozen=True, slots=True)
+class FeedbackParams:
+    """The feedback law's parameters, sent when they change."""
+
+    k1_per_s: float = 400.0
+    robust: RobustGains = field(default_factory=RobustGains)
+    u_limit_v: float = 10.0
+    period_s: float = 0.4e-3
+    stroke_min_m: float = -0.19
+    stroke_max_m: float = 0.19
+    stop_decel_m_s2: float = 5.0
+    a_max_m_s2: float = 50.0
+
+
+class DriveSample(NamedTuple):
+    """One SYNC as the drive saw it: what the master's adaptation and recording need."""
+
+    sync: int
+    y_m: float
+    y_d_m: float
+    e_m: float
+    p_mps: float
+    u_v: float
+    stopping: bool             # the horizon ran out: a stop of the drive's own
+
+
+class _Stop(NamedTuple):
+    sync: int
+    y0_m: float
+    v0_mps: float
+    a_m_s2: float              # signed: against v0
+
+
+class HorizonLaw:
+    """The drive side: ``load`` a command's elements, ``step`` once per SYNC."""
+
+    def __init__(self, params: FeedbackParams) -> None:
+        self.params = params
+        self._first = 0                        # SYNC of _elements[0]
+        self._loaded: int | None = None        # first SYNC of the newest command loaded
+        self._elements: list[Element] = []
+        self._y_prev: float | None = None
+        self._sync_prev: int | None = None
+        self._last: Element | None = None      # the element of the previous step
+        self._stop: _Stop | None = None
+        self._rest_samples = 0
+        self.exhausted = False                 # latched: COMMAND_HORIZON_EXHAUSTED
+
+    @property
+    def stopping(self) -> bool:
+        return self._stop is not None
+
+    def load(self, first_sync: int, elements: tuple[Element, ...] | list[Element],
+             params: FeedbackParams | None = None) -> bool:
+        """A command's horizon from ``first_sync`` on; it replaces what the drive held from
+        there (newer θ̂); elements for SYNCs already stepped are skipped. False, and nothing
+        changed, for a command not newer than the newest loaded (a duplicate, or one overtaken
+        by its successor) or once the drive's own stop has begun."""
+        if self._stop is not None or (self._loaded is not None and first_sync <= self._loaded):
+            return False
+        self._loaded = first_sync
+        if params is not None:
+            self.params = params
+        now = self._first if self._elements else first_sync
+        skip = max(now - first_sync, 0)            # arrived late: its first SYNCs are past
+        elements = list(elements)[skip:]
+        keep = first_sync + skip - self._first
+        if self._elements and 0 <= keep <= len(self._elements):
+            self._elements[keep:] = elements
+        else:
+            self._first, self._elements = first_sync + skip, elements
+        return True
+
+    def remaining(self, sync: int) -> int:
+        """Elements held for ``sync`` and after."""
+        return max(self._first + len(self._elements) - max(sync, self._first), 0)
+
+    def reset(self) -> None:
+        """The master's fault reset: the stop and its fault end; the next command loads."""
+        self.__init__(self.params)
+
+    def step(self, sync: int, y_m: float) -> DriveSample:
+        prm = self.params
+        if self._sync_prev is not None and sync <= self._sync_prev:
+            raise ValueError(f"SYNC {sync} is not after SYNC {self._sync_prev}")
+        dt_s = prm.period_s if self._sync_prev is None else (sync - self._sync_prev) * prm.period_s
+        y_prev = y_m if self._y_prev is None else self._y_prev
+        self._y_prev, self._sync_prev = y_m, sync
+        if sync > self._first:                 # the elements of past SYNCs are done with
+            drop = min(sync - self._first, len(self._elements))
+            del self._elements[:drop]
+            self._first += drop
+        i = sync - self._first
+        el = self._elements[i] if self._stop is None and 0 <= i < len(self._elements) else None
+        if el is None:
+            el = self._stopping_element(sync)
+        self._last = el
+        e, p = error_terms(y_m, y_prev, dt_s, el.y_d_m, el.v_d_mps, prm.k1_per_s)
+        u = 0.0 if self.exhausted else saturate(el.u_a_v + robust_u(p, el.h_v, prm.robust),
+                                                 prm.u_limit_v)
+        return DriveSample(sync, y_m, el.y_d_m, e, p, u, self._stop is not None)
+
+    def _stopping_element(self, sync: int) -> Element:
+        """The drive's own deceleration to rest from the last element it tracked."""
+        prm = self.params
+        if self._stop is None:
+            last = self._last or Element(self._y_prev or 0.0, 0.0, 0.0, prm.robust.delta_d_v)
+            a = stop_decel_m_s2(last.y_d_m, last.v_d_mps, prm.stroke_min_m, prm.stroke_max_m,
+                                prm.stop_decel_m_s2, prm.a_max_m_s2)
+            self._stop = _Stop(sync, last.y_d_m, last.v_d_mps, -math.copysign(a, last.v_d_mps))
+        s = self._stop
+        h = self._last.h_v if self._last is not None else prm.robust.delta_d_v
+        t = (sync - s.sync) * prm.period_s
+        t_rest = -s.v0_mps / s.a_m_s2 if s.v0_mps != 0.0 else 0.0
+        if t < t_rest:
+            return Element(s.y0_m + s.v0_mps * t + 0.5 * s.a_m_s2 * t * t,
+                           s.v0_mps + s.a_m_s2 * t, 0.0, h)
+        self._rest_samples += 1
+        if self._rest_samples > SETTLE_SAMPLES:
+            self.exhausted = True
+        return Element(s.y0_m + 0.5 * s.v0_mps * t_rest, 0.0, 0.0, h)
