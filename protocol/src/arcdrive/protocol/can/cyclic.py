@@ -22,13 +22,20 @@ A SYNC whose seq is not ahead of the previous one (a duplicate, or a frame overt
 successor) steps nothing and answers the latched position again; the first SYNC after start
 only latches. A silence of the master longer than ``MAX_CATCH_UP_SAMPLES`` is stepped for that
 long only (a real drive's own watchdog would have stopped it by then).
+
+The drive's own safety input (``safety``), beside the cyclic exchange, as safe torque off is
+wired to a drive and not through its controller: EMERGENCY_STOP takes the force away at once
+and latches FAULT, which only the master's fault reset clears (a master that missed the stop
+cannot walk the drive back to enabled); DISABLE takes it to SWITCH_ON_DISABLED (zero force).
+Both act before the next SYNC, so the samples stepped over a silence of the master apply
+u = 0. STOP is the master's: a drive that only holds u has no trajectory to decelerate.
 """
 from __future__ import annotations
 
 from typing import Protocol
 
 from arcdrive.protocol.can import cia402
-from arcdrive.protocol.enums import DriveState
+from arcdrive.protocol.enums import DriveState, MessageType
 from arcdrive.protocol.messages.drive import POSITION_M_PER_COUNT, DriveCommand, DriveFeedback
 
 CW_LOCKSTEP = 1 << 14           # controlword bit 14 (manufacturer specific): lockstep cycle
@@ -126,6 +133,15 @@ class CyclicDrive:
 
     def statusword(self) -> int:
         return cia402.statusword(self.state)
+
+    def safety(self, kind: MessageType) -> bool:
+        """The safety input (see above); True when it changed the drive's state."""
+        before = self.state
+        if kind is MessageType.EMERGENCY_STOP:
+            self.fault()
+        elif kind is MessageType.DISABLE:
+            self.state = cia402.next_state(self.state, cia402.CW_DISABLE_VOLTAGE, self.controlword)
+        return self.state is not before
 
     def fault(self) -> None:
         """An internal fault (a test's injected one): FAULT until a fault reset."""

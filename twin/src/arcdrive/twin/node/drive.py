@@ -36,6 +36,12 @@ class VirtualDrive(CyclicDrive):
         with self.changed:
             super().prepare()
 
+    def safety(self, kind) -> bool:
+        with self.changed:
+            changed = super().safety(kind)
+            self.changed.notify_all()
+            return changed
+
     def fault(self) -> None:
         with self.changed:
             super().fault()

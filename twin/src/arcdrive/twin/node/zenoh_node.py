@@ -5,6 +5,12 @@ Every command is the master's SYNC: the drive steps, latches and answers at once
 clock of its own (``arcdrive.protocol.can.cyclic``: synchronous or lockstep, as the master's
 controlword asks). The plant's time is the master's grid, so a pause of either process never
 slows the stage's clock.
+
+The drive's safety input: the node also subscribes to the axis's ``cmd/safety`` key itself and
+applies EmergencyStop and Disable to the drive the moment they arrive, from a thread of its own
+(``CyclicDrive.safety``), so a stalled daemon or a flood of the daemon's keys cannot delay
+them. What that key carries can only take force away, so the node takes any well-formed
+safety command; the daemon applies the same command to its own state when it reads it.
 """
 from __future__ import annotations
 
@@ -17,6 +23,7 @@ from typing import Any
 import zenoh
 
 from arcdrive.protocol import codec, keys
+from arcdrive.protocol.enums import MessageType
 from arcdrive.protocol.errors import DecodeError
 from arcdrive.protocol.runtime import zenoh_session
 from arcdrive.protocol.messages import DriveCommand
@@ -24,6 +31,7 @@ from arcdrive.twin.node.claim import DriveClaim
 from arcdrive.twin.node.drive import VirtualDrive
 
 log = logging.getLogger("arcdrive.twin")
+SAFETY_RING = 64        # safety payloads queued for the safety thread; beyond, the oldest go
 
 
 def zenoh_config(settings: Mapping[str, Any], config_file: str | None = None, *,
@@ -48,6 +56,8 @@ class ZenohTwinNode:
     def __init__(self, session: zenoh.Session, axis: str, drive: VirtualDrive) -> None:
         self.drive = drive
         self.malformed = 0
+        self.safety_applied = 0               # safety commands that changed the drive's state
+        self.safety_refused = 0               # payloads on the safety key that were not one
         self._seq = 0
         self._stop = threading.Event()
         # one drive per axis (issue 10): refused here, before anything answers the daemon,
@@ -68,6 +78,37 @@ class ZenohTwinNode:
         self._rx = self._sub.handler
         self._thread = threading.Thread(target=self._serve, name="twin-sync", daemon=True)
         self._thread.start()
+        self._safety_sub = session.declare_subscriber(keys.key_cmd_safety(axis),
+                                                      zenoh.handlers.RingChannel(SAFETY_RING))
+        self._safety_thread = threading.Thread(target=self._safety_input, name="twin-safety",
+                                               args=(self._safety_sub.handler,), daemon=True)
+        self._safety_thread.start()
+
+    def _safety_input(self, rx) -> None:
+        """Blocks on the safety key; each EmergencyStop or Disable goes to the drive at once."""
+        while not self._stop.is_set():
+            try:
+                sample = rx.recv()
+            except (zenoh.ZError, StopIteration):
+                return                        # the channel closed: the node is closing
+            except RuntimeError as err:       # as in _serve
+                if self._stop.is_set():
+                    return
+                log.warning("twin safety receive: %s; receiving again", err)
+                time.sleep(1e-4)
+                continue
+            try:
+                kind = MessageType(codec.decode_header(sample.payload.to_bytes()).type_id)
+            except (DecodeError, ValueError):
+                self.safety_refused += 1
+                continue
+            if kind not in (MessageType.EMERGENCY_STOP, MessageType.DISABLE, MessageType.STOP):
+                self.safety_refused += 1
+                continue
+            if self.drive.safety(kind):
+                self.safety_applied += 1
+                log.warning("twin: %s on the safety key: the drive is %s", kind.name,
+                            self.drive.state.name)
 
     def _serve(self) -> None:
         while not self._stop.is_set():
@@ -126,11 +167,13 @@ class ZenohTwinNode:
         self._stop.set()
         with self._io:      # waits out a put in flight; later commands see _stop and return
             pass
-        try:
-            self._sub.undeclare()
-        except zenoh.ZError:
-            pass
+        for sub in (self._sub, self._safety_sub):
+            try:
+                sub.undeclare()
+            except zenoh.ZError:
+                pass
         self._thread.join(2.0)
+        self._safety_thread.join(2.0)
         try:
             self._pub.undeclare()
         except zenoh.ZError:

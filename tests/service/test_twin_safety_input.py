@@ -1,0 +1,86 @@
+"""The drive's own safety input: the twin node takes EmergencyStop and Disable from the axis's
+safety key itself, with no daemon and no SYNC in between, and a stopped drive applies no force
+over the samples a silent master leaves behind."""
+from __future__ import annotations
+
+import pytest
+import zenoh
+
+from arcdrive.protocol import codec, keys
+from arcdrive.protocol import messages as m
+from arcdrive.protocol.can import cia402
+from arcdrive.protocol.can.cyclic import CyclicDrive
+from arcdrive.protocol.enums import DriveState, MessageType
+from arcdrive.protocol.messages import DriveCommand
+from arcdrive.twin import Stage
+from arcdrive.twin.node.drive import VirtualDrive
+from arcdrive.twin.node.zenoh_node import ZenohTwinNode
+
+from helpers import zconf
+from netports import free_port
+
+WALK = (cia402.CW_SHUTDOWN, cia402.CW_SWITCH_ON, cia402.CW_ENABLE_OPERATION)
+
+
+def _enabled(drive: CyclicDrive, seq0: int = 1) -> int:
+    """Walk the drive to OPERATION_ENABLED with u = 2 V in force, as the master does."""
+    seq = seq0
+    for cw in WALK + (cia402.CW_ENABLE_OPERATION,):
+        drive.exchange(DriveCommand(seq=seq, controlword=cw, u_v=2.0))
+        seq += 1
+    assert drive.state is DriveState.OPERATION_ENABLED and drive.u_V == 2.0
+    return seq
+
+
+def test_the_safety_input_latches_an_emergency_stop_until_a_fault_reset():
+    drive = CyclicDrive(Stage())
+    seq = _enabled(drive)
+    assert drive.safety(MessageType.EMERGENCY_STOP)
+    assert drive.state is DriveState.FAULT
+    # the master's next SYNC comes 40 samples later, still asking for force: none is applied
+    before = drive.samples
+    drive.exchange(DriveCommand(seq=seq + 39, controlword=cia402.CW_ENABLE_OPERATION, u_v=2.0))
+    assert drive.samples - before == 40 and drive.last_applied_V == 0.0
+    assert drive.state is DriveState.FAULT      # a master that missed the stop cannot re-enable
+    drive.exchange(DriveCommand(seq=seq + 40, controlword=cia402.CW_FAULT_RESET, u_v=0.0))
+    assert drive.state is DriveState.SWITCH_ON_DISABLED
+
+
+def test_disable_and_stop_on_the_safety_input():
+    drive = CyclicDrive(Stage())
+    _enabled(drive)
+    assert not drive.safety(MessageType.STOP)   # the master's: the drive holds no trajectory
+    assert drive.state is DriveState.OPERATION_ENABLED
+    assert drive.safety(MessageType.DISABLE)
+    assert drive.state is DriveState.SWITCH_ON_DISABLED
+    assert not drive.safety(MessageType.DISABLE)
+
+
+@pytest.mark.parametrize("command, state", [(m.EmergencyStop(), DriveState.FAULT),
+                                            (m.Disable(), DriveState.SWITCH_ON_DISABLED)])
+def test_the_twin_node_applies_the_safety_key_with_no_daemon(command, state):
+    port = free_port()
+    drive = VirtualDrive(Stage())
+    _enabled(drive)
+    with zenoh.open(zconf(listen=[f"tcp/127.0.0.1:{port}"])) as twin_session, \
+            zenoh.open(zconf(connect=[f"tcp/127.0.0.1:{port}"])) as client, \
+            ZenohTwinNode(twin_session, "x", drive) as node:
+        pub = client.declare_publisher(keys.key_cmd_safety("x"))
+        # the node must be in sight first: publish until a well-formed non-safety payload is
+        # counted, then the safety command
+        assert _until(lambda: pub.put(b"\x00garbage") or node.safety_refused > 0, 5.0)
+        assert drive.state is DriveState.OPERATION_ENABLED
+        pub.put(codec.encode(m.Enable(), 1))                     # not a safety command
+        pub.put(codec.encode(command, 2))
+        assert drive.wait_for(lambda d: d.state is state, 5.0), drive.state
+        assert node.safety_applied == 1 and node.safety_refused >= 2
+
+
+def _until(predicate, timeout_s: float) -> bool:
+    import threading
+    done = threading.Event()
+    for _ in range(int(timeout_s / 0.05)):
+        if predicate():
+            return True
+        done.wait(0.05)
+    return predicate()
