@@ -4,6 +4,8 @@ import threading
 import time
 from types import SimpleNamespace
 
+import pytest
+
 from arcdrive.protocol import codec
 from arcdrive.protocol.messages import DriveFeedback
 from arcdrive.service.drive import zenoh_link
@@ -90,4 +92,24 @@ def test_a_waiting_receive_wakes_on_the_answer_and_never_polls(monkeypatch):
     t = time.monotonic()
     assert not link.wait_answer(8, 0.02)      # nothing comes: False after the timeout
     assert time.monotonic() - t >= 0.02
+    link.close()
+
+
+def test_each_answer_is_timed_from_its_commands_send(monkeypatch):
+    from arcdrive.protocol.messages import DriveCommand
+    now = [50.0]
+    monkeypatch.setattr(zenoh_link.time, "monotonic", lambda: now[0])
+    session = _Session()
+    link = ZenohDrive(session, "x")
+    for seq, took_s in ((7, 155e-6), (8, 650e-6)):
+        link.send(DriveCommand(seq=seq, controlword=0, u_v=0.0))
+        now[0] += took_s
+        session.callback(_answer(seq, seq))
+        assert link.receive(0.0).seq == seq
+    session.callback(_answer(9, 9))              # an answer to no command sent: not timed
+    link.receive(0.0)
+    lat = link.answer_latency
+    assert lat.count == 2 and lat.max_s == pytest.approx(650e-6)
+    assert lat.percentile_s(0.5) == pytest.approx(160e-6)     # the upper edge of 155 µs's bin
+    assert lat.later_than(0.4e-3) == 0.5
     link.close()

@@ -7,7 +7,9 @@ namespace, never on the host's interfaces).
 The twin is started as ``arcdrive twin`` in a subprocess (this module never imports the twin),
 the axis is enabled and follows the paper's sinusoid for the whole run, so the law is loaded.
 Beside the loop figures: the CPU the daemon's process (this one) and the twin's used over the
-measured window, in cores (1.0 = one core busy the whole time).
+measured window, in cores (1.0 = one core busy the whole time), and over zenoh the answers'
+latency from each command's send to its answer's arrival (p50, p99, max, and the fraction
+later than one period, comparable with the sync prototype's missed fraction).
 ``python -m arcdrive.clients.compose.bench_loop DURATION TRANSPORT`` prints the dict as JSON.
 """
 from __future__ import annotations
@@ -101,6 +103,9 @@ def _measure(transport: str, clock: str, duration_s: float, loop: dict) -> dict:
             d.submit("x", m.Sinusoid(0.05, 4.0, 0.0, duration_s + 10.0))
             time.sleep(0.5)                                    # connect, enable, settle
             d.loop.stats.reset()                               # measure the steady state only
+            latency = d.loop.axes[0].link.answer_latency
+            if latency is not None:
+                latency.reset()
             n0 = d.loop.n
             cpu0 = (_cpu_s(), None if twin is None else _cpu_s(twin.pid), time.monotonic())
             time.sleep(duration_s)
@@ -123,6 +128,13 @@ def _measure(transport: str, clock: str, duration_s: float, loop: dict) -> dict:
         e = np.array([x.e_m for x in rows])
         out.update(L2e_um=round(float(np.sqrt(np.mean(e ** 2))) * 1e6, 3),
                    e_M_um=round(float(np.max(np.abs(e))) * 1e6, 2))
+    if latency is not None and latency.count:
+        # from the command's send to its answer's arrival; later than a period = in after the
+        # next deadline, the sync prototype's "missed"
+        out.update(answer_latency_p50_us=round(latency.percentile_s(0.50) * 1e6, 1),
+                   answer_latency_p99_us=round(latency.percentile_s(0.99) * 1e6, 1),
+                   answer_latency_max_us=round(latency.max_s * 1e6, 1),
+                   answers_later_than_period=round(latency.later_than(cfg.loop.period_s), 5))
     if clock == "realtime":
         out.update(jitter_p50_us=round(report.jitter_p50_s * 1e6, 1),
                    jitter_p99_us=round(report.jitter_p99_s * 1e6, 1),

@@ -24,6 +24,7 @@ class DriveLink(abc.ABC):
     name = "drive"
     malformed = 0           # feedback frames that did not decode as DriveFeedback
     stale = 0               # feedback frames dropped as not newer than the last one taken
+    answer_latency = None   # an ``AnswerLatency`` where the link can time its answers
 
     @classmethod
     def parse_options(cls, table) -> dict:

@@ -17,7 +17,8 @@ new twin starts after the old one has been silent for at least the watchdog's cy
 Waiting: zenoh's thread hands each feedback sample to a bounded ring (the newest
 ``RING_FRAMES``) and sets an event; a waiting ``receive`` or ``wait_answer`` blocks on that
 event, so an answer is taken the moment it arrives and a waiting loop uses no CPU. Decoding
-happens in the loop's thread, when it reads.
+happens in the loop's thread, when it reads. Each sample is stamped when zenoh hands it over,
+and ``answer_latency`` times each answer from its command's send (``drive.latency``).
 """
 from __future__ import annotations
 
@@ -31,10 +32,12 @@ from arcdrive.protocol import codec, keys
 from arcdrive.protocol.errors import DecodeError
 from arcdrive.protocol.messages import DriveCommand, DriveFeedback
 from arcdrive.service.drive.base import DriveLink
+from arcdrive.service.drive.latency import AnswerLatency
 
 RESTART_WINDOW = 1024     # header seqs: further behind than this is a new publisher
 RESYNC_AFTER_S = 0.005    # 12.5 cycles of silence: whatever comes next starts a new stream
 RING_FRAMES = 16          # feedback frames kept between two reads (the newest ones)
+SENT_KEPT = 64            # send times kept, by DriveCommand.seq, to time the answers
 
 
 def is_fresh(seq: int, last: int | None) -> bool:
@@ -58,7 +61,9 @@ class ZenohDrive(DriveLink):
                                               priority=zenoh.Priority.REAL_TIME)
         # the callback only queues the sample and wakes the reader (a few µs of zenoh's thread);
         # the loop thread decodes when it reads, off zenoh's path
-        self._ring: deque = deque(maxlen=RING_FRAMES)
+        self._ring: deque = deque(maxlen=RING_FRAMES)     # (arrival time, sample)
+        self._sent_at: list[tuple[int, float]] = [(-1, 0.0)] * SENT_KEPT
+        self.answer_latency = AnswerLatency()
         self._arrived = threading.Event()
         self._sub = session.declare_subscriber(keys.key_drive_feedback(axis), self._on_sample)
         self._closed = False
@@ -80,19 +85,19 @@ class ZenohDrive(DriveLink):
         return cls(session, axis.name)
 
     def _on_sample(self, sample: zenoh.Sample) -> None:
-        """zenoh's thread: queue, wake the reader, nothing more."""
-        self._ring.append(sample)
+        """zenoh's thread: stamp, queue, wake the reader, nothing more."""
+        self._ring.append((time.monotonic(), sample))
         self._arrived.set()
 
     def _drain(self) -> None:
         while True:
             try:
-                sample = self._ring.popleft()
+                arrived_s, sample = self._ring.popleft()
             except IndexError:
                 return
-            self._on_feedback(sample)
+            self._on_feedback(sample, arrived_s)
 
-    def _on_feedback(self, sample: zenoh.Sample) -> None:
+    def _on_feedback(self, sample: zenoh.Sample, arrived_s: float) -> None:
         if self._owned and (sample.attachment is None
                             or sample.attachment.to_bytes() != self._holder):
             self.foreign += 1
@@ -113,9 +118,13 @@ class ZenohDrive(DriveLink):
         self._taken_at = now
         self._last_rx = env.seq
         self._latest = msg
+        seq, sent_s = self._sent_at[msg.seq % SENT_KEPT]
+        if seq == msg.seq:
+            self.answer_latency.add(arrived_s - sent_s)
 
     def send(self, command: DriveCommand) -> None:
         self._seq = (self._seq + 1) & 0xFFFF_FFFF
+        self._sent_at[command.seq % SENT_KEPT] = (command.seq, time.monotonic())
         self._pub.put(codec.encode(command, self._seq))
 
     def _wait(self, timeout_s: float, seq: int | None) -> bool:
