@@ -171,7 +171,7 @@ def run(duration_s: float, transport: str, loop: dict | None = None) -> dict:
     """Real-time loop statistics over ``duration_s`` (and ≤ 20 s without the CPU latency
     hold, beside it) and the lockstep cycle rate (≤ 10 s),
     with the loop settings ``loop`` (a daemon config's [loop] table: pinning, SCHED_FIFO,
-    spin, feedback wait; each falls back with a log line where not permitted)."""
+    spin; each falls back with a log line where not permitted)."""
     loop = dict(realtime_settings.LOOP) if loop is None else loop
     if transport == "can":
         return _in_netns(duration_s, loop)

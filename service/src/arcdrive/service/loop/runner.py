@@ -122,7 +122,7 @@ class ControlLoop:
             while not slot.urgent.empty():    # E-stop, Disable, Stop: never rationed, and what
                 urgent.append(slot.urgent.get_nowait())   # was queued before them goes first
             if slot.safety is not None:       # read last: a stop that came during this
-                urgent += slot.safety()       # cycle's feedback wait is still applied in it
+                urgent += slot.safety()       # cycle's wait for the answer is still applied in it
             while not slot.inbox.empty() and (urgent or len(commands) < COMMANDS_PER_CYCLE):
                 commands.append(slot.inbox.get_nowait())
             commands += urgent
