@@ -10,6 +10,7 @@ the estimates never use it (Remark 2).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, replace
 from typing import NamedTuple
 
@@ -18,7 +19,8 @@ from arcdrive.protocol.messages import BasisSpec
 from arcdrive.service.law import extensions as ext
 from arcdrive.service.law.command import Command, Parameter
 from arcdrive.service.law.projection import project
-from arcdrive.service.law.regressor import PAPER_HARMONICS, PAPER_PITCH_M, parameter_names, phi_d
+from arcdrive.service.law.regressor import (
+    PAPER_HARMONICS, PAPER_PITCH_M, SF_GAIN_S_PER_M, parameter_names)
 from arcdrive.service.law.robust import RobustGains, error_terms, h_bound, norm, robust_u
 from arcdrive.service.trajectory.base import TrajectorySample
 
@@ -109,11 +111,21 @@ class Dcarc:
         # ||theta_M|| of eq. (25): the size of the parameter box
         self._theta_range_norm = norm([h - l for l, h in zip(self._lo, self._hi)])
         self.names = parameter_names(cfg.harmonics) + ext.names(cfg.extensions)
+        # what phi_d needs of the configuration, computed once: k w of each harmonic, w = 2 pi / P
+        # (the same products regressor.s_r forms, so phi is the same float)
+        w = 2.0 * math.pi / cfg.pitch_m
+        self._kw = tuple(k * w for k in cfg.harmonics)
 
     def phi(self, ref: TrajectorySample) -> list[float]:
-        c = self.config
-        phi = phi_d(ref.t_s, ref.y_m, ref.v_mps, ref.a_mps2, c.pitch_m, c.harmonics)
-        phi.extend(-ext.phi_k(s, ref.t_s, ref.y_m, ref.v_mps) for s in c.extensions)
+        """phi_d of eq. (20) (``regressor.phi_d``, the same floats), then the extensions'."""
+        y, v = ref.y_m, ref.v_mps
+        phi = [-ref.a_mps2, -v, -((2.0 / math.pi) * math.atan(SF_GAIN_S_PER_M * v))]
+        for kw in self._kw:
+            phi.append(-math.sin(kw * y))
+            phi.append(-math.cos(kw * y))
+        phi.append(1.0)
+        if self.config.extensions:
+            phi.extend(-ext.phi_k(s, ref.t_s, y, v) for s in self.config.extensions)
         return phi
 
     def parameters(self, state: DcarcState) -> tuple[Parameter, ...]:
@@ -164,8 +176,9 @@ class Dcarc:
             theta = list(state.theta)
         else:
             theta = self.update(state.theta, state.phi_prev, state.e_prev_m, phi, e, dt_s)
-        u_a = -sum(f * t for f, t in zip(phi, theta))                    # eq. (20)
-        h = h_bound(self._theta_range_norm, norm(phi), cfg.robust.delta_d_v)
+        u_a = -sum([f * t for f, t in zip(phi, theta)])                  # eq. (20)
+        h = h_bound(self._theta_range_norm, math.sqrt(sum([f * f for f in phi])),
+                    cfg.robust.delta_d_v)
         u_s = robust_u(p, h, cfg.robust)                                 # eq. (38)
         new_state = DcarcState(tuple(theta), y_m, e, tuple(phi))
         return new_state, Command(u_a + u_s, e, p, u_a, u_s, h)
