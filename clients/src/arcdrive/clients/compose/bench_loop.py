@@ -6,6 +6,10 @@ namespace, never on the host's interfaces).
 
 The twin is started as ``arcdrive twin`` in a subprocess (this module never imports the twin),
 the axis is enabled and follows the paper's sinusoid for the whole run, so the law is loaded.
+Beside the loop figures: the CPU the daemon's process (this one) and the twin's used over the
+measured window, in cores (1.0 = one core busy the whole time), and over zenoh the answers'
+latency from each command's send to its answer's arrival (p50, p99, max, and the fraction
+later than one period, comparable with the sync prototype's missed fraction).
 ``python -m arcdrive.clients.compose.bench_loop DURATION TRANSPORT`` prints the dict as JSON.
 """
 from __future__ import annotations
@@ -59,6 +63,15 @@ def _twin(tmp: Path, transport: str, loop: dict) -> subprocess.Popen:
     return p
 
 
+def _cpu_s(pid: int | None = None) -> float:
+    """User + system CPU time of a process so far (this one: None), from /proc (Linux)."""
+    if pid is None:
+        t = os.times()
+        return t.user + t.system
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 class _Mass:
     """The baseline's plant: a frictionless mass, one Euler step per command (no transport)."""
 
@@ -90,9 +103,17 @@ def _measure(transport: str, clock: str, duration_s: float, loop: dict) -> dict:
             d.submit("x", m.Sinusoid(0.05, 4.0, 0.0, duration_s + 10.0))
             time.sleep(0.5)                                    # connect, enable, settle
             d.loop.stats.reset()                               # measure the steady state only
+            latency = d.loop.axes[0].link.answer_latency
+            if latency is not None:
+                latency.reset()
             n0 = d.loop.n
+            cpu0 = (_cpu_s(), None if twin is None else _cpu_s(twin.pid), time.monotonic())
             time.sleep(duration_s)
             report, missed, n = d.loop.stats.report(), d.loop.stats.missed_feedback, d.loop.n - n0
+            wall_s = time.monotonic() - cpu0[2]
+            cpu = {"cpu_daemon_cores": round((_cpu_s() - cpu0[0]) / wall_s, 3)}
+            if twin is not None:
+                cpu["cpu_twin_cores"] = round((_cpu_s(twin.pid) - cpu0[1]) / wall_s, 3)
         finally:
             d.stop()
             if twin is not None:
@@ -100,13 +121,20 @@ def _measure(transport: str, clock: str, duration_s: float, loop: dict) -> dict:
                 twin.wait(10)
     out = {"cycles": report.cycles, "rate_hz": round(report.rate_hz, 1),
            "missed_feedback_fraction": round(missed / max(report.cycles, 1), 5),
-           "faults": int(d.core("x").faults)}
+           "faults": int(d.core("x").faults), **cpu}
     rows = [x for t in sink.of("telemetry") for x in t.samples if x.cycle >= n0
             and x.flags & SampleFlags.TRAJECTORY_ACTIVE and not x.flags & SampleFlags.FEEDBACK_STALE]
     if rows and not inprocess:          # the in-process baseline's plant is a bare mass
         e = np.array([x.e_m for x in rows])
         out.update(L2e_um=round(float(np.sqrt(np.mean(e ** 2))) * 1e6, 3),
                    e_M_um=round(float(np.max(np.abs(e))) * 1e6, 2))
+    if latency is not None and latency.count:
+        # from the command's send to its answer's arrival; later than a period = in after the
+        # next deadline, the sync prototype's "missed"
+        out.update(answer_latency_p50_us=round(latency.percentile_s(0.50) * 1e6, 1),
+                   answer_latency_p99_us=round(latency.percentile_s(0.99) * 1e6, 1),
+                   answer_latency_max_us=round(latency.max_s * 1e6, 1),
+                   answers_later_than_period=round(latency.later_than(cfg.loop.period_s), 5))
     if clock == "realtime":
         out.update(jitter_p50_us=round(report.jitter_p50_s * 1e6, 1),
                    jitter_p99_us=round(report.jitter_p99_s * 1e6, 1),
@@ -143,7 +171,7 @@ def run(duration_s: float, transport: str, loop: dict | None = None) -> dict:
     """Real-time loop statistics over ``duration_s`` (and ≤ 20 s without the CPU latency
     hold, beside it) and the lockstep cycle rate (≤ 10 s),
     with the loop settings ``loop`` (a daemon config's [loop] table: pinning, SCHED_FIFO,
-    spin, feedback wait; each falls back with a log line where not permitted)."""
+    spin; each falls back with a log line where not permitted)."""
     loop = dict(realtime_settings.LOOP) if loop is None else loop
     if transport == "can":
         return _in_netns(duration_s, loop)
