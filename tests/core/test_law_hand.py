@@ -62,7 +62,7 @@ def test_dcarc_uses_adapted_theta_in_u_a():
     w = 2 * math.pi / 0.06
     x = 0.013
     sr = [math.sin(w * x), math.cos(w * x), math.sin(3 * w * x), math.cos(3 * w * x), math.sin(5 * w * x), math.cos(5 * w * x)]
-    # u_a = M yd'' + B yd' + A_f S_f(yd') + A_r^T S_r(yd) - d_n  (NOTES.md item 1)
+    # u_a = M yd'' + B yd' + A_f S_f(yd') + A_r^T S_r(yd) - d_n  (service/law/PAPER.md item 1)
     u_a = 0.06 * 2.0 + 0.3 * 0.1 + 0.07 * (2 / math.pi) * math.atan(100.0) + sum(a * s for a, s in zip(theta[3:9], sr)) - 0.1
     assert cmd.u_a_V == pytest.approx(u_a, rel=1e-12)
 

@@ -1,6 +1,6 @@
 """Declared parameters of the stage: what the controller's design model (eq. 7) could know.
 
-Units follow the paper (NOTES.md item 9): the input u is in volts, so mass is in V/(m/s^2),
+Units follow the paper (service/law/PAPER.md item 9): the input u is in volts, so mass is in V/(m/s^2),
 viscous friction in V/(m/s) and every force in V.
 """
 from __future__ import annotations
@@ -13,7 +13,7 @@ from arcdrive.protocol.errors import ConfigError
 
 @dataclass(frozen=True, slots=True)
 class FrictionParams:
-    """Stribeck friction with stiction (eq. 3, sign as NOTES.md item 2: friction opposes motion).
+    """Stribeck friction with stiction (eq. 3, sign as service/law/PAPER.md item 2: friction opposes motion).
 
     F_f(v) = B v + [f_c + (f_s - f_c) exp(-|v / v_s|^xi)] sgn(v) while sliding; while stuck the
     stage holds as long as |net applied force| <= f_s.

@@ -1,6 +1,6 @@
 """The stage as a pure function: ``advance(state, u_V, params, effects) -> state``.
 
-Dynamics (eqs. 1-4 with NOTES.md item 2):
+Dynamics (eqs. 1-4 with service/law/PAPER.md item 2):
     M x'' = i - B x' - [f_c + (f_s - f_c) exp(-|x'/v_s|^xi)] sgn(x') - F_r(x) + Delta + effects
 where i is the force the current loop delivers (equal to u, or u through a first-order lag).
 

@@ -2,7 +2,7 @@
 
 Choices the paper leaves open, stated here once:
 - sinusoids run 10 s (about 6.4 periods of y_r = 0.05 sin 4t), amplitude ramped in over 1 s
-  by a quintic smoothstep (NOTES.md item 8, see trajectory/sine.py);
+  by a quintic smoothstep (service/law/PAPER.md item 8, see trajectory/sine.py);
 - point-to-point: 0 -> +0.15 -> -0.15 -> 0 m (fast) or 0 -> +0.1 -> -0.1 -> 0 m (slow), 0.5 s
   initial dwell and 1 s at rest after every move;
 - e_rest counts samples where y_d has rested >= 0.2 s (metrics.REST_SETTLE_S).

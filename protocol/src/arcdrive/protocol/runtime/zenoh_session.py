@@ -2,7 +2,7 @@
 base, ``zenoh_settings`` over it, the exposure check on the merged config, then ``zenoh.open``
 with a TransportError that says why, never zenoh's own text.
 
-    conf = zenoh_config(settings, "deploy/op.json5", where="zenoh", log=log)
+    conf = zenoh_config(settings, "deploy/zenoh/operator.json5", where="zenoh", log=log)
     session = open_session(conf, what="zenoh session did not open", hint="check …")
 
 zenoh is imported here, not by ``arcdrive.protocol``: only a process that opens a session needs

@@ -82,7 +82,7 @@ class SafetyConfig:
 
 @dataclass(frozen=True, slots=True)
 class MotionConfig:
-    sine_ramp_s: float = 1.0              # amplitude ramp of a Sinusoid (NOTES.md item 8)
+    sine_ramp_s: float = 1.0              # amplitude ramp of a Sinusoid (law/PAPER.md item 8)
     start_tolerance_m: float = 1e-3       # a sinusoid must start within this of y_d
 
 

@@ -22,7 +22,7 @@ from arcdrive.service.law.regressor import PAPER_HARMONICS, PAPER_PITCH_M, param
 from arcdrive.service.law.robust import RobustGains, h_bound, ks_prime, norm
 from arcdrive.service.trajectory.base import TrajectorySample
 
-# eq. (34): bounds; Sec. 5.3: initial estimates (theta5(0) = 0, NOTES.md item 3) and rates.
+# eq. (34): bounds; Sec. 5.3: initial estimates (theta5(0) = 0, law/PAPER.md item 3) and rates.
 THETA_MIN = tuple(1e-2 * v for v in (1, 15, 5, -7, -7, -7, -7, -7, -7, -100))
 THETA_MAX = tuple(1e-2 * v for v in (10, 35, 9, 7, 7, 7, 7, 7, 7, 100))
 THETA0 = (0.05, 0.25, 0.06, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)

@@ -22,7 +22,7 @@ def pole_placement_gains(pole_rad_s: float, mass: float) -> tuple[float, float, 
 
 @dataclass(frozen=True, slots=True)
 class PidConfig:
-    k_p_v_per_m: float = 5.4e3           # poles at -300 for theta1 = 0.02 (NOTES.md item 5)
+    k_p_v_per_m: float = 5.4e3           # poles at -300 for theta1 = 0.02 (law/PAPER.md item 5)
     k_i_v_per_m_per_s: float = 5.4e5
     k_d_v_per_m_s: float = 18.0
     mass_ff: float = 0.05                # theta1(0), V/(m/s^2)

@@ -1,8 +1,8 @@
 """The design model's basis functions and the desired regressor phi_d (eqs. 5, 7, 20).
 
-Parameter vector (NOTES.md item 4):
+Parameter vector (law/PAPER.md item 4):
     theta = [M, B, A_f, A_r1s, A_r1c, A_r3s, A_r3c, A_r5s, A_r5c, d_n]
-Desired regressor (eq. 20 with NOTES.md item 1, first entry is -y_d''):
+Desired regressor (eq. 20 with law/PAPER.md item 1, first entry is -y_d''):
     phi_d = [-y_d'', -y_d', -S_f(y_d'), -S_r(y_d)^T, 1]
 so that u_a = -phi_d^T theta_hat compensates M y_d'' + B y_d' + A_f S_f + A_r^T S_r - d_n.
 

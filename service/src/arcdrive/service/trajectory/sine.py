@@ -1,6 +1,6 @@
 """The paper's sinusoid y_r = A sin(w t) + offset (Sec. 5.3), started and ended smoothly.
 
-Smooth start and end (NOTES.md item 8): the amplitude is ramped in by the quintic smoothstep
+Smooth start and end (law/PAPER.md item 8): the amplitude is ramped in by the quintic smoothstep
 s(r) = 10 r^3 - 15 r^4 + 6 r^5, r = t / T_ramp, and out the same way over the last T_ramp, so
 y_d, y_d' and y_d'' start and end at rest (y_d = offset) and y_d'' is continuous: the hold
 that follows the end is no step. Between the ramps it is exactly the paper's sinusoid.
