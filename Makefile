@@ -16,7 +16,8 @@ $(STAMP): Makefile constraints.txt $(foreach p,$(PKGS),$(p)/pyproject.toml)
 	$(PYTHON) -m venv $(VENV)
 	$(PIP) install -q -c constraints.txt setuptools wheel
 	$(PIP) install -q -c constraints.txt --no-build-isolation $(foreach p,$(PKGS),-e ./$(p))
-	$(PIP) install -q -c constraints.txt pytest hypothesis pytest-timeout cantools canopen python-can psutil
+	$(PIP) install -q -c constraints.txt pytest hypothesis pytest-timeout cantools canopen python-can psutil \
+	  import-linter ruff mypy
 	touch $(STAMP)
 
 install: $(STAMP)
