@@ -60,4 +60,4 @@ mutation: $(MUT_STAMP)
 	$(PY) tests/mutation/run.py $(MODULES)
 
 clean:
-	rm -rf $(VENV) .pytest_cache .hypothesis
+	rm -rf $(VENV) .pytest_cache .hypothesis .mypy_cache

@@ -15,7 +15,7 @@ import pytest
 from PIL import Image
 
 from arcdrive.clients.monitor.viewer import web_viewer_url
-from arcdrive.clients.monitor.sink import ESTIMATE_COLOR, TRUE_COLOR
+from arcdrive.clients.monitor.sink import ESTIMATE_COLOR
 from chromium_rig import CHROMIUM, Chromium
 from cli_rig import CliProcess
 
@@ -72,5 +72,5 @@ def test_the_web_viewer_shows_the_monitor_in_a_browser(daemon, endpoint, tmp_pat
     assert _share(rgb, ESTIMATE_COLOR) > 0.002, "no θ̂ estimate drawn in the browser"
     # no leftovers: the monitor ended the web viewer it started
     assert not [p for p in psutil.process_iter(["cmdline"])
-                if p.info["cmdline"] and f"--web-viewer-port" in p.info["cmdline"]
+                if p.info["cmdline"] and "--web-viewer-port" in p.info["cmdline"]
                 and str(port) in p.info["cmdline"]]

@@ -12,7 +12,7 @@ from arcdrive.clients.compose.paper import run_paper
 from arcdrive.clients.compose.simulate import run_closed_loop
 from arcdrive.service.law import Controller, Dcarc, DcarcConfig
 from arcdrive.service.law import dcarc as dcarc_module
-from arcdrive.service.law.dcarc import THETA_MAX, THETA_MIN
+from arcdrive.service.law.dcarc import THETA_MAX
 from arcdrive.service.trajectory import Sine
 from arcdrive.twin import Stage, StageParams
 

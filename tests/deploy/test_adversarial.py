@@ -15,14 +15,12 @@ from __future__ import annotations
 import os
 import signal
 import subprocess
-import sys
 import threading
 import time
 
-import pytest
 
 from arcdrive.clients.api import DriveClient, ZenohOptions
-from arcdrive.protocol import codec, keys
+from arcdrive.protocol import codec
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.enums import DriveState, EventKind, Fault, Reason, SampleFlags
 from deploy_rig import (Proc, client_json5, daemon_toml, router_json5, run_cli, twin_toml,
@@ -271,7 +269,7 @@ def _replay(c: DriveClient, key: str, payload: bytes, seq: int) -> m.Event:
 
 
 # ---- 7: refusals that say what happened ----------------------------------------------------------
-def test_each_refusal_names_its_cause_and_the_router_logs_it(tmp_path, port, certs, other_ca):
+def test_each_refusal_names_its_cause_and_the_router_logs_it(tmp_path, port, certs, other_ca):  # noqa: F811
     ep = f"tls/127.0.0.1:{port}"
     users = tmp_path / "users.txt"
     users.write_text("operator:right\n")

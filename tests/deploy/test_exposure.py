@@ -14,7 +14,7 @@ import pytest
 import zenoh
 
 from arcdrive.protocol.errors import ConfigError
-from arcdrive.protocol.runtime.zenoh_settings import check_exposure, is_loopback, zenoh_settings
+from arcdrive.protocol.runtime.zenoh_settings import is_loopback, zenoh_settings
 from arcdrive.service.config import load_config
 from arcdrive.service.daemon.session import zenoh_config
 from arcdrive.twin.node.app import load_node_config

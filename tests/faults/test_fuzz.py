@@ -13,7 +13,7 @@ import pytest
 
 from arcdrive.protocol import codec
 from arcdrive.protocol import messages as m
-from arcdrive.protocol.enums import EventKind, QueryTopic, Reason
+from arcdrive.protocol.enums import EventKind
 from arcdrive.protocol.errors import DecodeError
 from arcdrive.protocol.header import HEADER
 from arcdrive.service.daemon.budget import COMMANDS_SESSION

@@ -2,7 +2,6 @@
 each against a direct computation on a prepared synthetic recording (no search, no spectra)."""
 from __future__ import annotations
 
-from dataclasses import replace
 
 import numpy as np
 import pytest

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import json
 import sys
-import threading
 
 import can
 import numpy as np
@@ -47,7 +46,7 @@ def run(interface: str, channel: str, port: int | None, duration_s: float, zenoh
     drive = WalkingDrive(Stage())
     sink = MemorySink()
     n = round(duration_s / cfg.loop.period_s)
-    with CanTwinNode(can.Bus(interface=interface, channel=channel, **extra), drive, 1) as node:
+    with CanTwinNode(can.Bus(interface=interface, channel=channel, **extra), drive, 1):
         d = Daemon(cfg, sinks=[sink]).start()
         try:
             d.submit("x", m.Enable(), 1)

@@ -7,13 +7,6 @@ import time
 
 import pytest
 
-from arcdrive.protocol.enums import SampleFlags
-from arcdrive.service.config import load_config
-from arcdrive.service.drive.inprocess import InProcessDrive
-from arcdrive.service.loop.axis import AxisCore
-from arcdrive.service.loop.runner import AxisSlot, ControlLoop
-from arcdrive.service.streaming.outbox import Outbox
-
 
 @pytest.fixture(autouse=True)
 def no_leaked_threads():

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import threading
-import time
 
 from arcdrive.protocol.enums import SampleFlags
 from arcdrive.service.config import load_config

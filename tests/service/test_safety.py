@@ -3,7 +3,6 @@ walk, the feedback watchdog, soft stroke, saturation, NaN guards, rejections, e-
 from __future__ import annotations
 
 import math
-import struct
 
 import pytest
 

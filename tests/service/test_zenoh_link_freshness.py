@@ -1,6 +1,5 @@
 """The zenoh drive link's freshness rule: duplicates and overtaken frames are dropped, a
 restarted twin (numbering from 1 again) is followed."""
-import time
 from types import SimpleNamespace
 
 from arcdrive.protocol import codec

@@ -72,7 +72,7 @@ class Fault(IntFlag):
 
 def fault_names(faults: int) -> str:
     """Active faults as a person reads them: "FEEDBACK_WATCHDOG, DRIVE_FAULT", or "none"."""
-    names = [f.name for f in Fault if f and f in Fault(faults)]
+    names: list[str] = [f.name for f in Fault if f and f in Fault(faults)]  # type: ignore[misc]  # members have names
     unknown = int(faults) & ~sum(int(f) for f in Fault)
     return ", ".join(names + ([f"unknown bits 0x{unknown:x}"] if unknown else [])) or "none"
 

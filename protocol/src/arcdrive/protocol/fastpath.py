@@ -106,7 +106,7 @@ class TelemetryArray(Array):
         n = payload[0] if payload else 0
         if 1 <= n <= X.TELEMETRY_N_MAX and len(payload) == self.head.size + n * self.item.size:
             flat = self._items_layout(n).unpack_from(payload, self.head.size)
-            cols = list(map(flat.__getitem__, _SLICES))
+            cols: list[Any] = list(map(flat.__getitem__, _SLICES))
             if _columns_ok(cols):
                 for k, member in _MEMBERS:
                     cols[k] = map(member, cols[k])

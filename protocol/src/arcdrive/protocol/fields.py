@@ -231,7 +231,7 @@ def table(cls: type) -> tuple[Row | Tail, ...]:
 
 def wire_fields(cls: type, omit: tuple[str, ...] = ()) -> tuple[Row, ...]:
     """The rows that sit in the fixed part of the payload (no tail), less ``omit``."""
-    return tuple(r for r in table(cls)  # type: ignore[misc]
+    return tuple(r for r in table(cls)
                  if not isinstance(r, (Items, Text)) and r.name not in omit)
 
 

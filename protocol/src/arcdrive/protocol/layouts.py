@@ -9,7 +9,7 @@ code (``fields``); this module only joins them.
 import struct
 
 from arcdrive.protocol import messages as m
-from arcdrive.protocol.fields import Items, Text, tail, wire_fields
+from arcdrive.protocol.fields import Items, tail, wire_fields
 
 
 def layout(cls: type, omit: tuple[str, ...] = ()) -> struct.Struct:

@@ -17,7 +17,7 @@ def _width(layout: struct.Struct) -> int:
 
 def _count(record: Record) -> int:
     """How many wire values a record's fields fill, nested records flattened."""
-    return sum(_count(f.record) if isinstance(f, Sub) else 1 for f in record.fields)
+    return sum(_count(f.record) if isinstance(f, Sub) else 1 for f in record.fields)  # type: ignore[arg-type, misc]  # a Sub in a built table has its record
 
 
 def _head(head: struct.Struct, payload: bytes, name: str) -> tuple:

@@ -7,7 +7,7 @@ from what it writes. ``python -m arcdrive.protocol.spec protocol/README.md`` rew
 import math
 import re
 import sys
-from enum import IntEnum
+from enum import IntEnum, IntFlag
 
 from arcdrive.protocol import layouts
 from arcdrive.protocol import messages as m
@@ -34,7 +34,7 @@ def _num(x: float) -> str:
     return f"{sign}{x:.6g}"
 
 
-def _members(cls: type[IntEnum]) -> str:
+def _members(cls: type[IntEnum] | type[IntFlag]) -> str:
     return ", ".join(f"{e.name} {e.value}" for e in cls)
 
 

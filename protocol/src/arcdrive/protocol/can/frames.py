@@ -13,6 +13,7 @@ from arcdrive.protocol.checks import ENCODING
 from arcdrive.protocol.errors import ConfigError, EncodeError, WrongLength
 from arcdrive.protocol.messages import DriveCommand, DriveFeedback
 from arcdrive.protocol.payloads import CODECS, TYPE_OF
+from arcdrive.protocol.shapes import Fixed
 
 NMT_COB_ID = 0x000
 SYNC_COB_ID = 0x080
@@ -74,7 +75,7 @@ def _encode(pdo: str, cls: type, message: object) -> bytes:
 
 
 def _decode(pdo: str, cls: type, data: bytes | bytearray | memoryview):
-    codec = CODECS[TYPE_OF[cls]]
+    codec: Fixed = CODECS[TYPE_OF[cls]]  # type: ignore[assignment]  # a PDO's message is fixed-size
     return codec.decode(_data(data, codec.layout.size, pdo))
 
 

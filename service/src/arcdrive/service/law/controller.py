@@ -106,7 +106,7 @@ def make_law(name: str | ControlLaw, gains: Mapping[str, Any] | None = None,
 class Controller:
     def __init__(self, law: Law, y0_m: float = 0.0) -> None:
         self.law = law
-        self.state = law.initial_state(y0_m)
+        self.state: Any = law.initial_state(y0_m)     # the state of whichever law runs
 
     def reset(self, y0_m: float) -> None:
         self.state = self.law.initial_state(y0_m)
