@@ -1,5 +1,8 @@
-"""Daemon configuration, validated at start (``load_config``). Format (every key optional
-except at least one axis; units in the names):
+"""Daemon configuration, validated at start (``load_config``). Each key is declared once in
+``schema.py`` (default, range, meaning; the unit is its name's suffix), and
+``python -m arcdrive.service.config`` prints them all as a reference. Format (every key
+optional except at least one axis; units in the names; the values shown are the defaults,
+or an example where a key has none):
 
     [loop]
     period_s = 0.0004            # T_s

@@ -12,12 +12,12 @@ from arcdrive.protocol.runtime.table import Table
 from arcdrive.service.config.schema import (
     AxisConfig, ClockMode, DaemonConfig, DriveConfig, LoopConfig, MotionConfig, SafetyConfig,
     StreamConfig, ZenohConfig)
+from arcdrive.service.config.settings import default_of, key_of, read_numbers
 from arcdrive.service.drive import BACKENDS, backend_class
 from arcdrive.service.streaming.recording_files import check_format
 from arcdrive.service.drive.faults import FaultPlan
 from arcdrive.protocol.runtime.tomlfile import read_toml
 from arcdrive.service.law import LAW_NAMES, make_law
-
 
 
 def load_config(source: str | Path | dict[str, Any]) -> DaemonConfig:
@@ -33,17 +33,8 @@ def load_config(source: str | Path | dict[str, Any]) -> DaemonConfig:
 
 
 def _loop(t: Table) -> LoopConfig:
-    clock = t.choice("clock", [m.value for m in ClockMode], "realtime")
-    c = LoopConfig(period_s=t.real("period_s", 0.4e-3, lo=1e-4, hi=0.1),
-                   clock=ClockMode(clock),
-                   lockstep_timeout_s=t.real("lockstep_timeout_s", 0.05, lo=0.0, hi=10.0, lo_open=True),
-                   cpu=t.optional_int("cpu", lo=0, hi=1023),
-                   fifo_priority=t.optional_int("fifo_priority", lo=1, hi=99),
-                   process_fifo_priority=t.optional_int("process_fifo_priority", lo=1, hi=99),
-                   spin_s=t.real("spin_s", 0.0, lo=0.0, hi=0.01),
-                   cpu_latency_us=t.optional_int("cpu_latency_us", lo=0, hi=1_000_000),
-                   feedback_wait_s=t.real("feedback_wait_s", 1e-4, lo=0.0, hi=1.0),
-                   gil_switch_s=t.real("gil_switch_s", 1e-4, lo=1e-6, hi=0.1))
+    clock = t.choice("clock", [m.value for m in ClockMode], default_of(LoopConfig, "clock").value)
+    c = LoopConfig(clock=ClockMode(clock), **read_numbers(t, LoopConfig))
     t.done()
     return c
 
@@ -57,8 +48,8 @@ def _zenoh(t: Table) -> ZenohConfig:
                     multicast_scouting=given("multicast_scouting",
                                              t.boolean("multicast_scouting", False)),
                     config_file=t.optional_text("config_file"),
-                    connect_timeout_s=t.real("connect_timeout_s", 5.0, lo=0.0, hi=3600.0, lo_open=True),
-                    allow_insecure=t.boolean("allow_insecure", False))
+                    allow_insecure=t.boolean("allow_insecure", default_of(ZenohConfig, "allow_insecure")),
+                    **read_numbers(t, ZenohConfig))
     t.done()
     if c.config_file is None:       # with a file, the session checks the merged config
         check_exposure(zenoh_settings_of(c).get, allow_insecure=c.allow_insecure)
@@ -77,10 +68,7 @@ def zenoh_settings_of(c: ZenohConfig) -> dict[str, Any]:
 
 
 def _stream(t: Table) -> StreamConfig:
-    c = StreamConfig(telemetry_batch=t.integer("telemetry_batch", 50, lo=1, hi=250),
-                     estimates_rate_hz=t.real("estimates_rate_hz", 100.0, lo=100.0, hi=10000.0),
-                     status_rate_hz=t.real("status_rate_hz", 10.0, lo=0.1, hi=1000.0),
-                     queue_size=t.integer("queue_size", 1024, lo=8, hi=1_000_000))
+    c = StreamConfig(**read_numbers(t, StreamConfig))
     t.done()
     return c
 
@@ -108,9 +96,7 @@ def _axis(name: str, t: Table, home: Path | None) -> AxisConfig:
         except ConfigError as err:
             raise ConfigError(f"axes.{name}.{err}") from None
     a = AxisConfig(name=name, law=law, law_gains=gains, extensions_file=extensions_file,
-                   record_path=record,
-                   record_rotate_mb=t.real("record_rotate_mb", 256.0, lo=1.0, hi=1e6),
-                   record_keep=t.integer("record_keep", 20, lo=1, hi=100000),
+                   record_path=record, **read_numbers(t, AxisConfig),
                    drive=_drive(t.table("drive")), safety=_safety(t.table("safety")),
                    motion=_motion(t.table("motion")))
     t.done()
@@ -122,9 +108,9 @@ def _law(axis: Table, home: Path | None, name: str) -> tuple[str, dict[str, Any]
     law's gains (``arcdrive.service.law.gain_keys``), checked by building the law once."""
     default_file = str(home / f"{name}.extensions.toml") if home is not None else None
     if not isinstance(axis.data.get("law"), dict):
-        return axis.choice("law", LAW_NAMES, "DCARC1"), {}, default_file
+        return axis.choice("law", LAW_NAMES, default_of(AxisConfig, "law")), {}, default_file
     t = axis.table("law")
-    law = t.choice("name", LAW_NAMES, "DCARC1")
+    law = t.choice("name", LAW_NAMES, default_of(AxisConfig, "law"))
     extensions_file = t.optional_text("extensions_file") or default_file
     gains = {k: v for k, v in t.data.items() if k not in ("name", "extensions_file")}
     make_law(law, gains, where=t.where)           # every gain checked (name, type, range) now
@@ -169,28 +155,20 @@ def _faults(t: Table) -> FaultPlan:
 
 def _safety(t: Table) -> SafetyConfig:
     if "watchdog_cycles" in t.data:
+        k = key_of(SafetyConfig, "watchdog_s")
         raise ConfigError(f"{t.key('watchdog_cycles')} is no longer a key: the watchdog counts "
-                          "time; give watchdog_s (seconds in [0.001, 10], default 0.05)")
-    lo = t.real("stroke_min_m", -0.19, lo=-10.0, hi=10.0)
-    hi = t.real("stroke_max_m", 0.19, lo=-10.0, hi=10.0)
-    if not lo < hi:
-        raise ConfigError(f"{t.key('stroke_max_m')} = {hi!r} must be above stroke_min_m = {lo!r}")
-    c = SafetyConfig(stroke_min_m=lo, stroke_max_m=hi,
-                     u_limit_v=t.real("u_limit_v", 10.0, lo=0.0, hi=100.0, lo_open=True),
-                     watchdog_s=t.real("watchdog_s", 0.05, lo=1e-3, hi=10.0),
-                     tracking_error_max_m=t.real("tracking_error_max_m", 1e-3, lo=0.0, hi=1.0,
-                                                 lo_open=True),
-                     v_max_m_s=t.real("v_max_m_s", 2.0, lo=0.0, hi=100.0, lo_open=True),
-                     a_max_m_s2=t.real("a_max_m_s2", 50.0, lo=0.0, hi=1e4, lo_open=True),
-                     omega_max_rad_s=t.real("omega_max_rad_s", 200.0, lo=0.0, hi=7854.0, lo_open=True),
-                     stop_decel_m_s2=t.real("stop_decel_m_s2", 5.0, lo=0.0, hi=1e4, lo_open=True))
+                          f"time; give watchdog_s (seconds in [{k.lo:g}, {k.hi:g}], default "
+                          f"{default_of(SafetyConfig, 'watchdog_s'):g})")
+    c = SafetyConfig(**read_numbers(t, SafetyConfig))
+    if not c.stroke_min_m < c.stroke_max_m:
+        raise ConfigError(f"{t.key('stroke_max_m')} = {c.stroke_max_m!r} must be above "
+                          f"stroke_min_m = {c.stroke_min_m!r}")
     t.done()
     return c
 
 
 def _motion(t: Table) -> MotionConfig:
-    c = MotionConfig(sine_ramp_s=t.real("sine_ramp_s", 1.0, lo=0.0, hi=100.0),
-                     start_tolerance_m=t.real("start_tolerance_m", 1e-3, lo=0.0, hi=1.0))
+    c = MotionConfig(**read_numbers(t, MotionConfig))
     t.done()
     return c
 

@@ -1,7 +1,8 @@
 """The daemon's configuration: frozen dataclasses, SI units in the names.
 
-The file format and every key are documented in ``arcdrive.service.config`` (and the sample
-``deploy/axis-x.toml``). Undeclared plant effects never appear here: they belong to the twin.
+Each key is declared once, as a field with ``setting`` (default, meaning, range; the unit is
+its name's suffix): the loader, the reference (``python -m arcdrive.service.config``) and the
+tests of the docstring of ``arcdrive.service.config`` and of ``deploy/*.toml`` derive from it. Undeclared plant effects never appear here: they belong to the twin.
 """
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ from dataclasses import dataclass, field
 from enum import Enum
 from typing import Any
 
+from arcdrive.service.config.settings import setting
 from arcdrive.service.drive.faults import FaultPlan
 
 
@@ -20,45 +22,60 @@ class ClockMode(str, Enum):
 
 @dataclass(frozen=True, slots=True)
 class LoopConfig:
-    period_s: float = 0.4e-3              # T_s, Sec. 5.3
-    clock: ClockMode = ClockMode.REALTIME
-    lockstep_timeout_s: float = 0.05      # a lockstep cycle without an answer counts as missed
-    cpu: int | None = None                # pin the loop thread to this CPU (os.sched_setaffinity)
-    fifo_priority: int | None = None      # SCHED_FIFO priority 1-99 when permitted, else a log line
-    process_fifo_priority: int | None = None  # SCHED_FIFO for the daemon's other threads, zenoh's
-                                          # included (set before the session opens); below
-                                          # fifo_priority
-    spin_s: float = 0.0                   # busy-wait this long before each deadline (0 = pure sleep)
-    cpu_latency_us: int | None = None     # hold the CPUs' wake-up latency at this (PM QoS,
-                                          # /dev/cpu_dma_latency) while the daemon runs
-    feedback_wait_s: float = 1e-4         # realtime: wait for the answer to the previous SYNC
-                                          # until this long after the deadline, then go on
-    gil_switch_s: float = 1e-4            # sys.setswitchinterval: how long another thread may
-                                          # hold the GIL before the loop thread gets it
+    """[loop]"""
+    period_s: float = setting(0.4e-3, "T_s, Sec. 5.3", lo=1e-4, hi=0.1)
+    clock: ClockMode = setting(ClockMode.REALTIME, "realtime: synchronous drive cycles on the "
+                               "monotonic clock; lockstep: each cycle waits for the drive's answer")
+    lockstep_timeout_s: float = setting(0.05, "lockstep: a cycle without an answer within this "
+                                        "counts as missed", lo=0.0, hi=10.0, lo_open=True)
+    cpu: int | None = setting(None, "pin the loop thread to this CPU (os.sched_setaffinity)",
+                              lo=0, hi=1023)
+    fifo_priority: int | None = setting(None, "SCHED_FIFO priority of the loop thread when "
+                                        "permitted, else a log line", lo=1, hi=99)
+    process_fifo_priority: int | None = setting(None, "SCHED_FIFO for the daemon's other threads, "
+                                                "zenoh's included (set before the session opens); "
+                                                "below fifo_priority", lo=1, hi=99)
+    spin_s: float = setting(0.0, "busy-wait this long before each deadline (0: pure sleep; costs a "
+                            "core)", lo=0.0, hi=0.01)
+    cpu_latency_us: int | None = setting(None, "hold the CPUs' wake-up latency at this while the "
+                                         "daemon runs (/dev/cpu_dma_latency; 0: idle CPUs poll)",
+                                         lo=0, hi=1_000_000)
+    feedback_wait_s: float = setting(1e-4, "realtime: wait for the drive's answer until this long "
+                                     "after the deadline, then hold the last command", lo=0.0, hi=1.0)
+    gil_switch_s: float = setting(1e-4, "sys.setswitchinterval: how long another thread may hold "
+                                  "the GIL before the loop thread gets it", lo=1e-6, hi=0.1)
 
 
 @dataclass(frozen=True, slots=True)
 class ZenohConfig:
-    """None = not given: over ``config_file`` the file's value stays, else the default applies."""
-    mode: str | None = None               # "peer" (default) | "client" (behind a router)
-    listen: tuple[str, ...] | None = None  # default (): listen nowhere
-    connect: tuple[str, ...] | None = None  # default ()
-    multicast_scouting: bool | None = None  # default off: never talk to the host's network
-    config_file: str | None = None        # a zenoh JSON5 config (auth, TLS, ACL); keys above override it
-    connect_timeout_s: float = 5.0        # no endpoint answers within this: the start fails, loudly
-    allow_insecure: bool = False          # accept non-loopback endpoints without authentication
+    """[zenoh]. None = not given: over ``config_file`` the file's value stays, else the default
+    applies."""
+    mode: str | None = setting(None, "peer (default) or client (behind a router)")
+    listen: tuple[str, ...] | None = setting(None, "endpoints to listen on (default: none)")
+    connect: tuple[str, ...] | None = setting(None, "endpoints to connect to (default: none)")
+    multicast_scouting: bool | None = setting(None, "default off: never talk to the host's network")
+    config_file: str | None = setting(None, "a zenoh JSON5 config (auth, TLS, ACL); the keys "
+                                      "above override it")
+    connect_timeout_s: float = setting(5.0, "no endpoint answers within this: the start fails",
+                                       lo=0.0, hi=3600.0, lo_open=True)
+    allow_insecure: bool = setting(False, "accept endpoints beyond loopback without usrpwd or "
+                                   "mutual TLS")
 
 
 @dataclass(frozen=True, slots=True)
 class StreamConfig:
-    telemetry_batch: int = 50             # samples per Telemetry message (the protocol's N)
-    estimates_rate_hz: float = 100.0
-    status_rate_hz: float = 10.0
-    queue_size: int = 1024                # publisher queue (items); full = dropped and counted
+    """[stream]"""
+    telemetry_batch: int = setting(50, "samples per Telemetry message (the protocol's N)",
+                                   lo=1, hi=250)
+    estimates_rate_hz: float = setting(100.0, "Estimates messages per second", lo=100.0, hi=10000.0)
+    status_rate_hz: float = setting(10.0, "Status messages per second", lo=0.1, hi=1000.0)
+    queue_size: int = setting(1024, "publisher queue (items); full: dropped and counted",
+                              lo=8, hi=1_000_000)
 
 
 @dataclass(frozen=True, slots=True)
 class DriveConfig:
+    """[axes.<name>.drive]: the backend's own keys are read by the backend (drive/)."""
     backend: str = "inprocess"            # "inprocess" | "zenoh" | "can"
     interface: str = "virtual"            # can: any python-can interface name
     channel: str = "arcdrive"             # can: bus channel (can0, a virtual bus name, a group)
@@ -69,32 +86,45 @@ class DriveConfig:
 
 @dataclass(frozen=True, slots=True)
 class SafetyConfig:
-    stroke_min_m: float = -0.19           # soft stroke, checked on y and on every trajectory
-    stroke_max_m: float = 0.19
-    u_limit_v: float = 10.0               # |u| saturation
-    watchdog_s: float = 0.05              # no fresh feedback for this long: FEEDBACK_WATCHDOG
-    tracking_error_max_m: float = 1e-3    # |e| beyond this while closed: TRACKING_ERROR
-    v_max_m_s: float = 2.0                # moves above this are INFEASIBLE
-    a_max_m_s2: float = 50.0
-    omega_max_rad_s: float = 200.0        # sinusoids faster than this are INFEASIBLE
-    stop_decel_m_s2: float = 5.0          # deceleration of Stop (harder, ≤ a_max, near the stroke)
+    """[axes.<name>.safety]"""
+    stroke_min_m: float = setting(-0.19, "soft stroke, checked on y and on every trajectory",
+                                  lo=-10.0, hi=10.0)
+    stroke_max_m: float = setting(0.19, "soft stroke (above stroke_min_m)", lo=-10.0, hi=10.0)
+    u_limit_v: float = setting(10.0, "|u| saturation", lo=0.0, hi=100.0, lo_open=True)
+    watchdog_s: float = setting(0.05, "no fresh feedback for this long: FEEDBACK_WATCHDOG, safe stop",
+                                lo=1e-3, hi=10.0)
+    tracking_error_max_m: float = setting(1e-3, "following-error window: |e| beyond it while the "
+                                          "loop is closed: TRACKING_ERROR", lo=0.0, hi=1.0, lo_open=True)
+    v_max_m_s: float = setting(2.0, "moves faster than this are INFEASIBLE", lo=0.0, hi=100.0,
+                               lo_open=True)
+    a_max_m_s2: float = setting(50.0, "moves accelerating harder than this are INFEASIBLE",
+                                lo=0.0, hi=1e4, lo_open=True)
+    omega_max_rad_s: float = setting(200.0, "sinusoids faster than this are INFEASIBLE",
+                                     lo=0.0, hi=7854.0, lo_open=True)
+    stop_decel_m_s2: float = setting(5.0, "deceleration of Stop (harder, up to a_max, near the "
+                                     "stroke)", lo=0.0, hi=1e4, lo_open=True)
 
 
 @dataclass(frozen=True, slots=True)
 class MotionConfig:
-    sine_ramp_s: float = 1.0              # amplitude ramp of a Sinusoid (law/PAPER.md item 8)
-    start_tolerance_m: float = 1e-3       # a sinusoid must start within this of y_d
+    """[axes.<name>.motion]"""
+    sine_ramp_s: float = setting(1.0, "amplitude ramp of a Sinusoid (law/PAPER.md item 8)",
+                                 lo=0.0, hi=100.0)
+    start_tolerance_m: float = setting(1e-3, "a sinusoid must start within this of y_d",
+                                       lo=0.0, hi=1.0)
 
 
 @dataclass(frozen=True, slots=True)
 class AxisConfig:
     name: str
-    law: str = "DCARC1"
+    law: str = setting("DCARC1", "DCARC1, DCARC2 or PID; or an [axes.<name>.law] table")
     law_gains: Mapping[str, Any] = field(default_factory=dict)  # [axes.<n>.law]: that law's gains
     extensions_file: str | None = None    # law extensions persist here (None: nowhere)
-    record_path: str | None = None        # a recording series: a new .arrow/.csv file per start
-    record_rotate_mb: float = 256.0       # a new segment file once the current one is this big
-    record_keep: int = 20                 # files of the series kept; the oldest are deleted
+    record_path: str | None = setting(None, "a recording series, a new file per start: "
+                                      "<stem>-<UTC start>-<segment>.arrow (Arrow IPC) or .csv")
+    record_rotate_mb: float = setting(256.0, "a new segment file once the current one is this big",
+                                      lo=1.0, hi=1e6)
+    record_keep: int = setting(20, "files of the series kept; the oldest are deleted", lo=1, hi=100000)
     drive: DriveConfig = field(default_factory=DriveConfig)
     safety: SafetyConfig = field(default_factory=SafetyConfig)
     motion: MotionConfig = field(default_factory=MotionConfig)
@@ -109,3 +139,9 @@ class DaemonConfig:
 
     def axis(self, name: str) -> AxisConfig:
         return next(a for a in self.axes if a.name == name)
+
+
+# The config tables whose keys are declared with ``setting``, by their TOML path.
+TABLES: dict[str, type] = {"loop": LoopConfig, "zenoh": ZenohConfig, "stream": StreamConfig,
+                           "axes.<name>": AxisConfig, "axes.<name>.safety": SafetyConfig,
+                           "axes.<name>.motion": MotionConfig}
