@@ -8,16 +8,22 @@ from arcdrive.protocol.payloads import CODECS
 
 
 def test_every_key_function_matches_the_table():
+    shortcuts = 0
     for name, spec in keys.KEYS.items():
-        assert getattr(keys, f"key_{name}")("x") == f"arcdrive/x/{spec.suffix}"
+        if hasattr(keys, f"key_{name}"):           # a shortcut exists only where code uses it
+            assert getattr(keys, f"key_{name}")("x") == f"arcdrive/x/{spec.suffix}"
+            shortcuts += 1
+        assert keys.key(name, "x") == f"arcdrive/x/{spec.suffix}"
         assert keys.parse(keys.key(name, "lab-2_y")) == ("lab-2_y", name)
+    assert shortcuts >= 5
 
 
 def test_every_message_type_has_a_key():
     carried = set()
     for spec in keys.KEYS.values():
         carried |= spec.types | spec.replies
-    assert carried == set(CODECS)
+    # Heartbeat stays in schema version 2 (decoded, golden vectors) but no key carries it
+    assert carried == set(CODECS) - {MessageType.HEARTBEAT}
     assert MessageType.ERROR_REPLY in keys.KEYS["query"].replies
 
 

@@ -32,7 +32,6 @@ KEYS: dict[str, KeySpec] = {
     "telemetry": KeySpec("telemetry", "pub", frozenset({T.TELEMETRY})),
     "estimates": KeySpec("estimates", "pub", frozenset({T.ESTIMATES})),
     "status": KeySpec("status", "pub", frozenset({T.STATUS})),
-    "heartbeat": KeySpec("heartbeat", "pub", frozenset({T.HEARTBEAT})),
     "events": KeySpec("events", "pub", frozenset({T.EVENT})),
     "cmd_trajectory": KeySpec("cmd/trajectory", "sub", _TRAJECTORY),
     "cmd_control": KeySpec("cmd/control", "sub", _CONTROL),
@@ -125,14 +124,6 @@ def key_telemetry(axis: str) -> str:
 
 def key_estimates(axis: str) -> str:
     return key("estimates", axis)
-
-
-def key_status(axis: str) -> str:
-    return key("status", axis)
-
-
-def key_heartbeat(axis: str) -> str:
-    return key("heartbeat", axis)
 
 
 def key_events(axis: str) -> str:

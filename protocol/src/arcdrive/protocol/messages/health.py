@@ -1,4 +1,4 @@
-"""Status (on request and at a low rate) and the heartbeat (liveness, a few Hz)."""
+"""Status (on request and at a low rate), and Heartbeat: a message of the schema that no key carries."""
 from dataclasses import dataclass
 
 from arcdrive.protocol import limits as X
