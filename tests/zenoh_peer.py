@@ -1,5 +1,5 @@
-"""What the in-process zenoh tests share: a peer session on loopback endpoints only (no
-scouting, no gossip), and polling a condition until a deadline."""
+"""What the in-process zenoh tests share: a session config and a peer session on the given
+endpoints only (no scouting, no gossip), and polling a condition until a deadline."""
 from __future__ import annotations
 
 import json
@@ -8,13 +8,18 @@ import time
 import zenoh
 
 
-def peer_session(listen=(), connect=()) -> zenoh.Session:
+def zconf(connect=(), listen=(), mode="peer") -> zenoh.Config:
+    """A session config on the given endpoints only: no multicast scouting, no gossip."""
     c = zenoh.Config()
-    for key, value in (("mode", "peer"), ("scouting/multicast/enabled", False),
+    for key, value in (("mode", mode), ("scouting/multicast/enabled", False),
                        ("scouting/gossip/enabled", False), ("listen/endpoints", list(listen)),
                        ("connect/endpoints", list(connect))):
         c.insert_json5(key, json.dumps(value))
-    return zenoh.open(c)
+    return c
+
+
+def peer_session(listen=(), connect=()) -> zenoh.Session:
+    return zenoh.open(zconf(connect=connect, listen=listen))
 
 
 def until(predicate, timeout_s: float = 10.0, every_s: float = 0.05) -> bool:

@@ -15,6 +15,7 @@ import tomllib
 from pathlib import Path
 
 import zenoh
+from zenoh_peer import zconf
 
 from arcdrive.protocol import codec, keys
 from arcdrive.protocol import messages as m
@@ -109,16 +110,6 @@ def telemetry(items):
 
 
 # ---- networked rigs ------------------------------------------------------------------------
-def zconf(connect=(), listen=(), mode="peer"):
-    c = zenoh.Config()
-    c.insert_json5("mode", json.dumps(mode))
-    c.insert_json5("listen/endpoints", json.dumps(list(listen)))
-    c.insert_json5("connect/endpoints", json.dumps(list(connect)))
-    c.insert_json5("scouting/multicast/enabled", "false")
-    c.insert_json5("scouting/gossip/enabled", "false")
-    return c
-
-
 class Proc:
     """``arcdrive <args>`` in its own process group; stderr collected by a thread; ended by
     pid (SIGTERM to the group, SIGKILL if it hangs), never by name."""

@@ -14,7 +14,8 @@ from arcdrive.protocol import messages as m
 from arcdrive.protocol.enums import DriveState, EventKind, Fault, Reason
 from arcdrive.protocol.enums import SampleFlags as F
 
-from fault_rig import Client, deployed_realtime, start_daemon, start_twin, zconf
+from fault_rig import Client, deployed_realtime, start_daemon, start_twin
+from zenoh_peer import zconf
 from host_watch import require
 from netports import free_port
 

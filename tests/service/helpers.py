@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import dataclasses
-import json
 import os
 import select
 import signal
@@ -14,21 +13,12 @@ import time
 from pathlib import Path
 
 import zenoh
+from zenoh_peer import zconf
 
 from arcdrive.protocol import codec, keys
 from arcdrive.protocol import messages as m
 
 PY = sys.executable
-
-
-def zconf(connect=(), listen=()):
-    c = zenoh.Config()
-    c.insert_json5("mode", '"peer"')
-    c.insert_json5("listen/endpoints", json.dumps(list(listen)))
-    c.insert_json5("connect/endpoints", json.dumps(list(connect)))
-    c.insert_json5("scouting/multicast/enabled", "false")
-    c.insert_json5("scouting/gossip/enabled", "false")
-    return c
 
 
 class Client:

@@ -18,7 +18,8 @@ from arcdrive.service.streaming.recording_files import recordings
 from arcdrive.twin.node.drive import VirtualDrive
 from arcdrive.twin.node.zenoh_node import ZenohTwinNode
 
-from helpers import PY, Client, Proc, accepted, zconf
+from helpers import PY, Client, Proc, accepted
+from zenoh_peer import zconf
 from netports import free_port
 
 import zenoh

@@ -6,7 +6,7 @@
 from collections.abc import Callable
 from typing import Any
 
-from arcdrive.protocol import fields as F
+from arcdrive.protocol import fields
 from arcdrive.protocol import layouts as L
 from arcdrive.protocol import limits as X
 from arcdrive.protocol import messages as m
@@ -16,7 +16,7 @@ from arcdrive.protocol.effects import KINDS, PARAMETERLESS, Term
 from arcdrive.protocol.enums import EventKind, Fault, MessageType, Reason
 from arcdrive.protocol.errors import DecodeError
 from arcdrive.protocol.fastpath import TelemetryArray
-from arcdrive.protocol.fields import Record
+from arcdrive.protocol.fields import Record, tail
 from arcdrive.protocol.shapes import Array, Fixed, Text
 
 T = MessageType
@@ -112,11 +112,11 @@ def _error_reply_check(e: m.ErrorReply, E: Errors) -> None:
 def _codec(cls: type, check: Check | None = None, item_check: Check | None = None,
            array: type[Array] = Array) -> Fixed | Array | Text:
     """The shape of ``cls`` from its field table (``fields``), with its cross-field checks."""
-    end = F.tail(cls)
+    end = tail(cls)
     record = Record.of(cls, check=check)
     if end is None:
         return Fixed(L.layout(cls), record)
-    if isinstance(end, F.Text):
+    if isinstance(end, fields.Text):     # a text tail (shapes.Text is its codec)
         return Text(L.layout(cls), record, end.max_bytes)
     return array(L.layout(cls), record, end.name, L.item(cls),
                  Record.of(end.cls, end.omit, item_check), end.count_min, end.count_max)

@@ -42,7 +42,7 @@ the value and what is accepted.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, fields
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -207,8 +207,3 @@ def load_model(source: str | Path | None) -> ModelSpec:
             raise ConfigError(f"model file {path}: cannot read it ({err.strerror}); bundled models: {', '.join(bundled_models())}") from err
         name = path.name
     return parse_model(parse_toml(text, f"model file {name}"), name)
-
-
-def with_overrides(spec: ModelSpec, **changes: Any) -> ModelSpec:
-    """A copy of ``spec`` with some fields changed (tests and benchmarks use it)."""
-    return replace(spec, **changes)

@@ -199,7 +199,7 @@ class Daemon:
         out: dict[str, float] = {f"intake_{k}": v for k, v in self.intake.counters().items()}
         out.update(link.counters())
         out["feedback_stale_sync"] = self.slots[axis].core.stale
-        out["feedback_foreign"] = getattr(link, "foreign", 0)
+        out["feedback_foreign"] = link.foreign
         if self.ownership is not None:
             out["drives_holding"] = self.ownership.drives(axis)
             out["drive_duplicates"] = self.ownership.duplicates.get(axis, 0)

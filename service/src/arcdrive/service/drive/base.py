@@ -8,7 +8,9 @@ new came within ``timeout_s``; with ``seq`` it waits for the feedback that echoe
 (lockstep). ``disable`` is the exit path's last word: zero force and "disable voltage", best
 effort, never raising.
 
-What a link counts is declared here (``counters``), so the daemon never probes for it.
+What a link counts is declared here (``counters`` and the class attributes below), so the
+daemon reads it without probing. The daemon checks a link's type once, to watch the ownership
+tokens that only zenoh drives declare.
 """
 from __future__ import annotations
 
@@ -22,6 +24,7 @@ class DriveLink(abc.ABC):
     name = "drive"
     malformed = 0           # feedback frames that did not decode as DriveFeedback
     stale = 0               # feedback frames dropped as not newer than the last one taken
+    foreign = 0             # feedback frames from a drive that does not hold the axis
 
     @classmethod
     def parse_options(cls, table) -> dict:

@@ -61,7 +61,7 @@ class ControlLoop:
         for slot in axes:
             slot.core.set_lockstep(self.lockstep)
         self.running = threading.Event()      # set once the first cycle has run
-        self._est_every = max(1, int(1.0 / (self.stream.estimates_rate_hz * cfg.period_s)))
+        self._est_every = max(1, round(1.0 / (self.stream.estimates_rate_hz * cfg.period_s)))
         self._status_every = max(1, round(1.0 / (self.stream.status_rate_hz * cfg.period_s)))
 
     def run(self, stop: threading.Event, max_cycles: int | None = None) -> TimingReport:

@@ -9,7 +9,6 @@ following the master's grid, or lockstep).
 """
 from __future__ import annotations
 
-import struct
 
 import can
 import canopen
@@ -65,8 +64,3 @@ class CanTwinNode:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
-
-
-def sdo_value(raw: bytes, index: int) -> int:
-    """Decode an SDO upload of one of the live objects (tests, tools)."""
-    return struct.unpack(_LIVE[index][0], raw)[0]
