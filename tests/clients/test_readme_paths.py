@@ -6,7 +6,8 @@ file with one of the extensions below; it resolves when it names a tracked file 
 from the repository root, from the naming file's own folder, as a package path written short
 (``service/law/dcarc.py`` for ``service/src/arcdrive/service/law/dcarc.py``), or as the tail
 of a tracked path (``law/dcarc.py``, ``compose/demo.py``). A bare upper-case document name
-(``FAULTS.md``) must be the name of a tracked file. Not checked: what a run writes (``out/``),
+(``FAULTS.md``), and in a document a bare file name in backticks, must be the name of a
+tracked file. Not checked: what a run writes (``out/``),
 what lies beside the repository (``../``), placeholders in capitals (``DIR/``, ``PATH/TO/``)
 and addresses (``https://``).
 """
@@ -24,6 +25,7 @@ PACKAGES = ("protocol", "twin", "service", "clients")
 EXTENSIONS = "py|md|toml|json5|json|sh|dbc|eds|csv|service|rules"
 PATH = re.compile(rf"(?<![\w./:-])((?:[\w.-]+/)+[\w.-]+\.(?:{EXTENSIONS}))(?![\w/])")
 DOC_NAME = re.compile(r"(?<![\w./-])([A-Z][A-Z_-]+\.md)\b")
+BARE = re.compile(r"`([\w-]+\.(?:py|toml|json5|sh))`")   # `trace.py` in a folder's README
 PLACEHOLDER = re.compile(r"(?:^|/)[A-Z][A-Z_]*/")
 
 
@@ -61,6 +63,8 @@ def unresolved(source: str) -> list[str]:
     names = {Path(f).name for f in files}
     bad = [p for p in PATH.findall(text) if not exempt(p) and not resolves(p, source)]
     bad += [n for n in DOC_NAME.findall(text) if n not in names]
+    if source.endswith(".md"):
+        bad += [n for n in BARE.findall(text) if n not in names]
     return sorted(set(bad))
 
 

@@ -53,7 +53,7 @@ def test_status_through_a_zenoh_config_file(daemon, endpoint, tmp_path, capsys):
 def test_the_sink_logs_every_sample_and_estimate_of_a_batch_stream(tmp_path):
     """What the monitor's speed figure (``arcdrive bench``: monitor sink, a benchmark, not a
     timed test) is measured on: every sample and every θ̂ message reaches the .rrd."""
-    from arcdrive.clients.monitor.bench import batches, log_all
+    from arcdrive.clients.compose.bench_monitor import batches, log_all
     tel, est = batches(20)
     rec = rr.RecordingStream("arcdrive_test")
     rec.save(tmp_path / "sink.rrd")

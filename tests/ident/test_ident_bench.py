@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from arcdrive.clients.ident import bench
+from arcdrive.clients.compose import bench_analysis as bench
 
 pytestmark = pytest.mark.slow
 

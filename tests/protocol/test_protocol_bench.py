@@ -1,7 +1,7 @@
 """bench.run returns percentiles per message type and the telemetry CPU share."""
 import pytest
 
-from arcdrive.protocol import bench
+from arcdrive.clients.compose import bench_codecs as bench
 from arcdrive.protocol.errors import ConfigError
 from arcdrive.protocol.payloads import CODECS
 

@@ -122,9 +122,9 @@ def run_all(quick: bool = False) -> dict:
         "controller_step": controller_steps(steps),
         "twin": twin_rate(steps),
     }
-    for key, module, repeats in (("protocol", "arcdrive.protocol.bench", 200 if quick else 2000),
-                                 ("analysis", "arcdrive.clients.ident.bench", 1 if quick else 3),
-                                 ("monitor_sink", "arcdrive.clients.monitor.bench", 1 if quick else 3),
+    for key, module, repeats in (("protocol", "arcdrive.clients.compose.bench_codecs", 200 if quick else 2000),
+                                 ("analysis", "arcdrive.clients.compose.bench_analysis", 1 if quick else 3),
+                                 ("monitor_sink", "arcdrive.clients.compose.bench_monitor", 1 if quick else 3),
                                  ("replay", "arcdrive.clients.compose.replay.bench", 1 if quick else 3)):
         figures = optional(module, repeats=repeats)
         if figures is not None:

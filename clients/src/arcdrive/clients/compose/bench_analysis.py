@@ -10,9 +10,9 @@ import time
 
 import numpy as np
 
-from .analysis import analyze
-from .model import ModelSpec
-from .recording import Recording, from_arrays
+from arcdrive.clients.ident.analysis import analyze
+from arcdrive.clients.ident.model import ModelSpec
+from arcdrive.clients.ident.recording import Recording, from_arrays
 
 
 def recording(duration_s: float = 60.0, fs_hz: float = 2500.0, seed: int = 1) -> Recording:
