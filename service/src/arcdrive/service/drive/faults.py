@@ -76,6 +76,11 @@ class FaultyLink(DriveLink):
         return getattr(self.__dict__["inner"], name)
 
     @property
+    def foreign(self) -> int:
+        # DriveLink declares it (0), so __getattr__ would never reach the inner link's count
+        return self.inner.foreign
+
+    @property
     def injected_total(self) -> int:
         return sum(self.injected.values())
 
