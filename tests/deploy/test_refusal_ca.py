@@ -22,7 +22,7 @@ def _client(path, endpoint, ca, cert_dir):
                                  "connect_private_key": str(cert_dir / "operator.key")}}}})
 
 
-def test_a_certificate_of_another_ca_of_the_same_name_is_named_so(tmp_path, port, certs, other_ca):
+def test_a_certificate_of_another_ca_of_the_same_name_is_named_so(tmp_path, port, certs, other_ca):  # noqa: F811
     for d in (certs, other_ca):                     # the premise: two CAs, one name
         out = subprocess.run(["openssl", "x509", "-in", str(d / "ca.pem"), "-noout", "-subject"],
                              capture_output=True, text=True, check=True).stdout

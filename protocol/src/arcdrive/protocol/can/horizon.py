@@ -73,7 +73,7 @@ def ks_prime(p_mps: float, h: float, g: RobustGains) -> float:
 
 def error_terms(y_m: float, y_prev_m: float, dt_s: float, y_d_m: float, v_d_mps: float,
                 k1_per_s: float) -> tuple[float, float]:
-    """(e, p) of eq. (12), ė as the position difference over ``dt_s`` (NOTES.md item 9)."""
+    """(e, p) of eq. (12), ė as the position difference over ``dt_s`` (service/law/PAPER.md item 9)."""
     e = y_m - y_d_m
     e_dot = (y_m - y_prev_m) / dt_s - v_d_mps
     return e, e_dot + k1_per_s * e
@@ -146,6 +146,9 @@ class HorizonLaw:
 
     def __init__(self, params: FeedbackParams) -> None:
         self.params = params
+        self._clear()
+
+    def _clear(self) -> None:
         self._first = 0                        # SYNC of _elements[0]
         self._loaded: int | None = None        # first SYNC of the newest command loaded
         self._elements: list[Element] = []
@@ -187,7 +190,7 @@ class HorizonLaw:
 
     def reset(self) -> None:
         """The master's fault reset: the stop and its fault end; the next command loads."""
-        self.__init__(self.params)
+        self._clear()
 
     def step(self, sync: int, y_m: float) -> DriveSample:
         prm = self.params

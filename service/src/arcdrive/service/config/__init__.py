@@ -1,5 +1,8 @@
-"""Daemon configuration, validated at start (``load_config``). Format (every key optional
-except at least one axis; units in the names):
+"""Daemon configuration, validated at start (``load_config``). Each key is declared once in
+``schema.py`` (default, range, meaning; the unit is its name's suffix), and
+``python -m arcdrive.service.config`` prints them all as a reference. Format (every key
+optional except at least one axis; units in the names; the values shown are the defaults,
+or an example where a key has none):
 
     [loop]
     period_s = 0.0004            # T_s
@@ -37,6 +40,8 @@ except at least one axis; units in the names):
                                  # x-<UTC start>-<segment>.arrow (Arrow IPC) or .csv
     record_rotate_mb = 256.0     # a new segment once the current file is this big
     record_keep = 20             # files of the series kept; the oldest are deleted
+    record_required = false      # refuse to start if the recording cannot be written (else: run
+                                 # with it degraded, lost rows counted)
     [axes.x.law]                 # instead of law = "...": the law, its gains, its extensions
     name = "DCARC1"
     extensions_file = "x.extensions.toml"  # relative to the working directory; default:

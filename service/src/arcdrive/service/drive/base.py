@@ -10,7 +10,9 @@ blocked until the answer is in (a link that cannot block returns at once; the lo
 what arrived at the deadline). ``disable`` is the exit path's last word: zero force and "disable voltage", best
 effort, never raising.
 
-What a link counts is declared here (``counters``), so the daemon never probes for it.
+What a link counts is declared here (``counters`` and the class attributes below), so the
+daemon reads it without probing. The daemon checks a link's type once, to watch the ownership
+tokens that only zenoh drives declare.
 """
 from __future__ import annotations
 
@@ -25,6 +27,7 @@ class DriveLink(abc.ABC):
     malformed = 0           # feedback frames that did not decode as DriveFeedback
     stale = 0               # feedback frames dropped as not newer than the last one taken
     answer_latency = None   # an ``AnswerLatency`` where the link can time its answers
+    foreign = 0             # feedback frames from a drive that does not hold the axis
 
     @classmethod
     def parse_options(cls, table) -> dict:
