@@ -12,7 +12,7 @@ from arcdrive.protocol import limits as X
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.can.cia402 import state_of
 from arcdrive.protocol.checks import Errors
-from arcdrive.protocol.effects import KINDS, PARAMETERLESS, Term
+from arcdrive.protocol.effects import KINDS, PARAMETERLESS, SIGNED_PARAMETER, Term
 from arcdrive.protocol.enums import EventKind, Fault, MessageType, Reason
 from arcdrive.protocol.errors import DecodeError
 from arcdrive.protocol.fastpath import TelemetryArray
@@ -88,7 +88,7 @@ def _basis_check(b: m.BasisSpec, E: Errors) -> None:
     if b.term in PARAMETERLESS and b.parameter != 0.0:
         raise E.inconsistent(f"{info.name} term {Term(b.term).name} takes no parameter; "
                              f"parameter = {b.parameter!r}, 0 is accepted")
-    if b.term not in PARAMETERLESS and not b.parameter > 0.0:
+    if b.term not in PARAMETERLESS | SIGNED_PARAMETER and not b.parameter > 0.0:
         raise E.inconsistent(f"{info.name} term {Term(b.term).name} needs parameter > 0 "
                              f"({info.parameter}); got {b.parameter!r}")
     if not b.theta_min < b.theta_max:

@@ -9,6 +9,7 @@ from arcdrive.twin.effects import (
     Disturbance,
     Effects,
     FrictionAsymmetry,
+    FrictionMap,
     InputDelay,
     PayloadStep,
     PositionPeriodic,
@@ -19,7 +20,7 @@ from arcdrive.twin.plant import PlantState, advance, initial_state
 from arcdrive.twin.stage import Stage
 
 __all__ = [
-    "CableSpring", "Disturbance", "Effects", "FrictionAsymmetry", "InputDelay", "PayloadStep",
+    "CableSpring", "Disturbance", "Effects", "FrictionAsymmetry", "FrictionMap", "InputDelay", "PayloadStep",
     "PositionPeriodic", "TimePeriodic", "FrictionParams", "RippleParams", "StageParams",
     "TwinOptions", "PlantState", "advance", "initial_state", "Stage",
 ]

@@ -46,7 +46,7 @@ from arcdrive.protocol.effects import EffectKind
 from arcdrive.protocol.errors import ConfigError
 from arcdrive.protocol.runtime.tomlfile import read_toml
 from arcdrive.protocol.units import respelled
-from arcdrive.twin.effects import EFFECTS, Effects, FrictionAsymmetry, InputDelay, PayloadStep
+from arcdrive.twin.effects import EFFECTS, Effects, FrictionAsymmetry, FrictionMap, InputDelay, PayloadStep
 from arcdrive.twin.params import FrictionParams, RippleParams, StageParams, TwinOptions
 
 # both derived from arcdrive.twin.effects.EFFECTS: a config name -> its effect, and its kind
@@ -78,7 +78,7 @@ def load_twin_config(source: str | Path | dict[str, Any]) -> tuple[StageParams, 
 
 def effects_from_list(items: list[dict[str, Any]]) -> Effects:
     """[{kind = ..., key = value, ...}, ...] -> Effects."""
-    additive, asym, steps, delay = [], None, [], None
+    additive, asym, steps, delay, fmap = [], None, [], None, None
     for i, item in enumerate(items):
         item = dict(item)
         kind = item.pop("kind", None)
@@ -90,6 +90,10 @@ def effects_from_list(items: list[dict[str, Any]]) -> Effects:
             if asym is not None:
                 raise ConfigError(f"effects[{i}]: friction_asymmetry given twice; give it once")
             asym = effect
+        elif isinstance(effect, FrictionMap):
+            if fmap is not None:
+                raise ConfigError(f"effects[{i}]: friction_map given twice; give it once (one map)")
+            fmap = effect
         elif isinstance(effect, PayloadStep):
             steps.append(effect)
         elif isinstance(effect, InputDelay):
@@ -98,19 +102,21 @@ def effects_from_list(items: list[dict[str, Any]]) -> Effects:
             delay = effect
         else:
             additive.append(effect)
-    return Effects(tuple(additive), asym, tuple(steps), delay)
+    return Effects(tuple(additive), asym, tuple(steps), delay, fmap)
 
 
 def parse_effect_spec(spec: str) -> dict[str, Any]:
-    """``KIND:key=value,key=value`` (the CLI form) -> {kind: KIND, key: value, ...}."""
+    """``KIND:key=value,key=value`` (the CLI form) -> {kind: KIND, key: value, ...}; a list
+    value is written ``key=a;b;c``."""
     kind, _, rest = spec.partition(":")
     out: dict[str, Any] = {"kind": kind.strip()}
     for pair in filter(None, (p.strip() for p in rest.split(","))):
         key, eq, value = pair.partition("=")
         if not eq:
             raise ConfigError(f"effect spec {spec!r}: {pair!r} is not key=value")
-        try:
-            out[key.strip()] = float(value)
+        try:  # a list is written with ";" between its numbers (friction_map's knots)
+            out[key.strip()] = (tuple(float(x) for x in value.split(";")) if ";" in value
+                                else float(value))
         except ValueError as err:
             raise ConfigError(f"effect spec {spec!r}: {key.strip()} = {value!r} is not a number") from err
     return out

@@ -10,6 +10,7 @@ find, what nobody declared.
 """
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass, field
 from typing import Protocol
@@ -109,6 +110,52 @@ class FrictionAsymmetry:
 
 
 @dataclass(frozen=True, slots=True)
+class FrictionMap:
+    """Coulomb (and stiction) and viscous friction that vary along the stroke: at x the
+    levels are raised by the piecewise-linear interpolation of ``coulomb_v`` and
+    ``viscous_v_per_m_s`` between ``knots_m`` (held at the end values beyond the end knots),
+    a contaminated guideway or a preload that changes with position. The analyzer's
+    ``friction_map`` family and the law's map columns use the same hats
+    (``arcdrive.protocol.effects.hat``)."""
+
+    knots_m: tuple[float, ...]
+    coulomb_v: tuple[float, ...]
+    viscous_v_per_m_s: tuple[float, ...] = ()
+
+    def __post_init__(self) -> None:
+        for name in ("knots_m", "coulomb_v", "viscous_v_per_m_s"):
+            values = getattr(self, name)
+            if isinstance(values, (int, float)):
+                values = (values,)
+            if not isinstance(values, (list, tuple)):
+                raise ConfigError(f"effect friction_map.{name} = {values!r}; a list of numbers is required")
+            object.__setattr__(self, name, tuple(values))
+            _check("friction_map", **{f"{name}[{i}]": v for i, v in enumerate(values)})
+        if not self.viscous_v_per_m_s:
+            object.__setattr__(self, "viscous_v_per_m_s", (0.0,) * len(self.knots_m))
+        k = self.knots_m
+        if len(k) < 2 or any(b <= a for a, b in zip(k, k[1:])):
+            raise ConfigError(f"effect friction_map.knots_m = {list(k)}; two or more increasing "
+                              "positions (m) are required")
+        for name in ("coulomb_v", "viscous_v_per_m_s"):
+            if len(getattr(self, name)) != len(k):
+                raise ConfigError(f"effect friction_map.{name} has {len(getattr(self, name))} values "
+                                  f"for {len(k)} knots; one per knot is required")
+
+    def levels(self, x_m: float) -> tuple[float, float]:
+        """(δf_c, δB) at x: the interpolation between the knots."""
+        k = self.knots_m
+        if x_m <= k[0]:
+            return self.coulomb_v[0], self.viscous_v_per_m_s[0]
+        if x_m >= k[-1]:
+            return self.coulomb_v[-1], self.viscous_v_per_m_s[-1]
+        i = bisect.bisect_right(k, x_m) - 1
+        w = (x_m - k[i]) / (k[i + 1] - k[i])
+        c, b = self.coulomb_v, self.viscous_v_per_m_s
+        return c[i] + w * (c[i + 1] - c[i]), b[i] + w * (b[i + 1] - b[i])
+
+
+@dataclass(frozen=True, slots=True)
 class PayloadStep:
     """A payload added (or removed, if negative) at a given time: M -> M + delta."""
 
@@ -144,6 +191,7 @@ class Effects:
     friction_asymmetry: FrictionAsymmetry | None = None
     payload_steps: tuple[PayloadStep, ...] = field(default_factory=tuple)
     input_delay: InputDelay | None = None
+    friction_map: FrictionMap | None = None
 
     def mass_v_per_m_s2(self, base: float, t_s: float) -> float:
         mass = base
@@ -157,7 +205,7 @@ class Effects:
     @property
     def empty(self) -> bool:
         return (not self.additive and self.friction_asymmetry is None and not self.payload_steps
-                and self.input_delay is None)
+                and self.input_delay is None and self.friction_map is None)
 
 
 # config name -> (effect, the kind the analyzer reports and a law extension takes:
@@ -171,5 +219,6 @@ EFFECTS: dict[str, tuple[type, EffectKind | None]] = {
     "friction_asymmetry": (FrictionAsymmetry, EffectKind.FRICTION_ASYMMETRY),
     "payload_step": (PayloadStep, EffectKind.PARAMETER_DRIFT),
     "input_delay": (InputDelay, EffectKind.INPUT_DELAY),
+    "friction_map": (FrictionMap, EffectKind.FRICTION_MAP),
     "disturbance": (Disturbance, None),
 }

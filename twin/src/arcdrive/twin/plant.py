@@ -53,10 +53,16 @@ def applied_force_V(x_m: float, v_mps: float, t_s: float, drive_V: float,
     return f
 
 
-def friction_levels(direction: float, params: StageParams, effects: Effects) -> tuple[float, float, float]:
-    """(B, f_c, f_s) for motion in ``direction`` (+1 or -1), with any direction asymmetry."""
+def friction_levels(direction: float, params: StageParams, effects: Effects,
+                    x_m: float = 0.0) -> tuple[float, float, float]:
+    """(B, f_c, f_s) for motion in ``direction`` (+1 or -1) at ``x_m``, with any direction
+    asymmetry and friction map (the map raises f_c and f_s alike)."""
     fr = params.friction
     b, fc, fs = fr.viscous_v_per_m_s, fr.coulomb_v, fr.stiction_v
+    fmap = effects.friction_map
+    if fmap is not None:
+        dc, db = fmap.levels(x_m)
+        b, fc, fs = b + db, fc + dc, fs + dc
     asym = effects.friction_asymmetry
     if asym is not None:
         b += direction * asym.viscous_delta_v_per_m_s
@@ -135,12 +141,12 @@ def _held(x: float, v: float, i0: float, u_now: float, t0: float, length: float,
         if v == 0.0:
             f = applied_force_V(x, 0.0, t0 + t_local, drive(t_local), ripple, effects)
             direction = 1.0 if f > 0.0 else -1.0
-            _, _, fs = friction_levels(direction, params, effects)
+            _, _, fs = friction_levels(direction, params, effects, x)
             if abs(f) <= fs:
                 break  # stuck: stays at x for the rest of the segment
         else:
             direction = 1.0 if v > 0.0 else -1.0
-        levels = friction_levels(direction, params, effects)
+        levels = friction_levels(direction, params, effects, x)  # x moves µm in a sample
 
         def acc(xx: float, vv: float, tl: float) -> float:
             f_a = applied_force_V(xx, vv, t0 + tl, drive(tl), ripple, effects)

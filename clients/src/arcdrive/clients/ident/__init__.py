@@ -8,7 +8,8 @@ only when asked for. See README.md beside this file for the model-file format an
     result.to_dict()          # base, effects, final, holdout
     law_extensions(result)    # accepted effects as law extensions (BasisSpec) for a daemon
 """
-from .analysis import AnalysisResult, Effect, analyze, evaluate, evaluate_base
+from .analysis import analyze, evaluate, evaluate_base
+from .result import AnalysisResult, Effect
 from .basis import LawBasis, law_extensions
 from .catalogue import FAMILIES
 from .model import KINDS, ModelSpec, bundled_models, load_model, parse_model

@@ -6,34 +6,36 @@ an effect the law cannot take (an input delay, a parameter step) is listed with 
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Sequence
 
 from arcdrive.protocol.limits import EXTENSIONS_MAX
 from arcdrive.protocol.messages import BasisSpec
 
-from .analysis import AnalysisResult
 from .catalogue import FAMILIES
+from .model import ModelSpec
+from .preprocess import Prepared
+from .result import AnalysisResult, LawBasis
+from .trace import Accepted
 
 WHY_NOT = {"input_delay": "a delay is not a regressor column (the law would need u(t + δ))",
            "parameter_drift": "the law already adapts the mass (θ_1) and the offset (d_n)",
            "stribeck": "its shape is the law's S_f only with coulomb = \"smooth\", slope 1000 s/m"}
 
 
-@dataclass(frozen=True, slots=True)
-class LawBasis:
-    specs: tuple[BasisSpec, ...]
-    skipped: tuple[str, ...]          # "<label>: why it is not a law column"
-
-
 def law_extensions(result: AnalysisResult) -> LawBasis:
     """Every accepted effect of ``result`` as law extensions, in the order they were accepted."""
-    theta = result.final.parameters
+    return result.law
+
+
+def law_basis(accepted: Sequence[Accepted], theta: dict[str, float], prep: Prepared,
+              spec: ModelSpec) -> LawBasis:
+    """The accepted effects with the final fit's ``theta`` as law extensions."""
     specs: list[BasisSpec] = []
     skipped: list[str] = []
-    for acc in result.accepted:
+    for acc in accepted:
         cand = acc.candidate
         coef = {nm: theta[f"{acc.label}.{nm}"] for nm in cand.names}
-        made = FAMILIES[cand.kind].basis(cand, coef, result.prep, result.spec)
+        made = FAMILIES[cand.kind].basis(cand, coef, prep, spec)
         if not made:
             skipped.append(f"{acc.label}: {WHY_NOT.get(cand.kind, 'not a law column')}")
         elif len(specs) + len(made) > EXTENSIONS_MAX:

@@ -52,6 +52,7 @@ class Candidate:
     variant: str = ""
     target: np.ndarray | None = None  # replaces the target (input_delay)
     rss: float = float("nan")  # fit-part RSS with this candidate added
+    grid: tuple[float, ...] = ()  # positions its columns are built on (friction_map's knots)
 
     @property
     def q(self) -> int:

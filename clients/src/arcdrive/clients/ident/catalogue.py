@@ -9,6 +9,7 @@
 | stribeck           | S_f(v) exp(-(v/v_s)^2)                  | velocity_scale_m_s, excess             |
 | input_delay        | none: the target becomes u(t - delay)   | delay_s (1 sample .. 50 ms)            |
 | parameter_drift    | ÿ H(t - t0) or H(t - t0)                | time_s, parameter (mass/offset), change|
+| friction_map       | S_f(v) B_i(y), v B_i(y), hats of y      | the knots (quantiles of y), f_c(y), B(y)|
 
 Each family is an object with ``kind``, ``search(prep, spec, state) -> Candidate | None`` (its
 best candidate against the current model), ``describe(candidate, coef, theta) -> params``, and
@@ -29,14 +30,14 @@ import numpy as np
 from arcdrive.protocol.effects import KINDS
 from arcdrive.protocol.messages import BasisSpec
 
-from . import dynamics, friction, periodic
+from . import dynamics, friction, frictionmap, periodic
 from .candidate import Candidate, State
 from .model import ModelSpec
 from .preprocess import Prepared
 from .twindraft import TwinDraft
 
 if TYPE_CHECKING:
-    from .analysis import AnalysisResult, Effect
+    from .result import AnalysisResult, Effect
 
 
 class Family(Protocol):
@@ -55,7 +56,7 @@ class Family(Protocol):
     def twin(self, draft: TwinDraft, effect: Effect, result: AnalysisResult) -> None: ...
 
 
-_DEFINED: dict[str, Family] = {f.kind: f for module in (periodic, friction, dynamics)
+_DEFINED: dict[str, Family] = {f.kind: f for module in (periodic, friction, dynamics, frictionmap)
                                for f in module.FAMILIES}
 # in the protocol's order of kinds
 FAMILIES: dict[str, Family] = {info.name: _DEFINED[info.name] for info in KINDS.values()
@@ -63,4 +64,7 @@ FAMILIES: dict[str, Family] = {info.name: _DEFINED[info.name] for info in KINDS.
 # families that can only be added once (a second copy is collinear with the first): one fact
 # of the kind table the protocol, the twin and the law share
 ONCE = frozenset(info.name for info in KINDS.values() if not info.repeatable)
+# families tried in a round only when no other family qualifies in it: a map of many columns
+# can stand in for a catalogued effect (a spring, an asymmetry) that holds fewer parameters
+LAST = frozenset({"friction_map"})
 assert set(_DEFINED) == {info.name for info in KINDS.values()}, "one family per effect kind"

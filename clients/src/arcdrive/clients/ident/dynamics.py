@@ -45,7 +45,7 @@ from .regress import Design, unit_of
 from .twindraft import TwinDraft, Value
 
 if TYPE_CHECKING:
-    from .analysis import AnalysisResult, Effect
+    from .result import AnalysisResult, Effect
 
 DELAY_GRID = 24          # the Bonferroni count of the delay's estimate (as the former scan)
 DRIFT_GRID = 60

@@ -27,7 +27,7 @@ from .regress import coulomb_shape, unit_of
 from .twindraft import TwinDraft, Value
 
 if TYPE_CHECKING:
-    from .analysis import AnalysisResult, Effect
+    from .result import AnalysisResult, Effect
 
 STRIBECK_GRID = 24
 

@@ -24,7 +24,7 @@ from .spectrum import amplitude_spectrum, position_grid, top_peaks
 from .twindraft import TwinDraft, Value, wrap
 
 if TYPE_CHECKING:
-    from .analysis import AnalysisResult, Effect
+    from .result import AnalysisResult, Effect
 
 PEAKS = 3  # spectral peaks refined per family and round
 MIN_PERIOD_M = 0.5e-3

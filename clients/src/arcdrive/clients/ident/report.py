@@ -11,7 +11,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from .analysis import AnalysisResult  # noqa: E402
+from .result import AnalysisResult  # noqa: E402
 from .text import format_report  # noqa: E402
 
 

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .candidate import Candidate, State, residual_with
-from .catalogue import FAMILIES, ONCE
+from .catalogue import FAMILIES, LAST, ONCE
 from .model import ModelSpec
 from .preprocess import Prepared
 from .regress import Design, lstsq, rms
@@ -59,28 +59,12 @@ def trace(prep: Prepared, spec: ModelSpec, base: Design) -> tuple[list[Accepted]
     for _ in range(spec.max_effects):
         used = {a.candidate.kind for a in accepted}
         kinds = [k for k in spec.search if not (k in ONCE and k in used)]
-        proposals = [c for k in kinds if (c := FAMILIES[k].search(prep, spec, state)) is not None]
-        proposals.sort(key=lambda c: c.rss)
         current_holdout = holdout_rms(state.design.X, state.target, prep.fit)
         rejected = []
         choice = None
-        for cand in proposals:
-            if not cand.rss < state.rss:
-                rejected.append(Rejected(cand.kind, cand.value, "explains nothing new"))
-                continue
-            sig = nested_f_test(state.rss, cand.rss, n, state.design.X.shape[1], cand.q,
-                                residual_with(state, cand.columns, cand.target), cand.m_search)
-            if sig.p_value > spec.alpha:
-                rejected.append(Rejected(cand.kind, cand.value, f"not significant (p = {sig.p_value:.3g})"))
-                continue
-            target = state.target if cand.target is None else cand.target
-            X = np.column_stack([state.design.X, cand.columns])
-            gain = 1.0 - holdout_rms(X, target, prep.fit) / current_holdout
-            if gain < spec.min_holdout_gain:
-                rejected.append(Rejected(cand.kind, cand.value, f"held-out rms drops only {gain:.2%}"))
-                continue
-            choice = (cand, sig, gain)
-            break
+        for tier in ([k for k in kinds if k not in LAST], [k for k in kinds if k in LAST]):
+            if choice is None and tier:
+                choice = _choose(prep, spec, state, tier, n, current_holdout, rejected)
         if choice is None:
             break
         cand, sig, gain = choice
@@ -93,3 +77,28 @@ def trace(prep: Prepared, spec: ModelSpec, base: Design) -> tuple[list[Accepted]
                                      zcols)
         state = State.make(design, state.target if cand.target is None else cand.target, prep.fit)
     return accepted, rejected, state
+
+
+def _choose(prep: Prepared, spec: ModelSpec, state: State, kinds: list[str], n: int,
+            current_holdout: float, rejected: list[Rejected]) -> tuple[Candidate, Significance, float] | None:
+    """The first of the families' proposals, largest RSS drop first, that passes both tests;
+    the others are appended to ``rejected``."""
+    proposals = [c for k in kinds if (c := FAMILIES[k].search(prep, spec, state)) is not None]
+    proposals.sort(key=lambda c: c.rss)
+    for cand in proposals:
+        if not cand.rss < state.rss:
+            rejected.append(Rejected(cand.kind, cand.value, "explains nothing new"))
+            continue
+        sig = nested_f_test(state.rss, cand.rss, n, state.design.X.shape[1], cand.q,
+                            residual_with(state, cand.columns, cand.target), cand.m_search)
+        if sig.p_value > spec.alpha:
+            rejected.append(Rejected(cand.kind, cand.value, f"not significant (p = {sig.p_value:.3g})"))
+            continue
+        target = state.target if cand.target is None else cand.target
+        X = np.column_stack([state.design.X, cand.columns])
+        gain = 1.0 - holdout_rms(X, target, prep.fit) / current_holdout
+        if gain < spec.min_holdout_gain:
+            rejected.append(Rejected(cand.kind, cand.value, f"held-out rms drops only {gain:.2%}"))
+            continue
+        return cand, sig, gain
+    return None

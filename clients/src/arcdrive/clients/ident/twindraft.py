@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 @dataclass(frozen=True, slots=True)
 class Value:
     key: str
-    value: float
+    value: float | tuple[float, ...]    # a tuple is a TOML array (friction_map's knots)
     comment: str
 
 

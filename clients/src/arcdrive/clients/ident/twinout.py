@@ -11,6 +11,7 @@ kind (each family's ``twin()``; one family per kind of ``protocol.effects.KINDS`
 | position_spring | `[[effects]] cable_spring`, centre 0 | u = … + k y: the stage feels −k y (the offset stays Δ) |
 | friction_asymmetry | `[[effects]] friction_asymmetry` | δB, δf_c as fitted (with `coulomb = "sign"` the offset carries δf_c) |
 | stribeck | `[friction] stiction_v`, `stribeck_velocity_m_s`, ξ = 2 | f_s = f_c + excess (below f_c for a negative excess) |
+| friction_map | `[[effects]] friction_map` | the knots, δf_c and δB at each (the first knot's 0: the base f_c and B are its levels) |
 | input_delay | `[[effects]] input_delay` | the delay beyond the zero-order hold's half sample when the model took the input at its time stamp (`hold = "sample"`) |
 | parameter_drift | `payload_step` (mass) or a `disturbance` step (offset) | time from the recording's first sample |
 
@@ -27,7 +28,7 @@ import numpy as np
 
 from arcdrive.protocol.errors import AnalysisError
 
-from .analysis import AnalysisResult
+from .result import AnalysisResult
 from .catalogue import FAMILIES
 from .twindraft import TwinDraft, Value
 
@@ -138,6 +139,8 @@ def _quantum(y: np.ndarray) -> float:
     return float(steps.min()) if steps.size else 1e-9
 
 
-def _num(v: float) -> str:
+def _num(v: float | tuple[float, ...]) -> str:
+    if isinstance(v, tuple):
+        return "[" + ", ".join(_num(x) for x in v) + "]"
     text = f"{float(v):.10g}"
     return text if any(c in text for c in ".e") else text + ".0"

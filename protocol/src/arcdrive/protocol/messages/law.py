@@ -23,12 +23,13 @@ class BasisSpec:
     term: Term = wire(Enum("B", Term, "regressor term (SIN, COS: of 2π y/P for position_periodic, "
                            "of 2π f t for time_periodic, t the loop time; POSITION: y; "
                            "ABS_VELOCITY: |ẏ|; ABS_COULOMB: |S_f(ẏ)|; STRIBECK: "
-                           "S_f(ẏ) exp(−(ẏ/v_s)²))",
+                           "S_f(ẏ) exp(−(ẏ/v_s)²); COULOMB_MAP, VISCOUS_MAP: S_f(ẏ) B_i(y), "
+                           "ẏ B_i(y), B_i the hat of knot y_i among the set's knots)",
                            note="one of the kind's terms (`InconsistentFields`)"))
-    parameter: float = real("by term", 0.0, X.THETA_ABS_MAX,
-                            "P (m), f (Hz), the slope of S_f (s/m), v_s (m/s)",
-                            note="> 0 where the term has one, 0 for POSITION and ABS_VELOCITY "
-                                 "(`InconsistentFields`)")
+    parameter: float = real("by term", -X.THETA_ABS_MAX, X.THETA_ABS_MAX,
+                            "P (m), f (Hz), the slope of S_f (s/m), v_s (m/s), the knot y_i (m)",
+                            note="> 0 where the term has one, any sign for a knot, 0 for POSITION "
+                                 "and ABS_VELOCITY (`InconsistentFields`)")
     theta0: float = real("θ_k's", *_THETA, "θ̂_k(0)", note="theta_min ≤ theta0 ≤ theta_max")
     theta_min: float = real("θ_k's", *_THETA, "projection bound", note="< theta_max")
     theta_max: float = real("θ_k's", *_THETA, "projection bound")

@@ -109,11 +109,12 @@ class Dcarc:
         # ||theta_M|| of eq. (25): the size of the parameter box
         self._theta_range_norm = norm([h - l for l, h in zip(self._lo, self._hi)])
         self.names = parameter_names(cfg.harmonics) + ext.names(cfg.extensions)
+        self._knots = ext.knots(cfg.extensions)
 
     def phi(self, ref: TrajectorySample) -> list[float]:
         c = self.config
         phi = phi_d(ref.t_s, ref.y_m, ref.v_mps, ref.a_mps2, c.pitch_m, c.harmonics)
-        phi.extend(-ext.phi_k(s, ref.t_s, ref.y_m, ref.v_mps) for s in c.extensions)
+        phi.extend(-ext.phi_k(s, ref.t_s, ref.y_m, ref.v_mps, self._knots) for s in c.extensions)
         return phi
 
     def parameters(self, state: DcarcState) -> tuple[Parameter, ...]:
