@@ -21,10 +21,9 @@ S_f in STRIBECK and COULOMB_MAP is the law's (2/π) atan(1000 ẏ) (Sec. 5.3).
 
 A friction map is Coulomb and viscous friction that vary along the stroke, as piecewise-linear
 hat functions B_i of position: the knots are the parameters of the set's map columns, sorted
-(``map_knots``); B_i is 1 at y_i, falls linearly to 0 at the neighbouring knots, and the
-first and last stay 1 beyond the end knots, so Σ B_i = 1 everywhere (``hat``). A column's
-value therefore depends on the other map columns of its set, and every knot carries both
-terms.
+(``map_knots``, both terms' knots together); B_i is 1 at y_i, falls linearly to 0 at the
+neighbouring knots, and the first and last stay 1 beyond the end knots, so Σ B_i = 1
+everywhere (``hat``). A column's value therefore depends on the other map columns of its set.
 """
 import math
 from collections.abc import Iterable

@@ -9,7 +9,7 @@ Three sources leave a residual that no model of the stage can explain:
    drawn with a fixed seed, through the very preparation (``Prepared.lowpass``, the central
    differences, the Coulomb shape, ``Prepared.decimate``) and weights it with the fitted θ.
 2. *Noise at high frequencies*: whatever the residual holds in the top of the kept band
-   (``BAND`` × the cutoff), beyond what the quantization puts there, is taken as white noise
+   (``BAND`` × the lower of the cutoff and the anti-alias edge), beyond what the quantization puts there, is taken as white noise
    on the input (a force noise, the loop's answer to the encoder, an amplifier's hiss) and
    carried over the whole band through the input's own filters. The median of the
    periodogram is used, so a narrow peak there (a ripple, a vibration) does not raise it.
@@ -33,6 +33,7 @@ from .regress import coulomb_shape, rms
 BAND = (0.5, 0.9)       # the high band, as fractions of the Butterworth cutoff
 NEAR_FLOOR = 1.5        # a residual rms within this factor of the floor is "at the floor"
 SEED = 20000            # the quantization and unit noises are drawn from this seed
+GRID_CANDIDATES = 8      # the smallest distinct steps tried as the grid's
 GRID_TOLERANCE = 0.01   # a step within this fraction of the quantum of a multiple of it is on the grid
 
 
@@ -71,15 +72,18 @@ class Floor:
 
 
 def grid_step(x: np.ndarray) -> float:
-    """The step of the grid the values of ``x`` lie on, or 0 when they lie on none."""
+    """The step of the grid the values of ``x`` lie on, or 0 when they lie on none: the
+    largest of the smallest distinct steps of which 99 % of the steps are whole multiples (a
+    few steps off the grid, a rounding in a file, do not hide it)."""
     steps = np.abs(np.diff(x))
     steps = steps[steps > 1e-12 * max(float(np.max(np.abs(x))), 1e-300)]
     if steps.size < 10:
         return 0.0
-    d = float(steps.min())
-    k = steps / d
-    on_grid = np.abs(k - np.round(k)) <= GRID_TOLERANCE
-    return d if on_grid.mean() >= 0.99 else 0.0
+    for d in sorted(np.unique(steps)[:GRID_CANDIDATES], reverse=True):
+        k = steps / d
+        if np.mean(np.abs(k - np.round(k)) <= GRID_TOLERANCE) >= 0.99:
+            return float(d)
+    return 0.0
 
 
 def quantization_residual(prep: Prepared, spec: ModelSpec, theta: dict[str, float],
@@ -111,7 +115,8 @@ def estimate(prep: Prepared, spec: ModelSpec, theta: dict[str, float], residual:
     its ``residual``; ``input_full``: the input at the full rate, in the model's unit."""
     rng = np.random.default_rng(SEED)
     fs_d = prep.fs_decimated_hz
-    band = (BAND[0] * spec.cutoff_hz, min(BAND[1] * spec.cutoff_hz, 0.45 * fs_d))
+    edge = min(spec.cutoff_hz, 0.8 * 0.5 * fs_d)          # the kept band: cutoff or anti-alias edge
+    band = (BAND[0] * edge, BAND[1] * edge)
     q = grid_step(prep.y_raw)
     r_q = quantization_residual(prep, spec, theta, q, rng) if q > 0 else np.zeros(prep.n)
     unit = prep.decimate(prep.lowpass(rng.standard_normal(prep.y_raw.size)))

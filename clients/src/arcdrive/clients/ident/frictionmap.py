@@ -191,8 +191,12 @@ class FrictionMap:
         knots, w, b = self.levels(acc.candidate, coef)
         d.effects.append(("friction_map", [
             Value("knots_m", tuple(knots.tolist()), f"the map's knots, from the data; {d.source}"),
-            Value("coulomb_v", tuple(d.force(x) for x in w), d.said("δf_c at each knot, the first 0", float(np.max(np.abs(w))), d.unit) + " (the largest)"),
-            Value("viscous_v_per_m_s", tuple(d.force(x) for x in b), "δB at each knot, the first 0"),
+            Value("coulomb_v", tuple(d.force(x) for x in w),
+                  "δf_c at each knot, the first 0; " + d.said("the largest", float(w[np.argmax(np.abs(w))]), d.unit)),
+            Value("viscous_v_per_m_s", tuple(d.force(x) for x in b),
+                  "δB at each knot, the first 0 (all 0: the map's viscous part was not significant)"
+                  if not np.any(b) else "δB at each knot, the first 0; "
+                  + d.said("the largest", float(b[np.argmax(np.abs(b))]), f"{d.unit}·s/m")),
         ]))
 
 

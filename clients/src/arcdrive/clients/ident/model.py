@@ -35,7 +35,8 @@ A model file declares any subset; every key is optional and takes the default be
     min_holdout_gain = 0.01         # an effect must lower the held-out rms by this fraction
     max_effects = 6                 # at most this many effects are added
     search = ["position_periodic", "time_periodic", "position_spring",
-              "friction_asymmetry", "stribeck", "input_delay", "parameter_drift"]
+              "friction_asymmetry", "stribeck", "input_delay", "parameter_drift",
+              "friction_map"]
 
 An unknown section or key, or a value of the wrong kind, raises ConfigError naming the key,
 the value and what is accepted.

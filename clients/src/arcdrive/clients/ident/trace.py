@@ -8,8 +8,10 @@ current model; candidates are tried largest RSS drop first, and the first one th
 2. useful out of sample: fitted on the fitting part, it lowers the residual rms on the
    held-out part (the last ``holdout_fraction`` of the record) by ``min_holdout_gain``,
 
-is accepted and its columns join the model. The search stops when no candidate qualifies or
-after ``max_effects``. On data that hold only the base model and noise, nothing qualifies.
+is accepted and its columns join the model. The families of ``catalogue.LAST`` (the friction
+map) are tried in a round only when no other family qualifies in it. The search stops when no
+candidate qualifies or after ``max_effects``. On data that hold only the base model and noise,
+nothing qualifies.
 """
 from __future__ import annotations
 
