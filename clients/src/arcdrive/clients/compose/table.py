@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from arcdrive.clients.compose.scenarios import PAPER_TABLE1, PAPER_TEXT
+from arcdrive.protocol.effects import kind_named, term_named, theta_unit
 
 ROWS = (("e_M_um", "e_M (µm)"), ("e_F_um", "e_F (µm)"), ("L2e_um", "L2[e] (µm)"), ("L2u_V", "L2[u] (V)"),
         ("L2du_V", "L2[Δu] (V)"), ("c_u", "c_u"), ("e_rest_um", "e_rest (µm)"))
@@ -48,8 +49,10 @@ def format_close_loop(result: dict) -> str:
         params = ", ".join(f"{k}={_fmt(v) if isinstance(v, float) else v}" for k, v in e["params"].items())
         lines.append(f"  {e['kind']}: {params}; explains {e['explained_fraction']:.1%}, p = {e['p_value']:.2g}")
     for a in result["added"]:
-        lines.append(f"  added to the regressor: {a['name']} theta0 {a['theta0']:.4g} in "
-                     f"[{a['theta_min']:.4g}, {a['theta_max']:.4g}] {a['unit']}, rate {a['rate']:.4g}")
+        unit = theta_unit(kind_named(a["kind"]), term_named(a["term"]))
+        par = f" ({a['parameter']:.4g})" if a["parameter"] else ""
+        lines.append(f"  added to the regressor: {a['kind']} {a['term']}{par} theta0 {a['theta0']:.4g} in "
+                     f"[{a['theta_min']:.4g}, {a['theta_max']:.4g}] {unit}, rate {a['rate']:.4g}")
     for s in result["not_added"]:
         lines.append(f"  not added: {s}")
     lines += ["", f"{'index':<13}{'before':>10}{'after':>10}"]
