@@ -6,7 +6,7 @@ none of them (``law`` is filled by ``analysis.analyze`` from ``basis.law_extensi
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -18,8 +18,10 @@ from .model import ModelSpec
 from .preprocess import Prepared
 from .regress import Design, lstsq, relative_error, rms
 from .spectrum import Spectrum, position_spectrum, time_spectrum
-from .trace import Accepted, Rejected
 from .where import Where
+
+if TYPE_CHECKING:                      # the tracer's records; the tracer imports the families
+    from .trace import Accepted, Rejected
 
 
 @dataclass(frozen=True, slots=True)
