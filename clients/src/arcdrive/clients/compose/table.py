@@ -46,7 +46,8 @@ def format_close_loop(result: dict) -> str:
     if not result["effects"]:
         lines.append("  no significant unmodelled effect")
     for e in result["effects"]:
-        params = ", ".join(f"{k}={_fmt(v) if isinstance(v, float) else v}" for k, v in e["params"].items())
+        params = ", ".join(f"{k}={_fmt(v) if isinstance(v, float) else v}" for k, v in e["params"].items()
+                           if not isinstance(v, list))            # a map's lists are in --json
         lines.append(f"  {e['kind']}: {params}; explains {e['explained_fraction']:.1%}, p = {e['p_value']:.2g}")
     for a in result["added"]:
         unit = theta_unit(kind_named(a["kind"]), term_named(a["term"]))
