@@ -115,6 +115,7 @@ class Dcarc:
         # (the same products regressor.s_r forms, so phi is the same float)
         w = 2.0 * math.pi / cfg.pitch_m
         self._kw = tuple(k * w for k in cfg.harmonics)
+        self._knots = ext.knots(cfg.extensions)
 
     def phi(self, ref: TrajectorySample) -> list[float]:
         """phi_d of eq. (20) (``regressor.phi_d``, the same floats), then the extensions'."""
@@ -125,7 +126,7 @@ class Dcarc:
             phi.append(-math.cos(kw * y))
         phi.append(1.0)
         if self.config.extensions:
-            phi.extend(-ext.phi_k(s, ref.t_s, y, v) for s in self.config.extensions)
+            phi.extend(-ext.phi_k(s, ref.t_s, y, v, self._knots) for s in self.config.extensions)
         return phi
 
     def parameters(self, state: DcarcState) -> tuple[Parameter, ...]:
