@@ -5,7 +5,9 @@ import math
 
 import pytest
 
-from arcdrive.clients.api.completion import CompletionTracker, nominal_duration_s, p2p_duration_s
+from arcdrive.clients.api.completion import (
+    ENABLE_WITHIN_S, CompletionTracker, nominal_duration_s, p2p_duration_s,
+)
 from arcdrive.protocol.enums import SampleFlags as F
 from arcdrive.protocol.messages import Move, MoveSequence, Sinusoid, TelemetrySample
 
@@ -32,16 +34,51 @@ def test_done_when_the_active_flag_clears_after_being_set():
     assert not tr.feed(sample(0, F.ENABLED))  # not yet started: not done, 0.2 s not elapsed
     assert not tr.feed(sample(1, F.ENABLED | F.TRAJECTORY_ACTIVE, e=3e-6))
     assert not tr.feed(sample(2, F.ENABLED | F.TRAJECTORY_ACTIVE, e=-5e-6))
-    assert tr.feed(sample(3, F.ENABLED, y_d=0.05, e=1e-6))
+    assert not tr.feed(sample(3, F.ENABLED, y_d=0.05, e=2e-6))  # the end, to be confirmed
+    assert tr.feed(sample(4, F.ENABLED, y_d=0.05, e=1e-6))      # still enabled: it ran to its end
     r = tr.report()
-    assert r.completed and r.samples == 4 and r.max_abs_e_m == 5e-6 and r.final_e_m == 1e-6
-    assert r.duration_s == pytest.approx(3 * 0.0004)
+    assert r.completed and r.samples == 5 and r.max_abs_e_m == 5e-6 and r.final_e_m == 1e-6
+    assert r.duration_s == pytest.approx(4 * 0.0004) and tr.aborted is None
 
 
 def test_done_by_elapsed_time_when_the_flag_never_shows():
     tr = CompletionTracker(Sinusoid(0.01, 1.0, 0.0, 0.002), None)
-    assert not any(tr.feed(sample(k, F.ENABLED)) for k in range(5))  # 0 … 1.6 ms
-    assert tr.feed(sample(5, F.ENABLED))  # 2.0 ms elapsed
+    assert not any(tr.feed(sample(k, F.ENABLED)) for k in range(6))  # 0 … 2.0 ms
+    assert tr.feed(sample(6, F.ENABLED))  # past 2.0 ms, and still enabled
+
+
+def test_samples_that_never_show_enabled_are_no_completion():
+    """No drive: the samples stay disabled past the nominal duration. That is not a move done
+    (it was reported as one, max |e| = 0), but one that never ran."""
+    tr = CompletionTracker(Sinusoid(0.01, 4.0, 0.0, 0.002), 0.0)
+    per_s = int(ENABLE_WITHIN_S / 0.0004)
+    assert not any(tr.feed(sample(k, F.NONE)) for k in range(per_s))
+    assert tr.feed(sample(per_s, F.NONE)) and not tr.faulted
+    assert "did not reach OPERATION_ENABLED" in tr.aborted and "never ran" in tr.aborted
+
+
+def test_a_disabled_sample_mid_trajectory_is_an_abort():
+    tr = CompletionTracker(Sinusoid(0.01, 4.0, 0.0, 20.0), 0.0)
+    tr.feed(sample(0, F.ENABLED | F.TRAJECTORY_ACTIVE))
+    assert tr.feed(sample(1, F.NONE)) and not tr.faulted
+    assert tr.aborted.startswith("the axis left OPERATION_ENABLED at t = 0.0004 s")
+
+
+def test_a_safe_stop_in_the_synchronous_cycle_is_not_taken_for_the_end():
+    """Synchronous cycle: the row where the safe stop begins keeps the previous command's
+    ENABLED but no TRAJECTORY_ACTIVE (it looks like an end); the next row is disabled."""
+    tr = CompletionTracker(Sinusoid(0.01, 4.0, 0.0, 20.0), 0.0)
+    tr.feed(sample(0, F.ENABLED | F.TRAJECTORY_ACTIVE))
+    assert not tr.feed(sample(1, F.ENABLED))
+    assert tr.feed(sample(2, F.NONE)) and tr.aborted is not None
+
+
+def test_disabled_samples_while_the_drive_walks_to_enabled_are_waited_through():
+    tr = CompletionTracker(Move(0.05, 0.5, 5.0), 0.0)
+    assert not any(tr.feed(sample(k, F.NONE)) for k in range(4))     # the CiA 402 walk
+    assert not tr.feed(sample(4, F.ENABLED | F.TRAJECTORY_ACTIVE))
+    assert not tr.feed(sample(5, F.ENABLED, y_d=0.05))
+    assert tr.feed(sample(6, F.ENABLED, y_d=0.05)) and tr.aborted is None
 
 
 def test_a_fault_flag_ends_it_as_a_fault():
@@ -57,7 +94,8 @@ def test_unknown_start_is_taken_from_the_first_sample():
     assert not tr.feed(sample(0, F.ENABLED))
     assert tr.expected_s == pytest.approx(0.2)
     assert not tr.feed(sample(1, F.ENABLED | F.TRAJECTORY_ACTIVE))
-    assert tr.feed(sample(2, F.ENABLED, y_d=0.05))
+    assert not tr.feed(sample(2, F.ENABLED, y_d=0.05))
+    assert tr.feed(sample(3, F.ENABLED, y_d=0.05))
 
 
 def _accepted():
@@ -78,7 +116,8 @@ def test_a_pause_in_telemetry_shorter_than_the_stale_limit_is_waited_through():
     watch = Watch()
     move = Move(0.05, 0.5, 5.0)
     late = threading.Timer(0.3, lambda: watch.on_telemetry(0, Telemetry((
-        sample(1, F.ENABLED | F.TRAJECTORY_ACTIVE), sample(2, F.ENABLED, y_d=0.05)))))
+        sample(1, F.ENABLED | F.TRAJECTORY_ACTIVE), sample(2, F.ENABLED, y_d=0.05),
+        sample(3, F.ENABLED, y_d=0.05)))))
     late.start()
     report = watch.until_done(CompletionTracker(move, 0.0), _accepted(), 1, 10.0, "k", stale_s=5.0)
     assert report.completed

@@ -46,9 +46,10 @@ def test_a_slow_loop_is_waited_for_while_it_advances():
     report = watch.until_done(CompletionTracker(MOVE, 0.0), accepted(), 7, None, "x/telemetry",
                               loop_limit_s=0.5)
     t.join()
-    # samples after acceptance (t = 0): cycles 1..500, the last the first one at rest
-    assert report.completed and report.samples == 500
-    assert report.duration_s == pytest.approx(499 * T_S)
+    # samples after acceptance (t = 0): cycles 1..501: 500 the first one at rest, 501 still
+    # enabled, which confirms that the trajectory ran to its end
+    assert report.completed and report.samples == 501
+    assert report.duration_s == pytest.approx(500 * T_S)
 
 
 def test_a_trajectory_that_does_not_end_in_loop_time_is_given_up():
@@ -103,7 +104,7 @@ def test_a_pause_in_the_telemetry_is_waited_for_while_the_daemon_answers():
     report = watch.until_done(CompletionTracker(MOVE, 0.0), accepted(), 7, 5.0, "x/telemetry",
                               stale_s=0.1, probe=probe)
     later.join()
-    assert report.completed and report.samples == 500
+    assert report.completed and report.samples == 501
     assert report.telemetry_pauses == probe.asked and 3 <= probe.asked <= 4
 
 

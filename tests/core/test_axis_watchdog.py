@@ -9,7 +9,8 @@ import pytest
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.can import cia402
 from arcdrive.protocol.can.cyclic import CW_LOCKSTEP
-from arcdrive.protocol.enums import DriveState, EventKind, Fault
+from arcdrive.protocol.enums import DriveState, EventKind, Fault, Reason
+from arcdrive.protocol.enums import SampleFlags as F
 from arcdrive.service.drive.inprocess import InProcessDrive
 from arcdrive.service.loop.axis import AxisCore
 
@@ -85,9 +86,50 @@ def test_a_disabled_axis_only_counts_the_silence_and_enable_then_faults_at_once(
     assert cmd.u_v == 0.0 and cmd.controlword == cia402.CW_DISABLE_VOLTAGE | CW_LOCKSTEP
 
 
-def test_no_feedback_ever_arms_nothing():
-    """A drive that never answered: the watchdog is not armed, and Enable cannot close a loop."""
+def test_no_feedback_ever_arms_nothing_until_enable_which_then_times_it():
+    """A drive that never answered: the watchdog is not armed until an Enable, which then
+    waits the watchdog time for the drive and faults FEEDBACK_WATCHDOG (not a silent
+    accept), and never closes a loop."""
     core, drive = _core(3 * T)
-    sent, raised = _run(core, drive, 40, dead=range(0, 10**6), commands={0: [(m.Enable(), 1)]})
-    assert raised == {} and core.missed == 0 and not core.armed
+    sent, raised = _run(core, drive, 40, dead=range(0, 10**6), commands={1: [(m.Enable(), 1)]})
+    assert list(raised) == [4]       # the 3rd silent cycle after the Enable of cycle 1 (as n0 + W)
+    assert [e.faults for e in raised[4]] == [Fault.FEEDBACK_WATCHDOG]
+    idle, _ = _core(3 * T)
+    _, quiet = _run(idle, drive, 40, dead=range(0, 10**6))
+    assert quiet == {} and idle.missed == 0 and not idle.armed   # no Enable: nothing armed
     assert all(c.u_v == 0.0 for c in sent)
+
+
+def test_enable_after_the_watchdog_time_with_no_drive_is_refused():
+    core, drive = _core(3 * T)
+    for n in range(3):
+        core.cycle(n, None)
+    core.cycle(3, None, [(m.Enable(), 7)])        # 3 cycles = the watchdog time since start
+    refused = [e for e in core.events if e.kind is EventKind.COMMAND_REJECTED]
+    assert [(e.reason, e.command_seq) for e in refused] == [(Reason.NOT_ALLOWED_IN_STATE, 7)]
+    assert "no drive has answered" in refused[0].text and "NOT_READY" in refused[0].text
+    assert not core.faults and core.target is not DriveState.OPERATION_ENABLED
+
+
+def test_rows_before_the_first_feedback_say_they_hold_no_position():
+    core, drive = _core(3 * T)
+    rows = []
+    fb = None
+    for n in range(6):
+        cmd = core.cycle(n, fb if n >= 3 else None)
+        drive.send(cmd)
+        fb = drive.receive(0.0)
+        rows.append(core.last_sample)
+    assert all(r.flags & F.NO_POSITION and r.flags & F.FEEDBACK_STALE and r.y_m == 0.0
+               for r in rows[:3])
+    assert not any(r.flags & (F.NO_POSITION | F.FEEDBACK_STALE) for r in rows[3:])
+
+
+def test_a_safe_stop_is_announced_once_as_shutdown():
+    core, drive = _core(3 * T)
+    core.cycle(0, None)
+    core.safe_stop()
+    core.cycle(1, None)
+    core.cycle(2, None)
+    shutdowns = [e for e in core.events if e.kind is EventKind.SHUTDOWN]
+    assert [(e.t_s, e.faults) for e in shutdowns] == [(pytest.approx(T), Fault.NONE)]

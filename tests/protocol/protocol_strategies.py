@@ -110,6 +110,8 @@ def event(draw):
     if kind in (EventKind.FAULT_RAISED, EventKind.FAULT_CLEARED):
         faults = draw(flag_values(Fault).filter(lambda f: f != Fault.NONE))
         return m.Event(t, kind, faults=faults, text=txt)
+    if kind is EventKind.SHUTDOWN:
+        return m.Event(t, kind, text=txt)
     if kind is EventKind.COMMAND_ACCEPTED:
         return m.Event(t, kind, Reason.OK, draw(flag_values(Fault)),
                        draw(st.sampled_from(list(MessageType))), draw(u32), txt)

@@ -73,7 +73,8 @@ def test_late_frames_from_a_drive_arm_the_watchdog_from_the_first_one():
         0: [m.Event(0.0, EventKind.COMMAND_ACCEPTED, command=MessageType.ENABLE, command_seq=1)],
         3: [m.Event(3 * T, EventKind.FAULT_RAISED, faults=Fault.FEEDBACK_WATCHDOG, text=WATCHDOG_TEXT_3T)]}
     assert hand.core.y_m is None and hand.core.drive_state is S.NOT_READY
-    assert [r.flags for r in hand.rows] == [F.FEEDBACK_STALE] * 3 + [F.FEEDBACK_STALE | F.FAULT] * 2
+    none = F.FEEDBACK_STALE | F.NO_POSITION                      # no position was ever taken
+    assert [r.flags for r in hand.rows] == [none] * 3 + [none | F.FAULT] * 2
 
 
 def test_the_watchdog_fault_row_is_stale_and_faulted_and_the_silent_rows_before_keep_enabled():

@@ -53,10 +53,11 @@ def test_a_new_core_is_synchronous_not_ready_idle_and_has_nothing_to_report():
     assert core.last_sample is None           # the first SYNC only latches (synchronous)
 
 
-def test_the_first_lockstep_row_before_any_answer_is_all_zero():
+def test_the_first_lockstep_row_before_any_answer_says_it_holds_no_position():
     hand = Hand(make())
     hand.cycle(None)
-    assert hand.rows == [m.TelemetrySample(0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, F.NONE)]
+    assert hand.rows == [m.TelemetrySample(0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+                                           F.FEEDBACK_STALE | F.NO_POSITION)]
     assert hand.sent == [m.DriveCommand(0, OFF | hand.mode, 0.0)]
 
 

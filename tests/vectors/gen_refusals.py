@@ -51,7 +51,7 @@ FAULT_EVENT = " event needs faults ≠ NONE, reason OK, command None and command
 COLUMNS = "extension columns (kind, term, parameter) must be unique; repeated: "
 PP, SPRING, DELAY = 1, 3, 6  # EffectKind ids: position_periodic, position_spring, input_delay
 SIN, COS, POSITION, ABS_VELOCITY = 1, 2, 3, 4  # Term ids
-FAULT_RAISED, FAULT_CLEARED, ACCEPTED, REJECTED = 1, 2, 3, 4  # EventKind ids
+FAULT_RAISED, FAULT_CLEARED, ACCEPTED, REJECTED, SHUTDOWN = 1, 2, 3, 4, 5  # EventKind ids
 
 
 def msg(type_name: str, payload: bytes, seq: int = 5) -> bytes:
@@ -172,6 +172,8 @@ def cases() -> list[tuple[str, bytes, str, str]]:
          "a COMMAND_ACCEPTED event needs reason OK and a command type"),
         ("event_accepted_with_reason", event(ACCEPTED, reason=7, command=T["MOVE"]),
          "InconsistentFields", "a COMMAND_ACCEPTED event needs reason OK and a command type"),
+        ("event_shutdown_with_faults", event(SHUTDOWN, faults=1), "InconsistentFields",
+         "a SHUTDOWN event needs faults NONE, reason OK, command None and command_seq 0"),
         ("event_rejected_reason_ok", event(REJECTED, command=T["MOVE"]), "InconsistentFields",
          "a COMMAND_REJECTED event needs a reason other than OK"),
         ("event_text_201_bytes", event(REJECTED, reason=7, text=b"x" * 201), "OutOfRange",

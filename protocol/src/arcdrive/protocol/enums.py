@@ -88,6 +88,8 @@ class SampleFlags(IntFlag):
     TRAJECTORY_ACTIVE = 1 << 4  # a trajectory is running (not holding)
     FAULT = 1 << 5  # at least one Fault bit is active
     OVERRUN = 1 << 6  # this cycle overran its period
+    NO_POSITION = 1 << 7  # no position measured since the daemon started: y_m, y_d_m and e_m
+                          # hold 0, not a measurement (always with FEEDBACK_STALE)
 
 
 class ControlLaw(IntEnum):
@@ -103,6 +105,8 @@ class EventKind(IntEnum):
     FAULT_CLEARED = 2
     COMMAND_ACCEPTED = 3
     COMMAND_REJECTED = 4
+    SHUTDOWN = 5  # the daemon is stopping: the axis is walked to disabled at 0 V, any
+                  # trajectory is abandoned (faults NONE, reason OK, no command)
 
 
 class Reason(IntEnum):

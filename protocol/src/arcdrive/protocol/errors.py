@@ -16,6 +16,8 @@ exceptions still catch it (``except ValueError`` catches a bad trajectory reques
      │    └── InvalidText                 a text field that is not canonical ASCII/UTF-8
      ├── EncodeError(ValueError)          a message that cannot be put on the wire as given
      ├── DriveFault(RuntimeError)         the drive or the control loop entered a fault state
+     ├── TrajectoryAborted(RuntimeError)  a trajectory that did not run to its end (never
+     │                                    enabled, disabled, the daemon stopped)
      ├── CommandRejected(ValueError)      a command that was validated and refused
      ├── AnalysisError(ValueError)        data that cannot be analysed as asked
      └── TransportError(OSError)          a bus or a session failed
@@ -47,6 +49,10 @@ class EncodeError(ArcdriveError, ValueError):
 
 class DriveFault(ArcdriveError, RuntimeError):
     """The drive or the control loop is in a fault state."""
+
+
+class TrajectoryAborted(ArcdriveError, RuntimeError):
+    """A trajectory that was accepted but did not run to its end in OPERATION_ENABLED."""
 
 
 class CommandRejected(ArcdriveError, ValueError):

@@ -72,6 +72,11 @@ def _event_check(e: m.Event, E: Errors) -> None:
                 or e.command_seq != 0:
             raise E.inconsistent(f"a {EventKind(e.kind).name} event needs faults ≠ NONE, reason OK, "
                                  "command None and command_seq 0")
+    elif e.kind == EventKind.SHUTDOWN:
+        if e.faults != Fault.NONE or e.reason != Reason.OK or e.command is not None \
+                or e.command_seq != 0:
+            raise E.inconsistent("a SHUTDOWN event needs faults NONE, reason OK, command None "
+                                 "and command_seq 0")
     elif e.kind == EventKind.COMMAND_ACCEPTED:
         if e.reason != Reason.OK or e.command is None:
             raise E.inconsistent("a COMMAND_ACCEPTED event needs reason OK and a command type")

@@ -14,20 +14,22 @@ import os
 import sys
 
 from arcdrive.protocol.errors import (
-    ArcdriveError, CommandRejected, DriveFault, TransportTimeout,
+    ArcdriveError, CommandRejected, DriveFault, TrajectoryAborted, TransportTimeout,
 )
 from arcdrive.clients.api.client import REPLY_TIMEOUT_S, DriveClient
 from arcdrive.clients.api.session import ZenohOptions
 
 EXIT_OK = 0
-EXIT_INCOMPLETE = 1  # a waited-for trajectory was superseded, or a recording had gaps (--fail-on-gap)
+EXIT_INCOMPLETE = 1  # a waited-for trajectory did not run to its end (superseded, never enabled,
+                     # disabled, the daemon stopped), or a recording had gaps (--fail-on-gap)
 EXIT_ERROR = 2  # any other arcdrive error (bad option, unreachable daemon): as cli.main
 EXIT_REJECTED = 3  # the daemon refused the command or query with a typed Reason
 EXIT_TIMEOUT = 4  # no answer in time
 EXIT_FAULT = 5  # a fault was raised while waiting
 EXIT_TRACKING = 6  # a waited-for trajectory ended, but max |e| exceeded the stated window
-EXIT_CODES_HELP = ("exit codes: 0 done; 1 superseded by another command (record: gaps, with "
-                   "--fail-on-gap); 2 bad option or daemon unreachable; 3 refused by the daemon; "
+EXIT_CODES_HELP = ("exit codes: 0 done (the trajectory ran to its end, enabled); 1 it did not: "
+                   "superseded by another command, never enabled, disabled, or the daemon "
+                   "stopped (record: gaps, with --fail-on-gap); 2 bad option or daemon unreachable; 3 refused by the daemon; "
                    "4 no answer in time; 5 a fault was raised while waiting; 6 the trajectory "
                    "ended but max |e| exceeded --max-error-um")
 
@@ -90,4 +92,6 @@ def exit_code_of(command: str, err: ArcdriveError) -> int:
         return EXIT_TIMEOUT
     if isinstance(err, DriveFault):
         return EXIT_FAULT
+    if isinstance(err, TrajectoryAborted):
+        return EXIT_INCOMPLETE
     return EXIT_ERROR

@@ -7,14 +7,16 @@ from collections.abc import Callable
 from dataclasses import replace
 
 from arcdrive.protocol import keys
-from arcdrive.protocol.enums import EventKind, fault_names
-from arcdrive.protocol.errors import ArcdriveError, DriveFault, TransportTimeout
+from arcdrive.protocol.enums import DriveState, EventKind, MessageType, fault_names
+from arcdrive.protocol.errors import ArcdriveError, DriveFault, TrajectoryAborted, TransportTimeout
 from arcdrive.protocol.messages import Event, Status, Telemetry
 from arcdrive.clients.api.completion import CompletionTracker, MoveReport
 
 TELEMETRY_STALE_S = 2.0  # while waiting for completion: no telemetry this long asks the daemon
 SILENT_PROBES = 5  # that many stale times in a row is an error, even while the daemon answers
 CLOCK_AGREEMENT_S = 5.0  # an event t_s this close to the samples' is on the loop clock
+EXPLAIN_S = 1.0  # after an abort seen in the samples: wait this long for the event that says why
+_ENDS_ENABLE = {MessageType.DISABLE: "a Disable command", MessageType.CLEAR_FAULT: "a ClearFault"}
 _TRAJECTORY_TYPES = keys.KEYS["cmd_trajectory"].types
 
 
@@ -55,6 +57,10 @@ class Watch:
         after the telemetry of its own cycle. Its t_s is loop time, so samples are taken from
         ``accepted.t_s`` on, whatever their arrival; if that t_s is far from the samples' (not
         the loop clock), from the newest sample that had arrived with the event.
+
+        Besides a completed report: a superseded move returns ``completed=False``; a fault
+        raises DriveFault; the daemon's SHUTDOWN, an accepted Disable, or samples that leave
+        (or never reach) OPERATION_ENABLED raise TrajectoryAborted naming which.
         """
         t_arrived, _ = self.snapshot()
         t0: float | None = None
@@ -90,17 +96,51 @@ class Watch:
                             f"the trajectory (seq {seq}) had not ended after {loop_limit_s:g} s "
                             "of the loop's time; raise --wait-timeout-s if it is that long")
                     if (t0 is None or sample.t_s > t0) and tracker.feed(sample):
+                        if tracker.aborted:
+                            raise TrajectoryAborted(self._why(tracker.aborted, seq, probe))
                         if tracker.faulted:
                             raise DriveFault(f"the drive faulted during the trajectory (seq {seq}) "
                                              f"at t = {sample.t_s:.4f} s; see `arcdrive status`, "
                                              "then clear the fault")
                         return replace(tracker.report(completed=True), telemetry_pauses=pauses)
             elif item.kind == EventKind.FAULT_RAISED:
-                raise DriveFault(f"fault raised during the trajectory (seq {seq}): "
-                                 f"{fault_names(item.faults)}" + (f": {item.text}" if item.text else ""))
+                raise DriveFault(_fault_text(item, seq))
+            elif (cause := _abort_cause(item)) is not None and item.t_s >= accepted.t_s:
+                raise TrajectoryAborted(f"the trajectory (seq {seq}) did not run to its end: "
+                                        f"{cause}")
             elif (item.kind == EventKind.COMMAND_ACCEPTED and item.command in _TRAJECTORY_TYPES
                   and item.command_seq != seq):
                 return replace(tracker.report(completed=False), telemetry_pauses=pauses)
+
+    def _why(self, seen: str, seq: int, probe: Callable[[], Status] | None) -> str:
+        """The abort the samples showed, with its cause: the event that explains it (waited
+        for up to EXPLAIN_S), else the state a status query reads, else that none answered."""
+        head = f"the trajectory (seq {seq}) did not run to its end: {seen}"
+        deadline = time.monotonic() + EXPLAIN_S
+        while (remaining := deadline - time.monotonic()) > 0:
+            try:
+                tag, item = self.queue.get(timeout=remaining)
+            except queue.Empty:
+                break
+            if tag != "event":
+                continue
+            if item.kind == EventKind.FAULT_RAISED:
+                raise DriveFault(_fault_text(item, seq))
+            if (cause := _abort_cause(item)) is not None:
+                return f"{head}: {cause}"
+        if probe is None:
+            return head
+        try:
+            status = probe()
+        except ArcdriveError:
+            return f"{head}; the daemon no longer answers (stopped or unreachable)"
+        if status.faults:
+            raise DriveFault(f"fault raised during the trajectory (seq {seq}): "
+                             f"{fault_names(status.faults)} (read from a status query)")
+        state = DriveState(status.state).name
+        why = (": no drive answers (start the drive or twin)" if status.state == DriveState.NOT_READY
+               else "")
+        return f"{head}; the axis is {state}{why}"
 
     @staticmethod
     def _ask(probe: Callable[[], Status] | None, seq: int, key_expr: str, stale_s: float,
@@ -127,3 +167,18 @@ class Watch:
             raise TransportTimeout(f"{silence}, although the daemon answers status queries: "
                                    "its telemetry does not reach this client (a router's ACL or "
                                    "a congested link?)")
+
+
+def _fault_text(event: Event, seq: int) -> str:
+    return (f"fault raised during the trajectory (seq {seq}): {fault_names(event.faults)}"
+            + (f": {event.text}" if event.text else ""))
+
+
+def _abort_cause(event: Event) -> str | None:
+    """What an event says ended the trajectory without a fault, or None."""
+    if event.kind == EventKind.SHUTDOWN:
+        return f"stopped by the daemon's shutdown at t = {event.t_s:.4f} s (axis disabled at 0 V)"
+    if event.kind == EventKind.COMMAND_ACCEPTED and event.command in _ENDS_ENABLE:
+        return (f"the axis was disabled by {_ENDS_ENABLE[event.command]} (seq "
+                f"{event.command_seq}) at t = {event.t_s:.4f} s")
+    return None

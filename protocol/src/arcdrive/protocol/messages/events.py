@@ -17,8 +17,9 @@ CONFIG_KEY = re.compile(r"[a-z0-9_.]{1,32}")
 
 @dataclass(frozen=True, slots=True)
 class Event:
-    """A fault raised/cleared (faults ≠ 0, command None, reason OK) or a command
-    accepted (reason OK) / rejected (reason ≠ OK), naming the command type and seq."""
+    """A fault raised/cleared (faults ≠ 0, command None, reason OK), a command accepted
+    (reason OK) / rejected (reason ≠ OK), naming the command type and seq, or the daemon's
+    SHUTDOWN (faults NONE, command None, reason OK)."""
 
     t_s: float = real("s", 0.0, X.TIME_MAX_S, "loop time")
     kind: EventKind = wire(Enum("B", EventKind, "what happened"))

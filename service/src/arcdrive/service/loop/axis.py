@@ -85,6 +85,7 @@ class AxisCore:
         self._m_law = 0                       # grid index of the law's previous measurement
         self._last_sample: m.TelemetrySample | None = None
         self._r_last = -1                     # grid index of the last telemetry row
+        self._shutdown = False                # safe_stop asked: SHUTDOWN event not sent yet
 
     def set_lockstep(self, lockstep: bool) -> None:
         """The cycle semantics the commands ask of the drive (``protocol.can.cyclic``):
@@ -110,8 +111,10 @@ class AxisCore:
 
     # ---- commands ----------------------------------------------------------------------------
     def safe_stop(self) -> None:
-        """Zero force and walk the drive to SWITCH_ON_DISABLED from the next cycle on."""
+        """Zero force and walk the drive to SWITCH_ON_DISABLED from the next cycle on, which
+        announces it (a SHUTDOWN event: a waiting client learns why its trajectory ended)."""
         self._open_loop()
+        self._shutdown = True
 
     @property
     def idle(self) -> bool:
@@ -154,6 +157,7 @@ class AxisCore:
             self._open_loop()
         elif isinstance(msg, m.Enable):
             self._not_faulted()
+            self._drive_answered(n)
             self.target = ENABLED
         elif isinstance(msg, m.SelectLaw):
             if self.target is ENABLED or self.drive_state is ENABLED:
@@ -193,6 +197,19 @@ class AxisCore:
             self.controller = self._controller(self.law)
         if self._on_extensions is not None:
             self._on_extensions(self.extensions)
+
+    def _drive_answered(self, n: int) -> None:
+        """Enable needs a drive. One that has not answered within the watchdog time of the
+        daemon's start is refused; before that it is waited for, the watchdog timed from the
+        Enable (FEEDBACK_WATCHDOG if it stays silent)."""
+        if self.armed:
+            return
+        if n * self.period_s >= self.cfg.safety.watchdog_s - 1e-12:
+            raise reject(Reason.NOT_ALLOWED_IN_STATE, f"no drive has answered on axis "
+                         f"{self.cfg.name!r} since the daemon started (state NOT_READY): start "
+                         "the drive or twin, check its link, and enable once `arcdrive status` "
+                         "shows SWITCH_ON_DISABLED")
+        self.armed, self._n_fb = True, n
 
     def _not_faulted(self) -> None:
         if self.faults:
@@ -241,6 +258,10 @@ class AxisCore:
         stepped; the watchdog counts the time since the last fresh one.
         """
         t_s = n * self.period_s
+        if self._shutdown:
+            self._shutdown = False
+            self.events.append(m.Event(t_s, EventKind.SHUTDOWN, text="the daemon is stopping: "
+                                       "axis disabled at 0 V"))
         flags = self._take_feedback(n, fb, t_s)
         for msg, seq in commands:
             self.apply(msg, seq, t_s, n)
@@ -355,6 +376,8 @@ class AxisCore:
         flags = (flags & ~command_flags) | flags_r
         if self._fresh_at is not None and self._fresh_at != r:
             flags |= F.FEEDBACK_STALE
+        if self.y_m is None:                  # nothing measured yet: say so, invent nothing
+            flags |= F.FEEDBACK_STALE | F.NO_POSITION
         self._last_sample = m.TelemetrySample(r & 0xFFFF_FFFF, r * self.period_s, y_d,
                                               self.y_m or 0.0, e, u_r, p, flags)
 
