@@ -22,8 +22,16 @@ from arcdrive.clients.recording.format import (
     ESTIMATES_SUFFIX, SUMMARY_SUFFIX, TELEMETRY_COLUMNS, estimates_path, summary_path,
 )
 from arcdrive.clients.recording.gaps import Discontinuity, Gap, SeqTracker
-from arcdrive.clients.recording.reader import read_csv
 from arcdrive.clients.recording.writer import RecordWriter
+
+
+def __getattr__(name: str):
+    """``read_csv`` on first use: it needs numpy, which a command that only checks a file
+    (``analyze``'s first checks) should not wait for."""
+    if name == "read_csv":
+        from arcdrive.clients.recording.reader import read_csv
+        return read_csv
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 __all__ = ["Discontinuity", "ESTIMATES_SUFFIX", "Gap", "RecordWriter", "SUMMARY_SUFFIX",
            "SeqTracker", "TELEMETRY_COLUMNS", "estimates_path", "read_csv", "summary_path"]
