@@ -42,13 +42,14 @@ def _twin(tmp_path, endpoint: str) -> Iterator[CliProcess]:
         assert twin.wait(20) == 0, "\n".join(twin.lines["stderr"][-5:])
 
 
-def _wait_trajectory_running(endpoint: str, timeout_s: float = 30.0) -> None:
-    """Until a telemetry sample shows a trajectory running, enabled."""
+def _wait_trajectory_running(endpoint: str, timeout_s: float = 30.0,
+                             beyond_m: float = -1.0) -> None:
+    """Until a telemetry sample shows a trajectory running, enabled (with y beyond_m)."""
     running = threading.Event()
     want = SampleFlags.ENABLED | SampleFlags.TRAJECTORY_ACTIVE
 
     def on_telemetry(seq, telemetry) -> None:
-        if any(s.flags & want == want for s in telemetry.samples):
+        if any(s.flags & want == want and s.y_m > beyond_m for s in telemetry.samples):
             running.set()
     with DriveClient("x", ZenohOptions.resolve([endpoint])) as drive:
         with drive.subscribe_telemetry(on_telemetry):

@@ -57,9 +57,13 @@ def columns_help() -> str:
 def summary_lines(s: Summary, writer: RecordWriter) -> list[str]:
     est = (f"{s.estimates} estimates in {writer.estimates_path}" if s.estimates
            else "no estimates")
+    runs = s.runs
+    spans = ", ".join(f"{a:.4f} .. {b:.4f} s" for a, b in runs)
     lines = [f"recorded {s.samples} samples in {s.batches} batches to {writer.path} ({est})",
              f"loop time {s.loop_duration_s:.4f} s"
-             + (f" ({s.t_first_s:.4f} .. {s.t_last_s:.4f} s)" if s.t_first_s is not None else "")
+             + (f" ({spans})" if len(runs) == 1 else
+                f" in {len(runs)} daemon runs ({spans}; the loop time starts again at each "
+                "restart: `arcdrive analyze FILE --segment K` analyzes run K)" if runs else "")
              + f", wall time {s.wall_s:.2f} s, ended by {s.ended_by}"]
     if s.gaps:
         lines.append(f"gaps: {len(s.gaps)} ({s.missing_batches} batches, "
@@ -91,6 +95,8 @@ def summary_json(s: Summary, writer: RecordWriter) -> dict:
                           for g in s.estimate_gaps],
         "discontinuities": [{"expected_seq": d.expected, "got_seq": d.got}
                             for d in s.discontinuities],
+        "restarts": [{"row": r.row, "loop_time_before_s": r.t_before_s,
+                      "loop_time_after_s": r.t_after_s} for r in s.restarts],
         "theta_units": writer.theta_units, "rejected_payloads": s.rejected_payloads,
     }
 

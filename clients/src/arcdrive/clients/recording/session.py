@@ -19,6 +19,15 @@ IDLE_TIMEOUT_S = 5.0
 SETTLE_S = 0.5  # after the last sample: wait at most this long for its estimates
 
 
+@dataclass(frozen=True, slots=True)
+class Restart:
+    """Where the loop time went back: a new daemon run from data row ``row`` (1-based) on."""
+
+    row: int
+    t_before_s: float   # the last loop time of the run before
+    t_after_s: float    # the first loop time of the new run
+
+
 @dataclass
 class Summary:
     samples: int = 0
@@ -30,16 +39,25 @@ class Summary:
     discontinuities: list[Discontinuity] = field(default_factory=list)
     estimate_gaps: list[Gap] = field(default_factory=list)
     rejected_payloads: int = 0
+    restarts: list[Restart] = field(default_factory=list)  # loop time went back (daemon runs)
     t_first_s: float | None = None
     t_last_s: float | None = None
     wall_s: float = 0.0
     ended_by: str = ""  # "samples", "duration", "idle", "interrupt"
 
     @property
-    def loop_duration_s(self) -> float:
+    def runs(self) -> list[tuple[float, float]]:
+        """(first, last) loop time of each daemon run the recording holds, in order."""
         if self.t_first_s is None or self.t_last_s is None:
-            return 0.0
-        return self.t_last_s - self.t_first_s
+            return []
+        starts = [self.t_first_s] + [r.t_after_s for r in self.restarts]
+        ends = [r.t_before_s for r in self.restarts] + [self.t_last_s]
+        return list(zip(starts, ends))
+
+    @property
+    def loop_duration_s(self) -> float:
+        """Loop time recorded: each run's span, summed (the loop time restarts with a daemon)."""
+        return sum(last - first for first, last in self.runs)
 
     @property
     def missing_batches(self) -> int:
@@ -147,6 +165,11 @@ class Recorder:
         self._last_cycle = last.cycle
         if s.t_first_s is None:
             s.t_first_s = first.t_s
+        elif n and first.t_s <= s.t_last_s:
+            s.restarts.append(Restart(s.samples - n + 1, s.t_last_s, first.t_s))
+            self.on_gap(f"restart: the loop time went back from {s.t_last_s:.4f} s to "
+                        f"{first.t_s:.4f} s at row {s.samples - n + 1} (a new daemon run); "
+                        "`arcdrive analyze FILE --segment K` analyzes one run")
         s.t_last_s = last.t_s
         self.on_batch(seq, s.samples)
         return self.samples_max is not None and s.samples >= self.samples_max
