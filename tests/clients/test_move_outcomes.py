@@ -108,3 +108,23 @@ def test_a_fault_and_a_superseding_stop_are_each_named(tmp_path, endpoint):
         assert rc == 5, said
         assert "EMERGENCY_STOP" in said and "completed" not in said
         _stop_daemon(serve)
+
+
+def test_axes_lists_every_axis_a_daemon_serves(tmp_path, endpoint):
+    (tmp_path / "xy.toml").write_text(f'[zenoh]\nlisten = ["{endpoint}"]\n'
+                                      '[axes.x.drive]\nbackend = "zenoh"\n'
+                                      '[axes.lab2-y.drive]\nbackend = "zenoh"\n')
+    none = run_cli("axes", "--connect", endpoint, "--timeout-s", "1")
+    assert none.returncode == 2 and "cannot reach a zenoh peer" in none.stderr  # nothing listens
+    with CliProcess("serve", "--config", str(tmp_path / "xy.toml")) as serve:
+        serve.wait_line('"msg": "ready"', 30, stream="stderr")
+        listed = run_cli("axes", "--connect", endpoint)
+        assert listed.returncode == 0, listed.stderr
+        lines = listed.stdout.splitlines()
+        assert [line.split(":")[0] for line in lines] == ["axis lab2-y", "axis x"], lines
+        assert all("state NOT_READY, law DCARC1, faults none" in line for line in lines)
+        as_json = json.loads(run_cli("axes", "--json", "--connect", endpoint).stdout)
+        assert sorted(as_json["axes"]) == ["lab2-y", "x"] and as_json["not_counted"] == []
+        status = run_cli("status", "--connect", endpoint)
+        assert "missed feedback (cycles with no fresh answer" in status.stdout
+        _stop_daemon(serve)

@@ -1,6 +1,8 @@
 """``arcdrive`` command line: a thin dispatcher over library calls.
 
 Every subcommand lives in ``arcdrive.clients.commands.<module>`` and is imported lazily.
+Shell completion (argcomplete): ``eval "$(register-python-argcomplete arcdrive)"`` in the
+shell's rc file completes the commands, then the options of the command typed.
 """
 from __future__ import annotations
 
@@ -8,6 +10,7 @@ import argparse
 import importlib
 import importlib.metadata
 import importlib.util
+import os
 import re
 import sys
 from collections.abc import Sequence
@@ -28,6 +31,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "stop": ("stop", "stop the motion on a running daemon"),
     "control": ("control", "enable, disable, clear fault, select law, reset estimates, e-stop"),
     "status": ("status", "print a running daemon's status"),
+    "axes": ("axes", "list the axes the reachable daemons serve, with their state"),
     "record": ("record", "record telemetry and estimates to a file"),
     "monitor": ("monitor", "stream telemetry and estimates to rerun"),
     "soak": ("soak", "real-time run with injected faults; report what held"),
@@ -50,12 +54,25 @@ def _version() -> str:
         return "(not installed)"
 
 
+COMPLETION_HELP = 'shell completion: eval "$(register-python-argcomplete arcdrive)"'
+
+
+def _words(argv: Sequence[str]) -> list[str]:
+    """The arguments, or while the shell asks for completions the words typed so far."""
+    if "_ARGCOMPLETE" not in os.environ:
+        return list(argv)
+    line = os.environ.get("COMP_LINE", "")[:int(os.environ.get("COMP_POINT", "0") or 0)]
+    words = line.split()[1:]
+    return words if line.endswith(" ") else words[:-1]   # the word being typed picks nothing
+
+
 def build_parser(argv: Sequence[str]) -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="arcdrive", description="precision motion control of linear motors")
+    parser = argparse.ArgumentParser(prog="arcdrive", description="precision motion control of linear motors",
+                                     epilog=COMPLETION_HELP)
     parser.add_argument("--version", action="version", version=f"arcdrive {_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     available = _available()
-    wanted = next((a for a in argv if not a.startswith("-")), None)
+    wanted = next((a for a in _words(argv) if not a.startswith("-")), None)
     for name, (module, text) in available.items():
         if name == wanted:
             mod = importlib.import_module(f"arcdrive.clients.commands.{module}")
@@ -83,6 +100,9 @@ def _describe(parser: argparse.ArgumentParser) -> None:
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = build_parser(argv)
+    if "_ARGCOMPLETE" in os.environ:      # the shell asks for completions: answer, then exit
+        import argcomplete
+        argcomplete.autocomplete(parser)
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help()

@@ -63,10 +63,12 @@ def positive_int(text: str) -> int:
     return value
 
 
-def add_connection_args(parser: argparse.ArgumentParser) -> None:
+def add_connection_args(parser: argparse.ArgumentParser, axis: bool = True) -> None:
+    """--connect, --zenoh-config, --timeout-s, and (unless ``axis`` is False) --axis."""
     g = parser.add_argument_group("connection")
-    g.add_argument("--axis", default=os.environ.get("ARCDRIVE_AXIS", "x"),
-                   help="axis name (default: $ARCDRIVE_AXIS or x)")
+    if axis:
+        g.add_argument("--axis", default=os.environ.get("ARCDRIVE_AXIS", "x"),
+                       help="axis name (default: $ARCDRIVE_AXIS or x)")
     g.add_argument("--connect", action="append", default=[], metavar="ENDPOINT",
                    help="zenoh endpoint, e.g. tcp/127.0.0.1:7447; repeatable "
                         "(default: $ARCDRIVE_CONNECT or tcp/127.0.0.1:7447)")

@@ -2,7 +2,10 @@
 
     arcdrive status [--config] [--estimates] [--json]
 
-Always lists the law extensions the axis runs (``arcdrive augment``).
+Always lists the law extensions the axis runs (``arcdrive augment``). "missed feedback" counts
+the cycles, since the drive first answered, that had no fresh answer from it; a recording's
+FEEDBACK_STALE rows are those and also the rows whose answer came late (measured at an
+earlier SYNC), so their share can be larger (protocol/README.md, "What a row's position is").
 
 A typed error reply prints its Reason and exits 3; no reply in --timeout-s exits 4.
 """
@@ -49,7 +52,9 @@ def text_lines(s: Status, config: ConfigReply | None, est: Estimates | None,
              f"loop: t = {s.t_s:.4f} s, {s.stats.cycles} cycles, mean period "
              f"{duration_text(s.stats.period_s)}, largest period deviation "
              f"{duration_text(s.stats.jitter_s)} (wall clock), {s.stats.overruns} overruns, "
-             f"{s.stats.missed_feedback} missed feedback",
+             f"{s.stats.missed_feedback} missed feedback (cycles with no fresh answer from "
+             "the drive since it first answered; a recording's FEEDBACK_STALE rows count "
+             "these and also late answers)",
              f"answered by daemon {d['daemon_id']} (changes with every daemon start)"]
     if extensions is not None:
         from arcdrive.clients.commands.augment import describe_lines
