@@ -5,9 +5,9 @@ record it used."""
 from __future__ import annotations
 
 import json
+import resource
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
@@ -26,11 +26,19 @@ print("rc", rc, "imported", ",".join(heavy) or "none")
 """
 
 
+def _cpu_s() -> float:
+    used = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return used.ru_utime + used.ru_stime
+
+
 def _probe(*args: str) -> tuple[str, str, float]:
-    t0 = time.monotonic()
+    """The last line of PROBE, stderr, and the CPU time the process took: the CPU time, not
+    the wall time, which a machine shared with other work stretches (1.2-8 s seen here at a
+    load of 13 on 2 cores for what takes 0.3 s alone)."""
+    t0 = _cpu_s()
     done = subprocess.run([sys.executable, "-c", PROBE, "analyze", *args], capture_output=True,
                           text=True, timeout=120, env=cli_env(), stdin=subprocess.DEVNULL)
-    return done.stdout.strip().splitlines()[-1], done.stderr, time.monotonic() - t0
+    return done.stdout.strip().splitlines()[-1], done.stderr, _cpu_s() - t0
 
 
 def _telemetry(path, runs: list[tuple[int, int]], period_s: float = 0.001) -> None:
@@ -65,7 +73,7 @@ def test_each_wrong_argument_or_file_is_refused_before_the_analysis_is_imported(
     last, err, took_s = _probe(str(data), "--columns", columns)
     assert last.startswith("rc 2 ") and says in err, (last, err)
     assert "scipy" not in last and "matplotlib" not in last and "zenoh" not in last, last
-    assert took_s < ERROR_WITHIN_S, f"the refusal took {took_s:.2f} s"
+    assert took_s < ERROR_WITHIN_S, f"the refusal took {took_s:.2f} s of CPU time"
 
 
 def test_the_runs_of_a_restarted_recording_are_named_with_their_rows(tmp_path):
