@@ -31,6 +31,7 @@ from arcdrive.clients.compose.truth import true_theta
 from arcdrive.clients.recording import RecordWriter, read_csv
 from arcdrive.clients.recording.session import Recorder
 from arcdrive.protocol import realtime
+from arcdrive.protocol.errors import AnalysisError, DriveFault, TrajectoryAborted
 from arcdrive.protocol.messages import Move
 from arcdrive.twin.params import StageParams
 
@@ -205,10 +206,16 @@ def daemon_and_twin(daemon_cfg: Path, twin_cfg: Path, logs: Path):
 
 
 def tracking_verdict(result: dict) -> dict:
-    """e_M of each trajectory against ``TRACKING_E_MAX_UM``."""
+    """e_M of each trajectory against ``TRACKING_E_MAX_UM``; a run that a fault (or anything
+    else) ended early is lost as well, and named."""
     worst = {k: result[k]["e_M_um"] if result.get(k) else None for k in ("sine", "p2p")}
-    ok = all(v is not None and v <= TRACKING_E_MAX_UM for v in worst.values())
-    return {"e_M_um": worst, "threshold_um": TRACKING_E_MAX_UM, "ok": ok}
+    story = result.get("story") or {}
+    runs = (story.get("before") or {}, story.get("after") or {})
+    ended = [f"run {k} ended early: {run['ended_early']}"
+             for k, run in enumerate(runs, start=1) if run.get("ended_early")]
+    ok = all(v is not None and v <= TRACKING_E_MAX_UM for v in worst.values()) and not ended
+    verdict = {"e_M_um": worst, "threshold_um": TRACKING_E_MAX_UM, "ok": ok}
+    return verdict | ({"ended_early": ended} if ended else {})
 
 
 def run_demo(out: Path, clock: str = "lockstep", sine_duration_s: float = 10.0, say=print,
@@ -222,6 +229,7 @@ def run_demo(out: Path, clock: str = "lockstep", sine_duration_s: float = 10.0, 
     say(f"daemon and twin on {endpoint} ({clock}); logs in {out}")
     with daemon_and_twin(daemon_cfg, twin_cfg, out) as daemon:
         runs, analysis, status, active, sink = _story(endpoint, clock, out, rrd, sine_duration_s, say)
+        say("stopping the daemon (safe stop: 0 V, disabled), then the twin ...")
     stats = status.stats
     before, after = runs
     return {
@@ -253,7 +261,7 @@ def _story(endpoint: str, clock: str, out: Path, rrd: Path, sine_duration_s: flo
             say("run 1: the law as configured (the paper's regressor)")
             runs.append(_run(drive, options, out / "run1.csv", sine_duration_s, say))
             say(f"analyzing {out / 'run1.csv'} (the recording alone) ...")
-            analysis = _analyze(out / "run1.csv", out / "analysis.json")
+            analysis = _analyze(out / "run1.csv", out / "analysis.json", say)
             if analysis["specs"]:
                 drive.augment(analysis["specs"])   # accepted: the axis is disabled
             say(f"augmented the running law with {len(analysis['specs'])} column(s); run 2")
@@ -262,6 +270,10 @@ def _story(endpoint: str, clock: str, out: Path, rrd: Path, sine_duration_s: flo
             active = drive.extensions()
         finally:
             if runs:
+                behind_s = runs[-1]["end_t_s"] - (sink.t_logged_s or 0.0)
+                if behind_s > 0.5:
+                    say(f"the rerun monitor is {behind_s:.1f} s of loop time behind: waiting "
+                        f"while it logs the rest (at most {CATCH_UP_MAX_S:g} s) ...")
                 _wait_monitor(sink, runs[-1]["end_t_s"])
             monitor_bg.stop()
             monitor_bg.thread.join(30.0)
@@ -279,12 +291,19 @@ def _run(drive: DriveClient, options: ZenohOptions, telemetry: Path, sine_durati
                 raise TimeoutError("no telemetry from the daemon within 30 s")
             drive.select_law("DCARC1")
             drive.enable()
-            say(f"  sinusoid 0.05 sin 4t for {sine_duration_s:g} s ...")
-            sine = drive.move_sine(**SINE, duration_s=sine_duration_s, wait=True)
-            say("  point-to-point to +0.1 m and back at 1 m/s, 12 m/s² ...")
-            p2p = drive.move_sequence(P2P_OUT_BACK, wait=True)
-            drive.stop(wait=True)
+            sine = p2p = ended = None
+            try:
+                say(f"  sinusoid 0.05 sin 4t for {sine_duration_s:g} s ...")
+                sine = drive.move_sine(**SINE, duration_s=sine_duration_s, wait=True)
+                say("  point-to-point to +0.1 m and back at 1 m/s, 12 m/s² ...")
+                p2p = drive.move_sequence(P2P_OUT_BACK, wait=True)
+                drive.stop(wait=True)
+            except (DriveFault, TrajectoryAborted) as err:
+                ended = str(err)            # the run's record and indices up to here still count
+                say(f"  the run ended early: {ended}")
             off = drive.disable()
+            if ended is not None:
+                drive.clear_fault()         # the next run starts from a disabled, clear axis
             # the record is complete only once it holds the cycle of the disable
             _wait_caught_up(lambda: recorder.summary.t_last_s, lambda: recorder.summary.samples,
                             off.t_s)
@@ -295,18 +314,25 @@ def _run(drive: DriveClient, options: ZenohOptions, telemetry: Path, sine_durati
     return {"sine": segment_indices(data, 0), "p2p": segment_indices(data, 1),
             "sine_report": _report(sine), "p2p_report": _report(p2p),
             "recorded": {"samples": recorder.summary.samples, "gaps": len(recorder.summary.gaps)},
+            "ended_early": ended,
             "telemetry_file": str(telemetry), "estimates_file": str(recorder.writer.estimates_path),
             "end_t_s": float(data["t_s"][-1])}
 
 
-def _analyze(recording: Path, out_json: Path) -> dict:
-    """The analyzer on the recording alone; its JSON (what `arcdrive augment` reads) is kept."""
+def _analyze(recording: Path, out_json: Path, say=print) -> dict:
+    """The analyzer on the recording alone; its JSON (what `arcdrive augment` reads) is kept.
+    A recording it cannot analyze (a run a fault ended early) adds nothing to the law."""
     import json
 
     from arcdrive.clients.commands.analyze import _finite
     from arcdrive.clients.ident import analyze, law_extensions, load, parse_columns
 
-    result = analyze(load(recording, parse_columns(COLUMNS)))
+    try:
+        result = analyze(load(recording, parse_columns(COLUMNS)))
+    except AnalysisError as err:
+        say(f"  not analyzed: {err}")
+        return {"effects": [], "law_extensions": [], "specs": (), "file": None,
+                "not_law_columns": [f"nothing: the analysis refused run 1 ({err})"]}
     doc = result.to_dict()
     out_json.write_text(json.dumps(_finite(doc), indent=2))
     return {"effects": doc["effects"], "law_extensions": doc["law_extensions"],
@@ -315,6 +341,6 @@ def _analyze(recording: Path, out_json: Path) -> dict:
 
 
 def _report(result) -> dict | None:
-    r = result.report
+    r = None if result is None else result.report
     return None if r is None else {"completed": r.completed, "duration_s": r.duration_s,
                                    "final_e_um": r.final_e_m * 1e6, "max_abs_e_um": r.max_abs_e_m * 1e6}

@@ -64,7 +64,8 @@ def loop_text(loop: dict, clock: str) -> str:
 
 
 def format_demo(result: dict) -> str:
-    lines = [f"{'index':<15}" + "".join(f"{title:>10}" for _, title in SEGMENTS)]
+    lines = ["run 1 (the law as configured), each trajectory in detail (Xu & Yao 2000, Sec. 5.2):",
+             f"{'index':<15}" + "".join(f"{title:>10}" for _, title in SEGMENTS)]
     for key, label in ROWS:
         lines.append(f"{label:<15}" + "".join(
             f"{_num(result[seg].get(key)) if result[seg] else '-':>10}" for seg, _ in SEGMENTS))

@@ -32,5 +32,6 @@ def format_story(result: dict) -> str:
         cells = [r[seg][key] if r[seg] else None for seg in ("sine", "p2p") for r in (before, after)]
         lines.append(f"{label:<13}" + "".join(f"{_fmt(c) if c is not None else '-':>12}" for c in cells))
     lines += [f"run 1: {before['telemetry_file']}, run 2: {after['telemetry_file']}",
-              f"analysis: {story['analysis_file']} (arcdrive augment reads it)"]
+              f"analysis: {story['analysis_file']} (arcdrive augment reads it)" if
+              story["analysis_file"] else "analysis: none written (run 1 was not analyzed)"]
     return "\n".join(lines)
