@@ -1,8 +1,11 @@
 """The README's "Using it as a service" block, run exactly as written: the shipped configs,
 real time, every command a process. Lines ending in ``&`` run in the background (the twin and
 the daemon are waited for until they say they are ready, as a person would); ``wait %k`` waits
-for the k-th background job. Every foreground step must exit 0, and the daemon must raise no
-fault from start to stop."""
+for the k-th background job, ``kill %k && wait %k`` ends it (SIGTERM) and waits for its exit;
+``mkdir -p DIR`` makes the folder. Every foreground step must exit 0, and the daemon must raise
+no fault from start to stop. The block is run twice in a row in one folder, as a person would
+run it again (it ends where it began: the axis at 0, the daemon and twin stopped), and every
+file it leaves there must be one the repository's .gitignore ignores."""
 from __future__ import annotations
 
 import json
@@ -10,6 +13,7 @@ import re
 import shlex
 import shutil
 import signal
+import subprocess
 import time
 from pathlib import Path
 
@@ -33,9 +37,34 @@ def readme_block() -> list[str]:
 
 def test_the_block_is_what_this_test_runs():
     lines = readme_block()
-    assert lines[0].startswith("arcdrive serve --config deploy/axis-x.toml")
-    assert any(ln.startswith("arcdrive analyze run.csv") for ln in lines)
-    assert all(ln.startswith(("arcdrive ", "wait ")) for ln in lines)
+    assert lines[0] == "mkdir -p out"
+    assert lines[1].startswith("arcdrive serve --config deploy/axis-x.toml")
+    assert any(ln.startswith("arcdrive analyze out/run.csv") for ln in lines)
+    assert all(ln.startswith(("arcdrive ", "wait ", "kill ", "mkdir -p ")) for ln in lines)
+    assert lines[-2:] == ["kill %1 && wait %1", "kill %2 && wait %2"]   # the daemon, then the twin
+
+
+def _left_unignored(folder: Path) -> list[str]:
+    """Files the block left in ``folder`` (not the copied deploy/) that git would show."""
+    left = [str(f.relative_to(folder)) for f in folder.rglob("*")
+            if f.is_file() and not f.relative_to(folder).parts[0] == "deploy"]
+    if not left:
+        return []
+    shown = subprocess.run(["git", "-C", str(ROOT), "check-ignore", "--no-index",
+                            "--verbose", "--non-matching", "--stdin"], input="\n".join(left),
+                           capture_output=True, text=True, timeout=60)
+    return [ln.split("\t", 1)[1] for ln in shown.stdout.splitlines() if ln.startswith("::")]
+
+
+def test_what_the_block_leaves_is_ignored_and_a_stray_file_is_not(tmp_path):
+    (tmp_path / "out" / "analysis").mkdir(parents=True)
+    for name in ("out/run.csv", "out/run.rrd", "out/analysis/summary.md", "x.extensions.toml",
+                 "recordings/x-1.arrow"):
+        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / name).write_text("x")
+    assert _left_unignored(tmp_path) == []
+    (tmp_path / "run.csv").write_text("x")
+    assert _left_unignored(tmp_path) == ["run.csv"]
 
 
 def test_a_record_with_a_gap_or_short_of_its_run_is_not_whole(tmp_path):
@@ -75,7 +104,9 @@ def test_the_readme_service_sequence_runs_as_written_in_real_time(tmp_path, port
     with HostWatch() as host:
         step = [0.0, float("inf")]                     # the running step's monotonic window
         try:
-            _run_the_block(tmp_path, port, step)
+            for _ in range(2):                         # again, as written: it ended where it began
+                _run_the_block(tmp_path, port, step)
+            assert _left_unignored(tmp_path) == [], "the block left files git shows"
         except AssertionError as err:
             blame_host(host, err, *step)
             raise
@@ -94,13 +125,23 @@ def _the_record_is_whole(out: Path) -> None:
 
 
 def _run_the_block(tmp_path, port, step):
-    env = _deploy_on(tmp_path, port)
+    env = _deploy_on(tmp_path, port) if not (tmp_path / "deploy").exists() else \
+        {"ARCDRIVE_CONNECT": f"tcp/127.0.0.1:{port}"}
     jobs: list[CliProcess] = []
     started: dict[int, float] = {}                   # a background job's start, by index
     outputs = []
     try:
         for line in readme_block():
             step[:] = [time.monotonic(), float("inf")]
+            if line.startswith("mkdir -p "):
+                (tmp_path / line.split()[-1]).mkdir(parents=True, exist_ok=True)
+                continue
+            if line.startswith("kill "):
+                k = int(re.findall(r"%(\d+)", line)[0])
+                job = jobs[k - 1]
+                job.proc.send_signal(signal.SIGTERM)
+                assert job.wait(30) == 0, (job.args, job.lines["stderr"][-5:])
+                continue
             if line.startswith("wait "):
                 for k in re.findall(r"%(\d+)", line):
                     job = jobs[int(k) - 1]
@@ -125,10 +166,12 @@ def _run_the_block(tmp_path, port, step):
             assert rc == 0, (line, proc.lines)
         step[:] = [1.0, 0.0]                         # what the steps left: never the host's
         # what the steps left: the client's recording, the .rrd, the analysis, the daemon's own
-        assert (tmp_path / "run.csv").stat().st_size > 0 and (tmp_path / "run.rrd").exists()
+        assert (tmp_path / "out" / "run.csv").stat().st_size > 0
+        assert (tmp_path / "out" / "run.rrd").exists()
         assert any((tmp_path / "out" / "analysis").iterdir())
-        [own] = recordings(tmp_path / "recordings" / "x.arrow")
+        own = recordings(tmp_path / "recordings" / "x.arrow")[-1]
         assert len(read_recording(own)["cycle"]) > 2500 * 10
+        assert all(j.proc.poll() is not None for j in jobs), "the block left a process running"
         status = next(o for ln, _, o in outputs if ln.startswith("arcdrive status"))
         out = json.loads("\n".join(status["stdout"]))
         assert out["estimates"]["theta"]
