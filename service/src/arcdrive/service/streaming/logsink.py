@@ -1,7 +1,7 @@
 """State changes and faults to the JSON log, from the publisher thread (never the loop's).
 
 Logged, one line each: every fault raised and cleared (the loop's Events, with the fault bits
-and text), every change of an axis' mode as the telemetry shows it (disabled / enabled / fault,
+and text), every Enable refused (with its reason: no drive answers, a fault), every change of an axis' mode as the telemetry shows it (disabled / enabled / fault,
 with the exact cycle and loop time of the sample where it changed), and every change of the
 drive's CiA 402 state seen when a telemetry batch or a status is published (so the walk
 through READY_TO_SWITCH_ON and SWITCHED_ON, 1 cycle each, may show as one jump). At most
@@ -14,7 +14,7 @@ import logging
 import time
 from collections.abc import Callable
 
-from arcdrive.protocol.enums import DriveState, EventKind, fault_names
+from arcdrive.protocol.enums import DriveState, EventKind, MessageType, fault_names
 from arcdrive.protocol.enums import SampleFlags as F
 from arcdrive.service.streaming.outbox import Item
 
@@ -53,6 +53,12 @@ class LogSink:
             self._log(logging.WARNING if raised else logging.INFO,
                       "fault raised" if raised else "fault cleared", axis=axis, t_s=msg.t_s,
                       faults=fault_names(msg.faults), text=msg.text)
+        elif (item.kind == "events" and msg.kind is EventKind.COMMAND_REJECTED
+              and msg.command is MessageType.ENABLE):
+            # the one refusal an operator must see in the log: an axis that cannot be enabled
+            # (no drive answers, a fault), not the routine refusals a client is told of
+            self._log(logging.WARNING, "enable refused", axis=axis, t_s=msg.t_s,
+                      reason=msg.reason.name, text=msg.text)
         elif item.kind == "telemetry":
             for s in msg.samples:
                 mode = mode_of(s.flags)
