@@ -123,3 +123,28 @@ def test_a_pause_in_telemetry_shorter_than_the_stale_limit_is_waited_through():
     assert report.completed
     with pytest.raises(TransportTimeout, match="no telemetry on k for 0.1 s"):
         Watch().until_done(CompletionTracker(move, 0.0), _accepted(), 1, 10.0, "k", stale_s=0.1)
+
+
+def test_the_wait_names_the_daemon_shutdown_and_a_disable():
+    from arcdrive.clients.api.watch import Watch
+    from arcdrive.protocol.enums import EventKind, MessageType
+    from arcdrive.protocol.errors import TrajectoryAborted
+    from arcdrive.protocol.messages import Event, Telemetry
+
+    sine = Sinusoid(0.01, 4.0, 0.0, 20.0)
+    for event, says in ((Event(0.0008, EventKind.SHUTDOWN), "stopped by the daemon's shutdown"),
+                        (Event(0.0008, EventKind.COMMAND_ACCEPTED, command=MessageType.DISABLE,
+                               command_seq=12), "disabled by a Disable command (seq 12)")):
+        watch = Watch()
+        watch.on_telemetry(0, Telemetry((sample(1, F.ENABLED | F.TRAJECTORY_ACTIVE),
+                                         sample(2, F.NONE))))   # the disabled sample first
+        watch.queue.put(("event", event))                      # and the event after it
+        with pytest.raises(TrajectoryAborted) as err:
+            watch.until_done(CompletionTracker(sine, 0.0), _accepted(), 3, 5.0, "k")
+        text = str(err.value)
+        assert "did not run to its end: the axis left OPERATION_ENABLED at t = 0.0008 s" in text
+        assert says in text
+    watch = Watch()                                             # the event alone ends it too
+    watch.queue.put(("event", Event(0.5, EventKind.SHUTDOWN)))
+    with pytest.raises(TrajectoryAborted, match="stopped by the daemon's shutdown at t = 0.5000 s"):
+        watch.until_done(CompletionTracker(sine, 0.0), _accepted(), 3, 5.0, "k")

@@ -71,6 +71,7 @@ def test_a_restart_mid_move_records_no_invented_position(tmp_path, endpoint):
 
     said = "\n".join(record.lines["stdout"])
     assert "loop time -" not in said and "in 2 daemon runs" in said, said
+    assert "NO_POSITION" in said and "rows without a fresh position" in said, said
     rec = _columns(out)
     back = int(np.argmax(np.diff(rec["t_s"]) <= 0)) + 1       # the new run's first row
     _check_first_rows(rec["y_m"][back:], rec["flags"][back:], y_stop)

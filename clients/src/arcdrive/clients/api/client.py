@@ -225,8 +225,10 @@ class DriveClient:
 
         ``wait_timeout_s`` bounds the wait for completion in wall time; without it the bound
         is twice the nominal duration plus 5 s of the loop's own time (a lockstep loop on a
-        loaded machine runs slower than the wall clock). A fault raised meanwhile raises
-        DriveFault.
+        loaded machine runs slower than the wall clock). The report says completed only for a
+        trajectory that ran to its end in OPERATION_ENABLED (``completion``); superseded, it
+        says so (``completed=False``). A fault raised meanwhile raises DriveFault; the daemon's
+        shutdown, a Disable, or an axis that never enabled raise TrajectoryAborted.
         """
         if not wait:
             seq, event = self.command(trajectory, timeout_s)

@@ -65,6 +65,12 @@ def summary_lines(s: Summary, writer: RecordWriter) -> list[str]:
                 f" in {len(runs)} daemon runs ({spans}; the loop time starts again at each "
                 "restart: `arcdrive analyze FILE --segment K` analyzes run K)" if runs else "")
              + f", wall time {s.wall_s:.2f} s, ended by {s.ended_by}"]
+    if s.stale_rows:
+        none = (f", {s.no_position_rows} of them before the drive's first answer (NO_POSITION: "
+                "no position at all)" if s.no_position_rows else "")
+        lines.append(f"rows without a fresh position: {s.stale_rows} of {s.samples} "
+                     f"(FEEDBACK_STALE: a missed or late answer{none}); `arcdrive status`'s "
+                     "missed feedback counts only the cycles with no answer at all")
     if s.gaps:
         lines.append(f"gaps: {len(s.gaps)} ({s.missing_batches} batches, "
                      f"{sum(s.missing_cycles)} samples missing): "
@@ -98,6 +104,7 @@ def summary_json(s: Summary, writer: RecordWriter) -> dict:
         "restarts": [{"row": r.row, "loop_time_before_s": r.t_before_s,
                       "loop_time_after_s": r.t_after_s} for r in s.restarts],
         "theta_units": writer.theta_units, "rejected_payloads": s.rejected_payloads,
+        "stale_rows": s.stale_rows, "no_position_rows": s.no_position_rows,
     }
 
 

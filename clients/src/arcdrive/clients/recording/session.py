@@ -10,6 +10,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+from arcdrive.protocol.enums import SampleFlags
 from arcdrive.protocol.messages import Estimates, Telemetry
 from arcdrive.clients.api.client import DriveClient
 from arcdrive.clients.recording.gaps import Discontinuity, Gap, SeqTracker
@@ -40,6 +41,8 @@ class Summary:
     estimate_gaps: list[Gap] = field(default_factory=list)
     rejected_payloads: int = 0
     restarts: list[Restart] = field(default_factory=list)  # loop time went back (daemon runs)
+    stale_rows: int = 0        # rows flagged FEEDBACK_STALE: no position measured at the row
+    no_position_rows: int = 0  # of them, before the drive's first answer (NO_POSITION)
     t_first_s: float | None = None
     t_last_s: float | None = None
     wall_s: float = 0.0
@@ -159,6 +162,9 @@ class Recorder:
             self.on_gap(f"discontinuity: telemetry {jump}")
         limit = None if self.samples_max is None else self.samples_max - s.samples
         n = self.writer.write_telemetry(seq, tel, limit)
+        for sample in tel.samples[:n]:
+            s.stale_rows += bool(sample.flags & SampleFlags.FEEDBACK_STALE)
+            s.no_position_rows += bool(sample.flags & SampleFlags.NO_POSITION)
         s.samples += n
         s.batches += 1
         last = tel.samples[n - 1] if n else first
