@@ -45,7 +45,8 @@ def test_a_restart_mid_move_records_no_invented_position(tmp_path, endpoint):
     config = _daemon_toml(tmp_path, endpoint)
     out = tmp_path / "run.csv"
     with _twin_after(tmp_path, endpoint, config) as (serve, twin):
-        with CliProcess("record", "--out", str(out), "--connect", endpoint) as record:
+        with CliProcess("record", "--out", str(out), "--idle-timeout-s", "120", "--connect",
+                        endpoint) as record:
             with CliProcess(*SLOW_P2P, "--connect", endpoint) as move:
                 _wait_trajectory_running(endpoint, beyond_m=3e-3)
                 serve.proc.terminate()

@@ -48,7 +48,10 @@ def test_losing_up_to_2_consecutive_frames_rides_through(burst):
     assert not events(items, EventKind.FAULT_RAISED) and not core.faults
     assert len(tracked(items)) == 5000                      # the whole 2 s sinusoid ran
     assert max_e(items) <= CLEAN_E_MAX_M                    # extrapolated: no visible cost
-    stale = [s for s in telemetry(items) if s.flags & F.FEEDBACK_STALE]
+    rows = telemetry(items)
+    blind = [s for s in rows if s.flags & F.NO_POSITION]    # before the drive's first answer
+    assert blind == rows[:len(blind)] and len(blind) <= 2
+    stale = [s for s in rows if s.flags & F.FEEDBACK_STALE and not s.flags & F.NO_POSITION]
     assert len(stale) == 10 * burst
 
 
