@@ -240,17 +240,17 @@ class FakeDaemon:
         return Reason.OK, ""
 
     def _event(self, kind: EventKind, reason: Reason, command: MessageType | None, seq: int,
-               text: str) -> None:
+               text: str, faults: Fault = Fault.NONE) -> None:
         with self._lock:
             ev_seq, self.ev_seq = self.ev_seq, self.ev_seq + 1
             t = self.cycle * PERIOD_S
-        self._ev.put(encode(Event(t, kind, reason, Fault.NONE, command, seq, text), ev_seq))
+        self._ev.put(encode(Event(t, kind, reason, faults, command, seq, text), ev_seq))
 
     def raise_fault(self, fault: Fault) -> None:
         with self._lock:
             self.faults |= fault
             self.enabled, self._traj = False, None
-        self._event(EventKind.FAULT_RAISED, Reason.OK, None, 0, fault.name or "")
+        self._event(EventKind.FAULT_RAISED, Reason.OK, None, 0, fault.name or "", fault)
 
     # -- queries ----------------------------------------------------------------------------
     def _on_query(self, query: zenoh.Query) -> None:
