@@ -118,3 +118,21 @@ def test_the_checks_hold_the_analysis_readers_facts():
     assert datafile.READABLE == tuple(recording.LOADERS)
     assert (datafile.ROLES, datafile.REQUIRED) == (recording.ROLES, recording.REQUIRED)
     assert datafile.ARROW_MAGIC == recording.ARROW_STREAM_START
+
+
+def test_the_stages_show_their_name_and_a_bar_on_a_terminal_and_nothing_in_a_pipe():
+    import io
+
+    from arcdrive.clients.stages import Stages
+
+    shown = io.StringIO()
+    with Stages(("loading the data", "fitting and tracing"), stream=shown, enabled=True) as st:
+        st.begin("loading the data")
+        st.begin("fitting and tracing")
+    text = shown.getvalue()
+    assert "loading the data" in text and "fitting and tracing" in text
+    assert "stage 0/2" in text and "stage 1/2" in text and ("█" in text or "##" in text)
+    piped = io.StringIO()                                  # not a terminal: nothing drawn
+    with Stages(("loading the data",), stream=piped) as st:
+        st.begin("loading the data")
+    assert piped.getvalue() == ""

@@ -35,6 +35,7 @@ class Stages:
         if self.enabled:
             from tqdm import tqdm
 
+            tqdm.monitor_interval = 0       # no monitor thread: this class redraws itself
             width = max(len(n) for n in self.names)
             self._bar = tqdm(total=len(self.names), file=self.stream, leave=False,
                              bar_format=f"{{desc:<{width}}} {{bar:20}} stage {{n_fmt}}/"
