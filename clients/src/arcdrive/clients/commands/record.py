@@ -57,10 +57,20 @@ def columns_help() -> str:
 def summary_lines(s: Summary, writer: RecordWriter) -> list[str]:
     est = (f"{s.estimates} estimates in {writer.estimates_path}" if s.estimates
            else "no estimates")
+    runs = s.runs
+    spans = ", ".join(f"{a:.4f} .. {b:.4f} s" for a, b in runs)
     lines = [f"recorded {s.samples} samples in {s.batches} batches to {writer.path} ({est})",
              f"loop time {s.loop_duration_s:.4f} s"
-             + (f" ({s.t_first_s:.4f} .. {s.t_last_s:.4f} s)" if s.t_first_s is not None else "")
+             + (f" ({spans})" if len(runs) == 1 else
+                f" in {len(runs)} daemon runs ({spans}; the loop time starts again at each "
+                "restart: `arcdrive analyze FILE --segment K` analyzes run K)" if runs else "")
              + f", wall time {s.wall_s:.2f} s, ended by {s.ended_by}"]
+    if s.stale_rows:
+        none = (f", {s.no_position_rows} of them before the drive's first answer (NO_POSITION: "
+                "no position at all)" if s.no_position_rows else "")
+        lines.append(f"rows without a fresh position: {s.stale_rows} of {s.samples} "
+                     f"(FEEDBACK_STALE: a missed or late answer{none}); `arcdrive status`'s "
+                     "missed feedback counts the same rows, less the NO_POSITION ones")
     if s.gaps:
         lines.append(f"gaps: {len(s.gaps)} ({s.missing_batches} batches, "
                      f"{sum(s.missing_cycles)} samples missing): "
@@ -91,7 +101,10 @@ def summary_json(s: Summary, writer: RecordWriter) -> dict:
                           for g in s.estimate_gaps],
         "discontinuities": [{"expected_seq": d.expected, "got_seq": d.got}
                             for d in s.discontinuities],
+        "restarts": [{"row": r.row, "loop_time_before_s": r.t_before_s,
+                      "loop_time_after_s": r.t_after_s} for r in s.restarts],
         "theta_units": writer.theta_units, "rejected_payloads": s.rejected_payloads,
+        "stale_rows": s.stale_rows, "no_position_rows": s.no_position_rows,
     }
 
 

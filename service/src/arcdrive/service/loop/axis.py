@@ -87,6 +87,7 @@ class AxisCore:
         self._m_law = 0                       # grid index of the law's previous measurement
         self._last_sample: m.TelemetrySample | None = None
         self._r_last = -1                     # grid index of the last telemetry row
+        self._shutdown = False                # safe_stop asked: SHUTDOWN event not sent yet
 
     def set_lockstep(self, lockstep: bool) -> None:
         """The cycle semantics the commands ask of the drive (``protocol.can.cyclic``):
@@ -112,8 +113,10 @@ class AxisCore:
 
     # ---- commands ----------------------------------------------------------------------------
     def safe_stop(self) -> None:
-        """Zero force and walk the drive to SWITCH_ON_DISABLED from the next cycle on."""
+        """Zero force and walk the drive to SWITCH_ON_DISABLED from the next cycle on, which
+        announces it (a SHUTDOWN event: a waiting client learns why its trajectory ended)."""
         self._open_loop()
+        self._shutdown = True
 
     @property
     def idle(self) -> bool:
@@ -156,6 +159,7 @@ class AxisCore:
             self._open_loop()
         elif isinstance(msg, m.Enable):
             self._not_faulted()
+            self._drive_answered(n)
             self.target = ENABLED
         elif isinstance(msg, m.SelectLaw):
             if self.target is ENABLED or self.drive_state is ENABLED:
@@ -196,6 +200,19 @@ class AxisCore:
             self.controller = self._controller(self.law)
         if self._on_extensions is not None:
             self._on_extensions(self.extensions)
+
+    def _drive_answered(self, n: int) -> None:
+        """Enable needs a drive. One that has not answered within the watchdog time of the
+        daemon's start is refused; before that it is waited for, the watchdog timed from the
+        Enable (FEEDBACK_WATCHDOG if it stays silent)."""
+        if self.armed:
+            return
+        if n * self.period_s >= self.cfg.safety.watchdog_s - 1e-12:
+            raise reject(Reason.NOT_ALLOWED_IN_STATE, f"no drive has answered on axis "
+                         f"{self.cfg.name!r} since the daemon started (state NOT_READY): start "
+                         "the drive or twin, check its link, and enable once `arcdrive status` "
+                         "shows SWITCH_ON_DISABLED")
+        self.armed, self._n_fb = True, n
 
     def _not_faulted(self) -> None:
         if self.faults:
@@ -244,6 +261,10 @@ class AxisCore:
         stepped; the watchdog counts the time since the last fresh one.
         """
         t_s = n * self.period_s
+        if self._shutdown:
+            self._shutdown = False
+            self.events.append(m.Event(t_s, EventKind.SHUTDOWN, text="the daemon is stopping: "
+                                       "axis disabled at 0 V"))
         flags = self._take_feedback(n, fb, t_s)
         for msg, seq in commands:
             self.apply(msg, seq, t_s, n)
@@ -370,6 +391,8 @@ class AxisCore:
         if self.armed and self._fresh_at != r:
             flags |= F.FEEDBACK_STALE
             self.answer_missed = True
+        if self.y_m is None:                  # nothing measured yet: say so, invent nothing
+            flags |= F.FEEDBACK_STALE | F.NO_POSITION
         self._last_sample = m.TelemetrySample(r & 0xFFFF_FFFF, r * self.period_s, y_d,
                                               self.y_m or 0.0, e, u_r, p, flags)
 
