@@ -71,11 +71,7 @@ def unresolved(source: str) -> list[str]:
 def _sources() -> list:
     files, _ = tracked()
     this = Path(__file__).resolve().relative_to(ROOT).as_posix()   # its examples are made up
-    chosen = sorted(f for f in files if f.endswith((".md", ".py", ".toml")) and f != this)
-    # The top-level README is rewritten on its own; until then it cites a paper-notes file
-    # that is not in the repository. Strict: the mark fails once the citation is gone.
-    return [pytest.param(f, marks=pytest.mark.xfail(strict=True, reason="cites NOTES.md"))
-            if f == "README.md" else f for f in chosen]
+    return sorted(f for f in files if f.endswith((".md", ".py", ".toml")) and f != this)
 
 
 @pytest.mark.parametrize("source", _sources())
