@@ -124,3 +124,14 @@ def test_a_monitor_that_falls_behind_decimates_every_part_and_keeps_every_peak()
 
 def _times(rec: AllColumns, path: str) -> np.ndarray:
     return np.concatenate(rec.times[path])
+
+
+def test_the_daemons_shutdown_event_is_named_in_the_event_log():
+    """A SHUTDOWN event names no command: it is said as the daemon's shutdown, not as an
+    answer to a command of unknown type ('? seq 0 rejected (OK)')."""
+    from arcdrive.protocol.enums import EventKind
+    from arcdrive.protocol.messages import Event
+    said: list[str] = []
+    monitor = Monitor(StubDrive(), RerunSink(AllColumns()), on_text=said.append)
+    monitor._event(Event(t_s=1.5, kind=EventKind.SHUTDOWN))
+    assert said == ["daemon shutting down: axis walked to disabled at 0 V"]

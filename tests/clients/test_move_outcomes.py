@@ -126,5 +126,5 @@ def test_axes_lists_every_axis_a_daemon_serves(tmp_path, endpoint):
         as_json = json.loads(run_cli("axes", "--json", "--connect", endpoint).stdout)
         assert sorted(as_json["axes"]) == ["lab2-y", "x"] and as_json["not_counted"] == []
         status = run_cli("status", "--connect", endpoint)
-        assert "missed feedback (cycles with no fresh answer" in status.stdout
+        assert "missed feedback (answers not in by the deadline" in status.stdout
         _stop_daemon(serve)

@@ -169,6 +169,9 @@ class Monitor:
             self._say(f"fault raised: {fault_names(ev.faults)} {ev.text}".rstrip(), "ERROR", ev.t_s)
         elif ev.kind == EventKind.FAULT_CLEARED:
             self._say(f"fault cleared {ev.text}", "INFO", ev.t_s)
+        elif ev.kind == EventKind.SHUTDOWN:
+            self._say(f"daemon shutting down: axis walked to disabled at 0 V {ev.text}".rstrip(),
+                      "WARN", ev.t_s)
         else:
             what = "accepted" if ev.kind == EventKind.COMMAND_ACCEPTED else f"rejected ({ev.reason.name})"
             name = ev.command.name if ev.command is not None else "?"
