@@ -34,6 +34,7 @@ def format_report(result: AnalysisResult, markdown: bool = False) -> str:
     d = result.to_dict()
     h = "## " if markdown else ""
     bullet = "- " if markdown else "  "
+    more = "  " if markdown else "    "        # a line that continues the bullet above it
     units = d["base"]["units"]
     unit = result.spec.input_unit
     lines = [f"{'# ' if markdown else ''}Analysis of {result.prep.t_full.size} samples at {d['data']['sample_rate_hz']:.6g} Hz "
@@ -52,17 +53,17 @@ def format_report(result: AnalysisResult, markdown: bool = False) -> str:
     lines.append(f"{bullet}residual rms {d['base']['residual_rms']:.4g} {result.spec.input_unit}, "
                  f"relative error {d['base']['relative_error']:.2%}")
     peaks = d["base_residual_peaks"]
-    pos = ", ".join(f"{p['period_m'] * 1e3:.4g} mm ({p['amplitude']:.2g})" for p in peaks["position"][:3])
-    tim = ", ".join(f"{p['frequency_hz']:.4g} Hz ({p['amplitude']:.2g})" for p in peaks["time"][:3])
+    pos = ", ".join(f"{p['period_m'] * 1e3:.4g} mm ({p['amplitude']:.2g} {unit})" for p in peaks["position"][:3])
+    tim = ", ".join(f"{p['frequency_hz']:.4g} Hz ({p['amplitude']:.2g} {unit})" for p in peaks["time"][:3])
     lines += [f"{bullet}residual peaks against position: {pos}", f"{bullet}residual peaks against time: {tim}", ""]
     lines.append(f"{h}Effects found")
     if not d["effects"]:
         lines.append(f"{bullet}{'no significant unmodelled effect' if result.complete else 'no catalogued effect is significant'}")
     for e in d["effects"]:
-        params = ", ".join(f"{k} = {_num(v)}" for k, v in e["params"].items()
-                           if k not in ("sin", "cos") and not _long(v))
+        params = ", ".join(f"{k} = {_num(v)}" + (f" {unit}" if k == "amplitude" else "")
+                           for k, v in e["params"].items() if k not in ("sin", "cos") and not _long(v))
         lines.append(f"{bullet}{e['kind']}: {params}")
-        lines.append(f"{bullet}  explains {e['explained_fraction']:.1%} of the base residual energy, p = {e['p_value']:.2g}, "
+        lines.append(f"{more}explains {e['explained_fraction']:.1%} of the base residual energy, p = {e['p_value']:.2g}, "
                      f"held-out rms -{e['holdout_gain']:.1%}")
     if not result.complete:
         lines += ["", f"{h}Where the residual lives"]
