@@ -248,6 +248,13 @@ class Client:
                 assert time.monotonic() < deadline, f"no daemon subscribed to {name}"
                 time.sleep(0.02)
 
+    def wait_drive(self, timeout_s: float = 20.0) -> None:
+        """Until the daemon's status shows that a drive has answered: it refuses an Enable
+        before then (NOT_ALLOWED_IN_STATE, the axis NOT_READY)."""
+        from arcdrive.protocol.enums import DriveState
+        assert self.wait_for(lambda g: bool(g["status"]) and g["status"][-1].state is not
+                             DriveState.NOT_READY, timeout_s), "no drive answered the daemon"
+
     def send(self, msg) -> int:
         name = "cmd_trajectory" if isinstance(msg, (m.Sinusoid, m.Move, m.MoveSequence, m.Hold,
                                                     m.Stop)) else "cmd_control"

@@ -63,6 +63,7 @@ def test_kill9_loses_at_most_one_batch_in_both_recorders(tmp_path):
         client = Client([f"tcp/127.0.0.1:{PORT}"])
         made.append(client.close)
         client.wait_matched()
+        client.wait_drive()
         assert client.command(m.Enable()).kind.name == "COMMAND_ACCEPTED"
         assert client.command(m.Sinusoid(0.02, 4.0, 0.0, 60.0)).kind.name == "COMMAND_ACCEPTED"
         out = tmp_path / "client.csv"

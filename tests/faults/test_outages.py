@@ -72,6 +72,7 @@ def test_twin_crash_faults_within_3_cycles_stays_faulted_then_recovers(tmp_path)
         client = Client([f"tcp/127.0.0.1:{port}"])
         made.append(client.close)
         client.wait_matched()
+        client.wait_drive()
         assert client.command(m.Enable()).kind is EventKind.COMMAND_ACCEPTED
         assert client.command(m.Sinusoid(0.02, 4.0, 0.0, 60.0)).kind is EventKind.COMMAND_ACCEPTED
         time.sleep(1.0)
@@ -119,6 +120,7 @@ def test_router_restart_faults_safely_and_recovers_on_clear_fault(tmp_path):
         client = Client([ep], mode="client")
         made.append(client.close)
         client.wait_matched()
+        client.wait_drive()
         assert client.command(m.Enable()).kind is EventKind.COMMAND_ACCEPTED
         assert client.wait_for(lambda g: g["status"] and g["status"][-1].state is
                                DriveState.OPERATION_ENABLED, 10)
@@ -177,6 +179,7 @@ def test_a_command_flood_is_bounded_counted_and_the_loop_is_not_starved(tmp_path
         client = Client([f"tcp/127.0.0.1:{port}"])
         made.append(client.close)
         client.wait_matched()
+        client.wait_drive()
         assert client.command(m.Enable()).kind is EventKind.COMMAND_ACCEPTED
         time.sleep(0.5)
         before = client.counters()

@@ -73,6 +73,7 @@ def test_serve_starts_and_controls_with_the_recording_degraded(tmp_path, disk):
             twin = start_twin(tmp_path, port)
             client = Client([f"tcp/127.0.0.1:{port}"])
             client.wait_matched()
+            client.wait_drive()
             assert client.command(m.Enable()).kind is EventKind.COMMAND_ACCEPTED   # control runs
             first = client.counters()
             time.sleep(1.0)

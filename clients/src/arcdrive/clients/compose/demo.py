@@ -293,17 +293,18 @@ def _story(endpoint: str, clock: str, out: Path, rrd: Path, sine_duration_s: flo
 
 
 def _run(drive: DriveClient, options: ZenohOptions, telemetry: Path, sine_duration_s: float,
-         say, monitored: tuple[_Viewer, str]) -> dict:
+         say, monitored: tuple[_Viewer, str] | None = None) -> dict:
     """One run of the story, monitored as ``monitored`` = (viewer, run name) from before its
-    record starts to after it ends, and recorded to ``telemetry``: enable (θ̂ starts from
-    θ̂(0)), the sinusoid, the point-to-point move out and back, disable."""
+    record starts to after it ends (None: not monitored), and recorded to ``telemetry``: enable
+    (θ̂ starts from θ̂(0)), the sinusoid, the point-to-point move out and back, disable."""
     with DriveClient(AXIS, options) as rec_drive:
-        monitor_bg, sink = _start_monitor(*monitored)
+        monitor_bg, sink = _start_monitor(*monitored) if monitored else (None, None)
         try:
             recorder_bg, recorder, first = _start_recorder(rec_drive, telemetry)
         except BaseException:
-            monitor_bg.stop()
-            monitor_bg.thread.join(30.0)
+            if monitor_bg is not None:
+                monitor_bg.stop()
+                monitor_bg.thread.join(30.0)
             raise
         try:
             if not first.wait(30.0):
@@ -329,15 +330,17 @@ def _run(drive: DriveClient, options: ZenohOptions, telemetry: Path, sine_durati
         finally:
             recorder_bg.stop()                  # the record is complete: all it kept is on disk
             recorder_bg.thread.join(30.0)
-            _wait_monitor(sink, recorder.summary.t_last_s or 0.0)
-            monitor_bg.stop()
-            monitor_bg.thread.join(30.0)
+            if monitor_bg is not None:
+                _wait_monitor(sink, recorder.summary.t_last_s or 0.0)
+                monitor_bg.stop()
+                monitor_bg.thread.join(30.0)
     data = read_csv(telemetry)
     return {"sine": segment_indices(data, 0), "p2p": segment_indices(data, 1),
             "sine_report": _report(sine), "p2p_report": _report(p2p),
             "recorded": {"samples": recorder.summary.samples, "gaps": len(recorder.summary.gaps)},
-            "monitored": {"samples": sink.samples_taken, "points": sink.points_logged,
-                          "not_logged": sink.samples_taken - sink.points_logged},
+            "monitored": None if sink is None else {
+                "samples": sink.samples_taken, "points": sink.points_logged,
+                "not_logged": sink.samples_taken - sink.points_logged},
             "ended_early": ended,
             "telemetry_file": str(telemetry), "estimates_file": str(recorder.writer.estimates_path),
             "end_t_s": float(data["t_s"][-1])}

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import dataclasses
 import secrets
-import signal
 import sys
 import threading
 import time
@@ -28,6 +27,7 @@ from arcdrive.clients.api import DriveClient, ZenohOptions
 from arcdrive.protocol import codec, keys
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.enums import QueryTopic
+from arcdrive.runtime.stop_signals import StopSignals
 
 KINDS = ("safety", "sessions", "viewer", "control")
 IN_FLIGHT = 64          # viewer queries waiting for their answer at once (the trial's viewer
@@ -94,8 +94,8 @@ def main(argv: list[str] | None = None) -> int:
     opts = (ZenohOptions.resolve([], config_file=rest[1], env={}) if rest[0] == "--zenoh-config"
             else ZenohOptions.resolve(rest, env={}))
     stop = threading.Event()
-    signal.signal(signal.SIGTERM, lambda *_: stop.set())    # ends the flood, prints the count
-    with DriveClient(axis, opts) as c:
+    with StopSignals() as signals, DriveClient(axis, opts) as c:
+        signals.watch(stop.set)                             # SIGTERM ends the flood, prints the count
         c.status()
         print("flooding", flush=True)
         print(flood(kind, c, duration_s, stop), flush=True)
