@@ -132,7 +132,8 @@ def test_a_full_session_table_refuses_no_stop_and_forgets_an_idle_session(tmp_pa
 
 
 # ---- the routed deployment: the shipped ACL, one identity per role (usrpwd) ----------------------
-USERS = {"daemon": "d-pw", "twin": "t-pw", "operator": "o-pw", "viewer": "v-pw"}
+USERS = {"daemon": "d-pw", "twin-x": "tx-pw", "twin-y": "ty-pw", "operator": "o-pw",
+         "viewer": "v-pw"}   # one twin identity per axis, as the shipped ACL has them
 
 
 @contextlib.contextmanager
@@ -149,7 +150,7 @@ def _routed(tmp_path, port, acl, axes=("x",)):
     cfg = _realtime(tmp_path / "axes.toml", f'mode = "client"\nconfig_file = "{who["daemon"]}"',
                     axes)
     cfg.write_text(cfg.read_text().replace("watchdog_s = 4.0", "watchdog_s = 10.0"))
-    twins = [_twin(tmp_path / f"t{a}.toml", a, f'mode = "client"\nconfig_file = "{who["twin"]}"')
+    twins = [_twin(tmp_path / f"t{a}.toml", a, f'mode = "client"\nconfig_file = "{who[f"twin-{a}"]}"')
              for a in axes]
     with Proc("router", "--config", str(router)) as r:
         r.wait_line('"msg": "router ready"', 30)
