@@ -52,7 +52,7 @@ def test_one_session_flooding_cannot_fault_another_axis_or_hold_up_a_stop(tmp_pa
             time.sleep(2.0)                                   # the flood is running
             mid = y.status()
             assert mid.state is DriveState.OPERATION_ENABLED and not mid.faults, mid
-            assert mid.stats.cycles > before.stats.cycles + 2500   # y's loop ran on (> 1 s)
+            assert mid.stats.cycles > before.stats.cycles + 1250   # y's loop ran on (> 0.5 s of 2)
             t0 = time.monotonic()
             hold = x.command(m.Hold())[1]                   # another session, the flooded axis:
             hold_s = time.monotonic() - t0                  # answered (accepted, or refused

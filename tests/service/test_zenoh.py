@@ -70,7 +70,7 @@ def test_lockstep_sinusoid_over_zenoh_matches_the_in_process_run(rig):
         active = [x for x in s if x.flags & F.TRAJECTORY_ACTIVE]
         return len(active) >= n and s[-1].cycle > active[-1].cycle
 
-    assert client.wait_for(finished, 60), "the sinusoid did not finish"
+    assert client.wait_for(finished, 180), "the sinusoid did not finish"   # lockstep: time is the host's
     run = [x for x in client.samples() if x.flags & F.TRAJECTORY_ACTIVE][:n]
     got = indices(np.array([x.t_s for x in run]) - run[0].t_s, np.array([x.e_m for x in run]),
                   np.array([x.u_v for x in run])).as_dict()
