@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 from pathlib import Path
 
 from arcdrive.protocol.errors import AnalysisError, ConfigError
@@ -58,16 +57,6 @@ def _run_number(text: str) -> int:
     if not text.isdigit() or int(text) < 1:
         raise argparse.ArgumentTypeError(f"{text!r} is not accepted; a run number 1, 2, ...")
     return int(text)
-
-
-def _finite(x):
-    if isinstance(x, float) and not math.isfinite(x):
-        return None
-    if isinstance(x, dict):
-        return {k: _finite(v) for k, v in x.items()}
-    if isinstance(x, list):
-        return [_finite(v) for v in x]
-    return x
 
 
 def check_report_dir(directory: str) -> Path:
@@ -171,7 +160,8 @@ def run(args: argparse.Namespace) -> int:
                 twin, base = write_twin(result, args.data, args.twin_out, columns["input"].scale)
             except OSError as err:
                 raise ConfigError(f"--twin-out {args.twin_out}: cannot write it ({err.strerror or err})") from err
-        doc = _finite(result.to_dict() | {"usage": usage, "segment": args.segment})
+        from arcdrive.clients.ident.document import finite
+        doc = finite(result.to_dict() | {"usage": usage, "segment": args.segment})
         paths = _write_report(result, args.report, doc) if args.report else []
     if args.json:
         print(json.dumps(doc, indent=2))

@@ -40,7 +40,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from arcdrive.clients.commands.analyze import _finite, check_report_dir
+    from arcdrive.clients.commands.analyze import check_report_dir
+    from arcdrive.clients.ident.document import finite
     from arcdrive.clients.compose.replay import controller_factory, replay
     from arcdrive.clients.ident import load, parse_columns
     from arcdrive.clients.ident.twinout import base_path
@@ -53,7 +54,7 @@ def run(args: argparse.Namespace) -> int:
     baseline = load_twin_config(base_file) if base_file else None
     rec = load(args.data, parse_columns(args.columns))
     result = replay(params, effects, rec, controller_factory(args.controller, 1.0 / rec.sample_rate_hz), baseline)
-    doc = _finite(result.to_dict()) | {"twin": args.twin, "baseline": base_file or "the twin without its effects",
+    doc = finite(result.to_dict()) | {"twin": args.twin, "baseline": base_file or "the twin without its effects",
                                        "recording": args.data}
     if args.json:
         print(json.dumps(doc, indent=2))
