@@ -138,3 +138,23 @@ def test_telemetry_that_never_returns_is_an_error_though_the_daemon_answers():
     assert probe.asked == SILENT_PROBES and time.monotonic() - start < 2.0
     assert str(err.value).startswith(f"no telemetry on x/telemetry for {SILENT_PROBES * 0.1:g} s")
     assert "although the daemon answers status queries" in str(err.value)
+
+
+def test_faults_raised_together_are_all_named_whichever_comes_first():
+    # an E-stop reaches the drive (which latches FAULT) and the daemon (EMERGENCY_STOP): the
+    # drive's fault may be heard first; both are named, in order. One raised past the gathering
+    # window is not.
+    watch = Watch()
+    watch.queue.put(("event", Event(0.1, EventKind.FAULT_RAISED, faults=Fault.DRIVE_FAULT,
+                                    text="the drive reports FAULT")))
+    watch.queue.put(("telemetry", batch(0, 5, active=True)))
+    watch.queue.put(("event", Event(0.1004, EventKind.FAULT_RAISED, faults=Fault.EMERGENCY_STOP,
+                                    text="emergency stop")))
+    late = threading.Timer(1.0, watch.queue.put, (("event", Event(
+        0.5, EventKind.FAULT_RAISED, faults=Fault.TRACKING_ERROR, text="later")),))
+    late.start()
+    with pytest.raises(DriveFault) as err:
+        watch.until_done(CompletionTracker(MOVE, 0.0), accepted(), 7, 5.0, "x/telemetry")
+    late.cancel()
+    assert str(err.value) == ("fault raised during the trajectory (seq 7): DRIVE_FAULT: the drive "
+                              "reports FAULT; then EMERGENCY_STOP: emergency stop")

@@ -16,6 +16,7 @@ TELEMETRY_STALE_S = 2.0  # while waiting for completion: no telemetry this long 
 SILENT_PROBES = 5  # that many stale times in a row is an error, even while the daemon answers
 CLOCK_AGREEMENT_S = 5.0  # an event t_s this close to the samples' is on the loop clock
 EXPLAIN_S = 1.0  # after an abort seen in the samples: wait this long for the event that says why
+FAULT_GATHER_S = 0.3  # after a fault event: faults raised this soon after are named with it
 _ENDS_ENABLE = {MessageType.DISABLE: "a Disable command", MessageType.CLEAR_FAULT: "a ClearFault"}
 _TRAJECTORY_TYPES = keys.KEYS["cmd_trajectory"].types
 
@@ -104,7 +105,7 @@ class Watch:
                                              "then clear the fault")
                         return replace(tracker.report(completed=True), telemetry_pauses=pauses)
             elif item.kind == EventKind.FAULT_RAISED:
-                raise DriveFault(_fault_text(item, seq))
+                raise DriveFault(self._faults_from(item, seq))
             elif (cause := _abort_cause(item)) is not None and item.t_s >= accepted.t_s:
                 raise TrajectoryAborted(f"the trajectory (seq {seq}) did not run to its end: "
                                         f"{cause}")
@@ -125,7 +126,7 @@ class Watch:
             if tag != "event":
                 continue
             if item.kind == EventKind.FAULT_RAISED:
-                raise DriveFault(_fault_text(item, seq))
+                raise DriveFault(self._faults_from(item, seq))
             if (cause := _abort_cause(item)) is not None:
                 return f"{head}: {cause}"
         if probe is None:
@@ -141,6 +142,24 @@ class Watch:
         why = (": no drive answers (start the drive or twin)" if status.state == DriveState.NOT_READY
                else "")
         return f"{head}; the axis is {state}{why}"
+
+    def _faults_from(self, first: Event, seq: int) -> str:
+        """The fault event ``first`` and those raised within FAULT_GATHER_S after it, in order.
+
+        One cause often raises two faults whose events race: an E-stop reaches the drive, which
+        latches FAULT, and the daemon, which raises EMERGENCY_STOP; whichever the daemon hears
+        first, both are named."""
+        events = [first]
+        deadline = time.monotonic() + FAULT_GATHER_S
+        while (remaining := deadline - time.monotonic()) > 0:
+            try:
+                tag, item = self.queue.get(timeout=remaining)
+            except queue.Empty:
+                break
+            if tag == "event" and item.kind == EventKind.FAULT_RAISED:
+                events.append(item)
+        return (f"fault raised during the trajectory (seq {seq}): "
+                + "; then ".join(_fault_text(event) for event in events))
 
     @staticmethod
     def _ask(probe: Callable[[], Status] | None, seq: int, key_expr: str, stale_s: float,
@@ -169,9 +188,8 @@ class Watch:
                                    "a congested link?)")
 
 
-def _fault_text(event: Event, seq: int) -> str:
-    return (f"fault raised during the trajectory (seq {seq}): {fault_names(event.faults)}"
-            + (f": {event.text}" if event.text else ""))
+def _fault_text(event: Event) -> str:
+    return fault_names(event.faults) + (f": {event.text}" if event.text else "")
 
 
 def _abort_cause(event: Event) -> str | None:

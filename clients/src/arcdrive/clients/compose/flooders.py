@@ -4,6 +4,12 @@ until DURATION_S has passed or SIGTERM comes; prints "flooding" once it floods, 
 many payloads it has sent, now and then and at its end (the last number is the count). ``ZENOH_ARG`` is an endpoint or ``--zenoh-config FILE``
 (an identity's client config, for a run through the router).
 
+A flooder runs at nice ``NICE``: on this one host it stands for a client on another machine,
+whose CPU is not the daemon's host's. At equal priority, beside two real-time twins on two
+cores, it takes the CPU of the twins and of the measuring client (ordinary processes) rather
+than the daemon's (SCHED_FIFO), and what a trial then measures is the host's scheduler. At nice
+19 it still gets every idle cycle, so the flood is as fast as the host leaves room for.
+
 - ``safety``: on ``AXIS/cmd/safety``, payloads that are not stops (a ResetEstimates) and, one
   in 8, a copy of one captured Stop — what a runaway operator script puts there;
 - ``sessions``: refused Moves (v_max 50 m/s) on ``AXIS/cmd/trajectory``, each from a new,
@@ -16,6 +22,7 @@ many payloads it has sent, now and then and at its end (the last number is the c
 from __future__ import annotations
 
 import dataclasses
+import os
 import secrets
 import sys
 import threading
@@ -30,6 +37,7 @@ from arcdrive.protocol.enums import QueryTopic
 from arcdrive.runtime.stop_signals import StopSignals
 
 KINDS = ("safety", "sessions", "viewer", "control")
+NICE = 19
 IN_FLIGHT = 64          # viewer queries waiting for their answer at once (the trial's viewer
                         # reached 1,300 a second so)
 BATCH = 4096            # payloads encoded ahead
@@ -93,6 +101,7 @@ def main(argv: list[str] | None = None) -> int:
     kind, axis, duration_s, rest = args[0], args[1], float(args[2]), args[3:]
     opts = (ZenohOptions.resolve([], config_file=rest[1], env={}) if rest[0] == "--zenoh-config"
             else ZenohOptions.resolve(rest, env={}))
+    os.nice(NICE)                       # before zenoh starts its threads: they inherit it
     stop = threading.Event()
     with StopSignals() as signals, DriveClient(axis, opts) as c:
         signals.watch(stop.set)                             # SIGTERM ends the flood, prints the count
