@@ -40,12 +40,13 @@ def test_file_round_trip(tmp_path):
 @pytest.mark.parametrize("data, fragment", [
     ({"stagee": {}}, "unknown section"),
     ({"friction": {"coulomb": 0.1}}, "accepted: ['coulomb_v'"),
-    ({"friction": {"coulomb_v": 0.1, "stiction_v": -0.05}}, "breakaway level must be >= 0"),
-    ({"options": {"computation_delay_samples": 2}}, "accepted: 0 or 1"),
+    ({"friction": {"coulomb_v": 0.1, "stiction_v": -0.05}}, "friction.stiction_v = -0.05; a number in [0.0, inf] V"),
+    ({"options": {"computation_delay_samples": 2}}, "options.computation_delay_samples = 2; an integer in [0, 1]"),
     ({"effects": [{"kind": "magnetic_gremlin"}]}, "accepted: ['cable_spring'"),
-    ({"effects": [{"kind": "position_periodic", "period_m": -1.0, "amplitude_v": 0.1}]}, "must be > 0"),
+    ({"effects": [{"kind": "position_periodic", "period_m": -1.0, "amplitude_v": 0.1}]},
+     "(position_periodic).period_m = -1.0; a number in (0.0, inf] m"),
     ({"effects": [{"kind": "time_periodic", "frequency_hz": 3.0, "amplitude_v": float("nan")}]}, "finite"),
-    ({"stage": {"mass_v_per_m_s2": 0.0}}, "positive mass"),
+    ({"stage": {"mass_v_per_m_s2": 0.0}}, "stage.mass_v_per_m_s2 = 0.0; a number in (0.0, inf]"),
 ])
 def test_bad_config_is_refused_with_what_is_accepted(data, fragment):
     with pytest.raises(ConfigError, match=None) as info:

@@ -56,5 +56,5 @@ def test_config_takes_one_input_delay_and_says_what_is_wrong():
     assert effects.input_delay == InputDelay(0.0005)
     with pytest.raises(ConfigError, match="input_delay given twice"):
         load_twin_config({"effects": [{"kind": "input_delay", "delay_s": 1e-4}] * 2})
-    with pytest.raises(ConfigError, match="accepted: 0 to 1.0 s"):
+    with pytest.raises(ConfigError, match=r"delay_s = -0.0001; a number in \[0.0, 1.0\] s"):
         load_twin_config({"effects": [{"kind": "input_delay", "delay_s": -1e-4}]})

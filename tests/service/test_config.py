@@ -95,5 +95,5 @@ def test_each_drive_backend_parses_its_own_keys_and_refuses_the_others():
 def test_the_cpu_latency_keys_refuse_what_is_not_a_latency_in_us(value):
     with pytest.raises(ConfigError, match="cpu_latency_us"):
         load_config({"loop": {"cpu_latency_us": value}, "axes": {"x": {}}})
-    with pytest.raises(ConfigError, match=r"node.cpu_latency_us = .*\[0, 1000000\] µs"):
+    with pytest.raises(ConfigError, match=r"node.cpu_latency_us = .*\[0, 1000000\] us"):
         load_node_config({"node": {"cpu_latency_us": value}})

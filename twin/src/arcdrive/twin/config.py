@@ -23,8 +23,9 @@
     seed = 0
     [[effects]]                              # undeclared: the controller never sees these
     kind = "position_periodic"               # see EFFECT_KINDS for every kind and its keys
-    period_m = 0.0237
-    amplitude_v = 0.01
+    period_m = 0.0237                        # required: an example
+    amplitude_v = 0.01                       # required: an example
+    phase_rad = 0.0
     [[effects]]
     kind = "input_delay"                     # the drive force acts delay_s after the command
     delay_s = 0.0003                         # any delay up to 1 s, fractions of T_s included
@@ -33,17 +34,22 @@
 negative Stribeck excess, measured on the EMPS rig). ``arcdrive analyze --twin-out`` writes
 this format from a recording.
 
-Every section and key is optional; an unknown one is an error that names it and lists what is
-accepted. Effect keys match case-insensitively (``Period_M`` is ``period_m``).
+Every section and key is optional (an effect's without a default excepted); an unknown one is
+an error that names it and lists what is accepted, and a number outside the range ``TABLES``
+declares for it an error that names the key and the range. Effect keys match
+case-insensitively (``Period_M`` is ``period_m``).
 """
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from arcdrive.protocol.effects import EffectKind
 from arcdrive.protocol.errors import ConfigError
+from arcdrive.runtime.settings import REQUIRED, read_numbers, setting
+from arcdrive.runtime.table import Table
 from arcdrive.runtime.tomlfile import read_toml
 from arcdrive.protocol.units import respelled
 from arcdrive.twin.effects import EFFECTS, Effects, FrictionAsymmetry, FrictionMap, InputDelay, PayloadStep
@@ -55,6 +61,25 @@ KIND_OF: dict[str, EffectKind | None] = {name: kind for name, (_, kind) in EFFEC
 _SECTIONS = {"stage", "friction", "ripple", "options", "effects"}
 _PARTS = {"friction", "ripple", "options"}   # StageParams fields that are sections of their own
 _STAGE_KEYS = {f.name for f in dataclasses.fields(StageParams)} - _PARTS   # what [stage] holds
+
+
+@dataclass(frozen=True, slots=True)
+class EffectEntry:
+    """[[effects]]: what each entry holds besides the keys of its kind's effect."""
+    kind: str = setting(REQUIRED, "the effect: a name of EFFECT_KINDS")
+
+
+def _effect_tables() -> dict[str, type]:
+    names: dict[type, list[str]] = {}
+    for name, cls in EFFECT_KINDS.items():
+        names.setdefault(cls, []).append(name)
+    return {f"effects: {', '.join(kinds)}": cls for cls, kinds in names.items()}
+
+
+# The twin's config tables whose keys are declared with ``setting``, by their TOML path; an
+# [[effects]] entry holds ``kind`` and the keys of that kind's effect (after the colon).
+TABLES: dict[str, type] = {"stage": StageParams, "friction": FrictionParams, "ripple": RippleParams,
+                           "options": TwinOptions, "effects": EffectEntry, **_effect_tables()}
 
 
 def load_twin_config(source: str | Path | dict[str, Any]) -> tuple[StageParams, Effects]:
@@ -157,7 +182,8 @@ def _build(cls: type, values: dict[str, Any], where: str):
     if required - set(values):
         raise ConfigError(f"{where}: missing key(s) {sorted(required - set(values))}; required: "
                           f"{sorted(required)}, optional: {sorted(names - required)}")
+    numbers = read_numbers(Table(values, where), cls)        # each range from its declaration
     try:
-        return cls(**values)
+        return cls(**(values | {k: v for k, v in numbers.items() if k in values}))
     except TypeError as err:
         raise ConfigError(f"{where}: {err}") from err

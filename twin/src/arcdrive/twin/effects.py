@@ -17,6 +17,9 @@ from typing import Protocol
 
 from arcdrive.protocol.effects import EffectKind
 from arcdrive.protocol.errors import ConfigError
+from arcdrive.protocol.settings import REQUIRED, setting
+
+MAX_INPUT_DELAY_S = 1.0  # a longer latency is a broken link, not a plant
 
 
 class AdditiveEffect(Protocol):
@@ -35,8 +38,8 @@ def _check(name: str, **values: float) -> None:
 class CableSpring:
     """Cable carrier pulling the stage back towards its rest point: F = -k (x - x_c)."""
 
-    stiffness_v_per_m: float
-    centre_m: float = 0.0
+    stiffness_v_per_m: float = setting(REQUIRED, "k of the spring")
+    centre_m: float = setting(0.0, "x_c, its rest point")
 
     def __post_init__(self) -> None:
         _check("cable_spring", stiffness_v_per_m=self.stiffness_v_per_m, centre_m=self.centre_m)
@@ -49,9 +52,9 @@ class CableSpring:
 class PositionPeriodic:
     """A position-periodic force of any period (e.g. a second magnet track, a cogging slot)."""
 
-    period_m: float
-    amplitude_v: float
-    phase_rad: float = 0.0
+    period_m: float = setting(REQUIRED, "its period along x", lo=0.0, lo_open=True)
+    amplitude_v: float = setting(REQUIRED, "its amplitude")
+    phase_rad: float = setting(0.0, "its phase at x = 0")
 
     def __post_init__(self) -> None:
         _check("position_periodic", period_m=self.period_m, amplitude_v=self.amplitude_v,
@@ -67,9 +70,9 @@ class PositionPeriodic:
 class TimePeriodic:
     """A time-periodic disturbance (e.g. a pump or a fan on the machine base)."""
 
-    frequency_hz: float
-    amplitude_v: float
-    phase_rad: float = 0.0
+    frequency_hz: float = setting(REQUIRED, "its frequency", lo=0.0, lo_open=True)
+    amplitude_v: float = setting(REQUIRED, "its amplitude")
+    phase_rad: float = setting(0.0, "its phase at t = 0")
 
     def __post_init__(self) -> None:
         _check("time_periodic", frequency_hz=self.frequency_hz, amplitude_v=self.amplitude_v,
@@ -85,9 +88,9 @@ class TimePeriodic:
 class Disturbance:
     """The declared lumped disturbance Delta(t) of eq. (4): a constant plus an optional step."""
 
-    offset_v: float = 0.0
-    step_v: float = 0.0
-    step_time_s: float = 0.0
+    offset_v: float = setting(0.0, "the constant part")
+    step_v: float = setting(0.0, "a step added from step_time_s on")
+    step_time_s: float = setting(0.0, "when the step comes")
 
     def __post_init__(self) -> None:
         _check("disturbance", offset_v=self.offset_v, step_v=self.step_v, step_time_s=self.step_time_s)
@@ -101,8 +104,8 @@ class FrictionAsymmetry:
     """Direction-dependent friction: Coulomb (and stiction) and viscous levels are raised by the
     deltas when moving towards +x and lowered by them when moving towards -x."""
 
-    coulomb_delta_v: float = 0.0
-    viscous_delta_v_per_m_s: float = 0.0
+    coulomb_delta_v: float = setting(0.0, "Coulomb (and stiction) raised by this towards +x")
+    viscous_delta_v_per_m_s: float = setting(0.0, "viscous level raised by this towards +x")
 
     def __post_init__(self) -> None:
         _check("friction_asymmetry", coulomb_delta_v=self.coulomb_delta_v,
@@ -118,9 +121,10 @@ class FrictionMap:
     ``friction_map`` family and the law's map columns use the same hats
     (``arcdrive.protocol.effects.hat``)."""
 
-    knots_m: tuple[float, ...]
-    coulomb_v: tuple[float, ...]
-    viscous_v_per_m_s: tuple[float, ...] = ()
+    knots_m: tuple[float, ...] = setting(REQUIRED, "two or more increasing positions")
+    coulomb_v: tuple[float, ...] = setting(REQUIRED, "the Coulomb level added at each knot")
+    viscous_v_per_m_s: tuple[float, ...] = setting((), "the viscous level added at each knot "
+                                                   "(default: none)")
 
     def __post_init__(self) -> None:
         for name in ("knots_m", "coulomb_v", "viscous_v_per_m_s"):
@@ -159,8 +163,8 @@ class FrictionMap:
 class PayloadStep:
     """A payload added (or removed, if negative) at a given time: M -> M + delta."""
 
-    time_s: float
-    mass_delta_v_per_m_s2: float
+    time_s: float = setting(REQUIRED, "when the payload changes")
+    mass_delta_v_per_m_s2: float = setting(REQUIRED, "M changes by this (negative: removed)")
 
     def __post_init__(self) -> None:
         _check("payload_step", time_s=self.time_s, mass_delta_v_per_m_s2=self.mass_delta_v_per_m_s2)
@@ -171,15 +175,14 @@ class InputDelay:
     """The drive force acts ``delay_s`` after the command (bus, drive or sensor latency):
     i(t) = u(t - delay_s), u held over each sample. Any delay, a fraction of a sample included."""
 
-    delay_s: float
+    delay_s: float = setting(REQUIRED, "the drive force acts this long after the command",
+                             lo=0.0, hi=MAX_INPUT_DELAY_S)
 
     def __post_init__(self) -> None:
         _check("input_delay", delay_s=self.delay_s)
         if not 0.0 <= self.delay_s <= MAX_INPUT_DELAY_S:
             raise ConfigError(f"effect input_delay.delay_s = {self.delay_s}; accepted: 0 to {MAX_INPUT_DELAY_S} s")
 
-
-MAX_INPUT_DELAY_S = 1.0  # a longer latency is a broken link, not a plant
 
 
 @dataclass(frozen=True, slots=True)

@@ -9,6 +9,7 @@ import math
 from dataclasses import dataclass, field
 
 from arcdrive.protocol.errors import ConfigError
+from arcdrive.protocol.settings import setting
 
 
 @dataclass(frozen=True, slots=True)
@@ -19,11 +20,14 @@ class FrictionParams:
     stage holds as long as |net applied force| <= f_s.
     """
 
-    viscous_v_per_m_s: float = 0.25      # B, identified value eq. (32)
-    coulomb_v: float = 0.06              # f_c, the level A_f of eq. (32)
-    stiction_v: float = 0.08             # f_s: breakaway level (not given by the paper); may be < f_c
-    stribeck_velocity_m_s: float = 0.005  # v_s: velocity scale of the Stribeck dip
-    stribeck_exponent: float = 2.0       # xi: shape of the dip (Gaussian for 2)
+    viscous_v_per_m_s: float = setting(0.25, "B, identified value eq. (32)", lo=0.0)
+    coulomb_v: float = setting(0.06, "f_c, the level A_f of eq. (32)", lo=0.0)
+    stiction_v: float = setting(0.08, "f_s: breakaway level (not given by the paper); may be "
+                                "below f_c", lo=0.0)
+    stribeck_velocity_m_s: float = setting(0.005, "v_s: velocity scale of the Stribeck dip",
+                                           lo=0.0, lo_open=True)
+    stribeck_exponent: float = setting(2.0, "xi: shape of the dip (Gaussian for 2)", lo=0.0,
+                                       lo_open=True)
 
     def __post_init__(self) -> None:
         _finite(self, "viscous_v_per_m_s", "coulomb_v", "stiction_v",
@@ -52,8 +56,9 @@ DEFAULT_RIPPLE: tuple[tuple[int, float, float], ...] = (
 class RippleParams:
     """Force ripple F_r(x) = sum_k a_k sin(k w x) + b_k cos(k w x), w = 2 pi / P (eq. 5)."""
 
-    pitch_m: float = 0.060                                      # P, magnet pitch
-    harmonics: tuple[tuple[int, float, float], ...] = DEFAULT_RIPPLE
+    pitch_m: float = setting(0.060, "P, magnet pitch", lo=0.0, lo_open=True)
+    harmonics: tuple[tuple[int, float, float], ...] = setting(
+        DEFAULT_RIPPLE, "[order, sin_V, cos_V] per harmonic of eq. (5)")
 
     def __post_init__(self) -> None:
         _finite(self, "pitch_m")
@@ -74,15 +79,20 @@ class RippleParams:
 class TwinOptions:
     """Sampling, sensing and actuation details; each optional effect is off at its default."""
 
-    sample_period_s: float = 0.4e-3            # T_s, Sec. 5.3
-    encoder_resolution_m: float = 1e-6         # 1 um after quadrature, Sec. 5.1
-    stroke_min_m: float = -0.2                 # hard end stops: a 0.4 m stroke centred on 0
-    stroke_max_m: float = 0.2
-    input_limit_v: float | None = None         # saturation of u, off when None
-    computation_delay_samples: int = 0         # 0 or 1: u computed at k applied from k+1
-    current_loop_tau_s: float = 0.0            # first-order current-loop lag, off when 0
-    noise_std_m: float = 0.0                   # seeded Gaussian position noise before quantization
-    seed: int = 0
+    sample_period_s: float = setting(0.4e-3, "T_s, Sec. 5.3", lo=0.0, lo_open=True)
+    encoder_resolution_m: float = setting(1e-6, "1 um after quadrature, Sec. 5.1", lo=0.0,
+                                          lo_open=True)
+    stroke_min_m: float = setting(-0.2, "hard end stop (a 0.4 m stroke centred on 0)")
+    stroke_max_m: float = setting(0.2, "hard end stop (above stroke_min_m)")
+    input_limit_v: float | None = setting(None, "saturation of u; not set: none", lo=0.0,
+                                          lo_open=True)
+    computation_delay_samples: int = setting(0, "1: u computed at k is applied from k+1",
+                                             lo=0, hi=1)
+    current_loop_tau_s: float = setting(0.0, "first-order current-loop lag; 0: an ideal "
+                                        "current loop", lo=0.0)
+    noise_std_m: float = setting(0.0, "seeded Gaussian position noise before quantization",
+                                 lo=0.0)
+    seed: int = setting(0, "the seed of the position noise")
 
     def __post_init__(self) -> None:
         _finite(self, "sample_period_s", "encoder_resolution_m", "stroke_min_m", "stroke_max_m",
@@ -105,7 +115,8 @@ class TwinOptions:
 class StageParams:
     """The stage as the paper identified it with the 20 lb payload (eq. 32)."""
 
-    mass_v_per_m_s2: float = 0.06              # M, 0.02 without the payload
+    mass_v_per_m_s2: float = setting(0.06, "M; 0.02 without the 20 lb payload", lo=0.0,
+                                     lo_open=True)
     friction: FrictionParams = field(default_factory=FrictionParams)
     ripple: RippleParams = field(default_factory=RippleParams)
     options: TwinOptions = field(default_factory=TwinOptions)

@@ -31,6 +31,8 @@ import math
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
+from arcdrive.protocol.settings import setting
+
 HORIZON_MIN = 50               # elements per command: 20 ms at T_s = 0.4 ms (see above)
 SETTLE_SAMPLES = 50            # samples held at rest after an exhausted horizon's stop
 
@@ -39,13 +41,13 @@ SETTLE_SAMPLES = 50            # samples held at rest after an exhausted horizon
 class RobustGains:
     """Gains of eq. (38) with the paper's values (Sec. 5.3)."""
 
-    k_p1: float = 20.0          # V/(m/s)
-    k_p2: float = 30.0          # V/(m/s)
-    epsilon: float = 10.0       # eps', V*(m/s) ... the attenuation level of eq. (25)
-    p0_m_s: float = 0.02        # p_0
-    c: float = 2e5              # V/(m/s)^3, applied only while |p| > p_0
-    delta_d_v: float = 0.1      # delta_d of eq. (9): our bound on |d - d_n| (paper leaves it open)
-    ks_max: float = 40.0        # V/(m/s), ours: the cap on k_s' (see ``ks_prime``)
+    k_p1: float = setting(20.0, "k_p1 of eq. (38), V/(m/s)")
+    k_p2: float = setting(30.0, "k_p2 of eq. (38), V/(m/s)")
+    epsilon: float = setting(10.0, "eps', V*(m/s): the attenuation level of eq. (25)")
+    p0_m_s: float = setting(0.02, "p_0 of eq. (38): the nonlinear gain c acts beyond it")
+    c: float = setting(2e5, "V/(m/s)^3, applied only while |p| > p_0")
+    delta_d_v: float = setting(0.1, "delta_d of eq. (9): the bound on |d - d_n|")
+    ks_max: float = setting(40.0, "V/(m/s): the cap on k_s' (ks_prime)")
 
 
 def h_bound(theta_range_norm: float, phi_norm: float, delta_d_v: float) -> float:

@@ -1,6 +1,8 @@
-"""Daemon configuration, validated at start (``load_config``). Each key is declared once in
-``schema.py`` (default, range, meaning; the unit is its name's suffix), and
-``python -m arcdrive.service.config`` prints them all as a reference. Format (every key
+"""Daemon configuration, validated at start (``load_config``). Each key is declared once, with
+``setting`` (default, range, meaning; the unit is its name's suffix): in ``schema.py``, whose
+``TABLES`` also holds [drive.faults] (the drive's ``FaultPlan``) and the law's gains (the
+laws' config dataclasses), and ``python -m arcdrive.service.config`` prints them all as a
+reference. Format (every key
 optional except at least one axis; units in the names; the values shown are the defaults,
 or an example where a key has none):
 
@@ -48,13 +50,22 @@ or an example where a key has none):
                                  # <axis>.extensions.toml beside this file; what `arcdrive
                                  # augment` sent, kept across
                                  # restarts (protocol/extensions_toml.py)
-    k1_per_s = 400.0             # any field of the law's config: DcarcConfig (k1_per_s, theta0,
-    gamma = [25, 10, 10, 500, 500, 500, 500, 100, 100, 1200]  # theta_min, theta_max, gamma,
-    [axes.x.law.robust]          # pitch_m, harmonics, [robust]) or PidConfig (k_p_v_per_m,
-    k_p1 = 20.0                  # k_i_v_per_m_per_s, k_d_v_per_m_s, mass_ff, viscous_ff, coulomb_ff);
-                                 # they apply to this law (SelectLaw to another uses its defaults)
+    k1_per_s = 400.0             # a gain: any field of the law's config, applied to this law
+    gamma = [25, 10, 10, 500, 500, 500, 500, 100, 100, 1200]  # (SelectLaw to another uses its
+                                 # defaults). DcarcConfig (DCARC1, DCARC2): k1_per_s, theta_min,
+                                 # theta_max, theta0, gamma, pitch_m, harmonics, [robust];
+                                 # PidConfig (PID): k_p_v_per_m, k_i_v_per_m_per_s,
+                                 # k_d_v_per_m_s, mass_ff, viscous_ff, coulomb_ff
+    [axes.x.law.robust]          # eq. (38), DCARC only
+    k_p1 = 20.0
+    k_p2 = 30.0
+    epsilon = 10.0
+    p0_m_s = 0.02
+    c = 200000.0
+    delta_d_v = 0.1
+    ks_max = 40.0                # the cap on k_s'
     [axes.x.drive]
-    backend = "zenoh"            # inprocess | zenoh | can
+    backend = "inprocess"        # or zenoh | can; inprocess: a plant the composer passes in
     interface = "virtual"        # can: python-can interface (socketcan, virtual, udp_multicast)
     channel = "arcdrive"         # can: can0 / a virtual bus name / a multicast group
     port = 43100                 # can/udp_multicast only

@@ -11,8 +11,8 @@ from arcdrive.runtime.zenoh_settings import check_exposure, zenoh_settings
 from arcdrive.runtime.table import Table
 from arcdrive.service.config.schema import (
     AxisConfig, ClockMode, DaemonConfig, DriveConfig, LoopConfig, MotionConfig, SafetyConfig,
-    StreamConfig, ZenohConfig)
-from arcdrive.service.config.settings import default_of, key_of, read_numbers
+    LawTable, StreamConfig, ZenohConfig)
+from arcdrive.service.config.settings import declared, default_of, key_of, read_numbers
 from arcdrive.service.drive import BACKENDS, backend_class
 from arcdrive.service.streaming.recording_files import check_format
 from arcdrive.service.drive.faults import FaultPlan
@@ -112,9 +112,9 @@ def _law(axis: Table, home: Path | None, name: str) -> tuple[str, dict[str, Any]
     if not isinstance(axis.data.get("law"), dict):
         return axis.choice("law", LAW_NAMES, default_of(AxisConfig, "law")), {}, default_file
     t = axis.table("law")
-    law = t.choice("name", LAW_NAMES, default_of(AxisConfig, "law"))
+    law = t.choice("name", LAW_NAMES, default_of(LawTable, "name"))
     extensions_file = t.optional_text("extensions_file") or default_file
-    gains = {k: v for k, v in t.data.items() if k not in ("name", "extensions_file")}
+    gains = {k: v for k, v in t.data.items() if k not in declared(LawTable)}
     make_law(law, gains, where=t.where)           # every gain checked (name, type, range) now
     t._read.update(gains)
     t.done()
@@ -122,7 +122,7 @@ def _law(axis: Table, home: Path | None, name: str) -> tuple[str, dict[str, Any]
 
 
 def _drive(t: Table) -> DriveConfig:
-    backend = t.choice("backend", tuple(BACKENDS), "inprocess")
+    backend = t.choice("backend", tuple(BACKENDS), default_of(DriveConfig, "backend"))
     options = backend_class(backend).parse_options(t)     # the backend's own keys
     c = DriveConfig(backend=backend, **options,
                     faults=_faults(t.table("faults")) if "faults" in t.data else None)
@@ -146,11 +146,7 @@ def _backend_keys(name: str) -> list[str]:
 
 def _faults(t: Table) -> FaultPlan:
     """[axes.<n>.drive.faults]: probabilities in [0, 1], documented in drive/FAULTS.md."""
-    p = {k: t.real(k, 0.0, lo=0.0, hi=1.0) for k in
-         ("loss_p", "duplicate_p", "reorder_p", "corrupt_p", "command_loss_p")}
-    c = FaultPlan(delay_cycles=t.integer("delay_cycles", 0, lo=0, hi=1000),
-                  seed=t.integer("seed", 0, lo=0, hi=2**63 - 1),
-                  max_consecutive_loss=t.integer("max_consecutive_loss", 0, lo=0, hi=10000), **p)
+    c = FaultPlan(**read_numbers(t, FaultPlan))
     t.done()
     return c
 

@@ -2,7 +2,10 @@
 
 Each key is declared once, as a field with ``setting`` (default, meaning, range; the unit is
 its name's suffix): the loader, the reference (``python -m arcdrive.service.config``) and the
-tests of the docstring of ``arcdrive.service.config`` and of ``deploy/*.toml`` derive from it. Undeclared plant effects never appear here: they belong to the twin.
+tests of the docstring of ``arcdrive.service.config`` and of ``deploy/*.toml`` derive from it.
+[drive.faults] is declared by the drive's ``FaultPlan`` and a law's gains by its config
+dataclass (``LAWS``); ``TABLES`` names them all. Undeclared plant effects never appear here:
+they belong to the twin.
 """
 from __future__ import annotations
 
@@ -13,6 +16,10 @@ from typing import Any
 
 from arcdrive.service.config.settings import setting
 from arcdrive.service.drive.faults import FaultPlan
+from arcdrive.service.law.controller import LAWS
+
+
+DEFAULT_LAW = "DCARC1"
 
 
 class ClockMode(str, Enum):
@@ -73,13 +80,26 @@ class StreamConfig:
 
 @dataclass(frozen=True, slots=True)
 class DriveConfig:
-    """[axes.<name>.drive]: the backend's own keys are read by the backend (drive/)."""
-    backend: str = "inprocess"            # "inprocess" | "zenoh" | "can"
-    interface: str = "virtual"            # can: any python-can interface name
-    channel: str = "arcdrive"             # can: bus channel (can0, a virtual bus name, a group)
-    port: int | None = None               # can/udp_multicast: UDP port
-    node_id: int = 1                      # can: CiA 402 node id 1-127
+    """[axes.<name>.drive]: the backend, and the keys its own parser reads (drive/)."""
+    backend: str = setting("inprocess", "inprocess (a plant in this process, composer only), "
+                           "zenoh or can")
+    interface: str = setting("virtual", "can: a python-can interface (socketcan, virtual, "
+                             "udp_multicast, ...)")
+    channel: str = setting("arcdrive", "can: the bus channel (can0, a virtual bus name, a "
+                           "multicast group)")
+    port: int | None = setting(None, "can/udp_multicast: the UDP port", lo=1, hi=65535)
+    node_id: int = setting(1, "can: the CiA 402 node id", lo=1, hi=127)
     faults: FaultPlan | None = None       # [drive.faults]: injected link faults (tests, soak)
+
+
+@dataclass(frozen=True, slots=True)
+class LawTable:
+    """[axes.<name>.law], instead of ``law = "..."``: besides these, the gains of the law named
+    (the fields of its config, declared there: ``GAINS``)."""
+    name: str = setting(DEFAULT_LAW, "DCARC1, DCARC2 or PID")
+    extensions_file: str | None = setting(None, "where the law extensions `arcdrive augment` "
+                                          "sent are kept across restarts (default: "
+                                          "<axis>.extensions.toml beside the config file)")
 
 
 @dataclass(frozen=True, slots=True)
@@ -115,7 +135,7 @@ class MotionConfig:
 @dataclass(frozen=True, slots=True)
 class AxisConfig:
     name: str
-    law: str = setting("DCARC1", "DCARC1, DCARC2 or PID; or an [axes.<name>.law] table")
+    law: str = setting(DEFAULT_LAW, "DCARC1, DCARC2 or PID; or an [axes.<name>.law] table")
     law_gains: Mapping[str, Any] = field(default_factory=dict)  # [axes.<n>.law]: that law's gains
     extensions_file: str | None = None    # law extensions persist here (None: nowhere)
     record_path: str | None = setting(None, "a recording series, a new file per start: "
@@ -140,7 +160,22 @@ class DaemonConfig:
         return next(a for a in self.axes if a.name == name)
 
 
-# The config tables whose keys are declared with ``setting``, by their TOML path.
+def _gains() -> dict[str, type]:
+    """The gain tables of ``[axes.<name>.law]``, declared by each law's config dataclass:
+    one per config (with the laws it serves), then each nested table."""
+    laws: dict[type, list[str]] = {}
+    nested: dict[str, type] = {}
+    for law, entry in LAWS.items():
+        laws.setdefault(entry.config, []).append(law.name)
+        nested |= {f"axes.<name>.law.{name}": cls for name, cls in entry.nested.items()}
+    return {f"axes.<name>.law: {', '.join(names)}": cls for cls, names in laws.items()} | nested
+
+
+# The config tables whose keys are declared with ``setting``, by their TOML path; a law's gains
+# sit in [axes.<name>.law] beside LawTable's keys (after the colon: the laws it serves).
+GAINS: dict[str, type] = _gains()
 TABLES: dict[str, type] = {"loop": LoopConfig, "zenoh": ZenohConfig, "stream": StreamConfig,
-                           "axes.<name>": AxisConfig, "axes.<name>.safety": SafetyConfig,
-                           "axes.<name>.motion": MotionConfig}
+                           "axes.<name>": AxisConfig, "axes.<name>.law": LawTable,
+                           **GAINS, "axes.<name>.drive": DriveConfig,
+                           "axes.<name>.drive.faults": FaultPlan,
+                           "axes.<name>.safety": SafetyConfig, "axes.<name>.motion": MotionConfig}

@@ -38,9 +38,12 @@ class CanDrive(DriveLink):
 
     @classmethod
     def parse_options(cls, t) -> dict:
-        return dict(interface=t.text("interface", "virtual"), channel=t.text("channel", "arcdrive"),
-                    port=t.optional_int("port", lo=1, hi=65535),
-                    node_id=t.integer("node_id", 1, lo=1, hi=127))
+        from arcdrive.service.config.schema import DriveConfig   # declared there, once
+        from arcdrive.service.config.settings import declared, read_number
+        keys = declared(DriveConfig)
+        return dict(interface=t.text("interface", keys["interface"].default),
+                    channel=t.text("channel", keys["channel"].default),
+                    port=read_number(t, keys["port"]), node_id=read_number(t, keys["node_id"]))
 
     @classmethod
     def from_axis(cls, axis, *, session=None, plant=None) -> "CanDrive":

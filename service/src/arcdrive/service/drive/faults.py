@@ -27,6 +27,7 @@ from arcdrive.protocol import codec
 from arcdrive.protocol.errors import DecodeError
 from arcdrive.protocol.messages import DriveCommand, DriveFeedback
 from arcdrive.runtime.faults import FaultSchedule, corrupt_bytes
+from arcdrive.runtime.settings import setting
 from arcdrive.service.drive.base import DriveLink
 
 KINDS = ("lost", "blackout_lost", "delayed", "duplicated", "reordered", "corrupt_rejected",
@@ -35,14 +36,18 @@ KINDS = ("lost", "blackout_lost", "delayed", "duplicated", "reordered", "corrupt
 
 @dataclass(frozen=True, slots=True)
 class FaultPlan:
-    loss_p: float = 0.0                   # probability a feedback frame is lost
-    delay_cycles: int = 0                 # every feedback frame arrives this many cycles late
-    duplicate_p: float = 0.0              # probability a frame arrives again, after its successor
-    reorder_p: float = 0.0                # probability a frame arrives after its successor
-    corrupt_p: float = 0.0                # probability 1-3 bytes of a frame are flipped
-    seed: int = 0                         # the one source of randomness
-    max_consecutive_loss: int = 0         # > 0: random losses stop after this many in a row
-    command_loss_p: float = 0.0           # probability a DriveCommand never leaves
+    loss_p: float = setting(0.0, "probability a feedback frame is lost", lo=0.0, hi=1.0)
+    delay_cycles: int = setting(0, "every feedback frame arrives this many cycles late", lo=0, hi=1000)
+    duplicate_p: float = setting(0.0, "probability a frame arrives again, after its successor",
+                                 lo=0.0, hi=1.0)
+    reorder_p: float = setting(0.0, "probability a frame arrives after its successor", lo=0.0, hi=1.0)
+    corrupt_p: float = setting(0.0, "probability 1-3 bytes of a frame are flipped (the codec "
+                               "rejects most)", lo=0.0, hi=1.0)
+    seed: int = setting(0, "the one source of randomness: the faults are a function of it",
+                        lo=0, hi=2**63 - 1)
+    max_consecutive_loss: int = setting(0, "> 0: random losses stop after this many in a row",
+                                        lo=0, hi=10000)
+    command_loss_p: float = setting(0.0, "probability a DriveCommand never leaves", lo=0.0, hi=1.0)
     blackouts: tuple[tuple[int, int], ...] = field(default=())
     # (first receive call, count): every frame received in those calls is lost (tests)
 

@@ -15,7 +15,8 @@ from typing import Any
 from arcdrive.protocol.enums import ControlLaw
 from arcdrive.protocol.errors import ConfigError
 from arcdrive.protocol.messages import BasisSpec
-from arcdrive.protocol.units import respelled
+from arcdrive.protocol.settings import Key, declared, interval, within
+from arcdrive.protocol.units import respelled, unit_of
 from arcdrive.service.law.command import Command, Parameter
 from arcdrive.service.law.dcarc import GAMMA_DCARC1, GAMMA_DCARC2, Dcarc, DcarcConfig
 from arcdrive.service.law.pid import Pid, PidConfig
@@ -58,11 +59,13 @@ def gain_keys(law: str | ControlLaw) -> tuple[str, ...]:
     return tuple(f.name for f in dataclasses.fields(entry.config) if f.name not in _NOT_GAINS)
 
 
-def _value(where: str, value: Any, default: Any, nested: type | None) -> Any:
+def _value(where: str, value: Any, default: Any, nested: type | None, key: Key | None) -> Any:
     if nested is not None:
         if not isinstance(value, Mapping):
             raise ConfigError(f"{where} = {value!r}; a table is accepted")
-        return nested(**{k: _value(f"{where}.{k}", v, getattr(default, k, None), None)
+        keys = declared(nested)
+        return nested(**{k: _value(f"{where}.{k}", v, getattr(default, k, None), None,
+                                   keys[k].metadata["key"] if k in keys else None)
                          for k, v in _known(where, value, nested).items()})
     if isinstance(default, tuple):
         if not isinstance(value, (list, tuple)) or not all(
@@ -71,6 +74,10 @@ def _value(where: str, value: Any, default: Any, nested: type | None) -> Any:
         return tuple(type(default[0])(v) if default else float(v) for v in value)
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ConfigError(f"{where} = {value!r}; a number is accepted")
+    if key is not None and not within(key, value):
+        unit = unit_of(where.rsplit(".", 1)[-1])
+        raise ConfigError(f"{where} = {value!r}; a number in {interval(key)}"
+                          + (f" {unit}" if unit else "") + " is accepted")
     return float(value)
 
 
@@ -94,9 +101,10 @@ def make_law(name: str | ControlLaw, gains: Mapping[str, Any] | None = None,
     entry = LAWS[law_of(name)]
     defaults = entry.config()
     changes = dict(entry.preset)
+    keys = declared(entry.config)
     for key, value in _known(where, gains or {}, entry.config).items():
         changes[key] = _value(f"{where}.{key}", value, getattr(defaults, key),
-                              entry.nested.get(key))
+                              entry.nested.get(key), keys[key].metadata["key"] if key in keys else None)
     try:
         return entry.make(entry.config(**(changes | config)))
     except TypeError as err:           # a bad keyword from code, not from a file

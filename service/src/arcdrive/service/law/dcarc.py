@@ -16,6 +16,7 @@ from typing import NamedTuple
 
 from arcdrive.protocol.errors import ConfigError
 from arcdrive.protocol.messages import BasisSpec
+from arcdrive.protocol.settings import setting
 from arcdrive.service.law import extensions as ext
 from arcdrive.service.law.command import Command, Parameter
 from arcdrive.service.law.projection import project
@@ -34,15 +35,16 @@ GAMMA_DCARC2 = (25.0, 10.0, 10.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1200.0)
 
 @dataclass(frozen=True, slots=True)
 class DcarcConfig:
-    k1_per_s: float = 400.0                                # k1 of eq. (12)
+    k1_per_s: float = setting(400.0, "k1 of eq. (12)", lo=0.0, lo_open=True)
     robust: RobustGains = field(default_factory=RobustGains)
-    theta_min: tuple[float, ...] = THETA_MIN
-    theta_max: tuple[float, ...] = THETA_MAX
-    theta0: tuple[float, ...] = THETA0
-    gamma: tuple[float, ...] = GAMMA_DCARC1                # diagonal of Gamma
+    theta_min: tuple[float, ...] = setting(THETA_MIN, "lower bounds of theta, eq. (34)")
+    theta_max: tuple[float, ...] = setting(THETA_MAX, "upper bounds of theta, eq. (34)")
+    theta0: tuple[float, ...] = setting(THETA0, "initial estimates theta(0), Sec. 5.3")
+    gamma: tuple[float, ...] = setting(GAMMA_DCARC1, "diagonal of Gamma, the adaptation rates "
+                                       "(DCARC2: no ripple adaptation)")
     sample_period_s: float = 0.4e-3                        # Delta T
-    pitch_m: float = PAPER_PITCH_M
-    harmonics: tuple[int, ...] = PAPER_HARMONICS
+    pitch_m: float = setting(PAPER_PITCH_M, "magnet pitch of the ripple regressor")
+    harmonics: tuple[int, ...] = setting(PAPER_HARMONICS, "ripple harmonics the regressor adapts")
     extensions: tuple[BasisSpec, ...] = ()                 # law extensions (extensions.py)
 
     def __post_init__(self) -> None:

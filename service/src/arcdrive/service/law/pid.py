@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 from arcdrive.protocol.errors import ConfigError
+from arcdrive.protocol.settings import setting
 from arcdrive.service.law.command import Command, Parameter
 from arcdrive.service.law.regressor import s_f
 from arcdrive.service.trajectory.base import TrajectorySample
@@ -22,12 +23,13 @@ def pole_placement_gains(pole_rad_s: float, mass: float) -> tuple[float, float, 
 
 @dataclass(frozen=True, slots=True)
 class PidConfig:
-    k_p_v_per_m: float = 5.4e3           # poles at -300 for theta1 = 0.02 (law/PAPER.md item 5)
-    k_i_v_per_m_per_s: float = 5.4e5
-    k_d_v_per_m_s: float = 18.0
-    mass_ff: float = 0.05                # theta1(0), V/(m/s^2)
-    viscous_ff: float = 0.25             # theta2(0), V/(m/s)
-    coulomb_ff: float = 0.06             # theta3(0), V
+    k_p_v_per_m: float = setting(5.4e3, "K_p; poles at -300 for theta1 = 0.02 (law/PAPER.md "
+                                 "item 5)", lo=0.0)
+    k_i_v_per_m_per_s: float = setting(5.4e5, "K_i", lo=0.0)
+    k_d_v_per_m_s: float = setting(18.0, "K_d", lo=0.0)
+    mass_ff: float = setting(0.05, "mass feedforward theta1(0), V/(m/s^2)")
+    viscous_ff: float = setting(0.25, "viscous feedforward theta2(0), V/(m/s)")
+    coulomb_ff: float = setting(0.06, "Coulomb feedforward theta3(0), V")
     sample_period_s: float = 0.4e-3
 
     def __post_init__(self) -> None:

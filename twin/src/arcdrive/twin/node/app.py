@@ -39,19 +39,25 @@ from arcdrive.protocol import keys
 from arcdrive.runtime import realtime
 from arcdrive.runtime.tomlfile import read_toml
 from arcdrive.protocol.errors import ConfigError
+from arcdrive.runtime.settings import declared, read_numbers
 from arcdrive.runtime.table import Table
 from arcdrive.runtime.zenoh_settings import MODES, check_exposure, zenoh_settings
 from arcdrive.twin.config import load_twin_config
 from arcdrive.twin.node.drive import VirtualDrive
+from arcdrive.twin.node.settings import NodeCanTable, NodeTable, NodeZenohTable
 from arcdrive.twin.params import StageParams
 from arcdrive.twin.effects import Effects
 from arcdrive.twin.stage import Stage
 
+_N, _Z, _C = declared(NodeTable), declared(NodeZenohTable), declared(NodeCanTable)
+
+
 @dataclass(frozen=True, slots=True)
 class NodeConfig:
-    axis: str = "x"
-    transport: str = "zenoh"
-    x0_m: float = 0.0
+    """The [node] tables as parsed; each default is its key's declaration (``node.settings``)."""
+    axis: str = _N["axis"].default
+    transport: str = _N["transport"].default
+    x0_m: float = _N["x0_m"].default
     fifo_priority: int | None = None       # SCHED_FIFO for the node's threads, zenoh's included
     cpu_latency_us: int | None = None      # PM QoS CPU wake-up latency held while serving
     zenoh_mode: str | None = None          # None = not given ("peer", or the config file's)
@@ -59,12 +65,12 @@ class NodeConfig:
     connect: tuple[str, ...] | None = None
     multicast_scouting: bool | None = None
     zenoh_config_file: str | None = None
-    connect_timeout_s: float = 5.0
-    allow_insecure: bool = False
-    can_interface: str = "virtual"
-    can_channel: str = "arcdrive"
+    connect_timeout_s: float = _Z["connect_timeout_s"].default
+    allow_insecure: bool = _Z["allow_insecure"].default
+    can_interface: str = _C["interface"].default
+    can_channel: str = _C["channel"].default
     can_port: int | None = None
-    node_id: int = 1
+    node_id: int = _C["node_id"].default
 
 
 def parse_node(data: Any) -> NodeConfig:
@@ -73,19 +79,17 @@ def parse_node(data: Any) -> NodeConfig:
                           "the daemon's loop.clock (each drive command says lockstep or "
                           "synchronous); remove it")
     n = Table(data, "node")
-    axis = keys.check_axis(n.text("axis", "x"))
-    transport = n.choice("transport", ("zenoh", "can"), "zenoh")
-    x0 = n.real("x0_m", 0.0, lo=-10.0, hi=10.0, unit="m")
-    fifo = n.optional_int("fifo_priority", lo=1, hi=99)
-    latency = n.optional_int("cpu_latency_us", lo=0, hi=1_000_000, unit="µs")
+    axis = keys.check_axis(n.text("axis", _N["axis"].default))
+    transport = n.choice("transport", ("zenoh", "can"), _N["transport"].default)
+    numbers = read_numbers(n, NodeTable)
     c = n.table("can")
-    can = dict(can_interface=c.text("interface", "virtual"), can_channel=c.text("channel", "arcdrive"),
-               can_port=c.optional_int("port", lo=1, hi=65535), node_id=c.integer("node_id", 1, lo=1, hi=127))
+    can = dict(can_interface=c.text("interface", _C["interface"].default),
+               can_channel=c.text("channel", _C["channel"].default),
+               **{f"can_{k}" if k == "port" else k: v for k, v in read_numbers(c, NodeCanTable).items()})
     c.done()
     zenoh = _zenoh_keys(n.table("zenoh"))
     n.done()
-    return NodeConfig(axis=axis, transport=transport, x0_m=x0, fifo_priority=fifo,
-                      cpu_latency_us=latency, **zenoh, **can)
+    return NodeConfig(axis=axis, transport=transport, **numbers, **zenoh, **can)
 
 
 def _zenoh_keys(z: Table) -> dict[str, Any]:
@@ -96,8 +100,8 @@ def _zenoh_keys(z: Table) -> dict[str, Any]:
     flags = dict(zenoh_mode=z.choice("mode", MODES, None),
                  listen=z.strings("listen", None), connect=z.strings("connect", None),
                  multicast_scouting=z.boolean("multicast_scouting", None), zenoh_config_file=path,
-                 connect_timeout_s=z.real("connect_timeout_s", 5.0, lo=0.0, hi=3600.0, lo_open=True, unit="s"),
-                 allow_insecure=z.boolean("allow_insecure", False))
+                 **read_numbers(z, NodeZenohTable),
+                 allow_insecure=z.boolean("allow_insecure", _Z["allow_insecure"].default))
     z.done()
     if path is None:                # with a file, the session checks the merged config
         check_exposure(zenoh_settings_of(NodeConfig(**flags)).get,
