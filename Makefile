@@ -16,7 +16,7 @@ $(STAMP): Makefile constraints.txt $(foreach p,$(PKGS),$(p)/pyproject.toml)
 	$(PYTHON) -m venv $(VENV)
 	$(PIP) install -q -c constraints.txt setuptools wheel
 	$(PIP) install -q -c constraints.txt --no-build-isolation $(foreach p,$(PKGS),-e ./$(p))
-	$(PIP) install -q -c constraints.txt pytest hypothesis pytest-timeout cantools canopen python-can psutil \
+	$(PIP) install -q -c constraints.txt pytest hypothesis pytest-timeout pytest-xdist cantools canopen python-can psutil \
 	  import-linter ruff mypy
 	touch $(STAMP)
 
@@ -28,7 +28,7 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	tests/system_packages.sh
-	$(PY) -m pytest $(PYTEST_ARGS)
+	PY=$(PY) tests/run_suite.sh $(PYTEST_ARGS)
 
 bench: $(STAMP)
 	$(VENV)/bin/arcdrive bench

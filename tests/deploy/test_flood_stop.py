@@ -25,7 +25,10 @@ from arcdrive.clients.compose.bench_flood import flooder, sent_by
 from arcdrive.protocol.enums import DriveState, EventKind, Fault
 from deploy_rig import Proc, client_json5, daemon_toml, router_json5, run_cli, twin_toml
 
-SESSIONS_MAX = 65_536        # service.daemon.replay.SESSIONS_MAX: the table the flood fills
+SESSIONS_MAX = 4096          # [intake] sessions_max here: the table the flood fills (65,536 as
+                             # shipped took the flooder 100 s to fill; the eviction is the same)
+IDLE_MIN_S = 1.0             # [intake] session_idle_min_s here (10 s as shipped): sessions the
+                             # flood made over a few seconds are idle enough to be forgotten
 ANSWER_S_MAX = 0.5           # what floods of another axis may add to the slowest stop answer
                              # without them (the trial's took > 1 s); the host's own load
                              # varies the quiet one (17 ms to 800 ms max here)
@@ -104,6 +107,8 @@ def test_a_flood_of_the_axis_own_safety_key_does_not_lose_the_emergency_stop(tmp
 def test_a_full_session_table_refuses_no_stop_and_forgets_an_idle_session(tmp_path, port):
     ep = f"tcp/127.0.0.1:{port}"
     cfg, twins = _pair(tmp_path, ep, axes=("x", "y"))
+    cfg.write_text(cfg.read_text() + f"[intake]\nsessions_max = {SESSIONS_MAX}\n"
+                   f"session_idle_min_s = {IDLE_MIN_S}\n")
     opts = ZenohOptions.resolve([ep], env={}, connect_timeout_s=10.0)
     with Proc("serve", "--config", str(cfg)) as serve, Proc("twin", "--config", str(twins[0])), \
             Proc("twin", "--config", str(twins[1])), DriveClient("y", opts) as y:
@@ -111,7 +116,7 @@ def test_a_full_session_table_refuses_no_stop_and_forgets_an_idle_session(tmp_pa
         _ready(y)
         flood = flooder("sessions", "x", ep)          # the table is shared by all axes
         try:
-            deadline = time.monotonic() + 150
+            deadline = time.monotonic() + 60
             while _count(y, "intake_sessions") < SESSIONS_MAX:
                 assert time.monotonic() < deadline, f"{_count(y, 'intake_sessions')} sessions"
                 time.sleep(2.0)

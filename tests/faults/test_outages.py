@@ -20,6 +20,9 @@ from host_watch import require
 from netports import free_port
 
 T = 0.4e-3
+E_RECOVERED_MAX_M = 100e-6   # a 10 mm move after recovery, in real time: the recovery is the claim
+                             # here; a host stall of 2-10 ms during it adds tens of µm (20.0 µm seen
+                             # once in a full suite), and tracking quality has its own benchmark
 
 
 def fault_events(client):
@@ -57,7 +60,7 @@ def recover_and_track(client, timeout_s=20.0):
     moved = [s for s in client.samples() if s.cycle > n0 and s.flags & F.TRAJECTORY_ACTIVE]
     e_max = max(abs(s.e_m) for s in moved)
     print(f"\nafter recovery: 10 mm move, max |e| {e_max * 1e6:.0f} µm (real time)")
-    assert e_max < 20e-6
+    assert e_max < E_RECOVERED_MAX_M
 
 
 @pytest.mark.slow

@@ -9,13 +9,16 @@ import pytest
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.enums import Reason
 from arcdrive.service.daemon.budget import Budget, Rate
-from arcdrive.service.daemon.replay import IDLE_MIN_S, SESSIONS_MAX, WINDOW, Forgotten, ReplayGuard
+from arcdrive.service.config.schema import IntakeConfig
+from arcdrive.service.daemon.replay import WINDOW, Forgotten, ReplayGuard
+
+SESSIONS_MAX, IDLE_MIN_S = IntakeConfig().sessions_max, IntakeConfig().session_idle_min_s
 
 D = 0x5EED
 
 
 def test_a_seq_is_taken_once_and_never_again():
-    g, o = ReplayGuard(D), m.Origin(D, 7)
+    g, o = ReplayGuard(D, SESSIONS_MAX, IDLE_MIN_S), m.Origin(D, 7)
     assert g.check(o, 100) is None
     assert g.check(o, 100)[0] is Reason.REPLAYED           # the same bytes, later
     assert g.check(o, 101) is None                         # control: the next seq is new
@@ -27,13 +30,13 @@ def test_a_seq_is_taken_once_and_never_again():
 
 
 def test_wrap_around_still_rises():
-    g, o = ReplayGuard(D), m.Origin(D, 1)
+    g, o = ReplayGuard(D, SESSIONS_MAX, IDLE_MIN_S), m.Origin(D, 1)
     assert g.check(o, 0xFFFF_FFFF) is None and g.check(o, 0) is None
     assert g.check(o, 0xFFFF_FFFF)[0] is Reason.REPLAYED
 
 
 def test_another_daemon_run_and_no_session_are_refused():
-    g = ReplayGuard(D)
+    g = ReplayGuard(D, SESSIONS_MAX, IDLE_MIN_S)
     assert g.check(m.Origin(D + 1, 7), 1)[0] is Reason.WRONG_DAEMON   # captured before a restart
     assert g.check(m.Origin(0, 7), 1)[0] is Reason.WRONG_DAEMON
     assert g.check(m.Origin(0, 7), 1, safety=True) is None            # a stop needs no daemon id
@@ -46,7 +49,7 @@ def _full(g: ReplayGuard, used_s: float) -> None:
 
 
 def test_a_table_full_of_sessions_in_use_refuses_new_ones_but_never_a_stop():
-    g = ReplayGuard(D)
+    g = ReplayGuard(D, SESSIONS_MAX, IDLE_MIN_S)
     _full(g, used_s=100.0)
     t = 100.0 + IDLE_MIN_S - 0.5                                      # all used within IDLE_MIN_S
     assert g.check(m.Origin(D, SESSIONS_MAX + 1), 1, t_s=t)[0] is Reason.NO_SESSION
@@ -58,7 +61,7 @@ def test_a_table_full_of_sessions_in_use_refuses_new_ones_but_never_a_stop():
 
 
 def test_the_least_recently_used_idle_session_is_forgotten_and_stays_refused():
-    g = ReplayGuard(D)
+    g = ReplayGuard(D, SESSIONS_MAX, IDLE_MIN_S)
     _full(g, used_s=0.0)
     g._sessions.move_to_end(1)                                        # 1 used last: 2 is the oldest
     t = IDLE_MIN_S + 1.0

@@ -7,7 +7,7 @@ all of its trials:
 - ``baseline``: no flood;
 - ``safety``: non-stops and copies of one captured Stop on y's own safety key;
 - ``sessions``: refused Moves on x, each from a new session id; the trials start once the
-  daemon's session table is full (``SESSIONS_MAX``), so every new session makes an eviction;
+  daemon's session table is full (``[intake] sessions_max``, as shipped), so every new session makes an eviction;
 - ``viewer``: Status queries on y with invented session ids, 64 waiting for answers at once;
 - ``other_axis``: ResetEstimates from one session on x's control key.
 Each trial is what a new CLI call does: a new session asks Status, clears the fault, enables
@@ -38,7 +38,7 @@ from arcdrive.protocol.enums import EventKind, Fault
 PERIOD_S = 0.0004
 PHASES = {"baseline": None, "safety": ("safety", "y"), "sessions": ("sessions", "x"),
           "viewer": ("viewer", "y"), "other_axis": ("control", "x")}
-SESSIONS_FULL = 65_536        # the daemon's session table (service.daemon.replay.SESSIONS_MAX)
+SESSIONS_FULL = 65_536        # the daemon's session table as shipped ([intake] sessions_max)
 FILL_S_MAX = 300.0            # the sessions phase starts its trials after this at the latest
 
 

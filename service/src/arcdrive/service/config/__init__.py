@@ -36,6 +36,11 @@ or an example where a key has none):
     status_rate_hz = 10.0
     queue_size = 1024            # publisher queue; a full queue drops and counts
 
+    [intake]
+    sessions_max = 65536         # client sessions remembered (replay guard); full: the least
+                                 # recently used idle one is forgotten
+    session_idle_min_s = 10.0    # a session used more recently is never forgotten
+
     [axes.x]                     # one table per axis; the name is the key's <axis>
     law = "DCARC1"               # DCARC1 | DCARC2 | PID; or, with gains, the table below
     record_path = "x.arrow"      # optional: a recording series, a new file per start:

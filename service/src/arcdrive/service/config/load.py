@@ -11,7 +11,7 @@ from arcdrive.runtime.zenoh_settings import check_exposure, zenoh_settings
 from arcdrive.runtime.table import Table
 from arcdrive.service.config.schema import (
     AxisConfig, ClockMode, DaemonConfig, DriveConfig, LoopConfig, MotionConfig, SafetyConfig,
-    LawTable, StreamConfig, ZenohConfig)
+    IntakeConfig, LawTable, StreamConfig, ZenohConfig)
 from arcdrive.service.config.settings import declared, default_of, key_of, read_numbers
 from arcdrive.service.drive import BACKENDS, backend_class
 from arcdrive.service.streaming.recording_files import check_format
@@ -26,7 +26,8 @@ def load_config(source: str | Path | dict[str, Any]) -> DaemonConfig:
     # law extensions persist beside a config file unless [axes.<n>.law] names a file
     home = None if isinstance(source, dict) else Path(source).resolve().parent
     cfg = DaemonConfig(axes=_axes(top.table("axes"), home), loop=_loop(top.table("loop")),
-                       zenoh=_zenoh(top.table("zenoh")), stream=_stream(top.table("stream")))
+                       zenoh=_zenoh(top.table("zenoh")), stream=_stream(top.table("stream")),
+                       intake=_intake(top.table("intake")))
     top.done()
     _check_buses(cfg)
     return cfg
@@ -69,6 +70,12 @@ def zenoh_settings_of(c: ZenohConfig) -> dict[str, Any]:
 
 def _stream(t: Table) -> StreamConfig:
     c = StreamConfig(**read_numbers(t, StreamConfig))
+    t.done()
+    return c
+
+
+def _intake(t: Table) -> IntakeConfig:
+    c = IntakeConfig(**read_numbers(t, IntakeConfig))
     t.done()
     return c
 

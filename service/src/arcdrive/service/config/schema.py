@@ -148,6 +148,16 @@ class AxisConfig:
     safety: SafetyConfig = field(default_factory=SafetyConfig)
     motion: MotionConfig = field(default_factory=MotionConfig)
 
+@dataclass(frozen=True, slots=True)
+class IntakeConfig:
+    """[intake]"""
+    sessions_max: int = setting(65_536, "client sessions the replay guard remembers per daemon "
+                                "run (each CLI call is one, about 100 B each); full: the least "
+                                "recently used idle one is forgotten", lo=64, hi=10_000_000)
+    session_idle_min_s: float = setting(10.0, "a session used more recently than this is never "
+                                        "forgotten (a new one is refused NO_SESSION instead)",
+                                        lo=0.0, hi=86_400.0)
+
 
 @dataclass(frozen=True, slots=True)
 class DaemonConfig:
@@ -155,6 +165,7 @@ class DaemonConfig:
     loop: LoopConfig = field(default_factory=LoopConfig)
     zenoh: ZenohConfig = field(default_factory=ZenohConfig)
     stream: StreamConfig = field(default_factory=StreamConfig)
+    intake: IntakeConfig = field(default_factory=IntakeConfig)
 
     def axis(self, name: str) -> AxisConfig:
         return next(a for a in self.axes if a.name == name)
@@ -175,6 +186,7 @@ def _gains() -> dict[str, type]:
 # sit in [axes.<name>.law] beside LawTable's keys (after the colon: the laws it serves).
 GAINS: dict[str, type] = _gains()
 TABLES: dict[str, type] = {"loop": LoopConfig, "zenoh": ZenohConfig, "stream": StreamConfig,
+                           "intake": IntakeConfig,
                            "axes.<name>": AxisConfig, "axes.<name>.law": LawTable,
                            **GAINS, "axes.<name>.drive": DriveConfig,
                            "axes.<name>.drive.faults": FaultPlan,

@@ -106,7 +106,7 @@ class Daemon:
         self.loop = ControlLoop(list(self.slots.values()), cfg.loop, self.clock, self.outbox,
                                 cfg.stream)
         self.intake = Intake(self.slots, self.outbox, lambda: self.loop.n * cfg.loop.period_s,
-                             self.daemon_id)
+                             self.daemon_id, cfg.intake)
         self.intake.subscribe(self.session)
         self.query = QueryServer(self.session, cfg, self._answer, self.counters,
                                  lambda axis, c=self.slots: _shown(c[axis].core))

@@ -42,6 +42,7 @@ from arcdrive.protocol.layouts import ORIGIN
 from arcdrive.protocol.messages import Event
 from arcdrive.service.daemon.paced import drain_paced
 from arcdrive.service.daemon.budget import COMMANDS_AXIS, COMMANDS_SESSION, Budget, Rate
+from arcdrive.service.config.schema import IntakeConfig
 from arcdrive.service.daemon.replay import ReplayGuard
 from arcdrive.service.daemon.safety_tap import SafetyTap
 from arcdrive.service.loop.runner import AxisSlot
@@ -58,9 +59,10 @@ _SESSION = struct.Struct("<Q")    # Origin.session_id, right after the daemon_id
 
 class Intake:
     def __init__(self, slots: dict[str, AxisSlot], outbox: Outbox | None,
-                 now_s: Callable[[], float], daemon_id: int = 0) -> None:
+                 now_s: Callable[[], float], daemon_id: int = 0,
+                 intake: IntakeConfig = IntakeConfig()) -> None:
         self.slots, self.outbox, self.now_s = slots, outbox, now_s
-        self.replay = ReplayGuard(daemon_id)
+        self.replay = ReplayGuard(daemon_id, intake.sessions_max, intake.session_idle_min_s)
         self.received = self.malformed = self.rejected = self.busy = 0
         self.events_suppressed = 0            # rejections counted but not published
         self._window_s, self._window_events = 0.0, 0

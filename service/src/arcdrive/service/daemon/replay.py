@@ -15,8 +15,8 @@ Status, or a daemon whose table a flood filled, must still stop the axis. A copy
 from a session the guard knows is still refused (REPLAYED), so a flood of one captured stop is
 answered cheaply instead of being applied again and again.
 
-The table holds ``SESSIONS_MAX`` sessions. When it is full, the least recently used session
-idle for ``IDLE_MIN_S`` or more is forgotten; if none is, the new session is refused
+The table holds ``sessions_max`` sessions (``[intake]``, 65,536 by default). When it is full, the least recently used session
+idle for ``session_idle_min_s`` or more (``[intake]``, 10 s by default) is forgotten; if none is, the new session is refused
 (NO_SESSION) and the sessions in use go on. A forgotten session stays refused: its id goes
 into a Bloom filter (``FORGOTTEN_BITS``), and a command from an id the filter holds is refused
 REPLAYED, so what was captured from it cannot be replayed from its start. The filter errs only
@@ -34,8 +34,6 @@ from arcdrive.protocol.enums import Reason
 from arcdrive.protocol.messages import Origin
 
 WINDOW = 64              # seqs below the newest that may still arrive once (out of order)
-SESSIONS_MAX = 65_536    # client sessions remembered per daemon run (each CLI call is one)
-IDLE_MIN_S = 10.0        # a session used more recently than this is never forgotten
 FORGOTTEN_BITS = 1 << 26   # Bloom filter of forgotten session ids (8 MiB)
 FORGOTTEN_HASHES = 4
 _HALF = 1 << 31
@@ -70,8 +68,8 @@ class Forgotten:
 
 
 class ReplayGuard:
-    def __init__(self, daemon_id: int) -> None:
-        self.daemon_id = daemon_id
+    def __init__(self, daemon_id: int, sessions_max: int, idle_min_s: float) -> None:
+        self.daemon_id, self.sessions_max, self.idle_min_s = daemon_id, sessions_max, idle_min_s
         # session → (newest seq, seen bitmap, last used s); least recently used first
         self._sessions: OrderedDict[int, tuple[int, int, float]] = OrderedDict()
         self.forgotten = Forgotten()
@@ -131,13 +129,13 @@ class ReplayGuard:
             return Reason.REPLAYED, (f"session {sid:016x} was idle and has been forgotten; its "
                                      "commands are refused so that none can be replayed: "
                                      "open a new client session")
-        if len(self._sessions) >= SESSIONS_MAX:
+        if len(self._sessions) >= self.sessions_max:
             oldest, (_, _, used_s) = next(iter(self._sessions.items()))
-            if t_s - used_s < IDLE_MIN_S:
+            if t_s - used_s < self.idle_min_s:
                 if safety:
                     return None               # taken, not remembered: the table is in use
                 return Reason.NO_SESSION, (
-                    f"{SESSIONS_MAX} client sessions were used within the last {IDLE_MIN_S:g} s; "
+                    f"{self.sessions_max} client sessions were used within the last {self.idle_min_s:g} s; "
                     "a new one is accepted once one of them has been idle that long")
             del self._sessions[oldest]
             self.forgotten.add(oldest)
