@@ -76,7 +76,7 @@ def blame_host(watch: HostWatch, err: BaseException, t0_s: float = 0.0,
     otherwise return, for the caller to re-raise."""
     if watch.long_ones(t0_s, t1_s, over_ms):
         pytest.xfail(f"the host stopped the virtual CPUs ({watch.text(t0_s, t1_s, over_ms)}), "
-                     f"issue 9: {err}"[:600])
+                     f"the host stalled: {err}"[:600])
 
 
 def require(watch: HostWatch, ok: bool, what: str) -> None:

@@ -1,4 +1,4 @@
-"""What a person reads: each message class of issue 12 names what was wrong and what is
+"""What a person reads: each class of operator message names what was wrong and what is
 accepted, with no traceback and no Python or Rust internals (``<Fault.X: 1>``, ``__init__``,
 source paths, numpy warnings)."""
 from __future__ import annotations

@@ -1,9 +1,9 @@
 """The daemon's drive watch and the twin's claim, started 50 times in each order on real zenoh
-sessions: whichever comes first, the link ends up taking the holder's feedback. The watch
-used to close the link (``accept_only(None)``) after declaring its subscriber, whose first
-callback, from zenoh's thread, may already have opened it for the twin: the axis then stayed
-NOT_READY with every frame counted foreign. Also: owner tokens whose key is not the literal
-axis (a wildcard) are ignored by the daemon and by a starting twin."""
+sessions: whichever comes first, the link ends up taking the holder's feedback. A watch that
+closed the link (``accept_only(None)``) after declaring its subscriber would undo a first
+callback, from zenoh's thread, that may already have opened it for the twin: the axis would
+then stay NOT_READY with every frame counted foreign. Also: owner tokens whose key is not the
+literal axis (a wildcard) are ignored by the daemon and by a starting twin."""
 from __future__ import annotations
 
 import time

@@ -114,8 +114,9 @@ def test_the_readme_service_sequence_runs_as_written_in_real_time(tmp_path, port
 
 def _the_record_is_whole(out: Path) -> None:
     """The client's recording holds the loop's telemetry of its whole run, with no gap: a
-    record short of it (2026-12-17: `analyze` later found under 100 moving samples in a 20 s
-    run.csv) fails here, with the recorder's own summary, and not later as a bad analysis."""
+    record short of it (one with under 100 moving samples in a 20 s run.csv, which
+    `analyze` would reject later) fails here, with the recorder's own summary, and not later
+    as a bad analysis."""
     summary = json.loads(summary_path(out).read_text())
     brief = {k: summary[k] for k in ("samples", "batches", "loop_duration_s", "wall_s",
                                      "ended_by", "gaps", "discontinuities")}

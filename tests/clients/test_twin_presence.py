@@ -1,4 +1,4 @@
-"""One drive token per axis, seen from both ends (issue 10): a twin that can see another
+"""One drive token per axis, seen from both ends: a twin that can see another
 drive's token refuses to start naming its holder, and the daemon, which every twin connects
 to, counts the drive tokens and faults the axis DUPLICATE_DRIVE while there are two (zenoh
 peers do not forward liveliness queries for one another, so on a peer network only the daemon

@@ -1,6 +1,6 @@
 """What the demo prints (sans-IO): each trajectory's indices cover every sample it commands,
-and the hold after it, until the next command, is reported on its own row (issue 12: the
-sinusoid's 52.7 µm step at its end fell between the printed columns)."""
+and the hold after it, until the next command, is reported on its own row (else
+the sinusoid's 52.7 µm step at its end would fall between the printed columns)."""
 from __future__ import annotations
 
 import numpy as np

@@ -48,7 +48,7 @@ def test_blaming_the_host_needs_a_long_stall_inside_the_failing_step():
     with pytest.raises(pytest.xfail.Exception) as why:
         blame_host(watch, AssertionError("rc 5"), 15.0, 25.0)
     assert "1 host stall(s) of 5 ms or more while it ran (max 9.3 ms" in str(why.value)
-    assert str(why.value).endswith("issue 9: rc 5")
+    assert str(why.value).endswith("the host stalled: rc 5")
     blame_host(watch, AssertionError("FEEDBACK_WATCHDOG"), over_ms=50.0)   # none that long
     with pytest.raises(pytest.xfail.Exception, match=r"1 host stall\(s\) of 20 ms or more"):
         blame_host(watch, AssertionError("FEEDBACK_WATCHDOG"), over_ms=20.0)

@@ -1,7 +1,7 @@
 """The loop closed on the running service, as processes: the twin with an undeclared ripple
 off the law's 60 mm harmonics, the daemon, a recording, `arcdrive analyze --json` on that file
 alone, `arcdrive augment`, the same trajectory recorded again, then a daemon restart that keeps
-the learned model. Lockstep until the real-time loop holds its figures (issue 9)."""
+the learned model. Lockstep until the real-time loop holds its figures on this host."""
 import json
 import os
 import subprocess
@@ -24,7 +24,7 @@ kind = "position_periodic"
 period_m = 0.0173
 amplitude_v = 0.015
 """
-# real time once it holds its figures on this machine (issue 9): ARCDRIVE_LIVE_CLOCK=realtime
+# real time once it holds its figures on this machine: ARCDRIVE_LIVE_CLOCK=realtime
 CLOCK = os.environ.get("ARCDRIVE_LIVE_CLOCK", "lockstep")
 
 

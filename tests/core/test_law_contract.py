@@ -54,7 +54,7 @@ def test_presets_keep_the_other_changes():
 
 def test_parameter_names_and_units_of_the_paper_theta():
     from arcdrive.protocol.messages import PAPER_THETA
-    assert parameter_names() == list(PAPER_THETA)        # one spelling of θ's units (issue 13)
+    assert parameter_names() == list(PAPER_THETA)        # one spelling of θ's units
     assert parameter_names() == [
         ("M", "V*s^2/m"), ("B", "V*s/m"), ("A_f", "V"), ("A_r1s", "V"), ("A_r1c", "V"),
         ("A_r3s", "V"), ("A_r3c", "V"), ("A_r5s", "V"), ("A_r5c", "V"), ("d_n", "V")]

@@ -1,4 +1,4 @@
-"""The paper's comparisons on the twin, checked against the issue's acceptance figures and
+"""The paper's comparisons on the twin, checked against the acceptance figures and
 against every figure the README's tables state, at the precision they are stated."""
 import json
 import re

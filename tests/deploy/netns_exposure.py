@@ -1,5 +1,5 @@
-"""Issue 10, finding 4, across two private network namespaces (run by test_netns_exposure.py
-inside ``unshare -n``; prints one JSON line).
+"""An endpoint exposed beyond its host, across two private network namespaces (run by
+test_netns_exposure.py inside ``unshare -n``; prints one JSON line).
 
 This process's namespace is the daemon's host A (10.78.0.1 on a veth); host B (10.78.0.2) is
 a second ``unshare -n`` holding the other end, where an attacker runs: a bare zenoh peer with
@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 
 A, B = "10.78.0.1", "10.78.0.2"
-ATTACK_S = 12.0     # how long an attacker tries; the trial connected within 4.5 s
+ATTACK_S = 12.0     # how long an attacker tries; an exposed endpoint is found within 4.5 s
 
 
 def attack(mode: str, arg: str, timeout_s: float) -> dict:

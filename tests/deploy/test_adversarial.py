@@ -1,5 +1,5 @@
-"""Issue 10: the adversarial trial's findings, each in the form in which it broke (real
-processes, real TLS), each with its control (what must still work does).
+"""Attacks on a deployment, each in the form an attacker would use (real processes, real
+TLS), each with its control (what must still work does).
 
 1. a second twin on an axis           -> DUPLICATE_DRIVE, zero force, never a mixed stream
 2. a second daemon on an axis         -> refused at start naming the holder; recording intact

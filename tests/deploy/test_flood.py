@@ -1,12 +1,13 @@
-"""Issue 10, finding 5, in the form in which it broke: one operator session floods
+"""A flood from one operator session, as an attacker would send it: the session floods
 ``x/cmd/control`` at full speed from its own process while the daemon runs axes x and y in real
-time on two twins. Before, both axes raised FEEDBACK_WATCHDOG within 0.5 s, a Hold from another
-session went unanswered for 1 s and an E-stop got through by luck. Now the flood stays in its
-own ring and budget: y keeps running with no fault, a Hold on x from another session is
-answered, and an E-stop from another session on each axis is applied. What this host cannot
-give: the twins' own processes get too little CPU beside a full-speed flooder, so with the
-deployed 40 ms watchdog both axes still fault after about 2 s (it was 0.5 s). Timing figures (loop
-rate, E-stop latency in cycles over 100 trials) are benchmarks: ``make bench-flood``.
+time on two twins. Without a ring and a budget of its own, both axes raise FEEDBACK_WATCHDOG
+within 0.5 s, a Hold from another session goes unanswered for 1 s and an E-stop gets through
+only by luck. The flood stays in its own ring and budget: y keeps running with no fault, a Hold
+on x from another session is answered, and an E-stop from another session on each axis is
+applied. What this host cannot give: the twins' own processes get too little CPU beside a
+full-speed flooder, so with the deployed 40 ms watchdog both axes still fault after about 2 s
+(0.5 s without the ring). Timing figures (loop rate, E-stop latency in cycles over 100 trials)
+are benchmarks: ``make bench-flood``.
 """
 from __future__ import annotations
 

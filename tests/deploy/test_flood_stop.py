@@ -1,13 +1,12 @@
-"""The second adversarial trial's floods, each in the form in which it broke (real processes,
+"""Floods aimed at the stop path, each in the form an attacker would send it (real processes,
 each flood from a process of its own: ``compose.flooders``), each with its control.
 
 1. a flood of the axis' own safety key   -> the CLI's emergency stop is applied, every time
 2. a full session table                  -> emergency stop, stop and a new session's enable
                                             still taken; the oldest idle session is forgotten
-4. a viewer polling Status (shipped ACL) -> the operator's `control enable` is accepted
-12. floods of another axis (its control   -> they add less than ANSWER_S_MAX to the slowest
-    and safety keys, Status queries)         stop answer (peer mode; it held on the old daemon
-                                             too here)
+3. a viewer polling Status (shipped ACL) -> the operator's `control enable` is accepted
+4. floods of another axis (its control    -> they add less than ANSWER_S_MAX to the slowest
+   and safety keys, Status queries)          stop answer (peer mode)
 
 The daemon runs in real time with its threads at the deployed SCHED_FIFO priorities
 (deploy/axis-x.toml, as test_flood.py); the watchdog stays at the rig's 4 s so that a twin
@@ -30,7 +29,7 @@ SESSIONS_MAX = 4096          # [intake] sessions_max here: the table the flood f
 IDLE_MIN_S = 1.0             # [intake] session_idle_min_s here (10 s as shipped): sessions the
                              # flood made over a few seconds are idle enough to be forgotten
 ANSWER_S_MAX = 0.5           # what floods of another axis may add to the slowest stop answer
-                             # without them (the trial's took > 1 s); the host's own load
+                             # without them (an unbounded flood adds > 1 s); the host's own load
                              # varies the quiet one (17 ms to 800 ms max here)
 REALTIME = ("[loop]\nfifo_priority = 50\nprocess_fifo_priority = 10\n")   # as deploy/axis-x.toml
 
@@ -186,7 +185,7 @@ def test_a_viewer_polling_status_does_not_starve_the_operators_commands(tmp_path
             for trial in range(5):
                 for args in (("control", "enable"), ("control", "disable")):
                     # 10 s, not 2: the ordinary router relays everything here, beside the
-                    # flooder, on a shared host; what the trial saw was BUSY, at once
+                    # flooder, on a shared host; with 2 s the answer can be BUSY, at once
                     out = run_cli(*args, "--zenoh-config", str(who["operator"]), "--timeout-s", "10")
                     assert out.returncode == 0, (trial, args, out.stdout, out.stderr)
             answered = _count(x, "query_answered") - before

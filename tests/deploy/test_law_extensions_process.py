@@ -1,7 +1,8 @@
-"""The LawExtensions that ended the daemon, as processes: ``arcdrive serve`` with axes x and y
-and their twins. A basis spec with period 5e-324 m (the wire takes it) is refused INFEASIBLE,
-nothing is persisted, and the move that used to end the loop with "math domain error" runs;
-a persisted file holding that spec makes ``serve`` refuse to start, naming file and spec."""
+"""LawExtensions that would end the daemon unchecked, as processes: ``arcdrive serve`` with
+axes x and y and their twins. A basis spec with period 5e-324 m (the wire takes it) is refused
+INFEASIBLE, nothing is persisted, and the move that would end an unchecked loop with "math
+domain error" runs; a persisted file holding that spec makes ``serve`` refuse to start, naming
+file and spec."""
 from __future__ import annotations
 
 import time

@@ -1,7 +1,7 @@
-"""Issue 10, finding 4, in the form in which it broke: two hosts in private network namespaces
-(``unshare -n``, lo up, a veth pair between them and no other interface), a daemon on A and a
-bare zenoh peer with no credentials on B (``netns_exposure.py`` runs the phases inside the
-namespace and prints what it saw).
+"""An endpoint exposed beyond its host, as an attacker finds it: two hosts in private network
+namespaces (``unshare -n``, lo up, a veth pair between them and no other interface), a daemon on
+A and a bare zenoh peer with no credentials on B (``netns_exposure.py`` runs the phases inside
+the namespace and prints what it saw).
 
 - A daemon listening on loopback only but with multicast scouting is refused at start; let
   through (``allow_insecure``), the peer on B finds it and its Enable is accepted: the refusal

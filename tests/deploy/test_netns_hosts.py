@@ -73,9 +73,9 @@ def hosts():
 @pytest.mark.netns
 def test_two_axes_tracked_across_three_hosts(hosts, tmp_path, certs, shipped_acl, host_stalls):
     """Each move completes, and tracks within 2 µm L2. A move that fails while the host
-    stopped the virtual CPUs for 5 ms or more is an expected failure naming the stalls (issue
-    9; twice on 2026-12-16 under the suite's load, `move --wait` ended on 'no telemetry for
-    2 s', which now asks the daemon's Status instead); everything else fails as it is."""
+    stopped the virtual CPUs for 5 ms or more is an expected failure naming the stalls (under
+    a full suite's load such a stall can end `move --wait` before it completes; on 2 s without
+    telemetry it asks the daemon's Status); everything else fails as it is."""
     endpoint = f"tls/{HOSTS['r']}:{PORT}"
     router = router_json5(tmp_path / "router.json5", [endpoint], certs=certs, mtls=True,
                           acl=shipped_acl)
@@ -114,10 +114,9 @@ def test_two_axes_tracked_across_three_hosts(hosts, tmp_path, certs, shipped_acl
                     mv.__exit__(None, None, None)    # both ended before any check can raise
                 for a, (rc, lines) in ended.items():
                     if any("its telemetry does not reach this client" in ln for ln in lines):
-                        pytest.xfail(f"issue 10, open: on axis {a} the telemetry stopped reaching "
-                                     "host c through the TLS router for 10 s while the daemon "
-                                     "answered status queries (2026-12-16 18:38; before the "
-                                     "status probe, 'no telemetry for 2 s' twice); not traced")
+                        pytest.xfail(f"known, not traced: on axis {a} the telemetry stopped "
+                                     "reaching host c through the TLS router for 10 s while "
+                                     "the daemon answered status queries")
                     require(host_stalls, rc == 0 and any(line.startswith("completed after")
                                                          for line in lines), str((a, rc, lines)))
             finally:

@@ -86,8 +86,8 @@ def test_kill9_loses_at_most_one_batch_in_both_recorders(tmp_path):
         lost = sum(1 for c in seen if c > cycles[-1])
         # the recorder loses at most the batch it holds unwritten; beyond it, one batch the
         # test's own subscriber already had may still be in flight to the recorder (two
-        # subscribers are not served at the same instant): one run lost exactly N, on the old
-        # bound, so the margin is that second batch, which the recorder never had
+        # subscribers are not served at the same instant): a run can lose exactly N, so the
+        # margin is that second batch, which the recorder never had
         assert lost <= 2 * N, f"client recorder lost {lost} samples at kill -9"
         # --- the daemon: SIGKILL, then its own recording against the client's view
         time.sleep(0.517)

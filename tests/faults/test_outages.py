@@ -158,9 +158,9 @@ def test_a_command_flood_is_bounded_counted_and_the_loop_is_not_starved(tmp_path
     """Containment, not the loop's rate: that is measured by `make bench-flood` (BENCHMARKS.md).
     Here the loop must not be starved: its time keeps up with the wall clock and most cycles run
     on time. The bound on overruns is the margin a shared 2-core machine needs (3-4 % seen idle;
-    other agents' suites running beside it push it far higher), so it is no rate claim. The
-    timing checks alone may be excused by the host's stalls of the virtual CPUs (once, in 1 of 3
-    bare-clone runs on 2026-12-16, when the machine was slow): an expected failure that names
+    other suites running beside it push it far higher), so it is no rate claim. The
+    timing checks alone may be excused by the host's stalls of the virtual CPUs (in 1 of 3
+    bare-clone runs on a slow host): an expected failure that names
     them; the counts never are."""
 
     port = free_port()
@@ -170,7 +170,7 @@ def test_a_command_flood_is_bounded_counted_and_the_loop_is_not_starved(tmp_path
         # SCHED_FIFO, the daemon's other threads and the twin's SCHED_FIFO below it, where
         # permitted, so a flooding client on the same two cores cannot starve the loop or its
         # feedback. Without the last two (only the loop thread real time), the axis faulted
-        # 140-710 cycles into the flood in 8 runs of 8 (2026-12-17: 6 FEEDBACK_WATCHDOG, the
+        # 140-710 cycles into the flood in 8 runs of 8 (6 FEEDBACK_WATCHDOG, the
         # twin's answers gone for 40 ms; 2 TRACKING_ERROR), once (random order, seed 8) before
         # any trajectory had started; with them, in none of 13.
         loop_rt, node_rt = deployed_realtime()

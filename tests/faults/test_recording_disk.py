@@ -107,7 +107,7 @@ def test_serve_starts_and_controls_with_the_recording_degraded(tmp_path, disk):
 def test_files_named_in_the_future_never_cost_the_file_being_written(tmp_path):
     rec = tmp_path / "rec"
     rec.mkdir()
-    for i in range(20):                              # as the trial left them
+    for i in range(20):                              # as a clock set ahead leaves them
         (rec / f"x-20270601T0000{i:02d}.000000Z-0000.csv").write_text("seq\n")
     port = free_port()
     daemon = Proc(["serve", "--config", str(serve_toml(tmp_path, port, rec / "x.csv"))])

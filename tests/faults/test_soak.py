@@ -29,8 +29,8 @@ def test_short_soak_loses_no_data_across_a_restart_and_rides_through_injected_fa
     # safe stops: each caused by an injected fault and traced in the recording to a corrupted
     # frame (soak_trace), none left unexplained, and each recovered from. A stop the trace
     # cannot explain while the host stopped the virtual CPUs for 5 ms or more is the host's
-    # (issue 9: in 1 of 3 bare-clone runs on 2026-12-16 the machine was slow, TRACKING_ERROR
-    # and one FEEDBACK_WATCHDOG), an expected failure that names the stalls
+    # (in 1 of 3 bare-clone runs on a slow host: TRACKING_ERROR and one FEEDBACK_WATCHDOG),
+    # an expected failure that names the stalls
     try:
         assert all(any(a in f for a in ALLOWED) for f in r["faults_seen"]), r["faults_seen"]
         assert r["unexplained_safe_stops"] == 0, r["safe_stops_traced"]

@@ -21,8 +21,8 @@ from arcdrive.protocol.can.cyclic import CW_LOCKSTEP
 LOCKSTEP_DISABLE = cia402.CW_DISABLE_VOLTAGE | CW_LOCKSTEP
 
 SINE = m.Sinusoid(0.05, 4.0, 0.0, 2.0)
-CLEAN_E_MAX_M = 4.8e-6          # the clean run's max |e| over the sinusoid (measured 4.77 µm; 4.11
-# before the sinusoid ramped out as it ramps in, issue 12)
+CLEAN_E_MAX_M = 4.8e-6          # the clean run's max |e| over the sinusoid (measured 4.77 µm,
+# the sinusoid ramping out as it ramps in; 4.11 µm with no ramp out)
 
 
 def tracked(items):
@@ -97,8 +97,8 @@ def test_feedback_delayed_by_up_to_2_cycles_rides_through(delay, e_max_m):
     core, drive, link, items, _ = faulty_run(FaultPlan(delay_cycles=delay), Stage(), 6000,
                                              [m.Enable(), SINE])
     assert not core.faults and len(tracked(items)) == 5000
-    assert max_e(items) < e_max_m   # measured 5.46 µm, 6.46 µm (4.6, 5.9 before the sinusoid
-    # ramped out as it ramps in, issue 12; the clean run is 4.77 µm)
+    assert max_e(items) < e_max_m   # measured 5.46 µm, 6.46 µm (4.6, 5.9 with no ramp out of
+    # the sinusoid; the clean run is 4.77 µm)
 
 
 def test_feedback_delayed_by_3_cycles_is_too_old_to_close_the_loop_on_and_faults():

@@ -10,7 +10,7 @@ pytestmark = pytest.mark.slow
 
 SMOOTH_COULOMB = "coulomb-asym-0.015"    # its own test below: the noise floor is close
 EFFECT_CASES = [n for n, c in CASES.items() if c[1] is not None and n != SMOOTH_COULOMB]
-# tolerance on the key parameter: 3 % where the brief asks it, looser where the family's
+# tolerance on the key parameter: 3 % as the identification's target, looser where the family's
 # parameter trades off against the base model (velocity scale vs Coulomb/viscous)
 TOLERANCE = {"period_m": 0.03, "frequency_hz": 0.03, "stiffness_per_m": 0.03, "viscous_asymmetry": 0.05,
              "velocity_scale_m_s": 0.5, "delay_s": 0.05, "coulomb_asymmetry": 0.1}

@@ -1,4 +1,4 @@
-"""Mutation testing of the sans-IO core (issue 15): ``make mutation [MODULES="laws plant"]``.
+"""Mutation testing of the sans-IO core: ``make mutation [MODULES="laws plant"]``.
 
 For each module of ``modules.toml`` this lays out a scratch tree in ``out/mutation/<module>/``
 (that package's source under ``src/``, a copy of ``tests/`` and ``pytest.ini``), runs mutmut

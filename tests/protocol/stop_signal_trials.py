@@ -1,7 +1,7 @@
 """SIGTERM delivered at every bytecode of one stop-wait, one trial per bytecode; run as a script.
 
 ``python stop_signal_trials.py stop_signals|event`` waits, in the main thread, with the
-shipped ``StopSignals.wait`` or with the pattern it replaced (a handler that sets a
+shipped ``StopSignals.wait`` or with the lock-taking pattern (a handler that sets a
 ``threading.Event`` the loop waits on). Trial k sends SIGTERM to this process at the k-th
 bytecode executed inside the wait (sys.settrace, opcode events: every frame below the call
 too), so a signal lands in each place the wait can be, its locks' hold windows included. A
@@ -23,7 +23,7 @@ TIMEOUT_S = 0.02           # one wait's timeout: a late signal makes a trial tim
 
 
 class EventPattern:
-    """The replaced pattern: ``signal.signal(s, lambda *_: stop.set())``; ``stop.wait(t)``."""
+    """The lock-taking pattern: ``signal.signal(s, lambda *_: stop.set())``; ``stop.wait(t)``."""
 
     def __enter__(self) -> EventPattern:
         self.stop = threading.Event()

@@ -17,7 +17,7 @@ def restore_affinity():
         try:
             saved[t] = os.sched_getaffinity(t)
         except ProcessLookupError:          # a thread of an earlier test ended meanwhile
-            pass                            # (run 4 of 2026-12-16 18:18: this raised)
+            pass                            # (under a full suite this can raise)
     yield before
     for t, cpus in saved.items():
         try:

@@ -1,9 +1,9 @@
 """StopSignals: SIGTERM taken at any bytecode without a lock, so a stop is never lost or stuck.
 
-The replaced pattern (a handler calling ``threading.Event.set()`` while the main thread waits
-on that event) hung ``arcdrive router`` for 20 s after SIGTERM in a full run: the signal came
-while Event.wait held its own lock. ``stop_signal_trials.py`` sends SIGTERM at every bytecode
-of one wait, and finds that hang in the old pattern deterministically.
+A handler calling ``threading.Event.set()`` while the main thread waits on that event can
+hang a process such as ``arcdrive router`` for 20 s after SIGTERM: the signal comes while
+Event.wait holds its own lock. ``stop_signal_trials.py`` sends SIGTERM at every bytecode of one
+wait, and finds that hang in the Event pattern deterministically.
 """
 from __future__ import annotations
 
@@ -34,7 +34,7 @@ def test_a_sigterm_at_any_bytecode_of_the_wait_is_seen_and_never_hangs():
     assert trials >= 20, r.stdout          # the wait and the select below it, every bytecode
 
 
-def test_the_trials_find_the_hang_of_the_replaced_event_pattern():
+def test_the_trials_find_the_hang_of_the_event_pattern():
     r = _trials("event")
     assert r.returncode == 3, (r.stdout, r.stderr)
     assert "stuck at bytecode" in r.stdout

@@ -48,7 +48,7 @@ def answer(c: AxisCore, specs):
     return ev
 
 
-def test_the_trial_period_passes_the_wire_but_not_the_axis():
+def test_a_subnormal_period_passes_the_wire_but_not_the_axis():
     bad = spec(parameter=5e-324)
     codec.encode(m.LawExtensions((bad,)))                 # the wire takes it: a number in range
     ev = answer(core(), [spec(), bad])
@@ -115,7 +115,7 @@ def two_axis_loop(bad_x: tuple):
         c = AxisCore(a, cfg.loop.period_s, extensions=bad_x if a.name == "x" else ())
         slots.append(AxisSlot(c, InProcessDrive(Stage())))
         slots[-1].inbox.put((m.Enable(), 1))
-        slots[-1].inbox.put((m.Move(0.001, 0.1, 1.0), 2))   # as the trial did: at y = 0, φ = 0
+        slots[-1].inbox.put((m.Move(0.001, 0.1, 1.0), 2))   # the first move: at y = 0, φ = 0
     outbox = Outbox(100000)
     return ControlLoop(slots, cfg.loop, MonotonicClock(), outbox, cfg.stream), slots, outbox
 

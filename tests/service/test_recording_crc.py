@@ -1,6 +1,6 @@
 """Each batch of the daemon's Arrow recording carries a CRC32: a single bit flipped anywhere in
 a batch is reported (the file, the byte, why) and that batch alone is left out; the batches
-after it are read. Before, 26 of 30 flips read back as other values without a word."""
+after it are read. Without the CRC, 26 of 30 flips read back as other values without a word."""
 from __future__ import annotations
 
 import random

@@ -1,4 +1,4 @@
-"""The stop path (issue 10): EmergencyStop, Disable and Stop on ``cmd/safety`` are read from
+"""The stop path: EmergencyStop, Disable and Stop on ``cmd/safety`` are read from
 zenoh by the loop thread itself, so no other daemon thread can hold a stop up, a flood of the
 safety key cannot push a stop out of the loop's sight (every pending payload is looked at,
 the strongest stop admitted first), and anything but a stop on that key is refused on its
@@ -82,8 +82,8 @@ def test_a_stop_is_applied_while_another_daemon_thread_holds_the_intake(daemon_s
 
 def test_a_replayed_stop_and_a_foreign_command_on_the_safety_key_are_refused(daemon_side):
     """Five puts in a row, as the client publishes them (``command_qos``). With zenoh's default
-    (drop after 1 ms without room in the 2-batch queue) fewer than 5 answers came in 2 of the
-    day's bare-clone runs (2026-12-16 15:10 and 17:25 UTC) under the suite's load."""
+    (drop after 1 ms without room in the 2-batch queue) fewer than 5 answers came twice in
+    bare-clone runs under the suite's load."""
     intake, slot, client, outbox = daemon_side
     pub = _publisher(client)
     stop = codec.encode(m.Disable(m.Origin(D, 9)), 5)

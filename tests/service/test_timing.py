@@ -131,8 +131,8 @@ def test_a_pause_in_any_cycle_flags_its_own_sample_and_the_recorder_sees_no_lost
     """The cycle that overran carries OVERRUN in its own sample, also when that sample
     completed a telemetry batch (N = 50): the skip is known only at the cycle's end, so the
     batch leaves after it. The recorder then counts the jump as skipped deadlines, not lost
-    data. (A 75-deadline skip in a batch's last cycle, a 30 ms stall of the host, was counted
-    as a recording gap in a soak on 2026-12-16.)"""
+    data. (Otherwise a 75-deadline skip in a batch's last cycle, a 30 ms stall of the host, is
+    counted as a recording gap, as in a soak.)"""
     skipped = round(pause_s / T)
     for pause_at in range(40, 100):      # every position in a batch, its last one included
         out, rec = _recorded(pause_at, pause_s, tmp_path)

@@ -25,7 +25,7 @@ from arcdrive.protocol.header import HEADER, SCHEMA_VERSION  # noqa: E402
 
 def valid_messages() -> list[dict]:
     cases = dict(samples.all_messages())
-    later = {"LawExtensions": cases.pop("LawExtensions")}  # added in a later revision: at the end
+    later = {"LawExtensions": cases.pop("LawExtensions")}  # kept last in the vector files
     cases["Telemetry"] = samples.telemetry(3)  # the N=50 one is in Telemetry_n50
     cases["Telemetry_n50"] = samples.telemetry(50, cycle0=1000)
     cases["Move_negative_zero"] = m.Move(-0.0, 1e-9, 1e4)

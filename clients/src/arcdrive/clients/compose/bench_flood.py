@@ -1,5 +1,5 @@
 """``python -m arcdrive.clients.compose.bench_flood [TRIALS [PORT]]``: emergency stops under each flood
-of the adversarial trials, and without one, in the same run.
+an attacker can aim at the stop path, and without one, in the same run.
 
 Daemon (axes x, y, real time, the [loop] settings of ``realtime_settings``) and two twins as
 processes on loopback. Phases, each with its flooder process (``flooders``) running through

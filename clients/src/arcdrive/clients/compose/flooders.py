@@ -1,5 +1,5 @@
 """``python -m arcdrive.clients.compose.flooders KIND AXIS DURATION_S ZENOH_ARG...``: one flood
-of the adversarial trials, from a process of its own, as fast as one Python process can,
+an attacker can aim at the stop path, from a process of its own, as fast as one Python process can,
 until DURATION_S has passed or SIGTERM comes; prints "flooding" once it floods, then how
 many payloads it has sent, now and then and at its end (the last number is the count). ``ZENOH_ARG`` is an endpoint or ``--zenoh-config FILE``
 (an identity's client config, for a run through the router).
@@ -38,8 +38,8 @@ from arcdrive.runtime.stop_signals import StopSignals
 
 KINDS = ("safety", "sessions", "viewer", "control")
 NICE = 19
-IN_FLIGHT = 64          # viewer queries waiting for their answer at once (the trial's viewer
-                        # reached 1,300 a second so)
+IN_FLIGHT = 64          # viewer queries waiting for their answer at once (a viewer so reaches
+                        # 1,300 a second)
 BATCH = 4096            # payloads encoded ahead
 
 

@@ -60,7 +60,7 @@ class ZenohTwinNode:
         self.safety_refused = 0               # payloads on the safety key that were not one
         self._seq = 0
         self._stop = threading.Event()
-        # one drive per axis (issue 10): refused here, before anything answers the daemon,
+        # one drive per axis: refused here, before anything answers the daemon,
         # when another drive's token is in sight
         self._claim = DriveClaim(session, axis)
         # held while the receive thread publishes, so close() never undeclares the
