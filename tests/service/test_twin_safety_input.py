@@ -1,7 +1,12 @@
 """The drive's own safety input: the twin node takes EmergencyStop and Disable from the axis's
 safety key itself, with no daemon and no SYNC in between, and a stopped drive applies no force
-over the samples a silent master leaves behind."""
+over the samples a silent master leaves behind; a flood of the key cannot push a stop out
+of the node's sight, and each stop it applies is logged with when and which command."""
 from __future__ import annotations
+
+import logging
+import threading
+import time
 
 import pytest
 import zenoh
@@ -14,7 +19,8 @@ from arcdrive.protocol.enums import DriveState, MessageType
 from arcdrive.protocol.messages import DriveCommand
 from arcdrive.twin import Stage
 from arcdrive.twin.node.drive import VirtualDrive
-from arcdrive.twin.node.zenoh_node import ZenohTwinNode
+from arcdrive.twin.node import safety_record
+from arcdrive.twin.node.zenoh_node import SAFETY_RING, ZenohTwinNode
 
 from helpers import zconf
 from netports import free_port
@@ -74,6 +80,75 @@ def test_the_twin_node_applies_the_safety_key_with_no_daemon(command, state):
         pub.put(codec.encode(command, 2))
         assert drive.wait_for(lambda d: d.state is state, 5.0), drive.state
         assert node.safety_applied == 1 and node.safety_refused >= 2
+
+
+def test_an_emergency_stop_among_a_burst_the_node_fell_behind_on_is_applied_and_logged():
+    """The safety thread is held inside a Disable while thousands of non-stops, one
+    EmergencyStop and more non-stops arrive (far beyond the 64 payloads the ring used to hold);
+    once free, it applies the EmergencyStop and logs it with its seq, session and time."""
+    port = free_port()
+    drive = VirtualDrive(Stage())
+    _enabled(drive)
+    entered, release, real = threading.Event(), threading.Event(), drive.safety
+
+    def held(kind):                          # the first stop holds the safety thread
+        entered.set()
+        release.wait(20.0)
+        return real(kind)
+    drive.safety = held
+    before, after, seq = 3000, 600, 4242
+    estop = codec.encode(m.EmergencyStop(m.Origin(0, 0xC0FFEE)), seq)
+    other = codec.encode(m.ResetEstimates(m.Origin(0, 1)), 1)
+    assert before + after + 1 < SAFETY_RING
+    with _Lines("arcdrive.twin") as lines, \
+            zenoh.open(zconf(listen=[f"tcp/127.0.0.1:{port}"])) as twin_session, \
+            zenoh.open(zconf(connect=[f"tcp/127.0.0.1:{port}"])) as client, \
+            ZenohTwinNode(twin_session, "x", drive) as node:
+        seen = []
+        counter = twin_session.declare_subscriber(keys.key_cmd_safety("x"),
+                                                  lambda s: seen.append(1))
+        pub = client.declare_publisher(keys.key_cmd_safety("x"),
+                                       congestion_control=zenoh.CongestionControl.BLOCK)
+        assert _until(lambda: pub.put(b"\x00garbage") or node.safety_refused > 0, 5.0)
+        pub.put(codec.encode(m.Disable(), 1))
+        assert entered.wait(5.0)
+        n0, t_put = len(seen), time.monotonic()
+        for _ in range(before):
+            pub.put(other)
+        pub.put(estop)
+        for _ in range(after):
+            pub.put(other)
+        assert _until(lambda: len(seen) >= n0 + before + after + 1, 10.0), len(seen) - n0
+        assert drive.state is DriveState.OPERATION_ENABLED          # not yet: it is held
+        release.set()
+        assert drive.wait_for(lambda d: d.state is DriveState.FAULT, 5.0), drive.state
+        assert _until(lambda: len(safety_record.parse(lines)) >= 2, 5.0)
+        counter.undeclare()
+        assert node.safety_refused >= before + after
+    records = safety_record.parse(lines)
+    assert [r.kind for r in records] == ["DISABLE", "EMERGENCY_STOP"], records
+    r = records[1]
+    assert (r.seq, r.session_id, r.state) == (seq, 0xC0FFEE, "FAULT")
+    assert t_put < r.t_monotonic_s < time.monotonic()
+
+
+class _Lines(logging.Handler):
+    """The messages ``logger`` logs while in the block (whatever the root's handlers)."""
+
+    def __init__(self, logger: str) -> None:
+        super().__init__(logging.WARNING)
+        self.lines: list[str] = []
+        self._logger = logging.getLogger(logger)
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.lines.append(record.getMessage())
+
+    def __enter__(self) -> list[str]:
+        self._logger.addHandler(self)
+        return self.lines
+
+    def __exit__(self, *exc: object) -> None:
+        self._logger.removeHandler(self)
 
 
 def _until(predicate, timeout_s: float) -> bool:

@@ -35,14 +35,12 @@ import time
 
 import zenoh
 
-from arcdrive.protocol.enums import MessageType
+from arcdrive.protocol.safety import RANK as _RANK, STRENGTH  # noqa: F401 - the order stops are admitted in
 
 RING = 4096              # safety payloads zenoh holds between two cycles; beyond, the oldest go
 SCAN_S_MAX = 0.0004      # the loop's time for looking at them per cycle (one 400 µs period)
 ADMITS_PER_CYCLE = 4     # stops decoded and checked per cycle, strongest first
 REFUSALS_ANSWERED = 2    # non-stop payloads per cycle decoded far enough to be answered
-STRENGTH = {MessageType.EMERGENCY_STOP: 3, MessageType.DISABLE: 2, MessageType.STOP: 1}
-_RANK = {int(k): v for k, v in STRENGTH.items()}   # by the header's first byte
 
 
 class SafetyTap:

@@ -11,6 +11,16 @@ applies EmergencyStop and Disable to the drive the moment they arrive, from a th
 (``CyclicDrive.safety``), so a stalled daemon or a flood of the daemon's keys cannot delay
 them. What that key carries can only take force away, so the node takes any well-formed
 safety command; the daemon applies the same command to its own state when it reads it.
+
+A flood of the safety key cannot hide a stop from it: zenoh's threads fill a ring of
+``SAFETY_RING`` payloads without Python, and each time the safety thread wakes it takes
+everything pending (up to a ring's worth), looks at each payload's first byte only and
+applies the strongest well-formed stop of them (``arcdrive.protocol.safety``). Looking costs
+the channel's ``try_recv`` and one byte a payload (the pick itself 0.1 µs here), so the thread
+reads faster than one Python process floods; a stop is lost only if the thread falls a whole
+ring behind (4,096 payloads: 80 ms at 50,000 a second), where a ring of 64 lost it to a 1.3 ms
+stall. Each stop applied is logged as one JSON line with the time it took effect
+(``safety_record``).
 """
 from __future__ import annotations
 
@@ -22,16 +32,17 @@ from typing import Any
 
 import zenoh
 
-from arcdrive.protocol import codec, keys
+from arcdrive.protocol import codec, keys, safety
 from arcdrive.protocol.enums import MessageType
 from arcdrive.protocol.errors import DecodeError
 from arcdrive.runtime import zenoh_session
 from arcdrive.protocol.messages import DriveCommand
 from arcdrive.twin.node.claim import DriveClaim
 from arcdrive.twin.node.drive import VirtualDrive
+from arcdrive.twin.node.safety_record import SafetyApplied
 
 log = logging.getLogger("arcdrive.twin")
-SAFETY_RING = 64        # safety payloads queued for the safety thread; beyond, the oldest go
+SAFETY_RING = 4096      # safety payloads queued for the safety thread; beyond, the oldest go
 
 
 def zenoh_config(settings: Mapping[str, Any], config_file: str | None = None, *,
@@ -58,6 +69,7 @@ class ZenohTwinNode:
         self.malformed = 0
         self.safety_applied = 0               # safety commands that changed the drive's state
         self.safety_refused = 0               # payloads on the safety key that were not one
+        self.safety_skipped = 0               # stops a stronger one of the same batch subsumed
         self._seq = 0
         self._stop = threading.Event()
         # one drive per axis (issue 10): refused here, before anything answers the daemon,
@@ -85,10 +97,10 @@ class ZenohTwinNode:
         self._safety_thread.start()
 
     def _safety_input(self, rx) -> None:
-        """Blocks on the safety key; each EmergencyStop or Disable goes to the drive at once."""
+        """Blocks on the safety key; at each wake the strongest stop pending goes to the drive."""
         while not self._stop.is_set():
             try:
-                sample = rx.recv()
+                first = rx.recv()
             except (zenoh.ZError, StopIteration):
                 return                        # the channel closed: the node is closing
             except RuntimeError as err:       # as in _serve
@@ -97,18 +109,19 @@ class ZenohTwinNode:
                 log.warning("twin safety receive: %s; receiving again", err)
                 time.sleep(1e-4)
                 continue
-            try:
-                kind = MessageType(codec.decode_header(sample.payload.to_bytes()).type_id)
-            except (DecodeError, ValueError):
-                self.safety_refused += 1
+            batch = safety.strongest(_pending(rx, first))
+            self.safety_refused += batch.refused
+            self.safety_skipped += batch.skipped
+            command = batch.strongest
+            if command is None:
                 continue
-            if kind not in (MessageType.EMERGENCY_STOP, MessageType.DISABLE, MessageType.STOP):
-                self.safety_refused += 1
-                continue
-            if self.drive.safety(kind):
+            changed = self.drive.safety(command.kind)
+            t_s = time.monotonic()
+            if changed:
                 self.safety_applied += 1
-                log.warning("twin: %s on the safety key: the drive is %s", kind.name,
-                            self.drive.state.name)
+            if changed or command.kind is MessageType.EMERGENCY_STOP:
+                log.warning("%s", SafetyApplied(command.kind.name, command.seq, command.session_id,
+                                                self.drive.state.name, t_s).line())
 
     def _serve(self) -> None:
         while not self._stop.is_set():
@@ -185,3 +198,16 @@ class ZenohTwinNode:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def _pending(rx, first: zenoh.Sample):
+    """``first``'s payload, then every one pending behind it, up to a ring's worth."""
+    yield first.payload.to_bytes()
+    for _ in range(SAFETY_RING - 1):
+        try:
+            sample = rx.try_recv()
+        except (zenoh.ZError, RuntimeError):
+            return                            # closing, or borrowed: the next wake reads on
+        if sample is None:
+            return
+        yield sample.payload.to_bytes()
