@@ -16,6 +16,14 @@ y's Status shows EMERGENCY_STOP after it), trials whose Status/ClearFault/Enable
 cycles from the instant before the stop was sent to the deadline of the cycle that carried
 it (the accepted event's t_s against the loop's t = 0, which the daemon's "ready" line gives
 on this host's monotonic clock), and the wall time until its answer came back (p50/p99/max).
+The drive's side, per phase: the twin of y takes the E-stop from the safety key itself and
+logs when it applied it (``arcdrive.twin.node.safety_record``); each trial is matched to that
+line by its session and seq, and the drive latency is its time minus the instant before the
+put. Zenoh's one-way latency in the same phase, while its flood runs: probes from the trials'
+session to a receiver placed as the drive's safety input is (``probe``), at least 200 a phase,
+spread over its trials. The drive's target (``flood_report``): every E-stop applied by the
+drive, and its p99 within the one-way p99 plus one cycle; the last lines say met or missed,
+and the exit code is 0 only if every target is met.
 The watchdog is set to 4 s (and the following-error window to 20 mm) so the figures run to
 the end on a shared host; the deployed watchdog would trip on the twins' starvation.
 """
@@ -32,14 +40,19 @@ from pathlib import Path
 from arcdrive.clients.api import DriveClient, ZenohOptions
 from arcdrive.clients.compose import realtime_settings
 from arcdrive.clients.compose.demo import free_port
+from arcdrive.clients.compose.flood_report import PERIOD_S, all_met, drive_columns, format_table, pct
+from arcdrive.clients.compose.probe import Prober, ProbeSink
 from arcdrive.clients.compose.processes import ManagedProcess, end_group
 from arcdrive.protocol.enums import EventKind, Fault
+from arcdrive.protocol.errors import ArcdriveError
+from arcdrive.protocol.messages import EmergencyStop
+from arcdrive.twin.node import safety_record
 
-PERIOD_S = 0.0004
 PHASES = {"baseline": None, "safety": ("safety", "y"), "sessions": ("sessions", "x"),
           "viewer": ("viewer", "y"), "other_axis": ("control", "x")}
 SESSIONS_FULL = 65_536        # the daemon's session table as shipped ([intake] sessions_max)
 FILL_S_MAX = 300.0            # the sessions phase starts its trials after this at the latest
+LATE_S = 3.0                  # a phase's last probes and drive records are waited for this long
 
 
 def _configs(work: Path, ep: str) -> tuple[Path, list[Path]]:
@@ -91,7 +104,8 @@ def sent_by(p: subprocess.Popen) -> int:
 
 def _trial(y: DriveClient, t0_s: float) -> dict:
     """One new CLI call's worth: a new session asks Status, clears, enables, stops."""
-    y.session_id, y.daemon_id = secrets.randbits(64) | 1, None
+    session = y.session_id = secrets.randbits(64) | 1
+    y.daemon_id = None
     setup_failed = None
     try:
         y.clear_fault()
@@ -101,9 +115,10 @@ def _trial(y: DriveClient, t0_s: float) -> dict:
         setup_failed = str(err)[:120]
     t_put = time.monotonic()
     try:
-        ev = y.emergency_stop()
+        seq, ev = y.command(EmergencyStop())
     except Exception as err:  # noqa: BLE001 - counted as not applied, with why
-        return {"applied": False, "why": str(err)[:120], "setup_failed": setup_failed}
+        return {"applied": False, "why": str(err)[:120], "setup_failed": setup_failed,
+                "session": session, "seq": None, "t_put_s": t_put}
     answer_s = time.monotonic() - t_put
     applied = ev.kind is EventKind.COMMAND_ACCEPTED
     try:
@@ -111,67 +126,85 @@ def _trial(y: DriveClient, t0_s: float) -> dict:
     except Exception:  # noqa: BLE001 - accepted; its effect unconfirmed is not applied
         applied = False
     return {"applied": applied, "setup_failed": setup_failed, "answer_s": answer_s,
-            "cycles": (t0_s + ev.t_s - t_put) / PERIOD_S}
+            "cycles": (t0_s + ev.t_s - t_put) / PERIOD_S, "session": session, "seq": seq,
+            "t_put_s": t_put}
 
 
-def _pct(v: list[float], q: float) -> float | None:
-    return v[min(len(v) - 1, int(len(v) * q))] if v else None
+def _drive_records(twin_log: Path, sessions: set[int]) -> list[safety_record.SafetyApplied]:
+    """The twin's records of applied stops, once every session of ``sessions`` has one (or
+    after LATE_S: the log is written by another thread as the twin prints)."""
+    deadline = time.monotonic() + LATE_S
+    while True:
+        records = safety_record.parse(twin_log.read_text().splitlines())
+        if sessions <= {r.session_id for r in records} or time.monotonic() > deadline:
+            return records
+        time.sleep(0.05)
 
 
-def _phase(name: str, y: DriveClient, x: DriveClient, trials: int, ep: str, t0_s: float) -> dict:
+def _phase(name: str, y: DriveClient, x: DriveClient, trials: int, ep: str, t0_s: float,
+           probes: tuple[Prober, ProbeSink], twin_log: Path) -> dict:
     flood = PHASES[name]
+    print(f"phase {name}: {trials} trials", file=sys.stderr, flush=True)
     p = flooder(*flood, ep) if flood else None
     t_start = time.monotonic()
     try:
-        if name == "sessions":
-            while time.monotonic() - t_start < FILL_S_MAX:
-                if _count(x, "intake_sessions") >= SESSIONS_FULL:
-                    break
-                time.sleep(2.0)
-        sessions = _count(x, "intake_sessions")
-        s0, t0 = y.status(), time.monotonic()
-        results = [_trial(y, t0_s) for _ in range(trials)]
-        wall_s = time.monotonic() - t0
-        s1 = y.status()
+        sessions = _count_now(x, "intake_sessions", 0.0)
+        while name == "sessions" and time.monotonic() - t_start < FILL_S_MAX:
+            sessions = _count_now(x, "intake_sessions", sessions)
+            if sessions >= SESSIONS_FULL:
+                break
+            time.sleep(2.0)
+        s0, t0 = _stats(y), time.monotonic()
+        with probes[0].spread() as numbers:
+            results = [_trial(y, t0_s) for _ in range(trials)]
+            wall_s = time.monotonic() - t0
+        probes[1].wait_for(numbers, LATE_S)
+        s1 = _stats(y)
     finally:
         sent = sent_by(p) if p is not None else 0
     ok = [r for r in results if r["applied"]]
     cyc = sorted(r["cycles"] for r in ok)
     ans = sorted(r["answer_s"] * 1e3 for r in ok)
+    records = _drive_records(twin_log, {r["session"] for r in results if r["t_put_s"] is not None})
     return {"phase": name, "flood_per_s": round(sent / (time.monotonic() - t_start)) if p else 0,
             "applied": len(ok), "trials": trials,
             "setup_failed": sum(r["setup_failed"] is not None for r in results),
             "why_not": sorted({r.get("why") or r.get("setup_failed") for r in results
                                if not r["applied"] or r["setup_failed"]} - {None})[:3],
-            "cycles": [_pct(cyc, 0.5), _pct(cyc, 0.99), cyc[-1] if cyc else None],
-            "answer_ms": [_pct(ans, 0.5), _pct(ans, 0.99), ans[-1] if ans else None],
-            "y_missed_feedback": s1.stats.missed_feedback - s0.stats.missed_feedback,
-            "y_overruns": s1.stats.overruns - s0.stats.overruns, "wall_s": round(wall_s, 1),
+            "cycles": [pct(cyc, 0.5), pct(cyc, 0.99), cyc[-1] if cyc else None],
+            "answer_ms": [pct(ans, 0.5), pct(ans, 0.99), ans[-1] if ans else None],
+            "y_missed_feedback": _delta(s0, s1, "missed_feedback"),
+            "y_overruns": _delta(s0, s1, "overruns"), "wall_s": round(wall_s, 1),
             "sessions_at_start": int(sessions),
-            "sessions_forgotten": int(_count(x, "intake_sessions_forgotten"))}
+            "sessions_forgotten": int(_count(x, "intake_sessions_forgotten")),
+            **drive_columns(results, records, probes[0].sent, probes[1].arrived, list(numbers))}
 
 
 def _count(c: DriveClient, name: str) -> float:
     return next((e.value for e in c.config().entries if e.key == f"count.{name}"), 0.0)
 
 
-def format_table(rows: list[dict]) -> str:
-    def f(v) -> str:
-        return "-" if v is None else f"{v:.3g}" if abs(v) < 1000 else f"{v:.0f}"
-    head = (f"{'flood':<11}{'per s':>8}{'applied':>9}{'setup failed':>13}"
-            f"{'cycles p50/p99/max':>22}{'answer ms p50/p99/max':>25}{'y missed fb':>12}")
-    lines = [head, "-" * len(head)]
-    for r in rows:
-        lines.append(f"{r['phase']:<11}{r['flood_per_s']:>8}{r['applied']:>5}/{r['trials']:<3}"
-                     f"{r['setup_failed']:>13}{'/'.join(map(f, r['cycles'])):>22}"
-                     f"{'/'.join(map(f, r['answer_ms'])):>25}{r['y_missed_feedback']:>12}")
-        for why in r["why_not"]:
-            lines.append(f"{'':<11}  {why}")
-        if r["phase"] == "sessions":
-            lines.append(f"{'':<11}  session table at the first trial: {r['sessions_at_start']} of "
-                         f"{SESSIONS_FULL}; {r['sessions_forgotten']} idle sessions forgotten by "
-                         "the end")
-    return "\n".join(lines)
+def _stats(c: DriveClient, tries: int = 3):
+    """The axis' loop stats, or None when ``tries`` Status queries went unanswered (a flood of
+    Status queries, the viewer phase's, answers the trial's late)."""
+    for _ in range(tries):
+        try:
+            return c.status().stats
+        except ArcdriveError:
+            pass
+    return None
+
+
+def _delta(s0, s1, name: str) -> int | None:
+    return None if s0 is None or s1 is None else getattr(s1, name) - getattr(s0, name)
+
+
+def _count_now(c: DriveClient, name: str, last: float) -> float:
+    """``_count``, or ``last`` when the query went unanswered (the flooded daemon answers late)."""
+    try:
+        return _count(c, name)
+    except ArcdriveError:
+        return last
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -185,16 +218,29 @@ def main(argv: list[str] | None = None) -> int:
         daemon, twins = _configs(work, ep)
         with ManagedProcess(["serve", "--config", str(daemon)], work / "serve.log", '"msg": "ready"'), \
                 ManagedProcess(["twin", "--config", str(twins[0])], work / "tx.log", "twin x ready"), \
-                ManagedProcess(["twin", "--config", str(twins[1])], work / "ty.log", "twin y ready"):
+                ManagedProcess(["twin", "--config", str(twins[1])], work / "ty.log", "twin y ready"), \
+                ProbeSink("y", ep, work / "probe.log") as sink:
             t0_s = loop_origin_s(work / "serve.log")
             opts = ZenohOptions.resolve([ep], env={})
             with DriveClient("x", opts) as x, DriveClient("y", opts) as y:
                 x.status()
                 x.enable()
-                rows = [_phase(name, y, x, trials, ep, t0_s) for name in PHASES]
-    print(format_table(rows))
+                prober = Prober(y.session, "y")
+                _probes_in_sight(prober, sink)
+                rows = [_phase(name, y, x, trials, ep, t0_s, (prober, sink), work / "ty.log")
+                        for name in PHASES]
+    print(format_table(rows, SESSIONS_FULL))
     print(json.dumps(rows))
-    return 0 if all(r["applied"] == r["trials"] for r in rows) else 1
+    return 0 if all_met(rows) else 1
+
+
+def _probes_in_sight(prober: Prober, sink: ProbeSink, timeout_s: float = 20.0) -> None:
+    """Probe until the sink reads one: its subscription has reached the prober's session."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if sink.wait_for([prober.put()], 0.05):
+            return
+    raise RuntimeError(f"no probe reached the probe sink within {timeout_s:g} s")
 
 
 if __name__ == "__main__":

@@ -1,0 +1,116 @@
+"""The flood benchmark's figures, sans-IO: each trial's drive latency (matched to the twin's
+record of the stop by session and seq), zenoh's one-way latency from the probes, the drive's
+target, and the table.
+
+A trial is a dict (``bench_flood._trial``): ``applied``, ``setup_failed``, ``why``, ``cycles``,
+``answer_s``, and for the drive ``session`` (its Origin's session, new each trial), ``seq``
+(the E-stop's header seq; None when the daemon's answer never came, so it is not known) and
+``t_put_s`` (time.monotonic() just before the put; None when it never got there).
+The drive's target, per phase: every E-stop put is applied by the drive (a record in its log),
+and the drive's p99 is within zenoh's one-way p99 of the same phase plus one cycle.
+"""
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+
+from arcdrive.twin.node.safety_record import SafetyApplied
+
+PERIOD_S = 0.0004
+MET, MISSED, UNMEASURED = "met", "missed", "not measured"
+
+
+def pct(v: list[float], q: float) -> float | None:
+    """The ``q`` quantile of sorted ``v`` (the lower sample; the max for q = 0.99 below 100)."""
+    return v[min(len(v) - 1, int(len(v) * q))] if v else None
+
+
+def drive_ms(trials: Iterable[dict], records: Iterable[SafetyApplied]) -> list[float | None]:
+    """Per trial that put its E-stop, the drive's apply time minus ``t_put_s`` in ms; None
+    where the drive recorded no EmergencyStop of that session (and seq, where known)."""
+    first: dict[tuple[int, int | None], float] = {}
+    for r in records:
+        if r.kind == "EMERGENCY_STOP":
+            first.setdefault((r.session_id, r.seq), r.t_monotonic_s)
+            first.setdefault((r.session_id, None), r.t_monotonic_s)
+    out = []
+    for t in trials:
+        if t.get("t_put_s") is None:
+            continue
+        t_s = first.get((t["session"], t.get("seq")))
+        out.append(None if t_s is None else (t_s - t["t_put_s"]) * 1e3)
+    return out
+
+
+def one_way_ms(sent: Mapping[int, float], arrived: Mapping[int, float],
+               numbers: Iterable[int]) -> tuple[list[float], int]:
+    """The probes ``numbers``' put-to-read latencies in ms, sorted, and how many never arrived."""
+    got, lost = [], 0
+    for n in numbers:
+        if n in arrived:
+            got.append((arrived[n] - sent[n]) * 1e3)
+        else:
+            lost += 1
+    return sorted(got), lost
+
+
+def drive_columns(trials: list[dict], records: Iterable[SafetyApplied], sent: Mapping[int, float],
+                  arrived: Mapping[int, float], numbers: list[int]) -> dict:
+    """The row's drive figures for one phase."""
+    per_trial = drive_ms(trials, records)
+    drive = sorted(v for v in per_trial if v is not None)
+    one_way, lost = one_way_ms(sent, arrived, numbers)
+    d99, o99 = pct(drive, 0.99), pct(one_way, 0.99)
+    if d99 is None or o99 is None:
+        target = UNMEASURED
+    else:
+        target = MET if len(drive) == len(per_trial) and d99 <= o99 + PERIOD_S * 1e3 else MISSED
+    return {"drive_applied": len(drive), "drive_put": len(per_trial),
+            "drive_ms": [pct(drive, 0.5), d99, drive[-1] if drive else None],
+            "one_way_ms": [pct(one_way, 0.5), o99], "probes": [len(numbers), len(numbers) - lost],
+            "drive_target": target}
+
+
+def _f(v: float | None) -> str:
+    return "-" if v is None else f"{v:.3g}" if abs(v) < 1000 else f"{v:.0f}"
+
+
+def format_table(rows: list[dict], sessions_full: int) -> str:
+    head = (f"{'flood':<11}{'per s':>8}{'applied':>9}{'setup failed':>13}"
+            f"{'cycles p50/p99/max':>22}{'answer ms p50/p99/max':>25}{'y missed fb':>12}"
+            f"{'drive':>8}{'drive ms p50/p99/max':>24}{'1-way ms p50/p99':>18}{'target':>14}")
+    lines = [head, "-" * len(head)]
+    for r in rows:
+        lines.append(f"{r['phase']:<11}{r['flood_per_s']:>8}{r['applied']:>5}/{r['trials']:<3}"
+                     f"{r['setup_failed']:>13}{'/'.join(map(_f, r['cycles'])):>22}"
+                     f"{'/'.join(map(_f, r['answer_ms'])):>25}{_f(r['y_missed_feedback']):>12}"
+                     f"{r['drive_applied']:>4}/{r['drive_put']:<3}"
+                     f"{'/'.join(map(_f, r['drive_ms'])):>24}"
+                     f"{'/'.join(map(_f, r['one_way_ms'])):>18}{r['drive_target']:>14}")
+        for why in r["why_not"]:
+            lines.append(f"{'':<11}  {why}")
+        if r["probes"][1] < r["probes"][0]:
+            lines.append(f"{'':<11}  probes: {r['probes'][0]} sent, {r['probes'][1]} arrived")
+        if r["phase"] == "sessions":
+            lines.append(f"{'':<11}  session table at the first trial: {r['sessions_at_start']} of "
+                         f"{sessions_full}; {r['sessions_forgotten']} idle sessions forgotten by "
+                         "the end")
+    lines.append(verdict(rows))
+    return "\n".join(lines)
+
+
+def verdict(rows: list[dict]) -> str:
+    """The targets' line: each met, or what missed it, with the figures."""
+    stops = sum(r["applied"] for r in rows), sum(r["trials"] for r in rows)
+    text = [f"E-stop applied by the daemon in {stops[0]} of {stops[1]} trials: "
+            + (MET if stops[0] == stops[1] else MISSED)]
+    bad = [f"{r['phase']} {r['drive_target']} ({r['drive_applied']} of {r['drive_put']} "
+           f"applied, p99 {_f(r['drive_ms'][1])} ms against {_f(r['one_way_ms'][1])} + "
+           f"{PERIOD_S * 1e3:g} ms)" for r in rows if r["drive_target"] != MET]
+    text.append(f"the drive applies every E-stop within zenoh's one-way p99 + one cycle "
+                f"({PERIOD_S * 1e3:g} ms), each phase: "
+                + (MET if not bad else f"{MISSED}: " + "; ".join(bad)))
+    return "\n".join(text)
+
+
+def all_met(rows: list[dict]) -> bool:
+    return all(r["applied"] == r["trials"] and r["drive_target"] == MET for r in rows)
