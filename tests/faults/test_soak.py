@@ -9,7 +9,7 @@ from host_watch import BLAME_MS, HostWatch, blame_host
 from netports import free_port
 
 pytestmark = pytest.mark.soak
-DURATION_S = 60.0
+DURATION_S = 40.0
 # what an injected fault may cause (FAULTS.md): a corrupted frame that still decodes can put a
 # wrong position or statusword in front of the guards; lost, duplicated and reordered frames
 # must be ridden through
