@@ -15,9 +15,10 @@ Status, or a daemon whose table a flood filled, must still stop the axis. A copy
 from a session the guard knows is still refused (REPLAYED), so a flood of one captured stop is
 answered cheaply instead of being applied again and again.
 
-The table holds ``sessions_max`` sessions (``[intake]``, 65,536 by default). When it is full, the least recently used session
-idle for ``session_idle_min_s`` or more (``[intake]``, 10 s by default) is forgotten; if none is, the new session is refused
-(NO_SESSION) and the sessions in use go on. A forgotten session stays refused: its id goes
+The table holds ``sessions_max`` sessions (``[intake]``, 65,536 by default). When it is full,
+the least recently used session idle for ``session_idle_min_s`` or more (``[intake]``, 10 s by
+default) is forgotten; if none is, the new session is refused (NO_SESSION) and the sessions in
+use go on. A forgotten session stays refused: its id goes
 into a Bloom filter (``FORGOTTEN_BITS``), and a command from an id the filter holds is refused
 REPLAYED, so what was captured from it cannot be replayed from its start. The filter errs only
 one way: a new session can be taken for a forgotten one (the client opens another; the CLI
@@ -135,7 +136,8 @@ class ReplayGuard:
                 if safety:
                     return None               # taken, not remembered: the table is in use
                 return Reason.NO_SESSION, (
-                    f"{self.sessions_max} client sessions were used within the last {self.idle_min_s:g} s; "
+                    f"{self.sessions_max} client sessions were used within the last "
+                    f"{self.idle_min_s:g} s; "
                     "a new one is accepted once one of them has been idle that long")
             del self._sessions[oldest]
             self.forgotten.add(oldest)
