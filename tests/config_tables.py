@@ -83,3 +83,14 @@ def disagreements(where: str, cls: type, given: dict[str, Any], *, every: bool =
 def reference_rows(tables: dict[str, type]) -> list[str]:
     return [line for line in reference(tables).splitlines()
             if line.startswith("| ") and not line.startswith("| key")]
+
+
+def shipped_keys(path, resolve: Resolve) -> tuple[dict, int]:
+    """A shipped TOML's data, each of its keys walked (declared, or the walk fails) and held
+    to its declared range; with how many keys were checked."""
+    data = tomllib.loads(path.read_text())
+    checked = 0
+    for where, name, value, f in walk(data, resolve):
+        assert in_range(f, value), f"{path.name}: [{where}] {name} = {value!r} is out of its range"
+        checked += 1
+    return data, checked

@@ -6,11 +6,10 @@ agree with it, both ways."""
 from __future__ import annotations
 
 import re
-import tomllib
 from pathlib import Path
 
 import pytest
-from config_tables import disagreements, documented, in_range, reference_rows, walk
+from config_tables import disagreements, documented, reference_rows, shipped_keys, walk
 
 import arcdrive.twin.config as twin_config
 import arcdrive.twin.node.app as node_app
@@ -60,11 +59,7 @@ def test_the_docstrings_document_every_declared_key_with_its_default():
 
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)
 def test_every_shipped_key_is_declared_and_in_its_range(path):
-    data = tomllib.loads(path.read_text())
-    checked = 0
-    for where, name, value, f in walk(data, resolve):
-        assert in_range(f, value), f"{path.name}: [{where}] {name} = {value!r} is out of its range"
-        checked += 1
+    data, checked = shipped_keys(path, resolve)
     assert checked >= 8
     load_node_config(_without_files(data))          # and the loader takes it
 

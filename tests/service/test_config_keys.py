@@ -6,11 +6,10 @@ declared key the docstring leaves out or gives another default."""
 from __future__ import annotations
 
 import re
-import tomllib
 from pathlib import Path
 
 import pytest
-from config_tables import disagreements, documented, in_range, plain, reference_rows, walk
+from config_tables import disagreements, documented, plain, reference_rows, shipped_keys, walk
 
 import arcdrive.service.config as config_package
 from arcdrive.protocol.errors import ConfigError
@@ -92,11 +91,7 @@ def test_the_docstring_documents_the_gains_with_their_defaults():
 
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)
 def test_every_shipped_key_is_declared_and_in_its_range(path):
-    data = tomllib.loads(path.read_text())
-    checked = 0
-    for where, name, value, f in walk(data, resolve):
-        assert in_range(f, value), f"{path.name}: [{where}] {name} = {value!r} is out of its range"
-        checked += 1
+    data, checked = shipped_keys(path, resolve)
     assert checked > 15
 
 
