@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import queue
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import replace
 
 from arcdrive.protocol import keys
@@ -117,14 +117,7 @@ class Watch:
         """The abort the samples showed, with its cause: the event that explains it (waited
         for up to EXPLAIN_S), else the state a status query reads, else that none answered."""
         head = f"the trajectory (seq {seq}) did not run to its end: {seen}"
-        deadline = time.monotonic() + EXPLAIN_S
-        while (remaining := deadline - time.monotonic()) > 0:
-            try:
-                tag, item = self.queue.get(timeout=remaining)
-            except queue.Empty:
-                break
-            if tag != "event":
-                continue
+        for item in self._events_within(EXPLAIN_S):
             if item.kind == EventKind.FAULT_RAISED:
                 raise DriveFault(self._faults_from(item, seq))
             if (cause := _abort_cause(item)) is not None:
@@ -143,21 +136,25 @@ class Watch:
                else "")
         return f"{head}; the axis is {state}{why}"
 
+    def _events_within(self, wait_s: float) -> Iterator[Event]:
+        """The events that arrive within ``wait_s`` from now (telemetry in between dropped)."""
+        deadline = time.monotonic() + wait_s
+        while (remaining := deadline - time.monotonic()) > 0:
+            try:
+                tag, item = self.queue.get(timeout=remaining)
+            except queue.Empty:
+                return
+            if tag == "event":
+                yield item
+
     def _faults_from(self, first: Event, seq: int) -> str:
         """The fault event ``first`` and those raised within FAULT_GATHER_S after it, in order.
 
         One cause often raises two faults whose events race: an E-stop reaches the drive, which
         latches FAULT, and the daemon, which raises EMERGENCY_STOP; whichever the daemon hears
         first, both are named."""
-        events = [first]
-        deadline = time.monotonic() + FAULT_GATHER_S
-        while (remaining := deadline - time.monotonic()) > 0:
-            try:
-                tag, item = self.queue.get(timeout=remaining)
-            except queue.Empty:
-                break
-            if tag == "event" and item.kind == EventKind.FAULT_RAISED:
-                events.append(item)
+        events = [first, *(e for e in self._events_within(FAULT_GATHER_S)
+                           if e.kind == EventKind.FAULT_RAISED)]
         return (f"fault raised during the trajectory (seq {seq}): "
                 + "; then ".join(_fault_text(event) for event in events))
 
