@@ -5,8 +5,10 @@ from arcdrive.protocol import limits as X
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.can import cia402
 from arcdrive.protocol.enums import (
-    ControlLaw, DriveState, EventKind, Fault, MessageType, QueryTopic, Reason, SampleFlags,
+    ControlLaw, DriveSampleFlags, DriveState, EventKind, Fault, MessageType, QueryTopic, Reason,
+    SampleFlags,
 )
+from arcdrive.protocol.messages.horizon import GAIN_MAX, HORIZON_MAX
 from arcdrive.protocol.effects import KINDS, PARAMETERLESS
 from arcdrive.protocol.messages.events import CONFIG_KEY
 from arcdrive.protocol.messages.streams import THETA_NAME
@@ -119,6 +121,49 @@ def event(draw):
                    draw(flag_values(Fault)), draw(optional_type), draw(u32), txt)
 
 
+u64 = st.integers(0, 0xFFFF_FFFF_FFFF_FFFF)
+gain = real(0.0, GAIN_MAX)
+positive_gain = real(0.0, GAIN_MAX, True)
+counts = st.integers(-10_000_000, 10_000_000)
+micro_v = st.integers(-100_000_000, 100_000_000).map(lambda k: k / 1e6)
+
+
+@st.composite
+def horizon_gains(draw):
+    lo = draw(real(-X.POSITION_MAX_M, X.POSITION_MAX_M - 1e-3))
+    hi = draw(real(lo, X.POSITION_MAX_M).filter(lambda h: h > lo))
+    return m.HorizonGains(draw(positive_gain), draw(gain), draw(gain), draw(positive_gain),
+                          draw(real(0.0, X.P_MAX)), draw(gain), draw(positive_gain),
+                          draw(real(0.0, X.VOLTAGE_MAX_V, True)),
+                          draw(real(0.0, X.PERIOD_MAX_S, True)), lo, hi,
+                          draw(real(0.0, X.ACCEL_MAX_M_S2, True)),
+                          draw(real(0.0, X.ACCEL_MAX_M_S2, True)))
+
+
+element = st.builds(m.HorizonElement, pos, real(-X.VELOCITY_MAX_M_S, X.VELOCITY_MAX_M_S),
+                    real(-X.VOLTAGE_MAX_V, X.VOLTAGE_MAX_V), gain)
+
+
+@st.composite
+def drive_horizon(draw):
+    sync = draw(st.integers(0, 0xFFFF_FFFF_FFFF_FFFE))
+    return m.DriveHorizon(draw(u16), draw(u16), sync, draw(st.integers(0, sync + 1)),
+                          draw(horizon_gains()),
+                          tuple(draw(st.lists(element, min_size=1, max_size=HORIZON_MAX))))
+
+
+@st.composite
+def drive_horizon_feedback(draw):
+    n = draw(st.integers(0, 8))
+    first = draw(st.integers(0, 1 << 40))
+    syncs = sorted(draw(st.sets(st.integers(first, first + 200), min_size=n, max_size=n)))
+    samples = tuple(m.DriveSample(s, draw(counts), draw(pos), draw(micro_v),
+                                  draw(flag_values(DriveSampleFlags))) for s in syncs)
+    sync = (syncs[-1] if syncs else first) + draw(st.integers(0, 10))
+    return m.DriveHorizonFeedback(draw(u16), draw(statusword()), draw(counts), sync,
+                                  draw(u16), draw(flag_values(Fault)), samples)
+
+
 @st.composite
 def config_reply(draw):
     keys = draw(st.lists(config_key, max_size=8, unique=True))
@@ -145,6 +190,8 @@ MESSAGES = {
                               st.integers(-100_000_000, 100_000_000).map(lambda k: k / 1e6)),
     "DriveFeedback": st.builds(m.DriveFeedback, u16, statusword(),
                                st.integers(-10_000_000, 10_000_000)),
+    "DriveHorizon": drive_horizon(),
+    "DriveHorizonFeedback": drive_horizon_feedback(),
     "Event": event(),
     "Query": st.builds(m.Query, st.sampled_from(list(QueryTopic))),
     "ConfigReply": config_reply(),

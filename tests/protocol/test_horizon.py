@@ -9,7 +9,7 @@ import pytest
 
 from arcdrive.protocol.can.backfill import Reassembly, SampleRing
 from arcdrive.protocol.can.horizon import (
-    HORIZON_MIN, SETTLE_SAMPLES, DriveSample, Element, FeedbackParams, HorizonLaw, saturate)
+    HORIZON_MIN, SETTLE_SAMPLES, LawStep, Element, FeedbackParams, HorizonLaw, saturate)
 
 T = 0.4e-3
 
@@ -88,8 +88,8 @@ def test_late_and_overtaken_commands():
     assert s.u_v == saturate(1.0 + (-(law.params.robust.k_p1 + 0.5 ** 2 / 40.0)) * s.p_mps, 10.0)
 
 
-def _samples(n: int) -> list[DriveSample]:
-    return [DriveSample(k, k * 1e-6, 0.0, 0.0, 0.0, 0.0, False) for k in range(n)]
+def _samples(n: int) -> list[LawStep]:
+    return [LawStep(k, k * 1e-6, 0.0, 0.0, 0.0, 0.0, False) for k in range(n)]
 
 
 def test_the_ring_sends_what_was_not_acknowledged_oldest_first():
@@ -103,7 +103,8 @@ def test_the_ring_sends_what_was_not_acknowledged_oldest_first():
     assert [s.sync for s in ring.pending(10)] == [4, 5]
     for s in _samples(20)[6:]:
         ring.push(s)
-    assert [s.sync for s in ring.pending(100)] == list(range(12, 20))   # the newest 8
+    # full: the oldest 8 stay (what happened first), the newer are refused and counted
+    assert [s.sync for s in ring.pending(100)] == list(range(4, 12)) and ring.overflow == 8
 
 
 def test_reassembly_hands_on_each_sample_once_in_order():
@@ -170,3 +171,29 @@ def test_lockstep_the_drive_computes_the_masters_u_to_the_digit():
         y = plant.step(u_master)
     assert differ == 0
     assert abs(s.e_m) < 20e-6             # and the run tracked: this compared a real loop
+
+
+def test_a_frame_encodes_to_the_bytes_of_its_whole_message_and_refuses_the_same():
+    """The master's hot path (``codec.encode_frame``) writes what ``codec.encode`` writes for
+    the whole message; a bad element goes the generic way and is refused with its name."""
+    import dataclasses
+    import math
+
+    import pytest
+
+    from arcdrive.protocol import codec, samples
+    from arcdrive.protocol.can.horizon import HorizonFrame
+    from arcdrive.protocol.errors import EncodeError
+
+    whole = samples.all_messages()["DriveHorizon"]
+    flat = [v for e in whole.elements for v in (e.y_d_m, e.v_d_m_s, e.u_a_v, e.h_v)]
+    frame = HorizonFrame(dataclasses.replace(whole, elements=()), flat)
+    assert frame.message() == whole
+    assert codec.encode_frame(frame, 7) == codec.encode(whole, 7)
+    assert codec.decode(codec.encode_frame(frame, 7)).message == whole
+    msg, columns = codec.horizon_columns(codec.encode_frame(frame, 7))
+    assert msg == dataclasses.replace(whole, elements=())
+    assert [tuple(c) for c in columns] == [tuple(flat[k::4]) for k in range(4)]
+    bad = HorizonFrame(frame.head, flat[:2] + [math.inf] + flat[3:])
+    with pytest.raises(EncodeError, match="u_a_v is inf"):
+        codec.encode_frame(bad, 7)

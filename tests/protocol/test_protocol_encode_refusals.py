@@ -3,10 +3,11 @@ the codec's own guards: the header check, what is not a message, and the wrappin
 foreign exception raised inside a codec, so none leaks to a caller."""
 import math
 import struct
+from dataclasses import replace
 
 import pytest
 
-from arcdrive.protocol import codec
+from arcdrive.protocol import codec, samples
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.effects import EffectKind, Term
 from arcdrive.protocol.enums import DriveState, EventKind, Fault, MessageType, Reason
@@ -14,9 +15,12 @@ from arcdrive.protocol.errors import DecodeError, EncodeError, WrongLength
 from arcdrive.protocol.header import Header
 from arcdrive.protocol.payloads import CODECS
 
+HORIZON = samples.all_messages()["DriveHorizon"]
+HORIZON_FB = samples.all_messages()["DriveHorizonFeedback"]
 MESSAGES = ("Sinusoid, Move, MoveSequence, Hold, Stop, Enable, Disable, SelectLaw, "
             "ResetEstimates, ClearFault, EmergencyStop, LawExtensions, Telemetry, Estimates, "
-            "Status, Heartbeat, DriveCommand, DriveFeedback, Event, Query, ConfigReply, ErrorReply")
+            "Status, Heartbeat, DriveCommand, DriveFeedback, DriveHorizon, DriveHorizonFeedback, "
+            "Event, Query, ConfigReply, ErrorReply")
 FAULT_EVENT = " event needs faults ≠ NONE, reason OK, command None and command_seq 0"
 COLUMNS = "extension columns (kind, term, parameter) must be unique; repeated: "
 
@@ -45,10 +49,20 @@ SPRING = dict(kind=EffectKind.POSITION_SPRING, term=Term.POSITION)
     (m.DriveFeedback(1, 0x0237, -10_000_001),
      "position_counts = -10000001 is outside [-10000000, 10000000]"),
     (m.DriveCommand(1, 0x0F, 100.5), "u_v = 100.5 is outside [-100.0, 100.0]"),
+    (replace(HORIZON, ack=HORIZON.sync + 2), "DriveHorizon ack = 1236 is beyond sync + 1 = 1235: "
+     "the master cannot hold samples of SYNCs not yet run"),
+    (replace(HORIZON, elements=(m.HorizonElement(0.0, 0.0, math.nan, 1.0),)),
+     "u_a_v is nan; a finite float in [-100.0, 100.0] is required"),
+    (replace(HORIZON, gains=replace(HORIZON.gains, stroke_min_m=0.2)),
+     "DriveHorizon gains: stroke_min_m 0.2 must be below stroke_max_m 0.19"),
+    (replace(HORIZON_FB, samples=HORIZON_FB.samples[::-1]),
+     "DriveHorizonFeedback samples[1].sync = 1233 does not follow samples[0].sync = 1234"),
+    (replace(HORIZON_FB, sync=1233), "DriveHorizonFeedback carries a sample of SYNC 1234, "
+     "after the SYNC 1233 it answers"),
     (m.SelectLaw(7), "law = 7 is not a ControlLaw; accepted: 1 (DCARC1), 2 (DCARC2), 3 (PID)"),
     (m.SelectLaw(None), "law = None is not a ControlLaw; accepted: 1 (DCARC1), 2 (DCARC2), 3 (PID)"),
-    (m.Heartbeat(1.0, DriveState.FAULT, 1 << 12),
-     "faults = 4096 has bits outside the defined Fault mask 0xFFF"),
+    (m.Heartbeat(1.0, DriveState.FAULT, 1 << 13),
+     "faults = 8192 has bits outside the defined Fault mask 0x1FFF"),
     (m.Estimates(1.0, (theta(name="1abc"),)),
      "name = '1abc' must match [A-Za-z_][A-Za-z0-9_]* in at most 16 ASCII bytes"),
     (m.Move(0.0, 0.1, 1.0, origin=m.Origin(daemon_id=-1)),

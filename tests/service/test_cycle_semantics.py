@@ -1,6 +1,7 @@
 """The daemon's loop in either cycle semantics against a batch run of the same law on the same
 twin: lockstep is the ideal sampled loop (u_k from y_k), real time the cyclic synchronous one
-(u_k from y_(k-1), applied from SYNC k). Fake clock: exact, no timing involved."""
+(u_k from y_(k-1), applied from SYNC k), and real time split (the drive closes u_s on y_k, u_a
+from θ̂ one cycle old). Fake clock: exact, no timing involved."""
 from __future__ import annotations
 
 import threading
@@ -24,13 +25,14 @@ T = 0.4e-3
 DURATION_S = 3.0
 
 
-def daemon_run(clock: str) -> list[m.TelemetrySample]:
+def daemon_run(clock: str, split: bool = False) -> list[m.TelemetrySample]:
     cfg = load_config({"loop": {"clock": clock}, "stream": {"queue_size": 1_000_000},
                        "axes": {"x": {}}})
     core = AxisCore(cfg.axes[0], T)
     slot = AxisSlot(core, InProcessDrive(Stage()))
     out = Outbox(1_000_000)
     loop = ControlLoop([slot], cfg.loop, FakeClock(0.0), out, cfg.stream)
+    core.split_ok = split
     slot.inbox.put((m.Enable(), 1))
     slot.inbox.put((m.Sinusoid(0.05, 4.0, 0.0, DURATION_S), 2))
     loop.run(threading.Event(), max_cycles=int(DURATION_S / T) + 200)
@@ -72,3 +74,17 @@ def test_a_synchronous_loop_costs_what_one_cycle_of_delay_costs():
     l2 = lambda e: float(np.sqrt(np.mean(e ** 2)))
     # measured on the 10 s paper sinusoid: 0.487 µm lockstep, 0.524 µm synchronous
     assert l2(lock) < l2(sync) < 1.5 * l2(lock)
+
+
+def test_the_split_loop_is_the_delay_free_run_but_for_a_cycle_old_estimate():
+    rows = daemon_run("realtime", split=True)
+    e = np.array([r.y_m - r.y_d_m for r in rows])
+    free, delayed = batch_run(0), batch_run(1)
+    assert len(e) == len(free)
+    l2 = lambda x: float(np.sqrt(np.mean(x ** 2)))
+    # u_s on the drive's own position removes the cycle of delay; θ̂ one cycle older in u_a
+    # costs next to nothing: within 2 % of the delay-free loop, below the synchronous one
+    assert l2(e) < l2(delayed)
+    assert abs(l2(e) - l2(free)) < 0.02 * l2(free)
+    assert np.max(np.abs(e - free)) <= 1e-6 + 1e-12          # one encoder count at most
+    assert np.mean(np.abs(e - free) > 1e-9) < 0.25           # 13 % of the samples, measured

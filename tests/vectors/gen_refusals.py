@@ -37,12 +37,14 @@ SAMPLE = "<IddddddH"  # cycle, t_s, y_d_m, y_m, e_m, u_v, p_m_s, flags
 
 T = {"SINUSOID": 0x10, "MOVE": 0x11, "MOVE_SEQUENCE": 0x12, "HOLD": 0x13, "SELECT_LAW": 0x22,
      "LAW_EXTENSIONS": 0x26, "TELEMETRY": 0x30, "ESTIMATES": 0x31, "STATUS": 0x40,
-     "HEARTBEAT": 0x41, "DRIVE_COMMAND": 0x50, "DRIVE_FEEDBACK": 0x51, "EVENT": 0x60,
+     "HEARTBEAT": 0x41, "DRIVE_COMMAND": 0x50, "DRIVE_FEEDBACK": 0x51, "DRIVE_HORIZON": 0x52,
+     "DRIVE_HORIZON_FEEDBACK": 0x53, "EVENT": 0x60,
      "QUERY": 0x70, "CONFIG_REPLY": 0x71, "ERROR_REPLY": 0x7F}
 KNOWN = ("0x10 SINUSOID, 0x11 MOVE, 0x12 MOVE_SEQUENCE, 0x13 HOLD, 0x14 STOP, 0x20 ENABLE, "
          "0x21 DISABLE, 0x22 SELECT_LAW, 0x23 RESET_ESTIMATES, 0x24 CLEAR_FAULT, "
          "0x25 EMERGENCY_STOP, 0x26 LAW_EXTENSIONS, 0x30 TELEMETRY, 0x31 ESTIMATES, 0x40 STATUS, "
-         "0x41 HEARTBEAT, 0x50 DRIVE_COMMAND, 0x51 DRIVE_FEEDBACK, 0x60 EVENT, 0x70 QUERY, "
+         "0x41 HEARTBEAT, 0x50 DRIVE_COMMAND, 0x51 DRIVE_FEEDBACK, 0x52 DRIVE_HORIZON, "
+         "0x53 DRIVE_HORIZON_FEEDBACK, 0x60 EVENT, 0x70 QUERY, "
          "0x71 CONFIG_REPLY, 0x7F ERROR_REPLY")
 CIA402 = ("accepted patterns (mask/value): NOT_READY 0x4f/0x00, SWITCH_ON_DISABLED 0x4f/0x40, "
           "READY_TO_SWITCH_ON 0x6f/0x21, SWITCHED_ON 0x6f/0x23, OPERATION_ENABLED 0x6f/0x27, "
@@ -153,8 +155,8 @@ def cases() -> list[tuple[str, bytes, str, str]]:
          "state = 8 is not a DriveState; accepted: 0 (NOT_READY), 1 (SWITCH_ON_DISABLED), "
          "2 (READY_TO_SWITCH_ON), 3 (SWITCHED_ON), 4 (OPERATION_ENABLED), 5 (QUICK_STOP_ACTIVE), "
          "6 (FAULT_REACTION_ACTIVE), 7 (FAULT)"),
-        ("heartbeat_fault_bit_12", msg("HEARTBEAT", struct.pack(HEARTBEAT, 1.0, 4, 1 << 12)),
-         "OutOfRange", "faults = 4096 has bits outside the defined Fault mask 0xFFF"),
+        ("heartbeat_fault_bit_13", msg("HEARTBEAT", struct.pack(HEARTBEAT, 1.0, 4, 1 << 13)),
+         "OutOfRange", "faults = 8192 has bits outside the defined Fault mask 0x1FFF"),
         # a nested record (Status.stats)
         ("status_period_above",
          msg("STATUS", struct.pack(STATUS, 1.0, 4, 0, 1, 2.0, 1e-5, 0, 0, 10, 7)), "OutOfRange",

@@ -6,13 +6,15 @@ DecodeError subclasses, whatever it is given.
 import struct
 from typing import NamedTuple
 
-from arcdrive.protocol.checks import ENCODING
+from arcdrive.protocol.checks import DECODING, ENCODING
 from arcdrive.protocol.enums import MessageType
 from arcdrive.protocol.errors import (
     DecodeError, EncodeError, UnknownMessageType, UnsupportedVersion, WrongLength,
 )
 from arcdrive.protocol.header import HEADER, HEADER_SIZE, SCHEMA_VERSION, SEQ_MAX, Header
-from arcdrive.protocol.messages import Message
+from arcdrive.protocol.can.horizon import HorizonFrame
+from arcdrive.protocol.messages import DriveHorizon, Message
+from arcdrive.protocol.fastpath import RealItemsArray
 from arcdrive.protocol.payloads import CODECS, TYPE_OF
 
 _PAYLOAD_MAX = 0xFFFF
@@ -80,3 +82,40 @@ def decode(data: bytes | bytearray | memoryview) -> Envelope:
         raise DecodeError(f"internal decoder error on {MessageType(header.type_id).name}: "
                           f"{type(err).__name__}: {err}") from err
     return Envelope(header.seq, message)
+
+
+def horizon_columns(data: bytes) -> tuple[DriveHorizon, tuple] | None:
+    """A well-formed DriveHorizon as the message without its elements and the elements'
+    columns, after every check ``decode`` makes; None for anything else (``decode`` then says
+    what it is). The drive's hot path: no element objects are built."""
+    if len(data) < HEADER_SIZE or data[0] != MessageType.DRIVE_HORIZON:
+        return None
+    try:
+        decode_header(data)
+    except DecodeError:
+        return None
+    shape = CODECS[MessageType.DRIVE_HORIZON]
+    assert isinstance(shape, RealItemsArray) and shape.record.check is not None
+    taken = shape.columns(bytes(memoryview(data)[HEADER_SIZE:]))
+    if taken is None:
+        return None
+    head, cols = taken
+    msg = DriveHorizon(**head, elements=())
+    try:
+        shape.record.check(msg, DECODING)
+    except DecodeError:
+        return None
+    return msg, cols
+
+
+def encode_frame(frame: HorizonFrame, seq: int = 0) -> bytes:
+    """``encode(frame.message(), seq)`` without building the element objects: the same bytes,
+    the same checks (anything wrong goes the generic way, which names it)."""
+    shape = CODECS[MessageType.DRIVE_HORIZON]
+    assert isinstance(shape, RealItemsArray)
+    if isinstance(seq, bool) or not isinstance(seq, int) or not 0 <= seq <= SEQ_MAX:
+        raise EncodeError(f"seq = {seq!r}; an int in [0, {SEQ_MAX}] is required")
+    payload = shape.encode_flat(frame.head, frame.flat, ENCODING)
+    if payload is None:
+        return encode(frame.message(), seq)
+    return HEADER.pack(MessageType.DRIVE_HORIZON, SCHEMA_VERSION, len(payload), seq) + payload

@@ -32,6 +32,8 @@ class MessageType(IntEnum):
     # 0x5_: cyclic drive exchange (same 8-byte payloads as RPDO1 / TPDO1)
     DRIVE_COMMAND = 0x50
     DRIVE_FEEDBACK = 0x51
+    DRIVE_HORIZON = 0x52  # the split exchange (messages/horizon.py)
+    DRIVE_HORIZON_FEEDBACK = 0x53
     # 0x6_: events
     EVENT = 0x60
     # 0x7_: queryables
@@ -69,6 +71,7 @@ class Fault(IntFlag):
     COMMUNICATION = 1 << 9  # the drive link (CAN/zenoh) dropped frames or sequence numbers
     DUPLICATE_DRIVE = 1 << 10  # a second drive or twin holds the axis: feedback not trusted
     LAW_ERROR = 1 << 11  # the control law raised an error: that axis stopped, the others run
+    COMMAND_HORIZON_EXHAUSTED = 1 << 12  # the drive ran out of horizon and stopped the axis itself
 
 
 def fault_names(faults: int) -> str:
@@ -91,6 +94,15 @@ class SampleFlags(IntFlag):
     OVERRUN = 1 << 6  # this cycle overran its period
     NO_POSITION = 1 << 7  # no position measured since the daemon started: y_m, y_d_m and e_m
                           # hold 0, not a measurement (always with FEEDBACK_STALE)
+
+
+class DriveSampleFlags(IntFlag):
+    """How the drive ran one SYNC of the split exchange (u8 on the wire)."""
+
+    NONE = 0
+    ENABLED = 1 << 0  # OPERATION_ENABLED: the sample's u was applied
+    OWN_STOP = 1 << 1  # no element for this SYNC: the drive's own deceleration to rest
+    SATURATED = 1 << 2  # u was clipped to u_limit_v
 
 
 class ControlLaw(IntEnum):

@@ -11,7 +11,8 @@ from itertools import chain
 from typing import Any
 
 from arcdrive.protocol import limits as X
-from arcdrive.protocol.checks import Errors
+from arcdrive.protocol.checks import DECODING, Errors
+from arcdrive.protocol.errors import DecodeError
 from arcdrive.protocol.fields import Flags, Int, Real, wire_fields
 from arcdrive.protocol.messages import Telemetry, TelemetrySample
 from arcdrive.protocol.shapes import Array
@@ -111,4 +112,87 @@ class TelemetryArray(Array):
                 for k, member in _MEMBERS:
                     cols[k] = map(member, cols[k])
                 return Telemetry(tuple(map(TelemetrySample, *cols)))
+        return super().decode(payload)
+
+
+class RealItemsArray(Array):
+    """An Array whose items are all Real rows (DriveHorizon's elements): the head goes the
+    generic way, the items are checked a column at once, as Telemetry's are. Anything wrong
+    goes to the generic path, which names the field."""
+
+    def __init__(self, *args: Any) -> None:
+        super().__init__(*args)
+        rows = self.item_record.fields
+        assert all(isinstance(r, Real) for r in rows), self.item_record.cls
+        self._row = operator.attrgetter(*(r.name for r in rows))
+        self._bounds = tuple((r.lo, r.hi, r.lo_open) for r in rows)
+        self._w = len(rows)
+        self._slices = tuple(slice(k, None, self._w) for k in range(self._w))
+
+    def _ok(self, flat: list | tuple) -> bool:
+        if not all(map(math.isfinite, flat)):
+            return False
+        for s, (lo, hi, lo_open) in zip(self._slices, self._bounds):
+            c = flat[s]
+            if min(c) < lo or max(c) > hi or (lo_open and min(c) == lo):
+                return False
+        return True
+
+    def encode(self, msg: Any, E: Errors) -> bytes:
+        items = getattr(msg, self.attr, None)
+        if type(msg) is self.cls and type(items) is tuple \
+                and set(map(type, items)) == {self.item_record.cls}:
+            payload = self.encode_flat(msg, list(chain.from_iterable(map(self._row, items))), E)
+            if payload is not None:
+                return payload
+        return super().encode(msg, E)
+
+    def encode_flat(self, head: Any, flat: list, E: Errors) -> bytes | None:
+        """``head``'s fields (its own items ignored) and the items as flat rows; None when
+        the items are not all well-formed (the generic path then names the bad one)."""
+        n, rest = divmod(len(flat), self._w)
+        if rest or not self.count_min <= n <= self.count_max \
+                or set(map(type, flat)) != _FLOAT or not self._ok(flat):
+            return None
+        out: list = []
+        for f in self.record.fields:
+            f.put(getattr(head, f.name), E, out)
+        out.append(n)
+        if self.record.check is not None:
+            self.record.check(head, E)
+        return self.head.pack(*out) + self._items_layout(n).pack(*flat)
+
+    def columns(self, payload: bytes) -> tuple[dict, tuple] | None:
+        """The head's fields and the items as columns (one tuple per field), checked; None
+        when anything is wrong (``decode`` then names it). A drive's hot path reads these and
+        builds no item objects."""
+        if len(payload) < self.head.size:
+            return None
+        values = self.head.unpack_from(payload)
+        n = values[-1]
+        if not (self.count_min <= n <= self.count_max
+                and len(payload) == self.head.size + n * self.item.size):
+            return None
+        flat = self._items_layout(n).unpack_from(payload, self.head.size)
+        if not self._ok(flat):
+            return None
+        it = iter(values)
+        try:
+            head = {f.name: f.take(it, DECODING) for f in self.record.fields}
+        except DecodeError:
+            return None
+        return head, tuple(map(flat.__getitem__, self._slices))
+
+    def decode(self, payload: bytes) -> Any:
+        taken = self.columns(payload)
+        if taken is not None:
+            head, cols = taken
+            msg = self.cls(**head, **{self.attr: tuple(map(self.item_record.cls, *cols))})
+            if self.record.check is None:
+                return msg
+            try:
+                self.record.check(msg, DECODING)
+                return msg
+            except DecodeError:
+                pass
         return super().decode(payload)

@@ -39,8 +39,10 @@ KEYS: dict[str, KeySpec] = {
     "query": KeySpec("query", "queryable", frozenset({T.QUERY}),
                      frozenset({T.STATUS, T.CONFIG_REPLY, T.ESTIMATES, T.LAW_EXTENSIONS,
                                 T.ERROR_REPLY})),
-    "drive_command": KeySpec("drive/command", "pub", frozenset({T.DRIVE_COMMAND})),
-    "drive_feedback": KeySpec("drive/feedback", "sub", frozenset({T.DRIVE_FEEDBACK})),
+    "drive_command": KeySpec("drive/command", "pub", frozenset({T.DRIVE_COMMAND,
+                                                                T.DRIVE_HORIZON})),
+    "drive_feedback": KeySpec("drive/feedback", "sub", frozenset({T.DRIVE_FEEDBACK,
+                                                                  T.DRIVE_HORIZON_FEEDBACK})),
     # the root of the owner tokens arcdrive/<axis>/owner/<role>/<holder> (``key_owner``): one
     # daemon and one drive per axis; a second daemon is refused, a second drive faults the axis
     "owner": KeySpec("owner", "liveliness", frozenset()),

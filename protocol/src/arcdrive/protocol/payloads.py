@@ -15,7 +15,7 @@ from arcdrive.protocol.checks import Errors
 from arcdrive.protocol.effects import KINDS, PARAMETERLESS, SIGNED_PARAMETER, Term
 from arcdrive.protocol.enums import EventKind, Fault, MessageType, Reason
 from arcdrive.protocol.errors import DecodeError
-from arcdrive.protocol.fastpath import TelemetryArray
+from arcdrive.protocol.fastpath import RealItemsArray, TelemetryArray
 from arcdrive.protocol.fields import Record, tail
 from arcdrive.protocol.shapes import Array, Fixed, Text
 
@@ -64,6 +64,31 @@ def _feedback_check(f: m.DriveFeedback, E: Errors) -> None:
         state_of(f.statusword)
     except DecodeError as err:
         raise E.inconsistent(str(err)) from None
+
+
+def _horizon_check(h: m.DriveHorizon, E: Errors) -> None:
+    g = h.gains
+    if not g.stroke_min_m < g.stroke_max_m:
+        raise E.inconsistent(f"DriveHorizon gains: stroke_min_m {g.stroke_min_m!r} must be "
+                             f"below stroke_max_m {g.stroke_max_m!r}")
+    if h.ack > h.sync + 1:
+        raise E.inconsistent(f"DriveHorizon ack = {h.ack} is beyond sync + 1 = {h.sync + 1}: "
+                             "the master cannot hold samples of SYNCs not yet run")
+
+
+def _horizon_feedback_check(f: m.DriveHorizonFeedback, E: Errors) -> None:
+    try:
+        state_of(f.statusword)
+    except DecodeError as err:
+        raise E.inconsistent(str(err)) from None
+    syncs = [s.sync for s in f.samples]
+    for k in range(1, len(syncs)):
+        if not syncs[k] > syncs[k - 1]:
+            raise E.inconsistent(f"DriveHorizonFeedback samples[{k}].sync = {syncs[k]} does "
+                                 f"not follow samples[{k - 1}].sync = {syncs[k - 1]}")
+    if syncs and syncs[-1] > f.sync:
+        raise E.inconsistent(f"DriveHorizonFeedback carries a sample of SYNC {syncs[-1]}, "
+                             f"after the SYNC {f.sync} it answers")
 
 
 def _event_check(e: m.Event, E: Errors) -> None:
@@ -146,6 +171,8 @@ CODECS: dict[MessageType, Fixed | Array | Text] = {
     T.HEARTBEAT: _codec(m.Heartbeat),
     T.DRIVE_COMMAND: _codec(m.DriveCommand),
     T.DRIVE_FEEDBACK: _codec(m.DriveFeedback, _feedback_check),
+    T.DRIVE_HORIZON: _codec(m.DriveHorizon, _horizon_check, array=RealItemsArray),
+    T.DRIVE_HORIZON_FEEDBACK: _codec(m.DriveHorizonFeedback, _horizon_feedback_check),
     T.EVENT: _codec(m.Event, _event_check),
     T.QUERY: _codec(m.Query),
     T.CONFIG_REPLY: _codec(m.ConfigReply, _config_check),

@@ -3,7 +3,7 @@ import math
 
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.enums import (
-    ControlLaw, DriveState, EventKind, Fault, MessageType, QueryTopic, Reason, SampleFlags,
+    ControlLaw, DriveSampleFlags, DriveState, EventKind, Fault, MessageType, QueryTopic, Reason, SampleFlags,
 )
 from arcdrive.protocol.effects import EffectKind, Term
 from arcdrive.protocol.limits import TELEMETRY_N_DEFAULT
@@ -60,6 +60,15 @@ def all_messages() -> dict[str, m.Message]:
         "Heartbeat": m.Heartbeat(12.5, DriveState.OPERATION_ENABLED, Fault.NONE),
         "DriveCommand": m.DriveCommand(1234, 0x000F, 0.104321),
         "DriveFeedback": m.DriveFeedback(1234, 0x0237, 10_250),
+        "DriveHorizon": m.DriveHorizon(
+            1234, 0x000F, 1234, 1233,
+            m.HorizonGains(400.0, 20.0, 30.0, 10.0, 0.02, 2e5, 40.0, 10.0, 0.4e-3, -0.19, 0.19,
+                           5.0, 50.0),
+            tuple(m.HorizonElement(0.01 + 1e-5 * k, 0.025, 0.125, 1.5) for k in range(3))),
+        "DriveHorizonFeedback": m.DriveHorizonFeedback(
+            1234, 0x0237, 10_250, 1234, 49, Fault.NONE,
+            (m.DriveSample(1233, 10_240, 0.01024, 0.25, DriveSampleFlags.ENABLED),
+             m.DriveSample(1234, 10_250, 0.01025, 0.5, DriveSampleFlags.ENABLED))),
         "Event": m.Event(3.0, EventKind.COMMAND_REJECTED, Reason.OUT_OF_STROKE,
                          command=MessageType.MOVE, command_seq=17,
                          text="target 0.3 m outside stroke [-0.05, 0.05] m"),

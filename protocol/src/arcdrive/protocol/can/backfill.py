@@ -1,14 +1,16 @@
 """Every drive sample reaches the master once, in order, sans-IO: the drive's ring and the
 master's reassembly.
 
-The drive keeps each SYNC's sample (``horizon.DriveSample``) in a ``SampleRing`` until the
+The drive keeps each SYNC's sample (``messages.DriveSample``) in a ``SampleRing`` until the
 master acknowledges it; every answer carries the ring's samples after the last acknowledged
 SYNC, up to ``limit``, oldest first. So one late or lost answer loses nothing: the next one
 carries its samples again. The master's ``Reassembly`` takes the answers as they come (late,
 duplicated, overtaken by their successors) and hands on each SYNC's sample exactly once, in
 order; the SYNC it has handed on last is the acknowledgement its next command carries.
-Samples the ring no longer held (a master silent for longer than the ring) are a gap that
-``Reassembly`` counts as ``lost``: a recording then says where it has no data, never fills it.
+A full ring keeps its oldest samples and refuses the newer ones (counted ``overflow``): a
+master silent for longer than the ring gets the beginning of the silence, which holds what
+happened (the drive's own stop), and the time after it is a gap that ``Reassembly`` counts as
+``lost``: a recording then says where it has no data, never fills it.
 """
 from __future__ import annotations
 
@@ -16,7 +18,7 @@ from collections import deque
 from collections.abc import Iterable
 from typing import Generic, Protocol, TypeVar
 
-RING_SAMPLES = 256              # 102 ms at 2.5 kHz: longer than the watchdog
+RING_SAMPLES = 2500             # 1 s at 2.5 kHz: a horizon, the drive's own stop, and its rest
 
 
 class HasSync(Protocol):
@@ -31,10 +33,15 @@ class SampleRing(Generic[S]):
     """The drive's side: samples since the master's acknowledgement, the newest ``capacity``."""
 
     def __init__(self, capacity: int = RING_SAMPLES) -> None:
-        self._ring: deque[S] = deque(maxlen=capacity)
+        self._ring: deque[S] = deque()
+        self.capacity = capacity
         self.acked: int | None = None
+        self.overflow = 0                 # samples refused: the ring was full
 
     def push(self, sample: S) -> None:
+        if len(self._ring) >= self.capacity:
+            self.overflow += 1
+            return
         self._ring.append(sample)
 
     def ack(self, sync: int) -> None:

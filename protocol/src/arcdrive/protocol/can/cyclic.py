@@ -29,19 +29,37 @@ and latches FAULT, which only the master's fault reset clears (a master that mis
 cannot walk the drive back to enabled); DISABLE takes it to SWITCH_ON_DISABLED (zero force).
 Both act before the next SYNC, so the samples stepped over a silence of the master apply
 u = 0. STOP is the master's: a drive that only holds u has no trajectory to decelerate.
+
+**The split exchange** (``DriveHorizon``, synchronous only; ``protocol.can.horizon``). The
+command carries a horizon instead of u: at each SYNC j the drive latches its position and
+computes u[j] itself (``HorizonLaw``), from the element of SYNC j. A SYNC that arrives after
+a silence steps every sample in between the same way, from the elements the drive held: what
+a drive on its own clock would have done, sample by sample, never one u held over the gap.
+The command's own elements load at its SYNC, before u of that SYNC is computed. Every sample
+is kept (``SampleRing``) until the master acknowledges it, and each answer
+(``DriveHorizonFeedback``) carries the oldest unacknowledged ones. A horizon that runs out
+ends in the drive's own stop and then FAULT with COMMAND_HORIZON_EXHAUSTED in the answer's
+``faults``, until the master's fault reset. A master whose SYNC numbering goes back (a new
+master) starts a new horizon and a new ring.
 """
 from __future__ import annotations
 
 from typing import Protocol
 
 from arcdrive.protocol.can import cia402
-from arcdrive.protocol.enums import DriveState, MessageType
+from arcdrive.protocol.can.backfill import SampleRing
+from arcdrive.protocol.can.horizon import Element, HorizonLaw, params_of
+from arcdrive.protocol.enums import DriveSampleFlags, DriveState, Fault, MessageType
 from arcdrive.protocol.messages.drive import POSITION_M_PER_COUNT, DriveCommand, DriveFeedback
+from arcdrive.protocol.messages.horizon import (
+    BACKFILL_MAX, DriveHorizon, DriveHorizonFeedback, DriveSample)
 
 CW_LOCKSTEP = 1 << 14           # controlword bit 14 (manufacturer specific): lockstep cycle
 MAX_CATCH_UP_SAMPLES = 250      # 0.1 s: a longer silence of the master steps this many only
 SEQ_MOD = 1 << 16               # DriveCommand.seq is a u16
 OVERTAKEN_WINDOW = 64           # SYNCs this far behind the last one are stale, not a restart
+SILENCE_S = 0.010               # a split drive's master silent this long (wall time): the drive
+                                # runs on by itself (``run_on``), from the horizon it holds
 
 
 def samples_since(seq: int, previous: int | None) -> int | None:
@@ -67,7 +85,7 @@ class CyclicDrive:
         self.controlword = 0
         self.u_V = 0.0                     # the command in force (zero-order hold)
         self.seq = 0                       # seq of the latest command received
-        self._pending: DriveCommand | None = None   # received, in force from its SYNC on
+        self._pending: DriveCommand | DriveHorizon | None = None   # received, in force from its SYNC on
         self._sync_seq: int | None = None  # seq of the latest SYNC acted on
         self.commands = self.syncs = self.samples = 0
         self.last_applied_V = 0.0          # what the last sample applied
@@ -75,19 +93,37 @@ class CyclicDrive:
         self._now_counts = self.position_counts                     # the plant's, now
         self._ahead = 0                    # samples already stepped past the latched SYNC
         self.enabled_seen = False          # OPERATION_ENABLED was reached at least once
+        self.law: HorizonLaw | None = None # the split exchange's drive half, once asked for
+        self.ring: SampleRing[DriveSample] = SampleRing()
+        self.split = False                 # the last command was a DriveHorizon
+        self.grid: int | None = None       # its SYNC on the master's grid
+        self.drive_faults = Fault.NONE     # raised by the drive itself, until a fault reset
+        self._elements: list[Element] = []
+        self._own = 0                      # samples run on the drive's own clock since a SYNC
 
-    def command(self, cmd: DriveCommand) -> None:
+    def command(self, cmd: DriveCommand | DriveHorizon,
+                elements: list[Element] | None = None) -> None:
         """RPDO1 received: the controlword moves the state machine now; the voltage waits for
-        its SYNC (synchronous) or is applied by it (lockstep)."""
+        its SYNC (synchronous) or is applied by it (lockstep). A DriveHorizon's elements may
+        come separately (``elements``: a node that decoded them as columns)."""
+        if type(cmd) is DriveHorizon:
+            self._elements = elements if elements is not None else [
+                Element(e.y_d_m, e.v_d_m_s, e.u_a_v, e.h_v) for e in cmd.elements]
+        was = self.state
         self.state = cia402.next_state(self.state, cmd.controlword, self.controlword)
+        if was is DriveState.FAULT and self.state is not DriveState.FAULT:
+            self.drive_faults = Fault.NONE
         self.controlword, self.seq, self._pending = cmd.controlword, cmd.seq, cmd
         self.enabled_seen |= self.state is DriveState.OPERATION_ENABLED
         self.commands += 1
 
-    def sync(self) -> DriveFeedback:
+    def sync(self) -> DriveFeedback | DriveHorizonFeedback:
         """SYNC: step the plant as the semantics above say, latch, answer."""
         cmd, self._pending = self._pending, None
         self.syncs += 1
+        if isinstance(cmd, DriveHorizon):
+            return self._split_sync(cmd)
+        self.split = False
         if cmd is None or cmd.controlword & CW_LOCKSTEP:
             if cmd is not None:            # lockstep: this command, one sample, then latch
                 self.u_V, self._sync_seq = cmd.u_v, cmd.seq
@@ -104,6 +140,80 @@ class CyclicDrive:
         self.position_counts = self._now_counts
         return self.feedback()
 
+    def _split_sync(self, cmd: DriveHorizon) -> DriveFeedback | DriveHorizonFeedback:
+        """SYNC of the split exchange (see above)."""
+        k = samples_since(cmd.seq, self._sync_seq if self.split else None)
+        if k is None:                      # stale: the latched answer again
+            return self.feedback()
+        if not self.split or self.law is None or (self.grid is not None and cmd.sync <= self.grid):
+            self.law, self.ring, self._ahead = HorizonLaw(params_of(cmd.gains)), SampleRing(), 0
+            k = 1
+        self.split = True
+        # the silence from its start, MAX_CATCH_UP_SAMPLES of it (the horizon, the own stop and
+        # the rest after it), then this SYNC: what a drive on its own clock would have run
+        syncs = list(range(cmd.sync - k + 1, cmd.sync - k + min(k, MAX_CATCH_UP_SAMPLES)))
+        for j in syncs + [cmd.sync]:
+            if self._ahead:
+                self._ahead = 0            # prepare() stepped this sample already
+            else:
+                self._step(1)
+            if j == cmd.sync:
+                self.law.load(cmd.sync, self._elements, params_of(cmd.gains))
+            self._run(j)
+        self._sync_seq, self.grid, self._own = cmd.seq, cmd.sync, 0
+        self.position_counts = self._now_counts
+        if cmd.ack:
+            self.ring.ack(cmd.ack - 1)
+        return self.feedback()
+
+    def run_on(self, silent_s: float) -> int:
+        """The master has been silent for ``silent_s`` (a node's own watchdog, from
+        ``SILENCE_S`` on): run the samples of that time not run yet on the drive's own clock,
+        from the horizon held, the own stop and its fault included, as a drive on its own
+        clock would have by now, and at rest after the fault, its samples kept. Returns the
+        samples run (0 unless split)."""
+        if not self.split or self.law is None or self.grid is None:
+            return 0
+        due = min(int(silent_s / self.law.params.period_s) - self._own, MAX_CATCH_UP_SAMPLES)
+        run = 0
+        while run < due:
+            if self._ahead:
+                self._ahead = 0
+            else:
+                self._step(1)
+            self.grid += 1
+            self._run(self.grid)
+            run += 1
+        self._own += run
+        self._sync_seq = ((self._sync_seq or 0) + run) % SEQ_MOD
+        self.position_counts = self._now_counts
+        return run
+
+    def _run(self, j: int) -> None:
+        """u of SYNC j, from the position now, by the drive's own law."""
+        law = self.law
+        assert law is not None                # _split_sync made it
+        counts = self._now_counts
+        flags = DriveSampleFlags.NONE
+        y_d = counts * POSITION_M_PER_COUNT
+        if self.state is not DriveState.OPERATION_ENABLED:
+            law.reset()
+            u = 0.0
+        else:
+            step = law.step(j, counts * POSITION_M_PER_COUNT)
+            u, y_d = step.u_v, step.y_d_m
+            flags = DriveSampleFlags.ENABLED
+            if step.stopping:
+                flags |= DriveSampleFlags.OWN_STOP
+            if abs(u) >= law.params.u_limit_v:
+                flags |= DriveSampleFlags.SATURATED
+            if law.exhausted:
+                self.drive_faults |= Fault.COMMAND_HORIZON_EXHAUSTED
+                self.fault()
+                u, flags = 0.0, DriveSampleFlags.OWN_STOP
+        self.u_V = u
+        self.ring.push(DriveSample(j, counts, y_d, u, flags))
+
     def prepare(self) -> None:
         """After answering a synchronous SYNC: step the next sample under the command now in
         force, so that the next SYNC (normally one sample later) is answered without
@@ -112,7 +222,7 @@ class CyclicDrive:
             self._step(1)
             self._ahead = 1
 
-    def exchange(self, cmd: DriveCommand) -> DriveFeedback:
+    def exchange(self, cmd: DriveCommand | DriveHorizon) -> DriveFeedback | DriveHorizonFeedback:
         """RPDO1 and SYNC together (the zenoh drive command carries its SYNC); call
         ``prepare`` once the answer has left."""
         self.command(cmd)
@@ -126,7 +236,13 @@ class CyclicDrive:
             self.samples += 1
             self._now_counts = round(y / POSITION_M_PER_COUNT)
 
-    def feedback(self) -> DriveFeedback:
+    def feedback(self) -> DriveFeedback | DriveHorizonFeedback:
+        if self.split and self.grid is not None and self.law is not None:
+            return DriveHorizonFeedback(
+                seq=self._sync_seq or 0, statusword=cia402.statusword(self.state),
+                position_counts=self.position_counts, sync=self.grid,
+                held=min(self.law.remaining(self.grid + 1), 0xFFFF), faults=self.drive_faults,
+                samples=self.ring.pending(BACKFILL_MAX))
         return DriveFeedback(seq=self._sync_seq if self._sync_seq is not None else self.seq,
                              statusword=cia402.statusword(self.state),
                              position_counts=self.position_counts)

@@ -27,10 +27,13 @@ that is gone is stopped by the drive first.
 """
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
+from arcdrive.protocol.messages.horizon import DriveHorizon, HorizonElement, HorizonGains
 from arcdrive.protocol.settings import setting
 
 HORIZON_MIN = 50               # elements per command: 20 ms at T_s = 0.4 ms (see above)
@@ -101,6 +104,28 @@ def stop_decel_m_s2(y_d_m: float, v_mps: float, stroke_min_m: float, stroke_max_
     return min(max(decel_m_s2, needed), max(decel_m_s2, a_max_m_s2))
 
 
+class HorizonFrame(NamedTuple):
+    """A DriveHorizon as the master's hot path makes it: the message without its elements
+    (``head``) and the elements as the wire's flat rows, y_d, ẏ_d, u_a, h per SYNC
+    (``codec.encode_frame`` writes the bytes ``codec.encode`` writes for the whole message)."""
+
+    head: DriveHorizon
+    flat: list[float]
+
+    @property
+    def seq(self) -> int:
+        return self.head.seq
+
+    def elements(self) -> list["Element"]:
+        f = self.flat
+        return list(map(Element, f[0::4], f[1::4], f[2::4], f[3::4]))
+
+    def message(self) -> DriveHorizon:
+        """The whole message, elements and all."""
+        return dataclasses.replace(self.head, elements=tuple(
+            HorizonElement(*e) for e in self.elements()))
+
+
 class Element(NamedTuple):
     """What the drive needs for one SYNC."""
 
@@ -124,7 +149,25 @@ class FeedbackParams:
     a_max_m_s2: float = 50.0
 
 
-class DriveSample(NamedTuple):
+def gains_of(p: FeedbackParams) -> HorizonGains:
+    """The wire form of ``p`` (every DriveHorizon carries it)."""
+    g = p.robust
+    return HorizonGains(float(p.k1_per_s), float(g.k_p1), float(g.k_p2), float(g.epsilon),
+                        float(g.p0_m_s), float(g.c), float(g.ks_max), float(p.u_limit_v),
+                        float(p.period_s), float(p.stroke_min_m), float(p.stroke_max_m),
+                        float(p.stop_decel_m_s2), float(p.a_max_m_s2))
+
+
+@functools.lru_cache(maxsize=16)
+def params_of(g: HorizonGains) -> FeedbackParams:
+    """``gains_of``'s inverse; δ_d stays the paper's (it reaches the drive inside h)."""
+    return FeedbackParams(g.k1_per_s, RobustGains(g.k_p1, g.k_p2, g.epsilon, g.p0_m_s, g.c,
+                                                  ks_max=g.ks_max),
+                          g.u_limit_v, g.period_s, g.stroke_min_m, g.stroke_max_m,
+                          g.stop_decel_m_s2, g.a_max_m_s2)
+
+
+class LawStep(NamedTuple):
     """One SYNC as the drive saw it: what the master's adaptation and recording need."""
 
     sync: int
@@ -194,7 +237,7 @@ class HorizonLaw:
         """The master's fault reset: the stop and its fault end; the next command loads."""
         self._clear()
 
-    def step(self, sync: int, y_m: float) -> DriveSample:
+    def step(self, sync: int, y_m: float) -> LawStep:
         prm = self.params
         if self._sync_prev is not None and sync <= self._sync_prev:
             raise ValueError(f"SYNC {sync} is not after SYNC {self._sync_prev}")
@@ -213,7 +256,7 @@ class HorizonLaw:
         e, p = error_terms(y_m, y_prev, dt_s, el.y_d_m, el.v_d_mps, prm.k1_per_s)
         u = 0.0 if self.exhausted else saturate(el.u_a_v + robust_u(p, el.h_v, prm.robust),
                                                  prm.u_limit_v)
-        return DriveSample(sync, y_m, el.y_d_m, e, p, u, self._stop is not None)
+        return LawStep(sync, y_m, el.y_d_m, e, p, u, self._stop is not None)
 
     def _stopping_element(self, sync: int) -> Element:
         """The drive's own deceleration to rest from the last element it tracked."""

@@ -4,6 +4,9 @@ from arcdrive.protocol.messages.commands import (
     ResetEstimates, SelectLaw, Sinusoid, Stop,
 )
 from arcdrive.protocol.messages.drive import DriveCommand, DriveFeedback
+from arcdrive.protocol.messages.horizon import (
+    DriveHorizon, DriveHorizonFeedback, DriveSample, HorizonElement, HorizonGains,
+)
 from arcdrive.protocol.messages.events import (
     ConfigEntry, ConfigReply, ErrorReply, Event, Query,
 )
@@ -16,11 +19,12 @@ from arcdrive.protocol.messages.streams import (
 Message = (
     Sinusoid | Move | MoveSequence | Hold | Stop | Enable | Disable | SelectLaw | ResetEstimates
     | ClearFault | EmergencyStop | LawExtensions | Telemetry | Estimates | Status | Heartbeat | DriveCommand
-    | DriveFeedback | Event | Query | ConfigReply | ErrorReply
+    | DriveFeedback | DriveHorizon | DriveHorizonFeedback | Event | Query | ConfigReply | ErrorReply
 )
 
 __all__ = [
     "BasisSpec", "ClearFault", "ConfigEntry", "ConfigReply", "Disable", "DriveCommand", "DriveFeedback",
+    "DriveHorizon", "DriveHorizonFeedback", "DriveSample", "HorizonElement", "HorizonGains",
     "EmergencyStop", "Enable", "ErrorReply", "Estimates", "Event", "Heartbeat", "Hold",
     "IN_PROCESS", "LawExtensions", "LoopStats", "Message", "Move", "MoveSequence", "Origin",
     "PAPER_THETA", "Query", "ResetEstimates",

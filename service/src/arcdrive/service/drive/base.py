@@ -28,6 +28,7 @@ class DriveLink(abc.ABC):
     stale = 0               # feedback frames dropped as not newer than the last one taken
     answer_latency = None   # an ``AnswerLatency`` where the link can time its answers
     foreign = 0             # feedback frames from a drive that does not hold the axis
+    horizon = False         # carries the split exchange (DriveHorizon / DriveHorizonFeedback)
 
     @classmethod
     def parse_options(cls, table) -> dict:

@@ -9,6 +9,7 @@ from __future__ import annotations
 import threading
 
 from arcdrive.protocol.can.cyclic import CyclicDrive, Plant
+from arcdrive.protocol.can.horizon import HorizonFrame
 from arcdrive.protocol.errors import ConfigError
 from arcdrive.protocol.messages import DriveCommand, DriveFeedback
 from arcdrive.service.drive.base import DriveLink
@@ -16,6 +17,7 @@ from arcdrive.service.drive.base import DriveLink
 
 class InProcessDrive(DriveLink):
     name = "inprocess"
+    horizon = True
 
     def __init__(self, plant: Plant) -> None:
         self.plant = plant
@@ -39,7 +41,11 @@ class InProcessDrive(DriveLink):
     def send(self, command: DriveCommand) -> None:
         with self._lock:
             before = self.drive.samples
-            self._fb = self.drive.exchange(command)
+            if type(command) is HorizonFrame:
+                self.drive.command(command.head, command.elements())
+                self._fb = self.drive.sync()
+            else:
+                self._fb = self.drive.exchange(command)
             self.drive.prepare()
             if self.keep_history:
                 self.applied_V.extend([self.drive.last_applied_V] * (self.drive.samples - before))

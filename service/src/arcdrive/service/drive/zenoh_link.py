@@ -29,8 +29,9 @@ from collections import deque
 import zenoh
 
 from arcdrive.protocol import codec, keys
+from arcdrive.protocol.can.horizon import HorizonFrame
 from arcdrive.protocol.errors import DecodeError
-from arcdrive.protocol.messages import DriveCommand, DriveFeedback
+from arcdrive.protocol.messages import DriveCommand, DriveFeedback, DriveHorizonFeedback
 from arcdrive.service.drive.base import DriveLink
 from arcdrive.service.drive.latency import AnswerLatency
 
@@ -50,6 +51,7 @@ def is_fresh(seq: int, last: int | None) -> bool:
 
 class ZenohDrive(DriveLink):
     name = "zenoh"
+    horizon = True
 
     def __init__(self, session: zenoh.Session, axis: str) -> None:
         self.malformed = self.stale = 0
@@ -108,7 +110,7 @@ class ZenohDrive(DriveLink):
             self.malformed += 1
             return
         msg = env.message
-        if type(msg) is not DriveFeedback:
+        if type(msg) is not DriveFeedback and type(msg) is not DriveHorizonFeedback:
             self.malformed += 1
             return
         now = time.monotonic()
@@ -122,10 +124,12 @@ class ZenohDrive(DriveLink):
         if seq == msg.seq:
             self.answer_latency.add(arrived_s - sent_s)
 
-    def send(self, command: DriveCommand) -> None:
+    def send(self, command: DriveCommand | HorizonFrame) -> None:
         self._seq = (self._seq + 1) & 0xFFFF_FFFF
         self._sent_at[command.seq % SENT_KEPT] = (command.seq, time.monotonic())
-        self._pub.put(codec.encode(command, self._seq))
+        payload = (codec.encode_frame(command, self._seq) if type(command) is HorizonFrame
+                   else codec.encode(command, self._seq))
+        self._pub.put(payload)
 
     def _wait(self, timeout_s: float, seq: int | None) -> bool:
         """Block until the newest fresh frame answers ``seq`` (any frame: None), or timeout."""

@@ -105,6 +105,7 @@ class Dcarc:
     """The DCARC law: ``step(state, y_m, ref) -> (state, Command)``, no I/O, no clock."""
 
     supports_extensions = True
+    splits = True       # u_a ahead by the master, u_s on the drive (protocol/can/horizon.py)
 
     def __init__(self, config: DcarcConfig | None = None) -> None:
         self.config = cfg = config or DcarcConfig()
@@ -167,21 +168,32 @@ class Dcarc:
         ]
         return project(raw, self._lo, self._hi)
 
-    def step(self, state: DcarcState, y_m: float, ref: TrajectorySample,
-             dt_s: float | None = None) -> tuple[DcarcState, Command]:
-        """``dt_s``: time since the previous step when it was not one T_s (a loop that skipped
-        deadlines); the velocity difference and the eq. (31) integral span that time."""
+    def desired(self, ref: TrajectorySample) -> tuple[list[float], float]:
+        """φ_d and h of the reference alone (eq. 20, 38): what a horizon element needs
+        besides θ̂, so the master computes it ahead of the sample."""
+        phi = self.phi(ref)
+        h = h_bound(self._theta_range_norm, math.sqrt(sum([f * f for f in phi])),
+                    self.config.robust.delta_d_v)
+        return phi, h
+
+    def adapt(self, state: DcarcState, y_m: float, y_d_m: float, v_d_mps: float,
+              phi: list[float], dt_s: float | None = None) -> tuple[DcarcState, float, float]:
+        """e and p of eq. (12) at one measured sample, and θ̂ after eq. (31) and (29)."""
         cfg = self.config
         dt = dt_s or cfg.sample_period_s
-        e, p = error_terms(y_m, state.y_prev_m, dt, ref.y_m, ref.v_mps, cfg.k1_per_s)  # eq. (12)
-        phi = self.phi(ref)
+        e, p = error_terms(y_m, state.y_prev_m, dt, y_d_m, v_d_mps, cfg.k1_per_s)  # eq. (12)
         if state.e_prev_m is None:
             theta = list(state.theta)
         else:
             theta = self.update(state.theta, state.phi_prev, state.e_prev_m, phi, e, dt_s)
-        u_a = -sum([f * t for f, t in zip(phi, theta)])                  # eq. (20)
-        h = h_bound(self._theta_range_norm, math.sqrt(sum([f * f for f in phi])),
-                    cfg.robust.delta_d_v)
-        u_s = robust_u(p, h, cfg.robust)                                 # eq. (38)
-        new_state = DcarcState(tuple(theta), y_m, e, tuple(phi))
+        return DcarcState(tuple(theta), y_m, e, tuple(phi)), e, p
+
+    def step(self, state: DcarcState, y_m: float, ref: TrajectorySample,
+             dt_s: float | None = None) -> tuple[DcarcState, Command]:
+        """``dt_s``: time since the previous step when it was not one T_s (a loop that skipped
+        deadlines); the velocity difference and the eq. (31) integral span that time."""
+        phi, h = self.desired(ref)
+        new_state, e, p = self.adapt(state, y_m, ref.y_m, ref.v_mps, phi, dt_s)
+        u_a = -sum([f * t for f, t in zip(phi, new_state.theta)])        # eq. (20)
+        u_s = robust_u(p, h, self.config.robust)                         # eq. (38)
         return new_state, Command(u_a + u_s, e, p, u_a, u_s, h)

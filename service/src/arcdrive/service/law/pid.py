@@ -51,6 +51,7 @@ class PidState(NamedTuple):
 class Pid:
     """``step(state, y_m, ref) -> (state, Command)``, no I/O, no clock."""
 
+    splits = False                            # sends u every cycle
     supports_extensions = False               # fixed feedforward: nothing adapts an extension
 
     def __init__(self, config: PidConfig | None = None) -> None:

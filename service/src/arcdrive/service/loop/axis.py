@@ -14,13 +14,17 @@ from collections.abc import Callable
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.can import cia402
 from arcdrive.protocol.can.cyclic import CW_LOCKSTEP
+from arcdrive.protocol.can.horizon import FeedbackParams, HorizonFrame, gains_of
+from arcdrive.protocol.limits import VOLTAGE_MAX_V
 from arcdrive.protocol.enums import ControlLaw, DriveState, EventKind, Fault, Reason, fault_names
+from arcdrive.protocol.enums import DriveSampleFlags as DS
 from arcdrive.protocol.enums import SampleFlags as F
 from arcdrive.protocol.codec import TYPE_OF
 from arcdrive.protocol.errors import CommandRejected, DecodeError, TrajectoryError
 from arcdrive.service.config import AxisConfig
 from arcdrive.service.law import Controller, make_law
 from arcdrive.service.loop.refs import Decel, HoldAt, Segment
+from arcdrive.service.loop.split import SplitMaster
 from arcdrive.service.safety import extension_ranges
 from arcdrive.service.safety.link_fault import LinkFault
 from arcdrive.service.safety.validate import reason_of, reject, validate
@@ -88,6 +92,14 @@ class AxisCore:
         self._last_sample: m.TelemetrySample | None = None
         self._r_last = -1                     # grid index of the last telemetry row
         self._shutdown = False                # safe_stop asked: SHUTDOWN event not sent yet
+        self.split_ok = False                 # the link carries the split exchange (runner)
+        self._split: SplitMaster | None = None
+        self._split_prev: int | None = None   # SYNC of the last sample adapted on
+        self._open_hold: Segment | None = None  # the split exchange's reference while open
+        self._n = 0                           # this cycle's grid index
+        self._fault_from = 0                  # the first SYNC of the faults now active
+        self.split_rows: list[m.TelemetrySample] = []   # drained by the runner
+        self.lost_samples = 0                 # SYNCs the drive ran whose sample never came
 
     def set_lockstep(self, lockstep: bool) -> None:
         """The cycle semantics the commands ask of the drive (``protocol.can.cyclic``):
@@ -103,6 +115,8 @@ class AxisCore:
         return DriveState.FAULT if self.faults else self.drive_state
 
     def raise_fault(self, fault: Fault, t_s: float, text: str) -> None:
+        if not self.faults:                   # the first SYNC whose command carries it
+            self._fault_from = self._n
         if fault & ~self.faults:
             self.faults |= fault
             self.events.append(m.Event(t_s, EventKind.FAULT_RAISED, faults=fault, text=text[:200]))
@@ -261,13 +275,18 @@ class AxisCore:
         stepped; the watchdog counts the time since the last fresh one.
         """
         t_s = n * self.period_s
+        self._n = n
         if self._shutdown:
             self._shutdown = False
             self.events.append(m.Event(t_s, EventKind.SHUTDOWN, text="the daemon is stopping: "
                                        "axis disabled at 0 V"))
         flags = self._take_feedback(n, fb, t_s)
+        if type(fb) is m.DriveHorizonFeedback and self._split is not None:
+            self._split_samples(fb, n)
         for msg, seq in commands:
             self.apply(msg, seq, t_s, n)
+        if self._splits() and (self._may_close() or self._split is not None):
+            return self._split_cycle(n)       # once split, the exchange stays split
         u, e, p, y_d = self._control(n)
         if self.closed:
             flags |= self._guard(n, u, e, p)
@@ -288,7 +307,7 @@ class AxisCore:
             if self._m_fb is not None and at <= self._m_fb:
                 self.stale += 1
                 fb = None
-            elif n - at > MAX_DELAY_CYCLES:
+            elif n - at > MAX_DELAY_CYCLES and type(fb) is not m.DriveHorizonFeedback:
                 # taken before a pause of the loop: u computed from it would act that much
                 # later, a delay the gains are not made for; hold, and SYNC n brings a new one
                 self.late += 1
@@ -300,7 +319,9 @@ class AxisCore:
             if not self.armed:
                 return F.NONE
             self.missed += 1
-            silent_s = (n - self._n_fb) * self.period_s
+            # split: the drive runs on its horizon, so what counts is how long the drive was
+            # silent while the master ran, not a pause of the master's own (it sends first)
+            silent_s = (self.missed if self._split_running else n - self._n_fb) * self.period_s
             # latched while force may be asked for; a disabled axis only counts the silence
             # (a drive that is still connecting), and Enable then faults at once if it lasts
             if silent_s >= self.cfg.safety.watchdog_s - 1e-12 and self.target is ENABLED:
@@ -311,6 +332,127 @@ class AxisCore:
         self._n_fb, self._m_fb, self._fresh_at = n, at, at
         self._feedback(fb, t_s)
         return F.NONE
+
+    # ---- the split exchange (loop/split.py, protocol/can/horizon.py) ------------------------
+    @property
+    def _split_running(self) -> bool:
+        return self._split is not None and self.closed
+
+    def _splits(self) -> bool:
+        return self.split_ok and not self.lockstep and getattr(self.controller.law, "splits", False)
+
+    def _may_close(self) -> bool:
+        return self.state is ENABLED and self.target is ENABLED and self.y_m is not None
+
+    def _split_cycle(self, n: int) -> HorizonFrame | m.DriveCommand:
+        """The split exchange: the horizon of SYNC n on; the drive computes u. An open loop
+        (disabled, faulted) sends a hold at the last position, which the drive, not enabled,
+        does not apply: the exchange stays split, so its samples keep coming."""
+        law = self.controller.law
+        if self._split is None:               # the row of SYNC n - 1, as the plain loop makes it
+            self._record_row(n, 0.0, 0.0, 0.0, self.y_m, F.NONE)
+            self._split, self._split_prev = SplitMaster(law), None
+            self._split.start(n)
+        else:
+            self._last_sample = None          # the rows are the drive's samples
+        if self._split.law is not law:
+            self._split = SplitMaster(law).succeed(self._split, n)
+        if self._may_close():
+            if not self.closed:               # close the loop at the current position
+                self.controller.reset(self.y_m)
+                self.closed, self._split_prev = True, None
+                if self.segment is None:
+                    self.segment = Segment(HoldAt(self.y_m), self.period_s)
+            if self.segment is None:          # Disable/Enable cycles keep y_d where it was
+                self.segment = Segment(HoldAt(self.ref.y_m if self.ref else self.y_m),
+                                       self.period_s)
+            segment = self.segment
+        else:
+            self.closed = False
+            if self._open_hold is None:
+                self._open_hold = Segment(HoldAt(self.y_m if self.y_m is not None else 0.0),
+                                          self.period_s)
+            segment = self._open_hold
+        if self.closed:
+            self._open_hold = None
+        try:
+            flat, worst = self._split.elements(n, segment, self.controller.state.theta,
+                                               self.period_s)
+        except Exception as err:  # noqa: BLE001 - this axis stops; the loop and others run
+            self.raise_fault(Fault.LAW_ERROR, n * self.period_s,
+                             f"the {self.law.name} law raised {type(err).__name__}: {err}")
+            return self._idle_command(n)
+        if not worst <= VOLTAGE_MAX_V:
+            self.raise_fault(Fault.NON_FINITE_INPUT, n * self.period_s,
+                             f"the law's model compensation reached |u_a| = {worst!r} V "
+                             f"(the wire carries at most {VOLTAGE_MAX_V} V)")
+            return self._idle_command(n)
+        if self.closed:
+            self.ref, self._at = self.segment.sample(n), n
+        self.answer_missed = self.armed and self._fresh_at is None
+        safety = self.cfg.safety
+        prm = FeedbackParams(law.config.k1_per_s, law.config.robust, safety.u_limit_v,
+                             self.period_s, self.stroke.min_m, self.stroke.max_m,
+                             safety.stop_decel_m_s2, safety.a_max_m_s2)
+        head = m.DriveHorizon(seq=n & 0xFFFF, controlword=self._controlword(), sync=n,
+                              ack=self._split.ack, gains=self._gains(prm), elements=())
+        return HorizonFrame(head, flat)
+
+    def _gains(self, prm: FeedbackParams) -> m.HorizonGains:
+        if getattr(self, "_gains_for", None) != prm:
+            self._gains_for, self._gains_wire = prm, gains_of(prm)
+        return self._gains_wire
+
+    def _idle_command(self, n: int) -> m.DriveCommand:
+        return m.DriveCommand(seq=n & 0xFFFF, controlword=self._controlword() | self._cw_mode,
+                              u_v=0.0)
+
+    def _split_samples(self, fb: m.DriveHorizonFeedback, n: int) -> None:
+        """The drive's samples: adaptation on each, its telemetry row, the tracking window."""
+        split, law = self._split, self.controller.law
+        t_s = n * self.period_s
+        lost_before = split.reassembly.lost
+        for s in split.reassembly.take(fb.samples):
+            y, y_d = s.y_m, s.y_d_m
+            e, p, flags = y - y_d, 0.0, F.NONE
+            if s.flags & DS.OWN_STOP:
+                self.raise_fault(Fault.COMMAND_HORIZON_EXHAUSTED, s.sync * self.period_s,
+                                 f"the drive had no horizon for SYNC {s.sync} and stopped "
+                                 "the axis itself (the master was silent too long)")
+            if s.flags & DS.ENABLED:
+                flags |= F.ENABLED
+            ref = split.reference(s.sync) if split.holds(s.sync) else None
+            if s.flags & DS.ENABLED and self.closed and s.sync >= split.adapt_from \
+                    and ref is not None and ref[0] == y_d:      # the element the drive ran
+                _, v_d, phi, active = ref
+                prev = self._split_prev
+                dt = None if prev is None or s.sync - prev == 1 else \
+                    (s.sync - prev) * self.period_s
+                try:
+                    self.controller.state, e, p = law.adapt(self.controller.state, y, y_d, v_d,
+                                                            phi, dt)
+                except Exception as err:  # noqa: BLE001 - as in _control
+                    self.raise_fault(Fault.LAW_ERROR, t_s, f"the {self.law.name} law raised "
+                                     f"{type(err).__name__}: {err}")
+                    break
+                self._split_prev = s.sync
+                if active:
+                    flags |= F.TRAJECTORY_ACTIVE
+            if s.flags & DS.ENABLED and abs(e) > self.cfg.safety.tracking_error_max_m:
+                self.raise_fault(Fault.TRACKING_ERROR, s.sync * self.period_s,
+                                 f"|e| = {abs(e) * 1e6:.1f} µm is beyond "
+                                 "safety.tracking_error_max_m = "
+                                 f"{self.cfg.safety.tracking_error_max_m * 1e6:g} µm")
+            if s.flags & DS.SATURATED:
+                flags |= F.SATURATED
+                self.saturated_cycles += 1
+            if self.faults and s.sync >= self._fault_from:   # the command in force had it
+                flags |= F.FAULT
+            if s.sync > self._r_last:
+                self._r_last = s.sync
+                self.split_rows.append(m.TelemetrySample(
+                    s.sync & 0xFFFF_FFFF, s.sync * self.period_s, y_d, y, e, s.u_v, p, flags))
+        self.lost_samples += split.reassembly.lost - lost_before
 
     def _control(self, n: int) -> tuple[float, float, float, float]:
         """The law's step on a fresh measurement (else its last command, held): u, e, p, y_d."""
@@ -396,8 +538,12 @@ class AxisCore:
         self._last_sample = m.TelemetrySample(r & 0xFFFF_FFFF, r * self.period_s, y_d,
                                               self.y_m or 0.0, e, u_r, p, flags)
 
-    def _feedback(self, fb: m.DriveFeedback, t_s: float) -> None:
+    def _feedback(self, fb: m.DriveFeedback | m.DriveHorizonFeedback, t_s: float) -> None:
         self.missed, self.armed = 0, True
+        if getattr(fb, "faults", Fault.NONE) & Fault.COMMAND_HORIZON_EXHAUSTED:
+            self.raise_fault(Fault.COMMAND_HORIZON_EXHAUSTED, t_s, "the drive's horizon ran "
+                             "out (no command for longer than it covers) and the drive stopped "
+                             "the axis itself")
         try:
             self.drive_state = cia402.state_of(fb.statusword)
         except DecodeError as err:
@@ -406,7 +552,7 @@ class AxisCore:
         self.y_m = fb.y_m
         if self.drive_state not in (DriveState.FAULT, DriveState.FAULT_REACTION_ACTIVE):
             self._reset_left = 0
-        elif self._reset_left <= 0:
+        elif self._reset_left <= 0 and not self.faults & Fault.COMMAND_HORIZON_EXHAUSTED:
             self.raise_fault(Fault.DRIVE_FAULT, t_s, "the drive reports FAULT")
         if not self.stroke.min_m <= self.y_m <= self.stroke.max_m:
             self.raise_fault(Fault.STROKE_LIMIT, t_s, f"y = {self.y_m:.6g} m is outside the soft "

@@ -63,6 +63,7 @@ class ControlLoop:
         self.lockstep = cfg.clock is ClockMode.LOCKSTEP
         for slot in axes:
             slot.core.set_lockstep(self.lockstep)
+            slot.core.split_ok = slot.link.horizon
         self.running = threading.Event()      # set once the first cycle has run
         self._est_every = max(1, round(1.0 / (self.stream.estimates_rate_hz * cfg.period_s)))
         self._status_every = max(1, round(1.0 / (self.stream.status_rate_hz * cfg.period_s)))
@@ -153,6 +154,9 @@ class ControlLoop:
 
     def _stream(self, slot: AxisSlot, n: int) -> None:
         core, name = slot.core, slot.core.cfg.name
+        if core.split_rows:
+            slot.batch.extend(core.split_rows)
+            core.split_rows.clear()
         if core.last_sample is not None:
             slot.batch.append(core.last_sample)
         out = self.outbox

@@ -7,7 +7,8 @@ from __future__ import annotations
 import threading
 
 from arcdrive.protocol.can.cyclic import CyclicDrive
-from arcdrive.protocol.messages import DriveCommand, DriveFeedback
+from arcdrive.protocol.messages import (
+    DriveCommand, DriveFeedback, DriveHorizon, DriveHorizonFeedback)
 from arcdrive.twin.stage import Stage
 
 
@@ -17,18 +18,18 @@ class VirtualDrive(CyclicDrive):
         self.stage = stage
         self.changed = threading.Condition()   # notified after every command and SYNC
 
-    def command(self, cmd: DriveCommand) -> None:
+    def command(self, cmd: DriveCommand | DriveHorizon, elements=None) -> None:
         with self.changed:
-            super().command(cmd)
+            super().command(cmd, elements)
             self.changed.notify_all()
 
-    def sync(self) -> DriveFeedback:
+    def sync(self) -> DriveFeedback | DriveHorizonFeedback:
         with self.changed:
             fb = super().sync()
             self.changed.notify_all()
             return fb
 
-    def exchange(self, cmd: DriveCommand) -> DriveFeedback:
+    def exchange(self, cmd: DriveCommand | DriveHorizon) -> DriveFeedback | DriveHorizonFeedback:
         with self.changed:
             return super().exchange(cmd)
 
@@ -41,6 +42,12 @@ class VirtualDrive(CyclicDrive):
             changed = super().safety(kind)
             self.changed.notify_all()
             return changed
+
+    def run_on(self, silent_s: float) -> int:
+        with self.changed:
+            run = super().run_on(silent_s)
+            self.changed.notify_all()
+            return run
 
     def fault(self) -> None:
         with self.changed:

@@ -36,7 +36,9 @@ from arcdrive.protocol import codec, keys, safety
 from arcdrive.protocol.enums import MessageType
 from arcdrive.protocol.errors import DecodeError
 from arcdrive.runtime import zenoh_session
-from arcdrive.protocol.messages import DriveCommand
+from arcdrive.protocol.can.cyclic import SILENCE_S
+from arcdrive.protocol.can.horizon import Element
+from arcdrive.protocol.messages import DriveCommand, DriveHorizon
 from arcdrive.twin.node.claim import DriveClaim
 from arcdrive.twin.node.drive import VirtualDrive
 from arcdrive.twin.node.safety_record import SafetyApplied
@@ -95,6 +97,30 @@ class ZenohTwinNode:
         self._safety_thread = threading.Thread(target=self._safety_input, name="twin-safety",
                                                args=(self._safety_sub.handler,), daemon=True)
         self._safety_thread.start()
+        self._last_command_s = time.monotonic()
+        self._silence_thread = threading.Thread(target=self._watch_silence, name="twin-silence",
+                                                daemon=True)
+        self._silence_thread.start()
+
+    def _watch_silence(self) -> None:
+        """A split drive runs on by itself while its master is silent: what the horizon it
+        holds says, then its own stop, then the fault (``CyclicDrive.run_on``), paced by
+        the wall clock, as a drive on its own clock runs."""
+        while not self._stop.wait(SILENCE_S / 4):
+            silent_s = time.monotonic() - self._last_command_s
+            if silent_s < SILENCE_S:
+                continue
+            with self._io:
+                if self._stop.is_set():
+                    return
+                before = self.drive.drive_faults
+                self.drive.run_on(silent_s)
+                exhausted = self.drive.drive_faults & ~before
+            if exhausted:
+                log.warning("the daemon sent no command for %.0f ms: the drive ran its horizon "
+                            "out and stopped the axis itself at y = %.6f m "
+                            "(COMMAND_HORIZON_EXHAUSTED)", silent_s * 1e3,
+                            self.drive.position_counts * 1e-6)
 
     def _safety_input(self, rx) -> None:
         """Blocks on the safety key; at each wake the strongest stop pending goes to the drive."""
@@ -151,12 +177,13 @@ class ZenohTwinNode:
         late already, and the plant steps the grid time up to the newest anyway."""
         newest = None
         for sample in samples:
-            msg = self._decode(sample)
-            if msg is not None:
-                self.drive.command(msg)
-                newest = msg
+            taken = self._decode(sample)
+            if taken is not None:
+                self.drive.command(*taken)
+                newest = taken
         if newest is None:
             return
+        self._last_command_s = time.monotonic()
         with self._io:
             if self._stop.is_set():
                 return
@@ -165,16 +192,23 @@ class ZenohTwinNode:
             self._pub.put(codec.encode(fb, self._seq), attachment=self._claim.attachment)
             self.drive.prepare()          # the next sample's integration, off the answer's path
 
-    def _decode(self, sample: zenoh.Sample) -> DriveCommand | None:
+    def _decode(self, sample: zenoh.Sample) -> tuple[DriveCommand | DriveHorizon, list | None] | None:
+        """The command, and a horizon's elements as the drive holds them (decoded as columns,
+        no element objects: ``fastpath.RealItemsArray.columns``)."""
+        data = sample.payload.to_bytes()
+        taken = codec.horizon_columns(data)
+        if taken is not None:
+            msg, columns = taken
+            return msg, list(map(Element, *columns))
         try:
-            msg = codec.decode(sample.payload.to_bytes()).message
+            msg = codec.decode(data).message
         except DecodeError:
             self.malformed += 1
             return None
         if type(msg) is not DriveCommand:
             self.malformed += 1
             return None
-        return msg
+        return msg, None
 
     def close(self) -> None:
         self._stop.set()
@@ -187,6 +221,7 @@ class ZenohTwinNode:
                 pass
         self._thread.join(2.0)
         self._safety_thread.join(2.0)
+        self._silence_thread.join(2.0)
         try:
             self._pub.undeclare()
         except zenoh.ZError:

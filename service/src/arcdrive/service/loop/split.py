@@ -1,0 +1,91 @@
+"""The master's half of the split exchange (``arcdrive.protocol.can.horizon``), sans-IO.
+
+Each cycle n the master sends the horizon of SYNC n … n + H − 1. What an element needs of the
+reference alone (y_d, ẏ_d, φ_d, h) is computed once, when its SYNC first enters the horizon
+(``Dcarc.desired``), and kept in a ring indexed by SYNC; only u_a = −φ_dᵀθ̂ (eq. 20) is formed
+again every cycle, for the whole horizon at once, with the newest θ̂. A new trajectory (a
+Move, a Stop) computes the horizon afresh from the current SYNC.
+
+The drive's samples come back in order and once each (``Reassembly``); each one is adapted
+on (eq. 31 with the φ_d its element was made from, then eq. 29) and becomes a telemetry row of
+measured values. A SYNC whose sample never came back is counted ``lost`` and has no row.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+
+import numpy as np
+
+from arcdrive.protocol.can.backfill import Reassembly
+from arcdrive.protocol.can.horizon import HORIZON_MIN
+
+KEPT = 4096         # SYNCs of reference kept: the horizon and the drive's ring (1 s), with room
+
+
+class SplitMaster:
+    def __init__(self, law, horizon: int = HORIZON_MIN) -> None:
+        self.law, self.horizon = law, horizon
+        self.adapt_from = 0                   # SYNCs before this were made by another law
+        width = len(law.config.all_theta0)
+        self._phi = np.zeros((KEPT, width))
+        self._y = np.zeros(KEPT)
+        self._v = np.zeros(KEPT)
+        self._h = np.zeros(KEPT)
+        self._active = np.zeros(KEPT, dtype=bool)
+        self._block = np.zeros((horizon, 4))
+        self._start = self._next = 0          # SYNCs [max(start, next - KEPT), next) are held
+        self._segment = None
+        self.reassembly: Reassembly = Reassembly()
+
+    def start(self, n: int) -> None:
+        """The loop closes at SYNC n: nothing held, nothing received yet."""
+        self._start = self._next = n
+        self._segment = None
+        self.reassembly = Reassembly()
+
+    def succeed(self, old: "SplitMaster", n: int) -> "SplitMaster":
+        """This master in place of ``old`` (the law changed at SYNC n): the samples in flight
+        keep their references and their order; only those from n on are adapted on."""
+        self._y, self._v, self._h, self._active = old._y, old._v, old._h, old._active
+        self._start, self._next, self.reassembly, self.adapt_from = old._start, n, old.reassembly, n
+        return self
+
+    @property
+    def ack(self) -> int:
+        """What the next command acknowledges: every sample before this SYNC is in (0: none)."""
+        last = self.reassembly.last
+        return 0 if last is None else last + 1
+
+    def holds(self, sync: int) -> bool:
+        return max(self._start, self._next - KEPT) <= sync < self._next
+
+    def reference(self, sync: int) -> tuple[float, float, list[float], bool]:
+        """y_d, ẏ_d, φ_d and TRAJECTORY_ACTIVE of a SYNC the master sent."""
+        i = sync % KEPT
+        return float(self._y[i]), float(self._v[i]), self._phi[i].tolist(), bool(self._active[i])
+
+    def _reference_of(self, sync: int, segment, period_s: float) -> None:
+        ref = segment.sample(sync)
+        phi, h = self.law.desired(ref._replace(t_s=sync * period_s))
+        i = sync % KEPT
+        self._y[i], self._v[i], self._h[i] = ref.y_m, ref.v_mps, h
+        self._phi[i] = phi
+        self._active[i] = segment.active(sync)
+
+    def elements(self, n: int, segment, theta: Iterable[float],
+                 period_s: float) -> tuple[list[float], float]:
+        """The horizon of SYNC n on, with u_a from ``theta``, as the wire's flat rows (y_d,
+        ẏ_d, u_a, h per SYNC), and the largest |u_a| (NaN when one is not finite)."""
+        if segment is not self._segment or self._next < n:
+            self._segment, self._next = segment, n     # a new reference: afresh from n
+        while self._next < n + self.horizon:
+            self._reference_of(self._next, segment, period_s)
+            self._next += 1
+        idx = np.arange(n, n + self.horizon) % KEPT
+        u_a = -(self._phi[idx] @ np.fromiter(theta, float, self._phi.shape[1]))
+        block = self._block
+        block[:, 0], block[:, 1], block[:, 2], block[:, 3] = \
+            self._y[idx], self._v[idx], u_a, self._h[idx]
+        worst = float(np.max(np.abs(u_a))) if np.isfinite(u_a).all() else math.nan
+        return block.ravel().tolist(), worst

@@ -1,0 +1,133 @@
+"""The split exchange end to end, sans-IO: AxisCore (the master) and the protocol's drive
+emulation around the twin's Stage, cycle by cycle on the real-time (synchronous) grid, with
+the master's own silences made by skipping grid indices, as a stalled daemon skips deadlines.
+"""
+from __future__ import annotations
+
+import math
+
+from arcdrive.protocol import messages as m
+from arcdrive.protocol.can.horizon import HorizonFrame
+from arcdrive.protocol.enums import DriveState, Fault, SampleFlags
+from arcdrive.service.config import load_config
+from arcdrive.service.drive.inprocess import InProcessDrive
+from arcdrive.service.loop.axis import AxisCore
+from arcdrive.twin import Stage
+
+T = 0.4e-3
+SINE = m.Sinusoid(amplitude_m=0.01, omega_rad_s=4 * math.pi, offset_m=0.0, duration_s=4.0)
+
+
+class Rig:
+    def __init__(self, split: bool) -> None:
+        cfg = load_config({"loop": {"clock": "realtime", "period_s": T}, "axes": {"x": {}}})
+        self.core = AxisCore(cfg.axes[0], T, lockstep=False)
+        self.core.split_ok = split
+        self.link = InProcessDrive(Stage())
+        self.n, self.rows, self.sent = 0, [], []
+
+    def cycle(self, commands=()) -> None:
+        cmd = self.core.cycle(self.n, self.link.receive(0.0), list(commands))
+        self.link.send(cmd)
+        self.sent.append(type(cmd))
+        self.rows += self.core.split_rows
+        self.core.split_rows.clear()
+        if self.core.last_sample is not None:
+            self.rows.append(self.core.last_sample)
+        self.n += 1
+
+    def run_sine(self, until: int, silences: dict[int, int] | None = None) -> None:
+        for _ in range(5):
+            self.cycle()
+        self.cycle([(m.Enable(), 1)])
+        for _ in range(20):
+            self.cycle()
+        self.cycle([(SINE, 2)])
+        while self.n < until:
+            if silences and self.n in silences:
+                self.n += silences[self.n]        # the master ran no cycle: the grid went on
+                continue
+            self.cycle()
+
+    def faults(self) -> list[str]:
+        return [e.text for e in self.core.events if e.kind.name == "FAULT_RAISED"]
+
+    def l2_um(self) -> float:
+        e = [r.e_m for r in self.rows if 1.0 < r.t_s < 4.0]
+        return 1e6 * math.sqrt(sum(x * x for x in e) / len(e))
+
+
+def test_the_split_loop_tracks_as_well_as_the_plain_one_and_sends_horizons():
+    plain, split = Rig(False), Rig(True)
+    plain.run_sine(11_000)
+    split.run_sine(11_000)
+    assert HorizonFrame in split.sent and HorizonFrame not in plain.sent
+    assert not plain.faults() and not split.faults()
+    # the drive closes u_s on its own position at the SYNC: no cycle of computation delay
+    assert split.l2_um() <= plain.l2_um()
+    assert split.l2_um() < 1.0
+    # every SYNC has its row, measured, once, in order
+    cycles = [r.cycle for r in split.rows]
+    assert cycles == list(range(cycles[0], cycles[0] + len(cycles)))
+    assert not any(r.flags & SampleFlags.FEEDBACK_STALE for r in split.rows[10:])
+
+
+def test_ten_ms_silences_of_the_master_change_nothing_and_lose_no_sample():
+    quiet, stalled = Rig(True), Rig(True)
+    quiet.run_sine(11_000)
+    stalled.run_sine(11_000, {5_000 + 1_500 * k: 25 for k in range(6)})
+    assert not stalled.faults(), stalled.faults()
+    assert stalled.core.lost_samples == 0
+    cycles = [r.cycle for r in stalled.rows]
+    assert cycles == list(range(cycles[0], cycles[0] + len(cycles)))
+    assert stalled.l2_um() < 1.1 * quiet.l2_um()
+    assert max(abs(r.e_m) for r in stalled.rows) < 10e-6
+
+
+def test_a_300_ms_silence_ends_in_the_drives_own_stop_with_its_named_fault():
+    rig = Rig(True)
+    rig.run_sine(8_000, {6_000: 750})
+    assert rig.core.faults == Fault.COMMAND_HORIZON_EXHAUSTED, rig.faults()
+    assert "horizon" in rig.faults()[0]
+    assert rig.link.drive.state is DriveState.FAULT
+    lo, hi = rig.core.stroke.min_m, rig.core.stroke.max_m
+    stop = [r for r in rig.rows if 6_000 <= r.cycle < 6_750]
+    assert stop and all(lo < r.y_m < hi for r in stop)
+    assert abs(stop[-1].y_m - stop[-2].y_m) <= 1e-6        # at rest when it gave up
+    # the clear, a new enable and a move work again
+    rig.cycle([(m.ClearFault(), 3)])
+    for _ in range(60):
+        rig.cycle()
+    rig.cycle([(m.Enable(), 4)])
+    for _ in range(20):
+        rig.cycle()
+    rig.cycle([(m.Move(rig.core.y_m + 0.002, 0.05, 1.0), 5)])
+    for _ in range(1_500):
+        rig.cycle()
+    assert rig.core.faults == Fault.NONE and rig.core.state is DriveState.OPERATION_ENABLED
+    assert abs(rig.rows[-1].e_m) < 10e-6
+
+
+def test_a_drive_whose_master_fell_silent_runs_on_by_itself_and_stops_with_the_fault():
+    """The node's watchdog (``CyclicDrive.run_on``): 10 ms of silence run 25 samples of the
+    horizon, sample by sample; a master gone for good ends in the drive's own stop."""
+    rig = Rig(True)
+    rig.run_sine(6_000)
+    drive = rig.link.drive
+    grid, y0 = drive.grid, drive.position_counts
+    assert drive.run_on(0.010) == 25 and drive.grid == grid + 25
+    assert drive.state is DriveState.OPERATION_ENABLED and not drive.drive_faults
+    assert drive.run_on(0.010) == 0                    # what is due ran already
+    assert drive.position_counts != y0                 # the sine went on: not one u held
+    assert drive.run_on(0.5) > 0
+    assert drive.drive_faults == Fault.COMMAND_HORIZON_EXHAUSTED
+    assert drive.state is DriveState.FAULT
+    samples = drive.ring.pending(256)
+    assert [s.sync for s in samples] == list(range(samples[0].sync, samples[-1].sync + 1))
+    # the master comes back, its grid 0.51 s on: it gets the samples it lacks, and the fault
+    rig.n += round(0.510 / T)
+    for _ in range(5):
+        rig.cycle()
+    assert rig.core.faults == Fault.COMMAND_HORIZON_EXHAUSTED
+    got = [r.cycle for r in rig.rows if r.cycle >= samples[0].sync]
+    assert got[:len(samples)] == [s.sync for s in samples]
