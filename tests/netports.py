@@ -51,3 +51,12 @@ def free_port() -> int:
         if _bindable(port):
             return port
     raise RuntimeError(f"this run used all {BLOCK} ports of its block from {_claim['base']}")
+
+
+def free_pair() -> int:
+    """A free loopback port P of this run's block with P + 1 free too (``monitor --web P``
+    serves its page on P and the viewer's data on P + 1)."""
+    while True:
+        port = free_port()
+        if _bindable(port + 1) and free_port() == port + 1:
+            return port

@@ -6,7 +6,6 @@ from __future__ import annotations
 import os
 import shutil
 import signal
-import socket
 from pathlib import Path
 
 import numpy as np
@@ -18,25 +17,11 @@ from arcdrive.clients.monitor.viewer import web_viewer_url
 from arcdrive.clients.monitor.sink import ESTIMATE_COLOR
 from chromium_rig import CHROMIUM, Chromium
 from cli_rig import CliProcess
+from netports import free_pair
 
 pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="Debian's chromium is not installed "
                                 "(.ci/run installs it)")
 SHOTS = Path("out/screenshots")  # kept for a person to look at
-
-
-def _free_pair() -> int:
-    """A port P with P + 1 free too (the web page and the viewer's data)."""
-    for _ in range(50):
-        with socket.socket() as a:
-            a.bind(("127.0.0.1", 0))
-            port = a.getsockname()[1]
-        with socket.socket() as b:
-            try:
-                b.bind(("127.0.0.1", port + 1))
-            except OSError:
-                continue
-        return port
-    raise AssertionError("no two free neighbouring ports")
 
 
 def _share(rgb: np.ndarray, color) -> float:
@@ -44,7 +29,7 @@ def _share(rgb: np.ndarray, color) -> float:
 
 
 def test_the_web_viewer_shows_the_monitor_in_a_browser(daemon, endpoint, tmp_path):
-    port = _free_pair()
+    port = free_pair()
     png = tmp_path / "web.png"
     with CliProcess("monitor", "--web", str(port), "--idle-timeout-s", "120", "--connect", endpoint) as cli:
         line = cli.wait_line("web viewer: http://127.0.0.1:", timeout_s=60, stream="stderr")
