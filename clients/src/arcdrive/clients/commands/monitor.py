@@ -49,6 +49,8 @@ from arcdrive.clients.commands import command_parser
 # a browser's viewer draws every point in one thread (and, headless, in software): a live
 # page that ingests 2.5 kHz falls behind the stream; 200 points a second per series keep up
 WEB_BIN_S = 0.01
+WEB_CLOSING = ("the web viewer closes now: a page still open on it loses its data source "
+               "(\"Data source failed … Failed to fetch\")")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -128,5 +130,6 @@ def _monitor(args: argparse.Namespace) -> int:
     except ArcdriveError as err:
         return exit_code_of("monitor", err)
     monitor.ended_by = ended
-    print(monitor.summary() + (f"; saved {args.save}" if args.save else ""))
+    print(monitor.summary() + (f"; saved {args.save}" if args.save else "")
+          + (f"; {WEB_CLOSING}" if args.web is not None else ""), flush=True)
     return EXIT_TIMEOUT if ended == "idle" and sink.samples_taken == 0 else EXIT_OK
