@@ -34,6 +34,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "axes": ("axes", "list the axes the reachable daemons serve, with their state"),
     "record": ("record", "record telemetry and estimates to a file"),
     "monitor": ("monitor", "stream telemetry and estimates to rerun"),
+    "monitor-snapshot": ("monitor_snapshot", "save the monitor's web viewer as a browser shows it (PNG)"),
     "soak": ("soak", "real-time run with injected faults; report what held"),
     "router": ("router", "run a zenoh router from a JSON5 config"),
 }
