@@ -4,6 +4,7 @@ loading screen); with nothing to render, no browser or a bad option it exits non
 says why."""
 from __future__ import annotations
 
+import io
 import os
 import shutil
 import signal
@@ -15,6 +16,7 @@ import pytest
 from PIL import Image
 
 from arcdrive.clients.monitor.sink import ESTIMATE_COLOR
+from arcdrive.clients.monitor.snapshot import drawn
 from chromium_rig import CHROMIUM
 from cli_rig import ARCDRIVE, CliProcess, cli_env, run_cli
 from netports import free_pair
@@ -48,6 +50,20 @@ def test_a_snapshot_of_a_live_monitor_shows_its_panels(daemon, endpoint, tmp_pat
     # the loading screen has no θ̂ in it: the estimates' colour is the blueprint's
     assert _share(rgb, ESTIMATE_COLOR) > 0.002, "no θ̂ estimate drawn: the loading screen?"
     assert "the web viewer closes now" in cli.lines["stdout"][-1]
+
+
+def _png(orange_share: float) -> bytes:
+    rgb = np.full((100, 1000, 3), 250, dtype=np.uint8)   # rerun's light background
+    rgb.reshape(-1, 3)[:int(orange_share * rgb.shape[0] * rgb.shape[1])] = ESTIMATE_COLOR
+    out = io.BytesIO()
+    Image.fromarray(rgb).save(out, format="PNG")
+    return out.getvalue()
+
+
+def test_the_welcome_screen_is_not_the_monitor_drawn():
+    assert not drawn(_png(0.0))
+    assert not drawn(_png(1.2e-4))   # rerun's "Software rasterizer" warning, on its welcome screen
+    assert drawn(_png(2.9e-3))       # the least of the monitor's pictures in the suite
 
 
 @needs_chromium

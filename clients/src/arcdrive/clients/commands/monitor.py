@@ -11,8 +11,10 @@ there), ``--connect-viewer`` streams to a running one (e.g. rerun+http://127.0.0
 ``--save`` writes an .rrd. ``--web PORT`` serves
 rerun's web viewer at http://127.0.0.1:PORT with the blueprint applied, for an operator who
 watches in a browser (through an SSH tunnel from another machine: the viewer's server has no
-access control, so every viewer the monitor starts binds loopback only). Note that ``--connect`` is the zenoh endpoint of
-the daemon, as in every remote command.
+access control, so every viewer the monitor starts binds loopback only); the page and its
+data end with the monitor. ``arcdrive monitor-snapshot --web PORT --out FILE.png`` saves what
+a browser shows there. Note that ``--connect`` is the zenoh endpoint of the daemon, as in
+every remote command.
 
 Every sample that arrives is taken. While the monitor keeps up it logs each one (``--bin-ms``
 asks for coarser: each series as the min and max of every B ms); when a batch waited more than

@@ -1,15 +1,15 @@
 """``arcdrive monitor-snapshot``: the picture of the monitor's web viewer, as a browser shows it.
 
     arcdrive monitor-snapshot (--web PORT | --url URL) --out FILE.png [--timeout-s 180]
-                              [--settle-s 60]
+                              [--settle-s 30]
 
 Opens the page of a running ``arcdrive monitor --web PORT`` in headless Chromium (Debian's
-package) and saves its picture once the viewer has drawn: when two pictures 3 s apart are
-equal, or once the viewer has been up ``--settle-s`` (a live stream keeps it moving). A plain
-``chromium --headless --screenshot`` cannot: it shoots at the page's load event, before the
-viewer has started.
-Exits 0 with the PNG written; 2 when chromium is not installed or an option is not accepted; 4
-when the viewer has not drawn within ``--timeout-s`` (the message says what the page showed).
+package) and saves its picture once the viewer has drawn the monitor's panels (their estimate
+colour is in the picture) and holds still for 3 s, or ``--settle-s`` after it first drew them
+(a live stream keeps it moving). A plain ``chromium --headless --screenshot`` cannot: it
+shoots at the page's load event, before the viewer has started. Exits 0 with the PNG written; 2 when chromium is not installed or an option is not accepted; 4
+when the viewer has not drawn the monitor within ``--timeout-s`` (the message says what the
+page showed).
 """
 from __future__ import annotations
 
@@ -38,8 +38,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--timeout-s", type=positive_float, default=180.0, metavar="T",
                         help="fail when the viewer has not drawn within T s (default 180)")
     parser.add_argument("--settle-s", type=positive_float, default=snapshot.SETTLE_S, metavar="T",
-                        help="save the picture T s after the viewer is up even if it still "
-                             f"moves (default {snapshot.SETTLE_S:g})")
+                        help="save the picture T s after the viewer first drew the monitor, even "
+                             f"if it still moves (default {snapshot.SETTLE_S:g})")
     parser.set_defaults(func=run)
 
 
