@@ -11,8 +11,10 @@ there), ``--connect-viewer`` streams to a running one (e.g. rerun+http://127.0.0
 ``--save`` writes an .rrd. ``--web PORT`` serves
 rerun's web viewer at http://127.0.0.1:PORT with the blueprint applied, for an operator who
 watches in a browser (through an SSH tunnel from another machine: the viewer's server has no
-access control, so every viewer the monitor starts binds loopback only). Note that ``--connect`` is the zenoh endpoint of
-the daemon, as in every remote command.
+access control, so every viewer the monitor starts binds loopback only); the page and its
+data end with the monitor. ``arcdrive monitor-snapshot --web PORT --out FILE.png`` saves what
+a browser shows there. Note that ``--connect`` is the zenoh endpoint of the daemon, as in
+every remote command.
 
 Every sample that arrives is taken. While the monitor keeps up it logs each one (``--bin-ms``
 asks for coarser: each series as the min and max of every B ms); when a batch waited more than
@@ -49,6 +51,8 @@ from arcdrive.clients.commands import command_parser
 # a browser's viewer draws every point in one thread (and, headless, in software): a live
 # page that ingests 2.5 kHz falls behind the stream; 200 points a second per series keep up
 WEB_BIN_S = 0.01
+WEB_CLOSING = ("the web viewer closes now: a page still open on it loses its data source "
+               "(\"Data source failed … Failed to fetch\")")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -128,5 +132,6 @@ def _monitor(args: argparse.Namespace) -> int:
     except ArcdriveError as err:
         return exit_code_of("monitor", err)
     monitor.ended_by = ended
-    print(monitor.summary() + (f"; saved {args.save}" if args.save else ""))
+    print(monitor.summary() + (f"; saved {args.save}" if args.save else "")
+          + (f"; {WEB_CLOSING}" if args.web is not None else ""), flush=True)
     return EXIT_TIMEOUT if ended == "idle" and sink.samples_taken == 0 else EXIT_OK
