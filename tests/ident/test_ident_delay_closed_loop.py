@@ -1,7 +1,9 @@
 """The input delay from closed-loop recordings: the service's own loop (lockstep, DCARC1, the
 paper's gains and sinusoid, the 1 µm encoder) on the twin. A twin with no delay reports none;
 a real one-sample delay (0.4 ms) comes out at its size. Before the estimate was instrumented
-and kept away from reversals, these recordings gave 0.56 ms and 0.87 ms (ident README).
+and kept away from reversals, these recordings gave 0.56 ms and 0.87 ms (ident README); before
+it was also judged away from them, the clean one, with the start's stop left out of the fit,
+took 0.008 ms and a 1.24 mm ripple on the strength of the samples near the reversals.
 
 Each of the two causes of that bias is also shown on its own (``dynamics`` docstring): the
 encoder's quantum fed back by the loop (no friction), and friction through the reversals (no
@@ -45,6 +47,9 @@ def test_a_twin_with_no_delay_reports_none(tmp_path, effects):
     assert delays == [], [(e.kind, e.params) for e in result.effects]
     if effects:                      # the real effects are still found beside it
         assert {"time_periodic", "position_periodic"} <= {e.kind for e in result.effects}
+    else:                            # the twin's own stiction alone, and near the floor (measured 1.10)
+        assert [e.kind for e in result.effects] == ["stribeck"], [(e.kind, e.params) for e in result.effects]
+        assert result.floor.ratio(result.final.residual_rms) <= 1.25
 
 
 @pytest.mark.parametrize("effects", [[], EFFECTS], ids=["clean twin", "demo effects"])

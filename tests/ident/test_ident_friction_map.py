@@ -85,14 +85,34 @@ def test_the_map_brings_the_residual_back_to_the_twins_own_level(band, clean):
     assert base_ratio > 5.0
     assert final_ratio <= 1.4 * clean_ratio, (base_ratio, final_ratio, clean_ratio)
     assert result.final_parts.holdout_rms < 0.5 * result.base_parts.holdout_rms
-    # the same record with the map left out of the search: never said to be complete
+
+
+def test_the_band_left_to_the_rest_of_the_catalogue_is_never_said_complete(band):
+    """The same record with the map left out of the search: the band is an effect outside the
+    catalogue searched, and the summary says so (measured: 3.96 × the floor, no effect found)."""
     from arcdrive.clients.ident import ModelSpec
 
     without = analyze(from_arrays(*[getattr(band[0], k) for k in ("t_s", "y_m", "u_V", "y_d_m")]),
                       ModelSpec(search=tuple(k for k in ModelSpec().search if k != "friction_map")))
     text = format_report(without)
-    assert not without.complete and "no significant unmodelled effect" not in text
+    assert not without.complete, without.floor.ratio(without.final.residual_rms)
+    assert "explains all but the floor" not in text and "no significant unmodelled effect" not in text
     assert "unexplained" in text.splitlines()[1]
+
+
+def test_the_clean_twin_record_and_the_mapped_band_end_near_their_floor(clean, band):
+    """The twin starts from rest: 33 ms stuck (the reading unchanged) while the loop's force
+    rises to f_s, a friction no function of the velocity gives, and the record ends 8.8 ms into
+    a stop; both left out with the filter's reach, and said in the report's first lines. With
+    them in the fit the clean record ended at 1.85 × its floor and the band at 2.50 × after the
+    map; with the start's alone left out, 1.31 and 1.26; with both, 1.15 and 1.19."""
+    _, ref = clean
+    _, result = band
+    assert ref.floor.ratio(ref.final.residual_rms) <= 1.25, ref.floor.ratio(ref.final.residual_rms)
+    assert ref.complete and "explains all but the floor" in format_report(ref).splitlines()[1]
+    assert result.floor.ratio(result.final.residual_rms) <= 1.25, result.floor.ratio(result.final.residual_rms)
+    head = format_report(ref).splitlines()[:4]
+    assert any("2 stops left out of the fit" in line and "stuck" in line for line in head), head
 
 
 def test_law_columns_are_the_analyzers_hats_and_the_wire_takes_them(band):

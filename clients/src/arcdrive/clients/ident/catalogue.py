@@ -67,4 +67,9 @@ ONCE = frozenset(info.name for info in KINDS.values() if not info.repeatable)
 # families tried in a round only when no other family qualifies in it: a map of many columns
 # can stand in for a catalogued effect (a spring, an asymmetry) that holds fewer parameters
 LAST = frozenset({"friction_map"})
+# families judged away from the reversals (``trace``): there the residual holds the friction
+# the model's S_f does not follow (the stage sticks while u swings through ±f_c, then creeps),
+# which a shift of u copies (``dynamics`` docstring, 2), and so does any function of position
+# or time that peaks where and when the stage turns; only a friction family may claim it
+AWAY_FROM_REVERSALS = frozenset({"position_periodic", "input_delay"})
 assert set(_DEFINED) == {info.name for info in KINDS.values()}, "one family per effect kind"

@@ -24,7 +24,8 @@ Two causes, each shown by removing it:
 δ solves the estimating equation by Gauss-Newton on the shift: regress u(t - δ) on [Φ, u̇(t - δ)]
 (instrumented when the record has a reference), move δ by the coefficient of u̇, repeat
 (δ kept within [0, 50 ms]; at 0 nothing is proposed). The candidate's significance and
-held-out gain are then judged on every sample as for any family.
+held-out gain are judged on the same samples, away from the reversals
+(``catalogue.AWAY_FROM_REVERSALS``): near them, what a shift of u lowers is cause 2.
 
 parameter_drift: a step of the mass (column ``ÿ H(t - t0)``) or of the offset (``H(t - t0)``)
 at a time t0 inside the fitting part; the correction counts every decimated sample as a

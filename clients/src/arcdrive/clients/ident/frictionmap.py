@@ -12,8 +12,13 @@ as many samples. Each grid contains the coarser one, so their spans are nested: 
 starts at the coarsest grid that is significant (nested F-test, Bonferroni over the grids)
 and refines while the refinement is significant at ``alpha`` and lowers the held-out rms by
 ``min_holdout_gain``, the rules the tracer applies to every family; then the viscous columns
-are added by the same two tests. At most ``MAX_LEVEL``: 2^3 + 1 = 9 knots, 9 Coulomb columns
-for a law (``EXTENSIONS_MAX`` is 16).
+are added by the same two tests. The grid's interior knots are then moved, one at a time and
+``REFINE_PASSES`` times over, each to the place between its neighbours that minimises the
+fitting part's RSS (free-knot least squares, ``minimize_scalar`` bounded): a band's corners
+rarely fall on the quantiles, and hats with misplaced corners leave a sign-of-velocity
+residual at them (the twin's 0-15-30 mm band: 2.03 × the floor on the quantiles, 1.19 moved).
+The tracer's tests then judge the moved map. At most ``MAX_LEVEL``: 2^3 + 1 = 9 knots, 9 Coulomb
+columns for a law (``EXTENSIONS_MAX`` is 16).
 """
 from __future__ import annotations
 
@@ -21,6 +26,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
+from scipy import optimize
 
 from arcdrive.protocol.effects import SF_SLOPE_S_PER_M
 
@@ -38,6 +44,8 @@ if TYPE_CHECKING:
 MAX_LEVEL = 3
 SLOW = 0.1
 MIN_MOVING = 200
+REFINE_PASSES = 2
+KNOT_GAP = 0.1         # a moved knot keeps this fraction of its intervals from its neighbours
 
 
 def hats(knots: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -114,10 +122,26 @@ class FrictionMap:
                 break
             best = finer
         knots = np.array(best.grid)
-        with_b = self._candidate(prep, spec, state, knots, True, False, m)
-        if self._better(state, spec, best, with_b):
-            best = with_b
-        return self._candidate(prep, spec, state, knots, any(nm.startswith("b_") for nm in best.names), True, m)
+        viscous = self._better(state, spec, best, self._candidate(prep, spec, state, knots, True, False, m))
+        knots = self._refined(prep, spec, state, knots, viscous, m)
+        return self._candidate(prep, spec, state, knots, viscous, True, m)
+
+    def _refined(self, prep: Prepared, spec: ModelSpec, state: State, knots: np.ndarray,
+                 viscous: bool, m: int) -> np.ndarray:
+        """The interior knots moved to lower the fitting part's RSS (see the module docstring)."""
+        k = knots.copy()
+        for _ in range(REFINE_PASSES):
+            for i in range(1, k.size - 1):
+                def rss(x: float, i: int = i) -> float:
+                    trial = k.copy()
+                    trial[i] = x
+                    return self._candidate(prep, spec, state, trial, viscous, False, m).rss
+                gap = KNOT_GAP * min(k[i] - k[i - 1], k[i + 1] - k[i])
+                res = optimize.minimize_scalar(rss, bounds=(k[i - 1] + gap, k[i + 1] - gap), method="bounded",
+                                               options={"xatol": 1e-3 * (k[i + 1] - k[i - 1])})
+                if res.fun < rss(float(k[i])):
+                    k[i] = float(res.x)
+        return k
 
     def _better(self, state: State, spec: ModelSpec, coarse: Candidate, fine: Candidate) -> bool:
         """``fine`` (whose span holds ``coarse``'s) passes the tracer's two tests against it."""

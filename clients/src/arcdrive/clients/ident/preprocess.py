@@ -14,8 +14,15 @@ Samples the dynamic fit must not see are left out of the decimated set (the filt
 over them, at the full rate): *rest*, stretches of at least ``REST_MIN_S`` where the position
 moves by no more than ``REST_STEPS`` encoder quanta within ``REST_WINDOW_S`` (a stage held by
 stiction or by the loop says nothing about mass or friction, and would pull the offset and a
-drift towards the holding force), and the neighbourhood of skipped cycles longer than two
-(filled by ``recording.from_arrays``). The fitting and held-out parts split the samples kept.
+drift towards the holding force); *stops* shorter than that, where the reading stays the
+same for at least ``STOP_MIN_CUTOFFS`` / cutoff (the start from rest, a stop before the end, a
+stick longer than the filter resolves: a shorter stillness, a reversal, passes the filter as a
+zero crossing), or up to the record's first or last sample (a stillness the record cuts, of
+any length: what is seen of it is a lower bound), with ``STOP_REACH_CUTOFFS`` / cutoff either
+side: while stuck the friction is whatever the applied force is (up to f_s, eq. (3)), which no
+function of ẏ holds, and the Butterworth spreads that force over its reach (99 % of its
+impulse response lies within 1.8 / cutoff); and the neighbourhood of skipped cycles longer
+than two (filled by ``recording.from_arrays``). The fitting and held-out parts split the samples kept.
 
 Every column carries the Butterworth once, as the input does: ÿ and ẏ through the filtered
 position, a nonlinear column (S_f(ẏ), |ẏ|, a ripple of the raw position) by filtering it after
@@ -38,6 +45,8 @@ from .recording import Recording
 REST_WINDOW_S = 0.05   # window over which a resting position stays within REST_STEPS quanta
 REST_STEPS = 3         # quanta: a loop holding position dithers by one or two
 REST_MIN_S = 0.2       # shorter stillness (a reversal, a stick-slip) stays in the fit
+STOP_MIN_CUTOFFS = 1.0    # a reading unchanged for this many cutoff periods is a stop
+STOP_REACH_CUTOFFS = 2.0  # left out with this many cutoff periods either side (the filter's reach)
 
 
 @dataclass(frozen=True, slots=True)
@@ -138,6 +147,29 @@ def rest_mask(y: np.ndarray, fs_hz: float) -> np.ndarray:
     return _long_runs(rest, int(round(REST_MIN_S * fs_hz)))
 
 
+def stop_mask(y: np.ndarray, fs_hz: float, cutoff_hz: float, rest: np.ndarray) -> tuple[np.ndarray, int]:
+    """True within the reach of the stops outside ``rest`` (see the module docstring), and how
+    many stops there are."""
+    out, count = np.zeros(y.size, bool), 0
+    same = np.r_[False, y[1:] == y[:-1]]           # sample i reads what sample i - 1 read
+    if same[1:].all():                              # a position that never changes tells nothing
+        return out, count
+    still = _long_runs(same, int(np.ceil(STOP_MIN_CUTOFFS * fs_hz / cutoff_hz)) - 1)
+    edges = np.flatnonzero(np.diff(np.r_[0, same.astype(int), 0]))
+    if edges.size and edges[-1] == y.size:          # a run the record's end cuts: a stop of any length
+        still[edges[-2]:] = True
+    if y.size > 1 and same[1]:                      # likewise one the record's start cuts
+        still[1:edges[1]] = True
+    edges = np.flatnonzero(np.diff(np.r_[0, still.astype(int), 0]))
+    reach = int(np.ceil(STOP_REACH_CUTOFFS * fs_hz / cutoff_hz))
+    for a, b in zip(edges[::2], edges[1::2]):
+        a -= 1                                   # the first sample of the run reads it too
+        if not rest[a:b].any():
+            out[max(a - reach, 0):b + reach] = True
+            count += 1
+    return out, count
+
+
 def _long_runs(mask: np.ndarray, min_len: int) -> np.ndarray:
     edges = np.flatnonzero(np.diff(np.r_[0, mask.astype(int), 0]))
     out = np.zeros(mask.size, bool)
@@ -168,7 +200,8 @@ def prepare(rec: Recording, spec: ModelSpec) -> Prepared:
     n_full = len(rec)
     kept = np.arange(edge, n_full - edge, q)
     rest = rest_mask(rec.position_m, fs)
-    left_out = rest.copy()
+    stops, n_stops = stop_mask(rec.position_m, fs, spec.cutoff_hz, rest)
+    left_out = rest | stops
     gaps = _near_gaps(rec.filled, int(np.ceil(fs / spec.cutoff_hz)))
     if gaps.size:
         left_out |= gaps
@@ -177,7 +210,13 @@ def prepare(rec: Recording, spec: ModelSpec) -> Prepared:
     if rest_s > 0:
         notes.append(f"{rest_s:.3g} s at rest ({rest_s * fs / n_full:.0%} of the record) left out "
                      "of the fit: position still within 3 encoder quanta for 0.2 s or more")
-    moving_t = rec.time_s[kept][~rest[kept]]
+    n_stuck = int((stops[kept] & ~rest[kept]).sum())
+    if n_stuck:
+        notes.append(f"{n_stuck} samples ({n_stuck * q / fs:.3g} s) within {STOP_REACH_CUTOFFS / spec.cutoff_hz * 1e3:.3g} ms "
+                     f"of {n_stops} stop{'s' if n_stops > 1 else ''} left out of the fit: the reading unchanged for "
+                     f"{STOP_MIN_CUTOFFS / spec.cutoff_hz * 1e3:.3g} ms or more, or up to the record's start or end "
+                     "(stuck: the friction is the applied force, which no function of the velocity gives)")
+    moving_t = rec.time_s[kept][~(rest | stops)[kept]]
     split_t = rec.time_s[0] + (1.0 - spec.holdout_fraction) * (rec.time_s[-1] - rec.time_s[0])
     if moving_t.size and not np.any(moving_t >= split_t):
         notes.append(f"the last {spec.holdout_fraction:.0%} of the record holds no motion; the "
