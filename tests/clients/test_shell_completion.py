@@ -20,7 +20,7 @@ def _complete(line: str, tmp_path) -> list[str]:
 
 
 @pytest.mark.parametrize("line, words", [
-    ("arcdrive mo", ["monitor", "move"]),
+    ("arcdrive mo", ["monitor", "monitor-snapshot", "move"]),
     ("arcdrive a", ["analyze", "augment", "axes"]),
     ("arcdrive move ", ["--help", "-h", "p2p", "sine"]),
     ("arcdrive move p2p --v", ["--vmax"]),

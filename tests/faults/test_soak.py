@@ -41,8 +41,9 @@ def test_short_soak_loses_no_data_across_a_restart_and_rides_through_injected_fa
         blame_host(host, err, over_ms=SafetyConfig().watchdog_s * 1e3 if watchdog else BLAME_MS)
         if watchdog and not [f for f in r["faults_seen"]
                              if not any(a in f for a in (*ALLOWED, "FEEDBACK_WATCHDOG"))]:
-            # the drive side cannot yet ride through a late daemon (no command horizon): a
-            # lapse of 50 ms of feedback that no stall of the probe thread shows is open
+            # the fault layer's link runs the plain exchange (FaultyLink.horizon is False),
+            # which cannot ride through a late daemon: a lapse of 50 ms of feedback that no
+            # stall of the probe thread shows is open there
             pytest.xfail(f"open defect: FEEDBACK_WATCHDOG with no host stall of the watchdog's "
                          f"time ({host.text()}); faults {r['faults_seen']}")
         raise

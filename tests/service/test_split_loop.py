@@ -19,8 +19,9 @@ SINE = m.Sinusoid(amplitude_m=0.01, omega_rad_s=4 * math.pi, offset_m=0.0, durat
 
 
 class Rig:
-    def __init__(self, split: bool) -> None:
-        cfg = load_config({"loop": {"clock": "realtime", "period_s": T}, "axes": {"x": {}}})
+    def __init__(self, split: bool, axis: dict | None = None) -> None:
+        cfg = load_config({"loop": {"clock": "realtime", "period_s": T},
+                           "axes": {"x": axis or {}}})
         self.core = AxisCore(cfg.axes[0], T, lockstep=False)
         self.core.split_ok = split
         self.link = InProcessDrive(Stage())
@@ -131,3 +132,58 @@ def test_a_drive_whose_master_fell_silent_runs_on_by_itself_and_stops_with_the_f
     assert rig.core.faults == Fault.COMMAND_HORIZON_EXHAUSTED
     got = [r.cycle for r in rig.rows if r.cycle >= samples[0].sync]
     assert got[:len(samples)] == [s.sync for s in samples]
+
+
+def test_a_new_master_takes_over_a_drive_that_holds_the_old_ones_horizon():
+    """The daemon restarts (a new AxisCore, its grid from 0) while the drive is enabled and
+    holds the old daemon's horizon: the drive runs it out by itself (the old one is silent),
+    stops with its fault; the new master hears the fault, clears it, and the axis moves
+    again, its samples and rows starting afresh, none of the old ring's taken for its own."""
+    old = Rig(True)
+    old.run_sine(6_000)
+    drive = old.link.drive
+    drive.run_on(0.5)                                  # the old daemon is gone: 0.5 s pass
+    assert drive.drive_faults == Fault.COMMAND_HORIZON_EXHAUSTED
+    new = Rig(True)
+    new.link = old.link                                # same drive, new master from SYNC 0
+    for _ in range(30):
+        new.cycle()
+    # the new master talks the plain exchange until it closes a loop: it sees a drive in FAULT
+    assert new.core.faults == Fault.DRIVE_FAULT
+    assert new.core.drive_state is DriveState.FAULT
+    new.cycle([(m.ClearFault(), 1)])
+    for _ in range(60):
+        new.cycle()
+    assert drive.state is DriveState.SWITCH_ON_DISABLED and not drive.drive_faults
+    new.cycle([(m.Enable(), 2)])
+    for _ in range(20):
+        new.cycle()
+    target = round(new.core.y_m + 0.003, 6)
+    new.cycle([(m.Move(target, 0.05, 1.0), 3)])
+    for _ in range(2_000):
+        new.cycle()
+    assert new.core.faults == Fault.NONE and drive.state is DriveState.OPERATION_ENABLED
+    assert abs(new.rows[-1].y_m - target) < 5e-6
+    assert new.core.lost_samples == 0
+    cycles = [r.cycle for r in new.rows]
+    assert cycles == sorted(cycles) and cycles[-1] == new.n - 2
+
+
+def test_a_late_batch_of_commands_is_caught_up_each_at_its_own_sync():
+    """The drive's node fell 60 ms behind (more than the horizon) and takes 150 commands at
+    once: each one's horizon loads at its own SYNC while the gap is stepped, so the horizon
+    never runs out and every sample is tracked as if they had come in time."""
+    rig = Rig(True, {"safety": {"watchdog_s": 0.2}})   # the master waits longer than the horizon
+    rig.run_sine(6_000)
+    drive, core = rig.link.drive, rig.core
+    for _ in range(150):                               # the master sends, the drive is late
+        cmd = core.cycle(rig.n, None, [])
+        drive.command(cmd.head, cmd.elements())
+        rig.n += 1
+    fb = drive.sync()                                  # one SYNC for the newest, as a node does
+    assert not drive.drive_faults and drive.state is DriveState.OPERATION_ENABLED
+    assert fb.sync == rig.n - 1
+    for _ in range(200):
+        rig.cycle()
+    assert rig.core.faults == Fault.NONE and rig.core.lost_samples == 0
+    assert max(abs(r.e_m) for r in rig.rows if r.cycle >= 6_000) < 10e-6

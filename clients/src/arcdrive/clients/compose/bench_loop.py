@@ -119,9 +119,13 @@ def _measure(transport: str, clock: str, duration_s: float, loop: dict) -> dict:
             if twin is not None:
                 os.killpg(twin.pid, signal.SIGTERM)
                 twin.wait(10)
+    core = d.core("x")
     out = {"cycles": report.cycles, "rate_hz": round(report.rate_hz, 1),
            "missed_feedback_fraction": round(missed / max(report.cycles, 1), 5),
-           "faults": int(d.core("x").faults), **cpu}
+           "faults": int(core.faults), **cpu,
+           # the split exchange (loop/split.py): every drive sample reached the daemon?
+           "split": core.split_ok and clock == "realtime",
+           "samples_lost": core.lost_samples, "horizon_underruns": core.own_stop_samples}
     rows = [x for t in sink.of("telemetry") for x in t.samples if x.cycle >= n0
             and x.flags & SampleFlags.TRAJECTORY_ACTIVE and not x.flags & SampleFlags.FEEDBACK_STALE]
     if rows and not inprocess:          # the in-process baseline's plant is a bare mass
@@ -179,7 +183,8 @@ def run(duration_s: float, transport: str, loop: dict | None = None) -> dict:
     if kind == "zenoh" and transport != "zenoh":
         raise ValueError(f"transport = {transport!r}; accepted: 'zenoh', 'can'")
     return {"transport": "udp_multicast (private netns)" if kind == "can" else "zenoh (loopback)",
-            "cycle": "synchronous: each command is SYNC n, the twin answers each (protocol.can.cyclic)",
+            "cycle": "synchronous: each command is SYNC n, the twin answers each (protocol.can.cyclic); "
+                     "over zenoh split: the command carries a 20 ms horizon, the twin closes u_s",
             "loop": loop,
             # the machine alone first: its CPUs' own stalls, which bound e_M (host_stalls.py)
             "host_stalls": host_stalls.measure(min(duration_s, 10.0)),

@@ -52,7 +52,7 @@ from arcdrive.protocol.can.horizon import Element, HorizonLaw, params_of
 from arcdrive.protocol.enums import DriveSampleFlags, DriveState, Fault, MessageType
 from arcdrive.protocol.messages.drive import POSITION_M_PER_COUNT, DriveCommand, DriveFeedback
 from arcdrive.protocol.messages.horizon import (
-    BACKFILL_MAX, DriveHorizon, DriveHorizonFeedback, DriveSample)
+    BACKFILL_MAX, DriveHorizon, DriveHorizonFeedback, DriveSample, HorizonGains)
 
 CW_LOCKSTEP = 1 << 14           # controlword bit 14 (manufacturer specific): lockstep cycle
 MAX_CATCH_UP_SAMPLES = 250      # 0.1 s: a longer silence of the master steps this many only
@@ -98,8 +98,11 @@ class CyclicDrive:
         self.split = False                 # the last command was a DriveHorizon
         self.grid: int | None = None       # its SYNC on the master's grid
         self.drive_faults = Fault.NONE     # raised by the drive itself, until a fault reset
-        self._elements: list[Element] = []
+        # DriveHorizons received since the last SYNC, oldest first: each loads at its own SYNC
+        # while a late batch is caught up, as a drive that had received them in time would
+        self._horizons: list[tuple[int, list[Element], HorizonGains]] = []
         self._own = 0                      # samples run on the drive's own clock since a SYNC
+        self._echo = 0                     # seq of the last DriveHorizon: its answer echoes it
 
     def command(self, cmd: DriveCommand | DriveHorizon,
                 elements: list[Element] | None = None) -> None:
@@ -107,8 +110,8 @@ class CyclicDrive:
         its SYNC (synchronous) or is applied by it (lockstep). A DriveHorizon's elements may
         come separately (``elements``: a node that decoded them as columns)."""
         if type(cmd) is DriveHorizon:
-            self._elements = elements if elements is not None else [
-                Element(e.y_d_m, e.v_d_m_s, e.u_a_v, e.h_v) for e in cmd.elements]
+            self._horizons.append((cmd.sync, elements if elements is not None else [
+                Element(e.y_d_m, e.v_d_m_s, e.u_a_v, e.h_v) for e in cmd.elements], cmd.gains))
         was = self.state
         self.state = cia402.next_state(self.state, cmd.controlword, self.controlword)
         if was is DriveState.FAULT and self.state is not DriveState.FAULT:
@@ -124,6 +127,7 @@ class CyclicDrive:
         if isinstance(cmd, DriveHorizon):
             return self._split_sync(cmd)
         self.split = False
+        self._horizons.clear()
         if cmd is None or cmd.controlword & CW_LOCKSTEP:
             if cmd is not None:            # lockstep: this command, one sample, then latch
                 self.u_V, self._sync_seq = cmd.u_v, cmd.seq
@@ -141,30 +145,38 @@ class CyclicDrive:
         return self.feedback()
 
     def _split_sync(self, cmd: DriveHorizon) -> DriveFeedback | DriveHorizonFeedback:
-        """SYNC of the split exchange (see above)."""
-        k = samples_since(cmd.seq, self._sync_seq if self.split else None)
-        if k is None:                      # stale: the latched answer again
-            return self.feedback()
-        if not self.split or self.law is None or (self.grid is not None and cmd.sync <= self.grid):
+        """SYNC of the split exchange (see above), on the master's grid (``sync``, u64)."""
+        restart = self.grid is not None and cmd.sync + OVERTAKEN_WINDOW < self.grid
+        if not self.split or self.law is None or self.grid is None or restart:
             self.law, self.ring, self._ahead = HorizonLaw(params_of(cmd.gains)), SampleRing(), 0
-            k = 1
-        self.split = True
+            self.grid, self._own = cmd.sync - 1, 0          # a new master: its grid from here
+        self.split, self._echo = True, cmd.seq
+        if cmd.ack:
+            self.ring.ack(cmd.ack - 1)
+        if cmd.sync <= self.grid:          # the drive ran this SYNC already (on its own clock,
+            self._load_due(cmd.sync)       # or a duplicate): its later elements are what is new
+            return self.feedback()
+        k = cmd.sync - self.grid
         # the silence from its start, MAX_CATCH_UP_SAMPLES of it (the horizon, the own stop and
         # the rest after it), then this SYNC: what a drive on its own clock would have run
-        syncs = list(range(cmd.sync - k + 1, cmd.sync - k + min(k, MAX_CATCH_UP_SAMPLES)))
+        syncs = list(range(self.grid + 1, self.grid + min(k, MAX_CATCH_UP_SAMPLES)))
         for j in syncs + [cmd.sync]:
             if self._ahead:
                 self._ahead = 0            # prepare() stepped this sample already
             else:
                 self._step(1)
-            if j == cmd.sync:
-                self.law.load(cmd.sync, self._elements, params_of(cmd.gains))
+            self._load_due(j)
             self._run(j)
         self._sync_seq, self.grid, self._own = cmd.seq, cmd.sync, 0
         self.position_counts = self._now_counts
-        if cmd.ack:
-            self.ring.ack(cmd.ack - 1)
         return self.feedback()
+
+    def _load_due(self, j: int) -> None:
+        """Every horizon received whose SYNC has come by SYNC j, oldest first."""
+        assert self.law is not None
+        while self._horizons and self._horizons[0][0] <= j:
+            sync, elements, gains = self._horizons.pop(0)
+            self.law.load(sync, elements, params_of(gains))
 
     def run_on(self, silent_s: float) -> int:
         """The master has been silent for ``silent_s`` (a node's own watchdog, from
@@ -239,7 +251,7 @@ class CyclicDrive:
     def feedback(self) -> DriveFeedback | DriveHorizonFeedback:
         if self.split and self.grid is not None and self.law is not None:
             return DriveHorizonFeedback(
-                seq=self._sync_seq or 0, statusword=cia402.statusword(self.state),
+                seq=self._echo, statusword=cia402.statusword(self.state),
                 position_counts=self.position_counts, sync=self.grid,
                 held=min(self.law.remaining(self.grid + 1), 0xFFFF), faults=self.drive_faults,
                 samples=self.ring.pending(BACKFILL_MAX))

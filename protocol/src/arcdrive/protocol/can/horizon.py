@@ -20,10 +20,13 @@ stroke's end is near, never beyond ``a_max_m_s2``), with u_a = 0, holds the rest
 COMMAND_HORIZON_EXHAUSTED. Elements that arrive once the stop has begun are refused: only the
 master's fault reset (``reset``) takes the drive back to its horizon.
 
-H: ``HORIZON_MIN`` = 50 samples, 20 ms at 2.5 kHz. It must cover the longest silence of the
-master that should not stop the axis: the 2–9 ms scheduling stalls measured on ordinary hosts
-plus one round trip (about 1 ms), with room; and it stays below the 50 ms watchdog, so a master
-that is gone is stopped by the drive first.
+H: ``HORIZON_MIN`` = 125 samples, 50 ms at 2.5 kHz. It must cover the longest silence of the
+master that should not stop the axis: the 2–9 ms scheduling stalls of ordinary hosts, and the
+20–50 ms lapses seen on a 2-core machine running two real-time axes, two twins and a command
+flood, which the plain exchange rode through up to its 50 ms watchdog (a 20 ms horizon lost
+the axis there). It equals the master's watchdog, so drive and master give each other the
+same time; a master gone for good is stopped by the drive at the end of the horizon. Cost:
+4 kB a command, 2.5 kHz; the master's cycle and encoding 3.3× the plain cycle's.
 """
 from __future__ import annotations
 
@@ -36,7 +39,7 @@ from typing import NamedTuple
 from arcdrive.protocol.messages.horizon import DriveHorizon, HorizonElement, HorizonGains
 from arcdrive.protocol.settings import setting
 
-HORIZON_MIN = 50               # elements per command: 20 ms at T_s = 0.4 ms (see above)
+HORIZON_MIN = 125              # elements per command: 50 ms at T_s = 0.4 ms (see above)
 SETTLE_SAMPLES = 50            # samples held at rest after an exhausted horizon's stop
 
 

@@ -7,7 +7,7 @@ from arcdrive.protocol import limits as X
 from arcdrive.protocol.enums import DriveSampleFlags, Fault
 from arcdrive.protocol.fields import Flags, Items, Micro, Sub, integer, real, wire
 
-HORIZON_MAX = 64        # elements in one DriveHorizon (HORIZON_MIN = 50 are sent)
+HORIZON_MAX = 255       # elements in one DriveHorizon (HORIZON_MIN = 125 are sent)
 BACKFILL_MAX = 64       # drive samples in one DriveHorizonFeedback
 GAIN_MAX = 1.0e12       # |a gain|: a sanity bound, any unit
 

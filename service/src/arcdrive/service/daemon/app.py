@@ -203,7 +203,10 @@ class Daemon:
         link = self.slots[axis].link
         out: dict[str, float] = {f"intake_{k}": v for k, v in self.intake.counters().items()}
         out.update(link.counters())
-        out["feedback_stale_sync"] = self.slots[axis].core.stale
+        core = self.slots[axis].core
+        out["feedback_stale_sync"] = core.stale
+        out["split_samples_lost"] = core.lost_samples          # the split exchange's backfill
+        out["split_horizon_underruns"] = core.own_stop_samples
         out["feedback_foreign"] = link.foreign
         if self.ownership is not None:
             out["drives_holding"] = self.ownership.drives(axis)

@@ -60,7 +60,8 @@ class FaultPlan:
 class FaultyLink(DriveLink):
     """``inner`` with the faults of ``plan`` on its feedback (and commands). ``injected`` counts
     each kind (``KINDS``); other attributes (``malformed``, ``applied_V``, ...) are the inner
-    link's. The exit path (``disable``, ``close``) bypasses the faults: a fault layer must not
+    link's. It carries the plain exchange only (``horizon`` False): its faults are the plain
+    DriveFeedback's, as FAULTS.md states them. The exit path (``disable``, ``close``) bypasses the faults: a fault layer must not
     be what keeps a drive from being disabled."""
 
     def __init__(self, inner: DriveLink, plan: FaultPlan) -> None:

@@ -100,6 +100,7 @@ class AxisCore:
         self._fault_from = 0                  # the first SYNC of the faults now active
         self.split_rows: list[m.TelemetrySample] = []   # drained by the runner
         self.lost_samples = 0                 # SYNCs the drive ran whose sample never came
+        self.own_stop_samples = 0             # samples the drive ran without horizon (underruns)
 
     def set_lockstep(self, lockstep: bool) -> None:
         """The cycle semantics the commands ask of the drive (``protocol.can.cyclic``):
@@ -301,8 +302,14 @@ class AxisCore:
     def _take_feedback(self, n: int, fb: m.DriveFeedback | None, t_s: float) -> F:
         """Watchdog and freshness: a frame whose SYNC is not newer than the last one taken is
         stale (a duplicate, an overtaken frame) and counts as none."""
+        if type(fb) is m.DriveHorizonFeedback and (self._split is None
+                                                   or fb.sync < self._split.start_n):
+            self.stale += 1                   # a split answer to another exchange than ours
+            fb = None                         # (a master before this one, a late frame)
         if fb is not None:
-            sync = n - ((n - fb.seq) & 0xFFFF)
+            # the split answer names its SYNC on the grid (the drive may run ahead of the
+            # master's own grid when it ran on by itself); the plain one echoes the u16 seq
+            sync = fb.sync if type(fb) is m.DriveHorizonFeedback else n - ((n - fb.seq) & 0xFFFF)
             at = sync + (1 if self.lockstep else 0)
             if self._m_fb is not None and at <= self._m_fb:
                 self.stale += 1
@@ -389,7 +396,10 @@ class AxisCore:
             return self._idle_command(n)
         if self.closed:
             self.ref, self._at = self.segment.sample(n), n
-        self.answer_missed = self.armed and self._fresh_at is None
+        # a late answer loses no row here (its samples come with the next one): no row is
+        # FEEDBACK_STALE, so none counts as missed; the answers' lateness is the link's
+        # answer_latency
+        self.answer_missed = False
         safety = self.cfg.safety
         prm = FeedbackParams(law.config.k1_per_s, law.config.robust, safety.u_limit_v,
                              self.period_s, self.stroke.min_m, self.stroke.max_m,
@@ -416,6 +426,7 @@ class AxisCore:
             y, y_d = s.y_m, s.y_d_m
             e, p, flags = y - y_d, 0.0, F.NONE
             if s.flags & DS.OWN_STOP:
+                self.own_stop_samples += 1
                 self.raise_fault(Fault.COMMAND_HORIZON_EXHAUSTED, s.sync * self.period_s,
                                  f"the drive had no horizon for SYNC {s.sync} and stopped "
                                  "the axis itself (the master was silent too long)")

@@ -63,7 +63,7 @@ class ControlLoop:
         self.lockstep = cfg.clock is ClockMode.LOCKSTEP
         for slot in axes:
             slot.core.set_lockstep(self.lockstep)
-            slot.core.split_ok = slot.link.horizon
+            slot.core.split_ok = cfg.split and slot.link.horizon
         self.running = threading.Event()      # set once the first cycle has run
         self._est_every = max(1, round(1.0 / (self.stream.estimates_rate_hz * cfg.period_s)))
         self._status_every = max(1, round(1.0 / (self.stream.status_rate_hz * cfg.period_s)))

@@ -52,6 +52,11 @@ class SplitMaster:
         return self
 
     @property
+    def start_n(self) -> int:
+        """The SYNC this exchange began at."""
+        return self._start
+
+    @property
     def ack(self) -> int:
         """What the next command acknowledges: every sample before this SYNC is in (0: none)."""
         last = self.reassembly.last

@@ -183,11 +183,18 @@ class ZenohTwinNode:
                 newest = taken
         if newest is None:
             return
-        self._last_command_s = time.monotonic()
+        now = time.monotonic()
+        gap_s, self._last_command_s = now - self._last_command_s, now
         with self._io:
             if self._stop.is_set():
                 return
+            before = self.drive.drive_faults
             fb = self.drive.sync()
+            if self.drive.drive_faults & ~before:
+                log.warning("the drive ran its horizon out and stopped the axis itself "
+                            "(COMMAND_HORIZON_EXHAUSTED) at SYNC %s: %.1f ms since the "
+                            "daemon's previous command, %d commands in this batch",
+                            self.drive.grid, gap_s * 1e3, len(samples))
             self._seq = (self._seq + 1) & 0xFFFF_FFFF
             self._pub.put(codec.encode(fb, self._seq), attachment=self._claim.attachment)
             self.drive.prepare()          # the next sample's integration, off the answer's path
