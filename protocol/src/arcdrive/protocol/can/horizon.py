@@ -25,8 +25,9 @@ master that should not stop the axis: the 2–9 ms scheduling stalls of ordinary
 20–50 ms lapses seen on a 2-core machine running two real-time axes, two twins and a command
 flood, which the plain exchange rode through up to its 50 ms watchdog (a 20 ms horizon lost
 the axis there). It equals the master's watchdog, so drive and master give each other the
-same time; a master gone for good is stopped by the drive at the end of the horizon. Cost:
-4 kB a command, 2.5 kHz; the master's cycle and encoding 3.3× the plain cycle's.
+same time; a master gone for good is stopped by the drive at the end of the horizon. A full
+horizon is 4 kB; the master sends one every 16th cycle (and after a new trajectory) and
+otherwise the next 8 SYNCs only (``HorizonLaw.load`` keeps what lies beyond them).
 """
 from __future__ import annotations
 
@@ -213,10 +214,11 @@ class HorizonLaw:
 
     def load(self, first_sync: int, elements: tuple[Element, ...] | list[Element],
              params: FeedbackParams | None = None) -> bool:
-        """A command's horizon from ``first_sync`` on; it replaces what the drive held from
-        there (newer θ̂); elements for SYNCs already stepped are skipped. False, and nothing
-        changed, for a command not newer than the newest loaded (a duplicate, or one overtaken
-        by its successor) or once the drive's own stop has begun."""
+        """A command's horizon from ``first_sync`` on; it replaces what the drive held for
+        the SYNCs it carries (newer θ̂) and keeps what the drive held beyond them (a short
+        command refreshes the near SYNCs only); elements for SYNCs already stepped are
+        skipped. False, and nothing changed, for a command not newer than the newest loaded (a
+        duplicate, or one overtaken by its successor) or once the drive's own stop has begun."""
         if self._stop is not None or (self._loaded is not None and first_sync <= self._loaded):
             return False
         self._loaded = first_sync
@@ -227,7 +229,7 @@ class HorizonLaw:
         elements = list(elements)[skip:]
         keep = first_sync + skip - self._first
         if self._elements and 0 <= keep <= len(self._elements):
-            self._elements[keep:] = elements
+            self._elements[keep:keep + len(elements)] = elements
         else:
             self._first, self._elements = first_sync + skip, elements
         return True

@@ -21,6 +21,9 @@ from arcdrive.protocol.can.backfill import Reassembly
 from arcdrive.protocol.can.horizon import HORIZON_MIN
 
 KEPT = 4096         # SYNCs of reference kept: the horizon and the drive's ring (1 s), with room
+NEAR = 8            # elements of a short command: the next 8 SYNCs, with the newest θ̂
+FULL_EVERY = 16     # a full horizon at least this often (the drive then holds >= 109 ahead)
+FRESH_FULL = 4      # full horizons in a row after a new reference
 
 
 class SplitMaster:
@@ -36,6 +39,9 @@ class SplitMaster:
         self._block = np.zeros((horizon, 4))
         self._start = self._next = 0          # SYNCs [max(start, next - KEPT), next) are held
         self._segment = None
+        self._full_at: int | None = None      # the cycle of the last full horizon sent
+        self._fresh_until = 0                 # full horizons until this cycle (new reference)
+        self._sent_at: int | None = None      # the cycle of the last command
         self.reassembly: Reassembly = Reassembly()
 
     def start(self, n: int) -> None:
@@ -81,15 +87,29 @@ class SplitMaster:
     def elements(self, n: int, segment, theta: Iterable[float],
                  period_s: float) -> tuple[list[float], float]:
         """The horizon of SYNC n on, with u_a from ``theta``, as the wire's flat rows (y_d,
-        ẏ_d, u_a, h per SYNC), and the largest |u_a| (NaN when one is not finite)."""
+        ẏ_d, u_a, h per SYNC), and the largest |u_a| (NaN when one is not finite).
+
+        A full horizon (``horizon`` SYNCs) at the start, after a new reference, after a pause
+        of the master, and every ``FULL_EVERY`` cycles; between them the next ``NEAR`` SYNCs,
+        which the drive writes over its own (``HorizonLaw.load``), keeping what lies beyond:
+        a tenth of the cost, and u_a of the SYNCs the drive is about to run always has the
+        newest θ̂."""
         if segment is not self._segment or self._next < n:
-            self._segment, self._next = segment, n     # a new reference: afresh from n
+            self._segment, self._next = segment, n     # a new reference: afresh from n,
+            self._fresh_until = n + FRESH_FULL         # full for a few cycles (one may be lost)
+        fresh = n < self._fresh_until
         while self._next < n + self.horizon:
             self._reference_of(self._next, segment, period_s)
             self._next += 1
-        idx = np.arange(n, n + self.horizon) % KEPT
+        full = (fresh or self._full_at is None or n - self._full_at >= FULL_EVERY
+                or self._sent_at is None or n - self._sent_at != 1)
+        if full:
+            self._full_at = n
+        self._sent_at = n
+        count = self.horizon if full else NEAR
+        idx = np.arange(n, n + count) % KEPT
         u_a = -(self._phi[idx] @ np.fromiter(theta, float, self._phi.shape[1]))
-        block = self._block
+        block = self._block[:count]
         block[:, 0], block[:, 1], block[:, 2], block[:, 3] = \
             self._y[idx], self._v[idx], u_a, self._h[idx]
         worst = float(np.max(np.abs(u_a))) if np.isfinite(u_a).all() else math.nan

@@ -74,6 +74,7 @@ class ZenohTwinNode:
         self.safety_skipped = 0               # stops a stronger one of the same batch subsumed
         self._seq = 0
         self._stop = threading.Event()
+        self._last_command_s = time.monotonic()   # before any thread that reads it starts
         # one drive per axis: refused here, before anything answers the daemon,
         # when another drive's token is in sight
         self._claim = DriveClaim(session, axis)
@@ -97,7 +98,6 @@ class ZenohTwinNode:
         self._safety_thread = threading.Thread(target=self._safety_input, name="twin-safety",
                                                args=(self._safety_sub.handler,), daemon=True)
         self._safety_thread.start()
-        self._last_command_s = time.monotonic()
         self._silence_thread = threading.Thread(target=self._watch_silence, name="twin-silence",
                                                 daemon=True)
         self._silence_thread.start()
