@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import math
 
+import pytest
+
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.can.horizon import HorizonFrame
 from arcdrive.protocol.enums import DriveState, Fault, SampleFlags
@@ -169,14 +171,16 @@ def test_a_new_master_takes_over_a_drive_that_holds_the_old_ones_horizon():
     assert cycles == sorted(cycles) and cycles[-1] == new.n - 2
 
 
-def test_a_late_batch_of_commands_is_caught_up_each_at_its_own_sync():
-    """The drive's node fell 60 ms behind (more than the horizon) and takes 150 commands at
-    once: each one's horizon loads at its own SYNC while the gap is stepped, so the horizon
-    never runs out and every sample is tracked as if they had come in time."""
-    rig = Rig(True, {"safety": {"watchdog_s": 0.2}})   # the master waits longer than the horizon
+@pytest.mark.parametrize("late", [150, 400])
+def test_a_late_batch_of_commands_is_caught_up_each_at_its_own_sync(late):
+    """The drive's node fell 60 or 160 ms behind (more than the horizon) and takes the
+    commands at once: each one's horizon loads at its own SYNC while every sample of the gap
+    is stepped, so the horizon never runs out, the law's SYNC never jumps ahead of the plant's
+    time, and every sample is tracked as if the commands had come in time."""
+    rig = Rig(True, {"safety": {"watchdog_s": 0.5}})   # the master waits longer than the horizon
     rig.run_sine(6_000)
     drive, core = rig.link.drive, rig.core
-    for _ in range(150):                               # the master sends, the drive is late
+    for _ in range(late):                              # the master sends, the drive is late
         cmd = core.cycle(rig.n, None, [])
         drive.command(cmd.head, cmd.elements())
         rig.n += 1

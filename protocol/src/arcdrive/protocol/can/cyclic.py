@@ -47,7 +47,7 @@ from __future__ import annotations
 from typing import Protocol
 
 from arcdrive.protocol.can import cia402
-from arcdrive.protocol.can.backfill import SampleRing
+from arcdrive.protocol.can.backfill import RING_SAMPLES, SampleRing
 from arcdrive.protocol.can.horizon import Element, HorizonLaw, params_of
 from arcdrive.protocol.enums import DriveSampleFlags, DriveState, Fault, MessageType
 from arcdrive.protocol.messages.drive import POSITION_M_PER_COUNT, DriveCommand, DriveFeedback
@@ -157,9 +157,10 @@ class CyclicDrive:
             self._load_due(cmd.sync)       # or a duplicate): its later elements are what is new
             return self.feedback()
         k = cmd.sync - self.grid
-        # the silence from its start, MAX_CATCH_UP_SAMPLES of it (the horizon, the own stop and
-        # the rest after it), then this SYNC: what a drive on its own clock would have run
-        syncs = list(range(self.grid + 1, self.grid + min(k, MAX_CATCH_UP_SAMPLES)))
+        # every sample of the silence, as a drive on its own clock would have run them (a
+        # bound below that would jump the law's SYNC past the plant's time: y_d ahead of y),
+        # up to a ring's worth (1 s), then this SYNC
+        syncs = list(range(self.grid + 1, self.grid + min(k, RING_SAMPLES)))
         for j in syncs + [cmd.sync]:
             if self._ahead:
                 self._ahead = 0            # prepare() stepped this sample already
