@@ -1,12 +1,18 @@
 """The cyclic exchange with a drive, one pair per SYNC (CAN RPDO1 / TPDO1, or zenoh)."""
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import Any, ClassVar
 
 from arcdrive.protocol import limits as X
 from arcdrive.protocol.fields import Micro, integer, wire
 
 UV_PER_V = 1_000_000  # target voltage 0x2100 is an int32 in µV
 POSITION_M_PER_COUNT = 1.0e-6  # position actual 0x6064: encoder counts of 1 µm
+
+
+def position_counts(meaning: str) -> Any:
+    """A position in encoder counts (``POSITION_M_PER_COUNT``), within the wire's range."""
+    limit = round(X.POSITION_MAX_M / POSITION_M_PER_COUNT)
+    return integer("i", meaning, unit="count", lo=-limit, hi=limit)
 
 
 @dataclass(frozen=True, slots=True)
@@ -30,9 +36,8 @@ class DriveFeedback:
     seq: int = integer("H", "echo of the DriveCommand.seq most recently applied")
     statusword: int = integer("H", "CiA 402 statusword (0x6041)",
                               note="must encode a CiA 402 state (`InconsistentFields`)")
-    position_counts: int = integer(
-        "i", "position actual (0x6064), 1 count = 1 µm; `.y_m` gives metres", unit="count",
-        lo=-round(X.POSITION_MAX_M * 1e6), hi=round(X.POSITION_MAX_M * 1e6))
+    position_counts: int = position_counts(
+        "position actual (0x6064), 1 count = 1 µm; `.y_m` gives metres")
 
     @property
     def y_m(self) -> float:

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 from arcdrive.protocol import limits as X
 from arcdrive.protocol.enums import DriveSampleFlags, Fault
 from arcdrive.protocol.fields import Flags, Items, Micro, Sub, integer, real, wire
+from arcdrive.protocol.messages.drive import POSITION_M_PER_COUNT, position_counts
 
 HORIZON_MAX = 255       # elements in one DriveHorizon (HORIZON_MIN = 125 are sent)
 BACKFILL_MAX = 64       # drive samples in one DriveHorizonFeedback
@@ -63,9 +64,7 @@ class DriveSample:
     """One SYNC as the drive ran it."""
 
     sync: int = integer("Q", "the SYNC")
-    position_counts: int = integer(
-        "i", "position latched at that SYNC, 1 count = 1 µm", unit="count",
-        lo=-round(X.POSITION_MAX_M * 1e6), hi=round(X.POSITION_MAX_M * 1e6))
+    position_counts: int = position_counts("position latched at that SYNC, 1 count = 1 µm")
     y_d_m: float = real("m", -X.POSITION_MAX_M, X.POSITION_MAX_M,
                         "the y_d the drive tracked: its element's, or its own stop's; "
                         "the position itself while not enabled")
@@ -75,7 +74,7 @@ class DriveSample:
 
     @property
     def y_m(self) -> float:
-        return self.position_counts * 1.0e-6
+        return self.position_counts * POSITION_M_PER_COUNT
 
 
 @dataclass(frozen=True, slots=True)
@@ -85,9 +84,7 @@ class DriveHorizonFeedback:
     seq: int = integer("H", "echo of DriveHorizon.seq")
     statusword: int = integer("H", "CiA 402 statusword (0x6041)",
                               note="must encode a CiA 402 state (`InconsistentFields`)")
-    position_counts: int = integer(
-        "i", "position latched at SYNC sync, 1 count = 1 µm", unit="count",
-        lo=-round(X.POSITION_MAX_M * 1e6), hi=round(X.POSITION_MAX_M * 1e6))
+    position_counts: int = position_counts("position latched at SYNC sync, 1 count = 1 µm")
     sync: int = integer("Q", "the SYNC this answers")
     held: int = integer("H", "elements the drive holds after SYNC sync")
     faults: Fault = wire(Flags("I", Fault, "faults the drive raised itself "
@@ -97,4 +94,4 @@ class DriveHorizonFeedback:
 
     @property
     def y_m(self) -> float:
-        return self.position_counts * 1.0e-6
+        return self.position_counts * POSITION_M_PER_COUNT

@@ -97,6 +97,8 @@ class AxisCore:
         self._split_prev: int | None = None   # SYNC of the last sample adapted on
         self._open_hold: Segment | None = None  # the split exchange's reference while open
         self._n = 0                           # this cycle's grid index
+        self._gains_for: FeedbackParams | None = None   # what _gains_wire was made from
+        self._gains_wire: m.HorizonGains | None = None
         self._fault_from = 0                  # the first SYNC of the faults now active
         self.split_rows: list[m.TelemetrySample] = []   # drained by the runner
         self.lost_samples = 0                 # SYNCs the drive ran whose sample never came
@@ -409,7 +411,7 @@ class AxisCore:
         return HorizonFrame(head, flat)
 
     def _gains(self, prm: FeedbackParams) -> m.HorizonGains:
-        if getattr(self, "_gains_for", None) != prm:
+        if self._gains_for != prm:
             self._gains_for, self._gains_wire = prm, gains_of(prm)
         return self._gains_wire
 
