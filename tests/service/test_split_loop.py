@@ -87,6 +87,24 @@ def test_ten_ms_silences_of_the_master_change_nothing_and_lose_no_sample():
     assert max(abs(r.e_m) for r in stalled.rows) < 10e-6
 
 
+@pytest.mark.parametrize("silent_ms", [20, 50, 80, 90])
+def test_a_silence_the_horizon_covers_is_ridden_through(silent_ms):
+    """The drive holds at least 234 SYNCs (94 ms) ahead: a daemon silent for less tracks on,
+    the 71 ms of a daemon crowded by two axes, two twins and a flood on two cores included."""
+    rig = Rig(True)
+    rig.run_sine(8_000, {6_000: round(silent_ms * 1e-3 / T)})
+    assert not rig.faults(), rig.faults()
+    assert rig.core.lost_samples == 0
+    assert max(abs(r.e_m) for r in rig.rows if r.cycle > 100) < 10e-6
+
+
+@pytest.mark.parametrize("silent_ms", [110, 150])
+def test_a_silence_beyond_the_horizon_stops_the_axis_by_name(silent_ms):
+    rig = Rig(True)
+    rig.run_sine(8_000, {6_000: round(silent_ms * 1e-3 / T)})
+    assert rig.core.faults == Fault.COMMAND_HORIZON_EXHAUSTED, rig.faults()
+
+
 def test_a_300_ms_silence_ends_in_the_drives_own_stop_with_its_named_fault():
     rig = Rig(True)
     rig.run_sine(8_000, {6_000: 750})
@@ -171,9 +189,9 @@ def test_a_new_master_takes_over_a_drive_that_holds_the_old_ones_horizon():
     assert cycles == sorted(cycles) and cycles[-1] == new.n - 2
 
 
-@pytest.mark.parametrize("late", [150, 400])
+@pytest.mark.parametrize("late", [300, 400])
 def test_a_late_batch_of_commands_is_caught_up_each_at_its_own_sync(late):
-    """The drive's node fell 60 or 160 ms behind (more than the horizon) and takes the
+    """The drive's node fell 120 or 160 ms behind (more than the horizon) and takes the
     commands at once: each one's horizon loads at its own SYNC while every sample of the gap
     is stepped, so the horizon never runs out, the law's SYNC never jumps ahead of the plant's
     time, and every sample is tracked as if the commands had come in time."""
@@ -191,3 +209,49 @@ def test_a_late_batch_of_commands_is_caught_up_each_at_its_own_sync(late):
         rig.cycle()
     assert rig.core.faults == Fault.NONE and rig.core.lost_samples == 0
     assert max(abs(r.e_m) for r in rig.rows if r.cycle >= 6_000) < 10e-6
+
+
+def test_a_starved_node_that_ran_on_takes_its_late_commands_as_the_same_masters():
+    """The twin's process was starved for 40 ms: its silence watcher ran the drive on by
+    itself first, then the commands queued meanwhile are taken, each far behind the drive's
+    grid. They are the same master's (their SYNCs go on from its last one), not a new
+    master's: the horizon stays whole, and a 60 ms silence of the master after that is
+    ridden through, as any silence the horizon covers."""
+    rig = Rig(True)
+    rig.run_sine(6_000)
+    drive, core = rig.link.drive, rig.core
+    assert drive.run_on(0.040) == 100                  # the watcher woke first
+    queued = [core.cycle(rig.n + k, None, []) for k in range(100)]
+    rig.n += 100
+    for cmd in queued:                                 # then the receive thread took these
+        drive.command(cmd.head, cmd.elements())
+        drive.sync()
+    assert drive.law.remaining(drive.grid) > 200
+    for _ in range(100):
+        rig.cycle()
+    rig.run_sine(8_000, {rig.n + 50: round(0.060 / T)})
+    assert not rig.faults(), rig.faults()
+    assert rig.core.lost_samples == 0
+
+
+def test_the_horizon_streamed_while_disabled_is_held_at_the_enable():
+    """A disabled drive keeps the horizon its master streams (it only forgets its feedback
+    history and any stop of its own): the SYNCs right after a second Enable are covered as
+    far as any others, so a master silent for 40 ms as the drive enables changes nothing."""
+    rig = Rig(True)
+    rig.run_sine(1_000)
+    rig.cycle([(m.Disable(), 3)])
+    for _ in range(50):
+        rig.cycle()
+    drive = rig.link.drive
+    assert drive.state is DriveState.SWITCH_ON_DISABLED
+    assert drive.law.remaining(drive.grid + 1) > 200
+    rig.cycle([(m.Enable(), 4)])
+    while drive.state is not DriveState.OPERATION_ENABLED:
+        rig.cycle()
+    assert drive.law.remaining(drive.grid + 1) > 200
+    rig.n += round(0.040 / T)
+    for _ in range(300):
+        rig.cycle()
+    assert not rig.faults(), rig.faults()
+    assert rig.core.state is DriveState.OPERATION_ENABLED

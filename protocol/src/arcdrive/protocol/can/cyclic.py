@@ -39,8 +39,10 @@ The command's own elements load at its SYNC, before u of that SYNC is computed. 
 is kept (``SampleRing``) until the master acknowledges it, and each answer
 (``DriveHorizonFeedback``) carries the oldest unacknowledged ones. A horizon that runs out
 ends in the drive's own stop and then FAULT with COMMAND_HORIZON_EXHAUSTED in the answer's
-``faults``, until the master's fault reset. A master whose SYNC numbering goes back (a new
-master) starts a new horizon and a new ring.
+``faults``, until the master's fault reset. A master whose SYNC numbering goes back from its
+last command's by more than ``OVERTAKEN_WINDOW`` (a new master) starts a new horizon and a
+new ring; commands behind the drive's own grid, late after it ran on by itself, are the same
+master's and load.
 """
 from __future__ import annotations
 
@@ -101,6 +103,7 @@ class CyclicDrive:
         # DriveHorizons received since the last SYNC, oldest first: each loads at its own SYNC
         # while a late batch is caught up, as a drive that had received them in time would
         self._horizons: list[tuple[int, list[Element], HorizonGains]] = []
+        self._cmd_sync: int | None = None  # SYNC of the newest DriveHorizon taken
         self._own = 0                      # samples run on the drive's own clock since a SYNC
         self._echo = 0                     # seq of the last DriveHorizon: its answer echoes it
 
@@ -146,10 +149,15 @@ class CyclicDrive:
 
     def _split_sync(self, cmd: DriveHorizon) -> DriveFeedback | DriveHorizonFeedback:
         """SYNC of the split exchange (see above), on the master's grid (``sync``, u64)."""
-        restart = self.grid is not None and cmd.sync + OVERTAKEN_WINDOW < self.grid
+        # a new master numbers its SYNCs afresh: behind the last command's, not behind the
+        # drive's grid, which a drive that ran on by itself has moved past the commands that
+        # were late (they come in order, and load as the same master's)
+        restart = self._cmd_sync is not None and cmd.sync + OVERTAKEN_WINDOW < self._cmd_sync
         if not self.split or self.law is None or self.grid is None or restart:
             self.law, self.ring, self._ahead = HorizonLaw(params_of(cmd.gains)), SampleRing(), 0
             self.grid, self._own = cmd.sync - 1, 0          # a new master: its grid from here
+        if restart or self._cmd_sync is None or cmd.sync > self._cmd_sync:
+            self._cmd_sync = cmd.sync
         self.split, self._echo = True, cmd.seq
         if cmd.ack:
             self.ring.ack(cmd.ack - 1)
@@ -187,7 +195,7 @@ class CyclicDrive:
         samples run (0 unless split)."""
         if not self.split or self.law is None or self.grid is None:
             return 0
-        due = min(int(silent_s / self.law.params.period_s) - self._own, MAX_CATCH_UP_SAMPLES)
+        due = min(int(silent_s / self.law.params.period_s) - self._own, RING_SAMPLES)
         run = 0
         while run < due:
             if self._ahead:
@@ -210,7 +218,7 @@ class CyclicDrive:
         flags = DriveSampleFlags.NONE
         y_d = counts * POSITION_M_PER_COUNT
         if self.state is not DriveState.OPERATION_ENABLED:
-            law.reset()
+            law.idle(j)
             u = 0.0
         else:
             step = law.step(j, counts * POSITION_M_PER_COUNT)

@@ -20,14 +20,16 @@ stroke's end is near, never beyond ``a_max_m_s2``), with u_a = 0, holds the rest
 COMMAND_HORIZON_EXHAUSTED. Elements that arrive once the stop has begun are refused: only the
 master's fault reset (``reset``) takes the drive back to its horizon.
 
-H: ``HORIZON_MIN`` = 125 samples, 50 ms at 2.5 kHz. It must cover the longest silence of the
-master that should not stop the axis: the 2–9 ms scheduling stalls of ordinary hosts, and the
-20–50 ms lapses seen on a 2-core machine running two real-time axes, two twins and a command
-flood, which the plain exchange rode through up to its 50 ms watchdog (a 20 ms horizon lost
-the axis there). It equals the master's watchdog, so drive and master give each other the
-same time; a master gone for good is stopped by the drive at the end of the horizon. A full
-horizon is 4 kB; the master sends one every 16th cycle (and after a new trajectory) and
-otherwise the next 8 SYNCs only (``HorizonLaw.load`` keeps what lies beyond them).
+H: ``HORIZON_MIN`` = 250 samples, 100 ms at 2.5 kHz. It must cover the longest silence of the
+master that should not stop the axis: the 2–9 ms scheduling stalls of ordinary hosts, the
+host stalls of up to 43 ms seen on a 2-core machine with a recorder and a monitor beside the
+daemon and twin, and the 71 ms silence of a daemon on a 2-core machine running two real-time
+axes, two twins and a command flood (a 20 ms horizon lost the axis there, and so did 50 ms).
+It stays below the drive's ring (1 s), so a master back from a silence the horizon covered
+gets every sample of it. A master gone for good is stopped by the drive at the end of the
+horizon. A full horizon is 8 kB; the master sends one every 16th cycle (and after a new
+trajectory) and otherwise the next 8 SYNCs only (``HorizonLaw.load`` keeps what lies beyond
+them), so the drive holds at least 234 SYNCs (94 ms) ahead.
 """
 from __future__ import annotations
 
@@ -40,7 +42,7 @@ from typing import NamedTuple
 from arcdrive.protocol.messages.horizon import DriveHorizon, HorizonElement, HorizonGains
 from arcdrive.protocol.settings import setting
 
-HORIZON_MIN = 125              # elements per command: 50 ms at T_s = 0.4 ms (see above)
+HORIZON_MIN = 250              # elements per command: 100 ms at T_s = 0.4 ms (see above)
 SETTLE_SAMPLES = 50            # samples held at rest after an exhausted horizon's stop
 
 
@@ -241,6 +243,17 @@ class HorizonLaw:
     def reset(self) -> None:
         """The master's fault reset: the stop and its fault end; the next command loads."""
         self._clear()
+
+    def idle(self, sync: int) -> None:
+        """SYNC ``sync`` of a drive without force (disabled, faulted): the feedback history,
+        the own stop and its fault end, as with ``reset``, but the horizon the master streams
+        meanwhile is kept (the elements of past SYNCs dropped), so the SYNCs right after an
+        enable are covered as far ahead as any others, not by one short command only."""
+        elements, first, loaded = self._elements, self._first, self._loaded
+        self._clear()
+        if loaded is not None:
+            drop = min(max(sync - first, 0), len(elements))
+            self._elements, self._first, self._loaded = elements[drop:], first + drop, loaded
 
     def step(self, sync: int, y_m: float) -> LawStep:
         prm = self.params

@@ -8,7 +8,7 @@ from arcdrive.protocol.enums import DriveSampleFlags, Fault
 from arcdrive.protocol.fields import Flags, Items, Micro, Sub, integer, real, wire
 from arcdrive.protocol.messages.drive import POSITION_M_PER_COUNT, position_counts
 
-HORIZON_MAX = 255       # elements in one DriveHorizon (HORIZON_MIN = 125 are sent)
+HORIZON_MAX = 255       # elements in one DriveHorizon (HORIZON_MIN = 250 are sent)
 BACKFILL_MAX = 64       # drive samples in one DriveHorizonFeedback
 GAIN_MAX = 1.0e12       # |a gain|: a sanity bound, any unit
 

@@ -20,8 +20,9 @@ or an example where a key has none):
                                  # daemon runs (/dev/cpu_dma_latency; 0 = idle CPUs poll, which
                                  # costs power); not permitted: a log line
     gil_switch_s = 0.0001        # sys.setswitchinterval: GIL hand-over latency to the loop
-    split = false                # true: DCARC streams a 50 ms horizon, the drive closes u_s
-                                 # (real time, zenoh or in-process drive; service/README.md)
+    split = true                 # DCARC streams a 100 ms horizon, the drive closes u_s (real
+                                 # time, zenoh or in-process drive; service/README.md); false:
+                                 # u every cycle (lockstep, PID and CAN always are)
 
     [zenoh]                      # a key not given: the config_file's value, else the default
     mode = "peer"                # or "client": behind a router (routers forward for clients)

@@ -35,8 +35,8 @@ def load_config(source: str | Path | dict[str, Any]) -> DaemonConfig:
 
 def _loop(t: Table) -> LoopConfig:
     clock = t.choice("clock", [m.value for m in ClockMode], default_of(LoopConfig, "clock").value)
-    c = LoopConfig(clock=ClockMode(clock), split=t.boolean("split", False),
-                   **read_numbers(t, LoopConfig))
+    split = t.boolean("split", default_of(LoopConfig, "split"))
+    c = LoopConfig(clock=ClockMode(clock), split=split, **read_numbers(t, LoopConfig))
     t.done()
     return c
 

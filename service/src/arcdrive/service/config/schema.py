@@ -49,9 +49,9 @@ class LoopConfig:
                                          lo=0, hi=1_000_000)
     gil_switch_s: float = setting(1e-4, "sys.setswitchinterval: how long another thread may hold "
                                   "the GIL before the loop thread gets it", lo=1e-6, hi=0.1)
-    split: bool = setting(False, "real time, DCARC, a zenoh or in-process drive: stream a 50 ms "
+    split: bool = setting(True, "real time, DCARC, a zenoh or in-process drive: stream a 100 ms "
                           "horizon and let the drive close u_s on its own position (the split "
-                          "exchange, service/README.md); off: u every cycle")
+                          "exchange, service/README.md); false: u every cycle")
 
 
 @dataclass(frozen=True, slots=True)

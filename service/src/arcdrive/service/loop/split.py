@@ -22,7 +22,7 @@ from arcdrive.protocol.can.horizon import HORIZON_MIN
 
 KEPT = 4096         # SYNCs of reference kept: the horizon and the drive's ring (1 s), with room
 NEAR = 8            # elements of a short command: the next 8 SYNCs, with the newest θ̂
-FULL_EVERY = 16     # a full horizon at least this often (the drive then holds >= 109 ahead)
+FULL_EVERY = 16     # a full horizon at least this often (the drive then holds >= 234 ahead)
 FRESH_FULL = 4      # full horizons in a row after a new reference
 
 
