@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import queue
+import shutil
 import signal
 import subprocess
 import sys
@@ -13,6 +14,7 @@ from pathlib import Path
 
 from arcdrive.clients.compose.processes import end_group
 
+ROOT = Path(__file__).resolve().parents[2]
 VENV_BIN = Path(sys.executable).parent
 ARCDRIVE = str(VENV_BIN / "arcdrive")
 
@@ -91,3 +93,16 @@ class CliProcess:
         self.wait()
         self.proc.stdout.close()
         self.proc.stderr.close()
+
+
+def shipped_deploy(folder: Path, port: int) -> dict[str, str]:
+    """The shipped deploy/ copied into ``folder``, with the one endpoint of the README's
+    configs (zenoh's default 7447) moved to ``port``; returns the environment that points the
+    clients there ($ARCDRIVE_CONNECT), so two runs of the suite never share a port."""
+    shutil.copytree(ROOT / "deploy", folder / "deploy")
+    for name in ("axis-x.toml", "twin-x.toml"):
+        f = folder / "deploy" / name
+        text = f.read_text()
+        assert "tcp/127.0.0.1:7447" in text
+        f.write_text(text.replace("tcp/127.0.0.1:7447", f"tcp/127.0.0.1:{port}"))
+    return {"ARCDRIVE_CONNECT": f"tcp/127.0.0.1:{port}"}

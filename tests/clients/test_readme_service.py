@@ -11,7 +11,6 @@ from __future__ import annotations
 import json
 import re
 import shlex
-import shutil
 import signal
 import subprocess
 import time
@@ -21,7 +20,7 @@ import pytest
 
 from arcdrive.clients.recording import summary_path
 from arcdrive.service.streaming.recording_files import read_recording, recordings
-from cli_rig import CliProcess
+from cli_rig import CliProcess, shipped_deploy as _deploy_on
 from host_watch import HostWatch, blame_host
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -82,19 +81,6 @@ def test_a_record_with_a_gap_or_short_of_its_run_is_not_whole(tmp_path):
         else:
             with pytest.raises(AssertionError, match=why):
                 _the_record_is_whole(out)
-
-
-def _deploy_on(tmp_path: Path, port: int) -> dict[str, str]:
-    """The shipped deploy/ with the one endpoint of the README's configs (zenoh's default
-    7447) moved to ``port``, and the clients pointed there through $ARCDRIVE_CONNECT: the block
-    runs as written, and two runs of the suite on one machine never share a port."""
-    shutil.copytree(ROOT / "deploy", tmp_path / "deploy")
-    for name in ("axis-x.toml", "twin-x.toml"):
-        f = tmp_path / "deploy" / name
-        text = f.read_text()
-        assert "tcp/127.0.0.1:7447" in text
-        f.write_text(text.replace("tcp/127.0.0.1:7447", f"tcp/127.0.0.1:{port}"))
-    return {"ARCDRIVE_CONNECT": f"tcp/127.0.0.1:{port}"}
 
 
 @pytest.mark.slow

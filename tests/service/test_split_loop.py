@@ -8,6 +8,7 @@ import math
 
 import pytest
 
+from arcdrive.clients.api.completion import CompletionTracker
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.can.horizon import HorizonFrame
 from arcdrive.protocol.enums import DriveState, Fault, SampleFlags
@@ -115,6 +116,15 @@ def test_a_300_ms_silence_ends_in_the_drives_own_stop_with_its_named_fault():
     stop = [r for r in rig.rows if 6_000 <= r.cycle < 6_750]
     assert stop and all(lo < r.y_m < hi for r in stop)
     assert abs(stop[-1].y_m - stop[-2].y_m) <= 1e-6        # at rest when it gave up
+    # the drive's own stop is the fault's, not the trajectory's end: a client waiting for the
+    # sinusoid (CompletionTracker) hears a fault, not a completed move
+    own = [r for r in stop if not r.flags & SampleFlags.TRAJECTORY_ACTIVE]
+    assert own and all(r.flags & SampleFlags.FAULT for r in own)
+    tracker = CompletionTracker(SINE)
+    for r in rig.rows:
+        if r.cycle > 26 and tracker.feed(r):
+            break
+    assert tracker.faulted and tracker.report().samples > 5_000
     # the clear, a new enable and a move work again
     rig.cycle([(m.ClearFault(), 3)])
     for _ in range(60):
@@ -255,3 +265,32 @@ def test_the_horizon_streamed_while_disabled_is_held_at_the_enable():
         rig.cycle()
     assert not rig.faults(), rig.faults()
     assert rig.core.state is DriveState.OPERATION_ENABLED
+
+
+def test_a_fault_clear_is_not_undone_by_the_answers_still_in_flight():
+    """After the drive's own stop, Disable and ClearFault: answers the drive sent before it
+    took the fault reset still name COMMAND_HORIZON_EXHAUSTED (here, one cycle late, as over
+    a network); they do not raise it again, and the axis enables."""
+    rig = Rig(True)
+    rig.run_sine(8_000, {6_000: 750})
+    assert rig.core.faults == Fault.COMMAND_HORIZON_EXHAUSTED
+    late = [rig.link.receive(0.0)]
+
+    def cycle(commands=()):                           # every answer one cycle late
+        late.append(rig.link.receive(0.0))
+        cmd = rig.core.cycle(rig.n, late.pop(0), list(commands))
+        rig.link.send(cmd)
+        rig.core.split_rows.clear()
+        rig.n += 1
+
+    cycle([(m.Disable(), 5)])
+    for _ in range(50):
+        cycle()
+    cycle([(m.ClearFault(), 6)])
+    for _ in range(50):
+        cycle()
+    assert rig.core.faults == Fault.NONE, rig.faults()
+    cycle([(m.Enable(), 7)])
+    for _ in range(50):
+        cycle()
+    assert rig.core.state is DriveState.OPERATION_ENABLED and not rig.core.faults

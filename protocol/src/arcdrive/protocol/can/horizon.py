@@ -283,7 +283,10 @@ class HorizonLaw:
             last = self._last or Element(self._y_prev or 0.0, 0.0, 0.0, prm.robust.delta_d_v)
             a = stop_decel_m_s2(last.y_d_m, last.v_d_mps, prm.stroke_min_m, prm.stroke_max_m,
                                 prm.stop_decel_m_s2, prm.a_max_m_s2)
-            self._stop = _Stop(sync, last.y_d_m, last.v_d_mps, -math.copysign(a, last.v_d_mps))
+            # from the last element's SYNC: the first SYNC without one is a sample into the
+            # deceleration, not a repeat of the last y_d (a step of v·T in e)
+            self._stop = _Stop(sync - 1, last.y_d_m, last.v_d_mps,
+                               -math.copysign(a, last.v_d_mps))
         s = self._stop
         h = self._last.h_v if self._last is not None else prm.robust.delta_d_v
         t = (sync - s.sync) * prm.period_s

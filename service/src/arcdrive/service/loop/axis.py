@@ -88,6 +88,7 @@ class AxisCore:
         self.events: list[m.Event] = []       # drained by the runner
         self._prev_cw = 0
         self._reset_left = 0
+        self._cleared_at = 0                  # the cycle of the last ClearFault
         self._m_law = 0                       # grid index of the law's previous measurement
         self._last_sample: m.TelemetrySample | None = None
         self._r_last = -1                     # grid index of the last telemetry row
@@ -117,9 +118,12 @@ class AxisCore:
     def state(self) -> DriveState:
         return DriveState.FAULT if self.faults else self.drive_state
 
-    def raise_fault(self, fault: Fault, t_s: float, text: str) -> None:
+    def raise_fault(self, fault: Fault, t_s: float, text: str, sync: int | None = None) -> None:
+        """``sync``: the drive's SYNC the fault began at (a backfilled sample), else this cycle."""
         if not self.faults:                   # the first SYNC whose command carries it
-            self._fault_from = self._n
+            self._fault_from = self._n if sync is None else sync
+        elif sync is not None:                # the drive's answer told it first, its
+            self._fault_from = min(self._fault_from, sync)   # samples when it began
         if fault & ~self.faults:
             self.faults |= fault
             self.events.append(m.Event(t_s, EventKind.FAULT_RAISED, faults=fault, text=text[:200]))
@@ -170,6 +174,7 @@ class AxisCore:
                 self.events.append(m.Event(n * self.period_s, EventKind.FAULT_CLEARED,
                                            faults=self.faults or Fault.DRIVE_FAULT))
             self.faults, self._reset_left = Fault.NONE, RESET_WINDOW_CYCLES
+            self._cleared_at = n              # samples of SYNCs before it: the cleared faults'
             self.missed, self._n_fb = 0, n    # the watchdog counts afresh from the clear
             self._open_loop()                 # back to disabled: never straight to motion
         elif isinstance(msg, m.Disable):
@@ -427,17 +432,21 @@ class AxisCore:
         for s in split.reassembly.take(fb.samples):
             y, y_d = s.y_m, s.y_d_m
             e, p, flags = y - y_d, 0.0, F.NONE
-            if s.flags & DS.OWN_STOP:
-                self.own_stop_samples += 1
+            if s.flags & DS.OWN_STOP:         # the drive's own stop is the fault's, never a
+                self.own_stop_samples += 1    # trajectory's end (a waiting client hears it)
+                flags |= F.FAULT
+            if s.flags & DS.OWN_STOP and s.sync >= self._cleared_at:   # not a cleared one's
                 self.raise_fault(Fault.COMMAND_HORIZON_EXHAUSTED, s.sync * self.period_s,
                                  f"the drive had no horizon for SYNC {s.sync} and stopped "
-                                 "the axis itself (the master was silent too long)")
+                                 "the axis itself (the master was silent too long)", s.sync)
             if s.flags & DS.ENABLED:
                 flags |= F.ENABLED
             ref = split.reference(s.sync) if split.holds(s.sync) else None
-            if s.flags & DS.ENABLED and self.closed and s.sync >= split.adapt_from \
-                    and ref is not None and ref[0] == y_d:      # the element the drive ran
-                _, v_d, phi, active = ref
+            ran = bool(s.flags & DS.ENABLED) and ref is not None and ref[0] == y_d
+            if ran and ref[3]:                # the drive ran this element of the trajectory
+                flags |= F.TRAJECTORY_ACTIVE
+            if ran and self.closed and s.sync >= split.adapt_from:
+                _, v_d, phi, _ = ref
                 prev = self._split_prev
                 dt = None if prev is None or s.sync - prev == 1 else \
                     (s.sync - prev) * self.period_s
@@ -449,8 +458,6 @@ class AxisCore:
                                      f"{type(err).__name__}: {err}")
                     break
                 self._split_prev = s.sync
-                if active:
-                    flags |= F.TRAJECTORY_ACTIVE
             if s.flags & DS.ENABLED and abs(e) > self.cfg.safety.tracking_error_max_m:
                 self.raise_fault(Fault.TRACKING_ERROR, s.sync * self.period_s,
                                  f"|e| = {abs(e) * 1e6:.1f} µm is beyond "
@@ -553,7 +560,8 @@ class AxisCore:
 
     def _feedback(self, fb: m.DriveFeedback | m.DriveHorizonFeedback, t_s: float) -> None:
         self.missed, self.armed = 0, True
-        if getattr(fb, "faults", Fault.NONE) & Fault.COMMAND_HORIZON_EXHAUSTED:
+        if getattr(fb, "faults", Fault.NONE) & Fault.COMMAND_HORIZON_EXHAUSTED \
+                and self._reset_left <= 0:    # not an answer sent before the fault reset took
             self.raise_fault(Fault.COMMAND_HORIZON_EXHAUSTED, t_s, "the drive's horizon ran "
                              "out (no command for longer than it covers) and the drive stopped "
                              "the axis itself")
