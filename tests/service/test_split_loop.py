@@ -294,3 +294,38 @@ def test_a_fault_clear_is_not_undone_by_the_answers_still_in_flight():
     for _ in range(50):
         cycle()
     assert rig.core.state is DriveState.OPERATION_ENABLED and not rig.core.faults
+
+
+def _move_after(lead: bool) -> Rig:
+    rig = Rig(True)
+    for _ in range(5):
+        rig.cycle()
+    rig.cycle([(m.Enable(), 1)])
+    for _ in range(300):
+        rig.cycle()
+    drive = rig.link.drive
+    if lead:
+        rig.n += 25                                    # the master was silent for 10 ms,
+        assert drive.run_on(0.030) == 75               # its commands 20 ms late at the drive
+    for _ in range(3):
+        rig.cycle()
+    assert (drive.grid > rig.n) is lead                # the drive is ahead of the master
+    rig.cycle([(m.Move(0.002, 0.5, 12.0), 2)])
+    for _ in range(1_000):
+        rig.cycle()
+    return rig
+
+
+def test_a_trajectory_accepted_while_the_drive_runs_ahead_starts_after_what_it_ran():
+    """After a silence the drive ran on by itself, its grid ahead of the master's: a Move
+    accepted then starts at the SYNC after the newest the drive has run (it cannot run again
+    the SYNCs it ran), so the drive tracks it from its start, with no jump of y_d (which
+    lost the axis: |e| 1.7 mm), exactly as the same move without the lead."""
+    ahead, quiet = _move_after(True), _move_after(False)
+    assert not ahead.faults(), ahead.faults()
+    moving = [r for r in ahead.rows if r.flags & SampleFlags.TRAJECTORY_ACTIVE]
+    cycles = [r.cycle for r in moving]
+    assert cycles == list(range(cycles[0], cycles[0] + len(cycles)))
+    assert moving[0].y_d_m < 1e-7                      # from rest at 0, not k samples into it
+    baseline = [r.e_m for r in quiet.rows if r.flags & SampleFlags.TRAJECTORY_ACTIVE]
+    assert [r.e_m for r in moving] == pytest.approx(baseline, abs=1e-9)

@@ -89,6 +89,7 @@ class AxisCore:
         self._prev_cw = 0
         self._reset_left = 0
         self._cleared_at = 0                  # the cycle of the last ClearFault
+        self._drive_ran = -1                  # split: the newest SYNC the drive said it ran
         self._m_law = 0                       # grid index of the law's previous measurement
         self._last_sample: m.TelemetrySample | None = None
         self._r_last = -1                     # grid index of the last telemetry row
@@ -246,7 +247,13 @@ class AxisCore:
         if self.target is not ENABLED:
             raise reject(Reason.NOT_ALLOWED_IN_STATE, f"{type(msg).__name__} needs an enabled "
                                                       f"axis; the axis is {self.state.name}")
+        # split: the drive may have run SYNCs past n on its own clock (after a silence) with
+        # the elements it held; the trajectory starts after the newest it ran, from there
+        start = max(n, self._drive_ran + 1) if self._split is not None else n
+        before = self.segment if self.closed and start > n else None
         ref = self.ref if self.closed and self.ref is not None else None
+        if before is not None:
+            ref = before.sample(start)
         y_d = ref.y_m if ref is not None else (self.y_m or 0.0)
         moving = ref is not None and (ref.v_mps != 0.0 or ref.a_mps2 != 0.0)
         if isinstance(msg, m.Hold):
@@ -266,7 +273,7 @@ class AxisCore:
         else:
             moves = (msg,) if isinstance(msg, m.Move) else msg.moves
             traj = MoveSequence(y_d, moves, initial_dwell_s=0.0, stroke=self.stroke)
-        self.segment = Segment(traj, self.period_s)
+        self.segment = Segment(traj, self.period_s, start if before else None, before)
 
     # ---- the cycle ---------------------------------------------------------------------------
     def cycle(self, n: int, fb: m.DriveFeedback | None,
@@ -344,6 +351,8 @@ class AxisCore:
                                  f"{self.cfg.safety.watchdog_s * 1e3:g} ms)")
             return F.NONE                     # the row's FEEDBACK_STALE: _record_row
         self._n_fb, self._m_fb, self._fresh_at = n, at, at
+        if type(fb) is m.DriveHorizonFeedback:
+            self._drive_ran = fb.sync
         self._feedback(fb, t_s)
         return F.NONE
 
@@ -403,6 +412,7 @@ class AxisCore:
             return self._idle_command(n)
         if self.closed:
             self.ref, self._at = self.segment.sample(n), n
+            self.segment.begun(n)
         # a late answer loses no row here (its samples come with the next one): no row is
         # FEEDBACK_STALE, so none counts as missed; the answers' lateness is the link's
         # answer_latency

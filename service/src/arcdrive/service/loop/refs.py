@@ -47,20 +47,31 @@ class Decel:
 
 class Segment:
     """A trajectory that starts at the first cycle that samples it (so one accepted while the
-    drive is still being enabled loses no samples); after its duration it holds its end."""
+    drive is still being enabled loses no samples), or at ``start_n`` when given; after its
+    duration it holds its end. Before ``start_n`` it is the segment ``before`` it (the split
+    exchange's drive already ran those SYNCs: a new trajectory starts after them)."""
 
-    def __init__(self, trajectory: Trajectory, period_s: float) -> None:
+    def __init__(self, trajectory: Trajectory, period_s: float, start_n: int | None = None,
+                 before: Segment | None = None) -> None:
         self.trajectory, self.period_s = trajectory, period_s
         self.start_n: int | None = None
         self.n_end: int | None = None
         self._end: TrajectorySample | None = None
+        self._before = before
+        if start_n is not None:
+            self._begin(start_n)
+
+    def _begin(self, n: int) -> None:
+        self.start_n = n
+        d = self.trajectory.duration_s
+        self.n_end = n + math.ceil(d / self.period_s - 1e-9) if math.isfinite(d) else None
 
     def sample(self, n: int) -> TrajectorySample:
         """y_d at grid index n; time since start is (n - start_n) T exactly, as in a batch run."""
         if self.start_n is None:
-            self.start_n = n
-            d = self.trajectory.duration_s
-            self.n_end = n + math.ceil(d / self.period_s - 1e-9) if math.isfinite(d) else None
+            self._begin(n)
+        if self._before is not None and n < self.start_n:
+            return self._before.sample(n)
         t = (n - self.start_n) * self.period_s
         if self.n_end is not None and n >= self.n_end:
             if self._end is None:
@@ -69,5 +80,12 @@ class Segment:
             return self._end._replace(t_s=t)
         return self.trajectory.sample(t)
 
+    def begun(self, n: int) -> None:
+        """The master's own cycle reached SYNC n: what came before is no longer sampled."""
+        if self._before is not None and self.start_n is not None and n >= self.start_n:
+            self._before = None
+
     def active(self, n: int) -> bool:
+        if self._before is not None and self.start_n is not None and n < self.start_n:
+            return self._before.active(n)
         return (self.n_end is None or n < self.n_end) and not isinstance(self.trajectory, HoldAt)
