@@ -148,7 +148,7 @@ element = st.builds(m.HorizonElement, pos, real(-X.VELOCITY_MAX_M_S, X.VELOCITY_
 def drive_horizon(draw):
     sync = draw(st.integers(0, 0xFFFF_FFFF_FFFF_FFFE))
     return m.DriveHorizon(draw(u16), draw(u16), sync, draw(st.integers(0, sync + 1)),
-                          draw(horizon_gains()),
+                          draw(st.integers(0, 0xFFFF_FFFF_FFFF_FFFF)), draw(horizon_gains()),
                           tuple(draw(st.lists(element, min_size=1, max_size=HORIZON_MAX))))
 
 

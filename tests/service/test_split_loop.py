@@ -329,3 +329,32 @@ def test_a_trajectory_accepted_while_the_drive_runs_ahead_starts_after_what_it_r
     assert moving[0].y_d_m < 1e-7                      # from rest at 0, not k samples into it
     baseline = [r.e_m for r in quiet.rows if r.flags & SampleFlags.TRAJECTORY_ACTIVE]
     assert [r.e_m for r in moving] == pytest.approx(baseline, abs=1e-9)
+
+
+def test_a_trajectory_whose_command_came_after_its_start_begins_later_on_the_drive():
+    """The cycle that accepted a move was slow and its commands came late: the drive ran
+    the move's first SYNCs with the hold it held. The master hears it from the drive's
+    samples and starts the move again after them, so the drive runs it from its start: no
+    jump of y_d, the rows of the move one contiguous run, tracked as the same move on time."""
+    rig = Rig(True)
+    for _ in range(5):
+        rig.cycle()
+    rig.cycle([(m.Enable(), 1)])
+    for _ in range(300):
+        rig.cycle()
+    drive, core = rig.link.drive, rig.core
+    move = core.cycle(rig.n, rig.link.receive(0.0), [(m.Move(0.002, 0.5, 12.0), 2)])
+    assert drive.run_on(0.030) == 75                   # 30 ms pass before it arrives
+    rig.n += 75
+    drive.command(move.head, move.elements())
+    drive.sync()
+    for _ in range(1_000):
+        rig.cycle()
+    assert not rig.faults(), rig.faults()
+    assert core.restarted_segments == 1
+    moving = [r for r in rig.rows if r.flags & SampleFlags.TRAJECTORY_ACTIVE]
+    cycles = [r.cycle for r in moving]
+    assert cycles == list(range(cycles[0], cycles[0] + len(cycles)))
+    assert moving[0].y_d_m < 1e-7
+    baseline = [r.e_m for r in _move_after(False).rows if r.flags & SampleFlags.TRAJECTORY_ACTIVE]
+    assert [r.e_m for r in moving] == pytest.approx(baseline, abs=1e-9)

@@ -61,7 +61,7 @@ def all_messages() -> dict[str, m.Message]:
         "DriveCommand": m.DriveCommand(1234, 0x000F, 0.104321),
         "DriveFeedback": m.DriveFeedback(1234, 0x0237, 10_250),
         "DriveHorizon": m.DriveHorizon(
-            1234, 0x000F, 1234, 1233,
+            1234, 0x000F, 1234, 1233, 1200,
             m.HorizonGains(400.0, 20.0, 30.0, 10.0, 0.02, 2e5, 40.0, 10.0, 0.4e-3, -0.19, 0.19,
                            5.0, 50.0),
             tuple(m.HorizonElement(0.01 + 1e-5 * k, 0.025, 0.125, 1.5) for k in range(3))),

@@ -197,11 +197,13 @@ class HorizonLaw:
 
     def __init__(self, params: FeedbackParams) -> None:
         self.params = params
+        self.discontinuous = 0                 # commands refused: a trajectory's jump
         self._clear()
 
     def _clear(self) -> None:
         self._first = 0                        # SYNC of _elements[0]
         self._loaded: int | None = None        # first SYNC of the newest command loaded
+        self._start = 0                        # the SYNC its trajectory began at (0: a hold)
         self._elements: list[Element] = []
         self._y_prev: float | None = None
         self._sync_prev: int | None = None
@@ -215,19 +217,26 @@ class HorizonLaw:
         return self._stop is not None
 
     def load(self, first_sync: int, elements: tuple[Element, ...] | list[Element],
-             params: FeedbackParams | None = None) -> bool:
+             params: FeedbackParams | None = None, start: int = 0) -> bool:
         """A command's horizon from ``first_sync`` on; it replaces what the drive held for
         the SYNCs it carries (newer θ̂) and keeps what the drive held beyond them (a short
         command refreshes the near SYNCs only); elements for SYNCs already stepped are
         skipped. False, and nothing changed, for a command not newer than the newest loaded (a
-        duplicate, or one overtaken by its successor) or once the drive's own stop has begun."""
+        duplicate, or one overtaken by its successor), once the drive's own stop has begun, or
+        for a trajectory (``start``, its first SYNC) other than the one held that began at a
+        SYNC the drive has run already: its y_d would jump there (``discontinuous``)."""
         if self._stop is not None or (self._loaded is not None and first_sync <= self._loaded):
             return False
+        now = self._first if self._elements else first_sync
+        skip = max(now - first_sync, 0)            # arrived late: its first SYNCs are past
+        if start and start != self._start and self._sync_prev is not None \
+                and start <= self._sync_prev:  # a trajectory that began at a SYNC the drive
+            self.discontinuous += 1            # ran with other elements: y_d would jump; its
+            return False                       # master hears it and starts it again, later
+        self._start = start
         self._loaded = first_sync
         if params is not None:
             self.params = params
-        now = self._first if self._elements else first_sync
-        skip = max(now - first_sync, 0)            # arrived late: its first SYNCs are past
         elements = list(elements)[skip:]
         keep = first_sync + skip - self._first
         if self._elements and 0 <= keep <= len(self._elements):
@@ -249,11 +258,12 @@ class HorizonLaw:
         the own stop and its fault end, as with ``reset``, but the horizon the master streams
         meanwhile is kept (the elements of past SYNCs dropped), so the SYNCs right after an
         enable are covered as far ahead as any others, not by one short command only."""
-        elements, first, loaded = self._elements, self._first, self._loaded
+        elements, first, loaded, start = self._elements, self._first, self._loaded, self._start
         self._clear()
         if loaded is not None:
             drop = min(max(sync - first, 0), len(elements))
             self._elements, self._first, self._loaded = elements[drop:], first + drop, loaded
+            self._start = start
 
     def step(self, sync: int, y_m: float) -> LawStep:
         prm = self.params

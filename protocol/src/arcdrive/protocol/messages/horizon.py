@@ -54,6 +54,8 @@ class DriveHorizon:
     controlword: int = integer("H", "CiA 402 controlword (0x6040), any value")
     sync: int = integer("Q", "this SYNC on the master's grid: elements[0] is its own")
     ack: int = integer("Q", "the master holds every drive sample before this SYNC")
+    start: int = integer("Q", "the SYNC the trajectory in these elements begins at (0: a hold): "
+                         "the drive refuses one that would begin at a SYNC it ran otherwise")
     gains: HorizonGains = wire(Sub(HorizonGains, "the feedback law and the own stop"))
     elements: tuple[HorizonElement, ...] = wire(Items(
         HorizonElement, "B", 1, HORIZON_MAX, "one per SYNC from sync on"))

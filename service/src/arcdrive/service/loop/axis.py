@@ -13,7 +13,7 @@ from collections.abc import Callable
 
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.can import cia402
-from arcdrive.protocol.can.cyclic import CW_LOCKSTEP
+from arcdrive.protocol.can.cyclic import CW_LOCKSTEP, SILENCE_S
 from arcdrive.protocol.can.horizon import FeedbackParams, HorizonFrame, gains_of
 from arcdrive.protocol.limits import VOLTAGE_MAX_V
 from arcdrive.protocol.enums import ControlLaw, DriveState, EventKind, Fault, Reason, fault_names
@@ -90,6 +90,8 @@ class AxisCore:
         self._reset_left = 0
         self._cleared_at = 0                  # the cycle of the last ClearFault
         self._drive_ran = -1                  # split: the newest SYNC the drive said it ran
+        self._unconfirmed: Segment | None = None  # split: a trajectory the drive has not begun
+        self.restarted_segments = 0           # split: trajectories begun later than planned
         self._m_law = 0                       # grid index of the law's previous measurement
         self._last_sample: m.TelemetrySample | None = None
         self._r_last = -1                     # grid index of the last telemetry row
@@ -248,8 +250,13 @@ class AxisCore:
             raise reject(Reason.NOT_ALLOWED_IN_STATE, f"{type(msg).__name__} needs an enabled "
                                                       f"axis; the axis is {self.state.name}")
         # split: the drive may have run SYNCs past n on its own clock (after a silence) with
-        # the elements it held; the trajectory starts after the newest it ran, from there
-        start = max(n, self._drive_ran + 1) if self._split is not None else n
+        # the elements it held, and runs on by itself once its master is silent for
+        # SILENCE_S: the trajectory starts that long after the newest SYNC it is known to
+        # have run, so that the command carrying it reaches the drive before its start
+        # however slow this cycle is, up to SILENCE_S (computing a new horizon takes a few ms)
+        start = n
+        if self._split is not None:
+            start = max(n, self._drive_ran + 1) + math.ceil(SILENCE_S / self.period_s - 1e-9)
         before = self.segment if self.closed and start > n else None
         ref = self.ref if self.closed and self.ref is not None else None
         if before is not None:
@@ -273,7 +280,10 @@ class AxisCore:
         else:
             moves = (msg,) if isinstance(msg, m.Move) else msg.moves
             traj = MoveSequence(y_d, moves, initial_dwell_s=0.0, stroke=self.stroke)
+        if before is not None:
+            before.begun(n)                   # only its own SYNCs from n on are sampled now
         self.segment = Segment(traj, self.period_s, start if before else None, before)
+        self._unconfirmed = self.segment if before is not None else None
 
     # ---- the cycle ---------------------------------------------------------------------------
     def cycle(self, n: int, fb: m.DriveFeedback | None,
@@ -412,7 +422,8 @@ class AxisCore:
             return self._idle_command(n)
         if self.closed:
             self.ref, self._at = self.segment.sample(n), n
-            self.segment.begun(n)
+            if self._unconfirmed is not self.segment:
+                self.segment.begun(n)         # what came before it is not sampled again
         # a late answer loses no row here (its samples come with the next one): no row is
         # FEEDBACK_STALE, so none counts as missed; the answers' lateness is the link's
         # answer_latency
@@ -421,8 +432,10 @@ class AxisCore:
         prm = FeedbackParams(law.config.k1_per_s, law.config.robust, safety.u_limit_v,
                              self.period_s, self.stroke.min_m, self.stroke.max_m,
                              safety.stop_decel_m_s2, safety.a_max_m_s2)
+        start = segment.start_n or 0 if not isinstance(segment.trajectory, HoldAt) else 0
         head = m.DriveHorizon(seq=n & 0xFFFF, controlword=self._controlword(), sync=n,
-                              ack=self._split.ack, gains=self._gains(prm), elements=())
+                              ack=self._split.ack, start=start, gains=self._gains(prm),
+                              elements=())
         return HorizonFrame(head, flat)
 
     def _gains(self, prm: FeedbackParams) -> m.HorizonGains:
@@ -439,7 +452,9 @@ class AxisCore:
         split, law = self._split, self.controller.law
         t_s = n * self.period_s
         lost_before = split.reassembly.lost
-        for s in split.reassembly.take(fb.samples):
+        samples = split.reassembly.take(fb.samples)
+        self._confirm_start(samples, n)
+        for s in samples:
             y, y_d = s.y_m, s.y_d_m
             e, p, flags = y - y_d, 0.0, F.NONE
             if s.flags & DS.OWN_STOP:         # the drive's own stop is the fault's, never a
@@ -483,6 +498,32 @@ class AxisCore:
                 self.split_rows.append(m.TelemetrySample(
                     s.sync & 0xFFFF_FFFF, s.sync * self.period_s, y_d, y, e, s.u_v, p, flags))
         self.lost_samples += split.reassembly.lost - lost_before
+
+    def _confirm_start(self, samples, n: int) -> None:
+        """A new trajectory is begun on the drive once it ran an element of it. When the
+        drive ran the trajectory's first SYNCs with what came before (the command carrying it
+        came after them: a slow cycle, a late frame), the trajectory starts again later, after
+        the newest SYNC the drive ran, so the drive runs it from its start and no y_d jumps."""
+        seg = self._unconfirmed
+        if seg is None or seg is not self.segment or seg.start_n is None:
+            self._unconfirmed = None
+            return
+        for s in samples:
+            if s.sync < seg.start_n or not s.flags & DS.ENABLED:
+                continue
+            new, old = seg.sample(s.sync).y_m, seg.before_y_m(s.sync)
+            if new == old:
+                continue                      # both agree here: not yet told apart
+            if s.y_d_m == new:
+                self._unconfirmed = None      # the drive runs it
+                return
+            if s.y_d_m == old:                # the drive ran what came before: start later
+                first = seg.start_n
+                seg.restart(max(n, self._drive_ran + 1)
+                            + math.ceil(SILENCE_S / self.period_s - 1e-9))
+                self._split.replan(seg, first, n, self.period_s)
+                self.restarted_segments += 1
+                return
 
     def _control(self, n: int) -> tuple[float, float, float, float]:
         """The law's step on a fresh measurement (else its last command, held): u, e, p, y_d."""

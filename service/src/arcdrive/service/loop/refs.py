@@ -80,6 +80,14 @@ class Segment:
             return self._end._replace(t_s=t)
         return self.trajectory.sample(t)
 
+    def before_y_m(self, n: int) -> float | None:
+        """y_d of SYNC n by the segment before this one, while this one keeps it."""
+        return self._before.sample(n).y_m if self._before is not None else None
+
+    def restart(self, n: int) -> None:
+        """Start at SYNC n instead (the drive ran the SYNCs before it with what came before)."""
+        self._begin(n)
+
     def begun(self, n: int) -> None:
         """The master's own cycle reached SYNC n: what came before is no longer sampled."""
         if self._before is not None and self.start_n is not None and n >= self.start_n:

@@ -84,6 +84,14 @@ class SplitMaster:
         self._phi[i] = phi
         self._active[i] = segment.active(sync)
 
+    def replan(self, segment, from_sync: int, n: int, period_s: float) -> None:
+        """``segment``'s start moved: its references from ``from_sync`` on are made again (the
+        rows of the SYNCs the drive ran meanwhile are judged against them), and the next
+        horizons are full."""
+        for sync in range(max(from_sync, n - KEPT + self.horizon), n):
+            self._reference_of(sync, segment, period_s)
+        self._segment, self._next, self._fresh_until = segment, n, n + FRESH_FULL
+
     def elements(self, n: int, segment, theta: Iterable[float],
                  period_s: float) -> tuple[list[float], float]:
         """The horizon of SYNC n on, with u_a from ``theta``, as the wire's flat rows (y_d,
