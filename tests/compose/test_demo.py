@@ -18,6 +18,7 @@ from arcdrive.clients.compose.simulate import run_closed_loop
 from arcdrive.service.law import Controller, make_law
 from arcdrive.service.trajectory import Sine
 from arcdrive.twin import Stage
+from host_watch import HostWatch, blame_host
 
 pytestmark = pytest.mark.slow
 
@@ -128,3 +129,32 @@ def test_lockstep_demo_repeats_its_indices_run_to_run(tmp_path, monkeypatch):
     for seg in ("sine", "p2p"):
         differ = {k: (a[seg][k], b[seg][k]) for k in a[seg] if a[seg][k] != b[seg][k]}
         assert not differ, f"{seg}: run to run, {differ}; {loops}"
+
+
+def test_the_demo_in_real_time_tracks_as_lockstep_does_and_augment_helps(tmp_path):
+    """`arcdrive demo --clock realtime`: the split exchange in real time, as deployed. Run 1
+    within 10 µm on both trajectories; run 2, after augment, at most 0.8x run 1's L2[e]. The
+    sinusoid's L2[e] against lockstep's (the in-process run of the same effects, which the
+    lockstep demo repeats: 0.815 µm): the target is 1.10x; seen here 0.869-0.890 µm
+    (1.07-1.09x) in four runs, run 2 0.60-0.68x. The test holds 1.15x: θ̂ reaches u_a a round
+    trip late, later on a loaded host. Excused only by host stalls the horizon does not
+    cover."""
+    stage = Stage(effects=effects_from_list(parse_toml(EFFECTS, "demo effects")["effects"]))
+    lockstep = run_closed_loop(Controller(make_law("DCARC1")), stage,
+                               Sine(duration_s=10.0)).indices()
+    with HostWatch() as host:
+        try:
+            result = run_demo(tmp_path, "realtime", sine_duration_s=10.0, say=lambda text: None)
+            before, after = result["story"]["before"], result["story"]["after"]
+            assert before["sine"]["e_M_um"] <= 10.0 and before["p2p"]["e_M_um"] <= 10.0, before
+            assert before["sine"]["L2e_um"] <= 1.15 * lockstep.L2e_um, (before["sine"],
+                                                                         lockstep.L2e_um)
+            assert after["sine"]["L2e_um"] <= 0.8 * before["sine"]["L2e_um"]
+            assert before["recorded"]["gaps"] == 0 and after["recorded"]["gaps"] == 0
+        except AssertionError as err:
+            blame_host(host, err, over_ms=90.0)
+            raise
+    assert result["daemon_exit"] == 0
+    print(f"\nreal time: sine L2[e] {before['sine']['L2e_um']:.3f} µm (lockstep "
+          f"{lockstep.L2e_um:.3f}), after augment {after['sine']['L2e_um']:.3f}; e_M "
+          f"{before['sine']['e_M_um']:.2f} / {before['p2p']['e_M_um']:.2f} µm")

@@ -207,6 +207,7 @@ class Daemon:
         out["feedback_stale_sync"] = core.stale
         out["split_samples_lost"] = core.lost_samples          # the split exchange's backfill
         out["split_horizon_underruns"] = core.own_stop_samples
+        out["split_restarted_trajectories"] = core.restarted_segments
         out["feedback_foreign"] = link.foreign
         if self.ownership is not None:
             out["drives_holding"] = self.ownership.drives(axis)
