@@ -358,3 +358,28 @@ def test_a_trajectory_whose_command_came_after_its_start_begins_later_on_the_dri
     assert moving[0].y_d_m < 1e-7
     baseline = [r.e_m for r in _move_after(False).rows if r.flags & SampleFlags.TRAJECTORY_ACTIVE]
     assert [r.e_m for r in moving] == pytest.approx(baseline, abs=1e-9)
+
+
+def _kicked(split: bool, ks_max: float) -> tuple[float, float]:
+    """An impact mid-sinusoid (the stage's velocity +0.1 m/s at once): max |e| after it, and
+    max |e| over its last 0.2 s of 1.2 s."""
+    rig = Rig(split, {"law": {"name": "DCARC1", "robust": {"ks_max": ks_max}}})
+    rig.run_sine(6_000)
+    state = rig.link.plant.state
+    rig.link.plant.state = state._replace(v_mps=state.v_mps + 0.1)
+    while rig.n < 9_000:
+        rig.cycle()
+    after = [abs(r.e_m) for r in rig.rows if r.cycle > 6_000]
+    return max(after), max(after[-500:])
+
+
+def test_closed_on_the_drives_own_position_the_robust_gain_needs_no_cap_of_40():
+    """The cap on k_s' (40 V/(m/s)) is for a loop that acts a cycle after its measurement;
+    the split drive acts on the SYNC's own position (stable to 255 for the linear loop).
+    After an impact, k_s' up to 200 recovers faster with the split (seen: max |e| 64 µm
+    against 105 µm at 40, both back under 1 µm), while the plain loop at 100 keeps ringing
+    (seen: 69-88 µm a second later): the cap stays for it."""
+    capped, freer = _kicked(True, 40.0), _kicked(True, 200.0)
+    assert freer[0] < 0.8 * capped[0] and freer[1] < 2e-6 and capped[1] < 2e-6
+    plain = _kicked(False, 100.0)
+    assert plain[1] > 20e-6

@@ -76,7 +76,12 @@ def ks_prime(p_mps: float, h: float, g: RobustGains) -> float:
     loop is stable only up to 96 and 54 respectively (255 without delay). The quadratic branch
     passes 40 at |p| = 0.027 m/s, after a loop pause for instance, and without the cap would
     make its own error grow (seen on this machine: 3.5 mm excursions, u at its limit).
-    ``tests/core/test_robust_margin.py`` computes these radii."""
+    ``tests/core/test_robust_margin.py`` computes these radii. The split drive computes u on
+    the SYNC's own position, without that delay, and needs no cap below 255: after an impact
+    of 0.1 m/s mid-sinusoid, a cap of 100-400 gives max |e| 64 µm against 105 µm at 40, both
+    back under 1 µm, where the plain loop at 100 still rings at 69-88 µm a second later
+    (``tests/service/test_split_loop.py``). The default stays 40, one set of gains for every
+    exchange."""
     excess = abs(p_mps) - g.p0_m_s
     nonlinear = g.k_p2 + (g.c * excess * excess if excess > 0.0 else 0.0)
     return min(max(g.k_p1 + h * h / (4.0 * g.epsilon), nonlinear), g.ks_max)
