@@ -49,8 +49,6 @@ SPRING = dict(kind=EffectKind.POSITION_SPRING, term=Term.POSITION)
     (m.DriveFeedback(1, 0x0237, -10_000_001),
      "position_counts = -10000001 is outside [-10000000, 10000000]"),
     (m.DriveCommand(1, 0x0F, 100.5), "u_v = 100.5 is outside [-100.0, 100.0]"),
-    (replace(HORIZON, ack=HORIZON.sync + 2), "DriveHorizon ack = 1236 is beyond sync + 1 = 1235: "
-     "the master cannot hold samples of SYNCs not yet run"),
     (replace(HORIZON, elements=(m.HorizonElement(0.0, 0.0, math.nan, 1.0),)),
      "u_a_v is nan; a finite float in [-100.0, 100.0] is required"),
     (replace(HORIZON, gains=replace(HORIZON.gains, stroke_min_m=0.2)),
@@ -210,3 +208,11 @@ def test_non_finite_on_the_encode_side_names_the_open_interval():
     with pytest.raises(EncodeError) as info:
         codec.encode(m.Move(0.0, 0.1, math.inf))
     assert str(info.value) == "a_max_m_s2 is inf; a finite float in (0.0, 10000.0] is required"
+
+
+def test_a_horizon_may_acknowledge_samples_beyond_its_own_sync():
+    """The drive runs on by itself on its own clock, so its samples can be of SYNCs past the
+    master's: an ack beyond sync + 1 is what the master holds, and encodes (it once stopped
+    the daemon with an EncodeError)."""
+    ahead = replace(HORIZON, ack=HORIZON.sync + 32)
+    assert codec.decode(codec.encode(ahead, 7)).message == ahead

@@ -71,9 +71,6 @@ def _horizon_check(h: m.DriveHorizon, E: Errors) -> None:
     if not g.stroke_min_m < g.stroke_max_m:
         raise E.inconsistent(f"DriveHorizon gains: stroke_min_m {g.stroke_min_m!r} must be "
                              f"below stroke_max_m {g.stroke_max_m!r}")
-    if h.ack > h.sync + 1:
-        raise E.inconsistent(f"DriveHorizon ack = {h.ack} is beyond sync + 1 = {h.sync + 1}: "
-                             "the master cannot hold samples of SYNCs not yet run")
 
 
 def _horizon_feedback_check(f: m.DriveHorizonFeedback, E: Errors) -> None:

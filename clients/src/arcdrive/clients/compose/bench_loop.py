@@ -84,7 +84,34 @@ class _Mass:
         return round(self.x * 1e6) * 1e-6
 
 
-def _measure(transport: str, clock: str, duration_s: float, loop: dict) -> dict:
+STALL_S, STALL_EVERY_S = 0.010, 1.0   # the stalled variant: SIGSTOP of the daemon's process
+
+STALLER = """
+import os, signal, sys, time
+pid, pause, every, count = int(sys.argv[1]), float(sys.argv[2]), float(sys.argv[3]), int(sys.argv[4])
+for _ in range(count):
+    time.sleep(every)
+    t0 = time.monotonic()
+    os.kill(pid, signal.SIGSTOP)
+    try:
+        time.sleep(pause)
+    finally:
+        os.kill(pid, signal.SIGCONT)
+    print(round((time.monotonic() - t0) * 1e3, 2), flush=True)
+"""
+
+
+def _staller(pid: int, duration_s: float) -> subprocess.Popen:
+    """A process of its own that stops ``pid`` for STALL_S every STALL_EVERY_S, bounded in
+    count by ``duration_s``, printing each stop's measured length in ms."""
+    count = max(int(duration_s / STALL_EVERY_S) - 1, 1)
+    return subprocess.Popen([sys.executable, "-c", STALLER, str(pid), str(STALL_S),
+                             str(STALL_EVERY_S), str(count)], stdout=subprocess.PIPE, text=True,
+                            start_new_session=True)
+
+
+def _measure(transport: str, clock: str, duration_s: float, loop: dict,
+             stall: bool = False) -> dict:
     drive = {"backend": transport} if transport in ("zenoh", "inprocess") else {
         "backend": "can", "interface": "udp_multicast", "channel": GROUP, "port": CAN_PORT}
     cfg = load_config({"loop": {**loop, "clock": clock},
@@ -96,7 +123,7 @@ def _measure(transport: str, clock: str, duration_s: float, loop: dict) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         inprocess = transport == "inprocess"
         d = Daemon(cfg, plants={"x": _Mass()} if inprocess else None, sinks=[sink]).start()
-        twin = None
+        twin = staller = None
         try:
             twin = None if inprocess else _twin(Path(tmp), transport, loop)
             d.submit("x", m.Enable())
@@ -108,13 +135,18 @@ def _measure(transport: str, clock: str, duration_s: float, loop: dict) -> dict:
                 latency.reset()
             n0 = d.loop.n
             cpu0 = (_cpu_s(), None if twin is None else _cpu_s(twin.pid), time.monotonic())
+            staller = _staller(os.getpid(), duration_s) if stall else None
             time.sleep(duration_s)
+            stalls_ms = [] if staller is None else \
+                [float(x) for x in staller.communicate(timeout=30)[0].split()]
             report, missed, n = d.loop.stats.report(), d.loop.stats.missed_feedback, d.loop.n - n0
             wall_s = time.monotonic() - cpu0[2]
             cpu = {"cpu_daemon_cores": round((_cpu_s() - cpu0[0]) / wall_s, 3)}
             if twin is not None:
                 cpu["cpu_twin_cores"] = round((_cpu_s(twin.pid) - cpu0[1]) / wall_s, 3)
         finally:
+            if staller is not None and staller.poll() is None:
+                staller.wait(duration_s + 30)   # never ended early: it could leave us stopped
             d.stop()
             if twin is not None:
                 os.killpg(twin.pid, signal.SIGTERM)
@@ -125,7 +157,10 @@ def _measure(transport: str, clock: str, duration_s: float, loop: dict) -> dict:
            "faults": int(core.faults), **cpu,
            # the split exchange (loop/split.py): every drive sample reached the daemon?
            "split": core.split_ok and clock == "realtime",
-           "samples_lost": core.lost_samples, "horizon_underruns": core.own_stop_samples}
+           "samples_lost": core.lost_samples, "horizon_underruns": core.own_stop_samples,
+           "restarted_trajectories": core.restarted_segments}
+    if stall:
+        out["daemon_stopped_ms"] = stalls_ms
     rows = [x for t in sink.of("telemetry") for x in t.samples if x.cycle >= n0
             and x.flags & SampleFlags.TRAJECTORY_ACTIVE and not x.flags & SampleFlags.FEEDBACK_STALE]
     if rows and not inprocess:          # the in-process baseline's plant is a bare mass
@@ -184,7 +219,7 @@ def run(duration_s: float, transport: str, loop: dict | None = None) -> dict:
         raise ValueError(f"transport = {transport!r}; accepted: 'zenoh', 'can'")
     return {"transport": "udp_multicast (private netns)" if kind == "can" else "zenoh (loopback)",
             "cycle": "synchronous: each command is SYNC n, the twin answers each (protocol.can.cyclic); "
-                     "over zenoh split: the command carries a 20 ms horizon, the twin closes u_s",
+                     "over zenoh split: the command carries a 100 ms horizon, the twin closes u_s",
             "loop": loop,
             # the machine alone first: its CPUs' own stalls, which bound e_M (host_stalls.py)
             "host_stalls": host_stalls.measure(min(duration_s, 10.0)),
@@ -196,6 +231,10 @@ def run(duration_s: float, transport: str, loop: dict | None = None) -> dict:
             "realtime_cpus_may_halt": _measure(kind, "realtime", min(duration_s, 20.0),
                                                {k: v for k, v in loop.items()
                                                 if k != "cpu_latency_us"}),
+            # the daemon's process stopped (SIGSTOP) for 10 ms every second: what the split
+            # rides through, beside the run without stalls above
+            "realtime_daemon_stopped_10ms_every_1s": _measure(kind, "realtime",
+                                                              min(duration_s, 20.0), loop, True),
             "lockstep": _measure(kind, "lockstep", min(duration_s, 10.0), loop)}
 
 

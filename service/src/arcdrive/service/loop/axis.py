@@ -254,9 +254,7 @@ class AxisCore:
         # SILENCE_S: the trajectory starts that long after the newest SYNC it is known to
         # have run, so that the command carrying it reaches the drive before its start
         # however slow this cycle is, up to SILENCE_S (computing a new horizon takes a few ms)
-        start = n
-        if self._split is not None:
-            start = max(n, self._drive_ran + 1) + math.ceil(SILENCE_S / self.period_s - 1e-9)
+        start = self._split_start(n) if self._split is not None else n
         before = self.segment if self.closed and start > n else None
         ref = self.ref if self.closed and self.ref is not None else None
         if before is not None:
@@ -414,12 +412,12 @@ class AxisCore:
         except Exception as err:  # noqa: BLE001 - this axis stops; the loop and others run
             self.raise_fault(Fault.LAW_ERROR, n * self.period_s,
                              f"the {self.law.name} law raised {type(err).__name__}: {err}")
-            return self._idle_command(n)
+            return self.idle_command(n)
         if not worst <= VOLTAGE_MAX_V:
             self.raise_fault(Fault.NON_FINITE_INPUT, n * self.period_s,
                              f"the law's model compensation reached |u_a| = {worst!r} V "
                              f"(the wire carries at most {VOLTAGE_MAX_V} V)")
-            return self._idle_command(n)
+            return self.idle_command(n)
         if self.closed:
             self.ref, self._at = self.segment.sample(n), n
             if self._unconfirmed is not self.segment:
@@ -443,7 +441,8 @@ class AxisCore:
             self._gains_for, self._gains_wire = prm, gains_of(prm)
         return self._gains_wire
 
-    def _idle_command(self, n: int) -> m.DriveCommand:
+    def idle_command(self, n: int) -> m.DriveCommand:
+        """0 V, and the controlword the axis's state asks for (disable once faulted)."""
         return m.DriveCommand(seq=n & 0xFFFF, controlword=self._controlword() | self._cw_mode,
                               u_v=0.0)
 
@@ -499,6 +498,11 @@ class AxisCore:
                     s.sync & 0xFFFF_FFFF, s.sync * self.period_s, y_d, y, e, s.u_v, p, flags))
         self.lost_samples += split.reassembly.lost - lost_before
 
+    def _split_start(self, n: int) -> int:
+        """The SYNC a trajectory accepted at n starts at on a split drive: SILENCE_S after the
+        newest SYNC the drive reported (after that silence it runs on by itself)."""
+        return max(n, self._drive_ran + 1) + math.ceil(SILENCE_S / self.period_s - 1e-9)
+
     def _confirm_start(self, samples, n: int) -> None:
         """A new trajectory is begun on the drive once it ran an element of it. When the
         drive ran the trajectory's first SYNCs with what came before (the command carrying it
@@ -519,8 +523,7 @@ class AxisCore:
                 return
             if s.y_d_m == old:                # the drive ran what came before: start later
                 first = seg.start_n
-                seg.restart(max(n, self._drive_ran + 1)
-                            + math.ceil(SILENCE_S / self.period_s - 1e-9))
+                seg.restart(self._split_start(n))
                 self._split.replan(seg, first, n, self.period_s)
                 self.restarted_segments += 1
                 return

@@ -25,7 +25,8 @@ from dataclasses import dataclass, field
 
 from arcdrive.protocol import messages as m
 from arcdrive.runtime import realtime
-from arcdrive.protocol.enums import SampleFlags
+from arcdrive.protocol.enums import Fault, SampleFlags
+from arcdrive.protocol.errors import EncodeError
 from arcdrive.service.config import ClockMode, LoopConfig, StreamConfig
 from arcdrive.service.drive.base import DriveLink
 from arcdrive.service.loop.axis import AxisCore
@@ -128,7 +129,13 @@ class ControlLoop:
                 commands.append(slot.inbox.get_nowait())
             commands += urgent
             cmd = core.cycle(n, fb, commands)
-            slot.link.send(cmd)
+            try:
+                slot.link.send(cmd)
+            except EncodeError as err:        # a defect of ours: this axis stops, the rest runs
+                core.raise_fault(Fault.LAW_ERROR, n * core.period_s,
+                                 f"the drive command could not be encoded: {err}")
+                cmd = core.idle_command(n)
+                slot.link.send(cmd)
             slot.sent_seq = cmd.seq
             if core.answer_missed:
                 self.stats.missed_feedback += 1
