@@ -92,6 +92,25 @@ def _samples(n: int) -> list[LawStep]:
     return [LawStep(k, k * 1e-6, 0.0, 0.0, 0.0, 0.0, False) for k in range(n)]
 
 
+def test_a_trajectory_that_began_at_a_sync_the_drive_ran_is_refused():
+    """``start`` names the SYNC a horizon's trajectory begins at: a new one whose start the
+    drive has run already (with the hold it held) would jump y_d there, and is refused; the
+    same trajectory's later commands, and one that begins ahead, load."""
+    law = HorizonLaw(FeedbackParams())
+    assert law.load(0, _ramp(0, HORIZON_MIN, 0.0, 0.0))          # a hold: start 0
+    for n in range(20):
+        law.step(n, 0.0)
+    assert not law.load(20, _ramp(20, HORIZON_MIN, 0.0, 0.1), start=15)
+    assert law.discontinuous == 1 and law.remaining(20) == HORIZON_MIN - 20   # kept
+    assert law.load(21, _ramp(21, HORIZON_MIN, 0.0, 0.1), start=40)   # begins ahead
+    assert law.load(22, _ramp(22, HORIZON_MIN, 0.0, 0.1), start=40)   # the same one again
+    law.step(20, 0.0)
+    for n in range(21, 45):
+        law.step(n, 0.0)
+    assert law.load(45, _ramp(45, HORIZON_MIN, 0.0, 0.1), start=40)   # running it: its own
+    assert law.discontinuous == 1
+
+
 def test_the_ring_sends_what_was_not_acknowledged_oldest_first():
     ring = SampleRing(capacity=8)
     for s in _samples(6):
