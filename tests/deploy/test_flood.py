@@ -32,7 +32,9 @@ def test_one_session_flooding_cannot_fault_another_axis_or_hold_up_a_stop(tmp_pa
     # loop thread SCHED_FIFO as deploy/axis-x.toml. The watchdog stays at the rig's 4 s: the
     # twins are ordinary processes on the same two cores as the flooder, and with a 40 ms
     # watchdog they were starved into FEEDBACK_WATCHDOG after ~2 s (see BENCHMARKS.md)
-    cfg.write_text(cfg.read_text().replace("[loop]\n", "[loop]\nfifo_priority = 50\n")
+    # u every cycle (split = false), as test_flood_stop.REALTIME says why: the flood starves
+    # the daemon past the split's horizon now and then, and the split drive stops the axis
+    cfg.write_text(cfg.read_text().replace("[loop]\n", "[loop]\nfifo_priority = 50\nsplit = false\n")
                    .replace("watchdog_s = 4.0\n", "watchdog_s = 4.0\ntracking_error_max_m = 0.02\n"))
     twins = [twin_toml(tmp_path / f"t{a}.toml", a, f'mode = "peer"\nconnect = ["{ep}"]')
              for a in ("x", "y")]

@@ -9,8 +9,9 @@ each flood from a process of its own: ``compose.flooders``), each with its contr
    and safety keys, Status queries)          stop answer (peer mode)
 
 The daemon runs in real time with its threads at the deployed SCHED_FIFO priorities
-(deploy/axis-x.toml, as test_flood.py); the watchdog stays at the rig's 4 s so that a twin
-starved of CPU by the flooder on this shared host does not fault the axis for another reason.
+(deploy/axis-x.toml, as test_flood.py, u every cycle: REALTIME says why); the watchdog stays
+at the rig's 4 s so that a twin starved of CPU by the flooder on this shared host does not
+fault the axis for another reason.
 """
 from __future__ import annotations
 
@@ -33,7 +34,11 @@ IDLE_MIN_S = 1.0             # [intake] session_idle_min_s here (10 s as shipped
 ANSWER_S_MAX = 0.5           # what floods of another axis may add to the slowest stop answer
                              # without them (an unbounded flood adds > 1 s); the host's own load
                              # varies the quiet one (17 ms to 800 ms max here)
-REALTIME = ("[loop]\nfifo_priority = 50\nprocess_fifo_priority = 10\n")   # as deploy/axis-x.toml
+# as deploy/axis-x.toml, but u every cycle (split = false): these floods starve the daemon on
+# two cores for longer than the split's 100 ms horizon now and then (53-150 ms seen), and the
+# split drive then stops the axis by itself (COMMAND_HORIZON_EXHAUSTED), as it must; what is
+# tested here is the intake, so the drive holds u through it under the rig's 4 s watchdog
+REALTIME = ("[loop]\nfifo_priority = 50\nprocess_fifo_priority = 10\nsplit = false\n")
 
 
 def _realtime(path, zenoh, axes):
