@@ -11,6 +11,7 @@ import psutil
 import pytest
 
 from arcdrive.clients.api.client import DriveClient
+from arcdrive.protocol.errors import ArcdriveError
 from arcdrive.clients.compose.demo import EFFECTS, run_demo
 from arcdrive.runtime.tomlfile import parse_toml
 from arcdrive.twin.config import effects_from_list
@@ -137,8 +138,8 @@ def test_the_demo_in_real_time_tracks_as_lockstep_does_and_augment_helps(tmp_pat
     sinusoid's L2[e] against lockstep's (the in-process run of the same effects, which the
     lockstep demo repeats: 0.815 µm): the target is 1.10x; seen here 0.869-0.890 µm
     (1.07-1.09x) in four runs, run 2 0.60-0.68x. The test holds 1.15x: θ̂ reaches u_a a round
-    trip late, later on a loaded host. Excused only by host stalls the horizon does not
-    cover."""
+    trip late, later on a loaded host. Excused only by host stalls of the daemon's 50 ms
+    feedback watchdog or more (a twin that silent faults the run)."""
     stage = Stage(effects=effects_from_list(parse_toml(EFFECTS, "demo effects")["effects"]))
     lockstep = run_closed_loop(Controller(make_law("DCARC1")), stage,
                                Sine(duration_s=10.0)).indices()
@@ -146,13 +147,15 @@ def test_the_demo_in_real_time_tracks_as_lockstep_does_and_augment_helps(tmp_pat
         try:
             result = run_demo(tmp_path, "realtime", sine_duration_s=10.0, say=lambda text: None)
             before, after = result["story"]["before"], result["story"]["after"]
+            assert before["p2p"] is not None and after["p2p"] is not None, "a run ended early"
             assert before["sine"]["e_M_um"] <= 10.0 and before["p2p"]["e_M_um"] <= 10.0, before
             assert before["sine"]["L2e_um"] <= 1.15 * lockstep.L2e_um, (before["sine"],
                                                                          lockstep.L2e_um)
             assert after["sine"]["L2e_um"] <= 0.8 * before["sine"]["L2e_um"]
             assert before["recorded"]["gaps"] == 0 and after["recorded"]["gaps"] == 0
-        except AssertionError as err:
-            blame_host(host, err, over_ms=90.0)
+        except (AssertionError, ArcdriveError) as err:
+            # a twin silent for the daemon's 50 ms watchdog faults the run (FEEDBACK_WATCHDOG)
+            blame_host(host, err, over_ms=50.0)
             raise
     assert result["daemon_exit"] == 0
     print(f"\nreal time: sine L2[e] {before['sine']['L2e_um']:.3f} µm (lockstep "

@@ -383,3 +383,20 @@ def test_closed_on_the_drives_own_position_the_robust_gain_needs_no_cap_of_40():
     assert freer[0] < 0.8 * capped[0] and freer[1] < 2e-6 and capped[1] < 2e-6
     plain = _kicked(False, 100.0)
     assert plain[1] > 20e-6
+
+
+def test_an_axis_disabled_while_moving_enables_where_it_came_to_rest():
+    """Disabled at speed, the stage coasts on; the hold streamed to the drive while it is
+    disabled follows the measured position, so at the next Enable the drive holds where the
+    stage is, not where it was disabled (a 3 mm TRACKING_ERROR at the enable, seen)."""
+    rig = Rig(True)
+    rig.run_sine(3_000)
+    rig.cycle([(m.Disable(), 3)])
+    for _ in range(1_500):
+        rig.cycle()
+    assert rig.core.state is DriveState.SWITCH_ON_DISABLED
+    rig.cycle([(m.Enable(), 4)])
+    for _ in range(500):
+        rig.cycle()
+    assert not rig.faults(), rig.faults()
+    assert rig.core.state is DriveState.OPERATION_ENABLED

@@ -32,6 +32,8 @@ from arcdrive.service.trajectory import MoveSequence, Sine, Stroke
 
 ENABLED, DISABLED = DriveState.OPERATION_ENABLED, DriveState.SWITCH_ON_DISABLED
 RESET_WINDOW_CYCLES = 50   # cycles a drive gets to leave FAULT after a fault reset
+OPEN_HOLD_TOLERANCE_M = 10e-6  # split, axis without force: the hold streamed to the drive
+                               # follows the measured position to this (what an Enable holds)
 MAX_DELAY_CYCLES = 2       # a measurement at most this many cycles older than the command it
                            # closes the loop with is acted on; an older one (after a pause) is
                            # not: beyond 2 cycles of delay the sampled loop has no margin left
@@ -400,9 +402,10 @@ class AxisCore:
             segment = self.segment
         else:
             self.closed = False
-            if self._open_hold is None:
-                self._open_hold = Segment(HoldAt(self.y_m if self.y_m is not None else 0.0),
-                                          self.period_s)
+            y_here = self.y_m if self.y_m is not None else 0.0
+            if self._open_hold is None or abs(self._open_hold.trajectory.y_m - y_here) \
+                    > OPEN_HOLD_TOLERANCE_M:  # a stage coasting after a disable: the drive
+                self._open_hold = Segment(HoldAt(y_here), self.period_s)   # enables there
             segment = self._open_hold
         if self.closed:
             self._open_hold = None
