@@ -296,13 +296,29 @@ def test_a_fault_clear_is_not_undone_by_the_answers_still_in_flight():
     assert rig.core.state is DriveState.OPERATION_ENABLED and not rig.core.faults
 
 
-def _move_after(lead: bool) -> Rig:
+def _enabled_holding() -> Rig:
     rig = Rig(True)
     for _ in range(5):
         rig.cycle()
     rig.cycle([(m.Enable(), 1)])
     for _ in range(300):
         rig.cycle()
+    return rig
+
+
+def _moved_from_its_start(rig: Rig, quiet: Rig) -> None:
+    """The move's rows are one contiguous run from rest, tracked as ``quiet``'s move."""
+    assert not rig.faults(), rig.faults()
+    moving = [r for r in rig.rows if r.flags & SampleFlags.TRAJECTORY_ACTIVE]
+    cycles = [r.cycle for r in moving]
+    assert cycles == list(range(cycles[0], cycles[0] + len(cycles)))
+    assert moving[0].y_d_m < 1e-7                      # from rest at 0, not k samples into it
+    baseline = [r.e_m for r in quiet.rows if r.flags & SampleFlags.TRAJECTORY_ACTIVE]
+    assert [r.e_m for r in moving] == pytest.approx(baseline, abs=1e-9)
+
+
+def _move_after(lead: bool) -> Rig:
+    rig = _enabled_holding()
     drive = rig.link.drive
     if lead:
         rig.n += 25                                    # the master was silent for 10 ms,
@@ -321,14 +337,7 @@ def test_a_trajectory_accepted_while_the_drive_runs_ahead_starts_after_what_it_r
     accepted then starts at the SYNC after the newest the drive has run (it cannot run again
     the SYNCs it ran), so the drive tracks it from its start, with no jump of y_d (which
     lost the axis: |e| 1.7 mm), exactly as the same move without the lead."""
-    ahead, quiet = _move_after(True), _move_after(False)
-    assert not ahead.faults(), ahead.faults()
-    moving = [r for r in ahead.rows if r.flags & SampleFlags.TRAJECTORY_ACTIVE]
-    cycles = [r.cycle for r in moving]
-    assert cycles == list(range(cycles[0], cycles[0] + len(cycles)))
-    assert moving[0].y_d_m < 1e-7                      # from rest at 0, not k samples into it
-    baseline = [r.e_m for r in quiet.rows if r.flags & SampleFlags.TRAJECTORY_ACTIVE]
-    assert [r.e_m for r in moving] == pytest.approx(baseline, abs=1e-9)
+    _moved_from_its_start(_move_after(True), _move_after(False))
 
 
 def test_a_trajectory_whose_command_came_after_its_start_begins_later_on_the_drive():
@@ -336,12 +345,7 @@ def test_a_trajectory_whose_command_came_after_its_start_begins_later_on_the_dri
     the move's first SYNCs with the hold it held. The master hears it from the drive's
     samples and starts the move again after them, so the drive runs it from its start: no
     jump of y_d, the rows of the move one contiguous run, tracked as the same move on time."""
-    rig = Rig(True)
-    for _ in range(5):
-        rig.cycle()
-    rig.cycle([(m.Enable(), 1)])
-    for _ in range(300):
-        rig.cycle()
+    rig = _enabled_holding()
     drive, core = rig.link.drive, rig.core
     move = core.cycle(rig.n, rig.link.receive(0.0), [(m.Move(0.002, 0.5, 12.0), 2)])
     assert drive.run_on(0.030) == 75                   # 30 ms pass before it arrives
@@ -350,14 +354,8 @@ def test_a_trajectory_whose_command_came_after_its_start_begins_later_on_the_dri
     drive.sync()
     for _ in range(1_000):
         rig.cycle()
-    assert not rig.faults(), rig.faults()
     assert core.restarted_segments == 1
-    moving = [r for r in rig.rows if r.flags & SampleFlags.TRAJECTORY_ACTIVE]
-    cycles = [r.cycle for r in moving]
-    assert cycles == list(range(cycles[0], cycles[0] + len(cycles)))
-    assert moving[0].y_d_m < 1e-7
-    baseline = [r.e_m for r in _move_after(False).rows if r.flags & SampleFlags.TRAJECTORY_ACTIVE]
-    assert [r.e_m for r in moving] == pytest.approx(baseline, abs=1e-9)
+    _moved_from_its_start(rig, _move_after(False))
 
 
 def _kicked(split: bool, ks_max: float) -> tuple[float, float]:
