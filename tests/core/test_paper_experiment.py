@@ -16,7 +16,7 @@ from arcdrive.service.law.dcarc import THETA_MAX
 from arcdrive.service.trajectory import Sine
 from arcdrive.twin import Stage, StageParams
 
-README = Path(__file__).resolve().parents[2] / "README.md"
+README = Path(__file__).resolve().parents[2] / "BENCHMARKS.md"   # where the tables stand
 TWIN_RIPPLE_V = np.array([0.025, -0.010, 0.012, 0.008, -0.006, 0.004])   # StageParams' default
 T = 0.4e-3
 
@@ -88,7 +88,8 @@ def _cells(line):
 
 def _readme_tables():
     """{(scenario, law): {index: stated text}} from the README's two tables of the experiment."""
-    text = README.read_text().split("## The paper's experiments on the twin", 1)[1]
+    text = README.read_text().split("## The paper's experiments: `arcdrive experiment paper`", 1)[1]
+    text = text.split("\n## ", 1)[0]
     text = text.split("### Choices the paper leaves open", 1)[0]
     stated, keys = {}, {"e_M (µm)": "e_M_um", "e_F (µm)": "e_F_um", "L2[e] (µm)": "L2e_um",
                         "L2[u] (V)": "L2u_V", "L2[Δu] (V)": "L2du_V", "c_u": "c_u"}
