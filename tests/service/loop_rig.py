@@ -11,12 +11,12 @@ from arcdrive.service.loop.runner import AxisSlot, ControlLoop
 from arcdrive.service.streaming.outbox import Outbox
 
 
-def config(clock: str = "lockstep", **axis):
+def config(clock: str = "lockstep", loop: dict | None = None, **axis):
     # a 3-cycle watchdog (1.2 ms) unless a test gives its own: the thresholds these tests
-    # check are stated in cycles (FAULTS.md)
+    # check are stated in cycles (FAULTS.md), and a cycle is a period (split_every = 1)
     axis = {**axis, "safety": {"watchdog_s": 3 * 0.4e-3, **axis.get("safety", {})}}
-    return load_config({"loop": {"clock": clock}, "stream": {"queue_size": 100000},
-                        "axes": {"x": axis}})
+    return load_config({"loop": {"clock": clock, "split_every": 1, **(loop or {})},
+                        "stream": {"queue_size": 100000}, "axes": {"x": axis}})
 
 
 def inprocess_loop(cfg, plant, clock, outbox: Outbox | None = None):

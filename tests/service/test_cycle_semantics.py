@@ -26,7 +26,8 @@ DURATION_S = 3.0
 
 
 def daemon_run(clock: str, split: bool = False) -> list[m.TelemetrySample]:
-    cfg = load_config({"loop": {"clock": clock}, "stream": {"queue_size": 1_000_000},
+    cfg = load_config({"loop": {"clock": clock, "split_every": 1},    # SYNC by SYNC
+                       "stream": {"queue_size": 1_000_000},
                        "axes": {"x": {}}})
     core = AxisCore(cfg.axes[0], T)
     slot = AxisSlot(core, InProcessDrive(Stage()))

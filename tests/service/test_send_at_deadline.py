@@ -70,7 +70,7 @@ class LatencyDrive(InProcessDrive):
 def _run(late: dict[int, float], cycles: int = 60):
     clock = FakeClock(T0)
     drive = LatencyDrive(clock, late)
-    cfg = config("realtime")
+    cfg = config("realtime", loop={"split": False})     # the plain exchange: u every cycle
     outbox = Outbox(100_000)
     loop = ControlLoop([AxisSlot(AxisCore(cfg.axes[0], T), drive)], cfg.loop, clock, outbox,
                        cfg.stream)

@@ -22,11 +22,12 @@ SINE = m.Sinusoid(amplitude_m=0.01, omega_rad_s=4 * math.pi, offset_m=0.0, durat
 
 
 class Rig:
-    def __init__(self, split: bool, axis: dict | None = None) -> None:
+    def __init__(self, split: bool, axis: dict | None = None, every: int = 1) -> None:
         cfg = load_config({"loop": {"clock": "realtime", "period_s": T},
                            "axes": {"x": axis or {}}})
         self.core = AxisCore(cfg.axes[0], T, lockstep=False)
-        self.core.split_ok = split
+        self.core.split_ok, self.core.split_every = split, every
+        self.cycles = 0
         self.link = InProcessDrive(Stage())
         self.n, self.rows, self.sent = 0, [], []
 
@@ -38,7 +39,8 @@ class Rig:
         self.core.split_rows.clear()
         if self.core.last_sample is not None:
             self.rows.append(self.core.last_sample)
-        self.n += 1
+        self.cycles += 1
+        self.n += self.core.split_every if self.core.exchange_split else 1   # as the runner steps
 
     def run_sine(self, until: int, silences: dict[int, int] | None = None) -> None:
         for _ in range(5):
@@ -48,9 +50,11 @@ class Rig:
             self.cycle()
         self.cycle([(SINE, 2)])
         while self.n < until:
-            if silences and self.n in silences:
-                self.n += silences[self.n]        # the master ran no cycle: the grid went on
-                continue
+            due = [n for n in (silences or {}) if self.n <= n < self.n + self.core.split_every]
+            if due:
+                self.n += silences.pop(due[0])    # the master ran no cycle: the grid went on
+            self.cycle()
+            continue
             self.cycle()
 
     def faults(self) -> list[str]:
@@ -74,6 +78,27 @@ def test_the_split_loop_tracks_as_well_as_the_plain_one_and_sends_horizons():
     cycles = [r.cycle for r in split.rows]
     assert cycles == list(range(cycles[0], cycles[0] + len(cycles)))
     assert not any(r.flags & SampleFlags.FEEDBACK_STALE for r in split.rows[10:])
+
+
+@pytest.mark.parametrize("every, l2_ratio_max", [(2, 1.05), (5, 1.10)])
+def test_an_exchange_every_few_periods_tracks_as_one_every_period_and_keeps_every_row(
+        every, l2_ratio_max):
+    """The shipped exchange comes every 2nd period: the master cycles every ``every`` periods,
+    the drive runs the SYNCs between on its own position from its horizon and answers them
+    all. θ̂ reaches u_a up to 2 ``every`` periods after its sample instead of one: the cost
+    in L2[e] here is 2 % at 2 (the shipped setting) and 7 % at 5."""
+    one, few = Rig(True), Rig(True, every=every)
+    one.run_sine(11_000)
+    few.run_sine(11_000)
+    assert not few.faults(), few.faults()
+    assert few.cycles < 1.1 * one.cycles / every            # the plain start aside
+    assert few.core.lost_samples == 0
+    cycles = [r.cycle for r in few.rows]
+    assert cycles == list(range(cycles[0], cycles[0] + len(cycles)))
+    assert cycles[-1] >= 11_000 - 2 * every
+    assert not any(r.flags & SampleFlags.FEEDBACK_STALE for r in few.rows[10:])
+    assert few.l2_um() <= l2_ratio_max * one.l2_um(), (few.l2_um(), one.l2_um())
+    assert max(abs(r.e_m) for r in few.rows if r.t_s > 1.0) < 10e-6
 
 
 def test_ten_ms_silences_of_the_master_change_nothing_and_lose_no_sample():
@@ -178,8 +203,8 @@ def test_a_new_master_takes_over_a_drive_that_holds_the_old_ones_horizon():
     new.link = old.link                                # same drive, new master from SYNC 0
     for _ in range(30):
         new.cycle()
-    # the new master talks the plain exchange until it closes a loop: it sees a drive in FAULT
-    assert new.core.faults == Fault.DRIVE_FAULT
+    # the new master splits once the drive has answered: it hears the drive's fault by name
+    assert new.core.faults == Fault.DRIVE_FAULT | Fault.COMMAND_HORIZON_EXHAUSTED
     assert new.core.drive_state is DriveState.FAULT
     new.cycle([(m.ClearFault(), 1)])
     for _ in range(60):

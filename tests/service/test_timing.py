@@ -43,7 +43,7 @@ class WorkingDrive(InProcessDrive):
 def run(drive_kw, cycles, t0=100.0, clock_mode="realtime", clock=None, outbox=None):
     clock = clock or FakeClock(t0)
     drive = WorkingDrive(clock, **drive_kw)
-    cfg = config(clock_mode)
+    cfg = config(clock_mode, loop={"split": False})     # the plain exchange: u every cycle
     loop = ControlLoop([AxisSlot(AxisCore(cfg.axes[0], T), drive)], cfg.loop, clock, outbox,
                        cfg.stream)
     report = loop.run(threading.Event(), max_cycles=cycles)
@@ -81,7 +81,7 @@ def test_statistics_of_late_wakeups():
     class LateClock(FakeClock):
         lateness = [0.0, 10e-6, 20e-6, 300e-6]   # a sequence of wake-up delays, cycled
 
-        def sleep_until(self, t_s):
+        def sleep_until(self, t_s, exact=True):
             super().sleep_until(t_s + self.lateness[len(self.sleeps) % 4])
 
     _, _, loop, report = run({"work_s": 0.05e-3}, 400, clock=LateClock(0.0))
@@ -157,3 +157,34 @@ def test_the_recorder_counts_a_lost_batch_and_an_unflagged_jump_as_lost_data(tmp
         rec.deliver(batch(first), b"", seq)
     rec.close()
     assert (rec.gap_count, rec.gap_samples, rec.rows) == (2, 53, 200)
+
+
+def test_the_split_exchange_cycles_every_split_every_periods_and_keeps_every_row():
+    """Once the axis runs the split exchange, a cycle comes every 2nd period (shipped
+    split_every = 2), on the grid, without the spin; every SYNC still has its row, and the
+    status and estimates streams keep their rates."""
+    clock = FakeClock(100.0)
+    drive = WorkingDrive(clock, 50e-6)
+    cfg = config("realtime", loop={"split_every": 2})
+    outbox = Outbox(100_000)
+    loop = ControlLoop([AxisSlot(AxisCore(cfg.axes[0], T), drive)], cfg.loop, clock, outbox,
+                       cfg.stream)
+    slot = loop.axes[0]
+    slot.inbox.put((m.Enable(), 1))
+    slot.inbox.put((m.Sinusoid(0.01, 4.0, 0.0, 1.0), 2))
+    loop.run(threading.Event(), max_cycles=1_500)
+    grid = [round((s - 100.0) / T) for s in drive.start_times]
+    split_from = next(i for i, k in enumerate(grid) if k + 2 == grid[i + 1])
+    assert split_from < 5                                   # once the drive has answered
+    assert all(b - a == 2 for a, b in zip(grid[split_from:], grid[split_from + 1:]))
+    assert grid[-1] <= drive.drive.samples <= grid[-1] + 2   # the plant ran every SYNC
+    assert len(grid) < 0.51 * grid[-1] + 10                 # in half the cycles
+    items = list(drain(outbox))
+    rows = [s.cycle for i in items if i.kind == "telemetry" for s in i.message.samples]
+    assert rows == list(range(rows[0], rows[0] + len(rows))) and rows[-1] >= grid[-1] - 2
+    span_s = grid[-1] * T
+    status = sum(i.kind == "status" for i in items)
+    estimates = sum(i.kind == "estimates" for i in items)
+    assert abs(status - span_s * cfg.stream.status_rate_hz) <= 1
+    assert abs(estimates - span_s * cfg.stream.estimates_rate_hz) <= 2
+    assert not loop.axes[0].core.faults

@@ -2,10 +2,12 @@
 the key, the value and what is accepted; unknown keys are errors."""
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 from typing import Any
 
 from arcdrive.protocol import keys
+from arcdrive.protocol.can.cyclic import SILENCE_S
 from arcdrive.protocol.errors import ConfigError
 from arcdrive.runtime.zenoh_settings import check_exposure, zenoh_settings
 from arcdrive.runtime.table import Table
@@ -38,6 +40,15 @@ def _loop(t: Table) -> LoopConfig:
     split = t.boolean("split", default_of(LoopConfig, "split"))
     c = LoopConfig(clock=ClockMode(clock), split=split, **read_numbers(t, LoopConfig))
     t.done()
+    most = max(1, int(SILENCE_S / 2 / c.period_s + 1e-9))   # exchanges at least this often
+    if c.split_every > most and "split_every" not in t.data:
+        c = dataclasses.replace(c, split_every=most)         # the default, at a long period
+    elif c.split and c.split_every > most:
+        raise ConfigError(
+            f"{t.key('split_every')} = {c.split_every} at {t.key('period_s')} = {c.period_s:g} "
+            f"is {c.split_every * c.period_s * 1e3:g} ms between exchanges; the drive runs on by "
+            f"itself after {SILENCE_S * 1e3:g} ms of silence, so give at most {most} (half of "
+            "that)")
     return c
 
 

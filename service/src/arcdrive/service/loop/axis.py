@@ -54,6 +54,11 @@ def stop_decel_m_s2(y_d_m: float, v_mps: float, stroke: Stroke, safety) -> float
     return min(max(decel, needed), max(decel, safety.a_max_m_s2))
 
 
+_OWN_STOP, _D_ENABLED, _D_SATURATED = int(DS.OWN_STOP), int(DS.ENABLED), int(DS.SATURATED)
+_FAULT, _ENABLED, _SATURATED = int(F.FAULT), int(F.ENABLED), int(F.SATURATED)
+_TRAJECTORY_ACTIVE = int(F.TRAJECTORY_ACTIVE)
+
+
 class AxisCore:
     def __init__(self, cfg: AxisConfig, period_s: float, *, lockstep: bool = False,
                  extensions: tuple[m.BasisSpec, ...] = (),
@@ -76,6 +81,7 @@ class AxisCore:
         self.segment: Segment | None = None
         self.closed = False                   # the law is running (OPERATION_ENABLED, no fault)
         self.missed = 0                       # consecutive cycles without fresh feedback
+        self._missed_s = 0.0                  # the time those cycles span
         self.answer_missed = False            # this cycle's row is FEEDBACK_STALE (_record_row)
         self.stale = 0                        # frames dropped: their SYNC was not newer
         self.late = 0                         # frames not acted on: older than MAX_DELAY_CYCLES
@@ -99,6 +105,7 @@ class AxisCore:
         self._r_last = -1                     # grid index of the last telemetry row
         self._shutdown = False                # safe_stop asked: SHUTDOWN event not sent yet
         self.split_ok = False                 # the link carries the split exchange (runner)
+        self.split_every = 1                  # split: periods between two exchanges (runner)
         self._split: SplitMaster | None = None
         self._split_prev: int | None = None   # SYNC of the last sample adapted on
         self._open_hold: Segment | None = None  # the split exchange's reference while open
@@ -180,7 +187,7 @@ class AxisCore:
                                            faults=self.faults or Fault.DRIVE_FAULT))
             self.faults, self._reset_left = Fault.NONE, RESET_WINDOW_CYCLES
             self._cleared_at = n              # samples of SYNCs before it: the cleared faults'
-            self.missed, self._n_fb = 0, n    # the watchdog counts afresh from the clear
+            self.missed, self._missed_s, self._n_fb = 0, 0.0, n   # the watchdog counts afresh
             self._open_loop()                 # back to disabled: never straight to motion
         elif isinstance(msg, m.Disable):
             self._open_loop()
@@ -300,6 +307,8 @@ class AxisCore:
         stepped; the watchdog counts the time since the last fresh one.
         """
         t_s = n * self.period_s
+        # the periods this cycle stands for (a pause of the master's own is not the drive's)
+        self._step_s = min(max(n - self._n, 1), self.split_every) * self.period_s
         self._n = n
         if self._shutdown:
             self._shutdown = False
@@ -310,7 +319,7 @@ class AxisCore:
             self._split_samples(fb, n)
         for msg, seq in commands:
             self.apply(msg, seq, t_s, n)
-        if self._splits() and (self._may_close() or self._split is not None):
+        if self._splits() and (self.y_m is not None or self._split is not None):
             return self._split_cycle(n)       # once split, the exchange stays split
         u, e, p, y_d = self._control(n)
         if self.closed:
@@ -350,9 +359,10 @@ class AxisCore:
             if not self.armed:
                 return F.NONE
             self.missed += 1
+            self._missed_s += self._step_s
             # split: the drive runs on its horizon, so what counts is how long the drive was
             # silent while the master ran, not a pause of the master's own (it sends first)
-            silent_s = (self.missed if self._split_running else n - self._n_fb) * self.period_s
+            silent_s = self._missed_s if self._split_running else (n - self._n_fb) * self.period_s
             # latched while force may be asked for; a disabled axis only counts the silence
             # (a drive that is still connecting), and Enable then faults at once if it lasts
             if silent_s >= self.cfg.safety.watchdog_s - 1e-12 and self.target is ENABLED:
@@ -367,6 +377,11 @@ class AxisCore:
         return F.NONE
 
     # ---- the split exchange (loop/split.py, protocol/can/horizon.py) ------------------------
+    @property
+    def exchange_split(self) -> bool:
+        """The exchange with the drive is split: the drive runs every SYNC from its horizon."""
+        return self._split is not None
+
     @property
     def _split_running(self) -> bool:
         return self._split is not None and self.closed
@@ -384,12 +399,12 @@ class AxisCore:
         law = self.controller.law
         if self._split is None:               # the row of SYNC n - 1, as the plain loop makes it
             self._record_row(n, 0.0, 0.0, 0.0, self.y_m, F.NONE)
-            self._split, self._split_prev = SplitMaster(law), None
+            self._split, self._split_prev = SplitMaster(law, every=self.split_every), None
             self._split.start(n)
         else:
             self._last_sample = None          # the rows are the drive's samples
         if self._split.law is not law:
-            self._split = SplitMaster(law).succeed(self._split, n)
+            self._split = SplitMaster(law, every=self.split_every).succeed(self._split, n)
         if self._may_close():
             if not self.closed:               # close the loop at the current position
                 self.controller.reset(self.y_m)
@@ -456,27 +471,28 @@ class AxisCore:
         lost_before = split.reassembly.lost
         samples = split.reassembly.take(fb.samples)
         self._confirm_start(samples, n)
-        for s in samples:
-            y, y_d = s.y_m, s.y_d_m
-            e, p, flags = y - y_d, 0.0, F.NONE
-            if s.flags & DS.OWN_STOP:         # the drive's own stop is the fault's, never a
+        e_max = self.cfg.safety.tracking_error_max_m
+        for s in samples:                     # flags as ints here: an IntFlag operation
+            y, y_d, sync, dflags = s.y_m, s.y_d_m, s.sync, int(s.flags)   # costs µs
+            e, p, flags = y - y_d, 0.0, 0
+            if dflags & _OWN_STOP:            # the drive's own stop is the fault's, never a
                 self.own_stop_samples += 1    # trajectory's end (a waiting client hears it)
-                flags |= F.FAULT
-            if s.flags & DS.OWN_STOP and s.sync >= self._cleared_at:   # not a cleared one's
-                self.raise_fault(Fault.COMMAND_HORIZON_EXHAUSTED, s.sync * self.period_s,
-                                 f"the drive had no horizon for SYNC {s.sync} and stopped "
-                                 "the axis itself (the master was silent too long)", s.sync)
-            if s.flags & DS.ENABLED:
-                flags |= F.ENABLED
-            ref = split.reference(s.sync) if split.holds(s.sync) else None
-            ran = bool(s.flags & DS.ENABLED) and ref is not None and ref[0] == y_d
+                flags |= _FAULT
+                if sync >= self._cleared_at:  # not a cleared one's
+                    self.raise_fault(Fault.COMMAND_HORIZON_EXHAUSTED, sync * self.period_s,
+                                     f"the drive had no horizon for SYNC {sync} and stopped "
+                                     "the axis itself (the master was silent too long)", sync)
+            enabled = dflags & _D_ENABLED
+            if enabled:
+                flags |= _ENABLED
+            ref = split.reference(sync) if split.holds(sync) else None
+            ran = enabled and ref is not None and ref[0] == y_d
             if ran and ref[3]:                # the drive ran this element of the trajectory
-                flags |= F.TRAJECTORY_ACTIVE
-            if ran and self.closed and s.sync >= split.adapt_from:
+                flags |= _TRAJECTORY_ACTIVE
+            if ran and self.closed and sync >= split.adapt_from:
                 _, v_d, phi, _ = ref
                 prev = self._split_prev
-                dt = None if prev is None or s.sync - prev == 1 else \
-                    (s.sync - prev) * self.period_s
+                dt = None if prev is None or sync - prev == 1 else (sync - prev) * self.period_s
                 try:
                     self.controller.state, e, p = law.adapt(self.controller.state, y, y_d, v_d,
                                                             phi, dt)
@@ -484,21 +500,20 @@ class AxisCore:
                     self.raise_fault(Fault.LAW_ERROR, t_s, f"the {self.law.name} law raised "
                                      f"{type(err).__name__}: {err}")
                     break
-                self._split_prev = s.sync
-            if s.flags & DS.ENABLED and abs(e) > self.cfg.safety.tracking_error_max_m:
-                self.raise_fault(Fault.TRACKING_ERROR, s.sync * self.period_s,
+                self._split_prev = sync
+            if enabled and abs(e) > e_max:
+                self.raise_fault(Fault.TRACKING_ERROR, sync * self.period_s,
                                  f"|e| = {abs(e) * 1e6:.1f} µm is beyond "
-                                 "safety.tracking_error_max_m = "
-                                 f"{self.cfg.safety.tracking_error_max_m * 1e6:g} µm")
-            if s.flags & DS.SATURATED:
-                flags |= F.SATURATED
+                                 f"safety.tracking_error_max_m = {e_max * 1e6:g} µm")
+            if dflags & _D_SATURATED:
+                flags |= _SATURATED
                 self.saturated_cycles += 1
-            if self.faults and s.sync >= self._fault_from:   # the command in force had it
-                flags |= F.FAULT
-            if s.sync > self._r_last:
-                self._r_last = s.sync
+            if self.faults and sync >= self._fault_from:   # the command in force had it
+                flags |= _FAULT
+            if sync > self._r_last:
+                self._r_last = sync
                 self.split_rows.append(m.TelemetrySample(
-                    s.sync & 0xFFFF_FFFF, s.sync * self.period_s, y_d, y, e, s.u_v, p, flags))
+                    sync & 0xFFFF_FFFF, sync * self.period_s, y_d, y, e, s.u_v, p, F(flags)))
         self.lost_samples += split.reassembly.lost - lost_before
 
     def _split_start(self, n: int) -> int:
@@ -616,7 +631,7 @@ class AxisCore:
                                               self.y_m or 0.0, e, u_r, p, flags)
 
     def _feedback(self, fb: m.DriveFeedback | m.DriveHorizonFeedback, t_s: float) -> None:
-        self.missed, self.armed = 0, True
+        self.missed, self._missed_s, self.armed = 0, 0.0, True
         if getattr(fb, "faults", Fault.NONE) & Fault.COMMAND_HORIZON_EXHAUSTED \
                 and self._reset_left <= 0:    # not an answer sent before the fault reset took
             self.raise_fault(Fault.COMMAND_HORIZON_EXHAUSTED, t_s, "the drive's horizon ran "

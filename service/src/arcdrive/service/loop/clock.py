@@ -9,8 +9,9 @@ from typing import Protocol
 class Clock(Protocol):
     def now_s(self) -> float: ...
 
-    def sleep_until(self, t_s: float) -> None:
-        """Return at ``t_s`` or later (never earlier)."""
+    def sleep_until(self, t_s: float, exact: bool = True) -> None:
+        """Return at ``t_s`` or later (never earlier); ``exact``: as close to it as the clock
+        can (a real clock may spin for it)."""
         ...
 
 
@@ -27,8 +28,8 @@ class MonotonicClock:
     def now_s(self) -> float:
         return time.monotonic()
 
-    def sleep_until(self, t_s: float) -> None:
-        dt = t_s - time.monotonic() - self.spin_s
+    def sleep_until(self, t_s: float, exact: bool = True) -> None:
+        dt = t_s - time.monotonic() - (self.spin_s if exact else 0.0)
         if dt > 0:
             time.sleep(dt)
         while time.monotonic() < t_s:
@@ -48,7 +49,7 @@ class FakeClock:
         with self._lock:
             return self.t_s
 
-    def sleep_until(self, t_s: float) -> None:
+    def sleep_until(self, t_s: float, exact: bool = True) -> None:
         with self._lock:
             self.sleeps.append(t_s)
             self.t_s = max(self.t_s, t_s)

@@ -9,6 +9,9 @@ which is SYNC n: the drive steps over the grid time since SYNC n - 1, latches an
 taken one cycle later and never delays the next command. The command leaves first; the
 streams' bookkeeping follows it. An overrun skips to the next future deadline
 (``timing.Schedule``), and the drive's plant follows the skip.
+Split (``loop.split``): once every axis runs the split exchange, a cycle comes every
+``split_every`` periods, without the spin: each drive runs the SYNCs between on its own
+position from the horizon it holds and the next answer carries all their samples.
 Lockstep: no deadlines; each cycle waits (up to ``lockstep_timeout_s``) for the feedback that
 answers the previous command, so the twin advances exactly one T_s per cycle.
 
@@ -59,12 +62,14 @@ class ControlLoop:
         self.stream = stream or StreamConfig()
         self.stats = TimingStats(cfg.period_s)
         self.n = 0
+        self._prev_n = -1                     # the previous cycle's grid index
         self.t0_s: float | None = None        # the grid's origin on the clock, once running
         self._deadline_s = 0.0
         self.lockstep = cfg.clock is ClockMode.LOCKSTEP
         for slot in axes:
             slot.core.set_lockstep(self.lockstep)
             slot.core.split_ok = cfg.split and slot.link.horizon
+            slot.core.split_every = cfg.split_every
         self.running = threading.Event()      # set once the first cycle has run
         self._est_every = max(1, round(1.0 / (self.stream.estimates_rate_hz * cfg.period_s)))
         self._status_every = max(1, round(1.0 / (self.stream.status_rate_hz * cfg.period_s)))
@@ -75,6 +80,7 @@ class ControlLoop:
         self.t0_s = sched.t0_s                # cycle n's deadline is t0 + n T (Status.t_s = n T)
         self._gc_due_s = self.clock.now_s() + IDLE_GC_EVERY_S
         stopping = 0
+        step, split = 1, False
         try:
             while True:
                 if not stopping and (stop.is_set() or (max_cycles is not None and self.n >= max_cycles)):
@@ -84,8 +90,9 @@ class ControlLoop:
                 if not self.lockstep:
                     self._deadline_s = sched.deadline_s
                     self._await_answers(sched.deadline_s - self.cfg.spin_s)
-                    self.clock.sleep_until(sched.deadline_s)
-                    self.stats.start(self.clock.now_s(), sched.deadline_s)
+                    # split, the command's leaving time is not the drive's SYNC: no spin
+                    self.clock.sleep_until(sched.deadline_s, exact=not split)
+                    self.stats.start(self.clock.now_s(), sched.deadline_s, step)
                     self.n = sched.n
                 else:
                     self.stats.start(self.clock.now_s(), self.clock.now_s())
@@ -93,7 +100,9 @@ class ControlLoop:
                 if self.lockstep:
                     self.n += 1
                 else:
-                    skipped = sched.finish(self.clock.now_s())
+                    split = self._split_now()
+                    step = self.cfg.split_every if split else 1
+                    skipped = sched.finish(self.clock.now_s(), step)
                     self.stats.end(skipped)
                     if skipped:
                         self._flag_overrun()
@@ -141,6 +150,7 @@ class ControlLoop:
                 self.stats.missed_feedback += 1
         for slot in self.axes:                 # bookkeeping after every command has left
             self._stream(slot, n)
+        self._prev_n = n
 
     def _await_answers(self, until_s: float) -> None:
         """Real time, before the deadline: block until each axis's answer to its last SYNC is
@@ -172,12 +182,22 @@ class ControlLoop:
             return
         while core.events:
             out.offer("events", name, core.events.pop(0))
-        if n % self._est_every == 0:
+        if self._due(n, self._est_every):
             est = core.estimates(n * self.cfg.period_s)
             if est is not None:
                 out.offer("estimates", name, est)
-        if n % self._status_every == 0:
+        if self._due(n, self._status_every):
             out.offer("status", name, self.status(core))
+
+    def _due(self, n: int, every: int) -> bool:
+        """A multiple of ``every`` is in (previous cycle's n, n]: what is due every so many
+        periods is due once, whatever the cycle's step."""
+        return n // every != self._prev_n // every
+
+    def _split_now(self) -> bool:
+        """Every axis runs the split exchange: the next cycle is ``split_every`` periods on
+        (the drives run the SYNCs between from their horizons), else one."""
+        return not self.lockstep and all(slot.core.exchange_split for slot in self.axes)
 
     def status(self, core: AxisCore) -> m.Status:
         return m.Status(t_s=self.n * self.cfg.period_s, state=core.state, faults=core.faults,

@@ -21,14 +21,17 @@ from arcdrive.protocol.can.backfill import Reassembly
 from arcdrive.protocol.can.horizon import HORIZON_MIN
 
 KEPT = 4096         # SYNCs of reference kept: the horizon and the drive's ring (1 s), with room
-NEAR = 8            # elements of a short command: the next 8 SYNCs, with the newest θ̂
-FULL_EVERY = 16     # a full horizon at least this often (the drive then holds >= 234 ahead)
+NEAR = 8            # elements of a short command beyond the SYNCs to the next exchange,
+                    # with the newest θ̂
+FULL_EVERY = 16     # SYNCs: a full horizon at least this often (the drive holds >= 234 ahead)
 FRESH_FULL = 4      # full horizons in a row after a new reference
 
 
 class SplitMaster:
-    def __init__(self, law, horizon: int = HORIZON_MIN) -> None:
-        self.law, self.horizon = law, horizon
+    def __init__(self, law, horizon: int = HORIZON_MIN, every: int = 1) -> None:
+        """``every``: periods between two exchanges (the drive runs the SYNCs between)."""
+        self.law, self.horizon, self.every = law, horizon, every
+        self.near = every + NEAR
         self.adapt_from = 0                   # SYNCs before this were made by another law
         width = len(law.config.all_theta0)
         self._phi = np.zeros((KEPT, width))
@@ -90,7 +93,7 @@ class SplitMaster:
         horizons are full."""
         for sync in range(max(from_sync, n - KEPT + self.horizon), n):
             self._reference_of(sync, segment, period_s)
-        self._segment, self._next, self._fresh_until = segment, n, n + FRESH_FULL
+        self._segment, self._next, self._fresh_until = segment, n, n + FRESH_FULL * self.every
 
     def elements(self, n: int, segment, theta: Iterable[float],
                  period_s: float) -> tuple[list[float], float]:
@@ -98,23 +101,23 @@ class SplitMaster:
         ẏ_d, u_a, h per SYNC), and the largest |u_a| (NaN when one is not finite).
 
         A full horizon (``horizon`` SYNCs) at the start, after a new reference, after a pause
-        of the master, and every ``FULL_EVERY`` cycles; between them the next ``NEAR`` SYNCs,
-        which the drive writes over its own (``HorizonLaw.load``), keeping what lies beyond:
-        a tenth of the cost, and u_a of the SYNCs the drive is about to run always has the
-        newest θ̂."""
+        of the master, and so that one is at most ``FULL_EVERY`` SYNCs old; between them the
+        SYNCs up to the next exchange and ``NEAR`` more, which the drive writes over its own
+        (``HorizonLaw.load``), keeping what lies beyond: a fraction of the cost, and u_a of
+        the SYNCs the drive is about to run always has the newest θ̂."""
         if segment is not self._segment or self._next < n:
             self._segment, self._next = segment, n     # a new reference: afresh from n,
-            self._fresh_until = n + FRESH_FULL         # full for a few cycles (one may be lost)
+            self._fresh_until = n + FRESH_FULL * self.every   # full for a few cycles
         fresh = n < self._fresh_until
         while self._next < n + self.horizon:
             self._reference_of(self._next, segment, period_s)
             self._next += 1
-        full = (fresh or self._full_at is None or n - self._full_at >= FULL_EVERY
-                or self._sent_at is None or n - self._sent_at != 1)
+        full = (fresh or self._full_at is None or n - self._full_at > FULL_EVERY - self.every
+                or self._sent_at is None or not 0 < n - self._sent_at <= self.every)
         if full:
             self._full_at = n
         self._sent_at = n
-        count = self.horizon if full else NEAR
+        count = self.horizon if full else self.near
         idx = np.arange(n, n + count) % KEPT
         u_a = -(self._phi[idx] @ np.fromiter(theta, float, self._phi.shape[1]))
         block = self._block[:count]

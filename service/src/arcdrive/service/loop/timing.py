@@ -27,9 +27,10 @@ class Schedule:
     def deadline_s(self) -> float:
         return self.t0_s + self.n * self.period_s
 
-    def finish(self, end_s: float) -> int:
-        """Advance past a cycle that ended at ``end_s``; return how many deadlines were skipped."""
-        self.n += 1
+    def finish(self, end_s: float, step: int = 1) -> int:
+        """Advance ``step`` periods past a cycle that ended at ``end_s``; return how many
+        deadlines were skipped."""
+        self.n += step
         late = end_s - self.deadline_s
         if late <= 0:
             return 0
@@ -65,14 +66,15 @@ class TimingStats:
         self.max_period_dev_s = 0.0
         self._hist = np.zeros(_BINS, dtype=np.int64)
 
-    def start(self, now_s: float, deadline_s: float) -> None:
-        """A cycle started at ``now_s`` for ``deadline_s``."""
+    def start(self, now_s: float, deadline_s: float, step: int = 1) -> None:
+        """A cycle started at ``now_s`` for ``deadline_s``, ``step`` periods after the one
+        before it (the split exchange's cycles are several periods apart)."""
         late = max(now_s - deadline_s, 0.0)
         self._hist[min(int(late / _BIN_S), _BINS - 1)] += 1
         self.max_late_s = max(self.max_late_s, late)
         if self.last_s is not None:
             self.max_period_dev_s = max(self.max_period_dev_s,
-                                        abs(now_s - self.last_s - self.period_s))
+                                        abs(now_s - self.last_s - step * self.period_s))
         if self.first_s is None:
             self.first_s = now_s
         self.last_s = now_s
