@@ -167,13 +167,16 @@ def _measure(transport: str, clock: str, duration_s: float, loop: dict,
         e = np.array([x.e_m for x in rows])
         out.update(L2e_um=round(float(np.sqrt(np.mean(e ** 2))) * 1e6, 3),
                    e_M_um=round(float(np.max(np.abs(e))) * 1e6, 2))
+    every = cfg.loop.split_every if out["split"] else 1
+    out["exchange_period_us"] = round(every * cfg.loop.period_s * 1e6, 1)
     if latency is not None and latency.count:
-        # from the command's send to its answer's arrival; later than a period = in after the
-        # next deadline, the sync prototype's "missed"
+        # from the command's send to its answer's arrival; later than the exchange's period =
+        # in after the next deadline, the sync prototype's "missed"
         out.update(answer_latency_p50_us=round(latency.percentile_s(0.50) * 1e6, 1),
                    answer_latency_p99_us=round(latency.percentile_s(0.99) * 1e6, 1),
                    answer_latency_max_us=round(latency.max_s * 1e6, 1),
-                   answers_later_than_period=round(latency.later_than(cfg.loop.period_s), 5))
+                   answers_later_than_period=round(
+                       latency.later_than(every * cfg.loop.period_s), 5))
     if clock == "realtime":
         out.update(jitter_p50_us=round(report.jitter_p50_s * 1e6, 1),
                    jitter_p99_us=round(report.jitter_p99_s * 1e6, 1),
@@ -219,7 +222,8 @@ def run(duration_s: float, transport: str, loop: dict | None = None) -> dict:
         raise ValueError(f"transport = {transport!r}; accepted: 'zenoh', 'can'")
     return {"transport": "udp_multicast (private netns)" if kind == "can" else "zenoh (loopback)",
             "cycle": "synchronous: each command is SYNC n, the twin answers each (protocol.can.cyclic); "
-                     "over zenoh split: the command carries a 100 ms horizon, the twin closes u_s",
+                     "over zenoh split: the command carries a 100 ms horizon, the twin closes u_s "
+                     "and runs the SYNCs between commands (loop.split_every)",
             "loop": loop,
             # the machine alone first: its CPUs' own stalls, which bound e_M (host_stalls.py)
             "host_stalls": host_stalls.measure(min(duration_s, 10.0)),

@@ -27,9 +27,10 @@ daemon and twin, and the 71 ms silence of a daemon on a 2-core machine running t
 axes, two twins and a command flood (a 20 ms horizon lost the axis there, and so did 50 ms).
 It stays below the drive's ring (1 s), so a master back from a silence the horizon covered
 gets every sample of it. A master gone for good is stopped by the drive at the end of the
-horizon. A full horizon is 8 kB; the master sends one every 16th cycle (and after a new
-trajectory) and otherwise the next 8 SYNCs only (``HorizonLaw.load`` keeps what lies beyond
-them), so the drive holds at least 234 SYNCs (94 ms) ahead.
+horizon. A full horizon is 8 kB; the master sends one so that the drive's is never more than
+16 SYNCs old (and after a new trajectory) and otherwise the SYNCs up to its next command and 8
+more (``HorizonLaw.load`` keeps what lies beyond them), so the drive holds at least 234 SYNCs
+(94 ms) ahead.
 """
 from __future__ import annotations
 
