@@ -97,3 +97,15 @@ def test_the_cpu_latency_keys_refuse_what_is_not_a_latency_in_us(value):
         load_config({"loop": {"cpu_latency_us": value}, "axes": {"x": {}}})
     with pytest.raises(ConfigError, match=r"node.cpu_latency_us = .*\[0, 1000000\] us"):
         load_node_config({"node": {"cpu_latency_us": value}})
+
+
+def test_split_every_must_leave_the_drive_a_command_before_it_runs_on_by_itself():
+    """The drive runs on by itself after 10 ms without a command (SILENCE_S): an exchange
+    period beyond half of that is refused by name; the default follows a long period down."""
+    with pytest.raises(ConfigError, match=r"loop.split_every = 10 at loop.period_s = 0.001 .*"
+                                          r"give at most 5"):
+        load_config({"loop": {"period_s": 0.001, "split_every": 10}, "axes": {"x": {}}})
+    assert load_config({"loop": {"period_s": 0.001, "split_every": 5},
+                        "axes": {"x": {}}}).loop.split_every == 5
+    assert load_config({"loop": {"period_s": 0.004}, "axes": {"x": {}}}).loop.split_every == 1
+    assert load_config({"axes": {"x": {}}}).loop.split_every == 2
