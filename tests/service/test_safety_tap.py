@@ -127,6 +127,7 @@ def test_every_pending_payload_is_looked_at_and_the_strongest_stop_comes_first()
         estop = codec.encode(m.EmergencyStop(m.Origin(D, 3)), 3)
         for p in [flood] * 500 + [stop, estop] + [flood] * 500:
             hub.put(key, p)                               # this session's own subscriber
+        assert _until(lambda: tap.arrived >= 1002)        # zenoh's delivery, then the cycle
         taken, calls = [], 0
         while tap.read < 1002 and calls < 1002:             # a cycle looks for SCAN_S_MAX
             taken += tap()
@@ -143,6 +144,31 @@ def test_every_pending_payload_is_looked_at_and_the_strongest_stop_comes_first()
         hub.close()
 
 
+def test_a_burst_of_non_stops_bigger_than_any_queue_never_pushes_a_stop_out():
+    """zenoh hands a congested link's backlog over in bursts of thousands: 10,000 non-stops
+    behind an EmergencyStop, all before the loop's next cycle. A ring that held both (4,096,
+    the oldest out first) lost the stop so; sorted by kind on arrival, it is taken."""
+    ep = f"tcp/127.0.0.1:{free_port()}"
+    hub = peer_session(listen=[ep])
+    seen: list[bytes] = []
+    tap = SafetyTap(hub, keys.key("cmd_safety", "x"), lambda data: seen.append(data) or (
+        (data[0], 0) if data[0] in STRENGTH else None))
+    try:
+        key = keys.key("cmd_safety", "x")
+        flood = codec.encode(m.ResetEstimates(m.Origin(D, 3)), 1)   # not a stop
+        estop = codec.encode(m.EmergencyStop(m.Origin(D, 3)), 2)
+        for p in [flood] * 100 + [estop] + [flood] * 10_000:
+            hub.put(key, p)
+        assert _until(lambda: tap.arrived >= 10_101)
+        assert tap() == [(MessageType.EMERGENCY_STOP, 0)]
+        assert tap.read == 10_101 and tap.taken == 1
+        assert seen.count(flood) == REFUSALS_ANSWERED             # answered, the rest counted
+        assert tap.skipped == 10_100 - REFUSALS_ANSWERED
+    finally:
+        tap.close()
+        hub.close()
+
+
 def test_a_refused_stop_lets_the_next_in_and_those_beyond_the_cycles_admissions_are_counted():
     ep = f"tcp/127.0.0.1:{free_port()}"
     hub = peer_session(listen=[ep])
@@ -154,6 +180,7 @@ def test_a_refused_stop_lets_the_next_in_and_those_beyond_the_cycles_admissions_
         payloads = [codec.encode(m.Disable(m.Origin(D, 3)), s) for s in range(2, 12)]
         for p in [replayed] + payloads:
             hub.put(keys.key("cmd_safety", "x"), p)
+        assert _until(lambda: tap.arrived >= len(payloads) + 1)
         taken = tap()
         assert [d for d, _ in taken] == payloads[:ADMITS_PER_CYCLE]   # in arrival order
         assert seen[0] == replayed

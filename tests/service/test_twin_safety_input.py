@@ -20,7 +20,7 @@ from arcdrive.protocol.messages import DriveCommand
 from arcdrive.twin import Stage
 from arcdrive.twin.node.drive import VirtualDrive
 from arcdrive.twin.node import safety_record
-from arcdrive.twin.node.zenoh_node import SAFETY_RING, ZenohTwinNode
+from arcdrive.twin.node.zenoh_node import ZenohTwinNode
 
 from helpers import zconf
 from netports import free_port
@@ -84,7 +84,7 @@ def test_the_twin_node_applies_the_safety_key_with_no_daemon(command, state):
 
 def test_an_emergency_stop_among_a_burst_the_node_fell_behind_on_is_applied_and_logged():
     """The safety thread is held inside a Disable while thousands of non-stops, one
-    EmergencyStop and more non-stops arrive (far beyond the 64 payloads the ring used to hold);
+    EmergencyStop and more non-stops arrive (more than the 4,096 a ring that held them all kept);
     once free, it applies the EmergencyStop and logs it with its seq, session and time."""
     port = free_port()
     drive = VirtualDrive(Stage())
@@ -96,10 +96,9 @@ def test_an_emergency_stop_among_a_burst_the_node_fell_behind_on_is_applied_and_
         release.wait(20.0)
         return real(kind)
     drive.safety = held
-    before, after, seq = 3000, 600, 4242
+    before, after, seq = 3000, 6000, 4242     # more than a ring of 4,096 that held them all
     estop = codec.encode(m.EmergencyStop(m.Origin(0, 0xC0FFEE)), seq)
     other = codec.encode(m.ResetEstimates(m.Origin(0, 1)), 1)
-    assert before + after + 1 < SAFETY_RING
     with _Lines("arcdrive.twin") as lines, \
             zenoh.open(zconf(listen=[f"tcp/127.0.0.1:{port}"])) as twin_session, \
             zenoh.open(zconf(connect=[f"tcp/127.0.0.1:{port}"])) as client, \

@@ -1,44 +1,39 @@
 """The stop path: EmergencyStop, Disable and Stop on ``arcdrive/<axis>/cmd/safety``, read by
 the control loop itself.
 
-The key's subscriber has a ring channel, which zenoh's own receiving threads fill without
-Python and without the GIL; the loop thread empties it at every cycle, just before it applies
-that cycle's commands (``AxisSlot.safety``). Between the network and the cycle that applies a
-stop there is no Python callback, no queue and no other thread to wake: the stop waits only
-for zenoh's delivery and for the next deadline, whatever floods the other keys (their
-subscribers, rings and drain threads are their own, ``intake``).
+Each payload that arrives on the key is sorted at once, on zenoh's receiving thread, by its
+first byte (the message type): a stop goes to the queue of its kind, anything else to a short
+queue of its own (``_on_sample``, a dict look-up and an append). The loop thread takes what
+came at every cycle, just before it applies that cycle's commands (``AxisSlot.safety``); the
+other keys' floods have subscribers, queues and drain threads of their own (``intake``).
 
-A flood of the safety key itself cannot hide a stop:
-- the pending payloads are looked at in arrival order each cycle, for at most ``SCAN_S_MAX``
-  (the loop runs at a real-time priority: a flood may stretch its cycle to two periods, not
-  take its CPU for good); what is left waits in the ring, which holds ``RING``. Looking costs
-  2.5-4 µs a payload here, so a flood of up to about 250,000 payloads a second (more than one
-  Python process sends) is looked at in full every cycle and no stop is ever pushed out. A
-  faster flood F fills the ring, which then drops its oldest payload for each one beyond the
-  scan rate S: a stop reaches the front within RING / F (8 ms at 500,000 a second) and is
-  then read with probability S / F, dropped with (F - S) / F;
-- looking costs one byte: the message type is the header's first byte. A payload that is not a
-  stop is counted (``skipped``) and only the first ``REFUSALS_ANSWERED`` of a cycle are
-  decoded far enough to answer them;
+A flood of the safety key cannot hide a stop:
+- a stop never shares a queue with what is not one. A ring that held both (zenoh's ring
+  channel, 4,096 payloads, read by the loop) lost one stop in ten to a flood of 31,000 a
+  second: zenoh delivers a congested link's backlog in bursts of thousands, and each burst
+  pushed the oldest payloads out, a stop among them, between two cycles;
+- the non-stops are counted (``skipped``); the newest ``OTHERS_KEPT`` wait, and the first
+  ``REFUSALS_ANSWERED`` of a cycle are decoded far enough to answer them;
 - of the stops, the strongest kind is admitted first (EmergencyStop, then Disable, then Stop;
   in arrival order within a kind), at most ``ADMITS_PER_CYCLE``; the loop applies them in that
   order, so the strongest takes effect in that cycle and latches (an EmergencyStop is a fault
   until ClearFault; a Stop after it is refused FAULT_ACTIVE, a Disable changes nothing). A
   stop its guard refuses (a replayed copy) is answered and lets the next one in. The stops
   beyond are counted (``skipped``) and unanswered: the axis is already stopped at least as
-  hard as they ask.
+  hard as they ask. Each kind keeps its newest ``STOPS_KEPT``, so copies of a weaker stop
+  never push out a stronger one.
 Everything the safety key carries can only take force away.
 """
 from __future__ import annotations
 
-import time
+from collections import deque
 
 import zenoh
 
 from arcdrive.protocol.safety import RANK as _RANK, STRENGTH  # noqa: F401 - the order stops are admitted in
 
-RING = 4096              # safety payloads zenoh holds between two cycles; beyond, the oldest go
-SCAN_S_MAX = 0.0004      # the loop's time for looking at them per cycle (one 400 µs period)
+STOPS_KEPT = 256         # stops of one kind held between two cycles; beyond, the oldest go
+OTHERS_KEPT = 64         # non-stop payloads held for an answer; the rest are only counted
 ADMITS_PER_CYCLE = 4     # stops decoded and checked per cycle, strongest first
 REFUSALS_ANSWERED = 2    # non-stop payloads per cycle decoded far enough to be answered
 
@@ -49,46 +44,42 @@ class SafetyTap:
     replay guard, checks; it answers a refusal itself)."""
 
     def __init__(self, session: zenoh.Session, key_expr: str, admit) -> None:
-        self._sub = session.declare_subscriber(key_expr, zenoh.handlers.RingChannel(RING))
-        self._rx = self._sub.handler          # the channel itself (see twin.node.zenoh_node)
+        # strongest first: one queue per kind of stop, by rank
+        self._stops = [deque(maxlen=STOPS_KEPT) for _ in sorted(set(_RANK.values()), reverse=True)]
+        self._queue_of = {code: len(self._stops) - rank for code, rank in _RANK.items()}
+        self._others: deque[bytes] = deque(maxlen=OTHERS_KEPT)
+        self.arrived = 0                      # written by zenoh's thread only
         self._admit = admit
         self.read = self.taken = self.skipped = 0    # written by the loop thread only
+        self._sub = session.declare_subscriber(key_expr, self._on_sample)
+
+    def _on_sample(self, sample: zenoh.Sample) -> None:
+        """zenoh's thread: sort the payload by its first byte, nothing more."""
+        data = sample.payload.to_bytes()
+        self.arrived += 1
+        queue = self._queue_of.get(data[0]) if data else None
+        (self._others if queue is None else self._stops[queue]).append(data)
 
     def __call__(self) -> list[tuple[object, int]]:
-        stops: list[tuple[int, int, bytes]] = []     # (-rank, arrival, payload)
-        answered = got = 0
-        deadline = time.perf_counter() + SCAN_S_MAX
-        for n in range(RING):
-            if n & 31 == 31 and time.perf_counter() > deadline:
-                break                         # the rest waits in the ring for the next cycle
-            try:
-                sample = self._rx.try_recv()
-            except (zenoh.ZError, RuntimeError):
-                break                         # closing: the loop's safe stop does the rest
-            if sample is None:
-                break
-            got += 1
-            data = sample.payload.to_bytes()
-            rank = _RANK.get(data[0]) if data else None
-            if rank is not None:
-                stops.append((-rank, n, data))
-            elif answered < REFUSALS_ANSWERED:
-                answered += 1
-                self._admit(data)             # refused on its header, and answered
-            else:
-                self.skipped += 1
-        self.read += got
-        if not stops:
-            return []
-        stops.sort()
-        taken = []
-        for i, (_, _, data) in enumerate(stops):
-            if len(taken) >= ADMITS_PER_CYCLE:
-                self.skipped += len(stops) - i    # as strong or weaker, and later
-                break
-            command = self._admit(data)
-            if command is not None:
-                taken.append(command)
+        arrived = self.arrived                # before taking: what comes meanwhile is the next's
+        looked = 0                            # payloads decoded here (answered or admitted)
+        others = self._others
+        for _ in range(min(len(others), REFUSALS_ANSWERED)):
+            self._admit(others.popleft())     # refused on its header, and answered
+            looked += 1
+        others.clear()
+        taken: list[tuple[object, int]] = []
+        for stops in self._stops:             # strongest kind first, each in arrival order
+            while stops and len(taken) < ADMITS_PER_CYCLE:
+                command = self._admit(stops.popleft())
+                looked += 1
+                if command is not None:
+                    taken.append(command)
+            stops.clear()                     # as strong or weaker, and later
+        # everything else that arrived since the last call, pushed out of a queue included,
+        # is counted once, as skipped
+        self.skipped += max(arrived - self.read - looked, 0)
+        self.read = arrived
         self.taken += len(taken)
         return taken
 

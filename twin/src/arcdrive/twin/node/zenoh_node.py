@@ -12,21 +12,21 @@ applies EmergencyStop and Disable to the drive the moment they arrive, from a th
 them. What that key carries can only take force away, so the node takes any well-formed
 safety command; the daemon applies the same command to its own state when it reads it.
 
-A flood of the safety key cannot hide a stop from it: zenoh's threads fill a ring of
-``SAFETY_RING`` payloads without Python, and each time the safety thread wakes it takes
-everything pending (up to a ring's worth), looks at each payload's first byte only and
-applies the strongest well-formed stop of them (``arcdrive.protocol.safety``). Looking costs
-the channel's ``try_recv`` and one byte a payload (the pick itself 0.1 µs here), so the thread
-reads faster than one Python process floods; a stop is lost only if the thread falls a whole
-ring behind (4,096 payloads: 80 ms at 50,000 a second), where a ring of 64 lost it to a 1.3 ms
-stall. Each stop applied is logged as one JSON line with the time it took effect
-(``safety_record``).
+A flood of the safety key cannot hide a stop from it: each payload is sorted on zenoh's thread
+as it arrives, by its first byte only (``arcdrive.protocol.safety``): a stop goes to the queue
+of its kind (the newest ``SAFETY_KEPT`` of each), anything else is counted and dropped there,
+and the safety thread, woken by a stop, applies the strongest well-formed one of those queued.
+So no number of other payloads can push a stop out, where a ring that held both (4,096
+payloads) lost one stop in a hundred to a flood of 35,000 a second: zenoh hands a congested
+link's backlog over in bursts of thousands. Each stop applied is logged as one JSON line with
+the time it took effect (``safety_record``).
 """
 from __future__ import annotations
 
 import logging
 import threading
 import time
+from collections import deque
 from collections.abc import Mapping
 from typing import Any
 
@@ -44,7 +44,7 @@ from arcdrive.twin.node.drive import VirtualDrive
 from arcdrive.twin.node.safety_record import SafetyApplied
 
 log = logging.getLogger("arcdrive.twin")
-SAFETY_RING = 4096      # safety payloads queued for the safety thread; beyond, the oldest go
+SAFETY_KEPT = 256       # stops of one kind queued for the safety thread; beyond, the oldest go
 
 
 def zenoh_config(settings: Mapping[str, Any], config_file: str | None = None, *,
@@ -93,10 +93,15 @@ class ZenohTwinNode:
         self._rx = self._sub.handler
         self._thread = threading.Thread(target=self._serve, name="twin-sync", daemon=True)
         self._thread.start()
+        # strongest first: one queue per kind of stop
+        self._stops = [deque(maxlen=SAFETY_KEPT) for _ in set(safety.RANK.values())]
+        self._stop_queue = {code: len(self._stops) - r for code, r in safety.RANK.items()}
+        self._others = 0                      # non-stops seen by zenoh's thread (written there)
+        self._safety_wake = threading.Event()
         self._safety_sub = session.declare_subscriber(keys.key_cmd_safety(axis),
-                                                      zenoh.handlers.RingChannel(SAFETY_RING))
+                                                      self._on_safety)
         self._safety_thread = threading.Thread(target=self._safety_input, name="twin-safety",
-                                               args=(self._safety_sub.handler,), daemon=True)
+                                               daemon=True)
         self._safety_thread.start()
         self._silence_thread = threading.Thread(target=self._watch_silence, name="twin-silence",
                                                 daemon=True)
@@ -122,20 +127,35 @@ class ZenohTwinNode:
                             "(COMMAND_HORIZON_EXHAUSTED)", silent_s * 1e3,
                             self.drive.position_counts * 1e-6)
 
-    def _safety_input(self, rx) -> None:
-        """Blocks on the safety key; at each wake the strongest stop pending goes to the drive."""
+    def _on_safety(self, sample: zenoh.Sample) -> None:
+        """zenoh's thread: a stop to its kind's queue and the safety thread woken; anything
+        else only counted."""
+        data = sample.payload.to_bytes()
+        queue = self._stop_queue.get(data[0]) if data else None
+        if queue is None:
+            self._others += 1
+            return
+        self._stops[queue].append(data)
+        self._safety_wake.set()
+
+    def _queued_stops(self) -> list[bytes]:
+        """Every stop queued, strongest kind first, each in arrival order."""
+        out: list[bytes] = []
+        for stops in self._stops:
+            while stops:
+                out.append(stops.popleft())
+        return out
+
+    def _safety_input(self) -> None:
+        """Woken by a stop; at each wake the strongest stop queued goes to the drive."""
+        counted = 0
         while not self._stop.is_set():
-            try:
-                first = rx.recv()
-            except (zenoh.ZError, StopIteration):
-                return                        # the channel closed: the node is closing
-            except RuntimeError as err:       # as in _serve
-                if self._stop.is_set():
-                    return
-                log.warning("twin safety receive: %s; receiving again", err)
-                time.sleep(1e-4)
-                continue
-            batch = safety.strongest(_pending(rx, first))
+            self._safety_wake.wait(0.5)
+            self._safety_wake.clear()         # before taking: a stop after it wakes us again
+            others = self._others
+            self.safety_refused += others - counted
+            counted = others
+            batch = safety.strongest(self._queued_stops())
             self.safety_refused += batch.refused
             self.safety_skipped += batch.skipped
             command = batch.strongest
@@ -240,16 +260,3 @@ class ZenohTwinNode:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
-
-
-def _pending(rx, first: zenoh.Sample):
-    """``first``'s payload, then every one pending behind it, up to a ring's worth."""
-    yield first.payload.to_bytes()
-    for _ in range(SAFETY_RING - 1):
-        try:
-            sample = rx.try_recv()
-        except (zenoh.ZError, RuntimeError):
-            return                            # closing, or borrowed: the next wake reads on
-        if sample is None:
-            return
-        yield sample.payload.to_bytes()
