@@ -26,6 +26,7 @@ Everything the safety key carries can only take force away.
 """
 from __future__ import annotations
 
+import threading
 from collections import deque
 
 import zenoh
@@ -48,7 +49,8 @@ class SafetyTap:
         self._stops = [deque(maxlen=STOPS_KEPT) for _ in sorted(set(_RANK.values()), reverse=True)]
         self._queue_of = {code: len(self._stops) - rank for code, rank in _RANK.items()}
         self._others: deque[bytes] = deque(maxlen=OTHERS_KEPT)
-        self.arrived = 0                      # written by zenoh's thread only
+        self.arrived = 0                      # written by zenoh's threads, under _count
+        self._count = threading.Lock()        # (one per link may call back at once)
         self._admit = admit
         self.read = self.taken = self.skipped = 0    # written by the loop thread only
         self._sub = session.declare_subscriber(key_expr, self._on_sample)
@@ -56,7 +58,8 @@ class SafetyTap:
     def _on_sample(self, sample: zenoh.Sample) -> None:
         """zenoh's thread: sort the payload by its first byte, nothing more."""
         data = sample.payload.to_bytes()
-        self.arrived += 1
+        with self._count:
+            self.arrived += 1
         queue = self._queue_of.get(data[0]) if data else None
         (self._others if queue is None else self._stops[queue]).append(data)
 

@@ -96,7 +96,8 @@ class ZenohTwinNode:
         # strongest first: one queue per kind of stop
         self._stops = [deque(maxlen=SAFETY_KEPT) for _ in set(safety.RANK.values())]
         self._stop_queue = {code: len(self._stops) - r for code, r in safety.RANK.items()}
-        self._others = 0                      # non-stops seen by zenoh's thread (written there)
+        self._others = 0                      # non-stops seen by zenoh's threads, under _count
+        self._count = threading.Lock()        # (one per link may call back at once)
         self._safety_wake = threading.Event()
         self._safety_sub = session.declare_subscriber(keys.key_cmd_safety(axis),
                                                       self._on_safety)
@@ -133,7 +134,8 @@ class ZenohTwinNode:
         data = sample.payload.to_bytes()
         queue = self._stop_queue.get(data[0]) if data else None
         if queue is None:
-            self._others += 1
+            with self._count:
+                self._others += 1
             return
         self._stops[queue].append(data)
         self._safety_wake.set()
@@ -239,6 +241,7 @@ class ZenohTwinNode:
 
     def close(self) -> None:
         self._stop.set()
+        self._safety_wake.set()
         with self._io:      # waits out a put in flight; later commands see _stop and return
             pass
         for sub in (self._sub, self._safety_sub):
