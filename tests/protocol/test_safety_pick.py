@@ -4,7 +4,7 @@ identify it; a malformed stop lets the next one in."""
 from arcdrive.protocol import codec
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.enums import MessageType
-from arcdrive.protocol.safety import SafetyCommand, decode_stop, rank, strongest
+from arcdrive.protocol.safety import SafetyCommand, StopQueues, decode_stop, rank, strongest
 
 O = m.Origin(0x5AFE, 0xC0FFEE)
 
@@ -38,3 +38,16 @@ def test_rank_and_decode_stop():
         > rank(codec.encode(m.Stop(O), 1)) > rank(codec.encode(m.Enable(O), 1)) == rank(b"") == 0
     assert decode_stop(codec.encode(m.Enable(O), 3)) is None
     assert decode_stop(codec.encode(m.Stop(O), 3)) == SafetyCommand(MessageType.STOP, 3, O.session_id)
+
+
+def test_stop_queues_keep_every_kind_apart_from_the_flood_and_hand_the_strongest_first():
+    q = StopQueues(kept=3, others_kept=2)
+    other = codec.encode(m.ResetEstimates(O), 1)
+    stops = [codec.encode(m.Stop(O), s) for s in range(10, 15)]
+    disable, estop = codec.encode(m.Disable(O), 20), codec.encode(m.EmergencyStop(O), 21)
+    offered = [q.offer(p) for p in [other] * 5000 + stops[:2] + [estop] + stops[2:]
+               + [disable, b""] + [other] * 5000]
+    assert sum(offered) == 7 and q.arrived == 10_008
+    # no number of others pushes a stop out; within a kind the newest `kept` stay
+    assert q.take() == [estop, disable] + stops[2:]
+    assert list(q.others) == [other, other] and q.take() == []

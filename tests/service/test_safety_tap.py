@@ -5,6 +5,7 @@ the strongest stop admitted first), and anything but a stop on that key is refus
 header."""
 from __future__ import annotations
 
+import contextlib
 import functools
 import threading
 
@@ -16,7 +17,8 @@ from arcdrive.protocol import codec, keys
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.enums import EventKind, Fault, MessageType, Reason
 from arcdrive.service.daemon.intake import Intake
-from arcdrive.service.daemon.safety_tap import (ADMITS_PER_CYCLE, REFUSALS_ANSWERED, STRENGTH,
+from arcdrive.protocol.safety import STRENGTH
+from arcdrive.service.daemon.safety_tap import (ADMITS_PER_CYCLE, REFUSALS_ANSWERED,
                                                 SafetyTap)
 from arcdrive.service.loop.clock import MonotonicClock
 from arcdrive.twin import Stage
@@ -111,16 +113,26 @@ def test_a_replayed_stop_and_a_foreign_command_on_the_safety_key_are_refused(dae
     assert intake.counters()["malformed"] == 1
 
 
-def test_every_pending_payload_is_looked_at_and_the_strongest_stop_comes_first():
-    """A flood of the safety key leaves a stop in the ring behind and in front of it: one call
-    finds it among all of them (before, 4 payloads a cycle were read and the ring's 64 newest
-    kept, so a stop under a flood was pushed out unread)."""
-    ep = f"tcp/127.0.0.1:{free_port()}"
-    hub = peer_session(listen=[ep])
+@contextlib.contextmanager
+def _tapped():
+    """A tap on this session's own safety key whose admission takes every stop (and records
+    what it was asked): (session, tap, what admit saw)."""
+    hub = peer_session(listen=[f"tcp/127.0.0.1:{free_port()}"])
     seen: list[bytes] = []
     tap = SafetyTap(hub, keys.key("cmd_safety", "x"), lambda data: seen.append(data) or (
         (data[0], 0) if data[0] in STRENGTH else None))
     try:
+        yield hub, tap, seen
+    finally:
+        tap.close()
+        hub.close()
+
+
+def test_every_pending_payload_is_looked_at_and_the_strongest_stop_comes_first():
+    """A flood of the safety key leaves a stop in the ring behind and in front of it: one call
+    finds it among all of them (before, 4 payloads a cycle were read and the ring's 64 newest
+    kept, so a stop under a flood was pushed out unread)."""
+    with _tapped() as (hub, tap, seen):
         key = keys.key("cmd_safety", "x")
         flood = codec.encode(m.Enable(m.Origin(D, 3)), 1)           # not a stop
         stop = codec.encode(m.Stop(m.Origin(D, 3)), 2)
@@ -129,7 +141,7 @@ def test_every_pending_payload_is_looked_at_and_the_strongest_stop_comes_first()
             hub.put(key, p)                               # this session's own subscriber
         assert _until(lambda: tap.arrived >= 1002)        # zenoh's delivery, then the cycle
         taken, calls = [], 0
-        while tap.read < 1002 and calls < 1002:             # a cycle looks for SCAN_S_MAX
+        while tap.read < 1002 and calls < 1002:
             taken += tap()
             calls += 1
         assert sorted(taken) == [(MessageType.STOP, 0), (MessageType.EMERGENCY_STOP, 0)]
@@ -139,21 +151,13 @@ def test_every_pending_payload_is_looked_at_and_the_strongest_stop_comes_first()
         assert tap.skipped + seen.count(flood) == 1000       # counted, or answered ...
         assert seen.count(flood) <= REFUSALS_ANSWERED * calls   # ... a few a cycle
         assert tap() == []
-    finally:
-        tap.close()
-        hub.close()
 
 
 def test_a_burst_of_non_stops_bigger_than_any_queue_never_pushes_a_stop_out():
     """zenoh hands a congested link's backlog over in bursts of thousands: 10,000 non-stops
     behind an EmergencyStop, all before the loop's next cycle. A ring that held both (4,096,
     the oldest out first) lost the stop so; sorted by kind on arrival, it is taken."""
-    ep = f"tcp/127.0.0.1:{free_port()}"
-    hub = peer_session(listen=[ep])
-    seen: list[bytes] = []
-    tap = SafetyTap(hub, keys.key("cmd_safety", "x"), lambda data: seen.append(data) or (
-        (data[0], 0) if data[0] in STRENGTH else None))
-    try:
+    with _tapped() as (hub, tap, seen):
         key = keys.key("cmd_safety", "x")
         flood = codec.encode(m.ResetEstimates(m.Origin(D, 3)), 1)   # not a stop
         estop = codec.encode(m.EmergencyStop(m.Origin(D, 3)), 2)
@@ -164,9 +168,6 @@ def test_a_burst_of_non_stops_bigger_than_any_queue_never_pushes_a_stop_out():
         assert tap.read == 10_101 and tap.taken == 1
         assert seen.count(flood) == REFUSALS_ANSWERED             # answered, the rest counted
         assert tap.skipped == 10_100 - REFUSALS_ANSWERED
-    finally:
-        tap.close()
-        hub.close()
 
 
 def test_a_refused_stop_lets_the_next_in_and_those_beyond_the_cycles_admissions_are_counted():

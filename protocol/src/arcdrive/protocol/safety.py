@@ -11,6 +11,8 @@ rest of its batch (an EmergencyStop latches a fault; a Disable or Stop after it 
 """
 from __future__ import annotations
 
+import threading
+from collections import deque
 from collections.abc import Iterable
 from dataclasses import dataclass
 
@@ -75,3 +77,36 @@ def strongest(payloads: Iterable[bytes]) -> SafetyBatch:
             return SafetyBatch(command, read, refused, len(stops) - i - 1)
         refused += 1
     return SafetyBatch(None, read, refused, 0)
+
+
+class StopQueues:
+    """The safety key's payloads sorted as they arrive, by their first byte: each stop to the
+    queue of its kind (its newest ``kept``), anything else only counted (its newest
+    ``others_kept`` held, for a reader that answers a few). A stop never shares a queue with
+    what is not one, so no flood of other payloads can push it out: a ring of 4,096 that held
+    both lost stops to the bursts of thousands in which zenoh hands a congested link's backlog
+    over. ``offer`` may be called from several threads at once (zenoh calls back from one per
+    link); ``take`` from one reader."""
+
+    def __init__(self, kept: int = 256, others_kept: int = 0) -> None:
+        # one queue per kind of stop, the strongest first
+        self._queues: list[deque[bytes]] = [deque(maxlen=kept) for _ in range(max(RANK.values()))]
+        self.others: deque[bytes] = deque(maxlen=others_kept)
+        self.arrived = 0                      # every payload offered
+        self._count = threading.Lock()
+
+    def offer(self, data: bytes) -> bool:
+        """Sort one payload; True when it is a stop."""
+        with self._count:
+            self.arrived += 1
+        r = RANK.get(data[0], 0) if data else 0
+        (self._queues[len(self._queues) - r] if r else self.others).append(data)
+        return bool(r)
+
+    def take(self) -> list[bytes]:
+        """Every stop queued, strongest kind first, each in arrival order."""
+        out: list[bytes] = []
+        for queue in self._queues:
+            while queue:
+                out.append(queue.popleft())
+        return out

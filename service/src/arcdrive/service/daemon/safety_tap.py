@@ -3,7 +3,7 @@ the control loop itself.
 
 Each payload that arrives on the key is sorted at once, on zenoh's receiving thread, by its
 first byte (the message type): a stop goes to the queue of its kind, anything else to a short
-queue of its own (``_on_sample``, a dict look-up and an append). The loop thread takes what
+queue of its own (``arcdrive.protocol.safety.StopQueues``, a look-up and an append). The loop thread takes what
 came at every cycle, just before it applies that cycle's commands (``AxisSlot.safety``); the
 other keys' floods have subscribers, queues and drain threads of their own (``intake``).
 
@@ -26,12 +26,9 @@ Everything the safety key carries can only take force away.
 """
 from __future__ import annotations
 
-import threading
-from collections import deque
-
 import zenoh
 
-from arcdrive.protocol.safety import RANK as _RANK, STRENGTH  # noqa: F401 - the order stops are admitted in
+from arcdrive.protocol.safety import StopQueues
 
 STOPS_KEPT = 256         # stops of one kind held between two cycles; beyond, the oldest go
 OTHERS_KEPT = 64         # non-stop payloads held for an answer; the rest are only counted
@@ -45,40 +42,33 @@ class SafetyTap:
     replay guard, checks; it answers a refusal itself)."""
 
     def __init__(self, session: zenoh.Session, key_expr: str, admit) -> None:
-        # strongest first: one queue per kind of stop, by rank
-        self._stops = [deque(maxlen=STOPS_KEPT) for _ in sorted(set(_RANK.values()), reverse=True)]
-        self._queue_of = {code: len(self._stops) - rank for code, rank in _RANK.items()}
-        self._others: deque[bytes] = deque(maxlen=OTHERS_KEPT)
-        self.arrived = 0                      # written by zenoh's threads, under _count
-        self._count = threading.Lock()        # (one per link may call back at once)
+        self._queues = StopQueues(STOPS_KEPT, OTHERS_KEPT)
         self._admit = admit
         self.read = self.taken = self.skipped = 0    # written by the loop thread only
-        self._sub = session.declare_subscriber(key_expr, self._on_sample)
+        self._sub = session.declare_subscriber(
+            key_expr, lambda sample: self._queues.offer(sample.payload.to_bytes()))
 
-    def _on_sample(self, sample: zenoh.Sample) -> None:
-        """zenoh's thread: sort the payload by its first byte, nothing more."""
-        data = sample.payload.to_bytes()
-        with self._count:
-            self.arrived += 1
-        queue = self._queue_of.get(data[0]) if data else None
-        (self._others if queue is None else self._stops[queue]).append(data)
+    @property
+    def arrived(self) -> int:
+        """Payloads zenoh handed over so far."""
+        return self._queues.arrived
 
     def __call__(self) -> list[tuple[object, int]]:
-        arrived = self.arrived                # before taking: what comes meanwhile is the next's
+        arrived = self._queues.arrived        # before taking: what comes meanwhile is the next's
         looked = 0                            # payloads decoded here (answered or admitted)
-        others = self._others
+        others = self._queues.others
         for _ in range(min(len(others), REFUSALS_ANSWERED)):
             self._admit(others.popleft())     # refused on its header, and answered
             looked += 1
         others.clear()
         taken: list[tuple[object, int]] = []
-        for stops in self._stops:             # strongest kind first, each in arrival order
-            while stops and len(taken) < ADMITS_PER_CYCLE:
-                command = self._admit(stops.popleft())
-                looked += 1
-                if command is not None:
-                    taken.append(command)
-            stops.clear()                     # as strong or weaker, and later
+        for data in self._queues.take():      # strongest kind first, each in arrival order
+            if len(taken) >= ADMITS_PER_CYCLE:
+                break                         # the rest as strong or weaker, and later
+            command = self._admit(data)
+            looked += 1
+            if command is not None:
+                taken.append(command)
         # everything else that arrived since the last call, pushed out of a queue included,
         # is counted once, as skipped
         self.skipped += max(arrived - self.read - looked, 0)

@@ -26,7 +26,6 @@ from __future__ import annotations
 import logging
 import threading
 import time
-from collections import deque
 from collections.abc import Mapping
 from typing import Any
 
@@ -93,11 +92,7 @@ class ZenohTwinNode:
         self._rx = self._sub.handler
         self._thread = threading.Thread(target=self._serve, name="twin-sync", daemon=True)
         self._thread.start()
-        # strongest first: one queue per kind of stop
-        self._stops = [deque(maxlen=SAFETY_KEPT) for _ in set(safety.RANK.values())]
-        self._stop_queue = {code: len(self._stops) - r for code, r in safety.RANK.items()}
-        self._others = 0                      # non-stops seen by zenoh's threads, under _count
-        self._count = threading.Lock()        # (one per link may call back at once)
+        self._stops = safety.StopQueues(SAFETY_KEPT)
         self._safety_wake = threading.Event()
         self._safety_sub = session.declare_subscriber(keys.key_cmd_safety(axis),
                                                       self._on_safety)
@@ -129,24 +124,9 @@ class ZenohTwinNode:
                             self.drive.position_counts * 1e-6)
 
     def _on_safety(self, sample: zenoh.Sample) -> None:
-        """zenoh's thread: a stop to its kind's queue and the safety thread woken; anything
-        else only counted."""
-        data = sample.payload.to_bytes()
-        queue = self._stop_queue.get(data[0]) if data else None
-        if queue is None:
-            with self._count:
-                self._others += 1
-            return
-        self._stops[queue].append(data)
-        self._safety_wake.set()
-
-    def _queued_stops(self) -> list[bytes]:
-        """Every stop queued, strongest kind first, each in arrival order."""
-        out: list[bytes] = []
-        for stops in self._stops:
-            while stops:
-                out.append(stops.popleft())
-        return out
+        """zenoh's thread: sorted on arrival; a stop wakes the safety thread."""
+        if self._stops.offer(sample.payload.to_bytes()):
+            self._safety_wake.set()
 
     def _safety_input(self) -> None:
         """Woken by a stop; at each wake the strongest stop queued goes to the drive."""
@@ -154,10 +134,11 @@ class ZenohTwinNode:
         while not self._stop.is_set():
             self._safety_wake.wait(0.5)
             self._safety_wake.clear()         # before taking: a stop after it wakes us again
-            others = self._others
-            self.safety_refused += others - counted
-            counted = others
-            batch = safety.strongest(self._queued_stops())
+            arrived = self._stops.arrived
+            stops = self._stops.take()        # taken after the count: none is counted twice
+            self.safety_refused += arrived - counted - len(stops)
+            counted = arrived
+            batch = safety.strongest(stops)
             self.safety_refused += batch.refused
             self.safety_skipped += batch.skipped
             command = batch.strongest
