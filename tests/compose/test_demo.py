@@ -136,10 +136,11 @@ def test_the_demo_in_real_time_tracks_as_lockstep_does_and_augment_helps(tmp_pat
     """`arcdrive demo --clock realtime`: the split exchange in real time, as deployed. Run 1
     within 10 µm on both trajectories; run 2, after augment, at most 0.8x run 1's L2[e]. The
     sinusoid's L2[e] against lockstep's (the in-process run of the same effects, which the
-    lockstep demo repeats: 0.815 µm): the target is 1.10x; seen here 0.869-0.890 µm
-    (1.07-1.09x) in four runs, run 2 0.60-0.68x. The test holds 1.15x: θ̂ reaches u_a a round
-    trip late, later on a loaded host. Excused only by host stalls of the daemon's 50 ms
-    feedback watchdog or more (a twin that silent faults the run)."""
+    lockstep demo repeats: 0.815 µm): the target is 1.10x; seen here 0.814-0.819 µm
+    (1.00x) in four runs, run 2 0.51x (θ̂ reaches the daemon a round trip late, and the drive
+    moves u_a on for the samples it lacks; without that: 0.87-0.89 µm, and 0.944 on a loaded
+    host). Excused only by host stalls of the daemon's 50 ms feedback watchdog or more (a twin
+    that silent faults the run)."""
     stage = Stage(effects=effects_from_list(parse_toml(EFFECTS, "demo effects")["effects"]))
     lockstep = run_closed_loop(Controller(make_law("DCARC1")), stage,
                                Sine(duration_s=10.0)).indices()
@@ -149,7 +150,7 @@ def test_the_demo_in_real_time_tracks_as_lockstep_does_and_augment_helps(tmp_pat
             before, after = result["story"]["before"], result["story"]["after"]
             assert before["p2p"] is not None and after["p2p"] is not None, "a run ended early"
             assert before["sine"]["e_M_um"] <= 10.0 and before["p2p"]["e_M_um"] <= 10.0, before
-            assert before["sine"]["L2e_um"] <= 1.15 * lockstep.L2e_um, (before["sine"],
+            assert before["sine"]["L2e_um"] <= 1.10 * lockstep.L2e_um, (before["sine"],
                                                                          lockstep.L2e_um)
             assert after["sine"]["L2e_um"] <= 0.8 * before["sine"]["L2e_um"]
             assert before["recorded"]["gaps"] == 0 and after["recorded"]["gaps"] == 0

@@ -205,14 +205,89 @@ def test_a_frame_encodes_to_the_bytes_of_its_whole_message_and_refuses_the_same(
     from arcdrive.protocol.errors import EncodeError
 
     whole = samples.all_messages()["DriveHorizon"]
-    flat = [v for e in whole.elements for v in (e.y_d_m, e.v_d_m_s, e.u_a_v, e.h_v)]
+    flat = [v for e in whole.elements for v in (e.y_d_m, e.v_d_m_s, e.u_a_v, e.h_v, e.g_v_per_m)]
     frame = HorizonFrame(dataclasses.replace(whole, elements=()), flat)
     assert frame.message() == whole
     assert codec.encode_frame(frame, 7) == codec.encode(whole, 7)
     assert codec.decode(codec.encode_frame(frame, 7)).message == whole
     msg, columns = codec.horizon_columns(codec.encode_frame(frame, 7))
     assert msg == dataclasses.replace(whole, elements=())
-    assert [tuple(c) for c in columns] == [tuple(flat[k::4]) for k in range(4)]
+    assert [tuple(c) for c in columns] == [tuple(flat[k::5]) for k in range(5)]
     bad = HorizonFrame(frame.head, flat[:2] + [math.inf] + flat[3:])
     with pytest.raises(EncodeError, match="u_a_v is inf"):
         codec.encode_frame(bad, 7)
+
+
+def _u_a_of(step: LawStep, h_v: float, prm: FeedbackParams) -> float:
+    """u_a as the drive formed it: u less its u_s (no saturation in these runs)."""
+    from arcdrive.protocol.can.horizon import robust_u
+    return step.u_v - robust_u(step.p_mps, h_v, prm.robust)
+
+
+def test_the_drive_adds_eq_31_of_the_samples_u_as_theta_lacks_by_hand():
+    """u_a − g (e − e_{first−1} + k₁T Σ (e_{j−1} + e_j)/2) over the SYNCs from the command's
+    ack on, at most UNSEEN_MAX of them; nothing with g = 0."""
+    from arcdrive.protocol.can.horizon import UNSEEN_MAX
+    prm = FeedbackParams(k1_per_s=400.0, u_limit_v=100.0, period_s=T)   # k₁T = 0.16
+    law = HorizonLaw(prm)
+    law.load(10, [Element(0.0, 0.0, 1.0, 0.5, 1000.0)] * 40, ack=11)
+    got = [_u_a_of(law.step(n, y), 0.5, prm) for n, y in ((10, 1e-6), (11, 2e-6), (12, 4e-6))]
+    # SYNC 10: no sample before it was run; 11: e 1 -> 2 µm; 12: 1, 2, 4 µm
+    assert got[0] == 1.0
+    assert got[1] == pytest.approx(1.0 - 1000.0 * (1e-6 + 0.16 * 1.5e-6), abs=1e-12)
+    assert got[2] == pytest.approx(1.0 - 1000.0 * (3e-6 + 0.16 * 4.5e-6), abs=1e-12)
+    law.load(13, [Element(0.0, 0.0, 1.0, 0.5, 1000.0)] * 30, ack=13)   # θ̂ holds 11 and 12 now
+    got = _u_a_of(law.step(13, 4e-6), 0.5, prm)
+    assert got == pytest.approx(1.0 - 1000.0 * (0.0 + 0.16 * 4e-6), abs=1e-12)
+    for n in range(14, 14 + 2 * UNSEEN_MAX):                       # e grows 1 µm a SYNC
+        got = _u_a_of(law.step(n, (n - 9) * 1e-6), 0.5, prm)
+    # the window: the last UNSEEN_MAX samples and the one before them
+    es = [(k - 9) * 1e-6 for k in range(n - UNSEEN_MAX, n + 1)]
+    expected = es[-1] - es[0] + 0.16 * (sum(es) - 0.5 * (es[0] + es[-1]))
+    assert got == pytest.approx(1.0 - 1000.0 * expected, abs=1e-12)
+    plain = HorizonLaw(prm)
+    plain.load(10, [Element(0.0, 0.0, 1.0, 0.5)] * 5, ack=10)
+    assert [_u_a_of(plain.step(n, n * 1e-6), 0.5, prm) for n in (10, 11, 12)] == [1.0] * 3
+
+
+@pytest.mark.parametrize("late", [2, 5, 10])
+def test_the_drive_forms_u_a_as_the_masters_newest_theta_would_have(late):
+    """The master's DCARC1 on the paper's sinusoid: u_a from θ̂ ``late`` samples old, moved on
+    by the drive with g = φ_dᵀΓφ_d (the θ̂ at a bound left out), against u_a from the θ̂ the
+    master has after adapting on this SYNC's own sample: the drive's error is at most 1 % of
+    the error of the old θ̂ alone (seen: 0.02 %, 0.08 %, 0.23 % at 2, 5, 10)."""
+    import numpy as np
+
+    from arcdrive.service.law import Controller
+    from arcdrive.service.law.dcarc import Dcarc, DcarcConfig
+    from arcdrive.service.trajectory import Sine
+    from arcdrive.twin import Stage
+
+    cfg = DcarcConfig.dcarc1()
+    ctrl, plant, traj = Controller(Dcarc(cfg)), Stage(), Sine(duration_s=2.0)
+    gamma, lo, hi = (np.array(v) for v in (cfg.all_gamma, cfg.all_min, cfg.all_max))
+    prm = FeedbackParams(k1_per_s=cfg.k1_per_s, robust=cfg.robust, u_limit_v=100.0, period_s=T)
+    drive = HorizonLaw(prm)
+    y = plant.step(0.0)
+    ctrl.reset(y)
+    thetas = [np.array(ctrl.theta)]            # thetas[k + 1]: θ̂ after sample k
+    old_err, drive_err = [], []
+    for n in range(int(2.0 / T)):
+        ref = traj.sample(n * T)
+        cmd = ctrl.step(y, ref)
+        thetas.append(np.array(ctrl.theta))
+        phi, h = ctrl.law.desired(ref)
+        ack = max(n - late, 0)                 # θ̂ adapted on the samples before ack
+        th = thetas[ack]
+        phi = np.array(phi)
+        g = float((phi * phi) @ (gamma * ((th > lo) & (th < hi))))
+        u_a_old = -float(phi @ th)
+        drive.load(n, [Element(ref.y_m, ref.v_mps, u_a_old, h, g)], ack=ack)
+        s = drive.step(n, y)
+        if n * T > 0.5:
+            old_err.append(u_a_old - cmd.u_a_V)
+            drive_err.append(_u_a_of(s, h, prm) - cmd.u_a_V)
+        y = plant.step(cmd.u_V)
+    rms = lambda v: float(np.sqrt(np.mean(np.square(v))))   # noqa: E731
+    assert rms(old_err) > 1e-4                 # the old θ̂ alone is off by something
+    assert rms(drive_err) <= 0.01 * rms(old_err), (rms(drive_err), rms(old_err))

@@ -2,7 +2,7 @@
 import struct
 from typing import NamedTuple
 
-SCHEMA_VERSION = 2  # 2: commands carry their Origin, Query its session, Status its daemon; bump on any change of a layout or of a field's meaning
+SCHEMA_VERSION = 3  # 3: a horizon element carries g; 2: commands carry their Origin, Query its session, Status its daemon; bump on any change of a layout or of a field's meaning
 
 HEADER = struct.Struct(
     "<"

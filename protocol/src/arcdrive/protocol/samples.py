@@ -64,7 +64,7 @@ def all_messages() -> dict[str, m.Message]:
             1234, 0x000F, 1234, 1233, 1200,
             m.HorizonGains(400.0, 20.0, 30.0, 10.0, 0.02, 2e5, 40.0, 10.0, 0.4e-3, -0.19, 0.19,
                            5.0, 50.0),
-            tuple(m.HorizonElement(0.01 + 1e-5 * k, 0.025, 0.125, 1.5) for k in range(3))),
+            tuple(m.HorizonElement(0.01 + 1e-5 * k, 0.025, 0.125, 1.5, 2300.0) for k in range(3))),
         "DriveHorizonFeedback": m.DriveHorizonFeedback(
             1234, 0x0237, 10_250, 1234, 49, Fault.NONE,
             (m.DriveSample(1233, 10_240, 0.01024, 0.25, DriveSampleFlags.ENABLED),

@@ -102,7 +102,7 @@ class CyclicDrive:
         self.drive_faults = Fault.NONE     # raised by the drive itself, until a fault reset
         # DriveHorizons received since the last SYNC, oldest first: each loads at its own SYNC
         # while a late batch is caught up, as a drive that had received them in time would
-        self._horizons: list[tuple[int, list[Element], HorizonGains, int]] = []
+        self._horizons: list[tuple[int, list[Element], HorizonGains, int, int]] = []
         self._cmd_sync: int | None = None  # SYNC of the newest DriveHorizon taken
         self._own = 0                      # samples run on the drive's own clock since a SYNC
         self._echo = 0                     # seq of the last DriveHorizon: its answer echoes it
@@ -114,8 +114,8 @@ class CyclicDrive:
         come separately (``elements``: a node that decoded them as columns)."""
         if type(cmd) is DriveHorizon:
             self._horizons.append((cmd.sync, elements if elements is not None else [
-                Element(e.y_d_m, e.v_d_m_s, e.u_a_v, e.h_v) for e in cmd.elements], cmd.gains,
-                cmd.start))
+                Element(e.y_d_m, e.v_d_m_s, e.u_a_v, e.h_v, e.g_v_per_m) for e in cmd.elements],
+                cmd.gains, cmd.start, cmd.ack))
         was = self.state
         self.state = cia402.next_state(self.state, cmd.controlword, self.controlword)
         if was is DriveState.FAULT and self.state is not DriveState.FAULT:
@@ -185,8 +185,8 @@ class CyclicDrive:
         """Every horizon received whose SYNC has come by SYNC j, oldest first."""
         assert self.law is not None
         while self._horizons and self._horizons[0][0] <= j:
-            sync, elements, gains, start = self._horizons.pop(0)
-            self.law.load(sync, elements, params_of(gains), start)
+            sync, elements, gains, start, ack = self._horizons.pop(0)
+            self.law.load(sync, elements, params_of(gains), start, ack)
 
     def run_on(self, silent_s: float) -> int:
         """The master has been silent for ``silent_s`` (a node's own watchdog, from

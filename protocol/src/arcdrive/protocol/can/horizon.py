@@ -2,8 +2,8 @@
 
 Theory of operation. DCARC's model compensation u_a = −φ_dᵀθ̂ (eq. 20) depends only on θ̂ and
 the desired trajectory, so the master computes it ahead. Each command carries a horizon of
-``Element``s, one per SYNC: y_d, ẏ_d, u_a and h, the bound of eq. (38) from ‖φ_d‖. The drive
-closes the feedback itself, on its own position at SYNC n (``HorizonLaw.step``):
+``Element``s, one per SYNC: y_d, ẏ_d, u_a, h, the bound of eq. (38) from ‖φ_d‖, and g (below).
+The drive closes the feedback itself, on its own position at SYNC n (``HorizonLaw.step``):
 
     e = y − y_d,  p = ė + k₁e                                (12), ė by the position difference
     u[n] = sat(u_a[n] + u_s(p[n])),  u_s = −k_s′(p, h)·p      (20), (38)
@@ -11,6 +11,19 @@ closes the feedback itself, on its own position at SYNC n (``HorizonLaw.step``):
 The arithmetic of p and u_s is these functions (``error_terms``, ``robust_u``), and the
 master's own law calls the same ones, so a lockstep run gives the same u to the digit
 whichever side adds u_a and u_s.
+
+The θ̂ of an element's u_a was adapted on the samples before the command's ``ack``: the
+samples since reach the master a round trip later, two exchanges or more. Eq. (31) is
+velocity-free, so θ̂ follows e itself (θ̂ ∋ Γφ_d·e) and a late θ̂ is a late feedback of e, worth
+2 % of L2[e] with an exchange every 2nd SYNC and 20 % every 10th, on a sans-IO rig. So each
+element also carries g = φ_dᵀΓφ_d over the θ̂ free of their bounds (eq. 29 holds the others),
+and the drive adds what eq. (31) gives for the samples the θ̂ lacks, to first order in the
+change of φ_d over them, up to ``UNSEEN_MAX`` samples (``HorizonLaw._unseen``):
+
+    u_a[n] = u_a − g·(e_n − e_{a−1} + k₁T Σ_{j=a..n} (e_{j−1} + e_j)/2),  a = max(ack, n − 15)
+
+The drive holds no θ̂ and adapts nothing: the master's θ̂ replaces the sum at the next command.
+g = 0 (a law that does not adapt) adds nothing.
 
 A late or lost command costs nothing while the horizon lasts: the drive goes on with the
 elements it holds. When SYNC n has no element, the horizon is exhausted: the drive tracks a
@@ -27,7 +40,7 @@ daemon and twin, and the 71 ms silence of a daemon on a 2-core machine running t
 axes, two twins and a command flood (a 20 ms horizon lost the axis there, and so did 50 ms).
 It stays below the drive's ring (1 s), so a master back from a silence the horizon covered
 gets every sample of it. A master gone for good is stopped by the drive at the end of the
-horizon. A full horizon is 8 kB; the master sends one so that the drive's is never more than
+horizon. A full horizon is 10 kB; the master sends one so that the drive's is never more than
 16 SYNCs old (and after a new trajectory) and otherwise the SYNCs up to its next command and 8
 more (``HorizonLaw.load`` keeps what lies beyond them), so the drive holds at least 234 SYNCs
 (94 ms) ahead.
@@ -45,6 +58,7 @@ from arcdrive.protocol.settings import setting
 
 HORIZON_MIN = 250              # elements per command: 100 ms at T_s = 0.4 ms (see above)
 SETTLE_SAMPLES = 50            # samples held at rest after an exhausted horizon's stop
+UNSEEN_MAX = 16                # samples: the most the drive adapts ahead of the master's θ̂
 
 
 @dataclass(frozen=True, slots=True)
@@ -118,7 +132,7 @@ def stop_decel_m_s2(y_d_m: float, v_mps: float, stroke_min_m: float, stroke_max_
 
 class HorizonFrame(NamedTuple):
     """A DriveHorizon as the master's hot path makes it: the message without its elements
-    (``head``) and the elements as the wire's flat rows, y_d, ẏ_d, u_a, h per SYNC
+    (``head``) and the elements as the wire's flat rows, y_d, ẏ_d, u_a, h, g per SYNC
     (``codec.encode_frame`` writes the bytes ``codec.encode`` writes for the whole message)."""
 
     head: DriveHorizon
@@ -130,7 +144,8 @@ class HorizonFrame(NamedTuple):
 
     def elements(self) -> list["Element"]:
         f = self.flat
-        return list(map(Element, f[0::4], f[1::4], f[2::4], f[3::4]))
+        w = len(Element._fields)
+        return list(map(Element, *(f[k::w] for k in range(w))))
 
     def message(self) -> DriveHorizon:
         """The whole message, elements and all."""
@@ -145,6 +160,7 @@ class Element(NamedTuple):
     v_d_mps: float
     u_a_v: float               # −φ_dᵀθ̂, eq. (20)
     h_v: float                 # the bound of eq. (38)
+    g_v_per_m: float = 0.0     # φ_dᵀΓφ_d: u_a's first-order move with e through eq. (31)
 
 
 @dataclass(frozen=True, slots=True)
@@ -217,20 +233,23 @@ class HorizonLaw:
         self._stop: _Stop | None = None
         self._rest_samples = 0
         self.exhausted = False                 # latched: COMMAND_HORIZON_EXHAUSTED
+        self._ack = 0                          # the newest command's: u_a's θ̂ holds samples < it
+        self._errors: list[tuple[int, float]] = []   # (SYNC, e) of the last UNSEEN_MAX steps
 
     @property
     def stopping(self) -> bool:
         return self._stop is not None
 
     def load(self, first_sync: int, elements: tuple[Element, ...] | list[Element],
-             params: FeedbackParams | None = None, start: int = 0) -> bool:
+             params: FeedbackParams | None = None, start: int = 0, ack: int = 0) -> bool:
         """A command's horizon from ``first_sync`` on; it replaces what the drive held for
         the SYNCs it carries (newer θ̂) and keeps what the drive held beyond them (a short
         command refreshes the near SYNCs only); elements for SYNCs already stepped are
         skipped. False, and nothing changed, for a command not newer than the newest loaded (a
         duplicate, or one overtaken by its successor), once the drive's own stop has begun, or
         for a trajectory (``start``, its first SYNC) other than the one held that began at a
-        SYNC the drive has run already: its y_d would jump there (``discontinuous``)."""
+        SYNC the drive has run already: its y_d would jump there (``discontinuous``).
+        ``ack``: the command's; the θ̂ of its u_a was adapted on every sample before it."""
         if self._stop is not None or (self._loaded is not None and first_sync <= self._loaded):
             return False
         now = self._first if self._elements else first_sync
@@ -241,6 +260,7 @@ class HorizonLaw:
             return False                       # master hears it and starts it again, later
         self._start = start
         self._loaded = first_sync
+        self._ack = max(self._ack, ack)
         if params is not None:
             self.params = params
         elements = list(elements)[skip:]
@@ -265,11 +285,12 @@ class HorizonLaw:
         meanwhile is kept (the elements of past SYNCs dropped), so the SYNCs right after an
         enable are covered as far ahead as any others, not by one short command only."""
         elements, first, loaded, start = self._elements, self._first, self._loaded, self._start
+        ack = self._ack
         self._clear()
         if loaded is not None:
             drop = min(max(sync - first, 0), len(elements))
             self._elements, self._first, self._loaded = elements[drop:], first + drop, loaded
-            self._start = start
+            self._start, self._ack = start, ack
 
     def step(self, sync: int, y_m: float) -> LawStep:
         prm = self.params
@@ -288,9 +309,29 @@ class HorizonLaw:
             el = self._stopping_element(sync)
         self._last = el
         e, p = error_terms(y_m, y_prev, dt_s, el.y_d_m, el.v_d_mps, prm.k1_per_s)
-        u = 0.0 if self.exhausted else saturate(el.u_a_v + robust_u(p, el.h_v, prm.robust),
+        u_a = el.u_a_v - el.g_v_per_m * self._unseen(sync, e) if el.g_v_per_m else el.u_a_v
+        errors = self._errors
+        errors.append((sync, e))
+        if len(errors) > UNSEEN_MAX:
+            del errors[0]
+        u = 0.0 if self.exhausted else saturate(u_a + robust_u(p, el.h_v, prm.robust),
                                                  prm.u_limit_v)
         return LawStep(sync, y_m, el.y_d_m, e, p, u, self._stop is not None)
+
+    def _unseen(self, sync: int, e: float) -> float:
+        """What eq. (31) adds to θ̂ along Γφ_d over the samples the master's θ̂ lacks (SYNC
+        ``ack`` to this one, at most ``UNSEEN_MAX``), per unit of Γφ_d: with φ_d taken as
+        this SYNC's over those few samples, the update of each, k₁T(e_{j−1} + e_j)/2 +
+        e_j − e_{j−1}, sums to e − e_{first−1} + k₁T Σ (e_{j−1} + e_j)/2. So u_a goes on
+        with the newest θ̂ the master would have, to first order, a round trip before it has
+        it (its projection, eq. 29, is in g: the θ̂ at a bound are left out of it)."""
+        first = max(self._ack, sync - UNSEEN_MAX + 1)
+        seen = [x for j, x in self._errors if j >= first - 1]
+        if not seen:
+            return 0.0
+        seen.append(e)
+        pairs = sum(seen) - 0.5 * (seen[0] + e)
+        return e - seen[0] + self.params.k1_per_s * self.params.period_s * pairs
 
     def _stopping_element(self, sync: int) -> Element:
         """The drive's own deceleration to rest from the last element it tracked."""

@@ -44,6 +44,9 @@ class HorizonElement:
     u_a_v: float = real("V", -X.VOLTAGE_MAX_V, X.VOLTAGE_MAX_V,
                         "model compensation u_a = −φ_dᵀθ̂ (eq. 20)")
     h_v: float = real("V", 0.0, GAIN_MAX, "h of eq. (38): ‖θ_M‖‖φ_d‖ + δ_d")
+    g_v_per_m: float = real("V/m", 0.0, GAIN_MAX,
+                            "φ_dᵀΓφ_d over the θ̂ free of their bounds: how eq. (31) moves u_a "
+                            "with e, for the samples u_a's θ̂ lacks (0: none)", default=0.0)
 
 
 @dataclass(frozen=True, slots=True)

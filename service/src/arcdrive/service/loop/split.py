@@ -3,8 +3,10 @@
 Each cycle n the master sends the horizon of SYNC n … n + H − 1. What an element needs of the
 reference alone (y_d, ẏ_d, φ_d, h) is computed once, when its SYNC first enters the horizon
 (``Dcarc.desired``), and kept in a ring indexed by SYNC; only u_a = −φ_dᵀθ̂ (eq. 20) is formed
-again every cycle, for the whole horizon at once, with the newest θ̂. A new trajectory (a
-Move, a Stop) computes the horizon afresh from the current SYNC.
+again every cycle, for the whole horizon at once, with the newest θ̂, and with it g = φ_dᵀΓφ_d
+over the θ̂ free of their bounds, with which the drive moves u_a on for the samples that θ̂
+lacks (``HorizonLaw._unseen``). A new trajectory (a Move, a Stop) computes the horizon afresh
+from the current SYNC.
 
 The drive's samples come back in order and once each (``Reassembly``); each one is adapted
 on (eq. 31 with the φ_d its element was made from, then eq. 29) and becomes a telemetry row of
@@ -33,13 +35,16 @@ class SplitMaster:
         self.law, self.horizon, self.every = law, horizon, every
         self.near = every + NEAR
         self.adapt_from = 0                   # SYNCs before this were made by another law
-        width = len(law.config.all_theta0)
+        cfg = law.config
+        width = len(cfg.all_theta0)
+        self._gamma = np.array(getattr(cfg, "all_gamma", (0.0,) * width), dtype=float)
+        self._lo, self._hi = np.array(cfg.all_min, dtype=float), np.array(cfg.all_max, dtype=float)
         self._phi = np.zeros((KEPT, width))
         self._y = np.zeros(KEPT)
         self._v = np.zeros(KEPT)
         self._h = np.zeros(KEPT)
         self._active = np.zeros(KEPT, dtype=bool)
-        self._block = np.zeros((horizon, 4))
+        self._block = np.zeros((horizon, 5))
         self._start = self._next = 0          # SYNCs [max(start, next - KEPT), next) are held
         self._segment = None
         self._full_at: int | None = None      # the cycle of the last full horizon sent
@@ -97,8 +102,8 @@ class SplitMaster:
 
     def elements(self, n: int, segment, theta: Iterable[float],
                  period_s: float) -> tuple[list[float], float]:
-        """The horizon of SYNC n on, with u_a from ``theta``, as the wire's flat rows (y_d,
-        ẏ_d, u_a, h per SYNC), and the largest |u_a| (NaN when one is not finite).
+        """The horizon of SYNC n on, with u_a and g from ``theta``, as the wire's flat rows
+        (y_d, ẏ_d, u_a, h, g per SYNC), and the largest |u_a| (NaN when one is not finite).
 
         A full horizon (``horizon`` SYNCs) at the start, after a new reference, after a pause
         of the master, and so that one is at most ``FULL_EVERY`` SYNCs old; between them the
@@ -119,9 +124,13 @@ class SplitMaster:
         self._sent_at = n
         count = self.horizon if full else self.near
         idx = np.arange(n, n + count) % KEPT
-        u_a = -(self._phi[idx] @ np.fromiter(theta, float, self._phi.shape[1]))
+        th = np.fromiter(theta, float, self._phi.shape[1])
+        phi = self._phi[idx]
+        u_a = -(phi @ th)
+        free = self._gamma * ((th > self._lo) & (th < self._hi))   # eq. (29) holds the rest
         block = self._block[:count]
         block[:, 0], block[:, 1], block[:, 2], block[:, 3] = \
             self._y[idx], self._v[idx], u_a, self._h[idx]
+        block[:, 4] = (phi * phi) @ free
         worst = float(np.max(np.abs(u_a))) if np.isfinite(u_a).all() else math.nan
         return block.ravel().tolist(), worst
