@@ -7,9 +7,13 @@ from __future__ import annotations
 import contextlib
 import json
 import threading
+import time
 from collections.abc import Iterator
 
+import pytest
+
 from arcdrive.protocol.enums import SampleFlags
+from arcdrive.protocol.errors import CommandRejected
 from arcdrive.clients.api.client import DriveClient
 from arcdrive.clients.api.session import ZenohOptions
 from cli_rig import CliProcess, run_cli
@@ -62,19 +66,40 @@ def _stop_daemon(serve: CliProcess) -> None:
 
 
 def test_no_drive_connected_refuses_enable_and_the_move_names_it(tmp_path, endpoint):
+    """The client waits --drive-timeout-s for a drive, then exits 4 naming it, and sends no
+    Enable; the daemon refuses an Enable it gets with no drive all the same."""
     with _serve(tmp_path, endpoint, lockstep=False) as serve:
         status = json.loads(run_cli("status", "--json", "--connect", endpoint).stdout)
         assert status["status"]["state"] == "NOT_READY"
-        enable = run_cli("control", "enable", "--connect", endpoint)
-        assert enable.returncode == 3, enable.stdout + enable.stderr
+        enable = run_cli("control", "enable", "--drive-timeout-s", "1", "--connect", endpoint)
+        assert enable.returncode == 4, enable.stdout + enable.stderr
         assert "accepted" not in enable.stdout
-        assert "NOT_ALLOWED_IN_STATE" in enable.stderr and "no drive has answered" in enable.stderr
+        assert "no drive has answered on axis 'x' within 1 s" in enable.stderr, enable.stderr
         move = run_cli("move", "sine", "--amplitude-m", "0.01", "--omega-rad-s", "4",
-                       "--duration-s", "2", "--enable", "--wait", "--connect", endpoint)
-        assert move.returncode == 3, move.stdout + move.stderr
+                       "--duration-s", "2", "--enable", "--drive-timeout-s", "1", "--wait",
+                       "--connect", endpoint)
+        assert move.returncode == 4, move.stdout + move.stderr
         assert "completed" not in move.stdout and "no drive has answered" in move.stderr
+        with DriveClient("x", ZenohOptions.resolve([endpoint])) as drive:
+            with pytest.raises(CommandRejected, match="no drive has answered"):
+                drive.enable()
         status = json.loads(run_cli("status", "--json", "--connect", endpoint).stdout)
         assert status["status"]["state"] == "NOT_READY"
+        _stop_daemon(serve)
+
+
+def test_a_move_enabled_before_the_twin_is_up_waits_for_it(tmp_path, endpoint):
+    """The README's block pasted at once: `move --enable` runs while the twin still starts;
+    it waits for the drive's first answer and runs (before, the daemon refused the Enable)."""
+    with _serve(tmp_path, endpoint, lockstep=False) as serve:
+        with CliProcess("move", "p2p", "--to", "0.01", "--vmax", "0.1", "--amax", "1",
+                        "--enable", "--wait", "--connect", endpoint) as move:
+            time.sleep(1.0)                   # the daemon has been alone for > its 50 ms
+            with _twin(tmp_path, endpoint):
+                rc = move.wait(60)
+            said = "\n".join(move.lines["stdout"] + move.lines["stderr"])
+            assert rc == 0, said
+            assert "completed" in said
         _stop_daemon(serve)
 
 

@@ -106,3 +106,15 @@ def test_spring_and_asymmetry_on_the_point_to_point_moves(effect, kind, key, tru
     assert first.params[key] == pytest.approx(true, rel=0.03)
     assert first.explained_fraction >= 0.3
     assert result.prep.rest_s > 2.0             # the dwells were left out, and said so
+
+
+def test_a_record_of_a_stage_that_never_moved_is_refused_by_name():
+    """A disabled axis recorded for 20 s (the move refused): 0 m and 0 V in every row. The
+    analyzer says so instead of fitting zeros (it printed a base model of 0 and nan %)."""
+    from arcdrive.protocol.errors import AnalysisError
+
+    t = np.arange(50_000) / 2500.0
+    zeros = np.zeros_like(t)
+    with pytest.raises(AnalysisError, match=r"the position is 0 m in every sample: the stage "
+                                            r"never moved, so there is nothing to identify"):
+        analyze(from_arrays(t, zeros, zeros, zeros))

@@ -19,6 +19,7 @@ from arcdrive.protocol.errors import (
 from arcdrive.clients.api.client import REPLY_TIMEOUT_S, DriveClient
 from arcdrive.clients.api.session import ZenohOptions
 
+DRIVE_TIMEOUT_S = 10.0  # an Enable waits this long for the daemon and its drive to answer
 EXIT_OK = 0
 EXIT_INCOMPLETE = 1  # a waited-for trajectory did not run to its end (superseded, never enabled,
                      # disabled, the daemon stopped), or a recording had gaps (--fail-on-gap)

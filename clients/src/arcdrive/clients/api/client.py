@@ -31,7 +31,7 @@ import zenoh
 
 from arcdrive.protocol import keys
 from arcdrive.protocol.codec import decode, encode, message_type
-from arcdrive.protocol.enums import ControlLaw, EventKind, MessageType, QueryTopic
+from arcdrive.protocol.enums import ControlLaw, DriveState, EventKind, MessageType, QueryTopic
 from arcdrive.protocol.errors import (
     CommandRejected, DecodeError, TransportError, TransportTimeout,
 )
@@ -49,6 +49,7 @@ from arcdrive.clients.api.streams import Matched, Subscription
 from arcdrive.clients.api.watch import TELEMETRY_STALE_S, Watch
 
 REPLY_TIMEOUT_S = 2.0  # default wait for an Event or a query reply
+DRIVE_POLL_S = 0.1     # wait_drive: between two status queries
 _TRAJECTORY_TYPES = keys.KEYS["cmd_trajectory"].types
 _COMMAND_KEYS = ("cmd_safety", "cmd_trajectory", "cmd_control")
 _EXPECTED_STREAM = {"telemetry": Telemetry, "estimates": Estimates, "events": Event,
@@ -344,6 +345,29 @@ class DriveClient:
         status: Status = self.query(QueryTopic.STATUS, timeout_s)  # type: ignore[assignment]
         self.daemon_id = status.daemon_id
         return status
+
+    def wait_drive(self, timeout_s: float) -> Status:
+        """Status once a drive answers on this axis (its state past NOT_READY), for a daemon
+        and a drive started just before this client (``serve &``, ``twin &``); the daemon not
+        answering yet is waited for too. TransportTimeout, naming what was missing."""
+        deadline = time.monotonic() + timeout_s
+        while True:
+            left = deadline - time.monotonic()
+            try:
+                status = self.status(timeout_s=max(min(left, 2.0), 0.1))
+            except TransportTimeout as err:
+                if time.monotonic() >= deadline:
+                    raise TransportTimeout(f"{err} ({timeout_s:g} s after this client started "
+                                           "waiting for the daemon and its drive)") from None
+                time.sleep(DRIVE_POLL_S)
+                continue
+            if status.state != DriveState.NOT_READY:
+                return status
+            if time.monotonic() >= deadline:
+                raise TransportTimeout(f"no drive has answered on axis {self.axis!r} within "
+                                       f"{timeout_s:g} s (the axis is NOT_READY): start the "
+                                       "drive or twin, and check its link")
+            time.sleep(DRIVE_POLL_S)
 
     def config(self, timeout_s: float | None = None) -> ConfigReply:
         return self.query(QueryTopic.CONFIG, timeout_s)  # type: ignore[return-value]

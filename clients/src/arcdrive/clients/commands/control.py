@@ -3,8 +3,9 @@
     arcdrive control enable [--wait] | disable | clear-fault | reset-estimates | emergency-stop
     arcdrive control law DCARC1|DCARC2|PID
 
-Each waits for the daemon's answer; a refusal prints the typed reason and exits 3. An accepted
-Enable is a request: the drive walks to OPERATION_ENABLED in a few cycles, or faults (no drive
+Each waits for the daemon's answer; a refusal prints the typed reason and exits 3. Enable is
+sent once a drive answers on the axis (a daemon and drive just started are waited for, up to
+--drive-timeout-s; then exit 4, naming what was missing). An accepted Enable is a request: the drive walks to OPERATION_ENABLED in a few cycles, or faults (no drive
 answers: FEEDBACK_WATCHDOG). ``enable --wait`` waits for the state and exits 0 once the axis is
 OPERATION_ENABLED, 5 on a fault, 4 if it is neither within --timeout-s, naming the state.
 """
@@ -15,7 +16,9 @@ import time
 
 from arcdrive.protocol.enums import ControlLaw, DriveState, fault_names
 from arcdrive.protocol.errors import ArcdriveError, DriveFault, TransportTimeout
-from arcdrive.clients.api.cli_args import EXIT_OK, add_connection_args, client_from_args, exit_code_of
+from arcdrive.clients.api.cli_args import (
+    DRIVE_TIMEOUT_S, EXIT_OK, add_connection_args, client_from_args, exit_code_of,
+    positive_float)
 from arcdrive.clients.commands import command_parser
 
 ACTIONS = {
@@ -35,6 +38,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="with 'law': the control law to select")
     parser.add_argument("--wait", action="store_true",
                         help="with 'enable': wait until the axis is OPERATION_ENABLED")
+    parser.add_argument("--drive-timeout-s", type=positive_float, default=DRIVE_TIMEOUT_S,
+                        metavar="T", help="with 'enable': how long to wait for the daemon and "
+                                          f"its drive to answer (default {DRIVE_TIMEOUT_S:g} s)")
     add_connection_args(parser)
     parser.set_defaults(func=run)
 
@@ -69,6 +75,9 @@ def run(args: argparse.Namespace) -> int:
         with client_from_args(args) as drive:
             if args.action == "law":
                 drive.select_law(args.law)
+            elif args.action == "enable":
+                drive.wait_drive(args.drive_timeout_s)
+                drive.enable()
             else:
                 getattr(drive, ACTIONS[args.action])()
             print(f"{args.action}{' ' + args.law if args.law else ''}: accepted", flush=True)

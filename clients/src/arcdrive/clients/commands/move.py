@@ -13,7 +13,7 @@ import argparse
 from arcdrive.protocol.errors import ArcdriveError
 from arcdrive.protocol.messages import Move, Sinusoid
 from arcdrive.clients.api.cli_args import (
-    EXIT_CODES_HELP, EXIT_INCOMPLETE, EXIT_OK, EXIT_TRACKING, add_connection_args, client_from_args,
+    DRIVE_TIMEOUT_S, EXIT_CODES_HELP, EXIT_INCOMPLETE, EXIT_OK, EXIT_TRACKING, add_connection_args, client_from_args,
     exit_code_of, finite_float, positive_float,
 )
 from arcdrive.clients.api.client import MoveResult
@@ -39,7 +39,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p2p.add_argument("--dwell-s", type=finite_float, default=0.0, metavar="D",
                      help="rest at the target afterwards, s (default 0)")
     for p in (sine, p2p):
-        p.add_argument("--enable", action="store_true", help="send Enable first")
+        p.add_argument("--enable", action="store_true",
+                       help="send Enable first, once a drive answers on the axis (waited for "
+                            "up to --drive-timeout-s)")
+        p.add_argument("--drive-timeout-s", type=positive_float, default=DRIVE_TIMEOUT_S,
+                       metavar="T", help="with --enable: how long to wait for the daemon and "
+                                         f"its drive to answer (default {DRIVE_TIMEOUT_S:g} s)")
         p.add_argument("--wait", action="store_true", help="wait for the trajectory to end")
         p.add_argument("--wait-timeout-s", type=positive_float, default=None, metavar="T",
                        help="give up waiting after T s of wall time (default: 2 × nominal "
@@ -85,6 +90,7 @@ def run(args: argparse.Namespace) -> int:
         trajectory = trajectory_of(args)
         with client_from_args(args) as drive:
             if args.enable:
+                drive.wait_drive(args.drive_timeout_s)
                 drive.enable()
             result = drive.move(trajectory, wait=args.wait, wait_timeout_s=args.wait_timeout_s)
     except ArcdriveError as err:

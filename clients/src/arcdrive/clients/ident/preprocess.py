@@ -195,6 +195,10 @@ def prepare(rec: Recording, spec: ModelSpec) -> Prepared:
     fs = rec.sample_rate_hz
     if spec.cutoff_hz >= 0.5 * fs:
         raise AnalysisError(f"filter.cutoff_hz = {spec.cutoff_hz:g} Hz is not below the Nyquist frequency {0.5 * fs:g} Hz of the data")
+    if not np.ptp(rec.position_m) > 0:
+        raise AnalysisError(f"{rec.source}: the position is {rec.position_m[0]:g} m in every "
+                            "sample: the stage never moved, so there is nothing to identify "
+                            "(record while a trajectory runs: `arcdrive move ... --enable`)")
     q = spec.decimation or auto_decimation(fs, spec.cutoff_hz)
     edge = max(spec.edge_samples, 2)
     n_full = len(rec)
