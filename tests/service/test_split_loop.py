@@ -5,6 +5,7 @@ the master's own silences made by skipping grid indices, as a stalled daemon ski
 from __future__ import annotations
 
 import math
+import re
 
 import pytest
 
@@ -130,6 +131,28 @@ def test_a_silence_beyond_the_horizon_stops_the_axis_by_name(silent_ms):
     rig = Rig(True)
     rig.run_sine(8_000, {6_000: round(silent_ms * 1e-3 / T)})
     assert rig.core.faults == Fault.COMMAND_HORIZON_EXHAUSTED, rig.faults()
+
+
+def test_a_drive_holding_only_short_commands_is_counted_and_its_stop_names_what_it_held():
+    """Only the short commands reach the drive (the full horizons lost on the way): it holds
+    the SYNCs up to the next exchange and 8 more, not 94 ms, and every such answer is counted
+    (``held_low``, the CONFIG reply's ``count.split_held_low``); then a 10 ms silence, which a
+    full horizon covers, runs it out, and the fault names what its last answers held."""
+    rig = Rig(True, every=2)
+    rig.run_sine(6_000)
+    assert rig.core.held_low == 0
+    send = rig.link.send
+    rig.link.send = lambda cmd: None if len(getattr(cmd, "flat", ())) > 5 * 20 else send(cmd)
+    for _ in range(200):
+        rig.cycle()
+    assert rig.core.held_low > 100 and not rig.faults()   # from 250 held down to 125: 63
+    rig.n += 25                            # 10 ms without a cycle
+    for _ in range(50):
+        rig.cycle()
+    text = next(t for t in rig.faults() if "had no horizon" in t)
+    assert re.search(r"SYNCs held@SYNC by its last answers: (\d+@\d+ ){4}\d+@\d+; last "
+                     r"command: SYNC \d+", text), text
+    assert all(int(h) < 20 for h in re.findall(r"(\d+)@", text)), text
 
 
 def test_a_300_ms_silence_ends_in_the_drives_own_stop_with_its_named_fault():

@@ -158,7 +158,7 @@ def _measure(transport: str, clock: str, duration_s: float, loop: dict,
            # the split exchange (loop/split.py): every drive sample reached the daemon?
            "split": core.split_ok and clock == "realtime",
            "samples_lost": core.lost_samples, "horizon_underruns": core.own_stop_samples,
-           "restarted_trajectories": core.restarted_segments}
+           "restarted_trajectories": core.restarted_segments, "held_low": core.held_low}
     if stall:
         out["daemon_stopped_ms"] = stalls_ms
     rows = [x for t in sink.of("telemetry") for x in t.samples if x.cycle >= n0

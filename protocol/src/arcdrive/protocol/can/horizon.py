@@ -220,6 +220,7 @@ class HorizonLaw:
     def __init__(self, params: FeedbackParams) -> None:
         self.params = params
         self.discontinuous = 0                 # commands refused: a trajectory's jump
+        self.overtaken = 0                     # commands refused: not newer than one loaded
         self._clear()
 
     def _clear(self) -> None:
@@ -250,7 +251,10 @@ class HorizonLaw:
         for a trajectory (``start``, its first SYNC) other than the one held that began at a
         SYNC the drive has run already: its y_d would jump there (``discontinuous``).
         ``ack``: the command's; the θ̂ of its u_a was adapted on every sample before it."""
-        if self._stop is not None or (self._loaded is not None and first_sync <= self._loaded):
+        if self._stop is not None:
+            return False
+        if self._loaded is not None and first_sync <= self._loaded:
+            self.overtaken += 1
             return False
         now = self._first if self._elements else first_sync
         skip = max(now - first_sync, 0)            # arrived late: its first SYNCs are past

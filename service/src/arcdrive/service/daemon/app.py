@@ -208,6 +208,7 @@ class Daemon:
         out["split_samples_lost"] = core.lost_samples          # the split exchange's backfill
         out["split_horizon_underruns"] = core.own_stop_samples
         out["split_restarted_trajectories"] = core.restarted_segments
+        out["split_held_low"] = core.held_low                  # answers: < 50 ms held ahead
         out["feedback_foreign"] = link.foreign
         if self.ownership is not None:
             out["drives_holding"] = self.ownership.drives(axis)

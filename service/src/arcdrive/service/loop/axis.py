@@ -34,6 +34,8 @@ ENABLED, DISABLED = DriveState.OPERATION_ENABLED, DriveState.SWITCH_ON_DISABLED
 RESET_WINDOW_CYCLES = 50   # cycles a drive gets to leave FAULT after a fault reset
 OPEN_HOLD_TOLERANCE_M = 10e-6  # split, axis without force: the hold streamed to the drive
                                # follows the measured position to this (what an Enable holds)
+HELD_KEPT = 5              # split: the drive's last answers' horizon held, named in its fault
+HELD_LOW = 125             # split: SYNCs (50 ms); a drive streamed to holds >= 234 ahead
 MAX_DELAY_CYCLES = 2       # a measurement at most this many cycles older than the command it
                            # closes the loop with is acted on; an older one (after a pause) is
                            # not: beyond 2 cycles of delay the sampled loop has no margin left
@@ -98,6 +100,8 @@ class AxisCore:
         self._reset_left = 0
         self._cleared_at = 0                  # the cycle of the last ClearFault
         self._drive_ran = -1                  # split: the newest SYNC the drive said it ran
+        self._drive_held: deque[tuple[int, int]] = deque(maxlen=HELD_KEPT)  # its (SYNC, held)
+        self.held_low = 0                     # split: answers of a drive holding < HELD_LOW
         self._unconfirmed: Segment | None = None  # split: a trajectory the drive has not begun
         self.restarted_segments = 0           # split: trajectories begun later than planned
         self._m_law = 0                       # grid index of the law's previous measurement
@@ -373,6 +377,9 @@ class AxisCore:
         self._n_fb, self._m_fb, self._fresh_at = n, at, at
         if type(fb) is m.DriveHorizonFeedback:
             self._drive_ran = fb.sync
+            self._drive_held.append((fb.sync, fb.held))
+            if fb.held < HELD_LOW and self._split_running:
+                self.held_low += 1
         self._feedback(fb, t_s)
         return F.NONE
 
@@ -479,9 +486,12 @@ class AxisCore:
                 self.own_stop_samples += 1    # trajectory's end (a waiting client hears it)
                 flags |= _FAULT
                 if sync >= self._cleared_at:  # not a cleared one's
+                    held = " ".join(f"{h}@{k}" for k, h in self._drive_held)
                     self.raise_fault(Fault.COMMAND_HORIZON_EXHAUSTED, sync * self.period_s,
                                      f"the drive had no horizon for SYNC {sync} and stopped "
-                                     "the axis itself (the master was silent too long)", sync)
+                                     f"the axis itself (SYNCs held@SYNC by its last answers: "
+                                     f"{held or 'none'}; last command: SYNC {split.sent_at})",
+                                     sync)
             enabled = dflags & _D_ENABLED
             if enabled:
                 flags |= _ENABLED

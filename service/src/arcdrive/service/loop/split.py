@@ -76,6 +76,11 @@ class SplitMaster:
         last = self.reassembly.last
         return 0 if last is None else last + 1
 
+    @property
+    def sent_at(self) -> int | None:
+        """The SYNC of the last command made."""
+        return self._sent_at
+
     def holds(self, sync: int) -> bool:
         return max(self._start, self._next - KEPT) <= sync < self._next
 
