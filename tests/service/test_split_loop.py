@@ -83,7 +83,7 @@ def test_the_split_loop_tracks_as_well_as_the_plain_one_and_sends_horizons():
 
 @pytest.mark.parametrize("every", [2, 5, 10])
 def test_an_exchange_every_few_periods_tracks_as_one_every_period_and_keeps_every_row(every):
-    """The shipped exchange comes every 2nd period: the master cycles every ``every`` periods,
+    """The shipped exchange comes every 4th period: the master cycles every ``every`` periods,
     the drive runs the SYNCs between on its own position from its horizon and answers them
     all. θ̂ reaches the master up to 2 ``every`` periods after its sample, and the drive moves
     u_a on for the samples it lacks (``HorizonLaw._unseen``): L2[e] within 1 % of one
