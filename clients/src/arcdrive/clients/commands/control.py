@@ -5,8 +5,9 @@
 
 Each waits for the daemon's answer; a refusal prints the typed reason and exits 3. Enable is
 sent once a drive answers on the axis (a daemon and drive just started are waited for, up to
---drive-timeout-s; then exit 4, naming what was missing). An accepted Enable is a request: the drive walks to OPERATION_ENABLED in a few cycles, or faults (no drive
-answers: FEEDBACK_WATCHDOG). ``enable --wait`` waits for the state and exits 0 once the axis is
+--drive-timeout-s; then exit 4, naming what was missing). An accepted Enable is a request:
+the drive walks to OPERATION_ENABLED in a few cycles, or faults (no drive answers:
+FEEDBACK_WATCHDOG). ``enable --wait`` waits for the state and exits 0 once the axis is
 OPERATION_ENABLED, 5 on a fault, 4 if it is neither within --timeout-s, naming the state.
 """
 from __future__ import annotations

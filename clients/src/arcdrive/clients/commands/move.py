@@ -13,8 +13,8 @@ import argparse
 from arcdrive.protocol.errors import ArcdriveError
 from arcdrive.protocol.messages import Move, Sinusoid
 from arcdrive.clients.api.cli_args import (
-    DRIVE_TIMEOUT_S, EXIT_CODES_HELP, EXIT_INCOMPLETE, EXIT_OK, EXIT_TRACKING, add_connection_args, client_from_args,
-    exit_code_of, finite_float, positive_float,
+    DRIVE_TIMEOUT_S, EXIT_CODES_HELP, EXIT_INCOMPLETE, EXIT_OK, EXIT_TRACKING,
+    add_connection_args, client_from_args, exit_code_of, finite_float, positive_float,
 )
 from arcdrive.clients.api.client import MoveResult
 from arcdrive.clients.commands import command_parser
