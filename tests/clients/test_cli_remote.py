@@ -88,3 +88,18 @@ def test_fault_during_a_waited_move_is_a_drive_fault(daemon, endpoint):
         with drive.subscribe_telemetry(fault_once_moving):
             with pytest.raises(DriveFault, match="TRACKING_ERROR|faulted during the trajectory"):
                 drive.move_p2p(0.1, 0.1, 1.0, wait=True, wait_timeout_s=20)
+
+
+def test_the_status_text_says_a_cycle_is_an_exchange_not_a_sync():
+    """With the split exchange every 4th SYNC the loop's mean cycle period is 1.6 ms, not the
+    0.4 ms of T_s; the line says which period it shows."""
+    import dataclasses
+
+    from arcdrive.clients.commands.status import text_lines
+    from arcdrive.protocol import samples
+
+    s = samples.all_messages()["Status"]
+    s = dataclasses.replace(s, stats=dataclasses.replace(s.stats, period_s=0.0016))
+    line = text_lines(s, None, None)[1]
+    assert "mean cycle period 1.6 ms (a cycle is one exchange with the drives: every " \
+           "loop.split_every SYNCs once split)" in line, line

@@ -49,8 +49,9 @@ def text_lines(s: Status, config: ConfigReply | None, est: Estimates | None,
     d = status_dict(s)
     cure = " (once the cause is gone: arcdrive control clear-fault)" if d["faults"] else ""
     lines = [f"state {d['state']}, law {d['law']}, faults {', '.join(d['faults']) or 'none'}{cure}",
-             f"loop: t = {s.t_s:.4f} s, {s.stats.cycles} cycles, mean period "
-             f"{duration_text(s.stats.period_s)}, largest period deviation "
+             f"loop: t = {s.t_s:.4f} s, {s.stats.cycles} cycles, mean cycle period "
+             f"{duration_text(s.stats.period_s)} (a cycle is one exchange with the drives: "
+             "every loop.split_every SYNCs once split), largest period deviation "
              f"{duration_text(s.stats.jitter_s)} (wall clock), {s.stats.overruns} overruns, "
              f"{s.stats.missed_feedback} missed feedback (answers not in by the deadline that "
              "needed them, since the drive first answered: a recording's FEEDBACK_STALE rows)",
