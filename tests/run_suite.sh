@@ -14,7 +14,7 @@ ignores=()
 for d in "${IN_PROCESS[@]}"; do ignores+=("--ignore=$d"); done
 
 "$PY" -m pytest -n 2 "${IN_PROCESS[@]}" "$@"; first=$?
-"$PY" -m pytest "${ignores[@]}" "$@"; second=$?
+"$PY" -m pytest --durations=15 "${ignores[@]}" "$@"; second=$?   # the slowest named: the suite's time
 
 if [ "$first" -eq 5 ] && [ "$second" -eq 5 ]; then exit 5; fi
 for rc in "$first" "$second"; do
