@@ -36,7 +36,7 @@ def test_auto_decimation_and_zoh_shift():
     fs = 2500.0
     t = np.arange(5000) / fs
     u = np.sin(2 * np.pi * 2.0 * t)
-    rec = from_arrays(t, np.zeros_like(t), u)
+    rec = from_arrays(t, 0.01 * t, u)   # a stage in motion (a still one is refused)
     held = prepare(rec, ModelSpec(input_hold="zoh"))
     plain = prepare(rec, ModelSpec(input_hold="sample"))
     # half a sample later: u(t - T/2). Both went through the same filters (passband ripple
