@@ -63,12 +63,20 @@ def _port(endpoint: str) -> int | None:
         return None
 
 
+def _bounded(sock: socket.socket, timeout_s: float) -> socket.socket:
+    """``sock`` as a fresh socket object for ``ssl`` (whose wrap takes the socket over), with the
+    probe's time bound: a socket made from a file descriptor starts blocking, and a zenoh peer
+    that does not speak TLS holds a TLS hello unanswered until its own accept timeout (10 s)."""
+    fresh = socket.socket(fileno=sock.detach())
+    fresh.settimeout(timeout_s)
+    return fresh
+
+
 def _speaks_tls(sock: socket.socket, host: str, timeout_s: float) -> bool:
     ctx = ssl.SSLContext(ssl.PROTOCOL_TLS_CLIENT)
     ctx.check_hostname, ctx.verify_mode = False, ssl.CERT_NONE
-    sock.settimeout(timeout_s)
     try:
-        with ctx.wrap_socket(socket.socket(fileno=sock.detach()), server_hostname=host):
+        with ctx.wrap_socket(_bounded(sock, timeout_s), server_hostname=host):
             return True
     except ssl.SSLError as err:
         return "alert" in str(err).lower()      # a TLS server that refuses us is still TLS
@@ -90,9 +98,8 @@ def _tls_probe(sock: socket.socket, host: str, tls: Mapping[str, Any],
             ctx.load_cert_chain(str(cert), str(key))
     except (OSError, ssl.SSLError) as err:
         return f"TLS cannot start here: a certificate or key file does not load ({err})"
-    sock.settimeout(timeout_s)
     try:
-        with ctx.wrap_socket(socket.socket(fileno=sock.detach()), server_hostname=host) as s:
+        with ctx.wrap_socket(_bounded(sock, timeout_s), server_hostname=host) as s:
             try:                                # TLS 1.3: a refused client certificate is
                 s.recv(1)                       # an alert after the handshake
             except (TimeoutError, socket.timeout):
@@ -125,6 +132,9 @@ def _tls_probe(sock: socket.socket, host: str, tls: Mapping[str, Any],
             return ("TLS failed: the router refused your certificate (not signed by its CA, "
                     "or not a client certificate)")
         return f"TLS failed: {err.reason or err}"
+    except (TimeoutError, socket.timeout):
+        return (f"{host} did not answer a TLS handshake within {timeout_s:g} s: is the endpoint "
+                "a TLS one (tcp/ for a plain router), and is the peer too loaded to answer?")
     except OSError as err:
         return f"the connection to {host} closed during the TLS handshake ({err})"
     return _refused_session(usrpwd)
