@@ -3,6 +3,7 @@
 Each check takes an ``Errors`` family: encoders pass ENCODING (every failure is EncodeError),
 decoders pass DECODING (each failure its own DecodeError subclass).
 """
+import functools
 import math
 import re
 from enum import IntEnum, IntFlag
@@ -58,11 +59,17 @@ def member(x: object, cls: type[IntEnum], name: str, E: Errors) -> IntEnum:
         raise E.out_of_range(f"{name} = {x!r} is not a {cls.__name__}; accepted: {accepted}") from None
 
 
-def flags(x: object, cls: type[IntFlag], name: str, E: Errors) -> IntFlag:
-    """An IntFlag with no bits outside the defined members."""
+@functools.cache
+def _mask(cls: type[IntFlag]) -> int:
     known = 0
     for m in cls:
         known |= m.value
+    return known
+
+
+def flags(x: object, cls: type[IntFlag], name: str, E: Errors) -> IntFlag:
+    """An IntFlag with no bits outside the defined members."""
+    known = _mask(cls)
     if isinstance(x, bool) or not isinstance(x, int) or x < 0 or x & ~known:
         raise E.out_of_range(
             f"{name} = {x!r} has bits outside the defined {cls.__name__} mask 0x{known:X}")

@@ -13,7 +13,7 @@ from typing import Any
 from arcdrive.protocol import limits as X
 from arcdrive.protocol.checks import DECODING, Errors
 from arcdrive.protocol.errors import DecodeError
-from arcdrive.protocol.fields import Flags, Int, Real, wire_fields
+from arcdrive.protocol.fields import Flags, Int, Micro, Real, wire_fields
 from arcdrive.protocol.messages import Telemetry, TelemetrySample
 from arcdrive.protocol.shapes import Array
 
@@ -196,3 +196,112 @@ class RealItemsArray(Array):
             except DecodeError:
                 pass
         return super().decode(payload)
+
+
+class RowItemsArray(Array):
+    """An Array whose items are rows of Real, Int, Micro and Flags fields (DriveHorizonFeedback's
+    samples, a drive's answer at every exchange): the head goes the generic way, the items are
+    checked and converted a column at once. Anything wrong goes to the generic path, which
+    names the field; both paths give the same bytes and the same messages."""
+
+    def __init__(self, *args: Any) -> None:
+        super().__init__(*args)
+        rows = self.item_record.fields
+        assert self.item_record.check is None, self.item_record.cls
+        assert all(isinstance(r, (Real, Int, Micro, Flags)) for r in rows), self.item_record.cls
+        assert self.head.format.endswith("B"), "the count is the head's last byte"
+        self._rows = rows
+        self._row = operator.attrgetter(*(r.name for r in rows))
+        self._w = len(rows)
+        self._slices = tuple(slice(k, None, self._w) for k in range(self._w))
+        self._masks = {k: sum(f.value for f in r.cls) for k, r in enumerate(rows)
+                       if isinstance(r, Flags)}
+        self._members = {k: _Members(r.cls).__getitem__ for k, r in enumerate(rows)
+                         if isinstance(r, Flags)}
+
+    def _decoded(self, cols: list) -> list | None:
+        """The wire's columns as the items' values, or None when one is out of its range."""
+        for k, r in enumerate(self._rows):
+            c = cols[k]
+            if isinstance(r, Real):
+                if not all(map(math.isfinite, c)) or min(c) < r.lo or max(c) > r.hi \
+                        or (r.lo_open and min(c) == r.lo):
+                    return None
+            elif isinstance(r, Int):
+                if min(c) < r.lo or max(c) > r.hi:
+                    return None
+            elif isinstance(r, Micro):
+                limit = round(r.max_abs * 1e6)
+                if min(c) < -limit or max(c) > limit:
+                    return None
+                cols[k] = [v / 1e6 for v in c]
+            else:
+                if min(c) < 0 or _bits(c) & ~self._masks[k]:
+                    return None
+                cols[k] = map(self._members[k], c)
+        return cols
+
+    def _encoded(self, cols: list) -> list | None:
+        """The items' columns as wire values, or None when one is not well-formed."""
+        for k, r in enumerate(self._rows):
+            c = cols[k]
+            types = set(map(type, c))
+            if isinstance(r, (Real, Micro)):
+                lo, hi = (r.lo, r.hi) if isinstance(r, Real) else (-r.max_abs, r.max_abs)
+                if types != _FLOAT or not all(map(math.isfinite, c)) or min(c) < lo \
+                        or max(c) > hi or (isinstance(r, Real) and r.lo_open and min(c) == lo):
+                    return None
+                if isinstance(r, Micro):
+                    cols[k] = [round(v * 1e6) for v in c]
+            elif isinstance(r, Int):
+                if types != _INTEGER or min(c) < r.lo or max(c) > r.hi:
+                    return None
+            else:
+                if not types <= {int, r.cls} or min(c) < 0 or _bits(c) & ~self._masks[k]:
+                    return None
+                cols[k] = list(map(int, c))
+        return cols
+
+    def encode(self, msg: Any, E: Errors) -> bytes:
+        items = getattr(msg, self.attr, None)
+        n = len(items) if type(items) is tuple else -1
+        if type(msg) is self.cls and 1 <= n <= self.count_max and self.count_min <= n \
+                and set(map(type, items)) == {self.item_record.cls}:
+            flat = list(chain.from_iterable(map(self._row, items))) if self._w > 1 \
+                else [self._row(i) for i in items]
+            cols = self._encoded(list(map(flat.__getitem__, self._slices)))
+            if cols is not None:
+                out: list = []
+                for f in self.record.fields:
+                    f.put(getattr(msg, f.name), E, out)
+                out.append(n)
+                if self.record.check is not None:
+                    self.record.check(msg, E)
+                return self.head.pack(*out) + \
+                    self._items_layout(n).pack(*chain.from_iterable(zip(*cols)))
+        return super().encode(msg, E)
+
+    def decode(self, payload: bytes) -> Any:
+        n = payload[self.head.size - 1] if len(payload) >= self.head.size else -1
+        if 1 <= n and self.count_min <= n <= self.count_max \
+                and len(payload) == self.head.size + n * self.item.size:
+            flat = self._items_layout(n).unpack_from(payload, self.head.size)
+            cols = self._decoded(list(map(flat.__getitem__, self._slices)))
+            if cols is not None:
+                it = iter(self.head.unpack_from(payload))
+                try:
+                    head = {f.name: f.take(it, DECODING) for f in self.record.fields}
+                    msg = self.cls(**head, **{self.attr: tuple(map(self.item_record.cls, *cols))})
+                    if self.record.check is not None:
+                        self.record.check(msg, DECODING)
+                    return msg
+                except DecodeError:
+                    pass
+        return super().decode(payload)
+
+
+def _bits(column: Any) -> int:
+    mask = 0
+    for f in set(column):
+        mask |= f
+    return mask

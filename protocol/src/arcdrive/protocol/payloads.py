@@ -15,7 +15,7 @@ from arcdrive.protocol.checks import Errors
 from arcdrive.protocol.effects import KINDS, PARAMETERLESS, SIGNED_PARAMETER, Term
 from arcdrive.protocol.enums import EventKind, Fault, MessageType, Reason
 from arcdrive.protocol.errors import DecodeError
-from arcdrive.protocol.fastpath import RealItemsArray, TelemetryArray
+from arcdrive.protocol.fastpath import RealItemsArray, RowItemsArray, TelemetryArray
 from arcdrive.protocol.fields import Record, tail
 from arcdrive.protocol.shapes import Array, Fixed, Text
 
@@ -169,7 +169,8 @@ CODECS: dict[MessageType, Fixed | Array | Text] = {
     T.DRIVE_COMMAND: _codec(m.DriveCommand),
     T.DRIVE_FEEDBACK: _codec(m.DriveFeedback, _feedback_check),
     T.DRIVE_HORIZON: _codec(m.DriveHorizon, _horizon_check, array=RealItemsArray),
-    T.DRIVE_HORIZON_FEEDBACK: _codec(m.DriveHorizonFeedback, _horizon_feedback_check),
+    T.DRIVE_HORIZON_FEEDBACK: _codec(m.DriveHorizonFeedback, _horizon_feedback_check,
+                                      array=RowItemsArray),
     T.EVENT: _codec(m.Event, _event_check),
     T.QUERY: _codec(m.Query),
     T.CONFIG_REPLY: _codec(m.ConfigReply, _config_check),
