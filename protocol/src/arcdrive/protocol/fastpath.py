@@ -264,9 +264,10 @@ class RowItemsArray(Array):
 
     def encode(self, msg: Any, E: Errors) -> bytes:
         items = getattr(msg, self.attr, None)
-        n = len(items) if type(items) is tuple else -1
-        if type(msg) is self.cls and 1 <= n <= self.count_max and self.count_min <= n \
+        if type(msg) is self.cls and isinstance(items, tuple) \
+                and 1 <= len(items) <= self.count_max and self.count_min <= len(items) \
                 and set(map(type, items)) == {self.item_record.cls}:
+            n = len(items)
             flat = list(chain.from_iterable(map(self._row, items))) if self._w > 1 \
                 else [self._row(i) for i in items]
             cols = self._encoded(list(map(flat.__getitem__, self._slices)))
