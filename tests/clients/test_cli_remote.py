@@ -91,8 +91,8 @@ def test_fault_during_a_waited_move_is_a_drive_fault(daemon, endpoint):
 
 
 def test_the_status_text_says_a_cycle_is_an_exchange_not_a_sync():
-    """With the split exchange every 4th SYNC the loop's mean cycle period is 1.6 ms, not the
-    0.4 ms of T_s; the line says which period it shows."""
+    """With the split exchange every 4th SYNC the loop's mean cycle period is 1.6 ms (3.2 ms
+    at the shipped 8th), not the 0.4 ms of T_s; the line says which period it shows."""
     import dataclasses
 
     from arcdrive.clients.commands.status import text_lines

@@ -108,4 +108,4 @@ def test_split_every_must_leave_the_drive_a_command_before_it_runs_on_by_itself(
     assert load_config({"loop": {"period_s": 0.001, "split_every": 5},
                         "axes": {"x": {}}}).loop.split_every == 5
     assert load_config({"loop": {"period_s": 0.004}, "axes": {"x": {}}}).loop.split_every == 1
-    assert load_config({"axes": {"x": {}}}).loop.split_every == 4
+    assert load_config({"axes": {"x": {}}}).loop.split_every == 8

@@ -81,13 +81,14 @@ def test_the_split_loop_tracks_as_well_as_the_plain_one_and_sends_horizons():
     assert not any(r.flags & SampleFlags.FEEDBACK_STALE for r in split.rows[10:])
 
 
-@pytest.mark.parametrize("every", [2, 5, 10])
+@pytest.mark.parametrize("every", [2, 5, 8, 10])
 def test_an_exchange_every_few_periods_tracks_as_one_every_period_and_keeps_every_row(every):
-    """The shipped exchange comes every 4th period: the master cycles every ``every`` periods,
+    """The shipped exchange comes every 8th period: the master cycles every ``every`` periods,
     the drive runs the SYNCs between on its own position from its horizon and answers them
     all. θ̂ reaches the master up to 2 ``every`` periods after its sample, and the drive moves
     u_a on for the samples it lacks (``HorizonLaw._unseen``): L2[e] within 1 % of one
-    exchange every period (seen 0.99, 0.99, 0.98; without the drive's part 1.02, 1.07, 1.20)."""
+    exchange every period (seen 0.99, 0.99, 0.98 and 0.98; without the drive's part, at 2, 5
+    and 10: 1.02, 1.07, 1.20)."""
     l2_ratio_max = 1.01
     one, few = Rig(True), Rig(True, every=every)
     one.run_sine(11_000)

@@ -161,7 +161,7 @@ def test_the_recorder_counts_a_lost_batch_and_an_unflagged_jump_as_lost_data(tmp
 
 def test_the_split_exchange_cycles_every_split_every_periods_and_keeps_every_row():
     """Once the axis runs the split exchange, a cycle comes every 2nd period (here
-    split_every = 2; 4 is shipped), on the grid, without the spin; every SYNC still has its row, and the
+    split_every = 2; 8 is shipped), on the grid, without the spin; every SYNC still has its row, and the
     status and estimates streams keep their rates."""
     clock = FakeClock(100.0)
     drive = WorkingDrive(clock, 50e-6)

@@ -6,7 +6,7 @@ declared once; ``deploy/axis-x.toml`` ships the same [loop] keys (a test holds t
   10 (the client's recorder and rerun monitor, and whatever else runs, cannot delay an answer);
 - the last 0.1 ms before each deadline busy-waited, so the cycle starts on its deadline
   (the plain exchange only);
-- the split exchange every 4th period (the drive runs the SYNCs between from its horizon);
+- the split exchange every 8th period (the drive runs the SYNCs between from its horizon);
 - every CPU's wake-up latency held at 0 µs (idle CPUs poll instead of halting), by the daemon
   and by the twin, so that a frame arriving at an idle CPU is taken at once.
 
@@ -16,7 +16,7 @@ BENCHMARKS.md ("Real time").
 from __future__ import annotations
 
 LOOP = {"cpu": 1, "fifo_priority": 50, "process_fifo_priority": 10, "spin_s": 0.0001,
-        "cpu_latency_us": 0, "split_every": 4}
+        "cpu_latency_us": 0, "split_every": 8}
 TWIN_FIFO_PRIORITY = LOOP["process_fifo_priority"]
 TWIN_CPU_LATENCY_US = LOOP["cpu_latency_us"]
 

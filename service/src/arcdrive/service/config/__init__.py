@@ -23,7 +23,7 @@ or an example where a key has none):
     split = true                 # DCARC streams a 100 ms horizon, the drive closes u_s (real
                                  # time, zenoh or in-process drive; service/README.md); false:
                                  # u every cycle (lockstep, PID and CAN always are)
-    split_every = 4              # split: one exchange every 4 periods (1.6 ms); the drive runs
+    split_every = 8              # split: one exchange every 8 periods (3.2 ms); the drive runs
                                  # the SYNCs between from its horizon (1: every period)
 
     [zenoh]                      # a key not given: the config_file's value, else the default

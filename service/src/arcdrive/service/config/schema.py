@@ -52,8 +52,8 @@ class LoopConfig:
     split: bool = setting(True, "real time, DCARC, a zenoh or in-process drive: stream a 100 ms "
                           "horizon and let the drive close u_s on its own position (the split "
                           "exchange, service/README.md); false: u every cycle")
-    split_every: int = setting(4, "split: one exchange with the drive every this many periods "
-                               "(1.6 ms at 2.5 kHz); the drive runs the SYNCs between on its own "
+    split_every: int = setting(8, "split: one exchange with the drive every this many periods "
+                               "(3.2 ms at 2.5 kHz); the drive runs the SYNCs between on its own "
                                "position from the horizon it holds, and answers them all in the "
                                "next answer; 1: every period", lo=1, hi=10)
 
