@@ -38,7 +38,22 @@ def test_settings_over_a_file_set_only_what_is_given():
         "connect/exit_on_failure": True}
     assert zenoh_settings() == {"mode": "peer", "listen/endpoints": [], "connect/endpoints": [],
                                 "scouting/multicast/enabled": False,
-                                "scouting/gossip/enabled": False}
+                                "scouting/gossip/enabled": False,
+                                "connect/retry": {"period_init_ms": 100, "period_max_ms": 500,
+                                                  "period_increase_factor": 2}}
+
+
+def test_the_reconnect_period_is_one_zenoh_takes():
+    """A lost peer is dialled again after 0.1 s, then at most every 0.5 s (zenoh's own: 1 s,
+    then up to 4 s), and zenoh's config takes the table as it is."""
+    import json
+
+    import zenoh
+    config = zenoh.Config()
+    for key, value in zenoh_settings(connect=["tcp/127.0.0.1:1"]).items():
+        config.insert_json5(key, json.dumps(value))
+    assert json.loads(config.get_json("connect/retry")) == {
+        "period_init_ms": 100, "period_max_ms": 500, "period_increase_factor": 2.0}
 
 
 def _axis(zenoh_table: dict) -> dict:

@@ -26,6 +26,7 @@ MODES = ("peer", "client")  # what arcdrive's own processes accept; the router i
 NETWORK_PROTOCOLS = ("tcp", "udp", "tls", "quic", "ws")  # endpoints of the form proto/host:port
 LOCAL_PROTOCOLS = ("unixsock-stream", "unixpipe", "vsock", "serial")  # never reachable by IP
 TLS_PROTOCOLS = ("tls", "quic")  # links that mutual TLS authenticates
+RECONNECT = {"period_init_ms": 100, "period_max_ms": 500, "period_increase_factor": 2}
 
 
 def zenoh_settings(*, mode: str | None = None, listen: Sequence[str] | None = None,
@@ -48,6 +49,10 @@ def zenoh_settings(*, mode: str | None = None, listen: Sequence[str] | None = No
     put("connect/endpoints", None if connect is None else list(connect), [])
     put("scouting/multicast/enabled", multicast_scouting, False)
     put("scouting/gossip/enabled", multicast_scouting, False)
+    # a lost peer (a daemon restarted, a twin's host rebooted) is dialled again 0.1 s later,
+    # then at most every 0.5 s, not zenoh's 1 s then up to 4 s: the drive is back within
+    # 0.5 s of its daemon, not up to 4 s
+    put("connect/retry", None, RECONNECT)
     if connect_timeout_s is not None:
         if not 0.0 < connect_timeout_s <= 3600.0:
             raise ConfigError(f"zenoh connect_timeout_s = {connect_timeout_s!r}; "

@@ -33,6 +33,7 @@ from arcdrive.protocol.errors import ArcdriveError
 from arcdrive.service.streaming.recording_files import recordings
 
 PORT = 17790
+DRIVE_TIMEOUT_S = 10.0   # for the twin to answer a new daemon, as the CLI's --drive-timeout-s
 FAULTS = {"loss_p": 0.01, "max_consecutive_loss": 2, "duplicate_p": 0.002, "reorder_p": 0.002,
           "corrupt_p": 0.0005, "seed": 1}
 
@@ -139,6 +140,10 @@ def run(duration_s: float = 120.0, workdir: Path | None = None, port: int = PORT
                         twin_scope.enter_context(ManagedProcess(
                             ["twin", "--config", str(work / "twin.toml")], work / "twin.log", "ready"))
                     with DriveClient("x", ZenohOptions.resolve([f"tcp/127.0.0.1:{port}"])) as drive:
+                        # as `move --enable` and `control enable` do: an Enable before the
+                        # twin is back (it reconnects to the new daemon) faults the axis with
+                        # FEEDBACK_WATCHDOG once the watchdog's time has passed
+                        drive.wait_drive(DRIVE_TIMEOUT_S)
                         _exercise(drive, until, tally)
                         st = drive.status()
                         counts = {e.key[6:]: int(e.value) for e in drive.config().entries
