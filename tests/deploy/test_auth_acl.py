@@ -53,7 +53,9 @@ def test_wrong_password_is_refused_loudly(router, tmp_path):
     t0 = time.monotonic()
     status = run_cli("status", "--zenoh-config", str(wrong), timeout_s=30)
     assert status.returncode != 0 and "cannot reach a zenoh peer" in status.stderr, status
-    assert time.monotonic() - t0 < 20
+    # the 1 s connect timeout, then the refusal probe's 1.5 s bound (seen 3.5 s; 12 s when the
+    # probe's TLS hello waited for the router's 10 s accept timeout)
+    assert time.monotonic() - t0 < 9
 
     # the daemon in peer mode: zenoh would open silently with no peers; the [zenoh] table sets
     # connect/exit_on_failure with connect_timeout_s, so it exits with the reason instead
