@@ -154,13 +154,7 @@ class RealItemsArray(Array):
         if rest or not self.count_min <= n <= self.count_max \
                 or set(map(type, flat)) != _FLOAT or not self._ok(flat):
             return None
-        out: list = []
-        for f in self.record.fields:
-            f.put(getattr(head, f.name), E, out)
-        out.append(n)
-        if self.record.check is not None:
-            self.record.check(head, E)
-        return self.head.pack(*out) + self._items_layout(n).pack(*flat)
+        return _packed_head(self, head, n, E) + self._items_layout(n).pack(*flat)
 
     def columns(self, payload: bytes) -> tuple[dict, tuple] | None:
         """The head's fields and the items as columns (one tuple per field), checked; None
@@ -272,13 +266,7 @@ class RowItemsArray(Array):
                 else [self._row(i) for i in items]
             cols = self._encoded(list(map(flat.__getitem__, self._slices)))
             if cols is not None:
-                out: list = []
-                for f in self.record.fields:
-                    f.put(getattr(msg, f.name), E, out)
-                out.append(n)
-                if self.record.check is not None:
-                    self.record.check(msg, E)
-                return self.head.pack(*out) + \
+                return _packed_head(self, msg, n, E) + \
                     self._items_layout(n).pack(*chain.from_iterable(zip(*cols)))
         return super().encode(msg, E)
 
@@ -299,6 +287,18 @@ class RowItemsArray(Array):
                 except DecodeError:
                     pass
         return super().decode(payload)
+
+
+def _packed_head(shape: Array, msg: Any, n: int, E: Errors) -> bytes:
+    """The head of ``shape`` for ``msg`` (its own fields, checked, and the count ``n``), once
+    a fast path has found the items well-formed; the message's cross-field check run too."""
+    out: list = []
+    for f in shape.record.fields:
+        f.put(getattr(msg, f.name), E, out)
+    out.append(n)
+    if shape.record.check is not None:
+        shape.record.check(msg, E)
+    return shape.head.pack(*out)
 
 
 def _bits(column: Any) -> int:
