@@ -50,6 +50,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+from collections import deque
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
@@ -235,7 +236,7 @@ class HorizonLaw:
         self._rest_samples = 0
         self.exhausted = False                 # latched: COMMAND_HORIZON_EXHAUSTED
         self._ack = 0                          # the newest command's: u_a's θ̂ holds samples < it
-        self._errors: list[tuple[int, float]] = []   # (SYNC, e) of the last UNSEEN_MAX steps
+        self._errors: deque[tuple[int, float]] = deque(maxlen=UNSEEN_MAX)  # (SYNC, e) of the last steps
 
     @property
     def stopping(self) -> bool:
@@ -314,10 +315,7 @@ class HorizonLaw:
         self._last = el
         e, p = error_terms(y_m, y_prev, dt_s, el.y_d_m, el.v_d_mps, prm.k1_per_s)
         u_a = el.u_a_v - el.g_v_per_m * self._unseen(sync, e) if el.g_v_per_m else el.u_a_v
-        errors = self._errors
-        errors.append((sync, e))
-        if len(errors) > UNSEEN_MAX:
-            del errors[0]
+        self._errors.append((sync, e))
         u = 0.0 if self.exhausted else saturate(u_a + robust_u(p, el.h_v, prm.robust),
                                                  prm.u_limit_v)
         return LawStep(sync, y_m, el.y_d_m, e, p, u, self._stop is not None)
