@@ -129,6 +129,10 @@ class RealItemsArray(Array):
         self._w = len(rows)
         self._slices = tuple(slice(k, None, self._w) for k in range(self._w))
 
+    def items_ok(self, flat: list | tuple) -> bool:
+        """Flat rows that are all finite and inside their fields' ranges."""
+        return self._ok(flat)
+
     def _ok(self, flat: list | tuple) -> bool:
         if not all(map(math.isfinite, flat)):
             return False

@@ -124,6 +124,11 @@ class CyclicDrive:
         self.enabled_seen |= self.state is DriveState.OPERATION_ENABLED
         self.commands += 1
 
+    @property
+    def pending(self) -> bool:
+        """A command came since the last SYNC."""
+        return self._pending is not None
+
     def sync(self) -> DriveFeedback | DriveHorizonFeedback:
         """SYNC: step the plant as the semantics above say, latch, answer."""
         cmd, self._pending = self._pending, None

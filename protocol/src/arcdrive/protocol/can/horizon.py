@@ -134,10 +134,14 @@ def stop_decel_m_s2(y_d_m: float, v_mps: float, stroke_min_m: float, stroke_max_
 class HorizonFrame(NamedTuple):
     """A DriveHorizon as the master's hot path makes it: the message without its elements
     (``head``) and the elements as the wire's flat rows, y_d, ẏ_d, u_a, h, g per SYNC
-    (``codec.encode_frame`` writes the bytes ``codec.encode`` writes for the whole message)."""
+    (``codec.encode_frame`` writes the bytes ``codec.encode`` writes for the whole message).
+    ``keep_from``: the elements from this one on differ from what the master sent before for
+    their SYNCs only by an older θ̂, so a link short of bandwidth may leave out those it sent
+    before (``can.fd``); 0: none may be left out (a new reference, a master back from a pause)."""
 
     head: DriveHorizon
     flat: list[float]
+    keep_from: int = 0
 
     @property
     def seq(self) -> int:

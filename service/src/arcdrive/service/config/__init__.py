@@ -21,8 +21,8 @@ or an example where a key has none):
                                  # costs power); not permitted: a log line
     gil_switch_s = 0.0001        # sys.setswitchinterval: GIL hand-over latency to the loop
     split = true                 # DCARC streams a 100 ms horizon, the drive closes u_s (real
-                                 # time, zenoh or in-process drive; service/README.md); false:
-                                 # u every cycle (lockstep, PID and CAN always are)
+                                 # time; zenoh, CAN FD or in-process drive; service/README.md);
+                                 # false: u every cycle (lockstep, PID, classic CAN always are)
     split_every = 8              # split: one exchange every 8 periods (3.2 ms); the drive runs
                                  # the SYNCs between from its horizon (1: every period)
 
@@ -80,6 +80,7 @@ or an example where a key has none):
     channel = "arcdrive"         # can: can0 / a virtual bus name / a multicast group
     port = 43100                 # can/udp_multicast only
     node_id = 1                  # can: CiA 402 node id
+    fd = true                    # can: the split exchange in CAN FD frames (false: classic CAN)
     [axes.x.drive.faults]        # optional: injected link faults (tests, soak; drive/FAULTS.md)
     loss_p = 0.0                 # probability a feedback frame is lost, [0, 1]
     max_consecutive_loss = 0     # > 0: random losses stop after this many in a row

@@ -49,7 +49,7 @@ class LoopConfig:
                                          lo=0, hi=1_000_000)
     gil_switch_s: float = setting(1e-4, "sys.setswitchinterval: how long another thread may hold "
                                   "the GIL before the loop thread gets it", lo=1e-6, hi=0.1)
-    split: bool = setting(True, "real time, DCARC, a zenoh or in-process drive: stream a 100 ms "
+    split: bool = setting(True, "real time, DCARC, a zenoh, CAN FD or in-process drive: stream a 100 ms "
                           "horizon and let the drive close u_s on its own position (the split "
                           "exchange, service/README.md); false: u every cycle")
     split_every: int = setting(8, "split: one exchange with the drive every this many periods "
@@ -96,6 +96,8 @@ class DriveConfig:
                            "multicast group)")
     port: int | None = setting(None, "can/udp_multicast: the UDP port", lo=1, hi=65535)
     node_id: int = setting(1, "can: the CiA 402 node id", lo=1, hi=127)
+    fd: bool = setting(True, "can: carry the split exchange in CAN FD frames (false: a classic "
+                       "CAN bus, u every SYNC)")
     faults: FaultPlan | None = None       # [drive.faults]: injected link faults (tests, soak)
 
 

@@ -1,16 +1,23 @@
 """A CiA 402 drive on CAN through python-can: the protocol's raw cyclic frames, no canopen PDO
 machinery (too slow at 0.4 ms). ``send`` writes RPDO1 and then SYNC: the drive applies the
 command at that SYNC and answers with TPDO1, which ``receive`` reads from the bus directly.
-Any python-can interface works by name (socketcan, virtual, udp_multicast, ...)."""
+Any python-can interface works by name (socketcan, virtual, udp_multicast, ...).
+
+With ``fd`` (the default) the link carries the split exchange in CAN FD frames
+(``arcdrive.protocol.can.fd``): a horizon goes out as its changed elements, then SYNC, and
+the drive's answer comes back as FB_HEAD and FB_SAMPLES frames, which ``receive`` puts
+together. ``fd = false`` is for a classic CAN bus: u every SYNC."""
 from __future__ import annotations
 
 import time
 
 import can
 
+from arcdrive.protocol.can import fd as fdp
 from arcdrive.protocol.can import frames
+from arcdrive.protocol.can.horizon import HorizonFrame
 from arcdrive.protocol.errors import DecodeError, TransportError
-from arcdrive.protocol.messages import DriveCommand, DriveFeedback
+from arcdrive.protocol.messages import DriveCommand, DriveFeedback, DriveHorizonFeedback
 from arcdrive.service.drive.base import DriveLink
 
 
@@ -25,13 +32,17 @@ class CanDrive(DriveLink):
     name = "can"
 
     def __init__(self, interface: str, channel: str, node_id: int = 1, *,
-                 port: int | None = None, bus: can.BusABC | None = None) -> None:
+                 port: int | None = None, bus: can.BusABC | None = None, fd: bool = True) -> None:
         self.node_id = node_id
         self._tpdo = frames.tpdo1_id(node_id)
         self._rpdo = frames.rpdo1_id(node_id)
+        self.horizon = fd                     # the split exchange needs CAN FD frames
+        self._ids = fdp.Ids(node_id)
+        self._sender = fdp.HorizonSender()
+        self._answers = fdp.AnswerReceiver()
         # no bus filters: python-can's recv(timeout=0) gives up on the first frame a filter
         # drops (udp_multicast loops our own RPDO/SYNC back), hiding a TPDO queued behind it
-        self.bus = bus or open_bus(interface, channel, port)
+        self.bus = bus or open_bus(interface, channel, port, **({"fd": True} if fd else {}))
         self._sync = can.Message(arbitration_id=frames.SYNC_COB_ID, data=b"", is_extended_id=False)
         self.malformed = 0
         self._closed = False
@@ -43,27 +54,49 @@ class CanDrive(DriveLink):
         keys = declared(DriveConfig)
         return dict(interface=t.text("interface", keys["interface"].default),
                     channel=t.text("channel", keys["channel"].default),
-                    port=read_number(t, keys["port"]), node_id=read_number(t, keys["node_id"]))
+                    port=read_number(t, keys["port"]), node_id=read_number(t, keys["node_id"]),
+                    fd=t.boolean("fd", keys["fd"].default))
 
     @classmethod
     def from_axis(cls, axis, *, session=None, plant=None) -> "CanDrive":
         d = axis.drive
         try:
-            return cls(d.interface, d.channel, d.node_id, port=d.port)
+            return cls(d.interface, d.channel, d.node_id, port=d.port, fd=d.fd)
         except (OSError, ValueError, ImportError, can.CanError) as err:
             raise TransportError(f"axes.{axis.name}.drive: cannot open CAN {d.interface}:"
                                  f"{d.channel}: {err}") from err
 
-    def send(self, command: DriveCommand) -> None:
+    def counters(self) -> dict[str, int]:
+        return {**super().counters(),
+                "feedback_malformed": self.malformed + self._answers.malformed,
+                "feedback_incomplete": self._answers.incomplete,
+                "horizons_sent_whole": self._sender.whole}
+
+    def send(self, command: DriveCommand | HorizonFrame) -> None:
         try:
-            self.bus.send(can.Message(arbitration_id=self._rpdo, is_extended_id=False,
-                                      data=frames.encode_rpdo1(command)))
+            if type(command) is HorizonFrame:
+                gains, head, elements = self._sender.frames(command)
+                ids = self._ids
+                for data in gains:
+                    self.bus.send(self._fd(ids.hz_gains, data))
+                self.bus.send(self._fd(ids.hz_head, head))
+                for data in elements:
+                    self.bus.send(self._fd(ids.hz_elements, data))
+            else:
+                self.bus.send(can.Message(arbitration_id=self._rpdo, is_extended_id=False,
+                                          data=frames.encode_rpdo1(command)))
             self.bus.send(self._sync)
         except can.CanError as err:
             raise TransportError(f"CAN send failed: {err}") from err
 
-    def receive(self, timeout_s: float, seq: int | None = None) -> DriveFeedback | None:
-        """The newest TPDO1 (with ``seq``: the one echoing it), or None."""
+    @staticmethod
+    def _fd(can_id: int, data: bytes) -> can.Message:
+        return can.Message(arbitration_id=can_id, is_extended_id=False, data=data, is_fd=True,
+                           bitrate_switch=True)
+
+    def receive(self, timeout_s: float,
+                seq: int | None = None) -> DriveFeedback | DriveHorizonFeedback | None:
+        """The newest TPDO1 or split answer (with ``seq``: the TPDO1 echoing it), or None."""
         deadline = time.monotonic() + timeout_s
         newest = None
         while True:
@@ -71,13 +104,24 @@ class CanDrive(DriveLink):
             msg = self.bus.recv(timeout=wait if (seq is not None or newest is None) else 0.0)
             if msg is None:
                 return newest if seq is None else None
-            if msg.arbitration_id != self._tpdo or msg.is_remote_frame:
+            if msg.is_remote_frame:
                 continue
-            try:
-                fb = frames.decode_tpdo1(msg.data)
-            except DecodeError:
-                self.malformed += 1
+            can_id = msg.arbitration_id
+            if can_id == self._ids.fb_head or can_id == self._ids.fb_samples:
+                fb = (self._answers.on_head(msg.data) if can_id == self._ids.fb_head
+                      else self._answers.on_samples(msg.data))
+                if fb is None:
+                    continue
+                self._sender.answered(fb.sync, fb.held)
+            elif can_id != self._tpdo:
                 continue
+            else:
+                try:
+                    fb = frames.decode_tpdo1(msg.data)
+                except DecodeError:
+                    self.malformed += 1
+                    continue
+                self._sender.whole_next = True    # a drive not split (new, or restarted)
             if seq is None:
                 newest = fb
             elif fb.seq == seq:

@@ -459,7 +459,7 @@ class AxisCore:
         head = m.DriveHorizon(seq=n & 0xFFFF, controlword=self._controlword(), sync=n,
                               ack=self._split.ack, start=start, gains=self._gains(prm),
                               elements=())
-        return HorizonFrame(head, flat)
+        return HorizonFrame(head, flat, self._split.keep_from)
 
     def _gains(self, prm: FeedbackParams) -> m.HorizonGains:
         if self._gains_for != prm:

@@ -50,6 +50,8 @@ class SplitMaster:
         self._full_at: int | None = None      # the cycle of the last full horizon sent
         self._fresh_until = 0                 # full horizons until this cycle (new reference)
         self._sent_at: int | None = None      # the cycle of the last command
+        self.keep_from = 0                    # of the last horizon made (``HorizonFrame``)
+        self._renew = True                    # the next horizon's elements are all new
         self.reassembly: Reassembly = Reassembly()
 
     def start(self, n: int) -> None:
@@ -104,6 +106,7 @@ class SplitMaster:
         for sync in range(max(from_sync, n - KEPT + self.horizon), n):
             self._reference_of(sync, segment, period_s)
         self._segment, self._next, self._fresh_until = segment, n, n + FRESH_FULL * self.every
+        self._renew = True
 
     def elements(self, n: int, segment, theta: Iterable[float],
                  period_s: float) -> tuple[list[float], float]:
@@ -118,12 +121,16 @@ class SplitMaster:
         if segment is not self._segment or self._next < n:
             self._segment, self._next = segment, n     # a new reference: afresh from n,
             self._fresh_until = n + FRESH_FULL * self.every   # full for a few cycles
+            self._renew = True
         fresh = n < self._fresh_until
         while self._next < n + self.horizon:
             self._reference_of(self._next, segment, period_s)
             self._next += 1
-        full = (fresh or self._full_at is None or n - self._full_at > FULL_EVERY - self.every
-                or self._sent_at is None or not 0 < n - self._sent_at <= self.every)
+        full = (self._renew or fresh or self._full_at is None or self._sent_at is None
+                or n - self._full_at > FULL_EVERY - self.every
+                or not 0 < n - self._sent_at <= self.every)
+        # a pause of the master changes no element it sent: only a new reference renews them
+        self.keep_from, self._renew = (0 if self._renew else self.near), False
         if full:
             self._full_at = n
         self._sent_at = n

@@ -6,17 +6,30 @@ canopen's notifier thread in bus order: RPDO1 stores the command (controlword â†
 SYNC steps the stage, latches the position and answers with TPDO1, in the cycle semantics the
 master's controlword asks for (``arcdrive.protocol.can.cyclic``: synchronous, the plant
 following the master's grid, or lockstep).
+
+The split exchange comes as CAN FD frames (``arcdrive.protocol.can.fd``): HZ_GAINS, HZ_HEAD
+and HZ_ELEMENTS put a horizon together, which the next SYNC loads before it runs; the answer
+goes back as FB_HEAD and FB_SAMPLES. While the master sends no SYNC the drive runs on by
+itself (``SilenceWatch``), as over zenoh.
 """
 from __future__ import annotations
 
+import logging
+import threading
 
 import can
 import canopen
 
-from arcdrive.protocol.can import frames
+from arcdrive.protocol.can import fd, frames
 from arcdrive.protocol.can.files import eds_path
 from arcdrive.protocol.errors import DecodeError
+from arcdrive.protocol.messages import DriveHorizonFeedback
+from arcdrive.protocol.messages.horizon import BACKFILL_MAX
 from arcdrive.twin.node.drive import VirtualDrive
+from arcdrive.twin.node.silence import SilenceWatch
+
+log = logging.getLogger("arcdrive.twin")
+BACKFILL_FRAMES = -(-BACKFILL_MAX // fd.SAMPLES_PER_FRAME)   # FB_SAMPLES frames at most
 
 _LIVE = {  # object â†’ (struct format, value getter)
     0x6040: ("<H", lambda d: d.controlword),
@@ -33,12 +46,20 @@ class CanTwinNode:
         self.drive, self.node_id = drive, node_id
         self.malformed = 0
         self._rpdo, self._tpdo = frames.rpdo1_id(node_id), frames.tpdo1_id(node_id)
+        self._ids = fd.Ids(node_id)
+        self.horizons = fd.HorizonReceiver()
+        self._stop = threading.Event()
+        self._io = threading.Lock()           # an answer, or the drive running on by itself
+        self._silence = SilenceWatch(drive, self._io, self._stop)
         self.network = canopen.Network(bus)
         self.local = canopen.LocalNode(node_id, str(eds_path()))
         self.local.add_read_callback(self._read)
         self.network.add_node(self.local)
         self.network.subscribe(frames.SYNC_COB_ID, self._on_sync)
         self.network.subscribe(self._rpdo, self._on_rpdo)
+        self.network.subscribe(self._ids.hz_head, lambda i, d, t: self.horizons.on_head(d))
+        self.network.subscribe(self._ids.hz_elements, lambda i, d, t: self.horizons.on_elements(d))
+        self.network.subscribe(self._ids.hz_gains, lambda i, d, t: self.horizons.on_gains(d))
         self.network.connect()        # bus given: only starts the notifier thread
 
     def _read(self, index: int, subindex: int, od) -> int | None:
@@ -52,11 +73,37 @@ class CanTwinNode:
             self.malformed += 1
 
     def _on_sync(self, can_id: int, data: bytearray, timestamp: float) -> None:
-        fb = self.drive.sync()
-        self.network.send_message(self._tpdo, frames.encode_tpdo1(fb))
-        self.drive.prepare()              # the next sample's integration, off the answer's path
+        horizon = self.horizons.take()
+        if horizon is not None:
+            self.drive.command(*horizon)
+        # a split drive whose horizon did not come whole runs nothing at this SYNC: it answers
+        # what it holds, and the next horizon (or its own clock) runs the time since
+        holding = horizon is None and self.drive.split and not self.drive.pending
+        if not holding:
+            self._silence.spoke()
+        with self._io:
+            if self._stop.is_set():
+                return
+            before = self.drive.drive_faults
+            fb = self.drive.feedback() if holding else self.drive.sync()
+            if self.drive.drive_faults & ~before:
+                log.warning("the drive ran its horizon out and stopped the axis itself "
+                            "(COMMAND_HORIZON_EXHAUSTED) at SYNC %s", self.drive.grid)
+            if type(fb) is DriveHorizonFeedback:
+                bus = self.network.bus
+                ids = (self._ids.fb_head,) + (self._ids.fb_samples,) * BACKFILL_FRAMES
+                for can_id, out in zip(ids, fd.answer_frames(fb)):
+                    bus.send(can.Message(arbitration_id=can_id, is_extended_id=False, data=out,
+                                         is_fd=True, bitrate_switch=True))
+            else:
+                self.network.send_message(self._tpdo, frames.encode_tpdo1(fb))
+            self.drive.prepare()          # the next sample's integration, off the answer's path
 
     def close(self) -> None:
+        self._stop.set()
+        with self._io:
+            pass
+        self._silence.join(2.0)
         self.network.disconnect()
 
     def __enter__(self) -> "CanTwinNode":

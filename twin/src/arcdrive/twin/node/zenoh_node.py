@@ -35,12 +35,12 @@ from arcdrive.protocol import codec, keys, safety
 from arcdrive.protocol.enums import MessageType
 from arcdrive.protocol.errors import DecodeError
 from arcdrive.runtime import zenoh_session
-from arcdrive.protocol.can.cyclic import SILENCE_S
 from arcdrive.protocol.can.horizon import Element
 from arcdrive.protocol.messages import DriveCommand, DriveHorizon
 from arcdrive.twin.node.claim import DriveClaim
 from arcdrive.twin.node.drive import VirtualDrive
 from arcdrive.twin.node.safety_record import SafetyApplied
+from arcdrive.twin.node.silence import SilenceWatch
 
 log = logging.getLogger("arcdrive.twin")
 SAFETY_KEPT = 256       # stops of one kind queued for the safety thread; beyond, the oldest go
@@ -73,7 +73,6 @@ class ZenohTwinNode:
         self.safety_skipped = 0               # stops a stronger one of the same batch subsumed
         self._seq = 0
         self._stop = threading.Event()
-        self._last_command_s = time.monotonic()   # before any thread that reads it starts
         # one drive per axis: refused here, before anything answers the daemon,
         # when another drive's token is in sight
         self._claim = DriveClaim(session, axis)
@@ -82,6 +81,7 @@ class ZenohTwinNode:
         self._io = threading.Lock()
         self._pub = session.declare_publisher(keys.key_drive_feedback(axis), express=True,
                                               priority=zenoh.Priority.REAL_TIME)
+        self._silence = SilenceWatch(drive, self._io, self._stop)   # before the receive thread
         # a blocking receive thread, not a callback: no GIL is held while waiting, and each
         # command is answered from the thread that took it
         self._sub = session.declare_subscriber(keys.key_drive_command(axis),
@@ -99,29 +99,6 @@ class ZenohTwinNode:
         self._safety_thread = threading.Thread(target=self._safety_input, name="twin-safety",
                                                daemon=True)
         self._safety_thread.start()
-        self._silence_thread = threading.Thread(target=self._watch_silence, name="twin-silence",
-                                                daemon=True)
-        self._silence_thread.start()
-
-    def _watch_silence(self) -> None:
-        """A split drive runs on by itself while its master is silent: what the horizon it
-        holds says, then its own stop, then the fault (``CyclicDrive.run_on``), paced by
-        the wall clock, as a drive on its own clock runs."""
-        while not self._stop.wait(SILENCE_S / 4):
-            silent_s = time.monotonic() - self._last_command_s
-            if silent_s < SILENCE_S:
-                continue
-            with self._io:
-                if self._stop.is_set():
-                    return
-                before = self.drive.drive_faults
-                self.drive.run_on(silent_s)
-                exhausted = self.drive.drive_faults & ~before
-            if exhausted:
-                log.warning("the daemon sent no command for %.0f ms: the drive ran its horizon "
-                            "out and stopped the axis itself at y = %.6f m "
-                            "(COMMAND_HORIZON_EXHAUSTED)", silent_s * 1e3,
-                            self.drive.position_counts * 1e-6)
 
     def _on_safety(self, sample: zenoh.Sample) -> None:
         """zenoh's thread: sorted on arrival; a stop wakes the safety thread."""
@@ -186,8 +163,7 @@ class ZenohTwinNode:
                 newest = taken
         if newest is None:
             return
-        now = time.monotonic()
-        gap_s, self._last_command_s = now - self._last_command_s, now
+        gap_s = self._silence.spoke()
         with self._io:
             if self._stop.is_set():
                 return
@@ -236,7 +212,7 @@ class ZenohTwinNode:
                 pass
         self._thread.join(2.0)
         self._safety_thread.join(2.0)
-        self._silence_thread.join(2.0)
+        self._silence.join(2.0)
         try:
             self._pub.undeclare()
         except zenoh.ZError:

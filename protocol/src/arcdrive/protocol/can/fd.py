@@ -1,0 +1,401 @@
+"""The split exchange on CAN FD, sans-IO: DriveHorizon and DriveHorizonFeedback as frames.
+
+A classic CAN frame carries 8 bytes and one horizon element needs 24, so the split profile
+runs on CAN FD (64 data bytes, CiA 1301 PDOs) at the node's RPDO2–4 and TPDO2–3 COB-IDs;
+``arcdrive.dbc`` declares every signal. Master → drive, each exchange, then SYNC:
+
+    HZ_GAINS     0x500 + node  part 0, 1: HorizonGains as f64 (eq. 12, 38), when they change
+                               and with every horizon sent whole
+    HZ_HEAD      0x300 + node  seq, controlword, sync, ack, start (as DriveHorizon), then count,
+                               fresh and tail: which of the count elements follow, and basis:
+                               the SYNC of the horizon last sent whole (below)
+    HZ_ELEMENTS  0x400 + node  offset from sync, n ≤ 2, then n elements: y_d f64; ẏ_d, u_a,
+                               h, g f32
+
+Drive → master, the answer of each SYNC the master sent:
+
+    FB_HEAD      0x280 + node  seq, statusword, position, sync, held, faults (as
+                               DriveHorizonFeedback), then n and the SYNC of the first sample
+    FB_SAMPLES   0x380 + node  index of its first sample, n ≤ 3, then n samples: SYNC − first
+                               u16, position i32, y_d f64, u i32 µV, flags u8
+
+Each frame is padded to the next CAN FD length. The f32 fields round u_a, h and g to 24 bits
+(a relative 6e-8); y_d and everything in the answer keep the codec's precision.
+
+**The delta.** A horizon holds 250 elements, 6 kB. Sent whole every 16 SYNCs that would be
+375 kB/s, more than a CAN FD bus carries at 5 Mbit/s. So a horizon of ``count`` SYNCs from
+``sync`` travels as its first ``fresh`` elements, which carry the newest θ̂, and the elements
+from ``tail`` on, which the drive was not sent before (``HorizonSender``). The drive's
+``HorizonReceiver`` keeps every element it was sent, by SYNC, and fills the SYNCs between
+from them, so the drive loads the whole horizon as over zenoh, with an older θ̂ in its middle
+(which only a silence of the master reaches). A horizon goes whole when the master says it
+is new (``HorizonFrame.keep_from`` = 0: a new reference, a master back from a pause), for a
+new drive, and when the drive answers that it holds fewer elements than it was sent, by more
+than ``HELD_SLACK`` (it lost frames, or restarted). The drive fills only from the elements
+of the horizon sent whole at ``basis`` and after: a drive that missed it (a lost frame) takes
+no horizon until the next whole one, and goes on with the one it holds. At an exchange every 8 periods that is 32 elements per 16 SYNCs:
+16 element frames, 2 heads, 2 SYNCs and 6 answer frames per 6.4 ms, about 4,000 frames/s.
+
+A receiver takes a message once all its frames are in; a head that comes before the last
+message's frames are complete drops that message, counted ``incomplete``. Frames that do not
+decode are counted ``malformed`` and change nothing. Every value is checked as the codec
+checks it (``fields``' ranges, the messages' cross-field checks).
+"""
+from __future__ import annotations
+
+import struct
+from collections.abc import Iterable
+
+from arcdrive.protocol.can.frames import cob_id
+from arcdrive.protocol.can.horizon import Element, HorizonFrame
+from arcdrive.protocol.checks import DECODING
+from arcdrive.protocol.enums import MessageType
+from arcdrive.protocol.fastpath import RealItemsArray
+from arcdrive.protocol.errors import DecodeError, EncodeError, InconsistentFields, WrongLength
+from arcdrive.protocol.fields import Record
+from arcdrive.protocol.messages.horizon import (
+    BACKFILL_MAX, DriveHorizon, DriveHorizonFeedback, DriveSample, HorizonGains)
+from arcdrive.protocol.payloads import CODECS
+
+HZ_HEAD_BASE = 0x300       # RPDO2 + node
+HZ_ELEMENTS_BASE = 0x400   # RPDO3 + node
+HZ_GAINS_BASE = 0x500      # RPDO4 + node
+FB_HEAD_BASE = 0x280       # TPDO2 + node
+FB_SAMPLES_BASE = 0x380    # TPDO3 + node
+HELD_SLACK = 32            # elements: a drive holding this many fewer than sent gets a whole one
+
+HZ_HEAD = struct.Struct("<HHQQQHHHQ")    # seq, controlword, sync, ack, start, count, fresh,
+                                         # tail, basis
+HZ_ELEMENTS = struct.Struct("<HBx")      # offset of the first element from sync, n
+ELEMENT = struct.Struct("<dffff")       # y_d, ẏ_d, u_a, h, g
+ELEMENTS_PER_FRAME = 2
+HZ_GAINS = struct.Struct("<B7x7d")       # part, then 7 gains (part 1: 6 and a 0.0)
+FB_HEAD = struct.Struct("<HHiQHIBQ")     # seq, statusword, position, sync, held, faults, n, first
+FB_SAMPLES = struct.Struct("<BB")        # index of the first sample, n
+SAMPLE = struct.Struct("<HidiB")         # SYNC − first, position, y_d, u µV, flags
+SAMPLES_PER_FRAME = 3
+FD_LENGTHS = (0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 32, 48, 64)
+
+_GAIN_NAMES = tuple(f.name for f in Record.of(HorizonGains).fields)
+_HORIZON = Record.of(DriveHorizon)                 # its head, the gains among it
+_HORIZON_SHAPE = CODECS[MessageType.DRIVE_HORIZON]
+assert isinstance(_HORIZON_SHAPE, RealItemsArray)
+_items_ok = _HORIZON_SHAPE.items_ok                # the codec's own element checks
+_horizon_check = _HORIZON_SHAPE.record.check
+_ANSWER = Record.of(DriveHorizonFeedback)
+_ANSWER_CHECK = CODECS[MessageType.DRIVE_HORIZON_FEEDBACK].record.check
+_SAMPLE = Record.of(DriveSample)
+
+
+def fd_length(n: int) -> int:
+    """The shortest CAN FD data length that holds ``n`` bytes."""
+    for length in FD_LENGTHS:
+        if length >= n:
+            return length
+    raise EncodeError(f"{n} bytes do not fit one CAN FD frame (at most 64)")
+
+
+def _pad(data: bytes) -> bytes:
+    return data + bytes(fd_length(len(data)) - len(data))
+
+
+def _need(data: bytes | bytearray | memoryview, size: int, what: str) -> None:
+    if len(data) < size:
+        raise WrongLength(f"{what} frame has {len(data)} data bytes; at least {size} are needed")
+
+
+class Ids:
+    """The COB-IDs of one node's split profile."""
+
+    def __init__(self, node: int) -> None:
+        self.hz_head, self.hz_elements, self.hz_gains = (
+            cob_id(b, node) for b in (HZ_HEAD_BASE, HZ_ELEMENTS_BASE, HZ_GAINS_BASE))
+        self.fb_head, self.fb_samples = cob_id(FB_HEAD_BASE, node), cob_id(FB_SAMPLES_BASE, node)
+
+
+# ---- master → drive ---------------------------------------------------------------------------
+
+def gains_frames(gains: HorizonGains) -> list[bytes]:
+    values = [float(getattr(gains, name)) for name in _GAIN_NAMES]
+    values += [0.0] * (14 - len(values))
+    try:
+        return [HZ_GAINS.pack(part, *values[7 * part:7 * part + 7]) for part in (0, 1)]
+    except struct.error as err:
+        raise EncodeError(f"HorizonGains cannot go in HZ_GAINS: {err}") from None
+
+
+def element_frames(flat: list[float], offsets: Iterable[tuple[int, int]]) -> list[bytes]:
+    """The HZ_ELEMENTS frames of the elements [a, b) for each (a, b), from the wire's flat rows."""
+    out = []
+    pack = ELEMENT.pack
+    for a, b in offsets:
+        for i in range(a, b, ELEMENTS_PER_FRAME):
+            n = min(ELEMENTS_PER_FRAME, b - i)
+            out.append(_pad(HZ_ELEMENTS.pack(i, n) + b"".join(
+                pack(*flat[5 * j:5 * j + 5]) for j in range(i, i + n))))
+    return out
+
+
+class HorizonSender:
+    """The master's side: which elements of each horizon go on the bus (see above)."""
+
+    def __init__(self) -> None:
+        self._end: int | None = None          # one past the last SYNC the drive was sent
+        self._basis = 0                       # the SYNC of the horizon last sent whole
+        self._gains: HorizonGains | None = None
+        self.whole_next = True                # set by the link when the drive holds too few
+        self.whole = 0                        # horizons sent whole
+
+    def frames(self, frame: HorizonFrame) -> tuple[list[bytes], bytes, list[bytes]]:
+        """(HZ_GAINS frames, the HZ_HEAD frame, the HZ_ELEMENTS frames) of ``frame``."""
+        head, flat = frame.head, frame.flat
+        count, rest = divmod(len(flat), 5)
+        if rest or not 1 <= count <= 0xFFFF:
+            raise EncodeError(f"a horizon of {len(flat)} values is not whole elements of 5")
+        if not _items_ok(flat):
+            from arcdrive.protocol import codec  # the generic path names the bad field
+            codec.encode_frame(frame)
+            raise EncodeError("a horizon element is outside its range")
+        n = head.sync
+        keep = frame.keep_from
+        whole = (keep <= 0 or self.whole_next or self._end is None or self._end < n + keep
+                 or self._end > n + count + 0xFFFF)
+        if whole:
+            fresh = tail = count
+            self._end, self._basis, self.whole_next = n + count, n, False
+            self.whole += 1
+        else:
+            end = self._end
+            assert end is not None
+            fresh = min(keep, count)
+            tail = min(max(fresh, end - n), count)
+            self._end = max(end, n + count)
+        gains = []
+        if whole or head.gains != self._gains:
+            gains, self._gains = gains_frames(head.gains), head.gains
+        try:
+            hz = _pad(HZ_HEAD.pack(head.seq, head.controlword, head.sync, head.ack, head.start,
+                                   count, fresh, tail, self._basis))
+        except struct.error as err:
+            raise EncodeError(f"DriveHorizon cannot go in HZ_HEAD: {err}") from None
+        return gains, hz, element_frames(flat, [(0, fresh), (tail, count)])
+
+    def answered(self, sync: int, held: int) -> None:
+        """The drive's answer of SYNC ``sync`` says it holds ``held`` elements after it."""
+        if self._end is not None and held + HELD_SLACK < self._end - sync - 1:
+            self.whole_next = True
+
+
+class HorizonReceiver:
+    """The drive's side: the horizons the master sent, each whole once its frames are in."""
+
+    def __init__(self) -> None:
+        self._parts: list[tuple[float, ...] | None] = [None, None]
+        self.gains: HorizonGains | None = None
+        self._head: tuple | None = None       # the HZ_HEAD values of the horizon coming in
+        self._missing = 0                     # its element frames' elements not in yet
+        self._kept: dict[int, Element] = {}   # every element sent, by SYNC
+        self._basis: int | None = None        # the SYNC of the last horizon taken whole
+        self._ready: tuple[DriveHorizon, list[Element]] | None = None
+        self.malformed = self.incomplete = self.unfilled = 0
+
+    def on_gains(self, data: bytes | bytearray) -> None:
+        try:
+            _need(data, HZ_GAINS.size, "HZ_GAINS")
+            part, *values = HZ_GAINS.unpack_from(data)
+            if part not in (0, 1):
+                raise DecodeError(f"HZ_GAINS part {part}; 0 or 1 is accepted")
+        except (DecodeError, struct.error):
+            self.malformed += 1
+            return
+        self._parts[part] = tuple(values)
+
+    def on_head(self, data: bytes | bytearray) -> None:
+        if self._head is not None and self._missing:
+            self.incomplete += 1
+        self._head, self._ready = None, None
+        try:
+            _need(data, HZ_HEAD.size, "HZ_HEAD")
+            values = HZ_HEAD.unpack_from(data)
+            seq, cw, sync, ack, start, count, fresh, tail, basis = values
+            if not (1 <= count and 0 <= fresh <= tail <= count) \
+                    or (basis == sync and fresh != count):
+                raise InconsistentFields(f"HZ_HEAD count {count}, fresh {fresh}, tail {tail}; "
+                                         "0 <= fresh <= tail <= count, count >= 1 is accepted")
+        except (DecodeError, struct.error):
+            self.malformed += 1
+            return
+        if basis == sync:                     # whole: what was kept is another reference's
+            self._kept.clear()
+            self._basis = sync
+        elif basis != self._basis:            # built on a whole horizon this drive missed
+            self.unfilled += 1
+            return
+        else:
+            for s in [s for s in self._kept if s < sync]:
+                del self._kept[s]
+        self._head, self._missing = values, fresh + count - tail
+        self._complete()
+
+    def on_elements(self, data: bytes | bytearray) -> None:
+        head = self._head
+        try:
+            _need(data, HZ_ELEMENTS.size, "HZ_ELEMENTS")
+            offset, n = HZ_ELEMENTS.unpack_from(data)
+            _need(data, HZ_ELEMENTS.size + n * ELEMENT.size, "HZ_ELEMENTS")
+            if head is None:
+                raise DecodeError("HZ_ELEMENTS without its HZ_HEAD")
+            sync, count, fresh, tail = head[2], head[5], head[6], head[7]
+            if not (1 <= n <= ELEMENTS_PER_FRAME and (offset + n <= fresh
+                                                      or tail <= offset <= count - n)):
+                raise InconsistentFields(f"HZ_ELEMENTS {offset}+{n} is not among the elements "
+                                         f"HZ_HEAD announced ([0, {fresh}) and [{tail}, {count}))")
+            end = HZ_ELEMENTS.size + n * ELEMENT.size
+            flat = [x for row in ELEMENT.iter_unpack(bytes(data[HZ_ELEMENTS.size:end]))
+                    for x in row]
+            if not _items_ok(flat):
+                raise DecodeError("an HZ_ELEMENTS element is outside its range or not finite")
+        except (DecodeError, struct.error):
+            self.malformed += 1
+            return
+        for k in range(n):
+            self._kept[sync + offset + k] = Element(*flat[5 * k:5 * k + 5])
+        self._missing -= n
+        self._complete()
+
+    def _complete(self) -> None:
+        if self._head is None or self._missing > 0 or self._ready is not None:
+            return
+        seq, cw, sync, ack, start, count, fresh, tail, basis = self._head
+        gains = self._gains()
+        if gains is None:
+            self.incomplete += 1
+            self._head = None
+            return
+        elements = []
+        for j in range(sync, sync + count):
+            e = self._kept.get(j)
+            if e is None:                     # the master sent what the drive lacks: load the
+                self.unfilled += 1            # SYNCs up to it; a low ``held`` asks for all
+                break
+            elements.append(e)
+        it = iter((seq, cw, sync, ack, start, *(getattr(gains, k) for k in _GAIN_NAMES)))
+        try:
+            msg = DriveHorizon(**{f.name: f.take(it, DECODING) for f in _HORIZON.fields},
+                               elements=())
+            if _horizon_check is not None:
+                _horizon_check(msg, DECODING)
+        except DecodeError:
+            self.malformed += 1
+            self._head = None
+            return
+        self._ready = (msg, elements)
+
+    def _gains(self) -> HorizonGains | None:
+        a, b = self._parts
+        if a is None or b is None:
+            return self.gains
+        values = (a + b)[:len(_GAIN_NAMES)]
+        try:
+            self.gains = _HORIZON.fields[-1].record.take(iter(values), DECODING)
+        except DecodeError:
+            self.malformed += 1
+        self._parts = [None, None]
+        return self.gains
+
+    def take(self) -> tuple[DriveHorizon, list[Element]] | None:
+        """At SYNC: the horizon whose frames are all in (once), or None."""
+        ready, self._ready = self._ready, None
+        if ready is not None:
+            self._head = None
+        return ready
+
+
+# ---- drive → master ---------------------------------------------------------------------------
+
+def answer_frames(fb: DriveHorizonFeedback) -> list[bytes]:
+    """FB_HEAD and the FB_SAMPLES frames of ``fb``; samples whose SYNC is more than 65,535
+    after the first are left for the next answer (the master has not acknowledged them)."""
+    samples = fb.samples
+    first = samples[0].sync if samples else 0
+    samples = tuple(s for s in samples if s.sync - first <= 0xFFFF)
+    try:
+        out = [_pad(FB_HEAD.pack(fb.seq, fb.statusword, fb.position_counts, fb.sync, fb.held,
+                                 int(fb.faults), len(samples), first))]
+        for i in range(0, len(samples), SAMPLES_PER_FRAME):
+            part = samples[i:i + SAMPLES_PER_FRAME]
+            out.append(_pad(FB_SAMPLES.pack(i, len(part)) + b"".join(
+                SAMPLE.pack(s.sync - first, s.position_counts, s.y_d_m, round(s.u_v * 1e6),
+                            int(s.flags)) for s in part)))
+    except struct.error as err:
+        raise EncodeError(f"DriveHorizonFeedback cannot go in FB frames: {err}") from None
+    return out
+
+
+class AnswerReceiver:
+    """The master's side: each DriveHorizonFeedback once its frames are in."""
+
+    def __init__(self) -> None:
+        self._head: tuple | None = None
+        self._samples: list[DriveSample | None] = []
+        self._missing = 0
+        self.malformed = self.incomplete = 0
+
+    def on_head(self, data: bytes | bytearray) -> DriveHorizonFeedback | None:
+        if self._head is not None and self._missing:
+            self.incomplete += 1
+        self._head = None
+        try:
+            _need(data, FB_HEAD.size, "FB_HEAD")
+            values = FB_HEAD.unpack_from(data)
+            if values[6] > BACKFILL_MAX:
+                raise InconsistentFields(f"FB_HEAD announces {values[6]} samples; at most "
+                                         f"{BACKFILL_MAX} are accepted")
+        except (DecodeError, struct.error):
+            self.malformed += 1
+            return None
+        self._head, self._missing = values, values[6]
+        self._samples = [None] * values[6]
+        return self._complete()
+
+    def on_samples(self, data: bytes | bytearray) -> DriveHorizonFeedback | None:
+        head = self._head
+        try:
+            _need(data, FB_SAMPLES.size, "FB_SAMPLES")
+            index, n = FB_SAMPLES.unpack_from(data)
+            _need(data, FB_SAMPLES.size + n * SAMPLE.size, "FB_SAMPLES")
+            if head is None:
+                raise DecodeError("FB_SAMPLES without its FB_HEAD")
+            if not (1 <= n <= SAMPLES_PER_FRAME and index + n <= len(self._samples)) \
+                    or any(s is not None for s in self._samples[index:index + n]):
+                raise InconsistentFields(f"FB_SAMPLES {index}+{n} is not among the "
+                                         f"{len(self._samples)} samples FB_HEAD announced")
+            first = head[7]
+            taken = []
+            for k in range(n):
+                d, pos, y_d, u, flags = SAMPLE.unpack_from(data, FB_SAMPLES.size + k * SAMPLE.size)
+                it = iter((first + d, pos, y_d, u, flags))
+                taken.append(DriveSample(**{f.name: f.take(it, DECODING) for f in _SAMPLE.fields}))
+        except (DecodeError, struct.error):
+            self.malformed += 1
+            return None
+        self._samples[index:index + n] = taken
+        self._missing -= n
+        return self._complete()
+
+    def _complete(self) -> DriveHorizonFeedback | None:
+        if self._head is None or self._missing > 0:
+            return None
+        seq, sw, pos, sync, held, faults, n, first = self._head
+        self._head = None
+        it = iter((seq, sw, pos, sync, held, faults))
+        try:
+            fb = DriveHorizonFeedback(**{f.name: f.take(it, DECODING) for f in _ANSWER.fields},
+                                      samples=tuple(self._samples))   # type: ignore[arg-type]
+            check = _ANSWER_CHECK
+            if check is not None:
+                check(fb, DECODING)
+        except DecodeError:
+            self.malformed += 1
+            return None
+        return fb
