@@ -30,14 +30,15 @@ class WalkingDrive(VirtualDrive):
         super().__init__(stage)
         self.walk = [self.state]
 
-    def command(self, cmd):
-        super().command(cmd)
+    def command(self, cmd, elements=None):
+        super().command(cmd, elements)
         if self.state is not self.walk[-1]:
             self.walk.append(self.state)
 
 
 def run(interface: str, channel: str, port: int | None, duration_s: float, zenoh_port: int,
-        clock: str = "lockstep", sdo_check=None) -> dict:
+        clock: str = "lockstep", sdo_check=None, on_start=None) -> dict:
+    """``on_start(daemon)``: called once the daemon runs (a test's fault, for instance)."""
     extra = {"port": port} if port is not None else {}
     drive_cfg = {"backend": "can", "interface": interface, "channel": channel, **extra}
     cfg = load_config({"loop": {"clock": clock},
@@ -49,6 +50,8 @@ def run(interface: str, channel: str, port: int | None, duration_s: float, zenoh
     with CanTwinNode(can.Bus(interface=interface, channel=channel, **extra), drive, 1):
         d = Daemon(cfg, sinks=[sink]).start()
         try:
+            if on_start is not None:
+                on_start(d)
             d.submit("x", m.Enable(), 1)
             d.submit("x", m.Sinusoid(0.05, 4.0, 0.0, duration_s), 2)
             done = sink.wait_for(lambda s: sum(1 for t in s.of("telemetry") for x in t.samples
@@ -60,7 +63,12 @@ def run(interface: str, channel: str, port: int | None, duration_s: float, zenoh
                 if x.flags & F.TRAJECTORY_ACTIVE][:n]
         idx = indices(np.array([x.t_s for x in run_]), np.array([x.e_m for x in run_]),
                       np.array([x.u_v for x in run_])).as_dict() if len(run_) > 2 else None
+        core = d.core("x")
         return {"done": done, "walk": [s.name for s in drive.walk], "indices": idx,
+                "split": core.exchange_split, "samples_lost": core.lost_samples,
+                "own_stop_samples": core.own_stop_samples, "faults": int(core.faults),
+                "counters": d.loop.axes[0].link.counters(), "drive_split": drive.split,
+                "faults_raised": [e.text for e in sink.of("event") if e.faults],
                 "final_state": drive.state.name, "last_u_V": drive.last_applied_V,
                 "syncs": drive.syncs, "rate_hz": report.rate_hz, "sdo": sdo}
 

@@ -95,3 +95,36 @@ def test_udp_multicast_in_a_private_namespace():
     assert proc.returncode == 0, err.decode()[-2000:]
     check(json.loads(out.decode().strip().splitlines()[-1]), 2.0)
 
+
+
+@pytest.mark.slow
+def test_real_time_split_over_can_fd_rides_through_a_stalled_master():
+    """Real time on a virtual CAN FD bus: the split exchange, and a 30 ms stall of the loop
+    thread mid-sinusoid (the master sends nothing): the drive runs on from its horizon, so
+    tracking holds and every sample reaches the daemon. Holding u over those 30 ms, as the
+    plain exchange does, would leave the stage millimetres off the sinusoid."""
+    import threading
+    import time
+    stalled = []
+
+    def stall_once(d):
+        link = d.loop.axes[0].link
+        send, t_stall = link.send, time.monotonic() + 1.5
+
+        def send_then_stall(cmd):
+            if not stalled and time.monotonic() > t_stall \
+                    and threading.current_thread() is not threading.main_thread():
+                t0 = time.monotonic()
+                time.sleep(0.030)
+                stalled.append(time.monotonic() - t0)
+            send(cmd)
+        link.send = send_then_stall
+
+    result = run("virtual", "arcdrive-test-can-fd", None, 3.0, free_port(), clock="realtime",
+                 on_start=stall_once)
+    assert result["done"] and stalled and stalled[0] >= 0.030, (result, stalled)
+    assert result["split"] and result["drive_split"], result
+    assert result["counters"]["horizons_sent_whole"] >= 1
+    assert result["counters"]["feedback_malformed"] == 0
+    assert (result["samples_lost"], result["own_stop_samples"], result["faults"]) == (0, 0, 0)
+    assert result["indices"]["e_M_um"] < 50.0, result["indices"]

@@ -134,6 +134,8 @@ def _measure(transport: str, clock: str, duration_s: float, loop: dict,
             if latency is not None:
                 latency.reset()
             n0 = d.loop.n
+            link = d.loop.axes[0].link
+            frames0 = getattr(link, "frames_sent", 0)
             cpu0 = (_cpu_s(), None if twin is None else _cpu_s(twin.pid), time.monotonic())
             staller = _staller(os.getpid(), duration_s) if stall else None
             time.sleep(duration_s)
@@ -142,6 +144,8 @@ def _measure(transport: str, clock: str, duration_s: float, loop: dict,
             report, missed, n = d.loop.stats.report(), d.loop.stats.missed_feedback, d.loop.n - n0
             wall_s = time.monotonic() - cpu0[2]
             cpu = {"cpu_daemon_cores": round((_cpu_s() - cpu0[0]) / wall_s, 3)}
+            if hasattr(link, "frames_sent"):       # CAN: the daemon's share of the bus
+                cpu["daemon_frames_per_s"] = round((link.frames_sent - frames0) / wall_s)
             if twin is not None:
                 cpu["cpu_twin_cores"] = round((_cpu_s(twin.pid) - cpu0[1]) / wall_s, 3)
         finally:

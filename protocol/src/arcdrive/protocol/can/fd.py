@@ -19,7 +19,8 @@ Drive → master, the answer of each SYNC the master sent:
     FB_SAMPLES   0x380 + node  index of its first sample, n ≤ 3, then n samples: SYNC − first
                                u16, position i32, y_d f64, u i32 µV, flags u8
 
-Each frame is padded to the next CAN FD length. The f32 fields round u_a, h and g to 24 bits
+Each kind of frame has one length, the next CAN FD length above its layout (a frame with
+fewer elements or samples than it holds is padded). The f32 fields round u_a, h and g to 24 bits
 (a relative 6e-8); y_d and everything in the answer keep the codec's precision.
 
 **The delta.** A horizon holds 250 elements, 6 kB. Sent whole every 16 SYNCs that would be
@@ -74,6 +75,8 @@ FB_HEAD = struct.Struct("<HHiQHIBQ")     # seq, statusword, position, sync, held
 FB_SAMPLES = struct.Struct("<BB")        # index of the first sample, n
 SAMPLE = struct.Struct("<HidiB")         # SYNC − first, position, y_d, u µV, flags
 SAMPLES_PER_FRAME = 3
+ELEMENTS_FRAME = HZ_ELEMENTS.size + ELEMENTS_PER_FRAME * ELEMENT.size
+SAMPLES_FRAME = FB_SAMPLES.size + SAMPLES_PER_FRAME * SAMPLE.size
 FD_LENGTHS = (0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 32, 48, 64)
 
 _GAIN_NAMES = tuple(f.name for f in Record.of(HorizonGains).fields)
@@ -95,8 +98,8 @@ def fd_length(n: int) -> int:
     raise EncodeError(f"{n} bytes do not fit one CAN FD frame (at most 64)")
 
 
-def _pad(data: bytes) -> bytes:
-    return data + bytes(fd_length(len(data)) - len(data))
+def _pad(data: bytes, size: int = 0) -> bytes:
+    return data + bytes(fd_length(max(len(data), size)) - len(data))
 
 
 def _need(data: bytes | bytearray | memoryview, size: int, what: str) -> None:
@@ -132,7 +135,7 @@ def element_frames(flat: list[float], offsets: Iterable[tuple[int, int]]) -> lis
         for i in range(a, b, ELEMENTS_PER_FRAME):
             n = min(ELEMENTS_PER_FRAME, b - i)
             out.append(_pad(HZ_ELEMENTS.pack(i, n) + b"".join(
-                pack(*flat[5 * j:5 * j + 5]) for j in range(i, i + n))))
+                pack(*flat[5 * j:5 * j + 5]) for j in range(i, i + n)), ELEMENTS_FRAME))
     return out
 
 
@@ -326,7 +329,7 @@ def answer_frames(fb: DriveHorizonFeedback) -> list[bytes]:
             part = samples[i:i + SAMPLES_PER_FRAME]
             out.append(_pad(FB_SAMPLES.pack(i, len(part)) + b"".join(
                 SAMPLE.pack(s.sync - first, s.position_counts, s.y_d_m, round(s.u_v * 1e6),
-                            int(s.flags)) for s in part)))
+                            int(s.flags)) for s in part), SAMPLES_FRAME))
     except struct.error as err:
         raise EncodeError(f"DriveHorizonFeedback cannot go in FB frames: {err}") from None
     return out

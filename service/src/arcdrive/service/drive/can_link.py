@@ -45,6 +45,7 @@ class CanDrive(DriveLink):
         self.bus = bus or open_bus(interface, channel, port, **({"fd": True} if fd else {}))
         self._sync = can.Message(arbitration_id=frames.SYNC_COB_ID, data=b"", is_extended_id=False)
         self.malformed = 0
+        self.frames_sent = 0                  # every frame this link put on the bus
         self._closed = False
 
     @classmethod
@@ -70,7 +71,7 @@ class CanDrive(DriveLink):
         return {**super().counters(),
                 "feedback_malformed": self.malformed + self._answers.malformed,
                 "feedback_incomplete": self._answers.incomplete,
-                "horizons_sent_whole": self._sender.whole}
+                "horizons_sent_whole": self._sender.whole, "frames_sent": self.frames_sent}
 
     def send(self, command: DriveCommand | HorizonFrame) -> None:
         try:
@@ -82,9 +83,11 @@ class CanDrive(DriveLink):
                 self.bus.send(self._fd(ids.hz_head, head))
                 for data in elements:
                     self.bus.send(self._fd(ids.hz_elements, data))
+                self.frames_sent += len(gains) + len(elements) + 2
             else:
                 self.bus.send(can.Message(arbitration_id=self._rpdo, is_extended_id=False,
                                           data=frames.encode_rpdo1(command)))
+                self.frames_sent += 2
             self.bus.send(self._sync)
         except can.CanError as err:
             raise TransportError(f"CAN send failed: {err}") from err

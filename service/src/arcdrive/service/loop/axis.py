@@ -294,7 +294,7 @@ class AxisCore:
         if before is not None:
             before.begun(n)                   # only its own SYNCs from n on are sampled now
         self.segment = Segment(traj, self.period_s, start if before else None, before)
-        self._unconfirmed = self.segment if before is not None else None
+        self._unconfirmed = self.segment if self._split is not None else None
 
     # ---- the cycle ---------------------------------------------------------------------------
     def cycle(self, n: int, fb: m.DriveFeedback | None,
@@ -537,9 +537,11 @@ class AxisCore:
         came after them: a slow cycle, a late frame), the trajectory starts again later, after
         the newest SYNC the drive ran, so the drive runs it from its start and no y_d jumps."""
         seg = self._unconfirmed
-        if seg is None or seg is not self.segment or seg.start_n is None:
+        if seg is None or seg is not self.segment:
             self._unconfirmed = None
             return
+        if seg.start_n is None:
+            return                            # not sampled yet: it begins at a later cycle
         for s in samples:
             if s.sync < seg.start_n or not s.flags & DS.ENABLED:
                 continue
@@ -549,9 +551,11 @@ class AxisCore:
             if s.y_d_m == new:
                 self._unconfirmed = None      # the drive runs it
                 return
-            if s.y_d_m == old:                # the drive ran what came before: start later
+            # the drive ran what came before (one accepted while the loop was open: whatever
+            # the drive held), so it refused this trajectory: start it later
+            if old is None or s.y_d_m == old:
                 first = seg.start_n
-                seg.restart(self._split_start(n))
+                seg.restart(self._split_start(n), hold_y_m=s.y_d_m)
                 self._split.replan(seg, first, n, self.period_s)
                 self.restarted_segments += 1
                 return

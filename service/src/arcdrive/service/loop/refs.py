@@ -84,8 +84,11 @@ class Segment:
         """y_d of SYNC n by the segment before this one, while this one keeps it."""
         return self._before.sample(n).y_m if self._before is not None else None
 
-    def restart(self, n: int) -> None:
-        """Start at SYNC n instead (the drive ran the SYNCs before it with what came before)."""
+    def restart(self, n: int, hold_y_m: float | None = None) -> None:
+        """Start at SYNC n instead (the drive ran the SYNCs before it with what came before);
+        a segment with nothing before it holds ``hold_y_m`` until then, where the drive was."""
+        if self._before is None and hold_y_m is not None:
+            self._before = Segment(HoldAt(hold_y_m), self.period_s)
         self._begin(n)
 
     def begun(self, n: int) -> None:
