@@ -408,6 +408,37 @@ def test_a_trajectory_whose_command_came_after_its_start_begins_later_on_the_dri
     _moved_from_its_start(rig, _move_after(False))
 
 
+def test_a_trajectory_accepted_with_the_enable_is_started_again_when_the_drive_refused_it():
+    """Enable and Move in one cycle: the move has no segment before it (the loop was open)
+    and begins when the loop closes. That cycle's command came 30 ms late, after the drive,
+    just enabled, had run its first SYNCs on by itself with the hold it held, so it refused
+    the move. The master hears it from the samples and starts the move again after them,
+    holding where the drive was until then: the move runs from its start and no horizon
+    runs out (it did: the master streamed the refused move until COMMAND_HORIZON_EXHAUSTED)."""
+    rig = Rig(True)
+    drive, core = rig.link.drive, rig.core
+    for _ in range(5):
+        rig.cycle()
+    rig.cycle([(m.Enable(), 1), (m.Move(0.002, 0.5, 12.0), 2)])
+    while not core.closed:
+        cmd = core.cycle(rig.n, rig.link.receive(0.0), [])
+        if core.closed:                                  # the command that begins the move
+            assert drive.run_on(0.030) == 75             # 30 ms pass before it arrives
+            rig.n += 75
+        rig.link.send(cmd)
+        rig.n += 1
+        assert rig.n < 1_000
+    for _ in range(2_000):
+        rig.cycle()
+    assert (drive.law.discontinuous, core.restarted_segments, rig.faults()) == (1, 1, [])
+    assert not rig.faults(), rig.faults()
+    moving = [r for r in rig.rows if r.flags & SampleFlags.TRAJECTORY_ACTIVE]
+    cycles = [r.cycle for r in moving]
+    assert cycles == list(range(cycles[0], cycles[0] + len(cycles)))
+    assert abs(moving[0].y_d_m) < 1e-7 and moving[-1].y_d_m == pytest.approx(0.002, abs=1e-6)
+    assert max(abs(r.e_m) for r in moving) < 20e-6
+
+
 def _kicked(split: bool, ks_max: float) -> tuple[float, float]:
     """An impact mid-sinusoid (the stage's velocity +0.1 m/s at once): max |e| after it, and
     max |e| over its last 0.2 s of 1.2 s."""

@@ -546,8 +546,9 @@ class AxisCore:
             if s.sync < seg.start_n or not s.flags & DS.ENABLED:
                 continue
             new, old = seg.sample(s.sync).y_m, seg.before_y_m(s.sync)
-            if new == old:
-                continue                      # both agree here: not yet told apart
+            if new == (old if old is not None else seg.sample(seg.start_n).y_m):
+                continue                      # both agree here (or it has not left its
+                                              # start, where the drive may hold): not yet told apart
             if s.y_d_m == new:
                 self._unconfirmed = None      # the drive runs it
                 return

@@ -50,11 +50,11 @@ class CanTwinNode:
         self.horizons = fd.HorizonReceiver()
         self._stop = threading.Event()
         self._io = threading.Lock()           # an answer, or the drive running on by itself
-        self._silence = SilenceWatch(drive, self._io, self._stop)
         self.network = canopen.Network(bus)
         self.local = canopen.LocalNode(node_id, str(eds_path()))
         self.local.add_read_callback(self._read)
         self.network.add_node(self.local)
+        self._silence = SilenceWatch(drive, self._io, self._stop)   # before the first SYNC
         self.network.subscribe(frames.SYNC_COB_ID, self._on_sync)
         self.network.subscribe(self._rpdo, self._on_rpdo)
         self.network.subscribe(self._ids.hz_head, lambda i, d, t: self.horizons.on_head(d))
