@@ -137,7 +137,7 @@ class HorizonFrame(NamedTuple):
     (``codec.encode_frame`` writes the bytes ``codec.encode`` writes for the whole message).
     ``keep_from``: the elements from this one on differ from what the master sent before for
     their SYNCs only by an older θ̂, so a link short of bandwidth may leave out those it sent
-    before (``can.fd``); 0: none may be left out (a new reference, a master back from a pause)."""
+    before (``can.fd``); 0: none may be left out (a new reference: a trajectory, a restart of one)."""
 
     head: DriveHorizon
     flat: list[float]
