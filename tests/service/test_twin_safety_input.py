@@ -82,18 +82,20 @@ def test_the_twin_node_applies_the_safety_key_with_no_daemon(command, state):
         assert node.safety_applied == 1 and node.safety_refused >= 2
 
 
-def test_an_emergency_stop_among_a_burst_the_node_fell_behind_on_is_applied_and_logged():
+def test_an_emergency_stop_among_a_burst_is_applied_while_the_safety_thread_is_held():
     """The safety thread is held inside a Disable while thousands of non-stops, one
-    EmergencyStop and more non-stops arrive (more than the 4,096 a ring that held them all kept);
-    once free, it applies the EmergencyStop and logs it with its seq, session and time."""
+    EmergencyStop and more non-stops arrive (more than the 4,096 a ring that held them all kept).
+    The EmergencyStop takes effect on zenoh's thread all the same, without the held thread;
+    once that is free it writes its record, with its seq, session and time."""
     port = free_port()
     drive = VirtualDrive(Stage())
     _enabled(drive)
     entered, release, real = threading.Event(), threading.Event(), drive.safety
 
-    def held(kind):                          # the first stop holds the safety thread
-        entered.set()
-        release.wait(20.0)
+    def held(kind):                          # the Disable holds the safety thread
+        if kind is MessageType.DISABLE:
+            entered.set()
+            release.wait(20.0)
         return real(kind)
     drive.safety = held
     before, after, seq = 3000, 6000, 4242     # more than a ring of 4,096 that held them all
@@ -118,15 +120,17 @@ def test_an_emergency_stop_among_a_burst_the_node_fell_behind_on_is_applied_and_
         for _ in range(after):
             pub.put(other)
         assert _until(lambda: len(seen) >= n0 + before + after + 1, 10.0), len(seen) - n0
-        assert drive.state is DriveState.OPERATION_ENABLED          # not yet: it is held
-        release.set()
         assert drive.wait_for(lambda d: d.state is DriveState.FAULT, 5.0), drive.state
-        assert _until(lambda: len(safety_record.parse(lines)) >= 2, 5.0)
+        assert entered.is_set() and not release.is_set()           # the thread is still held
+        assert safety_record.parse(lines) == []                    # its record waits for it
+        release.set()
+        assert _until(lambda: len(safety_record.parse(lines)) >= 1, 5.0)
         counter.undeclare()
         assert node.safety_refused >= before + after
+        assert node.safety_applied == 1          # the Disable then found the drive in FAULT
     records = safety_record.parse(lines)
-    assert [r.kind for r in records] == ["DISABLE", "EMERGENCY_STOP"], records
-    r = records[1]
+    assert [r.kind for r in records] == ["EMERGENCY_STOP"], records
+    r = records[0]
     assert (r.seq, r.session_id, r.state) == (seq, 0xC0FFEE, "FAULT")
     assert t_put < r.t_monotonic_s < time.monotonic()
 
@@ -158,3 +162,31 @@ def _until(predicate, timeout_s: float) -> bool:
             return True
         done.wait(0.05)
     return predicate()
+
+
+def test_a_flood_of_emergency_stops_applies_the_first_and_records_the_rest_sparingly():
+    """2,000 EmergencyStops in a burst (an operator script in a loop): the first changes the
+    drive's state and is recorded; of those that found it in FAULT already, one record per
+    UNCHANGED_LOG_S at most, the rest counted skipped, so the flood cannot flood the log."""
+    from arcdrive.twin.node.zenoh_node import UNCHANGED_LOG_S
+    port = free_port()
+    drive = VirtualDrive(Stage())
+    _enabled(drive)
+    with _Lines("arcdrive.twin") as lines, \
+            zenoh.open(zconf(listen=[f"tcp/127.0.0.1:{port}"])) as twin_session, \
+            zenoh.open(zconf(connect=[f"tcp/127.0.0.1:{port}"])) as client, \
+            ZenohTwinNode(twin_session, "x", drive) as node:
+        pub = client.declare_publisher(keys.key_cmd_safety("x"),
+                                       congestion_control=zenoh.CongestionControl.BLOCK)
+        assert _until(lambda: pub.put(b"\x00garbage") or node.safety_refused > 0, 5.0)
+        t0 = time.monotonic()
+        for seq in range(1, 2001):
+            pub.put(codec.encode(m.EmergencyStop(m.Origin(0, 0xE5)), seq))
+        assert _until(lambda: node.safety_skipped + len(safety_record.parse(lines)) >= 2000,
+                      10.0), (node.safety_skipped, len(safety_record.parse(lines)))
+        wall_s = time.monotonic() - t0
+    records = safety_record.parse(lines)
+    assert drive.state is DriveState.FAULT and node.safety_applied == 1
+    assert records[0].seq == 1 and records[0].state == "FAULT"
+    assert 1 <= len(records) <= 2 + wall_s / UNCHANGED_LOG_S, (len(records), wall_s)
+    assert len(records) + node.safety_skipped == 2000

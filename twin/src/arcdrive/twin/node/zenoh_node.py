@@ -13,19 +13,24 @@ them. What that key carries can only take force away, so the node takes any well
 safety command; the daemon applies the same command to its own state when it reads it.
 
 A flood of the safety key cannot hide a stop from it: each payload is sorted on zenoh's thread
-as it arrives, by its first byte only (``arcdrive.protocol.safety``): a stop goes to the queue
-of its kind (the newest ``SAFETY_KEPT`` of each), anything else is counted and dropped there,
-and the safety thread, woken by a stop, applies the strongest well-formed one of those queued.
+as it arrives, by its first byte only (``arcdrive.protocol.safety``). A well-formed
+EmergencyStop is applied there and then, on zenoh's thread, with no other thread to wake
+(which under a flood took the stop's p99 from zenoh's one-way 18.7 ms to 28.8 ms). Another
+stop goes to the queue of its kind (the newest ``SAFETY_KEPT`` of each), anything else is
+counted and dropped there, and the safety thread, woken by a stop, applies the strongest
+well-formed one of those queued, and writes the records of the EmergencyStops applied.
 So no number of other payloads can push a stop out, where a ring that held both (4,096
 payloads) lost one stop in a hundred to a flood of 35,000 a second: zenoh hands a congested
 link's backlog over in bursts of thousands. Each stop applied is logged as one JSON line with
-the time it took effect (``safety_record``).
+the time it took effect (``safety_record``); one that changed nothing (the drive was in FAULT
+already) is written at most every ``UNCHANGED_LOG_S``, the others counted skipped.
 """
 from __future__ import annotations
 
 import logging
 import threading
 import time
+from collections import deque
 from collections.abc import Mapping
 from typing import Any
 
@@ -44,6 +49,8 @@ from arcdrive.twin.node.silence import SilenceWatch
 
 log = logging.getLogger("arcdrive.twin")
 SAFETY_KEPT = 256       # stops of one kind queued for the safety thread; beyond, the oldest go
+UNCHANGED_LOG_S = 0.1   # an EmergencyStop that found the drive in FAULT: one record this often
+_ESTOP = bytes([int(MessageType.EMERGENCY_STOP)])
 
 
 def zenoh_config(settings: Mapping[str, Any], config_file: str | None = None, *,
@@ -68,7 +75,8 @@ class ZenohTwinNode:
     def __init__(self, session: zenoh.Session, axis: str, drive: VirtualDrive) -> None:
         self.drive = drive
         self.malformed = 0
-        self.safety_applied = 0               # safety commands that changed the drive's state
+        self._applied_queued = 0              # stops the safety thread applied that changed
+        self._applied_at_once = 0             # EmergencyStops zenoh's thread applied that changed
         self.safety_refused = 0               # payloads on the safety key that were not one
         self.safety_skipped = 0               # stops a stronger one of the same batch subsumed
         self._seq = 0
@@ -93,6 +101,7 @@ class ZenohTwinNode:
         self._thread = threading.Thread(target=self._serve, name="twin-sync", daemon=True)
         self._thread.start()
         self._stops = safety.StopQueues(SAFETY_KEPT)
+        self._estops: deque = deque(maxlen=SAFETY_KEPT)   # applied on zenoh's thread, to record
         self._safety_wake = threading.Event()
         self._safety_sub = session.declare_subscriber(keys.key_cmd_safety(axis),
                                                       self._on_safety)
@@ -100,17 +109,50 @@ class ZenohTwinNode:
                                                daemon=True)
         self._safety_thread.start()
 
+    @property
+    def safety_applied(self) -> int:
+        """Safety commands that changed the drive's state."""
+        return self._applied_queued + self._applied_at_once
+
     def _on_safety(self, sample: zenoh.Sample) -> None:
-        """zenoh's thread: sorted on arrival; a stop wakes the safety thread."""
-        if self._stops.offer(sample.payload.to_bytes()):
+        """zenoh's thread: an EmergencyStop applied at once, anything else sorted on arrival;
+        a stop wakes the safety thread."""
+        data = sample.payload.to_bytes()
+        if data[:1] == _ESTOP:
+            command = safety.decode_stop(data)
+            if command is not None:
+                changed = self.drive.safety(command.kind)
+                t_s = time.monotonic()
+                self._applied_at_once += changed
+                self._estops.append((command, changed, self.drive.state.name, t_s))
+                self._safety_wake.set()
+                return
+        if self._stops.offer(data):
             self._safety_wake.set()
+
+    def _record_estops(self) -> None:
+        """The records of the EmergencyStops zenoh's thread applied (see above)."""
+        while True:
+            try:
+                command, changed, state, t_s = self._estops.popleft()
+            except IndexError:
+                return
+            if not changed:
+                if t_s - self._unchanged_logged_s < UNCHANGED_LOG_S:
+                    self.safety_skipped += 1
+                    continue
+                self._unchanged_logged_s = t_s
+            log.warning("%s", SafetyApplied(command.kind.name, command.seq, command.session_id,
+                                            state, t_s).line())
 
     def _safety_input(self) -> None:
         """Woken by a stop; at each wake the strongest stop queued goes to the drive."""
         counted = 0
+        self._unchanged_logged_s = -UNCHANGED_LOG_S
         while not self._stop.is_set():
             self._safety_wake.wait(0.5)
             self._safety_wake.clear()         # before taking: a stop after it wakes us again
+            self._record_estops()
             arrived = self._stops.arrived
             stops = self._stops.take()        # taken after the count: none is counted twice
             self.safety_refused += arrived - counted - len(stops)
@@ -124,7 +166,7 @@ class ZenohTwinNode:
             changed = self.drive.safety(command.kind)
             t_s = time.monotonic()
             if changed:
-                self.safety_applied += 1
+                self._applied_queued += 1
             if changed or command.kind is MessageType.EMERGENCY_STOP:
                 log.warning("%s", SafetyApplied(command.kind.name, command.seq, command.session_id,
                                                 self.drive.state.name, t_s).line())
