@@ -37,7 +37,7 @@ class WalkingDrive(VirtualDrive):
 
 
 def run(interface: str, channel: str, port: int | None, duration_s: float, zenoh_port: int,
-        clock: str = "lockstep", sdo_check=None, on_start=None) -> dict:
+        clock: str = "lockstep", sdo_check=None, on_start=None, wait_s: float = 120.0) -> dict:
     """``on_start(daemon)``: called once the daemon runs (a test's fault, for instance)."""
     extra = {"port": port} if port is not None else {}
     drive_cfg = {"backend": "can", "interface": interface, "channel": channel, **extra}
@@ -55,7 +55,7 @@ def run(interface: str, channel: str, port: int | None, duration_s: float, zenoh
             d.submit("x", m.Enable(), 1)
             d.submit("x", m.Sinusoid(0.05, 4.0, 0.0, duration_s), 2)
             done = sink.wait_for(lambda s: sum(1 for t in s.of("telemetry") for x in t.samples
-                                               if x.flags & F.TRAJECTORY_ACTIVE) >= n, 120)
+                                               if x.flags & F.TRAJECTORY_ACTIVE) >= n, wait_s)
             sdo = sdo_check() if sdo_check is not None else None
         finally:
             report = d.stop()
@@ -64,11 +64,15 @@ def run(interface: str, channel: str, port: int | None, duration_s: float, zenoh
         idx = indices(np.array([x.t_s for x in run_]), np.array([x.e_m for x in run_]),
                       np.array([x.u_v for x in run_])).as_dict() if len(run_) > 2 else None
         core = d.core("x")
+        rows = [x for t in sink.of("telemetry") for x in t.samples]
         return {"done": done, "walk": [s.name for s in drive.walk], "indices": idx,
+                "active_rows": len(run_), "rows": len(rows), "n": n,
+                "restarted": core.restarted_segments,
                 "split": core.exchange_split, "samples_lost": core.lost_samples,
                 "own_stop_samples": core.own_stop_samples, "faults": int(core.faults),
                 "counters": d.loop.axes[0].link.counters(), "drive_split": drive.split,
-                "faults_raised": [e.text for e in sink.of("event") if e.faults],
+                "faults_raised": [(e.kind.name, e.t_s, e.text) for e in sink.of("events")
+                                  if e.kind.name != "COMMAND_ACCEPTED"],
                 "final_state": drive.state.name, "last_u_V": drive.last_applied_V,
                 "syncs": drive.syncs, "rate_hz": report.rate_hz, "sdo": sdo}
 

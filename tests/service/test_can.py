@@ -121,10 +121,13 @@ def test_real_time_split_over_can_fd_rides_through_a_stalled_master():
         link.send = send_then_stall
 
     result = run("virtual", "arcdrive-test-can-fd", None, 3.0, free_port(), clock="realtime",
-                 on_start=stall_once)
-    assert result["done"] and stalled and stalled[0] >= 0.030, (result, stalled)
-    assert result["split"] and result["drive_split"], result
-    assert result["counters"]["horizons_sent_whole"] >= 1
-    assert result["counters"]["feedback_malformed"] == 0
-    assert (result["samples_lost"], result["own_stop_samples"], result["faults"]) == (0, 0, 0)
-    assert result["indices"]["e_M_um"] < 50.0, result["indices"]
+                 on_start=stall_once, wait_s=30.0)
+    why = (f"faults {result['faults_raised']}; trajectory rows {result['active_rows']} of "
+           f"{result['n']}; restarted {result['restarted']}; lost {result['samples_lost']}; "
+           f"own stop {result['own_stop_samples']}; link {result['counters']}; stall {stalled}")
+    assert result["done"] and stalled and stalled[0] >= 0.030, why
+    assert result["split"] and result["drive_split"], why
+    assert result["counters"]["horizons_sent_whole"] >= 1, why
+    assert result["counters"]["feedback_malformed"] == 0, why
+    assert (result["samples_lost"], result["own_stop_samples"], result["faults"]) == (0, 0, 0), why
+    assert result["indices"]["e_M_um"] < 50.0, (result["indices"]["e_M_um"], why)

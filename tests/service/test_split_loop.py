@@ -408,16 +408,18 @@ def test_a_trajectory_whose_command_came_after_its_start_begins_later_on_the_dri
     _moved_from_its_start(rig, _move_after(False))
 
 
-def test_a_trajectory_accepted_with_the_enable_is_started_again_when_the_drive_refused_it():
+@pytest.mark.parametrize("answered", [True, False])
+def test_a_trajectory_accepted_with_the_enable_is_started_again_when_the_drive_refused_it(answered):
     """Enable and Move in one cycle: the move has no segment before it (the loop was open)
     and begins when the loop closes. That cycle's command came 30 ms late, after the drive,
     just enabled, had run its first SYNCs on by itself with the hold it held, so it refused
     the move. The master hears it from the samples and starts the move again after them,
     holding where the drive was until then: the move runs from its start and no horizon
-    runs out (it did: the master streamed the refused move until COMMAND_HORIZON_EXHAUSTED)."""
+    runs out (it did: the master streamed the refused move until COMMAND_HORIZON_EXHAUSTED),
+    whether the drive had answered before the Enable or not."""
     rig = Rig(True)
     drive, core = rig.link.drive, rig.core
-    for _ in range(5):
+    for _ in range(5 if answered else 0):   # not answered: before the exchange has split
         rig.cycle()
     rig.cycle([(m.Enable(), 1), (m.Move(0.002, 0.5, 12.0), 2)])
     while not core.closed:

@@ -294,7 +294,7 @@ class AxisCore:
         if before is not None:
             before.begun(n)                   # only its own SYNCs from n on are sampled now
         self.segment = Segment(traj, self.period_s, start if before else None, before)
-        self._unconfirmed = self.segment if self._split is not None else None
+        self._unconfirmed = self.segment      # split (now or once the drive answers): until it runs
 
     # ---- the cycle ---------------------------------------------------------------------------
     def cycle(self, n: int, fb: m.DriveFeedback | None,

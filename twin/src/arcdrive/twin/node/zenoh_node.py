@@ -7,15 +7,17 @@ controlword asks). The plant's time is the master's grid, so a pause of either p
 slows the stage's clock.
 
 The drive's safety input: the node also subscribes to the axis's ``cmd/safety`` key itself and
-applies EmergencyStop and Disable to the drive the moment they arrive, from a thread of its own
-(``CyclicDrive.safety``), so a stalled daemon or a flood of the daemon's keys cannot delay
-them. What that key carries can only take force away, so the node takes any well-formed
-safety command; the daemon applies the same command to its own state when it reads it.
+applies EmergencyStop and Disable to the drive the moment they arrive (``CyclicDrive.safety``),
+so a stalled daemon or a flood of the daemon's keys cannot delay them. What that key carries
+can only take force away, so the node takes any well-formed safety command; the daemon
+applies the same command to its own state when it reads it.
 
 A flood of the safety key cannot hide a stop from it: each payload is sorted on zenoh's thread
 as it arrives, by its first byte only (``arcdrive.protocol.safety``). A well-formed
 EmergencyStop is applied there and then, on zenoh's thread, with no other thread to wake
-(which under a flood took the stop's p99 from zenoh's one-way 18.7 ms to 28.8 ms). Another
+(with one, the drive's p99 under a flood of the other axis was 16.4–16.6 ms, against
+5.8–6.2 ms so; under a flood of this key itself the Python call per flooded payload ahead of
+the stop is the tail either way: BENCHMARKS.md, bench-flood). Another
 stop goes to the queue of its kind (the newest ``SAFETY_KEPT`` of each), anything else is
 counted and dropped there, and the safety thread, woken by a stop, applies the strongest
 well-formed one of those queued, and writes the records of the EmergencyStops applied.
@@ -78,7 +80,9 @@ class ZenohTwinNode:
         self._applied_queued = 0              # stops the safety thread applied that changed
         self._applied_at_once = 0             # EmergencyStops zenoh's thread applied that changed
         self.safety_refused = 0               # payloads on the safety key that were not one
-        self.safety_skipped = 0               # stops a stronger one of the same batch subsumed
+        self._skipped_queued = 0              # stops a stronger one of the same batch subsumed
+        self._skipped_at_once = 0             # EmergencyStops that changed nothing, not recorded
+        self._unchanged_logged_s = -UNCHANGED_LOG_S   # zenoh's thread: last one to be recorded
         self._seq = 0
         self._stop = threading.Event()
         # one drive per axis: refused here, before anything answers the daemon,
@@ -101,7 +105,7 @@ class ZenohTwinNode:
         self._thread = threading.Thread(target=self._serve, name="twin-sync", daemon=True)
         self._thread.start()
         self._stops = safety.StopQueues(SAFETY_KEPT)
-        self._estops: deque = deque(maxlen=SAFETY_KEPT)   # applied on zenoh's thread, to record
+        self._estops: deque = deque()         # applied on zenoh's thread, to be recorded
         self._safety_wake = threading.Event()
         self._safety_sub = session.declare_subscriber(keys.key_cmd_safety(axis),
                                                       self._on_safety)
@@ -114,6 +118,12 @@ class ZenohTwinNode:
         """Safety commands that changed the drive's state."""
         return self._applied_queued + self._applied_at_once
 
+    @property
+    def safety_skipped(self) -> int:
+        """Stops subsumed by a stronger one, and EmergencyStops that found the drive in FAULT
+        and were not recorded (see above)."""
+        return self._skipped_queued + self._skipped_at_once
+
     def _on_safety(self, sample: zenoh.Sample) -> None:
         """zenoh's thread: an EmergencyStop applied at once, anything else sorted on arrival;
         a stop wakes the safety thread."""
@@ -123,8 +133,15 @@ class ZenohTwinNode:
             if command is not None:
                 changed = self.drive.safety(command.kind)
                 t_s = time.monotonic()
-                self._applied_at_once += changed
-                self._estops.append((command, changed, self.drive.state.name, t_s))
+                if changed:
+                    self._applied_at_once += 1
+                elif t_s - self._unchanged_logged_s < UNCHANGED_LOG_S \
+                        or len(self._estops) >= SAFETY_KEPT:
+                    self._skipped_at_once += 1    # the drive was in FAULT already
+                    return
+                else:
+                    self._unchanged_logged_s = t_s
+                self._estops.append((command, self.drive.state.name, t_s))
                 self._safety_wake.set()
                 return
         if self._stops.offer(data):
@@ -134,21 +151,15 @@ class ZenohTwinNode:
         """The records of the EmergencyStops zenoh's thread applied (see above)."""
         while True:
             try:
-                command, changed, state, t_s = self._estops.popleft()
+                command, state, t_s = self._estops.popleft()
             except IndexError:
                 return
-            if not changed:
-                if t_s - self._unchanged_logged_s < UNCHANGED_LOG_S:
-                    self.safety_skipped += 1
-                    continue
-                self._unchanged_logged_s = t_s
             log.warning("%s", SafetyApplied(command.kind.name, command.seq, command.session_id,
                                             state, t_s).line())
 
     def _safety_input(self) -> None:
         """Woken by a stop; at each wake the strongest stop queued goes to the drive."""
         counted = 0
-        self._unchanged_logged_s = -UNCHANGED_LOG_S
         while not self._stop.is_set():
             self._safety_wake.wait(0.5)
             self._safety_wake.clear()         # before taking: a stop after it wakes us again
@@ -159,7 +170,7 @@ class ZenohTwinNode:
             counted = arrived
             batch = safety.strongest(stops)
             self.safety_refused += batch.refused
-            self.safety_skipped += batch.skipped
+            self._skipped_queued += batch.skipped
             command = batch.strongest
             if command is None:
                 continue
