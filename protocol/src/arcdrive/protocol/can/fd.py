@@ -20,23 +20,24 @@ Drive → master, the answer of each SYNC the master sent:
                                u16, position i32, y_d f64, u i32 µV, flags u8
 
 Each kind of frame has one length, the next CAN FD length above its layout (a frame with
-fewer elements or samples than it holds is padded). The f32 fields round u_a, h and g to 24 bits
-(a relative 6e-8); y_d and everything in the answer keep the codec's precision.
+fewer elements or samples than it holds is padded). The f32 fields round u_a, h and g to 24
+bits (a relative 6e-8); y_d and everything in the answer keep the codec's precision.
 
 **The delta.** A horizon holds 250 elements, 6 kB. Sent whole every 16 SYNCs that would be
-940 kB/s (7.5 Mbit/s), more than a CAN FD bus carries with a 5 Mbit/s data phase. So a horizon of ``count`` SYNCs from
-``sync`` travels as its first ``fresh`` elements, which carry the newest θ̂, and the elements
-from ``tail`` on, which the drive was not sent before (``HorizonSender``). The drive's
-``HorizonReceiver`` keeps every element it was sent, by SYNC, and fills the SYNCs between
-from them, so the drive loads the whole horizon as over zenoh, with an older θ̂ in its middle
-(which only a silence of the master reaches). A horizon goes whole when the master says it
-is new (``HorizonFrame.keep_from`` = 0: a new reference), for a new drive or one that
-answers without the split (``whole_next``, set by the link), and when the drive answers that it holds fewer elements than it was sent, by more
-than ``HELD_SLACK`` (it lost frames, or restarted). The drive fills only from the elements
-of the horizon sent whole at ``basis`` and after: a drive that missed it (a lost frame) takes
-no horizon until the next whole one, and goes on with the one it holds. At an exchange
-every 8 periods that is 48 elements per 16 SYNCs (16 fresh in each of two horizons, 16 new
-far ones): 24 element frames, 2 heads, 2 SYNCs and 8 answer frames per 6.4 ms, about 5,600
+940 kB/s (7.5 Mbit/s), more than a CAN FD bus carries with a 5 Mbit/s data phase. So a
+horizon of ``count`` SYNCs from ``sync`` travels as its first ``fresh`` elements, which carry
+the newest θ̂, and the elements from ``tail`` on, which the drive was not sent before
+(``HorizonSender``). The drive's ``HorizonReceiver`` keeps every element it was sent, by
+SYNC, and fills the SYNCs between from them, so the drive loads the whole horizon as over
+zenoh, with an older θ̂ in its middle (which only a silence of the master reaches). A
+horizon goes whole when the master says it is new (``HorizonFrame.keep_from`` = 0: a new
+reference), for a new drive or one that answers without the split (``whole_next``, set by the
+link), and when the drive answers that it holds fewer elements than it was sent, by more than
+``HELD_SLACK`` (it lost frames, or restarted). The drive fills only from the elements of the
+horizon sent whole at ``basis`` and after: a drive that missed it (a lost frame) takes no
+horizon until the next whole one, and goes on with the one it holds. At an exchange every 8
+periods that is 48 elements per 16 SYNCs (16 fresh in each of two horizons, 16 new far
+ones): 24 element frames, 2 heads, 2 SYNCs and 8 answer frames per 6.4 ms, about 5,600
 frames/s (``make bench-loop`` measured the master's 4,374).
 
 A receiver takes a message once all its frames are in; a head that comes before the last
