@@ -110,6 +110,18 @@ def _need(data: bytes | bytearray | memoryview, size: int, what: str) -> None:
         raise WrongLength(f"{what} frame has {len(data)} data bytes; at least {size} are needed")
 
 
+def _part(data: bytes | bytearray, layout: struct.Struct, item: struct.Struct, what: str,
+          head: tuple | None) -> tuple[int, int]:
+    """(first, n) of a frame that carries n items after ``layout``: long enough for them, and
+    after the head frame of its message (``head``)."""
+    _need(data, layout.size, what)
+    first, n = layout.unpack_from(data)
+    _need(data, layout.size + n * item.size, what)
+    if head is None:
+        raise DecodeError(f"{what} without its {what.split('_')[0]}_HEAD")
+    return first, n
+
+
 class Ids:
     """The COB-IDs of one node's split profile."""
 
@@ -246,11 +258,8 @@ class HorizonReceiver:
     def on_elements(self, data: bytes | bytearray) -> None:
         head = self._head
         try:
-            _need(data, HZ_ELEMENTS.size, "HZ_ELEMENTS")
-            offset, n = HZ_ELEMENTS.unpack_from(data)
-            _need(data, HZ_ELEMENTS.size + n * ELEMENT.size, "HZ_ELEMENTS")
-            if head is None:
-                raise DecodeError("HZ_ELEMENTS without its HZ_HEAD")
+            offset, n = _part(data, HZ_ELEMENTS, ELEMENT, "HZ_ELEMENTS", head)
+            assert head is not None
             sync, count, fresh, tail = head[2], head[5], head[6], head[7]
             if not (1 <= n <= ELEMENTS_PER_FRAME and (offset + n <= fresh
                                                       or tail <= offset <= count - n)):
@@ -367,11 +376,8 @@ class AnswerReceiver:
     def on_samples(self, data: bytes | bytearray) -> DriveHorizonFeedback | None:
         head = self._head
         try:
-            _need(data, FB_SAMPLES.size, "FB_SAMPLES")
-            index, n = FB_SAMPLES.unpack_from(data)
-            _need(data, FB_SAMPLES.size + n * SAMPLE.size, "FB_SAMPLES")
-            if head is None:
-                raise DecodeError("FB_SAMPLES without its FB_HEAD")
+            index, n = _part(data, FB_SAMPLES, SAMPLE, "FB_SAMPLES", head)
+            assert head is not None
             if not (1 <= n <= SAMPLES_PER_FRAME and index + n <= len(self._samples)) \
                     or any(s is not None for s in self._samples[index:index + n]):
                 raise InconsistentFields(f"FB_SAMPLES {index}+{n} is not among the "
