@@ -100,9 +100,7 @@ class Watch:
                         if tracker.aborted:
                             raise TrajectoryAborted(self._why(tracker.aborted, seq, probe))
                         if tracker.faulted:
-                            raise DriveFault(f"the drive faulted during the trajectory (seq {seq}) "
-                                             f"at t = {sample.t_s:.4f} s; see `arcdrive status`, "
-                                             "then clear the fault")
+                            raise DriveFault(self._fault_seen(seq, sample.t_s, probe))
                         return replace(tracker.report(completed=True), telemetry_pauses=pauses)
             elif item.kind == EventKind.FAULT_RAISED:
                 raise DriveFault(self._faults_from(item, seq))
@@ -135,6 +133,24 @@ class Watch:
         why = (": no drive answers (start the drive or twin)" if status.state == DriveState.NOT_READY
                else "")
         return f"{head}; the axis is {state}{why}"
+
+    def _fault_seen(self, seq: int, t_s: float, probe: Callable[[], Status] | None) -> str:
+        """The fault a sample flagged, named: by its FAULT_RAISED event (waited for up to
+        EXPLAIN_S, since the event may arrive after the telemetry that shows it), else by a
+        status query, else only where it was seen."""
+        for item in self._events_within(EXPLAIN_S):
+            if item.kind == EventKind.FAULT_RAISED:
+                return self._faults_from(item, seq)
+        named = ""
+        if probe is not None:
+            try:
+                status = probe()
+            except ArcdriveError:
+                status = None
+            if status is not None and status.faults:
+                named = f": {fault_names(status.faults)} (read from a status query)"
+        return (f"the drive faulted during the trajectory (seq {seq}) at t = {t_s:.4f} s"
+                f"{named}; see `arcdrive status`, then clear the fault")
 
     def _events_within(self, wait_s: float) -> Iterator[Event]:
         """The events that arrive within ``wait_s`` from now (telemetry in between dropped)."""
