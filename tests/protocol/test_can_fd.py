@@ -139,6 +139,20 @@ def test_a_steady_answer_asks_for_no_whole_horizon():
     assert s.whole_next
 
 
+def test_an_answer_read_late_is_held_against_what_the_drive_had_been_sent():
+    # the master reads the answer of SYNC 100 only after five more horizons went out (a busy
+    # loop, a backlog on the bus): the drive held all that it had been sent by SYNC 100, so no
+    # whole horizon follows; an answer that is short of that by more than the slack asks for one
+    s = fd.HorizonSender()
+    for n in range(100, 148, 8):
+        s.frames(frame(n, H, 0 if n == 100 else NEAR, 1))
+    s.answered(100, held=H - 1)
+    assert not s.whole_next
+    s.answered(108, held=H - 1)
+    s.answered(116, held=H - 2 - fd.HELD_SLACK)
+    assert s.whole_next
+
+
 samples = st.integers(0, 2 ** 40).flatmap(lambda first: st.lists(st.builds(
     lambda d, pos, y, u, fl: (d, pos, y, u, fl), st.integers(0, 3), st.integers(-10**7, 10**7),
     st.floats(-10, 10, allow_nan=False), st.integers(-10**8, 10**8),

@@ -48,6 +48,7 @@ checks it (``fields``' ranges, the messages' cross-field checks).
 from __future__ import annotations
 
 import struct
+from collections import deque
 from collections.abc import Iterable
 
 from arcdrive.protocol.can.frames import cob_id
@@ -67,6 +68,7 @@ HZ_GAINS_BASE = 0x500      # RPDO4 + node
 FB_HEAD_BASE = 0x280       # TPDO2 + node
 FB_SAMPLES_BASE = 0x380    # TPDO3 + node
 HELD_SLACK = 32            # elements: a drive holding this many fewer than sent gets a whole one
+SENT_KEPT = 256            # horizons whose end an answer is held against (a late one's too)
 
 HZ_HEAD = struct.Struct("<HHQQQHHHQ")    # seq, controlword, sync, ack, start, count, fresh,
                                          # tail, basis
@@ -163,6 +165,7 @@ class HorizonSender:
         self._gains: HorizonGains | None = None
         self.whole_next = True                # set by the link when the drive holds too few
         self.whole = 0                        # horizons sent whole
+        self._sent: deque[tuple[int, int]] = deque(maxlen=SENT_KEPT)   # (sync, _end) each sent
 
     def frames(self, frame: HorizonFrame) -> tuple[list[bytes], bytes, list[bytes]]:
         """(HZ_GAINS frames, the HZ_HEAD frame, the HZ_ELEMENTS frames) of ``frame``."""
@@ -188,6 +191,7 @@ class HorizonSender:
             fresh = min(keep, count)
             tail = min(max(fresh, end - n), count)
             self._end = max(end, n + count)
+        self._sent.append((n, self._end))
         gains = []
         if whole or head.gains != self._gains:
             gains, self._gains = gains_frames(head.gains), head.gains
@@ -199,8 +203,15 @@ class HorizonSender:
         return gains, hz, element_frames(flat, [(0, fresh), (tail, count)])
 
     def answered(self, sync: int, held: int) -> None:
-        """The drive's answer of SYNC ``sync`` says it holds ``held`` elements after it."""
-        if self._end is not None and held + HELD_SLACK < self._end - sync - 1:
+        """The drive's answer of SYNC ``sync`` says it holds ``held`` elements after it.
+
+        It is held against what the drive had been sent by SYNC ``sync`` (the horizons with a
+        SYNC up to it), not against what was sent since: an answer read late, behind newer
+        horizons, is not a drive that lost frames."""
+        sent = self._sent
+        while len(sent) > 1 and sent[1][0] <= sync:
+            sent.popleft()
+        if sent and sent[0][0] <= sync and held + HELD_SLACK < sent[0][1] - sync - 1:
             self.whole_next = True
 
 
