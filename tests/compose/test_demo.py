@@ -27,15 +27,25 @@ pytestmark = pytest.mark.slow
 POSITION_ONLY = EFFECTS.split("[[effects]]\nkind = \"time_periodic\"")[0]
 
 
-def test_demo_tracks_reports_and_cleans_up(tmp_path):
+SINE_S = 5.0   # with 1 s ramps in and out, 3 s of full amplitude to find the ripple in
+
+
+@pytest.fixture(scope="module")
+def lockstep_run(tmp_path_factory):
+    """One lockstep demo on the ripple alone, and the processes it left behind."""
+    out = tmp_path_factory.mktemp("lockstep")
+    before = {p.pid for p in psutil.Process().children(recursive=True)}
+    result = run_demo(out, "lockstep", sine_duration_s=SINE_S, say=lambda text: None,
+                      effects=POSITION_ONLY)
+    left = [p for p in psutil.Process().children(recursive=True) if p.pid not in before]
+    return out, result, left
+
+
+def test_demo_tracks_reports_and_cleans_up(lockstep_run):
     """The story on the demo's ripple alone: deterministic in lockstep (the 37 Hz force's
     phase at the start depends on when the command arrives, and with it the ripple's
     significance varied run to run: found in one run, not in the next)."""
-    before = {p.pid for p in psutil.Process().children(recursive=True)}
-    # 5 s: with 1 s ramps in and out, 3 s of full amplitude to find the ripple in
-    result = run_demo(tmp_path, "lockstep", sine_duration_s=5.0, say=lambda text: None,
-                      effects=POSITION_ONLY)
-    left = [p for p in psutil.Process().children(recursive=True) if p.pid not in before]
+    tmp_path, result, left = lockstep_run
     assert not left, f"demo left processes running: {left}"
     # stopped first, while the twin still answered its safe stop: on SIGTERM, not SIGKILL
     assert result["daemon_exit"] == 0
@@ -43,9 +53,9 @@ def test_demo_tracks_reports_and_cleans_up(tmp_path):
     assert '"msg": "daemon stopped"' in log, log[-2000:]
 
     stage = Stage(effects=effects_from_list(parse_toml(POSITION_ONLY, "demo effects")["effects"]))
-    ref = run_closed_loop(Controller(make_law("DCARC1")), stage, Sine(duration_s=5.0)).indices()
+    ref = run_closed_loop(Controller(make_law("DCARC1")), stage, Sine(duration_s=SINE_S)).indices()
     sine = result["sine"]
-    assert sine["samples"] == pytest.approx(5.0 / 0.4e-3, abs=2)
+    assert sine["samples"] == pytest.approx(SINE_S / 0.4e-3, abs=2)
     # over zenoh u travels in whole µV (README): seen L2[e] 0.606 vs 0.608 µm (3e-3 apart),
     # L2[u] 5e-4 apart; held at 2 %, six times the larger
     for key in ("L2e_um", "L2u_V"):
@@ -57,7 +67,7 @@ def test_demo_tracks_reports_and_cleans_up(tmp_path):
     assert result["recorded"]["gaps"] == 0 and result["monitor_samples"] >= result["recorded"]["samples"]
     for key in ("telemetry_file", "estimates_file", "rrd_file"):
         assert os.path.getsize(result[key]) > 10_000
-    assert result["loop"]["cycles"] > 5.0 / 0.4e-3
+    assert result["loop"]["cycles"] > SINE_S / 0.4e-3
 
     story = result["story"]
     found = {e["kind"]: e["params"] for e in story["effects"]}
@@ -106,7 +116,7 @@ def _pause_twin_during_p2p(monkeypatch, twin_cfg, pause_s: float, paused: list) 
     monkeypatch.setattr(DriveClient, "move_sequence", move_sequence)
 
 
-def test_lockstep_demo_repeats_its_indices_run_to_run(tmp_path, monkeypatch):
+def test_lockstep_demo_repeats_its_indices_run_to_run(lockstep_run, tmp_path, monkeypatch):
     """What the README claims for lockstep: two demo runs print the same figures, to the
     digit, when no undeclared effect depends on time (a time-periodic force's phase at the
     trajectory's start depends on when the client's command arrives, which no lockstep fixes;
@@ -116,11 +126,10 @@ def test_lockstep_demo_repeats_its_indices_run_to_run(tmp_path, monkeypatch):
     one: one, and the p2p's e_M went from 5.67 to 72 µm); one suite run had differed by
     5.667 vs 6.107 µm."""
     assert "time_periodic" not in POSITION_ONLY and "position_periodic" in POSITION_ONLY
-    a = run_demo(tmp_path / "a", "lockstep", sine_duration_s=3.0, say=lambda text: None,
-                 effects=POSITION_ONLY)
+    a = lockstep_run[1]
     paused: list[tuple[int, bool, bool]] = []
     _pause_twin_during_p2p(monkeypatch, tmp_path / "b" / "twin.toml", 1.0, paused)
-    b = run_demo(tmp_path / "b", "lockstep", sine_duration_s=3.0, say=lambda text: None,
+    b = run_demo(tmp_path / "b", "lockstep", sine_duration_s=SINE_S, say=lambda text: None,
                  effects=POSITION_ONLY)
     loops = f"loop a {a['loop']}, loop b {b['loop']}"
     # the twin was found and stopped while the move ran, from start to end of the pause (the
