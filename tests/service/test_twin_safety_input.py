@@ -74,12 +74,48 @@ def test_the_twin_node_applies_the_safety_key_with_no_daemon(command, state):
         pub = client.declare_publisher(keys.key_cmd_safety("x"))
         # the node must be in sight first: publish until a well-formed non-safety payload is
         # counted, then the safety command
-        assert _until(lambda: pub.put(b"\x00garbage") or node.safety_refused > 0, 5.0)
+        assert _until(lambda: pub.put(b"\x00garbage") or node.safety.refused > 0, 5.0)
         assert drive.state is DriveState.OPERATION_ENABLED
         pub.put(codec.encode(m.Enable(), 1))                     # not a safety command
         pub.put(codec.encode(command, 2))
         assert drive.wait_for(lambda d: d.state is state, 5.0), drive.state
-        assert node.safety_applied == 1 and node.safety_refused >= 2
+        assert node.safety.applied == 1 and node.safety.refused >= 2
+
+
+@pytest.mark.parametrize("command, state", [(m.EmergencyStop(), DriveState.FAULT),
+                                            (m.Disable(), DriveState.SWITCH_ON_DISABLED)])
+def test_a_can_drive_takes_the_safety_key_with_no_master_on_the_bus(command, state):
+    """The CAN twin with ``[node.can] safety_input``: the master sends nothing on the bus (a
+    stalled daemon), and the stop put on the axis's safety key reaches the drive all the same."""
+    import can
+
+    from arcdrive.twin.node.can_node import CanTwinNode
+    port = free_port()
+    drive = VirtualDrive(Stage())
+    _enabled(drive)
+    bus = can.Bus(interface="virtual", channel=f"arcdrive-test-safety-{port}")
+    with zenoh.open(zconf(listen=[f"tcp/127.0.0.1:{port}"])) as twin_session, \
+            zenoh.open(zconf(connect=[f"tcp/127.0.0.1:{port}"])) as client, \
+            CanTwinNode(bus, drive, 1, safety=twin_session, axis="y") as node:
+        assert node.safety is not None
+        pub = client.declare_publisher(keys.key_cmd_safety("y"))
+        assert _until(lambda: pub.put(b"\x00garbage") or node.safety.refused > 0, 5.0)
+        assert drive.state is DriveState.OPERATION_ENABLED
+        syncs = drive.syncs
+        pub.put(codec.encode(command, 2))
+        assert drive.wait_for(lambda d: d.state is state, 5.0), drive.state
+        assert node.safety.applied == 1 and drive.syncs == syncs    # no SYNC in between
+
+
+def test_the_can_twin_has_no_safety_input_unless_its_config_gives_one(tmp_path):
+    from arcdrive.protocol.errors import ConfigError
+    from arcdrive.twin.node.app import parse_node
+    assert not parse_node({"transport": "can"}).can_safety_input
+    node = parse_node({"transport": "can", "can": {"safety_input": True},
+                       "zenoh": {"connect": ["tcp/127.0.0.1:7447"]}})
+    assert node.can_safety_input and node.connect == ("tcp/127.0.0.1:7447",)
+    with pytest.raises(ConfigError, match="node.can.safety_input"):
+        parse_node({"transport": "can", "can": {"safety_input": "yes"}})
 
 
 def test_an_emergency_stop_among_a_burst_is_applied_while_the_safety_thread_is_held():
@@ -110,7 +146,7 @@ def test_an_emergency_stop_among_a_burst_is_applied_while_the_safety_thread_is_h
                                                   lambda s: seen.append(1))
         pub = client.declare_publisher(keys.key_cmd_safety("x"),
                                        congestion_control=zenoh.CongestionControl.BLOCK)
-        assert _until(lambda: pub.put(b"\x00garbage") or node.safety_refused > 0, 5.0)
+        assert _until(lambda: pub.put(b"\x00garbage") or node.safety.refused > 0, 5.0)
         pub.put(codec.encode(m.Disable(), 1))
         assert entered.wait(5.0)
         n0, t_put = len(seen), time.monotonic()
@@ -126,8 +162,8 @@ def test_an_emergency_stop_among_a_burst_is_applied_while_the_safety_thread_is_h
         release.set()
         assert _until(lambda: len(safety_record.parse(lines)) >= 1, 5.0)
         counter.undeclare()
-        assert node.safety_refused >= before + after
-        assert node.safety_applied == 1          # the Disable then found the drive in FAULT
+        assert node.safety.refused >= before + after
+        assert node.safety.applied == 1          # the Disable then found the drive in FAULT
     records = safety_record.parse(lines)
     assert [r.kind for r in records] == ["EMERGENCY_STOP"], records
     r = records[0]
@@ -168,7 +204,7 @@ def test_a_flood_of_emergency_stops_applies_the_first_and_records_the_rest_spari
     """2,000 EmergencyStops in a burst (an operator script in a loop): the first changes the
     drive's state and is recorded; of those that found it in FAULT already, one record per
     UNCHANGED_LOG_S at most, the rest counted skipped, so the flood cannot flood the log."""
-    from arcdrive.twin.node.zenoh_node import UNCHANGED_LOG_S
+    from arcdrive.twin.node.safety_input import UNCHANGED_LOG_S
     port = free_port()
     drive = VirtualDrive(Stage())
     _enabled(drive)
@@ -178,15 +214,43 @@ def test_a_flood_of_emergency_stops_applies_the_first_and_records_the_rest_spari
             ZenohTwinNode(twin_session, "x", drive) as node:
         pub = client.declare_publisher(keys.key_cmd_safety("x"),
                                        congestion_control=zenoh.CongestionControl.BLOCK)
-        assert _until(lambda: pub.put(b"\x00garbage") or node.safety_refused > 0, 5.0)
+        assert _until(lambda: pub.put(b"\x00garbage") or node.safety.refused > 0, 5.0)
         t0 = time.monotonic()
         for seq in range(1, 2001):
             pub.put(codec.encode(m.EmergencyStop(m.Origin(0, 0xE5)), seq))
-        assert _until(lambda: node.safety_skipped + len(safety_record.parse(lines)) >= 2000,
-                      10.0), (node.safety_skipped, len(safety_record.parse(lines)))
+        assert _until(lambda: node.safety.skipped + len(safety_record.parse(lines)) >= 2000,
+                      10.0), (node.safety.skipped, len(safety_record.parse(lines)))
         wall_s = time.monotonic() - t0
     records = safety_record.parse(lines)
-    assert drive.state is DriveState.FAULT and node.safety_applied == 1
+    assert drive.state is DriveState.FAULT and node.safety.applied == 1
     assert records[0].seq == 1 and records[0].state == "FAULT"
     assert 1 <= len(records) <= 2 + wall_s / UNCHANGED_LOG_S, (len(records), wall_s)
-    assert len(records) + node.safety_skipped == 2000
+    assert len(records) + node.safety.skipped == 2000
+
+
+def test_arcdrive_twin_on_can_serves_its_safety_input_as_configured():
+    """``arcdrive twin``'s CAN node with ``[node.can] safety_input``: the E-stop put on the
+    key reaches the drive it serves, with nothing on the bus."""
+    from arcdrive.twin.config import load_twin_config
+    from arcdrive.twin.node.app import parse_node, serve
+    params, effects = load_twin_config({})
+    port = free_port()
+    node = parse_node({"transport": "can", "axis": "y",
+                       "can": {"channel": f"arcdrive-test-serve-{port}", "safety_input": True},
+                       "zenoh": {"listen": [f"tcp/127.0.0.1:{port}"]}})
+    stop, ready, served = threading.Event(), threading.Event(), []
+    thread = threading.Thread(target=lambda: served.append(
+        serve(params, effects, node, stop, ready)))
+    thread.start()
+    try:
+        assert ready.wait(10.0)
+        with zenoh.open(zconf(connect=[f"tcp/127.0.0.1:{port}"])) as client:
+            pub = client.declare_publisher(keys.key_cmd_safety("y"))
+            time.sleep(0.5)                       # the twin's subscriber in sight
+            for seq in range(1, 6):               # repeated: a put before it is seen is lost
+                pub.put(codec.encode(m.EmergencyStop(), seq))
+                time.sleep(0.1)
+    finally:
+        stop.set()
+        thread.join(10.0)
+    assert served and served[0].state is DriveState.FAULT, served

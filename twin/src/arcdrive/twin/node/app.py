@@ -22,6 +22,8 @@ effects: see ``arcdrive.twin.config``) plus a [node] table saying how it is serv
     channel = "arcdrive"
     port = 43100                   # udp_multicast only
     node_id = 1
+    safety_input = false           # true: also take cmd/safety over [node.zenoh], the drive's
+                                   # own safety input apart from the bus
 
 The twin has no clock of its own: every drive command is the daemon's SYNC, and says whether
 the cycle is synchronous (real time) or lockstep, so the twin follows the daemon's
@@ -30,6 +32,7 @@ only, never in the daemon's config.
 """
 from __future__ import annotations
 
+import contextlib
 import threading
 from dataclasses import dataclass
 from pathlib import Path
@@ -71,6 +74,7 @@ class NodeConfig:
     can_channel: str = _C["channel"].default
     can_port: int | None = None
     node_id: int = _C["node_id"].default
+    can_safety_input: bool = _C["safety_input"].default
 
 
 def parse_node(data: Any) -> NodeConfig:
@@ -85,6 +89,7 @@ def parse_node(data: Any) -> NodeConfig:
     c = n.table("can")
     can = dict(can_interface=c.text("interface", _C["interface"].default),
                can_channel=c.text("channel", _C["channel"].default),
+               can_safety_input=c.boolean("safety_input", _C["safety_input"].default),
                **{f"can_{k}" if k == "port" else k: v for k, v in read_numbers(c, NodeCanTable).items()})
     c.done()
     zenoh = _zenoh_keys(n.table("zenoh"))
@@ -162,6 +167,14 @@ def _serve_on(node: NodeConfig, drive: VirtualDrive, stop: threading.Event,
 
         from arcdrive.twin.node.can_node import CanTwinNode
         extra = {"port": node.can_port} if node.can_port is not None else {}
-        with CanTwinNode(can.Bus(interface=node.can_interface, channel=node.can_channel, **extra),
-                         drive, node.node_id):
+        with contextlib.ExitStack() as stack:
+            session = None
+            if node.can_safety_input:
+                from arcdrive.twin.node.zenoh_node import open_session
+                session = stack.enter_context(open_session(
+                    zenoh_settings_of(node), node.zenoh_config_file,
+                    allow_insecure=node.allow_insecure, axis=node.axis))
+            stack.enter_context(CanTwinNode(
+                can.Bus(interface=node.can_interface, channel=node.can_channel, **extra),
+                drive, node.node_id, safety=session, axis=node.axis))
             _serve_quietly(stop, ready)

@@ -10,7 +10,9 @@ following the master's grid, or lockstep).
 The split exchange comes as CAN FD frames (``arcdrive.protocol.can.fd``): HZ_GAINS, HZ_HEAD
 and HZ_ELEMENTS put a horizon together, which the next SYNC loads before it runs; the answer
 goes back as FB_HEAD and FB_SAMPLES. While the master sends no SYNC the drive runs on by
-itself (``SilenceWatch``), as over zenoh.
+itself (``SilenceWatch``), as over zenoh. With a zenoh session (``[node.can] safety_input``)
+the drive also takes its axis's safety key itself, as over zenoh (``SafetyInput``): the
+stand-in for a safety input wired to the drive, which no stalled master delays.
 """
 from __future__ import annotations
 
@@ -19,6 +21,7 @@ import threading
 
 import can
 import canopen
+import zenoh
 
 from arcdrive.protocol.can import fd, frames
 from arcdrive.protocol.can.files import eds_path
@@ -26,6 +29,7 @@ from arcdrive.protocol.errors import DecodeError
 from arcdrive.protocol.messages import DriveHorizonFeedback
 from arcdrive.protocol.messages.horizon import BACKFILL_MAX
 from arcdrive.twin.node.drive import VirtualDrive
+from arcdrive.twin.node.safety_input import SafetyInput
 from arcdrive.twin.node.silence import SilenceWatch
 
 log = logging.getLogger("arcdrive.twin")
@@ -42,8 +46,12 @@ _LIVE = {  # object → (struct format, value getter)
 
 
 class CanTwinNode:
-    def __init__(self, bus: can.BusABC, drive: VirtualDrive, node_id: int = 1) -> None:
+    def __init__(self, bus: can.BusABC, drive: VirtualDrive, node_id: int = 1, *,
+                 safety: zenoh.Session | None = None, axis: str = "x") -> None:
+        """``safety``: a zenoh session on which the drive takes its axis's ``cmd/safety`` key
+        itself (``SafetyInput``), apart from the bus."""
         self.drive, self.node_id = drive, node_id
+        self.safety = SafetyInput(safety, axis, drive) if safety is not None else None
         self.malformed = 0
         self._rpdo, self._tpdo = frames.rpdo1_id(node_id), frames.tpdo1_id(node_id)
         self._ids = fd.Ids(node_id)
@@ -101,6 +109,8 @@ class CanTwinNode:
 
     def close(self) -> None:
         self._stop.set()
+        if self.safety is not None:
+            self.safety.close()
         with self._io:
             pass
         self._silence.join(2.0)

@@ -43,6 +43,9 @@ class NodeCanTable:
     channel: str = setting("arcdrive", "the bus channel")
     port: int | None = setting(None, "udp_multicast only: the UDP port", lo=1, hi=65535)
     node_id: int = setting(1, "the CiA 402 node id", lo=1, hi=127)
+    safety_input: bool = setting(False, "also take the axis's cmd/safety key over zenoh "
+                                 "([node.zenoh]), as a drive's safety input wired apart from "
+                                 "the bus: a stalled master delays no stop")
 
 
 # Every table of the file ``arcdrive twin --config`` reads: these, then the plant's own.

@@ -6,53 +6,31 @@ clock of its own (``arcdrive.protocol.can.cyclic``: synchronous or lockstep, as 
 controlword asks). The plant's time is the master's grid, so a pause of either process never
 slows the stage's clock.
 
-The drive's safety input: the node also subscribes to the axis's ``cmd/safety`` key itself and
-applies EmergencyStop and Disable to the drive the moment they arrive (``CyclicDrive.safety``),
-so a stalled daemon or a flood of the daemon's keys cannot delay them. What that key carries
-can only take force away, so the node takes any well-formed safety command; the daemon
-applies the same command to its own state when it reads it.
-
-A flood of the safety key cannot hide a stop from it: each payload is sorted on zenoh's thread
-as it arrives, by its first byte only (``arcdrive.protocol.safety``). A well-formed
-EmergencyStop is applied there and then, on zenoh's thread, with no other thread to wake
-(with one, the drive's p99 under a flood of the other axis was 16.4–16.6 ms, against
-5.8–6.2 ms so; under a flood of this key itself the Python call per flooded payload ahead of
-the stop is the tail either way: BENCHMARKS.md, bench-flood). Another
-stop goes to the queue of its kind (the newest ``SAFETY_KEPT`` of each), anything else is
-counted and dropped there, and the safety thread, woken by a stop, applies the strongest
-well-formed one of those queued, and writes the records of the EmergencyStops applied.
-So no number of other payloads can push a stop out, where a ring that held both (4,096
-payloads) lost one stop in a hundred to a flood of 35,000 a second: zenoh hands a congested
-link's backlog over in bursts of thousands. Each stop applied is logged as one JSON line with
-the time it took effect (``safety_record``); one that changed nothing (the drive was in FAULT
-already) is written at most every ``UNCHANGED_LOG_S``, the others counted skipped.
+The drive's safety input is the axis's ``cmd/safety`` key, which the node takes itself
+(``safety_input.SafetyInput``), so a stalled daemon or a flood of the daemon's keys
+cannot delay a stop.
 """
 from __future__ import annotations
 
 import logging
 import threading
 import time
-from collections import deque
 from collections.abc import Mapping
 from typing import Any
 
 import zenoh
 
-from arcdrive.protocol import codec, keys, safety
-from arcdrive.protocol.enums import MessageType
+from arcdrive.protocol import codec, keys
 from arcdrive.protocol.errors import DecodeError
 from arcdrive.runtime import zenoh_session
 from arcdrive.protocol.can.horizon import Element
 from arcdrive.protocol.messages import DriveCommand, DriveHorizon
 from arcdrive.twin.node.claim import DriveClaim
 from arcdrive.twin.node.drive import VirtualDrive
-from arcdrive.twin.node.safety_record import SafetyApplied
+from arcdrive.twin.node.safety_input import SafetyInput
 from arcdrive.twin.node.silence import SilenceWatch
 
 log = logging.getLogger("arcdrive.twin")
-SAFETY_KEPT = 256       # stops of one kind queued for the safety thread; beyond, the oldest go
-UNCHANGED_LOG_S = 0.1   # an EmergencyStop that found the drive in FAULT: one record this often
-_ESTOP = bytes([int(MessageType.EMERGENCY_STOP)])
 
 
 def zenoh_config(settings: Mapping[str, Any], config_file: str | None = None, *,
@@ -77,12 +55,6 @@ class ZenohTwinNode:
     def __init__(self, session: zenoh.Session, axis: str, drive: VirtualDrive) -> None:
         self.drive = drive
         self.malformed = 0
-        self._applied_queued = 0              # stops the safety thread applied that changed
-        self._applied_at_once = 0             # EmergencyStops zenoh's thread applied that changed
-        self.safety_refused = 0               # payloads on the safety key that were not one
-        self._skipped_queued = 0              # stops a stronger one of the same batch subsumed
-        self._skipped_at_once = 0             # EmergencyStops that changed nothing, not recorded
-        self._unchanged_logged_s = -UNCHANGED_LOG_S   # zenoh's thread: last one to be recorded
         self._seq = 0
         self._stop = threading.Event()
         # one drive per axis: refused here, before anything answers the daemon,
@@ -104,83 +76,7 @@ class ZenohTwinNode:
         self._rx = self._sub.handler
         self._thread = threading.Thread(target=self._serve, name="twin-sync", daemon=True)
         self._thread.start()
-        self._stops = safety.StopQueues(SAFETY_KEPT)
-        self._estops: deque = deque()         # applied on zenoh's thread, to be recorded
-        self._safety_wake = threading.Event()
-        self._safety_sub = session.declare_subscriber(keys.key_cmd_safety(axis),
-                                                      self._on_safety)
-        self._safety_thread = threading.Thread(target=self._safety_input, name="twin-safety",
-                                               daemon=True)
-        self._safety_thread.start()
-
-    @property
-    def safety_applied(self) -> int:
-        """Safety commands that changed the drive's state."""
-        return self._applied_queued + self._applied_at_once
-
-    @property
-    def safety_skipped(self) -> int:
-        """Stops subsumed by a stronger one, and EmergencyStops that found the drive in FAULT
-        and were not recorded (see above)."""
-        return self._skipped_queued + self._skipped_at_once
-
-    def _on_safety(self, sample: zenoh.Sample) -> None:
-        """zenoh's thread: an EmergencyStop applied at once, anything else sorted on arrival;
-        a stop wakes the safety thread."""
-        data = sample.payload.to_bytes()
-        if data[:1] == _ESTOP:
-            command = safety.decode_stop(data)
-            if command is not None:
-                changed = self.drive.safety(command.kind)
-                t_s = time.monotonic()
-                if changed:
-                    self._applied_at_once += 1
-                elif t_s - self._unchanged_logged_s < UNCHANGED_LOG_S \
-                        or len(self._estops) >= SAFETY_KEPT:
-                    self._skipped_at_once += 1    # the drive was in FAULT already
-                    return
-                else:
-                    self._unchanged_logged_s = t_s
-                self._estops.append((command, self.drive.state.name, t_s))
-                self._safety_wake.set()
-                return
-        if self._stops.offer(data):
-            self._safety_wake.set()
-
-    def _record_estops(self) -> None:
-        """The records of the EmergencyStops zenoh's thread applied (see above)."""
-        while True:
-            try:
-                command, state, t_s = self._estops.popleft()
-            except IndexError:
-                return
-            log.warning("%s", SafetyApplied(command.kind.name, command.seq, command.session_id,
-                                            state, t_s).line())
-
-    def _safety_input(self) -> None:
-        """Woken by a stop; at each wake the strongest stop queued goes to the drive."""
-        counted = 0
-        while not self._stop.is_set():
-            self._safety_wake.wait(0.5)
-            self._safety_wake.clear()         # before taking: a stop after it wakes us again
-            self._record_estops()
-            arrived = self._stops.arrived
-            stops = self._stops.take()        # taken after the count: none is counted twice
-            self.safety_refused += arrived - counted - len(stops)
-            counted = arrived
-            batch = safety.strongest(stops)
-            self.safety_refused += batch.refused
-            self._skipped_queued += batch.skipped
-            command = batch.strongest
-            if command is None:
-                continue
-            changed = self.drive.safety(command.kind)
-            t_s = time.monotonic()
-            if changed:
-                self._applied_queued += 1
-            if changed or command.kind is MessageType.EMERGENCY_STOP:
-                log.warning("%s", SafetyApplied(command.kind.name, command.seq, command.session_id,
-                                                self.drive.state.name, t_s).line())
+        self.safety = SafetyInput(session, axis, drive)
 
     def _serve(self) -> None:
         while not self._stop.is_set():
@@ -255,16 +151,14 @@ class ZenohTwinNode:
 
     def close(self) -> None:
         self._stop.set()
-        self._safety_wake.set()
+        self.safety.close()
         with self._io:      # waits out a put in flight; later commands see _stop and return
             pass
-        for sub in (self._sub, self._safety_sub):
-            try:
-                sub.undeclare()
-            except zenoh.ZError:
-                pass
+        try:
+            self._sub.undeclare()
+        except zenoh.ZError:
+            pass
         self._thread.join(2.0)
-        self._safety_thread.join(2.0)
         self._silence.join(2.0)
         try:
             self._pub.undeclare()
