@@ -1,14 +1,22 @@
 """Makes the helpers at the top of tests/ (``netports``, ``host_watch``) importable from every
 test folder; keeps each checkout's temporary files in its own folder; holds the CPU latency as
-shipped; watches the host's stalls for the real-time tests that ask (``host_stalls``)."""
+shipped; watches the host's stalls for the real-time tests that ask (``host_stalls``); times
+no hypothesis example."""
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import pytest  # noqa: E402
+from hypothesis import settings  # noqa: E402
 
 from arcdrive.runtime import realtime  # noqa: E402
+
+# No example is timed (speed is the benchmarks' business): hypothesis's default 200 ms
+# deadline would fail a test whose example a busy host, or the niced in-process pass of
+# tests/run_suite.sh, happened to slow.
+settings.register_profile("arcdrive", deadline=None)
+settings.load_profile("arcdrive")
 
 
 @pytest.fixture(scope="session", autouse=True)

@@ -1,27 +1,41 @@
-"""The main job end to end: twin (with undeclared effects) and daemon as processes over zenoh on
-loopback, a client that monitors and tells the story: run 1 recorded, analyzed, the running law
-augmented, run 2 recorded. Lockstep, so run 1's sinusoid repeats the in-process run."""
+"""The main job end to end, in lockstep: twin (with undeclared effects) and daemon as processes
+over zenoh on loopback, a client that monitors and tells the story: run 1 recorded, analyzed,
+the running law augmented, run 2 recorded. Lockstep, so run 1's sinusoid repeats the
+in-process run; one demo serves the story's checks, the run-to-run repeat and the viewer's
+picture of its .rrd. The demo in real time: test_demo_realtime.py."""
 import contextlib
 import os
 import signal
+import sys
 import threading
 import time
+from pathlib import Path
 
+import numpy as np
 import psutil
 import pytest
+import rerun as rr
 
 from arcdrive.clients.api.client import DriveClient
-from arcdrive.protocol.errors import ArcdriveError
-from arcdrive.clients.compose.demo import EFFECTS, run_demo
-from arcdrive.runtime.tomlfile import parse_toml
-from arcdrive.twin.config import effects_from_list
+from arcdrive.clients.compose.demo import EFFECTS, RUNS, run_demo
 from arcdrive.clients.compose.simulate import run_closed_loop
+from arcdrive.clients.monitor.blueprint import build_blueprint, view_names
+from arcdrive.clients.monitor.sink import ESTIMATE_COLOR, RUN_TIMELINE, TRUE_COLOR
+from arcdrive.clients.recording import read_csv
+from arcdrive.protocol.messages import PAPER_THETA
+from arcdrive.runtime.tomlfile import parse_toml
 from arcdrive.service.law import Controller, make_law
 from arcdrive.service.trajectory import Sine
 from arcdrive.twin import Stage
-from host_watch import HostWatch, blame_host
+from arcdrive.twin.config import effects_from_list
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "clients"))
+from rrd_read import entities, scalar_series, static_component  # noqa: E402
+from viewer_rig import color_share, pixels, screenshot  # noqa: E402
 
 pytestmark = pytest.mark.slow
+SHOTS = Path("out/screenshots")  # kept for a person to look at
+ENCODER_COUNT_UM = 1.0           # the twin's encoder resolution
 
 
 POSITION_ONLY = EFFECTS.split("[[effects]]\nkind = \"time_periodic\"")[0]
@@ -141,33 +155,68 @@ def test_lockstep_demo_repeats_its_indices_run_to_run(lockstep_run, tmp_path, mo
         assert not differ, f"{seg}: run to run, {differ}; {loops}"
 
 
-def test_the_demo_in_real_time_tracks_as_lockstep_does_and_augment_helps(tmp_path):
-    """`arcdrive demo --clock realtime`: the split exchange in real time, as deployed. Run 1
-    within 10 µm on both trajectories; run 2, after augment, at most 0.8x run 1's L2[e]. The
-    sinusoid's L2[e] against lockstep's (the in-process run of the same effects, which the
-    lockstep demo repeats: 0.815 µm): the target is 1.10x; seen here 0.814-0.819 µm
-    (1.00x) in four runs, run 2 0.51x (θ̂ reaches the daemon a round trip late, and the drive
-    moves u_a on for the samples it lacks; without that: 0.87-0.89 µm, and 0.944 on a loaded
-    host). Excused only by host stalls of the daemon's 50 ms feedback watchdog or more (a twin
-    that silent faults the run)."""
-    stage = Stage(effects=effects_from_list(parse_toml(EFFECTS, "demo effects")["effects"]))
-    lockstep = run_closed_loop(Controller(make_law("DCARC1")), stage,
-                               Sine(duration_s=10.0)).indices()
-    with HostWatch() as host:
-        try:
-            result = run_demo(tmp_path, "realtime", sine_duration_s=10.0, say=lambda text: None)
-            before, after = result["story"]["before"], result["story"]["after"]
-            assert before["p2p"] is not None and after["p2p"] is not None, "a run ended early"
-            assert before["sine"]["e_M_um"] <= 10.0 and before["p2p"]["e_M_um"] <= 10.0, before
-            assert before["sine"]["L2e_um"] <= 1.10 * lockstep.L2e_um, (before["sine"],
-                                                                         lockstep.L2e_um)
-            assert after["sine"]["L2e_um"] <= 0.8 * before["sine"]["L2e_um"]
-            assert before["recorded"]["gaps"] == 0 and after["recorded"]["gaps"] == 0
-        except (AssertionError, ArcdriveError) as err:
-            # a twin silent for the daemon's 50 ms watchdog faults the run (FEEDBACK_WATCHDOG)
-            blame_host(host, err, over_ms=50.0)
-            raise
-    assert result["daemon_exit"] == 0
-    print(f"\nreal time: sine L2[e] {before['sine']['L2e_um']:.3f} µm (lockstep "
-          f"{lockstep.L2e_um:.3f}), after augment {after['sine']['L2e_um']:.3f}; e_M "
-          f"{before['sine']['e_M_um']:.2f} / {before['p2p']['e_M_um']:.2f} µm")
+def _extensions(rrd: Path) -> list[str]:
+    paper = {n for n, _ in PAPER_THETA}
+    return sorted({p.split("/")[3] for p in entities(rrd) if p.startswith("/after/theta/")
+                   and p.count("/") == 3 and p.split("/")[3] not in paper})
+
+
+def test_each_run_s_tracking_error_peaks_where_its_record_does(lockstep_run):
+    """The panel's peak is the record's: every series keeps its extremes, decimated or not,
+    and the viewer draws them with MinMax aggregation, not the average it draws by default."""
+    demo = lockstep_run[1]
+    rrd = Path(demo["rrd_file"])
+    series = scalar_series(rrd)
+    for run, record in zip(RUNS, (demo["telemetry_file"], demo["story"]["after"]["telemetry_file"])):
+        e_rec_um = 1e6 * np.abs(read_csv(Path(record))["e_m"])
+        e_um = np.abs(series[f"/{run}/tracking/e"][1][:, 0])
+        assert abs(e_um.max() - e_rec_um.max()) <= ENCODER_COUNT_UM, run
+        assert static_component(rrd, f"/{run}/tracking/e", "SeriesLines:aggregation_policy")[0] == \
+            [rr.components.AggregationPolicy.MinMax.value]
+
+
+def test_the_viewer_opens_the_demo_recording_and_shows_every_panel(lockstep_run, tmp_path):
+    """The operator's view: the demo's .rrd opened in the real rerun viewer, headless, with the
+    blueprint the demo ships: run 1 and run 2 side by side as "before" and "after", their
+    tracking errors overlaid from each run's first trajectory cycle, the law extensions' θ̂ of
+    run 2 in panels of their own. A picture, not only a file that verifies."""
+    demo = lockstep_run[1]
+    runs = [demo["telemetry_file"], demo["story"]["after"]["telemetry_file"]]
+    end_s = max(float(read_csv(Path(f))["t_s"][-1]) for f in runs)  # the .rrd holds every run
+    rrd = Path(demo["rrd_file"])
+    t_run = max(float(scalar_series(rrd, RUN_TIMELINE)[f"/{r}/tracking/e"][0][-1]) for r in RUNS)
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    shot = screenshot(rrd, SHOTS / "demo_viewer.png", end_s, timeline=RUN_TIMELINE, at_s=t_run)
+    assert shot.returncode == 0, shot.log[-3000:]
+    assert "panicked" not in shot.log, shot.log[-3000:]
+    assert shot.listening and shot.listening <= {"127.0.0.1"}, shot.listening
+
+    shown = [view.name for view in shot.state.views]
+    extensions = _extensions(rrd)
+    assert len(extensions) == len(demo["story"]["law_extensions"]) > 0   # what augment added
+    expected = view_names(build_blueprint(runs=RUNS))
+    assert "tracking error e, before and after [µm]" in expected
+    missing = set(expected) - set(shown)
+    assert not missing, f"panels of the blueprint not shown: {sorted(missing)}"
+    for name in extensions:   # each extension θ̂ in its own panel, in the after column alone
+        assert len([v for v in shown if v.startswith(f"{name} [")]) == 1, (name, shown)
+    assert "after: law extensions in their box [%: 0 = min, 100 = max]" in shown
+    for view in shot.state.views:
+        assert view.visible and not view.reports, (view.name, view.reports)
+
+    rgb = pixels(shot.png)
+    assert rgb.shape[0] >= 1000 and rgb.shape[1] >= 1700
+    assert rgb.std() > 10, "the screenshot is blank"
+    # the estimates and the twin's true values are drawn (orange and green lines), in each column
+    half = rgb.shape[1] // 2
+    for side in (rgb[:, :half], rgb[:, half:]):
+        assert color_share(side, tuple(ESTIMATE_COLOR)) > 0.002
+        assert color_share(side, tuple(TRUE_COLOR)) > 0.0005
+    # and no panel is empty: every tile of the plot area holds some drawing
+    grey = np.abs(rgb - rgb.mean(axis=-1, keepdims=True)).max(axis=-1)
+    coloured = grey > 40
+    rows, cols = 4, 6
+    h, w = coloured.shape[0] // rows, coloured.shape[1] // cols
+    empty = [(r, c) for r in range(rows) for c in range(cols)
+             if not coloured[r * h:(r + 1) * h, c * w:(c + 1) * w].any()]
+    assert not empty, f"tiles of the screenshot with nothing drawn: {empty}"
