@@ -51,7 +51,6 @@ class CanTwinNode:
         """``safety``: a zenoh session on which the drive takes its axis's ``cmd/safety`` key
         itself (``SafetyInput``), apart from the bus."""
         self.drive, self.node_id = drive, node_id
-        self.safety = SafetyInput(safety, axis, drive) if safety is not None else None
         self.malformed = 0
         self._rpdo, self._tpdo = frames.rpdo1_id(node_id), frames.tpdo1_id(node_id)
         self._ids = fd.Ids(node_id)
@@ -69,6 +68,7 @@ class CanTwinNode:
         self.network.subscribe(self._ids.hz_elements, lambda i, d, t: self.horizons.on_elements(d))
         self.network.subscribe(self._ids.hz_gains, lambda i, d, t: self.horizons.on_gains(d))
         self.network.connect()        # bus given: only starts the notifier thread
+        self.safety = SafetyInput(safety, axis, drive) if safety is not None else None
 
     def _read(self, index: int, subindex: int, od) -> int | None:
         live = _LIVE.get(index)
