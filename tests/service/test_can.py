@@ -133,7 +133,7 @@ def test_real_time_split_over_can_fd_rides_through_a_stalled_master():
     assert 1 <= result["counters"]["horizons_sent_whole"] <= 12, why
     assert result["counters"]["feedback_malformed"] == 0, why
     assert (result["samples_lost"], result["own_stop_samples"], result["faults"]) == (0, 0, 0), why
-    # seen 3.9-5.7 µm in most runs, 12-50 µm in some and 72 µm in one of about 40 (daemon and
+    # seen 3.9-5.7 µm in most runs, 12-50 µm in 1 of 6 and 72 µm in 1 of about 60 (daemon and
     # twin in one process here, one GIL: θ̂ jumped just after the stall, not traced; between
     # processes bench-loop's 19 stops of 10 ms leave e_M at 4.3 µm): bounded at 150 µm, far
     # below the millimetres a u held for 30 ms gives
