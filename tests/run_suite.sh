@@ -28,10 +28,12 @@ done
 real_time+=("${TIMED_IN_PROCESS[@]}")
 log=$(mktemp "${TMPDIR:-/tmp}/arcdrive-in-process.XXXXXX")
 
-nice -n 19 "$PY" -m pytest -n 2 --basetemp=.pytest-tmp-in-process \
+# its own process group (setsid), so that an early exit ends its workers with it
+setsid nice -n 19 "$PY" -m pytest -n 2 --basetemp=.pytest-tmp-in-process \
   --ignore="${TIMED_IN_PROCESS[0]}" "${IN_PROCESS[@]}" "$@" >"$log" 2>&1 &
 background=$!
-trap 'kill "$background" 2>/dev/null; rm -f "$log"' EXIT
+trap 'kill -- -"$background" 2>/dev/null; rm -f "$log"' EXIT
+trap 'exit 143' TERM INT                 # Ctrl-C or a stop: through the EXIT trap, which ends pass 1 too
 
 "$PY" -m pytest -n 2 --dist loadfile "${UNTIMED[@]}" "$@"; second=$?
 "$PY" -m pytest --durations=15 "${ignores[@]}" "${real_time[@]}" "$@"; third=$?

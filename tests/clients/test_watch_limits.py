@@ -153,41 +153,44 @@ def test_faults_raised_together_are_all_named_whichever_comes_first():
     late = threading.Timer(1.0, watch.queue.put, (("event", Event(
         0.5, EventKind.FAULT_RAISED, faults=Fault.TRACKING_ERROR, text="later")),))
     late.start()
-    with pytest.raises(DriveFault) as err:
-        watch.until_done(CompletionTracker(MOVE, 0.0), accepted(), 7, 5.0, "x/telemetry")
+    said = fault_text(watch)
     late.cancel()
-    assert str(err.value) == ("fault raised during the trajectory (seq 7): DRIVE_FAULT: the drive "
-                              "reports FAULT; then EMERGENCY_STOP: emergency stop")
+    assert said == ("fault raised during the trajectory (seq 7): DRIVE_FAULT: the drive "
+                    "reports FAULT; then EMERGENCY_STOP: emergency stop")
 
 
-def faulted(k0: int) -> Telemetry:
-    return Telemetry((TelemetrySample(k0, k0 * T_S, 0.0, 0.0, 0.0, 0.0, 0.0, F.FAULT),))
+def fault_text(watch: Watch, **kw) -> str:
+    """What the DriveFault that ends the wait for seq 7 says."""
+    with pytest.raises(DriveFault) as err:
+        watch.until_done(CompletionTracker(MOVE, 0.0), accepted(), 7, 5.0, "x/telemetry", **kw)
+    return str(err.value)
+
+
+def faulted_watch() -> Watch:
+    """A watch fed five running samples, then one that flags FAULT."""
+    watch = Watch()
+    watch.queue.put(("telemetry", batch(0, 5, active=True)))
+    watch.queue.put(("telemetry", Telemetry(
+        (TelemetrySample(5, 5 * T_S, 0.0, 0.0, 0.0, 0.0, 0.0, F.FAULT),))))
+    return watch
 
 
 def test_a_fault_the_samples_show_first_is_named_by_the_event_that_follows():
     # the telemetry that flags FAULT races the FAULT_RAISED event; when the samples win, the
     # wait waits for the event (EXPLAIN_S) and names the fault from it
-    watch = Watch()
-    watch.queue.put(("telemetry", batch(0, 5, active=True)))
-    watch.queue.put(("telemetry", faulted(5)))
+    watch = faulted_watch()
     later = threading.Timer(0.2, watch.queue.put, (("event", Event(
         0.002, EventKind.FAULT_RAISED, faults=Fault.TRACKING_ERROR, text="|e| 120 µm")),))
     later.start()
-    with pytest.raises(DriveFault) as err:
-        watch.until_done(CompletionTracker(MOVE, 0.0), accepted(), 7, 5.0, "x/telemetry")
+    said = fault_text(watch)
     later.join()
-    assert str(err.value) == ("fault raised during the trajectory (seq 7): TRACKING_ERROR: "
-                              "|e| 120 µm")
+    assert said == "fault raised during the trajectory (seq 7): TRACKING_ERROR: |e| 120 µm"
 
 
 def test_a_fault_whose_event_never_comes_is_named_by_a_status_query():
-    watch, probe = Watch(), Probe(status(0.002, Fault.TRACKING_ERROR))
-    watch.queue.put(("telemetry", batch(0, 5, active=True)))
-    watch.queue.put(("telemetry", faulted(5)))
-    with pytest.raises(DriveFault) as err:
-        watch.until_done(CompletionTracker(MOVE, 0.0), accepted(), 7, 5.0, "x/telemetry",
-                         probe=probe)
-    assert str(err.value) == ("the drive faulted during the trajectory (seq 7) at t = 0.0020 s: "
-                              "TRACKING_ERROR (read from a status query); see `arcdrive status`, "
-                              "then clear the fault")
+    probe = Probe(status(0.002, Fault.TRACKING_ERROR))
+    said = fault_text(faulted_watch(), probe=probe)
+    assert said == ("the drive faulted during the trajectory (seq 7) at t = 0.0020 s: "
+                    "TRACKING_ERROR (read from a status query); see `arcdrive status`, "
+                    "then clear the fault")
     assert probe.asked == 1

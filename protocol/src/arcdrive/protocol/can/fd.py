@@ -160,12 +160,12 @@ class HorizonSender:
     """The master's side: which elements of each horizon go on the bus (see above)."""
 
     def __init__(self) -> None:
-        self._end: int | None = None          # one past the last SYNC the drive was sent
         self._basis = 0                       # the SYNC of the horizon last sent whole
         self._gains: HorizonGains | None = None
         self.whole_next = True                # set by the link when the drive holds too few
         self.whole = 0                        # horizons sent whole
-        self._sent: deque[tuple[int, int]] = deque(maxlen=SENT_KEPT)   # (sync, _end) each sent
+        # (SYNC, one past the last SYNC the drive was sent) of each horizon, the newest last
+        self._sent: deque[tuple[int, int]] = deque(maxlen=SENT_KEPT)
 
     def frames(self, frame: HorizonFrame) -> tuple[list[bytes], bytes, list[bytes]]:
         """(HZ_GAINS frames, the HZ_HEAD frame, the HZ_ELEMENTS frames) of ``frame``."""
@@ -179,19 +179,19 @@ class HorizonSender:
             raise EncodeError("a horizon element is outside its range")
         n = head.sync
         keep = frame.keep_from
-        whole = (keep <= 0 or self.whole_next or self._end is None or self._end < n + keep
-                 or self._end > n + count + 0xFFFF)
+        end = self._sent[-1][1] if self._sent else None
+        whole = (keep <= 0 or self.whole_next or end is None or end < n + keep
+                 or end > n + count + 0xFFFF)
         if whole:
             fresh = tail = count
-            self._end, self._basis, self.whole_next = n + count, n, False
+            end, self._basis, self.whole_next = n + count, n, False
             self.whole += 1
         else:
-            end = self._end
             assert end is not None
             fresh = min(keep, count)
             tail = min(max(fresh, end - n), count)
-            self._end = max(end, n + count)
-        self._sent.append((n, self._end))
+            end = max(end, n + count)
+        self._sent.append((n, end))
         gains = []
         if whole or head.gains != self._gains:
             gains, self._gains = gains_frames(head.gains), head.gains
