@@ -29,7 +29,7 @@ real_time+=("${TIMED_IN_PROCESS[@]}")
 log=$(mktemp "${TMPDIR:-/tmp}/arcdrive-in-process.XXXXXX")
 
 # its own process group (setsid), so that an early exit ends its workers with it
-setsid nice -n 19 "$PY" -m pytest -n 2 --basetemp=.pytest-tmp-in-process \
+setsid -w nice -n 19 "$PY" -m pytest -n 2 --basetemp=.pytest-tmp-in-process \
   --ignore="${TIMED_IN_PROCESS[0]}" "${IN_PROCESS[@]}" "$@" >"$log" 2>&1 &
 background=$!
 trap 'kill -- -"$background" 2>/dev/null; rm -f "$log"' EXIT
