@@ -3,6 +3,7 @@
 in order, and the lockstep equivalence with the master's own law."""
 from __future__ import annotations
 
+import math
 import random
 
 import pytest
@@ -217,6 +218,49 @@ def test_a_frame_encodes_to_the_bytes_of_its_whole_message_and_refuses_the_same(
     with pytest.raises(EncodeError, match="u_a_v is inf"):
         codec.encode_frame(bad, 7)
 
+
+
+@pytest.mark.parametrize("bad", [(math.inf, -math.inf), (math.nan, 0.0), (math.inf, 0.0)])
+def test_non_finite_elements_are_refused_whether_or_not_they_cancel_in_a_sum(bad):
+    """The fast paths tell finiteness by a column's sum: +inf beside -inf sums to NaN, not to
+    a number, so it is refused like a NaN or a lone infinity, encoding and decoding alike."""
+    import dataclasses
+    import struct
+
+    from arcdrive.protocol import codec, samples
+    from arcdrive.protocol.can.horizon import HorizonFrame
+    from arcdrive.protocol.errors import DecodeError, EncodeError
+
+    whole = samples.all_messages()["DriveHorizon"]
+    flat = [v for e in whole.elements for v in (e.y_d_m, e.v_d_m_s, e.u_a_v, e.h_v, e.g_v_per_m)]
+    assert len(flat) >= 10, "two elements: the bad pair goes in one column"
+    flat[2], flat[7] = bad                     # u_a of the first two elements
+    with pytest.raises(EncodeError, match="u_a_v is"):
+        codec.encode_frame(HorizonFrame(dataclasses.replace(whole, elements=()), flat), 3)
+    good = codec.encode(whole, 3)
+    at = len(good) - 8 * len(flat)             # the elements: the payload's last doubles
+    raw = good[:at] + struct.pack(f"<{len(flat)}d", *flat)
+    assert codec.horizon_columns(raw) is None
+    with pytest.raises(DecodeError, match="u_a_v is"):
+        codec.decode(raw)
+
+
+def test_no_fields_range_lets_in_range_values_sum_beyond_a_float():
+    """What makes finiteness by a sum exact: the widest range of a column-checked field, times
+    the most rows, stays far below the largest float."""
+    import sys
+
+    from arcdrive.protocol.fastpath import RealItemsArray, RowItemsArray, TelemetryArray
+    from arcdrive.protocol.fields import Real
+    from arcdrive.protocol.payloads import CODECS
+
+    shapes = [s for s in CODECS.values()
+              if isinstance(s, (RealItemsArray, RowItemsArray, TelemetryArray))]
+    assert len(shapes) == 3
+    for shape in shapes:
+        widest = max(max(abs(r.lo), abs(r.hi)) for r in shape.item_record.fields
+                     if isinstance(r, Real))
+        assert widest * shape.count_max < sys.float_info.max / 1e6, type(shape).__name__
 
 def _u_a_of(step: LawStep, h_v: float, prm: FeedbackParams) -> float:
     """u_a as the drive formed it: u less its u_s (no saturation in these runs)."""

@@ -102,3 +102,37 @@ def test_answers_on_time_are_never_missed():
     assert len(rows) >= 58
     assert not [r.cycle for r in rows if r.flags & F.FEEDBACK_STALE]
     assert loop.stats.missed_feedback == 0
+
+
+class CountingDrive(LatencyDrive):
+    def __init__(self, clock: FakeClock) -> None:
+        super().__init__(clock, {})
+        self.waits = 0
+
+    def wait_answer(self, seq: int, timeout_s: float) -> bool:
+        self.waits += 1
+        return super().wait_answer(seq, timeout_s)
+
+
+@pytest.mark.parametrize("split", [False, True])
+def test_only_the_plain_exchange_wakes_for_an_answer_before_its_deadline(split):
+    """Split, the drive's samples wait for the next deadline without loss (they come back in
+    order, once each): the loop sleeps to the deadline and takes what came, one wake-up per
+    exchange instead of two. Plain, u needs this SYNC's position: the loop waits for it."""
+    from arcdrive.protocol import messages as m
+
+    clock = FakeClock(T0)
+    drive = CountingDrive(clock)
+    cfg = config("realtime", loop={"split": split, "split_every": 8})
+    slot = AxisSlot(AxisCore(cfg.axes[0], T), drive)
+    loop = ControlLoop([slot], cfg.loop, clock, Outbox(100_000), cfg.stream)
+    slot.inbox.put((m.Enable(), 1))
+    loop.run(threading.Event(), max_cycles=400)
+    core = slot.core
+    assert core.exchange_split is split and core.faults == 0
+    exchanges = len(drive.sent_at)
+    if split:
+        assert drive.waits <= 1 and core.lost_samples == 0     # the first cycle is plain
+        assert 400 / 8 <= exchanges < 400 / 8 + 10
+    else:
+        assert exchanges >= 400 and drive.waits >= exchanges - 4   # all but the stop's last

@@ -1,7 +1,7 @@
 """Telemetry's hot path: the same rules as the generic Array shape, checked per column.
 
 At 2.5 kHz the loop encodes one Telemetry every N cycles, so it must be cheap. The fast path
-checks whole columns at once (min/max, isfinite via map); whenever it finds anything wrong it
+checks whole columns at once (min/max, and finiteness by their sum); whenever it finds anything wrong it
 hands the message to the generic path, which finds the field and raises the precise error.
 Its columns are ``TelemetrySample``'s field table (``fields``): a new field needs nothing here.
 """
@@ -40,7 +40,7 @@ _FLAG_TYPES = {k: {int, cls} for k, cls in _FLAG}
 
 def _columns_ok(cols: list | tuple) -> bool:
     """Every column (a sequence per field) finite and within its row's range."""
-    if not all(map(math.isfinite, chain.from_iterable(_REALS(cols)))):
+    if not all(map(_all_finite, _REALS(cols))):
         return False
     for col, lo, hi, lo_open in _REAL:
         c = cols[col]
@@ -134,7 +134,7 @@ class RealItemsArray(Array):
         return self._ok(flat)
 
     def _ok(self, flat: list | tuple) -> bool:
-        if not all(map(math.isfinite, flat)):
+        if not _all_finite(flat):
             return False
         for s, (lo, hi, lo_open) in zip(self._slices, self._bounds):
             c = flat[s]
@@ -222,7 +222,7 @@ class RowItemsArray(Array):
         for k, r in enumerate(self._rows):
             c = cols[k]
             if isinstance(r, Real):
-                if not all(map(math.isfinite, c)) or min(c) < r.lo or max(c) > r.hi \
+                if not _all_finite(c) or min(c) < r.lo or max(c) > r.hi \
                         or (r.lo_open and min(c) == r.lo):
                     return None
             elif isinstance(r, Int):
@@ -246,7 +246,7 @@ class RowItemsArray(Array):
             types = set(map(type, c))
             if isinstance(r, (Real, Micro)):
                 lo, hi = (r.lo, r.hi) if isinstance(r, Real) else (-r.max_abs, r.max_abs)
-                if types != _FLOAT or not all(map(math.isfinite, c)) or min(c) < lo \
+                if types != _FLOAT or not _all_finite(c) or min(c) < lo \
                         or max(c) > hi or (isinstance(r, Real) and r.lo_open and min(c) == lo):
                     return None
                 if isinstance(r, Micro):
@@ -303,6 +303,13 @@ def _packed_head(shape: Array, msg: Any, n: int, E: Errors) -> bytes:
     if shape.record.check is not None:
         shape.record.check(msg, E)
     return shape.head.pack(*out)
+
+
+def _all_finite(values: list | tuple) -> bool:
+    """Every value finite, told by their sum: a NaN or an infinity makes it non-finite. Values
+    inside any field's range never sum beyond a float's (GAIN_MAX, the widest, is 1e12), so a
+    sum that overflows comes only from values the range check refuses anyway."""
+    return math.isfinite(sum(values))
 
 
 def _bits(column: Any) -> int:

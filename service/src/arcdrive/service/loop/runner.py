@@ -89,7 +89,8 @@ class ControlLoop:
                     stopping = 1
                 if not self.lockstep:
                     self._deadline_s = sched.deadline_s
-                    self._await_answers(sched.deadline_s - self.cfg.spin_s)
+                    if not split:             # split, an answer waits for the deadline: no
+                        self._await_answers(sched.deadline_s - self.cfg.spin_s)   # wake-up
                     # split, the command's leaving time is not the drive's SYNC: no spin
                     self.clock.sleep_until(sched.deadline_s, exact=not split)
                     self.stats.start(self.clock.now_s(), sched.deadline_s, step)

@@ -14,7 +14,6 @@ measured values. A SYNC whose sample never came back is counted ``lost`` and has
 """
 from __future__ import annotations
 
-import math
 from collections.abc import Iterable
 
 import numpy as np
@@ -91,27 +90,39 @@ class SplitMaster:
         i = sync % KEPT
         return float(self._y[i]), float(self._v[i]), self._phi[i].tolist(), bool(self._active[i])
 
-    def _reference_of(self, sync: int, segment, period_s: float) -> None:
-        ref = segment.sample(sync)
-        phi, h = self.law.desired(ref._replace(t_s=sync * period_s))
-        i = sync % KEPT
-        self._y[i], self._v[i], self._h[i] = ref.y_m, ref.v_mps, h
-        self._phi[i] = phi
-        self._active[i] = segment.active(sync)
+    def _references(self, first: int, end: int, segment, period_s: float) -> None:
+        """What the SYNCs [first, end) need of ``segment`` alone, into the ring, in one write
+        per column (the segment sampled in SYNC order: its first sample may begin it)."""
+        if end <= first:
+            return
+        sample, desired, active = segment.sample, self.law.desired, segment.active
+        ys, vs, hs, phis, actives = [], [], [], [], []
+        for sync in range(first, end):
+            ref = sample(sync)
+            phi, h = desired(ref._replace(t_s=sync * period_s))
+            ys.append(ref.y_m)
+            vs.append(ref.v_mps)
+            hs.append(h)
+            phis.append(phi)
+            actives.append(active(sync))
+        a = first % KEPT
+        rows = slice(a, a + end - first) if a + end - first <= KEPT \
+            else np.arange(first, end) % KEPT
+        self._y[rows], self._v[rows], self._h[rows] = ys, vs, hs
+        self._phi[rows], self._active[rows] = phis, actives
 
     def replan(self, segment, from_sync: int, n: int, period_s: float) -> None:
         """``segment``'s start moved: its references from ``from_sync`` on are made again (the
         rows of the SYNCs the drive ran meanwhile are judged against them), and the next
         horizons are full."""
-        for sync in range(max(from_sync, n - KEPT + self.horizon), n):
-            self._reference_of(sync, segment, period_s)
+        self._references(max(from_sync, n - KEPT + self.horizon), n, segment, period_s)
         self._segment, self._next, self._fresh_until = segment, n, n + FRESH_FULL * self.every
         self._renew = True
 
     def elements(self, n: int, segment, theta: Iterable[float],
                  period_s: float) -> tuple[list[float], float]:
         """The horizon of SYNC n on, with u_a and g from ``theta``, as the wire's flat rows
-        (y_d, ẏ_d, u_a, h, g per SYNC), and the largest |u_a| (NaN when one is not finite).
+        (y_d, ẏ_d, u_a, h, g per SYNC), and the largest |u_a| (not finite when one is not).
 
         A full horizon (``horizon`` SYNCs) at the start, after a new reference, after a pause
         of the master, and so that one is at most ``FULL_EVERY`` SYNCs old; between them the
@@ -123,9 +134,9 @@ class SplitMaster:
             self._fresh_until = n + FRESH_FULL * self.every   # full for a few cycles
             self._renew = True
         fresh = n < self._fresh_until
-        while self._next < n + self.horizon:
-            self._reference_of(self._next, segment, period_s)
-            self._next += 1
+        if self._next < n + self.horizon:
+            self._references(self._next, n + self.horizon, segment, period_s)
+            self._next = n + self.horizon
         full = (self._renew or fresh or self._full_at is None or self._sent_at is None
                 or n - self._full_at > FULL_EVERY - self.every
                 or not 0 < n - self._sent_at <= self.every)
@@ -135,14 +146,14 @@ class SplitMaster:
             self._full_at = n
         self._sent_at = n
         count = self.horizon if full else self.near
-        idx = np.arange(n, n + count) % KEPT
+        a = n % KEPT                          # the ring's rows, as a view unless they wrap
+        rows = slice(a, a + count) if a + count <= KEPT else np.arange(n, n + count) % KEPT
         th = np.fromiter(theta, float, self._phi.shape[1])
-        phi = self._phi[idx]
+        phi = self._phi[rows]
         u_a = -(phi @ th)
         free = self._gamma * ((th > self._lo) & (th < self._hi))   # eq. (29) holds the rest
         block = self._block[:count]
         block[:, 0], block[:, 1], block[:, 2], block[:, 3] = \
-            self._y[idx], self._v[idx], u_a, self._h[idx]
+            self._y[rows], self._v[rows], u_a, self._h[rows]
         block[:, 4] = (phi * phi) @ free
-        worst = float(np.max(np.abs(u_a))) if np.isfinite(u_a).all() else math.nan
-        return block.ravel().tolist(), worst
+        return block.ravel().tolist(), float(np.max(np.abs(u_a)))   # NaN propagates
