@@ -55,8 +55,6 @@ class Rig:
             if due:
                 self.n += silences.pop(due[0])    # the master ran no cycle: the grid went on
             self.cycle()
-            continue
-            self.cycle()
 
     def faults(self) -> list[str]:
         return [e.text for e in self.core.events if e.kind.name == "FAULT_RAISED"]
