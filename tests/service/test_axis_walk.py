@@ -48,6 +48,11 @@ def test_a_new_core_is_synchronous_not_ready_idle_and_has_nothing_to_report():
     assert core.idle and core.stopped and not core.closed
     assert core.extensions == () and core.last_sample is None
     assert (core.missed, core.stale, core.late, core.saturated_cycles) == (0, 0, 0, 0)
+    # the split exchange's counters (Status, bench-loop) and its state: none yet
+    assert (core.held_low, core.restarted_segments, core.lost_samples,
+            core.own_stop_samples) == (0, 0, 0, 0)
+    assert core.split_rows == [] and not core.exchange_split
+    assert (core.split_ok, core.split_every) == (False, 1)
     cmd = core.cycle(0, None)                 # nobody answered: disable voltage, no lockstep bit
     assert cmd == m.DriveCommand(0, OFF, 0.0)
     assert core.last_sample is None           # the first SYNC only latches (synchronous)

@@ -1,8 +1,9 @@
 """Telemetry's hot path: the same rules as the generic Array shape, checked per column.
 
 At 2.5 kHz the loop encodes one Telemetry every N cycles, so it must be cheap. The fast path
-checks whole columns at once (min/max, and finiteness by their sum); whenever it finds anything wrong it
-hands the message to the generic path, which finds the field and raises the precise error.
+checks whole columns at once (min/max, and finiteness by their sum); whenever it finds
+anything wrong it hands the message to the generic path, which finds the field and raises the
+precise error.
 Its columns are ``TelemetrySample``'s field table (``fields``): a new field needs nothing here.
 """
 import math
