@@ -138,7 +138,9 @@ def test_lockstep_demo_repeats_its_indices_run_to_run(lockstep_run, tmp_path, mo
     the machine runs: run b's twin is stopped for 1 s in the middle of the move. With the
     demo's lockstep timeout at 0.5 s, as before, that pause cost two missed answers (a 0.8 s
     one: one, and the p2p's e_M went from 5.67 to 72 µm); one suite run had differed by
-    5.667 vs 6.107 µm."""
+    5.667 vs 6.107 µm. The move is sent once the axis has rested after the sinusoid
+    (``REST_BEFORE_MOVE_S``): sent at once, it started before the stage had settled when the
+    client was quick, and one suite run's move differed (L2[e] 0.576 vs 0.582 µm)."""
     assert "time_periodic" not in POSITION_ONLY and "position_periodic" in POSITION_ONLY
     a = lockstep_run[1]
     paused: list[tuple[int, bool, bool]] = []

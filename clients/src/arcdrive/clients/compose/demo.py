@@ -168,6 +168,11 @@ def _start_monitor(viewer: _Viewer, run: str) -> tuple[_Background, RerunSink]:
     return background, sink
 
 
+REST_BEFORE_MOVE_S = 0.2    # loop time the axis holds after the sinusoid before the move is
+                            # sent: it comes to rest (|e| reached 0 after 19 samples, 7.6 ms,
+                            # in the lockstep demo), so the move starts from one state however
+                            # soon a client could send it; sent at once, a lockstep run's move
+                            # had differed from the next one's (L2[e] 0.576 against 0.582 µm)
 CATCH_UP_STALL_S = 10.0     # a client logged nothing new for this long: stop waiting for it
 CATCH_UP_MAX_S = 180.0      # and never wait longer than this in all
 
@@ -315,6 +320,8 @@ def _run(drive: DriveClient, options: ZenohOptions, telemetry: Path, sine_durati
             try:
                 say(f"  sinusoid 0.05 sin 4t for {sine_duration_s:g} s ...")
                 sine = drive.move_sine(**SINE, duration_s=sine_duration_s, wait=True)
+                _wait_caught_up(lambda: recorder.summary.t_last_s, lambda: recorder.summary.samples,
+                                (recorder.summary.t_last_s or 0.0) + REST_BEFORE_MOVE_S)
                 say("  point-to-point to +0.1 m and back at 1 m/s, 12 m/s² ...")
                 p2p = drive.move_sequence(P2P_OUT_BACK, wait=True)
                 drive.stop(wait=True)
