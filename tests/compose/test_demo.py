@@ -17,7 +17,8 @@ import pytest
 import rerun as rr
 
 from arcdrive.clients.api.client import DriveClient
-from arcdrive.clients.compose.demo import EFFECTS, RUNS, run_demo
+from arcdrive.clients.compose.demo import EFFECTS, REST_BEFORE_MOVE_S, RUNS, run_demo
+from arcdrive.clients.compose.demo_summary import active_runs
 from arcdrive.clients.compose.simulate import run_closed_loop
 from arcdrive.clients.monitor.blueprint import build_blueprint, view_names
 from arcdrive.clients.monitor.sink import ESTIMATE_COLOR, RUN_TIMELINE, TRUE_COLOR
@@ -155,6 +156,14 @@ def test_lockstep_demo_repeats_its_indices_run_to_run(lockstep_run, tmp_path, mo
     for seg in ("sine", "p2p"):
         differ = {k: (a[seg][k], b[seg][k]) for k in a[seg] if a[seg][k] != b[seg][k]}
         assert not differ, f"{seg}: run to run, {differ}; {loops}"
+    for out in (lockstep_run[0], tmp_path / "b"):
+        data = read_csv(out / "run1.csv")
+        (_, sine_end), (move_start, _) = active_runs(data["flags"])[:2]
+        hold = data["e_m"][sine_end:move_start]
+        # the move waited for the axis to rest: the hold is the wait's loop time at least (the
+        # recorder lags the loop by a batch or so), and it ends at rest on the encoder's count
+        assert len(hold) * 0.4e-3 >= REST_BEFORE_MOVE_S - 0.05, (out, len(hold))
+        assert not np.any(hold[-25:]), (out, hold[-25:])
 
 
 def _extensions(rrd: Path) -> list[str]:
