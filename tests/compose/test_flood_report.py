@@ -59,7 +59,7 @@ def _row(phase, drive_s, one_way_s, trials=None):
     arrived = {n: sent[n] + d for n, d in enumerate(one_way_s)}
     row = {"phase": phase, "flood_per_s": 1000, "applied": len(trials), "trials": len(trials),
            "setup_failed": 0, "why_not": [], "cycles": [5.0, 6.0, 7.0], "answer_ms": [9.0, 10.0, 11.0],
-           "y_missed_feedback": 3, "sessions_at_start": 0, "sessions_forgotten": 0}
+           "before_put_ms": [0.25, 4.5], "y_missed_feedback": 3, "sessions_at_start": 0, "sessions_forgotten": 0}
     return row | drive_columns(trials, records, sent, arrived, list(sent))
 
 
@@ -82,8 +82,10 @@ def test_the_table_and_the_exit_say_missed():
     assert not all_met(rows)
     head, rule, *body = table.splitlines()
     assert "drive ms p50/p99/max" in head and "1-way ms p50/p99" in head and len(rule) == len(head)
+    assert "pre-put ms" in head
     safety = next(line for line in body if line.startswith("safety"))
     assert safety.split()[-1] == MISSED and "0.5/1.2/1.2" in safety and "0.3/0.3" in safety
+    assert "0.25/4.5" in safety           # the client's own time before the put, p50/p99
     assert "5/5" in safety
     assert table.splitlines()[-1].startswith("the drive applies every E-stop") \
         and "missed: safety missed (5 of 5 applied, p99 1.2 ms against 0.3 + 0.4 ms)" in table

@@ -95,8 +95,14 @@ class DriveClient:
         self.session_id = secrets.randbits(64) | 1   # never 0: 0 means "in process"
         self.daemon_id: int | None = None             # Status.daemon_id, asked before commanding
         self._seq = {name: secrets.randbelow(SEQ_MAX + 1) for name in ("command", "query")}
-        self._lock = threading.Lock()
-        self._event_queues: list[queue.Queue] = []
+        self._seq_lock = threading.Lock()
+        # the queues of the commands waiting for their answer: a tuple replaced whole (under
+        # _queues_lock, by commands only), which the event callback reads without a lock, so
+        # a flood of events (every session's answers come on one key) never holds up a put
+        self._queues_lock = threading.Lock()
+        self._event_queues: tuple[queue.Queue, ...] = ()
+        self.put_monotonic_s: float | None = None     # time.monotonic() just before the last
+                                                      # command's put; None until one is put
 
     # -- lifetime -------------------------------------------------------------------------
     def __enter__(self) -> DriveClient:
@@ -150,17 +156,16 @@ class DriveClient:
         return self.subscribe("estimates", callback)
 
     def _on_event(self, seq: int, event: Event) -> None:
-        with self._lock:
-            for q in self._event_queues:
-                q.put(("event", event))
+        for q in self._event_queues:          # the tuple of this instant (see __init__)
+            q.put(("event", event))
 
     def _listen_events(self, q: queue.Queue) -> Callable[[], None]:
-        with self._lock:
-            self._event_queues.append(q)
+        with self._queues_lock:
+            self._event_queues += (q,)
 
         def stop() -> None:
-            with self._lock:
-                self._event_queues.remove(q)
+            with self._queues_lock:
+                self._event_queues = tuple(w for w in self._event_queues if w is not q)
         return stop
 
     # -- commands -------------------------------------------------------------------------
@@ -192,10 +197,12 @@ class DriveClient:
             self.status(max(deadline - time.monotonic(), 0.05))
         message = dataclasses.replace(message, origin=Origin(self.daemon_id or 0, self.session_id))
         seq = self._next_seq("command")
+        payload = encode(message, seq)
         q: queue.Queue = queue.Queue()
         stop = self._listen_events(q)
         try:
-            pub.put(encode(message, seq))
+            self.put_monotonic_s = time.monotonic()
+            pub.put(payload)
             while True:
                 remaining = deadline - time.monotonic()
                 try:
@@ -215,7 +222,7 @@ class DriveClient:
         return seq, item
 
     def _next_seq(self, name: str) -> int:
-        with self._lock:
+        with self._seq_lock:
             seq = self._seq[name]
             self._seq[name] = (seq + 1) & SEQ_MAX
         return seq

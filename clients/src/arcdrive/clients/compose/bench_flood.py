@@ -13,15 +13,17 @@ all of its trials:
 Each trial is what a new CLI call does: a new session asks Status, clears the fault, enables
 y, then sends an EmergencyStop. Per phase: trials whose stop was applied (COMMAND_ACCEPTED, and
 y's Status shows EMERGENCY_STOP after it), trials whose Status/ClearFault/Enable failed, the
-cycles from the instant before the stop was sent to the deadline of the cycle that carried
-it (the accepted event's t_s against the loop's t = 0, which the daemon's "ready" line gives
-on this host's monotonic clock), and the wall time until its answer came back (p50/p99/max).
-The drive's side, per phase: the twin of y takes the E-stop from the safety key itself and
-logs when it applied it (``arcdrive.twin.node.safety_record``); each trial is matched to that
-line by its session and seq, and the drive latency is its time minus the instant before the
-put. Zenoh's one-way latency in the same phase, while its flood runs: probes from the trials'
-session to a receiver placed as the drive's safety input is (``probe``), at least 200 a phase,
-spread over its trials. The drive's target (``flood_report``): every E-stop applied by the
+cycles from the put (``DriveClient.put_monotonic_s``, the instant before zenoh was handed the
+stop) to the deadline of the cycle that carried it (the accepted event's t_s against the
+loop's t = 0, which the daemon's "ready" line gives on this host's monotonic clock), the wall
+time from the call of ``command`` until its answer came back (p50/p99/max), and the client's
+own time from that call to the put (p50/p99: building the stop, in a process that meanwhile
+decodes every event of the axis). The drive's side, per phase: the twin of y takes the E-stop
+from the safety key itself and logs when it applied it (``arcdrive.twin.node.safety_record``);
+each trial is matched to that line by its session and seq, and the drive latency is its time
+minus the put. Zenoh's one-way latency in the same phase, while its flood runs: probes from
+the trials' session to a receiver placed as the drive's safety input is (``probe``), at least
+200 a phase, spread over its trials, each timed from the instant before its put as well. The drive's target (``flood_report``): every E-stop applied by the
 drive, and its p99 within the one-way p99 plus one cycle; the last lines say met or missed,
 and the exit code is 0 only if every target is met.
 The watchdog is set to 4 s (and the following-error window to 20 mm) so the figures run to
@@ -113,13 +115,16 @@ def _trial(y: DriveClient, t0_s: float) -> dict:
         time.sleep(0.02)
     except Exception as err:  # noqa: BLE001 - counted: what a flood did to the operator
         setup_failed = str(err)[:120]
-    t_put = time.monotonic()
+    y.put_monotonic_s = None
+    t_call = time.monotonic()
     try:
         seq, ev = y.command(EmergencyStop())
     except Exception as err:  # noqa: BLE001 - counted as not applied, with why
         return {"applied": False, "why": str(err)[:120], "setup_failed": setup_failed,
-                "session": session, "seq": None, "t_put_s": t_put}
-    answer_s = time.monotonic() - t_put
+                "session": session, "seq": None, "t_call_s": t_call,
+                "t_put_s": y.put_monotonic_s}
+    answer_s = time.monotonic() - t_call
+    t_put = y.put_monotonic_s
     applied = ev.kind is EventKind.COMMAND_ACCEPTED
     try:
         applied = applied and bool(y.status().faults & Fault.EMERGENCY_STOP)
@@ -127,7 +132,7 @@ def _trial(y: DriveClient, t0_s: float) -> dict:
         applied = False
     return {"applied": applied, "setup_failed": setup_failed, "answer_s": answer_s,
             "cycles": (t0_s + ev.t_s - t_put) / PERIOD_S, "session": session, "seq": seq,
-            "t_put_s": t_put}
+            "t_call_s": t_call, "t_put_s": t_put}
 
 
 def _drive_records(twin_log: Path, sessions: set[int]) -> list[safety_record.SafetyApplied]:
@@ -165,6 +170,7 @@ def _phase(name: str, y: DriveClient, x: DriveClient, trials: int, ep: str, t0_s
     ok = [r for r in results if r["applied"]]
     cyc = sorted(r["cycles"] for r in ok)
     ans = sorted(r["answer_s"] * 1e3 for r in ok)
+    pre = sorted((r["t_put_s"] - r["t_call_s"]) * 1e3 for r in results if r["t_put_s"] is not None)
     records = _drive_records(twin_log, {r["session"] for r in results if r["t_put_s"] is not None})
     return {"phase": name, "flood_per_s": round(sent / (time.monotonic() - t_start)) if p else 0,
             "applied": len(ok), "trials": trials,
@@ -173,6 +179,7 @@ def _phase(name: str, y: DriveClient, x: DriveClient, trials: int, ep: str, t0_s
                                if not r["applied"] or r["setup_failed"]} - {None})[:3],
             "cycles": [pct(cyc, 0.5), pct(cyc, 0.99), cyc[-1] if cyc else None],
             "answer_ms": [pct(ans, 0.5), pct(ans, 0.99), ans[-1] if ans else None],
+            "before_put_ms": [pct(pre, 0.5), pct(pre, 0.99)],
             "y_missed_feedback": _delta(s0, s1, "missed_feedback"),
             "y_overruns": _delta(s0, s1, "overruns"), "wall_s": round(wall_s, 1),
             "sessions_at_start": int(sessions),

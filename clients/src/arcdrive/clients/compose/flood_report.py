@@ -5,7 +5,8 @@ target, and the table.
 A trial is a dict (``bench_flood._trial``): ``applied``, ``setup_failed``, ``why``, ``cycles``,
 ``answer_s``, and for the drive ``session`` (its Origin's session, new each trial), ``seq``
 (the E-stop's header seq; None when the daemon's answer never came, so it is not known) and
-``t_put_s`` (time.monotonic() just before the put; None when it never got there).
+``t_put_s`` (time.monotonic() just before the put, as a probe's is taken; None when it
+never got there).
 The drive's target, per phase: every E-stop put is applied by the drive (a record in its log),
 and the drive's p99 is within zenoh's one-way p99 of the same phase plus one cycle.
 """
@@ -76,13 +77,15 @@ def _f(v: float | None) -> str:
 
 def format_table(rows: list[dict], sessions_full: int) -> str:
     head = (f"{'flood':<11}{'per s':>8}{'applied':>9}{'setup failed':>13}"
-            f"{'cycles p50/p99/max':>22}{'answer ms p50/p99/max':>25}{'y missed fb':>12}"
+            f"{'cycles p50/p99/max':>22}{'answer ms p50/p99/max':>25}{'pre-put ms':>12}"
+            f"{'y missed fb':>12}"
             f"{'drive':>8}{'drive ms p50/p99/max':>24}{'1-way ms p50/p99':>18}{'target':>14}")
     lines = [head, "-" * len(head)]
     for r in rows:
         lines.append(f"{r['phase']:<11}{r['flood_per_s']:>8}{r['applied']:>5}/{r['trials']:<3}"
                      f"{r['setup_failed']:>13}{'/'.join(map(_f, r['cycles'])):>22}"
-                     f"{'/'.join(map(_f, r['answer_ms'])):>25}{_f(r['y_missed_feedback']):>12}"
+                     f"{'/'.join(map(_f, r['answer_ms'])):>25}"
+                     f"{'/'.join(map(_f, r['before_put_ms'])):>12}{_f(r['y_missed_feedback']):>12}"
                      f"{r['drive_applied']:>4}/{r['drive_put']:<3}"
                      f"{'/'.join(map(_f, r['drive_ms'])):>24}"
                      f"{'/'.join(map(_f, r['one_way_ms'])):>18}{r['drive_target']:>14}")
