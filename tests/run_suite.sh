@@ -18,6 +18,7 @@ TIMED_IN_PROCESS=(tests/protocol/test_stop_signals.py)    # trials bounded by a 
 UNTIMED=(tests/deploy/test_netns_exposure.py tests/deploy/test_netns_hosts.py
          tests/deploy/test_tls.py tests/deploy/test_auth_acl.py tests/deploy/test_refusal_ca.py
          tests/deploy/test_shipped_router.py tests/deploy/test_adversarial.py
+         tests/deploy/test_estop_stalled_daemon.py
          tests/clients/test_monitor_web.py tests/clients/test_operator_text.py
          tests/compose/test_compare_viewer.py tests/compose/test_demo.py)
 ignores=() real_time=()

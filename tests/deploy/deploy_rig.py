@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import os
 import queue
+import re
 import subprocess
 import sys
 import threading
@@ -152,3 +153,23 @@ def twin_toml(path: Path, axis: str, zenoh: str) -> Path:
     path.write_text(f'[node]\naxis = "{axis}"\ntransport = "zenoh"\n'
                     f'[node.zenoh]\n{zenoh}\n')
     return path
+
+
+_REALTIME = re.compile(r"^(cpu|fifo_priority|process_fifo_priority|spin_s|cpu_latency_us)\s*=.*\n",
+                       re.M)
+
+
+def shipped(name: str, tmp: Path, port: int, certs: Path) -> Path:
+    """deploy/<name> with this host's paths and port; the real-time keys left out."""
+    text = (DEPLOY / name).read_text()
+    for old, new in (("/etc/arcdrive/certs/", f"{certs}/"), ("/etc/arcdrive/zenoh/", f"{tmp}/zenoh/"),
+                     ("/var/lib/arcdrive/", f"{tmp}/var/"),
+                     ("tls/arcdrive-router:7447", f"tls/localhost:{port}"),
+                     ("tls/0.0.0.0:7447", f"tls/127.0.0.1:{port}")):
+        text = text.replace(old, new)
+    out = tmp / name
+    out.parent.mkdir(parents=True, exist_ok=True)
+    # lockstep: the twins answer each SYNC before the next, so a loaded test host cannot fault
+    # the 50 ms watchdog (real time is BENCHMARKS.md's, measured on a quiet host)
+    out.write_text(_REALTIME.sub("", text).replace('clock = "realtime"', 'clock = "lockstep"'))
+    return out

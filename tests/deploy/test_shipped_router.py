@@ -11,7 +11,6 @@ real-time keys and the clock (lockstep: a shared test host). Certificates from d
 """
 from __future__ import annotations
 
-import re
 import time
 from pathlib import Path
 
@@ -19,27 +18,7 @@ import zenoh
 
 from arcdrive.clients.api import DriveClient, ZenohOptions
 from arcdrive.protocol.enums import DriveState, EventKind, Fault
-from deploy_rig import DEPLOY, Proc, run_cli
-
-_REALTIME = re.compile(r"^(cpu|fifo_priority|process_fifo_priority|spin_s|cpu_latency_us)\s*=.*\n",
-                       re.M)
-
-
-def shipped(name: str, tmp: Path, port: int, certs: Path) -> Path:
-    """deploy/<name> with this host's paths and port; the real-time keys left out."""
-    text = (DEPLOY / name).read_text()
-    for old, new in (("/etc/arcdrive/certs/", f"{certs}/"), ("/etc/arcdrive/zenoh/", f"{tmp}/zenoh/"),
-                     ("/var/lib/arcdrive/", f"{tmp}/var/"),
-                     ("tls/arcdrive-router:7447", f"tls/localhost:{port}"),
-                     ("tls/0.0.0.0:7447", f"tls/127.0.0.1:{port}")):
-        text = text.replace(old, new)
-    out = tmp / name
-    out.parent.mkdir(parents=True, exist_ok=True)
-    # lockstep: the twins answer each SYNC before the next, so a loaded test host cannot fault
-    # the 50 ms watchdog (real time is BENCHMARKS.md's, measured on a quiet host)
-    out.write_text(_REALTIME.sub("", text).replace('clock = "realtime"', 'clock = "lockstep"'))
-    return out
-
+from deploy_rig import Proc, run_cli, shipped
 
 def _client(axis: str, cfg: Path) -> DriveClient:
     return DriveClient(axis, ZenohOptions.resolve(config_file=cfg, env={}, connect_timeout_s=10.0),
