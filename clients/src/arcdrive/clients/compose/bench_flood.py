@@ -9,7 +9,9 @@ all of its trials:
 - ``sessions``: refused Moves on x, each from a new session id; the trials start once the
   daemon's session table is full (``[intake] sessions_max``, as shipped), so every new session makes an eviction;
 - ``viewer``: Status queries on y with invented session ids, 64 waiting for answers at once;
-- ``other_axis``: ResetEstimates from one session on x's control key.
+- ``other_axis``: ResetEstimates from one session on x's control key;
+- ``daemon_stopped``: no flood, the daemon held with SIGSTOP while each stop is put, in a
+  routed topology of its own (``flood_stopped``).
 Each trial is what a new CLI call does: a new session asks Status, clears the fault, enables
 y, then sends an EmergencyStop. Per phase: trials whose stop was applied (COMMAND_ACCEPTED, and
 y's Status shows EMERGENCY_STOP after it), trials whose Status/ClearFault/Enable failed, the
@@ -40,7 +42,7 @@ import time
 from pathlib import Path
 
 from arcdrive.clients.api import DriveClient, ZenohOptions
-from arcdrive.clients.compose import realtime_settings
+from arcdrive.clients.compose import flood_stopped, realtime_settings
 from arcdrive.clients.compose.demo import free_port
 from arcdrive.clients.compose.flood_report import PERIOD_S, all_met, drive_columns, format_table, pct
 from arcdrive.clients.compose.probe import Prober, ProbeSink
@@ -236,6 +238,8 @@ def main(argv: list[str] | None = None) -> int:
                 _probes_in_sight(prober, sink)
                 rows = [_phase(name, y, x, trials, ep, t0_s, (prober, sink), work / "ty.log")
                         for name in PHASES]
+        print(f"phase {flood_stopped.NAME}: {trials} trials", file=sys.stderr, flush=True)
+        rows.append(flood_stopped.stopped_phase(work, trials))     # a topology of its own
     print(format_table(rows, SESSIONS_FULL))
     print(json.dumps(rows))
     return 0 if all_met(rows) else 1
