@@ -25,9 +25,10 @@ from the safety key itself and logs when it applied it (``arcdrive.twin.node.saf
 each trial is matched to that line by its session and seq, and the drive latency is its time
 minus the put. Zenoh's one-way latency in the same phase, while its flood runs: probes from
 the trials' session to a receiver placed as the drive's safety input is (``probe``), at least
-200 a phase, spread over its trials, each timed from the instant before its put as well. The drive's target (``flood_report``): every E-stop applied by the
-drive, and its p99 within the one-way p99 plus one cycle; the last lines say met or missed,
-and the exit code is 0 only if every target is met.
+200 a phase, spread over its trials, each timed from the instant before its put as well. The
+drive's target (``flood_report``): every E-stop applied by the drive, and its p99 within the
+one-way p99 plus one cycle; the last lines say met or missed, and the exit code is 0 only if
+every target is met.
 The watchdog is set to 4 s (and the following-error window to 20 mm) so the figures run to
 the end on a shared host; the deployed watchdog would trip on the twins' starvation.
 """

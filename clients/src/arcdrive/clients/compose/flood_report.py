@@ -76,13 +76,13 @@ def _f(v: float | None) -> str:
 
 
 def format_table(rows: list[dict], sessions_full: int) -> str:
-    head = (f"{'flood':<11}{'per s':>8}{'applied':>9}{'setup failed':>13}"
+    head = (f"{'flood':<15}{'per s':>8}{'applied':>9}{'setup failed':>13}"
             f"{'cycles p50/p99/max':>22}{'answer ms p50/p99/max':>25}{'pre-put ms':>12}"
             f"{'y missed fb':>12}"
             f"{'drive':>8}{'drive ms p50/p99/max':>24}{'1-way ms p50/p99':>18}{'target':>14}")
     lines = [head, "-" * len(head)]
     for r in rows:
-        lines.append(f"{r['phase']:<11}{r['flood_per_s']:>8}{r['applied']:>5}/{r['trials']:<3}"
+        lines.append(f"{r['phase']:<15}{r['flood_per_s']:>8}{r['applied']:>5}/{r['trials']:<3}"
                      f"{r['setup_failed']:>13}{'/'.join(map(_f, r['cycles'])):>22}"
                      f"{'/'.join(map(_f, r['answer_ms'])):>25}"
                      f"{'/'.join(map(_f, r['before_put_ms'])):>12}{_f(r['y_missed_feedback']):>12}"
@@ -90,11 +90,11 @@ def format_table(rows: list[dict], sessions_full: int) -> str:
                      f"{'/'.join(map(_f, r['drive_ms'])):>24}"
                      f"{'/'.join(map(_f, r['one_way_ms'])):>18}{r['drive_target']:>14}")
         for why in r["why_not"]:
-            lines.append(f"{'':<11}  {why}")
+            lines.append(f"{'':<15}  {why}")
         if r["probes"][1] < r["probes"][0]:
-            lines.append(f"{'':<11}  probes: {r['probes'][0]} sent, {r['probes'][1]} arrived")
+            lines.append(f"{'':<15}  probes: {r['probes'][0]} sent, {r['probes'][1]} arrived")
         if r["phase"] == "sessions":
-            lines.append(f"{'':<11}  session table at the first trial: {r['sessions_at_start']} of "
+            lines.append(f"{'':<15}  session table at the first trial: {r['sessions_at_start']} of "
                          f"{sessions_full}; {r['sessions_forgotten']} idle sessions forgotten by "
                          "the end")
     lines.append(verdict(rows))
