@@ -20,6 +20,7 @@ from arcdrive.clients.api import DriveClient, ZenohOptions
 from arcdrive.protocol.enums import DriveState, EventKind, Fault
 from deploy_rig import Proc, run_cli, shipped
 
+
 def _client(axis: str, cfg: Path) -> DriveClient:
     return DriveClient(axis, ZenohOptions.resolve(config_file=cfg, env={}, connect_timeout_s=10.0),
                        reply_timeout_s=3.0)
