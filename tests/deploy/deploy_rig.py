@@ -128,6 +128,16 @@ class Proc:
         self.proc.stdout.close()
 
 
+def until(predicate, timeout_s: float, step_s: float = 0.05) -> bool:
+    """Poll ``predicate`` every ``step_s`` until it is true (True) or ``timeout_s`` passed."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(step_s)
+    return False
+
+
 def run_cli(*args: str, timeout_s: float = 60.0, prefix: Sequence[str] = ()) -> subprocess.CompletedProcess:
     env = dict(os.environ, PYTHONUNBUFFERED="1", CI="true")
     for k in ("ARCDRIVE_CONNECT", "ARCDRIVE_ZENOH_CONFIG"):

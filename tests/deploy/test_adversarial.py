@@ -24,7 +24,7 @@ from arcdrive.protocol import codec
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.enums import DriveState, EventKind, Fault, Reason, SampleFlags
 from deploy_rig import (Proc, client_json5, daemon_toml, router_json5, run_cli, twin_toml,
-                        write_json)
+                        until, write_json)
 from test_tls import other_ca  # noqa: F401 - a fixture: a second CA with its own identities
 
 
@@ -36,15 +36,6 @@ def _peer(ep: str, side: str = "listen") -> str:
 def _client(ep: str) -> DriveClient:
     return DriveClient("x", ZenohOptions.resolve([ep], env={}, connect_timeout_s=10.0),
                        reply_timeout_s=5.0)
-
-
-def _until(predicate, timeout_s: float, step_s: float = 0.05) -> bool:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(step_s)
-    return False
 
 
 def _state_is(client: DriveClient, state: DriveState):
@@ -68,7 +59,7 @@ def test_a_second_twin_faults_the_axis_and_its_feedback_is_never_taken(tmp_path,
     with Proc("serve", "--config", str(serve_cfg)) as serve:
         serve.wait_line('"msg": "ready"', 30)
         with Proc("twin", "--config", str(twin_cfg)), _client(ep) as c:
-            assert _until(_state_is(c, DriveState.SWITCH_ON_DISABLED), 20)
+            assert until(_state_is(c, DriveState.SWITCH_ON_DISABLED), 20)
             c.enable()
             c.move_p2p(0.05, 0.5, 5.0, wait=True, wait_timeout_s=30)
             samples, faults = [], []
@@ -77,12 +68,12 @@ def test_a_second_twin_faults_the_axis_and_its_feedback_is_never_taken(tmp_path,
                         if e.kind is EventKind.FAULT_RAISED else None)
             time.sleep(0.3)
             with Proc("twin", "--config", str(twin_cfg)):          # the careless second twin
-                assert _until(lambda: c.status(1.0).faults & Fault.DUPLICATE_DRIVE, 15), \
+                assert until(lambda: c.status(1.0).faults & Fault.DUPLICATE_DRIVE, 15), \
                     "a second twin on the axis went unnoticed"
                 time.sleep(1.5)
                 assert c.status(1.0).state is DriveState.FAULT
                 _raises_rejected(c.clear_fault)                    # a clear is re-raised at once
-                assert _until(lambda: c.status(1.0).faults & Fault.DUPLICATE_DRIVE, 2)
+                assert until(lambda: c.status(1.0).faults & Fault.DUPLICATE_DRIVE, 2)
             text = next(e.text for e in faults if e.faults & Fault.DUPLICATE_DRIVE)
             assert "2 drives hold axis x" in text and "pid" in text, text
             # never mixed: the first twin holds 0.05 m, the second starts at 0; no jump between
@@ -91,20 +82,20 @@ def test_a_second_twin_faults_the_axis_and_its_feedback_is_never_taken(tmp_path,
             first = next(i for i, s in enumerate(samples) if s.flags & SampleFlags.FAULT)
             assert all(s.u_v == 0.0 for s in samples[first + 1:])   # zero force once faulted
             # the second twin is gone: the axis is the first twin's again
-            assert _until(lambda: _clear(c), 20)
+            assert until(lambda: _clear(c), 20)
             assert c.enable().kind is EventKind.COMMAND_ACCEPTED
             c.disable()
         # 1b: a twin killed and restarted is a new holder (its session), not a second twin
         with Proc("twin", "--config", str(twin_cfg)) as again, _client(ep) as c:
-            assert _until(_state_is(c, DriveState.SWITCH_ON_DISABLED), 20)
+            assert until(_state_is(c, DriveState.SWITCH_ON_DISABLED), 20)
             os.killpg(again.proc.pid, signal.SIGKILL)
             again.proc.wait(10)
             with Proc("twin", "--config", str(twin_cfg)):
-                assert _until(_state_is(c, DriveState.SWITCH_ON_DISABLED), 20)
+                assert until(_state_is(c, DriveState.SWITCH_ON_DISABLED), 20)
                 c.clear_fault()
                 assert c.enable().kind is EventKind.COMMAND_ACCEPTED
                 assert not c.status().faults & Fault.DUPLICATE_DRIVE
-                assert _until(_state_is(c, DriveState.OPERATION_ENABLED), 10)  # its feedback is taken
+                assert until(_state_is(c, DriveState.OPERATION_ENABLED), 10)  # its feedback is taken
         assert serve.terminate() == 0, serve.lines[-8:]
 
 
@@ -133,9 +124,9 @@ def test_a_second_daemon_is_refused_naming_the_holder_and_the_recording_survives
     twin_cfg = twin_toml(tmp_path / "twin.toml", "x", f'mode = "peer"\nconnect = ["{ep}"]')
     with Proc("serve", "--config", str(first)) as serve, Proc("twin", "--config", str(twin_cfg)):
         serve.wait_line('"msg": "ready"', 30)
-        assert _until(lambda: any(rec.glob("x-*.csv")), 20)
+        assert until(lambda: any(rec.glob("x-*.csv")), 20)
         [csv] = rec.glob("x-*.csv")
-        assert _until(lambda: csv.stat().st_size > 10_000, 20)
+        assert until(lambda: csv.stat().st_size > 10_000, 20)
         r = run_cli("serve", "--config", str(second), timeout_s=60)
         assert r.returncode == 2, r.stderr
         assert "axis x is already driven by another daemon" in r.stderr, r.stderr
@@ -144,7 +135,7 @@ def test_a_second_daemon_is_refused_naming_the_holder_and_the_recording_survives
         # it is still written, never truncated
         assert list(rec.glob("x-*")) == [csv]
         size = csv.stat().st_size
-        assert _until(lambda: csv.stat().st_size > size, 10)
+        assert until(lambda: csv.stat().st_size > size, 10)
         assert serve.terminate() == 0, serve.lines[-8:]
     data = csv.read_bytes()
     assert b"\0" not in data and data.startswith(b"seq,cycle,")
@@ -229,10 +220,10 @@ def test_a_captured_enable_replayed_later_is_refused(tmp_path, port):
             with _client(ep) as c:
                 tap = c.session.declare_subscriber("arcdrive/x/cmd/**", lambda s: captured.append(
                     (str(s.key_expr), s.payload.to_bytes())))
-                assert _until(_state_is(c, DriveState.SWITCH_ON_DISABLED), 20)
+                assert until(_state_is(c, DriveState.SWITCH_ON_DISABLED), 20)
                 c.enable()
                 c.disable()
-                assert _until(_state_is(c, DriveState.SWITCH_ON_DISABLED), 5)
+                assert until(_state_is(c, DriveState.SWITCH_ON_DISABLED), 5)
                 key, enable = next((k, b) for k, b in captured if b[0] == 0x20)
                 seq = codec.decode(enable).seq
                 answer = _replay(c, key, enable, seq)
@@ -246,7 +237,7 @@ def test_a_captured_enable_replayed_later_is_refused(tmp_path, port):
         with Proc("serve", "--config", str(serve_cfg)) as serve:  # a new run of the daemon
             serve.wait_line('"msg": "ready"', 30)
             with _client(ep) as c:
-                assert _until(_state_is(c, DriveState.SWITCH_ON_DISABLED), 20)
+                assert until(_state_is(c, DriveState.SWITCH_ON_DISABLED), 20)
                 answer = _replay(c, key, enable, seq)
                 assert answer.reason is Reason.WRONG_DAEMON, answer
                 assert c.status().state is DriveState.SWITCH_ON_DISABLED

@@ -8,26 +8,16 @@ from __future__ import annotations
 
 import os
 import signal
-import time
 
 from arcdrive.clients.api import DriveClient, ZenohOptions
 from arcdrive.protocol.enums import DriveState, EventKind, Fault
 from arcdrive.protocol.errors import TransportTimeout
 from arcdrive.protocol.messages import EmergencyStop
 from arcdrive.twin.node import safety_record
-from deploy_rig import Proc, run_cli, shipped
+from deploy_rig import Proc, run_cli, shipped, until
 
 TRIALS = 10
 APPLIED_S_MAX = 1.0       # a loose bound for a shared CI host; the figures are printed
-
-
-def _until(predicate, timeout_s: float, step_s: float = 0.02) -> bool:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(step_s)
-    return predicate()
 
 
 def _estops(lines: list[str], session: int) -> list[safety_record.SafetyApplied]:
@@ -38,7 +28,7 @@ def _estops(lines: list[str], session: int) -> list[safety_record.SafetyApplied]
 def _enabled(x: DriveClient) -> None:
     x.clear_fault()
     assert x.enable().kind is EventKind.COMMAND_ACCEPTED
-    assert _until(lambda: x.status(2.0).state is DriveState.OPERATION_ENABLED, 10.0), x.status()
+    assert until(lambda: x.status(2.0).state is DriveState.OPERATION_ENABLED, 10.0), x.status()
 
 
 class _Stopped:
@@ -70,17 +60,17 @@ def test_an_emergency_stop_reaches_the_drive_while_the_daemon_is_stopped(tmp_pat
             serve.wait_line('"msg": "ready"', 30)
             tx.wait_line("twin x ready", 30)
             with DriveClient("x", opts, reply_timeout_s=3.0) as x:
-                assert _until(lambda: x.status(2.0).state is DriveState.SWITCH_ON_DISABLED, 20)
+                assert until(lambda: x.status(2.0).state is DriveState.SWITCH_ON_DISABLED, 20)
                 # the operator's CLI, as a user runs it, with the daemon stopped
                 _enabled(x)
                 with _Stopped(serve.proc.pid):
                     cli = run_cli("control", "emergency-stop", "--axis", "x",
                                   "--zenoh-config", str(operator), timeout_s=60)
-                    assert _until(lambda: any(safety_record.parse(list(tx.lines))), 5.0), \
+                    assert until(lambda: any(safety_record.parse(list(tx.lines))), 5.0), \
                         (tx.lines[-10:], cli.returncode, cli.stderr)
                 assert cli.returncode == 4, (cli.returncode, cli.stdout, cli.stderr)
                 assert "no COMMAND_ACCEPTED/REJECTED" in cli.stderr, cli.stderr
-                assert _until(lambda: x.status(2.0).faults & Fault.EMERGENCY_STOP, 10.0), \
+                assert until(lambda: x.status(2.0).faults & Fault.EMERGENCY_STOP, 10.0), \
                     x.status()
                 # trials through the API, each timed from its put
                 applied_ms = []
@@ -93,14 +83,14 @@ def test_an_emergency_stop_reaches_the_drive_while_the_daemon_is_stopped(tmp_pat
                         except TransportTimeout:
                             answered = False
                         assert not answered              # nothing answers: it is stopped
-                        assert _until(lambda: _estops(tx.lines, x.session_id) and
-                                      _estops(tx.lines, x.session_id)[-1].t_monotonic_s
-                                      > x.put_monotonic_s, 5.0), tx.lines[-10:]
+                        assert until(lambda: any(r.t_monotonic_s > x.put_monotonic_s
+                                                 for r in _estops(tx.lines, x.session_id)),
+                                     5.0), tx.lines[-10:]
                     record = _estops(tx.lines, x.session_id)[-1]
                     assert record.state == "FAULT"
                     applied_ms.append((record.t_monotonic_s - x.put_monotonic_s) * 1e3)
                     # the daemon, running again, applies the same stop
-                    assert _until(lambda: x.status(2.0).faults & Fault.EMERGENCY_STOP, 10.0), \
+                    assert until(lambda: x.status(2.0).faults & Fault.EMERGENCY_STOP, 10.0), \
                         x.status()
             applied_ms.sort()
             print(f"\nE-stop put to the drive's record, daemon stopped ({TRIALS} trials): "

@@ -107,17 +107,23 @@ def sent_by(p: subprocess.Popen) -> int:
     return int(counts[-1]) if counts else 0
 
 
-def _trial(y: DriveClient, t0_s: float) -> dict:
-    """One new CLI call's worth: a new session asks Status, clears, enables, stops."""
+def new_session(y: DriveClient) -> tuple[int, str | None]:
+    """A trial's start, as a new CLI call's: a new session asks Status, clears and enables;
+    its session id, and why that failed (None if it did not)."""
     session = y.session_id = secrets.randbits(64) | 1
     y.daemon_id = None
-    setup_failed = None
     try:
         y.clear_fault()
         y.enable()
         time.sleep(0.02)
     except Exception as err:  # noqa: BLE001 - counted: what a flood did to the operator
-        setup_failed = str(err)[:120]
+        return session, str(err)[:120]
+    return session, None
+
+
+def _trial(y: DriveClient, t0_s: float) -> dict:
+    """One new CLI call's worth: a new session asks Status, clears, enables, stops."""
+    session, setup_failed = new_session(y)
     y.put_monotonic_s = None
     t_call = time.monotonic()
     try:
@@ -240,7 +246,7 @@ def main(argv: list[str] | None = None) -> int:
                 rows = [_phase(name, y, x, trials, ep, t0_s, (prober, sink), work / "ty.log")
                         for name in PHASES]
         print(f"phase {flood_stopped.NAME}: {trials} trials", file=sys.stderr, flush=True)
-        rows.append(flood_stopped.stopped_phase(work, trials))     # a topology of its own
+        rows.append(flood_stopped.stopped_phase(work, trials, new_session))   # its own topology
     print(format_table(rows, SESSIONS_FULL))
     print(json.dumps(rows))
     return 0 if all_met(rows) else 1

@@ -16,9 +16,9 @@ from __future__ import annotations
 
 import json
 import os
-import secrets
 import signal
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 from arcdrive.clients.api import DriveClient, ZenohOptions
@@ -35,6 +35,7 @@ from arcdrive.twin.node import safety_record
 NAME = "daemon_stopped"
 LATE_S = 2.0                 # the twin's record of a stop is waited for this long
 PUT_WAIT_S = 0.05            # the trial's wait for an answer that cannot come
+NewSession = Callable[[DriveClient], tuple[int, "str | None"]]   # session id, why setup failed
 
 
 def _configs(work: Path, ep: str) -> tuple[Path, Path, Path]:
@@ -58,16 +59,8 @@ def _records(log: Path, session: int) -> list[safety_record.SafetyApplied]:
             if r.session_id == session and r.kind == "EMERGENCY_STOP"]
 
 
-def _trial(y: DriveClient, daemon_pid: int, twin_log: Path) -> dict:
-    session = y.session_id = secrets.randbits(64) | 1
-    y.daemon_id = None
-    setup_failed = None
-    try:
-        y.clear_fault()
-        y.enable()
-        time.sleep(0.02)
-    except ArcdriveError as err:
-        setup_failed = str(err)[:120]
+def _trial(y: DriveClient, daemon_pid: int, twin_log: Path, new_session: NewSession) -> dict:
+    session, setup_failed = new_session(y)
     y.put_monotonic_s = None
     os.kill(daemon_pid, signal.SIGSTOP)
     try:
@@ -93,8 +86,9 @@ def _trial(y: DriveClient, daemon_pid: int, twin_log: Path) -> dict:
             "session": session, "seq": None, "t_put_s": y.put_monotonic_s}
 
 
-def stopped_phase(work: Path, trials: int) -> dict:
-    """The ``daemon_stopped`` row, in the format of the other phases' (``bench_flood``)."""
+def stopped_phase(work: Path, trials: int, new_session: NewSession) -> dict:
+    """The ``daemon_stopped`` row, in the format of the other phases' (``bench_flood``);
+    ``new_session`` starts each trial as theirs do (``bench_flood.new_session``)."""
     ep = f"tcp/127.0.0.1:{free_port()}"
     router, daemon, twin = _configs(work, ep)
     twin_log = work / "ty-routed.log"
@@ -113,7 +107,7 @@ def stopped_phase(work: Path, trials: int) -> dict:
                 raise RuntimeError("no probe reached the probe sink within 20 s")
         t0 = time.monotonic()
         with prober.spread() as numbers:
-            results = [_trial(y, serve.proc.pid, twin_log) for _ in range(trials)]
+            results = [_trial(y, serve.proc.pid, twin_log, new_session) for _ in range(trials)]
         wall_s = time.monotonic() - t0
         sink.wait_for(numbers, LATE_S)
         records = safety_record.parse(twin_log.read_text().splitlines())
