@@ -93,12 +93,15 @@ def test_kill9_loses_at_most_one_batch_in_both_recorders(tmp_path):
         time.sleep(0.517)
         with client.cond:
             seen = [x.cycle for t in client.got["telemetry"] for x in t.samples]
+            sizes = {len(t.samples) for t in client.got["telemetry"]}
         daemon.signal(signal.SIGKILL)
         daemon.finish(5)
         [file_d] = recordings(record)                   # this start's file of the series
         rows_d = read_arrow_rows(file_d)
         batches_d, cycles_d = check_contiguous(rows_d, first_seq=0)
         lost_d = sum(1 for c in seen if c > cycles_d[-1])
+        # at most the one batch published and not yet written: N samples, split cycles too
+        assert sizes == {N}, f"telemetry messages of {sorted(sizes)} samples, not {N}"
         assert lost_d <= N, f"daemon recorder lost {lost_d} samples at kill -9"
         assert any(int(r[8]) & F.TRAJECTORY_ACTIVE for r in rows_d)
         print(f"\nkill -9: client recorder {len(rows)} rows, {lost} behind the "

@@ -5,8 +5,10 @@ import threading
 
 import pytest
 
+from arcdrive.protocol import codec
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.enums import SampleFlags
+from arcdrive.service.config import load_config
 from arcdrive.service.loop.clock import FakeClock
 from arcdrive.service.loop.timing import Schedule, TimingStats
 from arcdrive.twin import Stage
@@ -188,3 +190,27 @@ def test_the_split_exchange_cycles_every_split_every_periods_and_keeps_every_row
     assert abs(status - span_s * cfg.stream.status_rate_hz) <= 1
     assert abs(estimates - span_s * cfg.stream.estimates_rate_hz) <= 2
     assert not loop.axes[0].core.faults
+
+
+@pytest.mark.parametrize("n", [50, 250])
+def test_a_split_exchange_still_sends_telemetry_batch_samples_per_message(n):
+    """Each split cycle brings split_every rows at once; a Telemetry message still carries
+    exactly ``telemetry_batch`` of them (the last, flushed at the stop, fewer), so 50 is not
+    rounded up to 56, nor the protocol's largest, 250, to an N it cannot encode."""
+    clock = FakeClock(100.0)
+    drive = WorkingDrive(clock, 50e-6)
+    cfg = load_config({"loop": {"clock": "realtime", "split_every": 8},
+                       "stream": {"telemetry_batch": n, "queue_size": 100_000}, "axes": {"x": {}}})
+    outbox = Outbox(100_000)
+    loop = ControlLoop([AxisSlot(AxisCore(cfg.axes[0], T), drive)], cfg.loop, clock, outbox,
+                       cfg.stream)
+    loop.axes[0].inbox.put((m.Enable(), 1))
+    loop.axes[0].inbox.put((m.Sinusoid(0.01, 4.0, 0.0, 1.0), 2))
+    loop.run(threading.Event(), max_cycles=3_000)          # periods of the grid
+    assert loop.axes[0].core.exchange_split
+    telemetry = [i.message for i in drain(outbox) if i.kind == "telemetry"]
+    sizes = [len(t.samples) for t in telemetry]
+    assert sum(sizes) >= 3_000
+    assert set(sizes[:-1]) == {n} and 1 <= sizes[-1] <= n
+    for t in telemetry:
+        codec.encode(t, 0)                  # EncodeError beyond the protocol's N

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from enum import Enum
 from typing import Any
 
+from arcdrive.protocol.limits import TELEMETRY_N_MAX
 from arcdrive.service.config.settings import setting
 from arcdrive.service.drive.faults import FaultPlan
 from arcdrive.service.law.controller import LAWS
@@ -78,7 +79,7 @@ class ZenohConfig:
 class StreamConfig:
     """[stream]"""
     telemetry_batch: int = setting(50, "samples per Telemetry message (the protocol's N)",
-                                   lo=1, hi=250)
+                                   lo=1, hi=TELEMETRY_N_MAX)
     estimates_rate_hz: float = setting(100.0, "Estimates messages per second", lo=100.0, hi=10000.0)
     status_rate_hz: float = setting(10.0, "Status messages per second", lo=0.1, hi=1000.0)
     queue_size: int = setting(1024, "publisher queue (items); full: dropped and counted",

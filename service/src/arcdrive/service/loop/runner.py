@@ -214,17 +214,20 @@ class ControlLoop:
 
     def _emit_batches(self) -> None:
         for slot in self.axes:
-            if len(slot.batch) >= self.stream.telemetry_batch:
-                if self.outbox is not None:
-                    self.outbox.offer("telemetry", slot.core.cfg.name, m.Telemetry(tuple(slot.batch)))
-                slot.batch = []
+            self._send_batches(slot)
+
+    def _send_batches(self, slot: AxisSlot, flush: bool = False) -> None:
+        """Telemetry of ``telemetry_batch`` samples each, the rest kept for the next message
+        (a split cycle brings ``split_every`` rows at once); ``flush``: the rest goes too."""
+        n = self.stream.telemetry_batch
+        while len(slot.batch) >= n or (flush and slot.batch):
+            if self.outbox is not None:
+                self.outbox.offer("telemetry", slot.core.cfg.name, m.Telemetry(tuple(slot.batch[:n])))
+            del slot.batch[:n]
 
     def _flush(self) -> None:
         for slot in self.axes:
-            name = slot.core.cfg.name
             if self.outbox is not None:
                 while slot.core.events:
-                    self.outbox.offer("events", name, slot.core.events.pop(0))
-                if slot.batch:
-                    self.outbox.offer("telemetry", name, m.Telemetry(tuple(slot.batch)))
-            slot.batch = []
+                    self.outbox.offer("events", slot.core.cfg.name, slot.core.events.pop(0))
+            self._send_batches(slot, flush=True)
