@@ -55,23 +55,28 @@ def send(sender, receiver, fr, drop=()):
 
 
 def as_wire(e) -> list[float]:
-    """What the drive holds of an element: y_d exact, the rest rounded to f32."""
-    return [e[0]] + [f32(x) for x in e[1:]]
+    """What the drive holds of an element: y_d in whole steps of 5 nm, the rest rounded to f32."""
+    return [round(e[0] / 5e-9) * fd.Y_STEP_M] + [f32(x) for x in e[1:]]
+
+
+def per(n: int) -> int:
+    """Element frames of a run of n elements: three to a frame (HZ_ELEMENTS)."""
+    return -(-n // 3)
 
 
 def test_a_whole_horizon_then_deltas_load_what_the_master_meant():
     s, r = fd.HorizonSender(), fd.HorizonReceiver()
     (msg, elements), k = send(s, r, frame(100, H, 0, 1))
     assert (msg.sync, msg.seq, msg.ack, msg.start, msg.gains) == (100, 100, 92, 1, GAINS)
-    assert len(elements) == H and k == 2 + 1 + H // 2          # gains, head, 125 frames
+    assert len(elements) == H and k == 2 + 1 + per(H)          # gains, head, 84 frames
     assert [list(e) for e in elements] == [as_wire(reference(j, 1)) for j in range(100, 350)]
     # a short horizon: its 16 elements, nothing else
     (msg, elements), k = send(s, r, frame(108, NEAR, NEAR, 1, theta=0.25))
-    assert len(elements) == NEAR and k == 1 + NEAR // 2
+    assert len(elements) == NEAR and k == 1 + per(NEAR)
     assert elements[0].u_a_v == f32(reference(108, 1)[2] + 0.25)
     # a full one as a delta: 16 fresh, 16 new far ones (350 … 365), the middle from before
     (msg, elements), k = send(s, r, frame(116, H, NEAR, 1, theta=0.5))
-    assert len(elements) == H and k == 1 + (NEAR + 16) // 2
+    assert len(elements) == H and k == 1 + per(NEAR) + per(16)
     for i, e in enumerate(elements):
         j = 116 + i
         fresh = i < NEAR or j >= 350
@@ -86,9 +91,9 @@ def test_a_new_reference_goes_whole_and_a_pause_does_not():
     s, r = fd.HorizonSender(), fd.HorizonReceiver()
     send(s, r, frame(100, H, 0, 1))
     _, k = send(s, r, frame(140, H, NEAR, 1))            # 40 SYNCs later: still a delta
-    assert k == 1 + (NEAR + 40) // 2 and s.whole == 1
+    assert k == 1 + per(NEAR) + per(40) and s.whole == 1
     (msg, elements), k = send(s, r, frame(148, H, 0, 2))  # a new reference: whole
-    assert s.whole == 2 and k == 2 + 1 + H // 2
+    assert s.whole == 2 and k == 2 + 1 + per(H)
     assert [list(e) for e in elements] == [as_wire(reference(j, 2)) for j in range(148, 398)]
 
 
@@ -103,27 +108,28 @@ def test_a_drive_that_missed_the_whole_horizon_takes_nothing_until_the_next():
     assert r.unfilled == 2
     s.answered(124, held=100)                # its answer: it holds far fewer than it was sent
     (msg, elements), k = send(s, r, frame(132, H, NEAR, 2))
-    assert k == 2 + 1 + H // 2 and s.whole == 3
+    assert k == 2 + 1 + per(H) and s.whole == 3
     assert [list(e) for e in elements] == [as_wire(reference(j, 2)) for j in range(132, 382)]
 
 
 def test_a_lost_element_frame_drops_that_horizon_and_the_next_loads_up_to_the_hole():
     s, r = fd.HorizonSender(), fd.HorizonReceiver()
     send(s, r, frame(100, H, 0, 1))
-    # the delta's last frame (SYNCs 364, 365) is lost: that horizon is not loaded at all
-    taken, k = send(s, r, frame(116, H, NEAR, 1), drop={16})
+    # the delta's last frame (SYNC 365: 350 … 365 in threes) is lost: that horizon is not
+    # loaded at all
+    taken, k = send(s, r, frame(116, H, NEAR, 1), drop={per(NEAR) + per(16)})
     assert taken is None
     taken, _ = send(s, r, frame(124, NEAR, NEAR, 1))
     assert r.incomplete == 1 and len(taken[1]) == NEAR
-    # the next delta sends 366 … 381 only: the drive loads up to SYNC 363, its elements kept
+    # the next delta sends 366 … 381 only: the drive loads up to SYNC 364, its elements kept
     (msg, elements), _ = send(s, r, frame(132, H, NEAR, 1))
-    assert len(elements) == 364 - 132 and r.unfilled == 1
-    s.answered(132, held=363 - 132)          # 18 short of what it was sent: within the slack
+    assert len(elements) == 365 - 132 and r.unfilled == 1
+    s.answered(132, held=364 - 132)          # 17 short of what it was sent: within the slack
     assert not s.whole_next
     send(s, r, frame(140, NEAR, NEAR, 1))
     (msg, elements), _ = send(s, r, frame(148, H, NEAR, 1))
-    assert len(elements) == 364 - 148 and r.unfilled == 2 and s.whole == 1
-    s.answered(148, held=363 - 148)          # 34 short: the next horizon goes whole
+    assert len(elements) == 365 - 148 and r.unfilled == 2 and s.whole == 1
+    s.answered(148, held=364 - 148)          # 33 short: the next horizon goes whole
     assert s.whole_next
     (msg, elements), _ = send(s, r, frame(156, H, NEAR, 1))
     assert len(elements) == H and s.whole == 2
@@ -155,7 +161,7 @@ def test_an_answer_read_late_is_held_against_what_the_drive_had_been_sent():
 
 samples = st.integers(0, 2 ** 40).flatmap(lambda first: st.lists(st.builds(
     lambda d, pos, y, u, fl: (d, pos, y, u, fl), st.integers(0, 3), st.integers(-10**7, 10**7),
-    st.floats(-10, 10, allow_nan=False), st.integers(-10**8, 10**8),
+    st.integers(-2 * 10**9, 2 * 10**9).map(lambda k: k * fd.Y_STEP_M), st.integers(-10**8, 10**8),
     st.sampled_from([f for f in DriveSampleFlags])), max_size=64).map(
         lambda rows: (first, rows)))
 
@@ -191,9 +197,9 @@ def test_bad_frames_are_counted_and_change_nothing():
     r.on_head(head[:20])                                   # short
     r.on_elements(elements[0])                              # no head taken
     bad = bytearray(elements[1])
-    bad[4:12] = struct.pack("<d", math.nan)
+    bad[8:12] = struct.pack("<f", math.nan)
     r.on_head(head)
-    r.on_elements(bytes(bad))                               # a NaN y_d
+    r.on_elements(bytes(bad))                               # a NaN ẏ_d
     assert r.take() is None and r.malformed == 3
     r.on_elements(elements[0])
     r.on_elements(elements[1])
@@ -233,11 +239,13 @@ def test_the_dbc_reads_every_split_frame_as_the_code_wrote_it():
     assert msg.decode(head) == {"Seq": (1 << 33) & 0xFFFF, "Controlword": 15, "Sync": 1 << 33,
                                 "Ack": (1 << 33) - 8, "Start": 7, "Count": 3, "Fresh": 3,
                                 "Tail": 3, "Basis": 1 << 33}
-    el = DB.get_message_by_frame_id(fd.Ids(1).hz_elements).decode(elements[1])
-    want = as_wire(reference((1 << 33) + 2, 7))
-    want[2] = f32(reference((1 << 33) + 2, 7)[2] + 0.125)
-    assert (el["Offset"], el["Count"]) == (2, 1)
-    assert [el[f"E0_{k}"] for k in ("YDesired", "VDesired", "Ua", "H", "G")] == want
+    [only] = elements
+    el = DB.get_message_by_frame_id(fd.Ids(1).hz_elements).decode(only)
+    assert (el["Offset"], el["Count"]) == (0, 3)
+    for i in range(3):
+        want = as_wire(reference((1 << 33) + i, 7))
+        want[2] = f32(reference((1 << 33) + i, 7)[2] + 0.125)
+        assert [el[f"E{i}_{k}"] for k in ("YDesired", "VDesired", "Ua", "H", "G")] == want
     g = DB.get_message_by_frame_id(fd.Ids(1).hz_gains)
     both = {**g.decode(gains[0]), **g.decode(gains[1])}
     assert [both[k] for k in ("K1", "KP1", "KP2", "Epsilon", "P0", "C", "KsMax", "ULimit",
@@ -250,18 +258,19 @@ def test_the_dbc_reads_every_split_frame_as_the_code_wrote_it():
                               held=240, faults=Fault.COMMAND_HORIZON_EXHAUSTED,
                               samples=tuple(DriveSample(490 + i, 10 * i, 1e-3 * i, 0.25 * i,
                                                         DriveSampleFlags.ENABLED)
-                                            for i in range(4)))
+                                            for i in range(5)))
     head_fb, *samples_fb = fd.answer_frames(fb)
     h = DB.get_message_by_frame_id(fd.Ids(1).fb_head).decode(head_fb, scaling=False)
     assert h == {"Seq": 3, "Statusword": 0x0627, "PositionActual": -1234, "Sync": 500,
-                 "Held": 240, "Faults": int(Fault.COMMAND_HORIZON_EXHAUSTED), "Count": 4,
+                 "Held": 240, "Faults": int(Fault.COMMAND_HORIZON_EXHAUSTED), "Count": 5,
                  "FirstSync": 490}
     rows = DB.get_message_by_frame_id(fd.Ids(1).fb_samples)
     second = rows.decode(samples_fb[1], scaling=False)
-    assert (second["Index"], second["Count"]) == (3, 1)
+    assert (second["Index"], second["Count"]) == (4, 1)
     assert (second["S0_SyncOffset"], second["S0_Position"], second["S0_YDesired"],
-            second["S0_Voltage"], second["S0_Flags"]) == (3, 30, 3e-3, 750_000,
+            second["S0_Voltage"], second["S0_Flags"]) == (4, 40, 800_000, 1_000_000,
                                                           int(DriveSampleFlags.ENABLED))
+    assert rows.decode(samples_fb[1])["S0_YDesired"] == 4e-3
 
 
 def test_the_eds_names_the_split_profile_cob_ids():
@@ -273,3 +282,40 @@ def test_the_eds_names_the_split_profile_cob_ids():
         ids.hz_head, ids.hz_elements, ids.hz_gains, ids.fb_head, ids.fb_samples]
     for name, can_id in (("HZ_HEAD", ids.hz_head), ("FB_SAMPLES", ids.fb_samples)):
         assert DB.get_message_by_name(f"{name}_Node1").frame_id == can_id - 3 + 1
+
+
+def test_an_answer_gives_back_each_y_d_exactly_as_the_master_sent_it():
+    """y_d crosses the bus in 5 nm steps, and the master tells by equality which element the
+    drive ran; the sender's record turns each step back into the y_d it sent for that SYNC,
+    of either reference when a SYNC had two, and leaves a y_d it never sent on the grid."""
+    def y(j, ref):                                        # 1.3 nm off the grid
+        return reference(j, ref)[0] + 1.3e-9
+
+    def off_grid(fr):
+        flat = list(fr.flat)
+        for i in range(0, len(flat), 5):
+            flat[i] += 1.3e-9
+        return fr._replace(flat=flat)
+
+    def grid(x):
+        return round(x / 5e-9) * fd.Y_STEP_M
+
+    s = fd.HorizonSender()
+    s.frames(off_grid(frame(100, H, 0, 1)))
+    s.frames(off_grid(frame(108, H, 0, 2)))               # a new reference from SYNC 108
+    sent = [y(j, 1 if j < 110 else 2) for j in range(104, 114)]
+    sent += [0.0123456789, y(115, 1)]     # the drive's own stop (not sent); the old reference's
+    fb = DriveHorizonFeedback(seq=1, statusword=0x0627, position_counts=0, sync=116, held=200,
+                              samples=tuple(DriveSample(104 + i, 0, grid(v), 0.0)
+                                            for i, v in enumerate(sent)))
+    head, *rows = fd.answer_frames(fb)
+
+    def answer(receiver):
+        got = receiver.on_head(head)
+        for data in rows:
+            got = receiver.on_samples(data)
+        return [x.y_d_m for x in got.samples]
+
+    assert answer(fd.AnswerReceiver(s.exact_y)) == sent[:10] + [grid(sent[10]), sent[11]]
+    assert answer(fd.AnswerReceiver()) == [grid(v) for v in sent]
+    assert all(grid(v) != v for v in sent)

@@ -1,6 +1,6 @@
 """The split exchange on CAN FD, sans-IO: DriveHorizon and DriveHorizonFeedback as frames.
 
-A classic CAN frame carries 8 bytes and one horizon element needs 24, so the split profile
+A classic CAN frame carries 8 bytes and one horizon element needs 20, so the split profile
 runs on CAN FD (64 data bytes, CiA 1301 PDOs) at the node's RPDO2–4 and TPDO2–3 COB-IDs;
 ``arcdrive.dbc`` declares every signal. Master → drive, each exchange, then SYNC:
 
@@ -9,22 +9,26 @@ runs on CAN FD (64 data bytes, CiA 1301 PDOs) at the node's RPDO2–4 and TPDO2�
     HZ_HEAD      0x300 + node  seq, controlword, sync, ack, start (as DriveHorizon), then count,
                                fresh and tail: which of the count elements follow, and basis:
                                the SYNC of the horizon last sent whole (below)
-    HZ_ELEMENTS  0x400 + node  offset from sync, n ≤ 2, then n elements: y_d f64; ẏ_d, u_a,
-                               h, g f32
+    HZ_ELEMENTS  0x400 + node  offset from sync, n ≤ 3, then n elements: y_d i32 in steps
+                               of 5 nm; ẏ_d, u_a, h, g f32
 
 Drive → master, the answer of each SYNC the master sent:
 
     FB_HEAD      0x280 + node  seq, statusword, position, sync, held, faults (as
                                DriveHorizonFeedback), then n and the SYNC of the first sample
-    FB_SAMPLES   0x380 + node  index of its first sample, n ≤ 3, then n samples: SYNC − first
-                               u16, position i32, y_d f64, u i32 µV, flags u8
+    FB_SAMPLES   0x380 + node  index of its first sample, n ≤ 4, then n samples: SYNC − first
+                               u16, position i32, y_d i32 in steps of 5 nm, u i32 µV, flags u8
 
 Each kind of frame has one length, the next CAN FD length above its layout (a frame with
-fewer elements or samples than it holds is padded). The f32 fields round u_a, h and g to 24
-bits (a relative 6e-8); y_d and everything in the answer keep the codec's precision.
+fewer elements or samples than it holds is padded). The f32 fields round ẏ_d, u_a, h and g
+to 24 bits (a relative 6e-8), y_d goes in whole steps of ``Y_STEP_M`` = 5 nm (an int32 holds
+±10.7 m, the protocol's ±10 m of stroke; the position it is compared with has counts of 1 µm),
+and the answer's other fields keep the codec's precision: three elements fill a frame, four
+samples nearly. The y_d of an answer is read back as the master sent it for that SYNC
+(``HorizonSender.exact_y``): the master tells by equality which element the drive ran.
 
-**The delta.** A horizon holds 250 elements, 6 kB. Sent whole every 16 SYNCs that would be
-940 kB/s (7.5 Mbit/s), more than a CAN FD bus carries with a 5 Mbit/s data phase. So a
+**The delta.** A horizon holds 250 elements, 5 kB. Sent whole every 16 SYNCs that would be
+780 kB/s (6.3 Mbit/s), more than a CAN FD bus carries with a 5 Mbit/s data phase. So a
 horizon of ``count`` SYNCs from ``sync`` travels as its first ``fresh`` elements, which carry
 the newest θ̂, and the elements from ``tail`` on, which the drive was not sent before
 (``HorizonSender``). The drive's ``HorizonReceiver`` keeps every element it was sent, by
@@ -37,8 +41,9 @@ link), and when the drive answers that it holds fewer elements than it was sent,
 horizon sent whole at ``basis`` and after: a drive that missed it (a lost frame) takes no
 horizon until the next whole one, and goes on with the one it holds. At an exchange every 8
 periods that is 48 elements per 16 SYNCs (16 fresh in each of two horizons, 16 new far
-ones): 24 element frames, 2 heads, 2 SYNCs and 8 answer frames per 6.4 ms, about 5,600
-frames/s (``make bench-loop`` measured the master's 4,374).
+ones, each run of 16 in 6 frames): 18 element frames, 2 heads, 2 SYNCs and 6 answer frames
+(a head and 2 of samples per exchange) per 6.4 ms, 4,375 frames/s, 3,437 of them the
+master's.
 
 A receiver takes a message once all its frames are in; a head that comes before the last
 message's frames are complete drops that message, counted ``incomplete``. Frames that do not
@@ -69,17 +74,19 @@ FB_HEAD_BASE = 0x280       # TPDO2 + node
 FB_SAMPLES_BASE = 0x380    # TPDO3 + node
 HELD_SLACK = 32            # elements: a drive holding this many fewer than sent gets a whole one
 SENT_KEPT = 256            # horizons whose end an answer is held against (a late one's too)
+Y_KEPT = 4096              # SYNCs back whose y_d as sent an answer's y_d is read as (1.6 s)
 
 HZ_HEAD = struct.Struct("<HHQQQHHHQ")    # seq, controlword, sync, ack, start, count, fresh,
                                          # tail, basis
 HZ_ELEMENTS = struct.Struct("<HBx")      # offset of the first element from sync, n
-ELEMENT = struct.Struct("<dffff")       # y_d, ẏ_d, u_a, h, g
-ELEMENTS_PER_FRAME = 2
+ELEMENT = struct.Struct("<iffff")        # y_d in Y_STEP_M, ẏ_d, u_a, h, g
+ELEMENTS_PER_FRAME = 3
+Y_STEP_M = 5e-9                          # y_d on the bus: whole steps of this
 HZ_GAINS = struct.Struct("<B7x7d")       # part, then 7 gains (part 1: 6 and a 0.0)
 FB_HEAD = struct.Struct("<HHiQHIBQ")     # seq, statusword, position, sync, held, faults, n, first
 FB_SAMPLES = struct.Struct("<BB")        # index of the first sample, n
-SAMPLE = struct.Struct("<HidiB")         # SYNC − first, position, y_d, u µV, flags
-SAMPLES_PER_FRAME = 3
+SAMPLE = struct.Struct("<HiiiB")         # SYNC − first, position, y_d in Y_STEP_M, u µV, flags
+SAMPLES_PER_FRAME = 4
 ELEMENTS_FRAME = HZ_ELEMENTS.size + ELEMENTS_PER_FRAME * ELEMENT.size
 SAMPLES_FRAME = FB_SAMPLES.size + SAMPLES_PER_FRAME * SAMPLE.size
 FD_LENGTHS = (0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 32, 48, 64)
@@ -152,7 +159,8 @@ def element_frames(flat: list[float], offsets: Iterable[tuple[int, int]]) -> lis
         for i in range(a, b, ELEMENTS_PER_FRAME):
             n = min(ELEMENTS_PER_FRAME, b - i)
             out.append(_pad(HZ_ELEMENTS.pack(i, n) + b"".join(
-                pack(*flat[5 * j:5 * j + 5]) for j in range(i, i + n)), ELEMENTS_FRAME))
+                pack(round(flat[5 * j] / Y_STEP_M), *flat[5 * j + 1:5 * j + 5])
+                for j in range(i, i + n)), ELEMENTS_FRAME))
     return out
 
 
@@ -166,6 +174,8 @@ class HorizonSender:
         self.whole = 0                        # horizons sent whole
         # (SYNC, one past the last SYNC the drive was sent) of each horizon, the newest last
         self._sent: deque[tuple[int, int]] = deque(maxlen=SENT_KEPT)
+        self._y: dict[int, tuple[float, ...]] = {}   # SYNC: every y_d sent for it, exactly
+        self._y_pruned = 0
 
     def frames(self, frame: HorizonFrame) -> tuple[list[bytes], bytes, list[bytes]]:
         """(HZ_GAINS frames, the HZ_HEAD frame, the HZ_ELEMENTS frames) of ``frame``."""
@@ -192,6 +202,7 @@ class HorizonSender:
             tail = min(max(fresh, end - n), count)
             end = max(end, n + count)
         self._sent.append((n, end))
+        self._keep_y(n, flat, ((0, fresh), (tail, count)))
         gains = []
         if whole or head.gains != self._gains:
             gains, self._gains = gains_frames(head.gains), head.gains
@@ -201,6 +212,28 @@ class HorizonSender:
         except struct.error as err:
             raise EncodeError(f"DriveHorizon cannot go in HZ_HEAD: {err}") from None
         return gains, hz, element_frames(flat, [(0, fresh), (tail, count)])
+
+    def _keep_y(self, n: int, flat: list[float], runs) -> None:
+        ys = self._y
+        for a, b in runs:
+            for j in range(a, b):
+                y, was = flat[5 * j], ys.get(n + j)
+                if was is None:
+                    ys[n + j] = (y,)
+                elif y not in was:
+                    ys[n + j] = was + (y,)
+        if n - self._y_pruned >= Y_KEPT:
+            self._y = {k: v for k, v in ys.items() if k >= n - Y_KEPT}
+            self._y_pruned = n
+
+    def exact_y(self, sync: int, steps: int) -> float:
+        """An answer's y_d, ``steps`` of ``Y_STEP_M`` at SYNC ``sync``, as the master sent it
+        for that SYNC (the master tells by equality which element the drive ran); a y_d it
+        did not send (the drive's own stop) or sent too long ago stays on the grid."""
+        for y in self._y.get(sync, ()):
+            if round(y / Y_STEP_M) == steps:
+                return y
+        return steps * Y_STEP_M
 
     def answered(self, sync: int, held: int) -> None:
         """The drive's answer of SYNC ``sync`` says it holds ``held`` elements after it.
@@ -277,8 +310,8 @@ class HorizonReceiver:
                 raise InconsistentFields(f"HZ_ELEMENTS {offset}+{n} is not among the elements "
                                          f"HZ_HEAD announced ([0, {fresh}) and [{tail}, {count}))")
             end = HZ_ELEMENTS.size + n * ELEMENT.size
-            flat = [x for row in ELEMENT.iter_unpack(bytes(data[HZ_ELEMENTS.size:end]))
-                    for x in row]
+            flat = [x for y, *rest in ELEMENT.iter_unpack(bytes(data[HZ_ELEMENTS.size:end]))
+                    for x in (y * Y_STEP_M, *rest)]
             if not _items_ok(flat):
                 raise DecodeError("an HZ_ELEMENTS element is outside its range or not finite")
         except (DecodeError, struct.error):
@@ -351,17 +384,19 @@ def answer_frames(fb: DriveHorizonFeedback) -> list[bytes]:
         for i in range(0, len(samples), SAMPLES_PER_FRAME):
             part = samples[i:i + SAMPLES_PER_FRAME]
             out.append(_pad(FB_SAMPLES.pack(i, len(part)) + b"".join(
-                SAMPLE.pack(s.sync - first, s.position_counts, s.y_d_m, round(s.u_v * 1e6),
-                            int(s.flags)) for s in part), SAMPLES_FRAME))
+                SAMPLE.pack(s.sync - first, s.position_counts, round(s.y_d_m / Y_STEP_M),
+                            round(s.u_v * 1e6), int(s.flags)) for s in part), SAMPLES_FRAME))
     except struct.error as err:
         raise EncodeError(f"DriveHorizonFeedback cannot go in FB frames: {err}") from None
     return out
 
 
 class AnswerReceiver:
-    """The master's side: each DriveHorizonFeedback once its frames are in."""
+    """The master's side: each DriveHorizonFeedback once its frames are in; ``exact_y``
+    (``HorizonSender.exact_y``) gives each sample's y_d back as the master sent it."""
 
-    def __init__(self) -> None:
+    def __init__(self, exact_y=None) -> None:
+        self._y = exact_y or (lambda sync, steps: steps * Y_STEP_M)
         self._head: tuple | None = None
         self._samples: list[DriveSample | None] = []
         self._missing = 0
@@ -393,11 +428,11 @@ class AnswerReceiver:
                     or any(s is not None for s in self._samples[index:index + n]):
                 raise InconsistentFields(f"FB_SAMPLES {index}+{n} is not among the "
                                          f"{len(self._samples)} samples FB_HEAD announced")
-            first = head[7]
+            first, y_of = head[7], self._y
             taken = []
             for k in range(n):
                 d, pos, y_d, u, flags = SAMPLE.unpack_from(data, FB_SAMPLES.size + k * SAMPLE.size)
-                it = iter((first + d, pos, y_d, u, flags))
+                it = iter((first + d, pos, y_of(first + d, y_d), u, flags))
                 taken.append(DriveSample(**{f.name: f.take(it, DECODING) for f in _SAMPLE.fields}))
         except (DecodeError, struct.error):
             self.malformed += 1

@@ -39,7 +39,7 @@ class CanDrive(DriveLink):
         self.horizon = fd                     # the split exchange needs CAN FD frames
         self._ids = fdp.Ids(node_id)
         self._sender = fdp.HorizonSender()
-        self._answers = fdp.AnswerReceiver()
+        self._answers = fdp.AnswerReceiver(self._sender.exact_y)
         # no bus filters: python-can's recv(timeout=0) gives up on the first frame a filter
         # drops (udp_multicast loops our own RPDO/SYNC back), hiding a TPDO queued behind it
         self.bus = bus or open_bus(interface, channel, port, **({"fd": True} if fd else {}))
