@@ -319,3 +319,16 @@ def test_an_answer_gives_back_each_y_d_exactly_as_the_master_sent_it():
     assert answer(fd.AnswerReceiver(s.exact_y)) == sent[:10] + [grid(sent[10]), sent[11]]
     assert answer(fd.AnswerReceiver()) == [grid(v) for v in sent]
     assert all(grid(v) != v for v in sent)
+    # a third reference from SYNC 112 whose y_d at 112 lies in the same step as the second's:
+    # the drive holds the newest, so that is what the step is read as
+    fr = frame(112, H, 0, 3)
+    flat = list(fr.flat)
+    flat[0] = y(112, 2) + 1e-10
+    s.frames(fr._replace(flat=flat))
+    assert grid(flat[0]) == grid(y(112, 2))
+    again = DriveHorizonFeedback(seq=2, statusword=0x0627, position_counts=0, sync=116,
+                                 held=200, samples=(DriveSample(112, 0, grid(flat[0]), 0.0),))
+    r = fd.AnswerReceiver(s.exact_y)
+    head, *rows = fd.answer_frames(again)
+    r.on_head(head)
+    assert r.on_samples(rows[0]).samples[0].y_d_m == flat[0]

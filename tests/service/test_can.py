@@ -129,8 +129,12 @@ def test_real_time_split_over_can_fd_rides_through_a_stalled_master():
     assert result["split"] and result["drive_split"], why
     # whole horizons: at the start, for each new trajectory, after the stall (seen 3-7); an
     # answer read late had asked for one each time, and a loaded host sent them by the
-    # hundred (102-128 in 3 s, each 128 frames, tracking 72-81 µm off)
+    # hundred (102-128 in 3 s, each then 128 frames, tracking 72-81 µm off)
     assert 1 <= result["counters"]["horizons_sent_whole"] <= 12, why
+    # the sinusoid begins once, on the drive as on the master: y_d crosses the bus in 5 nm
+    # steps, and an answer read back as anything but the y_d sent makes every sample look
+    # like another trajectory's (the master restarted it 13 times, then the horizon ran out)
+    assert result["restarted"] == 0, why
     assert result["counters"]["feedback_malformed"] == 0, why
     assert (result["samples_lost"], result["own_stop_samples"], result["faults"]) == (0, 0, 0), why
     # seen 3.9-5.7 µm in most runs, 12-50 µm in 1 of 6 and 72 µm in 1 of about 60 (daemon and

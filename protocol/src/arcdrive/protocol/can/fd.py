@@ -228,9 +228,11 @@ class HorizonSender:
 
     def exact_y(self, sync: int, steps: int) -> float:
         """An answer's y_d, ``steps`` of ``Y_STEP_M`` at SYNC ``sync``, as the master sent it
-        for that SYNC (the master tells by equality which element the drive ran); a y_d it
-        did not send (the drive's own stop) or sent too long ago stays on the grid."""
-        for y in self._y.get(sync, ()):
+        for that SYNC (the master tells by equality which element the drive ran), the newest
+        of two in one step (what the drive holds unless it lost a frame: a new trajectory
+        leaving the old one's y_d by less than a step); a y_d it did not send (the drive's
+        own stop) or sent too long ago stays on the grid."""
+        for y in reversed(self._y.get(sync, ())):
             if round(y / Y_STEP_M) == steps:
                 return y
         return steps * Y_STEP_M
