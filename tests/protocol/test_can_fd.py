@@ -221,6 +221,14 @@ def test_bad_frames_are_counted_and_change_nothing():
     assert a.on_head(head_fb) is None and a.on_samples(samples_fb) == fb
 
 
+@pytest.mark.parametrize("y_d", [math.nan, math.inf, 11.0])
+def test_an_answer_that_cannot_go_on_the_bus_is_an_encode_error(y_d):
+    fb = DriveHorizonFeedback(seq=1, statusword=0x0627, position_counts=0, sync=9, held=3,
+                              samples=(DriveSample(8, 1, y_d, 0.5),))
+    with pytest.raises(EncodeError, match="FB frames"):
+        fd.answer_frames(fb)
+
+
 def test_an_element_out_of_range_is_refused_before_the_bus():
     s = fd.HorizonSender()
     fr = frame(100, 4, 0, 1)

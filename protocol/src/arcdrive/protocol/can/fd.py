@@ -388,7 +388,7 @@ def answer_frames(fb: DriveHorizonFeedback) -> list[bytes]:
             out.append(_pad(FB_SAMPLES.pack(i, len(part)) + b"".join(
                 SAMPLE.pack(s.sync - first, s.position_counts, round(s.y_d_m / Y_STEP_M),
                             round(s.u_v * 1e6), int(s.flags)) for s in part), SAMPLES_FRAME))
-    except struct.error as err:
+    except (struct.error, ValueError, OverflowError) as err:     # round(NaN), round(inf)
         raise EncodeError(f"DriveHorizonFeedback cannot go in FB frames: {err}") from None
     return out
 
