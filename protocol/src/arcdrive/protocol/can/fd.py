@@ -47,8 +47,10 @@ master's.
 
 A receiver takes a message once all its frames are in; a head that comes before the last
 message's frames are complete drops that message, counted ``incomplete``. Frames that do not
-decode are counted ``malformed`` and change nothing. Every value is checked as the codec
-checks it (``fields``' ranges, the messages' cross-field checks).
+decode are counted ``malformed`` and change nothing, and so is a frame of a message that
+came before for the same head (CAN delivers a frame twice when its sender retransmits after
+an error in the last bit of its end of frame). Every value is checked as the codec checks it
+(``fields``' ranges, the messages' cross-field checks).
 """
 from __future__ import annotations
 
@@ -194,24 +196,30 @@ class HorizonSender:
                  or end > n + count + 0xFFFF)
         if whole:
             fresh = tail = count
-            end, self._basis, self.whole_next = n + count, n, False
-            self.whole += 1
+            end, basis = n + count, n
         else:
             assert end is not None
             fresh = min(keep, count)
             tail = min(max(fresh, end - n), count)
-            end = max(end, n + count)
-        self._sent.append((n, end))
-        self._keep_y(n, flat, ((0, fresh), (tail, count)))
-        gains = []
-        if whole or head.gains != self._gains:
-            gains, self._gains = gains_frames(head.gains), head.gains
+            end, basis = max(end, n + count), self._basis
+        send_gains = whole or head.gains != self._gains
+        # every frame is made before the sender records it as sent: a refused horizon (a
+        # field beyond its frame) leaves the next one to go as if it had never been
+        gains = gains_frames(head.gains) if send_gains else []
         try:
             hz = _pad(HZ_HEAD.pack(head.seq, head.controlword, head.sync, head.ack, head.start,
-                                   count, fresh, tail, self._basis))
+                                   count, fresh, tail, basis))
         except struct.error as err:
             raise EncodeError(f"DriveHorizon cannot go in HZ_HEAD: {err}") from None
-        return gains, hz, element_frames(flat, [(0, fresh), (tail, count)])
+        elements = element_frames(flat, [(0, fresh), (tail, count)])
+        if whole:
+            self._basis, self.whole_next = n, False
+            self.whole += 1
+        if send_gains:
+            self._gains = head.gains
+        self._sent.append((n, end))
+        self._keep_y(n, flat, ((0, fresh), (tail, count)))
+        return gains, hz, elements
 
     def _keep_y(self, n: int, flat: list[float], runs) -> None:
         ys = self._y
@@ -258,6 +266,7 @@ class HorizonReceiver:
         self.gains: HorizonGains | None = None
         self._head: tuple | None = None       # the HZ_HEAD values of the horizon coming in
         self._missing = 0                     # its element frames' elements not in yet
+        self._got: set[int] = set()           # the offsets of those in (a frame seen twice)
         self._kept: dict[int, Element] = {}   # every element sent, by SYNC
         self._basis: int | None = None        # the SYNC of the last horizon taken whole
         self._ready: tuple[DriveHorizon, list[Element]] | None = None
@@ -298,7 +307,7 @@ class HorizonReceiver:
         else:
             for s in [s for s in self._kept if s < sync]:
                 del self._kept[s]
-        self._head, self._missing = values, fresh + count - tail
+        self._head, self._missing, self._got = values, fresh + count - tail, set()
         self._complete()
 
     def on_elements(self, data: bytes | bytearray) -> None:
@@ -311,6 +320,9 @@ class HorizonReceiver:
                                                       or tail <= offset <= count - n)):
                 raise InconsistentFields(f"HZ_ELEMENTS {offset}+{n} is not among the elements "
                                          f"HZ_HEAD announced ([0, {fresh}) and [{tail}, {count}))")
+            if not self._got.isdisjoint(range(offset, offset + n)):
+                raise InconsistentFields(f"HZ_ELEMENTS {offset}+{n} came before for this HZ_HEAD "
+                                         "(a frame received twice)")
             end = HZ_ELEMENTS.size + n * ELEMENT.size
             flat = [x for y, *rest in ELEMENT.iter_unpack(bytes(data[HZ_ELEMENTS.size:end]))
                     for x in (y * Y_STEP_M, *rest)]
@@ -321,6 +333,7 @@ class HorizonReceiver:
             return
         for k in range(n):
             self._kept[sync + offset + k] = Element(*flat[5 * k:5 * k + 5])
+        self._got.update(range(offset, offset + n))
         self._missing -= n
         self._complete()
 
