@@ -12,12 +12,15 @@ and HZ_ELEMENTS put a horizon together, which the next SYNC loads before it runs
 goes back as FB_HEAD and FB_SAMPLES. While the master sends no SYNC the drive runs on by
 itself (``SilenceWatch``), as over zenoh. With a zenoh session (``[node.can] safety_input``)
 the drive also takes its axis's safety key itself, as over zenoh (``SafetyInput``): the
-stand-in for a safety input wired to the drive, which no stalled master delays.
+stand-in for a safety input wired to the drive, which no stalled master delays. Frames the
+drive refuses (malformed, a horizon left incomplete or unfilled) are counted and logged with
+the last one's reason (``RefusalReport``).
 """
 from __future__ import annotations
 
 import logging
 import threading
+import time
 
 import can
 import canopen
@@ -30,6 +33,7 @@ from arcdrive.protocol.messages import DriveHorizonFeedback
 from arcdrive.protocol.messages.horizon import BACKFILL_MAX
 from arcdrive.twin.node.drive import VirtualDrive
 from arcdrive.twin.node.safety_input import SafetyInput
+from arcdrive.twin.node.refusals import RefusalReport
 from arcdrive.twin.node.silence import SilenceWatch
 
 log = logging.getLogger("arcdrive.twin")
@@ -69,6 +73,17 @@ class CanTwinNode:
         self.network.subscribe(self._ids.hz_gains, lambda i, d, t: self.horizons.on_gains(d))
         self.network.connect()        # bus given: only starts the notifier thread
         self.safety = SafetyInput(safety, axis, drive) if safety is not None else None
+        self._rpdo_refused: str | None = None
+        self.refusals = RefusalReport(f"axis {axis}: the drive at node {node_id}", self._refused,
+                                      self._why)
+
+    def _refused(self) -> dict[str, int]:
+        h = self.horizons
+        return {"RPDO1 malformed": self.malformed, "split frames malformed": h.malformed,
+                "horizons incomplete": h.incomplete, "horizons unfilled": h.unfilled}
+
+    def _why(self) -> str | None:
+        return self.horizons.refused or self._rpdo_refused
 
     def _read(self, index: int, subindex: int, od) -> int | None:
         live = _LIVE.get(index)
@@ -77,8 +92,9 @@ class CanTwinNode:
     def _on_rpdo(self, can_id: int, data: bytearray, timestamp: float) -> None:
         try:
             self.drive.command(frames.decode_rpdo1(data))
-        except DecodeError:
+        except DecodeError as err:
             self.malformed += 1
+            self._rpdo_refused = str(err)
 
     def _on_sync(self, can_id: int, data: bytearray, timestamp: float) -> None:
         horizon = self.horizons.take()
@@ -106,6 +122,7 @@ class CanTwinNode:
             else:
                 self.network.send_message(self._tpdo, frames.encode_tpdo1(fb))
             self.drive.prepare()          # the next sample's integration, off the answer's path
+        self.refusals.check(time.monotonic())
 
     def close(self) -> None:
         self._stop.set()
@@ -115,6 +132,7 @@ class CanTwinNode:
             pass
         self._silence.join(2.0)
         self.network.disconnect()
+        self.refusals.close()
 
     def __enter__(self) -> "CanTwinNode":
         return self

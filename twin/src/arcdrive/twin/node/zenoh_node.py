@@ -8,7 +8,8 @@ slows the stage's clock.
 
 The drive's safety input is the axis's ``cmd/safety`` key, which the node takes itself
 (``safety_input.SafetyInput``), so a stalled daemon or a flood of the daemon's keys
-cannot delay a stop.
+cannot delay a stop. A command that does not decode, or is no drive command, is counted and
+logged with why (``RefusalReport``).
 """
 from __future__ import annotations
 
@@ -28,6 +29,7 @@ from arcdrive.protocol.messages import DriveCommand, DriveHorizon
 from arcdrive.twin.node.claim import DriveClaim
 from arcdrive.twin.node.drive import VirtualDrive
 from arcdrive.twin.node.safety_input import SafetyInput
+from arcdrive.twin.node.refusals import RefusalReport
 from arcdrive.twin.node.silence import SilenceWatch
 
 log = logging.getLogger("arcdrive.twin")
@@ -77,6 +79,9 @@ class ZenohTwinNode:
         self._thread = threading.Thread(target=self._serve, name="twin-sync", daemon=True)
         self._thread.start()
         self.safety = SafetyInput(session, axis, drive)
+        self.refused: str | None = None       # why the last command was
+        self.refusals = RefusalReport(f"axis {axis}: the drive", lambda: {
+            "commands malformed": self.malformed}, lambda: self.refused)
 
     def _serve(self) -> None:
         while not self._stop.is_set():
@@ -110,6 +115,7 @@ class ZenohTwinNode:
             if taken is not None:
                 self.drive.command(*taken)
                 newest = taken
+        self.refusals.check(time.monotonic())
         if newest is None:
             return
         gap_s = self._silence.spoke()
@@ -141,11 +147,14 @@ class ZenohTwinNode:
             return msg, list(map(Element, *columns))
         try:
             msg = codec.decode(data).message
-        except DecodeError:
+        except DecodeError as err:
             self.malformed += 1
+            self.refused = str(err)
             return None
         if type(msg) is not DriveCommand:
             self.malformed += 1
+            self.refused = f"a {type(msg).__name__} on the drive's command key, where " \
+                           "DriveCommand or DriveHorizon is accepted"
             return None
         return msg, None
 
@@ -165,6 +174,7 @@ class ZenohTwinNode:
         except zenoh.ZError:
             pass
         self._claim.close()
+        self.refusals.close()
 
     def __enter__(self) -> "ZenohTwinNode":
         return self
