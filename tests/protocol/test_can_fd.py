@@ -246,7 +246,7 @@ def test_the_dbc_reads_every_split_frame_as_the_code_wrote_it():
     assert msg.is_fd and msg.length == len(head)
     assert msg.decode(head) == {"Seq": (1 << 33) & 0xFFFF, "Controlword": 15, "Sync": 1 << 33,
                                 "Ack": (1 << 33) - 8, "Start": 7, "Count": 3, "Fresh": 3,
-                                "Tail": 3, "Basis": 1 << 33}
+                                "Tail": 3, "Basis": 1 << 33, "Layout": fd.LAYOUT}
     [only] = elements
     el = DB.get_message_by_frame_id(fd.Ids(1).hz_elements).decode(only)
     assert (el["Offset"], el["Count"]) == (0, 3)
@@ -271,7 +271,7 @@ def test_the_dbc_reads_every_split_frame_as_the_code_wrote_it():
     h = DB.get_message_by_frame_id(fd.Ids(1).fb_head).decode(head_fb, scaling=False)
     assert h == {"Seq": 3, "Statusword": 0x0627, "PositionActual": -1234, "Sync": 500,
                  "Held": 240, "Faults": int(Fault.COMMAND_HORIZON_EXHAUSTED), "Count": 5,
-                 "FirstSync": 490}
+                 "FirstSync": 490, "Layout": fd.LAYOUT}
     rows = DB.get_message_by_frame_id(fd.Ids(1).fb_samples)
     second = rows.decode(samples_fb[1], scaling=False)
     assert (second["Index"], second["Count"]) == (4, 1)
@@ -340,3 +340,13 @@ def test_an_answer_gives_back_each_y_d_exactly_as_the_master_sent_it():
     head, *rows = fd.answer_frames(again)
     r.on_head(head)
     assert r.on_samples(rows[0]).samples[0].y_d_m == flat[0]
+
+
+def test_the_eds_revision_names_this_frame_layout():
+    """A master reads 0x1018 sub3 by SDO to tell which layout the drive speaks: its major
+    revision changes with every change of the split frames that an older peer cannot read."""
+    import canopen
+    from arcdrive.protocol.can.files import eds_path
+    od = canopen.import_od(str(eds_path()), node_id=1)
+    assert od[0x1018][3].default >> 16 == fd.LAYOUT == 2
+    assert od.device_information.revision_number >> 16 == fd.LAYOUT

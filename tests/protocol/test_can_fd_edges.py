@@ -22,12 +22,13 @@ OFF = 1.3e-9            # a y_d this far off the 5 nm grid crosses the bus as it
 def head_of(data: bytes) -> tuple:
     """The HZ_HEAD values of a frame: seq, controlword, sync, ack, start, count, fresh, tail,
     basis."""
-    return fd.HZ_HEAD.unpack_from(data)
+    return fd.HZ_HEAD.unpack_from(data)[:9]
 
 
 def hz_head(sync: int, count: int, fresh: int, tail: int, basis: int) -> bytes:
     """An HZ_HEAD frame written by hand (seq = sync mod 2¹⁶, controlword 15, ack 0, start 1)."""
-    return fd._pad(fd.HZ_HEAD.pack(sync & 0xFFFF, 15, sync, 0, 1, count, fresh, tail, basis))
+    return fd._pad(fd.HZ_HEAD.pack(sync & 0xFFFF, 15, sync, 0, 1, count, fresh, tail, basis,
+                                   fd.LAYOUT))
 
 
 def hz_elements(offset: int, rows: list[list[float]], n: int | None = None) -> bytes:
@@ -130,7 +131,7 @@ def test_pad_fills_up_to_the_next_can_fd_length_with_zeros():
 
 
 def test_a_short_frame_is_a_wrong_length_naming_the_frame_and_both_sizes():
-    with pytest.raises(WrongLength, match=r"^HZ_HEAD frame has 3 data bytes; at least 42 are needed$"):
+    with pytest.raises(WrongLength, match=r"^HZ_HEAD frame has 3 data bytes; at least 43 are needed$"):
         fd._need(b"abc", fd.HZ_HEAD.size, "HZ_HEAD")
     fd._need(bytes(fd.HZ_HEAD.size), fd.HZ_HEAD.size, "HZ_HEAD")     # exactly enough
 
@@ -576,7 +577,7 @@ def test_gains_whose_stroke_is_empty_make_each_horizon_malformed():
 def test_an_answer_without_samples_is_its_head_alone_first_sync_0():
     fb = feedback(0, sync=500)
     [head] = fd.answer_frames(fb)
-    assert head == fd._pad(fd.FB_HEAD.pack(7, 0x0627, -3, 500, 200, 0, 0, 0))
+    assert head == fd._pad(fd.FB_HEAD.pack(7, 0x0627, -3, 500, 200, 0, 0, 0, fd.LAYOUT))
     assert answered(fd.AnswerReceiver(), [head]) == fb
 
 
@@ -584,7 +585,7 @@ def test_samples_up_to_0xffff_syncs_after_the_first_go_and_later_ones_wait():
     fb = feedback(3, first=1000, step=0xFFFF)             # 1000, 1000 + 0xFFFF, 1000 + 0x1FFFE
     frames = fd.answer_frames(dataclasses.replace(fb, samples=fb.samples[:2] + (
         dataclasses.replace(fb.samples[2], sync=1000 + 0x10000),)))
-    assert fd.FB_HEAD.unpack_from(frames[0])[6:] == (2, 1000)
+    assert fd.FB_HEAD.unpack_from(frames[0])[6:] == (2, 1000, fd.LAYOUT)
     got = answered(fd.AnswerReceiver(), frames)
     assert got.samples == fb.samples[:2]
 
@@ -640,7 +641,7 @@ def test_a_refused_head_drops_the_answer_and_its_late_samples():
 
 def test_faults_with_unknown_bits_make_the_answer_malformed():
     r = fd.AnswerReceiver()
-    head = fd._pad(fd.FB_HEAD.pack(7, 0x0627, -3, 500, 200, 1 << 31, 0, 0))
+    head = fd._pad(fd.FB_HEAD.pack(7, 0x0627, -3, 500, 200, 1 << 31, 0, 0, fd.LAYOUT))
     assert r.on_head(head) is None and r.malformed == 1
     fb = feedback(0, faults=Fault.COMMAND_HORIZON_EXHAUSTED)
     assert answered(r, fd.answer_frames(fb)) == fb and r.malformed == 1
@@ -706,3 +707,34 @@ def test_an_element_frame_received_twice_is_malformed_and_does_not_stand_in_for_
     assert [e.u_a_v for e in taken[:6]] == [as_wire([*reference(j, 1)[:2], reference(j, 1)[2] + 0.5,
                                                     *reference(j, 1)[3:]])[2] for j in range(103, 109)]
     assert r.malformed == 1
+
+
+@pytest.mark.parametrize("layout", [0, 1, 3])
+def test_a_head_of_another_frame_layout_is_refused_with_why(layout):
+    """A peer of another protocol version: 0 is the zero padding where the f64 layout's heads
+    ended, 1 that layout's number, 3 a later one. Neither a horizon nor an answer is taken, and
+    the next head of this layout is."""
+    r = fed()
+    s = fd.HorizonSender()
+    gains, head, elements = s.frames(frame(100, 4, 0, 1))
+    other = bytearray(head)
+    other[fd.HZ_HEAD.size - 1] = layout
+    r.on_head(bytes(other))
+    for data in elements:
+        r.on_elements(data)
+    assert r.take() is None and r.malformed == 1 + len(elements)
+    assert r.refused.startswith("HZ_ELEMENTS without its HZ_HEAD")
+    r.on_head(bytes(other))
+    assert r.refused == (f"HZ_HEAD of frame layout {layout}; this drive reads layout 2 only "
+                         "(y_d in 5 nm steps): the peer runs another arcdrive protocol version")
+    r.on_head(head)
+    for data in elements:
+        r.on_elements(data)
+    assert len(r.take()[1]) == 4
+    a = fd.AnswerReceiver()
+    fb_head, *rows = fd.answer_frames(feedback(3))
+    wrong = bytearray(fb_head)
+    wrong[fd.FB_HEAD.size - 1] = layout
+    assert a.on_head(bytes(wrong)) is None and a.malformed == 1
+    assert a.refused.startswith(f"FB_HEAD of frame layout {layout}; this master reads layout 2")
+    assert answered(a, [fb_head, *rows]) == feedback(3)

@@ -7,15 +7,16 @@ runs on CAN FD (64 data bytes, CiA 1301 PDOs) at the node's RPDO2–4 and TPDO2�
     HZ_GAINS     0x500 + node  part 0, 1: HorizonGains as f64 (eq. 12, 38), when they change
                                and with every horizon sent whole
     HZ_HEAD      0x300 + node  seq, controlword, sync, ack, start (as DriveHorizon), then count,
-                               fresh and tail: which of the count elements follow, and basis:
-                               the SYNC of the horizon last sent whole (below)
+                               fresh and tail: which of the count elements follow, basis:
+                               the SYNC of the horizon last sent whole (below), and layout
     HZ_ELEMENTS  0x400 + node  offset from sync, n ≤ 3, then n elements: y_d i32 in steps
                                of 5 nm; ẏ_d, u_a, h, g f32
 
 Drive → master, the answer of each SYNC the master sent:
 
     FB_HEAD      0x280 + node  seq, statusword, position, sync, held, faults (as
-                               DriveHorizonFeedback), then n and the SYNC of the first sample
+                               DriveHorizonFeedback), then n, the SYNC of the first sample,
+                               and layout
     FB_SAMPLES   0x380 + node  index of its first sample, n ≤ 4, then n samples: SYNC − first
                                u16, position i32, y_d i32 in steps of 5 nm, u i32 µV, flags u8
 
@@ -26,6 +27,9 @@ to 24 bits (a relative 6e-8), y_d goes in whole steps of ``Y_STEP_M`` = 5 nm (an
 and the answer's other fields keep the codec's precision: three elements fill a frame, four
 samples nearly. The y_d of an answer is read back as the master sent it for that SYNC
 (``HorizonSender.exact_y``): the master tells by equality which element the drive ran.
+Each head carries ``LAYOUT``, the number of this layout (also the major of the EDS's revision
+number): a head of another layout is refused (``malformed``), so a peer of another protocol
+version never has its frames read as this one's.
 
 **The delta.** A horizon holds 250 elements, 5 kB. Sent whole every 16 SYNCs that would be
 780 kB/s (6.3 Mbit/s), more than a CAN FD bus carries with a 5 Mbit/s data phase. So a
@@ -74,18 +78,21 @@ HZ_ELEMENTS_BASE = 0x400   # RPDO3 + node
 HZ_GAINS_BASE = 0x500      # RPDO4 + node
 FB_HEAD_BASE = 0x280       # TPDO2 + node
 FB_SAMPLES_BASE = 0x380    # TPDO3 + node
+LAYOUT = 2                 # this frame layout (2: y_d in 5 nm steps), in each head and as the
+                           # major of the EDS's revision number (0x1018 sub3)
 HELD_SLACK = 32            # elements: a drive holding this many fewer than sent gets a whole one
 SENT_KEPT = 256            # horizons whose end an answer is held against (a late one's too)
 Y_KEPT = 4096              # SYNCs back whose y_d as sent an answer's y_d is read as (1.6 s)
 
-HZ_HEAD = struct.Struct("<HHQQQHHHQ")    # seq, controlword, sync, ack, start, count, fresh,
-                                         # tail, basis
+HZ_HEAD = struct.Struct("<HHQQQHHHQB")   # seq, controlword, sync, ack, start, count, fresh,
+                                         # tail, basis, layout
 HZ_ELEMENTS = struct.Struct("<HBx")      # offset of the first element from sync, n
 ELEMENT = struct.Struct("<iffff")        # y_d in Y_STEP_M, ẏ_d, u_a, h, g
 ELEMENTS_PER_FRAME = 3
 Y_STEP_M = 5e-9                          # y_d on the bus: whole steps of this
 HZ_GAINS = struct.Struct("<B7x7d")       # part, then 7 gains (part 1: 6 and a 0.0)
-FB_HEAD = struct.Struct("<HHiQHIBQ")     # seq, statusword, position, sync, held, faults, n, first
+FB_HEAD = struct.Struct("<HHiQHIBQB")    # seq, statusword, position, sync, held, faults, n,
+                                         # first, layout
 FB_SAMPLES = struct.Struct("<BB")        # index of the first sample, n
 SAMPLE = struct.Struct("<HiiiB")         # SYNC − first, position, y_d in Y_STEP_M, u µV, flags
 SAMPLES_PER_FRAME = 4
@@ -131,6 +138,13 @@ def _part(data: bytes | bytearray, layout: struct.Struct, item: struct.Struct, w
     if head is None:
         raise DecodeError(f"{what} without its {what.split('_')[0]}_HEAD")
     return first, n
+
+
+def _layout(layout: int, what: str, reader: str) -> None:
+    if layout != LAYOUT:
+        raise InconsistentFields(f"{what} of frame layout {layout}; this {reader} reads layout "
+                                 f"{LAYOUT} only (y_d in 5 nm steps): the peer runs another "
+                                 "arcdrive protocol version")
 
 
 class Ids:
@@ -208,7 +222,7 @@ class HorizonSender:
         gains = gains_frames(head.gains) if send_gains else []
         try:
             hz = _pad(HZ_HEAD.pack(head.seq, head.controlword, head.sync, head.ack, head.start,
-                                   count, fresh, tail, basis))
+                                   count, fresh, tail, basis, LAYOUT))
         except struct.error as err:
             raise EncodeError(f"DriveHorizon cannot go in HZ_HEAD: {err}") from None
         elements = element_frames(flat, [(0, fresh), (tail, count)])
@@ -258,7 +272,18 @@ class HorizonSender:
             self.whole_next = True
 
 
-class HorizonReceiver:
+class _Refusals:
+    """``malformed`` counts the frames refused, ``refused`` says why the last one was."""
+
+    malformed = 0
+    refused: str | None = None
+
+    def _refuse(self, err: Exception) -> None:
+        self.malformed += 1
+        self.refused = str(err) or type(err).__name__
+
+
+class HorizonReceiver(_Refusals):
     """The drive's side: the horizons the master sent, each whole once its frames are in."""
 
     def __init__(self) -> None:
@@ -278,8 +303,8 @@ class HorizonReceiver:
             part, *values = HZ_GAINS.unpack_from(data)
             if part not in (0, 1):
                 raise DecodeError(f"HZ_GAINS part {part}; 0 or 1 is accepted")
-        except (DecodeError, struct.error):
-            self.malformed += 1
+        except (DecodeError, struct.error) as err:
+            self._refuse(err)
             return
         self._parts[part] = tuple(values)
 
@@ -289,14 +314,16 @@ class HorizonReceiver:
         self._head, self._ready = None, None
         try:
             _need(data, HZ_HEAD.size, "HZ_HEAD")
-            values = HZ_HEAD.unpack_from(data)
+            *fields, layout = HZ_HEAD.unpack_from(data)
+            _layout(layout, "HZ_HEAD", "drive")
+            values = tuple(fields)
             seq, cw, sync, ack, start, count, fresh, tail, basis = values
             if not (1 <= count and 0 <= fresh <= tail <= count) \
                     or (basis == sync and fresh != count):
                 raise InconsistentFields(f"HZ_HEAD count {count}, fresh {fresh}, tail {tail}; "
                                          "0 <= fresh <= tail <= count, count >= 1 is accepted")
-        except (DecodeError, struct.error):
-            self.malformed += 1
+        except (DecodeError, struct.error) as err:
+            self._refuse(err)
             return
         if basis == sync:                     # whole: what was kept is another reference's
             self._kept.clear()
@@ -328,8 +355,8 @@ class HorizonReceiver:
                     for x in (y * Y_STEP_M, *rest)]
             if not _items_ok(flat):
                 raise DecodeError("an HZ_ELEMENTS element is outside its range or not finite")
-        except (DecodeError, struct.error):
-            self.malformed += 1
+        except (DecodeError, struct.error) as err:
+            self._refuse(err)
             return
         for k in range(n):
             self._kept[sync + offset + k] = Element(*flat[5 * k:5 * k + 5])
@@ -359,8 +386,8 @@ class HorizonReceiver:
                                elements=())
             if _horizon_check is not None:
                 _horizon_check(msg, DECODING)
-        except DecodeError:
-            self.malformed += 1
+        except DecodeError as err:
+            self._refuse(err)
             self._head = None
             return
         self._ready = (msg, elements)
@@ -372,8 +399,8 @@ class HorizonReceiver:
         values = (a + b)[:len(_GAIN_NAMES)]
         try:
             self.gains = _HORIZON.fields[-1].record.take(iter(values), DECODING)
-        except DecodeError:
-            self.malformed += 1
+        except DecodeError as err:
+            self._refuse(err)
         self._parts = [None, None]
         return self.gains
 
@@ -395,7 +422,7 @@ def answer_frames(fb: DriveHorizonFeedback) -> list[bytes]:
     samples = tuple(s for s in samples if s.sync - first <= 0xFFFF)
     try:
         out = [_pad(FB_HEAD.pack(fb.seq, fb.statusword, fb.position_counts, fb.sync, fb.held,
-                                 int(fb.faults), len(samples), first))]
+                                 int(fb.faults), len(samples), first, LAYOUT))]
         for i in range(0, len(samples), SAMPLES_PER_FRAME):
             part = samples[i:i + SAMPLES_PER_FRAME]
             out.append(_pad(FB_SAMPLES.pack(i, len(part)) + b"".join(
@@ -406,7 +433,7 @@ def answer_frames(fb: DriveHorizonFeedback) -> list[bytes]:
     return out
 
 
-class AnswerReceiver:
+class AnswerReceiver(_Refusals):
     """The master's side: each DriveHorizonFeedback once its frames are in; ``exact_y``
     (``HorizonSender.exact_y``) gives each sample's y_d back as the master sent it."""
 
@@ -423,12 +450,14 @@ class AnswerReceiver:
         self._head = None
         try:
             _need(data, FB_HEAD.size, "FB_HEAD")
-            values = FB_HEAD.unpack_from(data)
+            *fields, layout = FB_HEAD.unpack_from(data)
+            _layout(layout, "FB_HEAD", "master")
+            values = tuple(fields)
             if values[6] > BACKFILL_MAX:
                 raise InconsistentFields(f"FB_HEAD announces {values[6]} samples; at most "
                                          f"{BACKFILL_MAX} are accepted")
-        except (DecodeError, struct.error):
-            self.malformed += 1
+        except (DecodeError, struct.error) as err:
+            self._refuse(err)
             return None
         self._head, self._missing = values, values[6]
         self._samples = [None] * values[6]
@@ -449,8 +478,8 @@ class AnswerReceiver:
                 d, pos, y_d, u, flags = SAMPLE.unpack_from(data, FB_SAMPLES.size + k * SAMPLE.size)
                 it = iter((first + d, pos, y_of(first + d, y_d), u, flags))
                 taken.append(DriveSample(**{f.name: f.take(it, DECODING) for f in _SAMPLE.fields}))
-        except (DecodeError, struct.error):
-            self.malformed += 1
+        except (DecodeError, struct.error) as err:
+            self._refuse(err)
             return None
         self._samples[index:index + n] = taken
         self._missing -= n
@@ -468,7 +497,7 @@ class AnswerReceiver:
             check = _ANSWER_CHECK
             if check is not None:
                 check(fb, DECODING)
-        except DecodeError:
-            self.malformed += 1
+        except DecodeError as err:
+            self._refuse(err)
             return None
         return fb
