@@ -356,23 +356,28 @@ def test_elements_before_any_head_are_malformed_and_a_horizon_afterwards_is_take
 
 # ---- HorizonReceiver: heads -------------------------------------------------------------------
 
-@pytest.mark.parametrize("bad", [
-    hz_head(104, 12, 3, 9, 100)[:fd.HZ_HEAD.size - 1],   # short
-    hz_head(104, 0, 0, 0, 100),                           # no elements
-    hz_head(104, 0, 0, 0, 104),                           # no elements, whole
-    hz_head(104, 12, 5, 4, 100),                          # fresh > tail
-    hz_head(104, 12, 3, 13, 100),                         # tail > count
-    hz_head(104, 12, 13, 13, 100),                        # fresh > count
-    hz_head(104, 12, 3, 12, 104),                         # whole, but only 3 fresh
+ORDER = "0 <= fresh <= tail <= count, count >= 1 is accepted"
+
+
+@pytest.mark.parametrize("bad, why", [
+    (hz_head(104, 12, 3, 9, 100)[:fd.HZ_HEAD.size - 1],
+     f"HZ_HEAD frame has {fd.HZ_HEAD.size - 1} data bytes; at least {fd.HZ_HEAD.size} are needed"),
+    (hz_head(104, 0, 0, 0, 100), f"HZ_HEAD count 0, fresh 0, tail 0; {ORDER}"),
+    (hz_head(104, 0, 0, 0, 104), f"HZ_HEAD count 0, fresh 0, tail 0; {ORDER}"),
+    (hz_head(104, 12, 5, 4, 100), f"HZ_HEAD count 12, fresh 5, tail 4; {ORDER}"),
+    (hz_head(104, 12, 3, 13, 100), f"HZ_HEAD count 12, fresh 3, tail 13; {ORDER}"),
+    (hz_head(104, 12, 13, 13, 100), f"HZ_HEAD count 12, fresh 13, tail 13; {ORDER}"),
+    (hz_head(104, 12, 3, 12, 104), "HZ_HEAD sent whole (basis = sync = 104) with fresh 3 of "
+                                   "count 12; a whole horizon sends every element"),
 ], ids=["short", "count 0", "count 0 whole", "fresh>tail", "tail>count", "fresh>count",
         "whole not fresh"])
-def test_a_bad_head_is_malformed_and_changes_nothing(bad):
-    """Refused, counted once; the receiver keeps its basis and elements: the next delta on the
-    whole horizon it holds is taken."""
+def test_a_bad_head_is_malformed_says_why_and_changes_nothing(bad, why):
+    """Refused, counted once, with why; the receiver keeps its basis and elements: the next
+    delta on the whole horizon it holds is taken."""
     r = fed()
     s = whole_at_100(r)
     r.on_head(bad)
-    assert r.malformed == 1 and r.take() is None
+    assert r.malformed == 1 and r.take() is None and r.refused == why
     r.on_elements(hz_elements(0, [reference(104, 1)] * 3))       # without its head now
     assert r.malformed == 2
     (msg, got), _ = send(s, r, frame(104, 12, 3, 1))
@@ -455,6 +460,16 @@ def _bad_elements():
     }
 
 
+AMONG = "is not among the elements HZ_HEAD announced ([0, 3) and [9, 12))"
+RANGE = "an HZ_ELEMENTS element is outside its range or not finite"
+ELEMENTS_WHY = {"in the gap": f"HZ_ELEMENTS 3+3 {AMONG}", "across fresh": f"HZ_ELEMENTS 2+3 {AMONG}",
+                "past count": f"HZ_ELEMENTS 10+3 {AMONG}", "before tail": f"HZ_ELEMENTS 8+3 {AMONG}",
+                "none": f"HZ_ELEMENTS 0+0 {AMONG}", "four": f"HZ_ELEMENTS 0+4 {AMONG}",
+                "truncated": "HZ_ELEMENTS frame has 44 data bytes; at least 64 are needed",
+                "short": "HZ_ELEMENTS frame has 3 data bytes; at least 4 are needed",
+                "y_d beyond": RANGE, "negative h": RANGE}
+
+
 @pytest.mark.parametrize("name", list(_bad_elements()))
 def test_a_bad_element_frame_is_malformed_and_changes_nothing(name):
     """A delta of 12 from SYNC 104: [0, 3) fresh, [9, 12) new; a frame outside those, of no or
@@ -464,7 +479,7 @@ def test_a_bad_element_frame_is_malformed_and_changes_nothing(name):
     whole_at_100(r)
     r.on_head(hz_head(104, 12, 3, 9, 100))
     r.on_elements(_bad_elements()[name])
-    assert r.malformed == 1 and r.take() is None
+    assert r.malformed == 1 and r.take() is None and r.refused == ELEMENTS_WHY[name]
     r.on_elements(hz_elements(0, [reference(j, 2) for j in range(104, 107)]))
     r.on_elements(hz_elements(9, [reference(j, 2) for j in range(113, 116)]))
     msg, got = r.take()
@@ -505,7 +520,9 @@ def test_bad_gains_frames_are_malformed_each_and_change_nothing():
     other = dataclasses.replace(GAINS, k1_per_s=123.0)
     a, b = fd.gains_frames(other)
     r.on_gains(a[:fd.HZ_GAINS.size - 1])
+    assert r.refused == f"HZ_GAINS frame has {fd.HZ_GAINS.size - 1} data bytes; at least 64 are needed"
     r.on_gains(b"\x02" + a[1:])
+    assert r.refused == "HZ_GAINS part 2; 0 or 1 is accepted"
     r.on_gains(b"\x01" + a[1:2])
     assert r.malformed == 3
     taken, _ = send(fd.HorizonSender(), r, frame(108, 3, 0, 1), drop={0, 1})
@@ -553,7 +570,7 @@ def test_gains_out_of_range_are_malformed_and_the_gains_held_stay():
             r.on_gains(data)
         taken, _ = send(s, r, frame(n, 3, 0, 1), drop={0, 1})
         assert taken[0].gains == GAINS and r.gains == GAINS
-    assert r.malformed == 2
+    assert r.malformed == 2 and r.refused == "k1_per_s = 0.0 is outside (0.0, 1000000000000.0]"
 
 
 def test_gains_whose_stroke_is_empty_make_each_horizon_malformed():
@@ -566,6 +583,7 @@ def test_gains_whose_stroke_is_empty_make_each_horizon_malformed():
         taken, _ = send(s, r, frame(n, 3, 0, 1), drop={0, 1})
         assert taken is None
     assert r.malformed == 2 and r.incomplete == 0
+    assert r.refused == "DriveHorizon gains: stroke_min_m 0.1 must be below stroke_max_m 0.1"
     r.on_elements(hz_elements(0, [reference(108, 1)] * 3))
     assert r.malformed == 3
     (msg, got), _ = send(fd.HorizonSender(), r, frame(116, 3, 0, 1))
@@ -609,6 +627,7 @@ def test_an_answer_of_backfill_max_samples_is_taken_and_one_more_is_malformed():
     for _ in range(2):
         assert r.on_head(over[0]) is None
     assert r.malformed == 2
+    assert r.refused == f"FB_HEAD announces {BACKFILL_MAX + 1} samples; at most {BACKFILL_MAX} are accepted"
     assert r.on_samples(over[1]) is None and r.malformed == 3      # without its head
     assert answered(r, frames) == fb and (r.malformed, r.incomplete) == (3, 0)
 
@@ -634,6 +653,7 @@ def test_a_refused_head_drops_the_answer_and_its_late_samples():
     r.on_head(head)
     r.on_samples(first4)
     assert r.on_head(head[:fd.FB_HEAD.size - 1]) is None
+    assert r.refused == f"FB_HEAD frame has {fd.FB_HEAD.size - 1} data bytes; at least {fd.FB_HEAD.size} are needed"
     assert (r.malformed, r.incomplete) == (1, 1)
     assert r.on_samples(last) is None and r.malformed == 2
     assert answered(r, [head, first4, last]) == fb and (r.malformed, r.incomplete) == (2, 1)
@@ -643,6 +663,7 @@ def test_faults_with_unknown_bits_make_the_answer_malformed():
     r = fd.AnswerReceiver()
     head = fd._pad(fd.FB_HEAD.pack(7, 0x0627, -3, 500, 200, 1 << 31, 0, 0, fd.LAYOUT))
     assert r.on_head(head) is None and r.malformed == 1
+    assert r.refused == "faults = 2147483648 has bits outside the defined Fault mask 0x1FFF"
     fb = feedback(0, faults=Fault.COMMAND_HORIZON_EXHAUSTED)
     assert answered(r, fd.answer_frames(fb)) == fb and r.malformed == 1
 
@@ -662,6 +683,17 @@ def _bad_samples():
     }
 
 
+NOT_AMONG = "is not among the 5 samples FB_HEAD announced"
+SAMPLES_WHY = {"none": f"FB_SAMPLES 0+0 {NOT_AMONG}", "five": f"FB_SAMPLES 0+5 {NOT_AMONG}",
+               "past the count": f"FB_SAMPLES 5+1 {NOT_AMONG}",
+               "running past": f"FB_SAMPLES 3+4 {NOT_AMONG}",
+               "truncated": "FB_SAMPLES frame has 17 data bytes; at least 32 are needed",
+               "short": "FB_SAMPLES frame has 1 data bytes; at least 2 are needed",
+               "u beyond 100 V": "u_v (×1e-6) = 100000001 is outside [-100000000, 100000000]",
+               "y_d beyond 10 m": "y_d_m = 10.737418235 is outside [-10.0, 10.0]",
+               "unknown flag": "flags = 128 has bits outside the defined DriveSampleFlags mask 0x7"}
+
+
 @pytest.mark.parametrize("name", list(_bad_samples()))
 def test_a_bad_samples_frame_is_malformed_and_changes_nothing(name):
     """An answer of 5 samples ([0, 4) and [4, 5)): a frame of no or too many samples, beyond
@@ -672,6 +704,7 @@ def test_a_bad_samples_frame_is_malformed_and_changes_nothing(name):
     head, first4, last = fd.answer_frames(fb)
     r.on_head(head)
     assert r.on_samples(_bad_samples()[name]) is None and r.malformed == 1
+    assert r.refused == SAMPLES_WHY[name]
     assert r.on_samples(first4) is None and r.on_samples(last) == fb
     assert (r.malformed, r.incomplete) == (1, 0)
 
@@ -702,6 +735,7 @@ def test_an_element_frame_received_twice_is_malformed_and_does_not_stand_in_for_
     r.on_elements(elements[twice])
     r.on_elements(elements[twice])
     assert r.take() is None and r.malformed == 1
+    assert r.refused == f"HZ_ELEMENTS {3 * twice}+3 came before for this HZ_HEAD (a frame received twice)"
     r.on_elements(elements[1 - twice])
     msg, taken = r.take()
     assert [e.u_a_v for e in taken[:6]] == [as_wire([*reference(j, 1)[:2], reference(j, 1)[2] + 0.5,

@@ -318,10 +318,13 @@ class HorizonReceiver(_Refusals):
             _layout(layout, "HZ_HEAD", "drive")
             values = tuple(fields)
             seq, cw, sync, ack, start, count, fresh, tail, basis = values
-            if not (1 <= count and 0 <= fresh <= tail <= count) \
-                    or (basis == sync and fresh != count):
+            if not (1 <= count and 0 <= fresh <= tail <= count):
                 raise InconsistentFields(f"HZ_HEAD count {count}, fresh {fresh}, tail {tail}; "
                                          "0 <= fresh <= tail <= count, count >= 1 is accepted")
+            if basis == sync and fresh != count:
+                raise InconsistentFields(f"HZ_HEAD sent whole (basis = sync = {sync}) with fresh "
+                                         f"{fresh} of count {count}; a whole horizon sends every "
+                                         "element")
         except (DecodeError, struct.error) as err:
             self._refuse(err)
             return
