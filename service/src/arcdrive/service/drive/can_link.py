@@ -6,9 +6,12 @@ Any python-can interface works by name (socketcan, virtual, udp_multicast, ...).
 With ``fd`` (the default) the link carries the split exchange in CAN FD frames
 (``arcdrive.protocol.can.fd``): a horizon goes out as its changed elements, then SYNC, and
 the drive's answer comes back as FB_HEAD and FB_SAMPLES frames, which ``receive`` puts
-together. ``fd = false`` is for a classic CAN bus: u every SYNC."""
+together. ``fd = false`` is for a classic CAN bus: u every SYNC. Answers the link refuses
+(a TPDO1 or a split answer that does not decode, or of another frame layout) are counted
+(``feedback_malformed``, ``feedback_incomplete``) and logged with why (``RefusalReport``)."""
 from __future__ import annotations
 
+import logging
 import time
 
 import can
@@ -18,6 +21,7 @@ from arcdrive.protocol.can import frames
 from arcdrive.protocol.can.horizon import HorizonFrame
 from arcdrive.protocol.errors import DecodeError, TransportError
 from arcdrive.protocol.messages import DriveCommand, DriveFeedback, DriveHorizonFeedback
+from arcdrive.runtime.refusal_report import RefusalReport
 from arcdrive.service.drive.base import DriveLink
 
 
@@ -45,8 +49,14 @@ class CanDrive(DriveLink):
         self.bus = bus or open_bus(interface, channel, port, **({"fd": True} if fd else {}))
         self._sync = can.Message(arbitration_id=frames.SYNC_COB_ID, data=b"", is_extended_id=False)
         self.malformed = 0
+        self._tpdo_refused: str | None = None
         self.frames_sent = 0                  # every frame this link put on the bus
         self._closed = False
+        self.refusals = RefusalReport(
+            f"CAN {channel}: the answers of the drive at node {node_id}",
+            lambda: {"TPDO1 malformed": self.malformed, "split answers malformed":
+                     self._answers.malformed, "split answers incomplete": self._answers.incomplete},
+            lambda: self._answers.refused or self._tpdo_refused, logging.getLogger("arcdrive.drive"))
 
     @classmethod
     def parse_options(cls, t) -> dict:
@@ -100,6 +110,12 @@ class CanDrive(DriveLink):
     def receive(self, timeout_s: float,
                 seq: int | None = None) -> DriveFeedback | DriveHorizonFeedback | None:
         """The newest TPDO1 or split answer (with ``seq``: the TPDO1 echoing it), or None."""
+        fb = self._receive(timeout_s, seq)
+        self.refusals.check(time.monotonic())
+        return fb
+
+    def _receive(self, timeout_s: float,
+                 seq: int | None) -> DriveFeedback | DriveHorizonFeedback | None:
         deadline = time.monotonic() + timeout_s
         newest = None
         while True:
@@ -121,8 +137,9 @@ class CanDrive(DriveLink):
             else:
                 try:
                     fb = frames.decode_tpdo1(msg.data)
-                except DecodeError:
+                except DecodeError as err:
                     self.malformed += 1
+                    self._tpdo_refused = str(err)
                     continue
                 self._sender.whole_next = True    # a drive not split (new, or restarted)
             if seq is None:
@@ -134,3 +151,4 @@ class CanDrive(DriveLink):
         if not self._closed:
             self._closed = True
             self.bus.shutdown()
+            self.refusals.close()

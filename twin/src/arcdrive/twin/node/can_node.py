@@ -28,12 +28,12 @@ import zenoh
 
 from arcdrive.protocol.can import fd, frames
 from arcdrive.protocol.can.files import eds_path
+from arcdrive.runtime.refusal_report import RefusalReport
 from arcdrive.protocol.errors import DecodeError
 from arcdrive.protocol.messages import DriveHorizonFeedback
 from arcdrive.protocol.messages.horizon import BACKFILL_MAX
 from arcdrive.twin.node.drive import VirtualDrive
 from arcdrive.twin.node.safety_input import SafetyInput
-from arcdrive.twin.node.refusals import RefusalReport
 from arcdrive.twin.node.silence import SilenceWatch
 
 log = logging.getLogger("arcdrive.twin")
@@ -59,6 +59,10 @@ class CanTwinNode:
         self._rpdo, self._tpdo = frames.rpdo1_id(node_id), frames.tpdo1_id(node_id)
         self._ids = fd.Ids(node_id)
         self.horizons = fd.HorizonReceiver()
+        self._rpdo_refused: str | None = None
+        # before any callback can run: the notifier thread starts with connect() below
+        self.refusals = RefusalReport(f"axis {axis}: the drive at node {node_id}", self._refused,
+                                      self._why, log)
         self._stop = threading.Event()
         self._io = threading.Lock()           # an answer, or the drive running on by itself
         self.network = canopen.Network(bus)
@@ -73,9 +77,6 @@ class CanTwinNode:
         self.network.subscribe(self._ids.hz_gains, lambda i, d, t: self.horizons.on_gains(d))
         self.network.connect()        # bus given: only starts the notifier thread
         self.safety = SafetyInput(safety, axis, drive) if safety is not None else None
-        self._rpdo_refused: str | None = None
-        self.refusals = RefusalReport(f"axis {axis}: the drive at node {node_id}", self._refused,
-                                      self._why)
 
     def _refused(self) -> dict[str, int]:
         h = self.horizons

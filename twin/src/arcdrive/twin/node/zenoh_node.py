@@ -22,6 +22,7 @@ from typing import Any
 import zenoh
 
 from arcdrive.protocol import codec, keys
+from arcdrive.runtime.refusal_report import RefusalReport
 from arcdrive.protocol.errors import DecodeError
 from arcdrive.runtime import zenoh_session
 from arcdrive.protocol.can.horizon import Element
@@ -29,7 +30,6 @@ from arcdrive.protocol.messages import DriveCommand, DriveHorizon
 from arcdrive.twin.node.claim import DriveClaim
 from arcdrive.twin.node.drive import VirtualDrive
 from arcdrive.twin.node.safety_input import SafetyInput
-from arcdrive.twin.node.refusals import RefusalReport
 from arcdrive.twin.node.silence import SilenceWatch
 
 log = logging.getLogger("arcdrive.twin")
@@ -57,6 +57,10 @@ class ZenohTwinNode:
     def __init__(self, session: zenoh.Session, axis: str, drive: VirtualDrive) -> None:
         self.drive = drive
         self.malformed = 0
+        self.refused: str | None = None       # why the last command was
+        # before the receive thread starts: it reports as it serves
+        self.refusals = RefusalReport(f"axis {axis}: the drive", lambda: {
+            "commands malformed": self.malformed}, lambda: self.refused, log)
         self._seq = 0
         self._stop = threading.Event()
         # one drive per axis: refused here, before anything answers the daemon,
@@ -79,9 +83,6 @@ class ZenohTwinNode:
         self._thread = threading.Thread(target=self._serve, name="twin-sync", daemon=True)
         self._thread.start()
         self.safety = SafetyInput(session, axis, drive)
-        self.refused: str | None = None       # why the last command was
-        self.refusals = RefusalReport(f"axis {axis}: the drive", lambda: {
-            "commands malformed": self.malformed}, lambda: self.refused)
 
     def _serve(self) -> None:
         while not self._stop.is_set():
