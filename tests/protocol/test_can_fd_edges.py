@@ -404,13 +404,21 @@ def test_a_delta_with_no_fresh_elements_loads_what_the_drive_holds():
                                       for j in range(108, 120)]
 
 
+def head_and_first_frame(s: fd.HorizonSender, r: fd.HorizonReceiver, n: int,
+                         count: int) -> tuple[bytes, list[bytes]]:
+    """The horizon of ``count`` from SYNC n, of which its head and first element frame reach
+    ``r``; its head and element frames."""
+    _, head, elements = s.frames(frame(n, count, 0, 1))
+    r.on_head(head)
+    r.on_elements(elements[0])
+    return head, elements
+
+
 def test_a_head_before_the_last_horizon_is_complete_counts_each_incomplete_one():
     r = fed()
     s = fd.HorizonSender()
     for n in (100, 108):
-        _, head, elements = s.frames(frame(n, 6, 0, 1))
-        r.on_head(head)
-        r.on_elements(elements[0])                               # the second frame is lost
+        head_and_first_frame(s, r, n, 6)                         # the second frame is lost
     assert r.incomplete == 1
     (msg, got), _ = send(s, r, frame(116, 6, 0, 1))
     assert msg.sync == 116 and len(got) == 6 and r.incomplete == 2
@@ -420,9 +428,7 @@ def test_a_complete_horizon_not_yet_taken_is_not_incomplete():
     """A head after a horizon whose frames are all in replaces it without counting it."""
     r = fed()
     s = fd.HorizonSender()
-    _, head, elements = s.frames(frame(100, 3, 0, 1))
-    r.on_head(head)
-    r.on_elements(elements[0])
+    head_and_first_frame(s, r, 100, 3)
     (msg, got), _ = send(s, r, frame(108, 3, 0, 1))
     assert msg.sync == 108 and r.incomplete == 0 and r.take() is None
 
@@ -430,9 +436,7 @@ def test_a_complete_horizon_not_yet_taken_is_not_incomplete():
 def test_a_head_after_a_refused_one_counts_no_incomplete_again():
     r = fed()
     s = fd.HorizonSender()
-    _, head, elements = s.frames(frame(100, 6, 0, 1))
-    r.on_head(head)
-    r.on_elements(elements[0])
+    head, _ = head_and_first_frame(s, r, 100, 6)
     r.on_head(head[:10])                                         # the incomplete one, counted
     assert (r.incomplete, r.malformed) == (1, 1)
     (msg, got), _ = send(s, r, frame(108, 6, 0, 1))

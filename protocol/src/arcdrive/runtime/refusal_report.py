@@ -35,11 +35,10 @@ class RefusalReport:
         total = sum(counts.values())
         if total == self._total:
             return
-        since = ", ".join(f"{k} {v - self._last.get(k, 0)}" for k, v in counts.items()
-                          if v != self._last.get(k, 0))
-        self.log.warning("%s refused: %s; the last: %s", self.what, since,
-                         self._why() or "not told",
-                         extra={"refused": {k: v - self._last.get(k, 0) for k, v in counts.items()}})
+        delta = {k: v - self._last.get(k, 0) for k, v in counts.items()}
+        self.log.warning("%s refused: %s; the last: %s", self.what,
+                         ", ".join(f"{k} {d}" for k, d in delta.items() if d),
+                         self._why() or "not told", extra={"refused": delta})
         self._last, self._total, self._due_s = counts, total, now_s + self.every_s
         self.lines += 1
 
