@@ -161,7 +161,8 @@ def drive_horizon_feedback(draw):
                                   draw(flag_values(DriveSampleFlags))) for s in syncs)
     sync = (syncs[-1] if syncs else first) + draw(st.integers(0, 10))
     return m.DriveHorizonFeedback(draw(u16), draw(statusword()), draw(counts), sync,
-                                  draw(u16), draw(flag_values(Fault)), samples)
+                                  draw(u16), draw(st.integers(0, (1 << 64) - 1)),
+                                  draw(flag_values(Fault)), samples)
 
 
 @st.composite

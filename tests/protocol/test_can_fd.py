@@ -167,16 +167,16 @@ samples = st.integers(0, 2 ** 40).flatmap(lambda first: st.lists(st.builds(
 
 
 @settings(max_examples=300, deadline=None)
-@given(samples, st.integers(0, 0xFFFF), st.integers(0, 0xFFFF),
+@given(samples, st.integers(0, 0xFFFF), st.integers(0, 0xFFFF), st.integers(0, 2 ** 64 - 1),
        st.sampled_from([Fault.NONE, Fault.COMMAND_HORIZON_EXHAUSTED]))
-def test_the_answer_comes_back_exactly(taken, seq, held, faults):
+def test_the_answer_comes_back_exactly(taken, seq, held, start, faults):
     first, rows = taken
     sync, out = first, []
     for d, pos, y, u, fl in rows:
         sync += d + (1 if out else 0)
         out.append(DriveSample(sync, pos, y, u / 1e6, fl))
     fb = DriveHorizonFeedback(seq=seq, statusword=0x0627, position_counts=-42, sync=sync + 5,
-                              held=held, faults=faults, samples=tuple(out))
+                              held=held, start=start, faults=faults, samples=tuple(out))
     if out and out[-1].sync - out[0].sync > 0xFFFF:
         return
     frames = fd.answer_frames(fb)
@@ -211,7 +211,7 @@ def test_bad_frames_are_counted_and_change_nothing():
     assert r.malformed == 4 and r.take() is None
     a = fd.AnswerReceiver()
     fb = DriveHorizonFeedback(seq=1, statusword=0x0627, position_counts=0, sync=9, held=3,
-                              samples=(DriveSample(8, 1, 0.0, 0.5),))
+                              start=0, samples=(DriveSample(8, 1, 0.0, 0.5),))
     head_fb, samples_fb = fd.answer_frames(fb)
     assert a.on_samples(samples_fb) is None                 # no head yet
     not_cia402 = bytearray(head_fb)
@@ -224,7 +224,7 @@ def test_bad_frames_are_counted_and_change_nothing():
 @pytest.mark.parametrize("y_d", [math.nan, math.inf, 11.0])
 def test_an_answer_that_cannot_go_on_the_bus_is_an_encode_error(y_d):
     fb = DriveHorizonFeedback(seq=1, statusword=0x0627, position_counts=0, sync=9, held=3,
-                              samples=(DriveSample(8, 1, y_d, 0.5),))
+                              start=0, samples=(DriveSample(8, 1, y_d, 0.5),))
     with pytest.raises(EncodeError, match="FB frames"):
         fd.answer_frames(fb)
 
@@ -263,14 +263,15 @@ def test_the_dbc_reads_every_split_frame_as_the_code_wrote_it():
                                GAINS.period_s, GAINS.stroke_min_m, GAINS.stroke_max_m,
                                GAINS.stop_decel_m_s2, GAINS.a_max_m_s2)]
     fb = DriveHorizonFeedback(seq=3, statusword=0x0627, position_counts=-1234, sync=500,
-                              held=240, faults=Fault.COMMAND_HORIZON_EXHAUSTED,
+                              held=240, start=480, faults=Fault.COMMAND_HORIZON_EXHAUSTED,
                               samples=tuple(DriveSample(490 + i, 10 * i, 1e-3 * i, 0.25 * i,
                                                         DriveSampleFlags.ENABLED)
                                             for i in range(5)))
     head_fb, *samples_fb = fd.answer_frames(fb)
     h = DB.get_message_by_frame_id(fd.Ids(1).fb_head).decode(head_fb, scaling=False)
     assert h == {"Seq": 3, "Statusword": 0x0627, "PositionActual": -1234, "Sync": 500,
-                 "Held": 240, "Faults": int(Fault.COMMAND_HORIZON_EXHAUSTED), "Count": 5,
+                 "Held": 240, "Start": 480, "Faults": int(Fault.COMMAND_HORIZON_EXHAUSTED),
+                 "Count": 5,
                  "FirstSync": 490, "Layout": fd.LAYOUT}
     rows = DB.get_message_by_frame_id(fd.Ids(1).fb_samples)
     second = rows.decode(samples_fb[1], scaling=False)
@@ -314,7 +315,7 @@ def test_an_answer_gives_back_each_y_d_exactly_as_the_master_sent_it():
     sent = [y(j, 1 if j < 110 else 2) for j in range(104, 114)]
     sent += [0.0123456789, y(115, 1)]     # the drive's own stop (not sent); the old reference's
     fb = DriveHorizonFeedback(seq=1, statusword=0x0627, position_counts=0, sync=116, held=200,
-                              samples=tuple(DriveSample(104 + i, 0, grid(v), 0.0)
+                              start=0, samples=tuple(DriveSample(104 + i, 0, grid(v), 0.0)
                                             for i, v in enumerate(sent)))
     head, *rows = fd.answer_frames(fb)
 
@@ -335,7 +336,7 @@ def test_an_answer_gives_back_each_y_d_exactly_as_the_master_sent_it():
     s.frames(fr._replace(flat=flat))
     assert grid(flat[0]) == grid(y(112, 2))
     again = DriveHorizonFeedback(seq=2, statusword=0x0627, position_counts=0, sync=116,
-                                 held=200, samples=(DriveSample(112, 0, grid(flat[0]), 0.0),))
+                                 held=200, start=0, samples=(DriveSample(112, 0, grid(flat[0]), 0.0),))
     r = fd.AnswerReceiver(s.exact_y)
     head, *rows = fd.answer_frames(again)
     r.on_head(head)
@@ -348,5 +349,5 @@ def test_the_eds_revision_names_this_frame_layout():
     import canopen
     from arcdrive.protocol.can.files import eds_path
     od = canopen.import_od(str(eds_path()), node_id=1)
-    assert od[0x1018][3].default >> 16 == fd.LAYOUT == 2
+    assert od[0x1018][3].default >> 16 == fd.LAYOUT == 3
     assert od.device_information.revision_number >> 16 == fd.LAYOUT

@@ -3,6 +3,7 @@ horizon and of an answer, when the master sends a horizon whole, how long it rem
 y_d it sent, and every refusal of the receivers (counted, changing nothing, a good message
 afterwards still taken). test_can_fd.py holds the ordinary runs."""
 import dataclasses
+import struct
 
 import pytest
 from test_can_fd import GAINS, NEAR, as_wire, frame, per, reference, send
@@ -93,7 +94,7 @@ def feedback(n: int, first: int = 1000, step: int = 1, **kw) -> DriveHorizonFeed
                                 DriveSampleFlags.ENABLED) for i in range(n))
     last = samples[-1].sync if samples else first
     args = dict(seq=7, statusword=0x0627, position_counts=-3, sync=last + 1, held=200,
-                faults=Fault.NONE, samples=samples)
+                start=0, faults=Fault.NONE, samples=samples)
     return DriveHorizonFeedback(**{**args, **kw})
 
 
@@ -156,7 +157,7 @@ def test_part_needs_its_layout_its_items_and_its_head():
 
 
 def test_each_kind_of_frame_has_one_length_however_few_items_it_carries():
-    """Heads 48 and 32 bytes, gains, element and sample frames 64, a frame of one element or
+    """Heads 48 bytes, gains, element and sample frames 64, a frame of one element or
     one sample padded to the length of a full one."""
     assert (fd.ELEMENTS_FRAME, fd.SAMPLES_FRAME) == (64, 62)
     gains, head, elements = fd.HorizonSender().frames(frame(100, 4, 0, 1))   # 3 + 1 elements
@@ -165,7 +166,7 @@ def test_each_kind_of_frame_has_one_length_however_few_items_it_carries():
     assert elements[1][:4] == fd.HZ_ELEMENTS.pack(3, 1) and elements[1][24:] == bytes(40)
     assert [len(d) for d in fd.element_frames([0.0] * 5, [(0, 1)])] == [fd.ELEMENTS_FRAME]
     head_fb, *rows = fd.answer_frames(feedback(5))                     # 4 + 1 samples
-    assert len(head_fb) == 32 and [len(d) for d in rows] == [64, 64]
+    assert len(head_fb) == 48 and [len(d) for d in rows] == [64, 64]
     assert rows[1][:2] == fd.FB_SAMPLES.pack(4, 1) and rows[1][2 + fd.SAMPLE.size:] == bytes(47)
 
 
@@ -599,7 +600,7 @@ def test_gains_whose_stroke_is_empty_make_each_horizon_malformed():
 def test_an_answer_without_samples_is_its_head_alone_first_sync_0():
     fb = feedback(0, sync=500)
     [head] = fd.answer_frames(fb)
-    assert head == fd._pad(fd.FB_HEAD.pack(7, 0x0627, -3, 500, 200, 0, 0, 0, fd.LAYOUT))
+    assert head == fd._pad(fd.FB_HEAD.pack(7, 0x0627, -3, 500, 200, 0, 0, 0, 0, fd.LAYOUT))
     assert answered(fd.AnswerReceiver(), [head]) == fb
 
 
@@ -607,7 +608,7 @@ def test_samples_up_to_0xffff_syncs_after_the_first_go_and_later_ones_wait():
     fb = feedback(3, first=1000, step=0xFFFF)             # 1000, 1000 + 0xFFFF, 1000 + 0x1FFFE
     frames = fd.answer_frames(dataclasses.replace(fb, samples=fb.samples[:2] + (
         dataclasses.replace(fb.samples[2], sync=1000 + 0x10000),)))
-    assert fd.FB_HEAD.unpack_from(frames[0])[6:] == (2, 1000, fd.LAYOUT)
+    assert fd.FB_HEAD.unpack_from(frames[0])[7:] == (2, 1000, fd.LAYOUT)
     got = answered(fd.AnswerReceiver(), frames)
     assert got.samples == fb.samples[:2]
 
@@ -657,7 +658,8 @@ def test_a_refused_head_drops_the_answer_and_its_late_samples():
     r.on_head(head)
     r.on_samples(first4)
     assert r.on_head(head[:fd.FB_HEAD.size - 1]) is None
-    assert r.refused == f"FB_HEAD frame has {fd.FB_HEAD.size - 1} data bytes; at least {fd.FB_HEAD.size} are needed"
+    assert r.refused == (f"FB_HEAD (layout 3) frame has {fd.FB_HEAD.size - 1} data bytes; "
+                         f"at least {fd.FB_HEAD.size} are needed")
     assert (r.malformed, r.incomplete) == (1, 1)
     assert r.on_samples(last) is None and r.malformed == 2
     assert answered(r, [head, first4, last]) == fb and (r.malformed, r.incomplete) == (2, 1)
@@ -665,7 +667,7 @@ def test_a_refused_head_drops_the_answer_and_its_late_samples():
 
 def test_faults_with_unknown_bits_make_the_answer_malformed():
     r = fd.AnswerReceiver()
-    head = fd._pad(fd.FB_HEAD.pack(7, 0x0627, -3, 500, 200, 1 << 31, 0, 0, fd.LAYOUT))
+    head = fd._pad(fd.FB_HEAD.pack(7, 0x0627, -3, 500, 200, 0, 1 << 31, 0, 0, fd.LAYOUT))
     assert r.on_head(head) is None and r.malformed == 1
     assert r.refused == "faults = 2147483648 has bits outside the defined Fault mask 0x1FFF"
     fb = feedback(0, faults=Fault.COMMAND_HORIZON_EXHAUSTED)
@@ -747,10 +749,10 @@ def test_an_element_frame_received_twice_is_malformed_and_does_not_stand_in_for_
     assert r.malformed == 1
 
 
-@pytest.mark.parametrize("layout", [0, 1, 3])
+@pytest.mark.parametrize("layout", [0, 1, 2, 4])
 def test_a_head_of_another_frame_layout_is_refused_with_why(layout):
     """A peer of another protocol version: 0 is the zero padding where the f64 layout's heads
-    ended, 1 that layout's number, 3 a later one. Neither a horizon nor an answer is taken, and
+    ended, 1 and 2 earlier layouts' numbers, 4 a later one. Neither a horizon nor an answer is taken, and
     the next head of this layout is."""
     r = fed()
     s = fd.HorizonSender()
@@ -763,8 +765,8 @@ def test_a_head_of_another_frame_layout_is_refused_with_why(layout):
     assert r.take() is None and r.malformed == 1 + len(elements)
     assert r.refused.startswith("HZ_ELEMENTS without its HZ_HEAD")
     r.on_head(bytes(other))
-    assert r.refused == (f"HZ_HEAD of frame layout {layout}; this drive reads layout 2 only "
-                         "(y_d in 5 nm steps): the peer runs another arcdrive protocol version")
+    assert r.refused == (f"HZ_HEAD of frame layout {layout}; this drive reads layout 3 only: "
+                         "the peer runs another arcdrive protocol version")
     r.on_head(head)
     for data in elements:
         r.on_elements(data)
@@ -774,5 +776,17 @@ def test_a_head_of_another_frame_layout_is_refused_with_why(layout):
     wrong = bytearray(fb_head)
     wrong[fd.FB_HEAD.size - 1] = layout
     assert a.on_head(bytes(wrong)) is None and a.malformed == 1
-    assert a.refused.startswith(f"FB_HEAD of frame layout {layout}; this master reads layout 2")
+    assert a.refused.startswith(f"FB_HEAD of frame layout {layout}; this master reads layout 3")
     assert answered(a, [fb_head, *rows]) == feedback(3)
+
+
+def test_an_answer_head_of_layout_2_is_too_short_and_says_which_layout_is_read():
+    """Layout 2's FB_HEAD had no start: 31 bytes, sent as 32. A master of layout 3 refuses it
+    by its length, naming the layout it reads, and takes the next answer of its own."""
+    old = fd._pad(struct.pack("<HHiQHIBQB", 7, 0x0627, -3, 500, 200, 0, 0, 0, 2))
+    assert len(old) == 32 < fd.FB_HEAD.size
+    a = fd.AnswerReceiver()
+    assert a.on_head(old) is None and a.malformed == 1
+    assert a.refused == ("FB_HEAD (layout 3) frame has 32 data bytes; at least "
+                         f"{fd.FB_HEAD.size} are needed")
+    assert answered(a, fd.answer_frames(feedback(2))) == feedback(2)

@@ -157,9 +157,9 @@ def test_telemetry_off_the_fast_path_gives_the_same_bytes():
 
 def test_decode_header_alone():
     hold = codec.encode(m.Hold(), 9)
-    assert codec.decode_header(hold) == Header(0x13, 3, 16, 9)
-    assert codec.decode_header(hold[:8] + bytes(16)) == Header(0x13, 3, 16, 9)
-    assert codec.decode_header(struct.pack("<BBHI", 0x13, 3, 0, 1)) == Header(0x13, 3, 0, 1)
+    assert codec.decode_header(hold) == Header(0x13, 4, 16, 9)
+    assert codec.decode_header(hold[:8] + bytes(16)) == Header(0x13, 4, 16, 9)
+    assert codec.decode_header(struct.pack("<BBHI", 0x13, 4, 0, 1)) == Header(0x13, 4, 0, 1)
     with pytest.raises(WrongLength) as info:
         codec.decode_header("13020000")  # type: ignore[arg-type]
     assert str(info.value) == "expected bytes, got str"

@@ -40,7 +40,7 @@ def test_both_paths_give_the_same_bytes_and_messages(msg):
     assert [type(s.flags) for s in back.samples] == [DriveSampleFlags] * len(msg.samples)
 
 
-FB = m.DriveHorizonFeedback(1, 0x0237, 1000, 1007, 240, samples=tuple(
+FB = m.DriveHorizonFeedback(1, 0x0237, 1000, 1007, 240, 990, samples=tuple(
     m.DriveSample(1000 + k, 1000 + k, 1e-3, 0.25, DriveSampleFlags.ENABLED) for k in range(4)))
 
 

@@ -47,7 +47,8 @@ def run(interface: str, channel: str, port: int | None, duration_s: float, zenoh
     drive = WalkingDrive(Stage())
     sink = MemorySink()
     n = round(duration_s / cfg.loop.period_s)
-    with CanTwinNode(can.Bus(interface=interface, channel=channel, **extra), drive, 1):
+    with CanTwinNode(can.Bus(interface=interface, channel=channel, **extra), drive, 1) as node:
+        node_horizons = node.horizons
         d = Daemon(cfg, sinks=[sink]).start()
         try:
             if on_start is not None:
@@ -74,7 +75,12 @@ def run(interface: str, channel: str, port: int | None, duration_s: float, zenoh
                 "faults_raised": [(e.kind.name, e.t_s, e.text) for e in sink.of("events")
                                   if e.kind.name != "COMMAND_ACCEPTED"],
                 "final_state": drive.state.name, "last_u_V": drive.last_applied_V,
-                "syncs": drive.syncs, "rate_hz": report.rate_hz, "sdo": sdo}
+                "syncs": drive.syncs, "rate_hz": report.rate_hz, "sdo": sdo,
+                "drive_law": None if drive.law is None else {
+                    "overtaken": drive.law.overtaken, "discontinuous": drive.law.discontinuous},
+                "drive_horizons": {"malformed": node_horizons.malformed,
+                                   "incomplete": node_horizons.incomplete,
+                                   "unfilled": node_horizons.unfilled}}
 
 
 if __name__ == "__main__":

@@ -120,7 +120,7 @@ def _split_core():
 def _answer(sync: int, faults: Fault = Fault.NONE) -> m.DriveHorizonFeedback:
     """The drive's split answer to SYNC ``sync``: disabled, at 5 µm, holding 200 elements."""
     return m.DriveHorizonFeedback(sync & 0xFFFF, cia402.statusword(S.SWITCH_ON_DISABLED), 5,
-                                  sync, 200, faults, ())
+                                  sync, 200, 0, faults, ())
 
 
 def test_a_drive_that_ran_its_horizon_out_is_named_the_cycle_its_answer_says_so():

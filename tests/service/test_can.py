@@ -124,17 +124,22 @@ def test_real_time_split_over_can_fd_rides_through_a_stalled_master():
                  on_start=stall_once, wait_s=30.0)
     why = (f"faults {result['faults_raised']}; trajectory rows {result['active_rows']} of "
            f"{result['n']}; restarted {result['restarted']}; lost {result['samples_lost']}; "
-           f"own stop {result['own_stop_samples']}; link {result['counters']}; stall {stalled}")
+           f"own stop {result['own_stop_samples']}; link {result['counters']}; stall {stalled}; "
+           f"drive law {result['drive_law']}; drive frames {result['drive_horizons']}")
     assert result["done"] and stalled and stalled[0] >= 0.030, why
     assert result["split"] and result["drive_split"], why
     # whole horizons: at the start, for each new trajectory, after the stall (seen 3-7); an
     # answer read late had asked for one each time, and a loaded host sent them by the
     # hundred (102-128 in 3 s, each then 128 frames, tracking 72-81 µm off)
     assert 1 <= result["counters"]["horizons_sent_whole"] <= 12, why
-    # the sinusoid begins once, on the drive as on the master: y_d crosses the bus in 5 nm
-    # steps, and an answer read back as anything but the y_d sent makes every sample look
-    # like another trajectory's (the master restarted it 13 times, then the horizon ran out)
-    assert result["restarted"] == 0, why
+    # the sinusoid begins on the drive as on the master. It starts again only when its
+    # command reached the drive after its start (a loaded host: the drive refused it,
+    # ``discontinuous``; seen 0 or 1 restarts) and at most twice: an answer's y_d read back
+    # as anything but the y_d sent made every sample look like another trajectory's (the
+    # master restarted it 13 times, then the horizon ran out), and a master that took the
+    # refused sinusoid for begun streamed it until the drive's horizon ran out (CI, 1 run)
+    refused = result["drive_law"]["discontinuous"]
+    assert result["restarted"] <= (2 if refused else 0), why
     assert result["counters"]["feedback_malformed"] == 0, why
     assert (result["samples_lost"], result["own_stop_samples"], result["faults"]) == (0, 0, 0), why
     # seen 3.9-5.7 µm in most runs, 12-50 µm in 1 of 6 and 72 µm in 1 of about 60 (daemon and

@@ -126,7 +126,7 @@ def test_the_daemon_link_logs_an_answer_of_another_frame_layout_with_why(caplog)
     try:
         ids = fd.Ids(1)
         head = bytearray(fd.answer_frames(m.DriveHorizonFeedback(
-            seq=1, statusword=0x0627, position_counts=0, sync=9, held=3))[0])
+            seq=1, statusword=0x0627, position_counts=0, sync=9, held=3, start=0))[0])
         head[fd.FB_HEAD.size - 1] = 1                    # the f64 layout's number
         drive.send(can.Message(arbitration_id=ids.fb_head, data=bytes(head), is_fd=True,
                                is_extended_id=False))
@@ -134,7 +134,7 @@ def test_the_daemon_link_logs_an_answer_of_another_frame_layout_with_why(caplog)
         lines = [r.getMessage() for r in caplog.records if r.name == "arcdrive.drive"]
         assert lines == [f"CAN {channel}: the answers of the drive at node 1 refused: split answers "
                          "malformed 1; the last: FB_HEAD of frame layout 1; this master reads layout "
-                         "2 only (y_d in 5 nm steps): the peer runs another arcdrive protocol version"]
+                         "3 only: the peer runs another arcdrive protocol version"]
     finally:
         link.close()
         drive.shutdown()

@@ -14,7 +14,7 @@ import struct
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-SCHEMA_VERSION = 3
+SCHEMA_VERSION = 4
 HEADER = "<BBHI"  # type id, schema version, payload length, seq
 
 # payload layouts (little-endian, no padding); ORIGIN = daemon_id, session_id
@@ -108,10 +108,10 @@ def cases() -> list[tuple[str, bytes, str, str]]:
         ("header_7_bytes", good[:7], "WrongLength", "7 bytes is shorter than the 8-byte header"),
         ("header_alone", struct.pack(HEADER, T["HOLD"], SCHEMA_VERSION, 0, 0), "WrongLength",
          "Hold payload is 0 bytes; exactly 16 are accepted"),
-        ("version_4", good[:1] + b"\x04" + good[2:], "UnsupportedVersion",
-         "schema version 4; this library decodes version 3 only"),
+        ("version_5", good[:1] + b"\x05" + good[2:], "UnsupportedVersion",
+         "schema version 5; this library decodes version 4 only"),
         ("type_0x15", b"\x15" + good[1:], "UnknownMessageType",
-         f"message type 0x15 is not defined in schema version 3; known: {KNOWN}"),
+         f"message type 0x15 is not defined in schema version 4; known: {KNOWN}"),
         ("one_byte_more_than_declared", good + b"\0", "WrongLength",
          "header declares 48 payload bytes, 49 follow it"),
         ("one_byte_less_than_declared", good[:-1], "WrongLength",

@@ -2,7 +2,10 @@
 import struct
 from typing import NamedTuple
 
-SCHEMA_VERSION = 3  # 3: a horizon element carries g; 2: commands carry their Origin, Query its session, Status its daemon; bump on any change of a layout or of a field's meaning
+# bump on any change of a layout or of a field's meaning. 4: a drive's answer carries the start
+# of the trajectory it holds; 3: a horizon element carries g; 2: commands carry their Origin,
+# Query its session, Status its daemon
+SCHEMA_VERSION = 4
 
 HEADER = struct.Struct(
     "<"

@@ -66,7 +66,7 @@ def all_messages() -> dict[str, m.Message]:
                            5.0, 50.0),
             tuple(m.HorizonElement(0.01 + 1e-5 * k, 0.025, 0.125, 1.5, 2300.0) for k in range(3))),
         "DriveHorizonFeedback": m.DriveHorizonFeedback(
-            1234, 0x0237, 10_250, 1234, 49, Fault.NONE,
+            1234, 0x0237, 10_250, 1234, 49, 1200, Fault.NONE,
             (m.DriveSample(1233, 10_240, 0.01024, 0.25, DriveSampleFlags.ENABLED),
              m.DriveSample(1234, 10_250, 0.01025, 0.5, DriveSampleFlags.ENABLED))),
         "Event": m.Event(3.0, EventKind.COMMAND_REJECTED, Reason.OUT_OF_STROKE,

@@ -268,7 +268,8 @@ class CyclicDrive:
             return DriveHorizonFeedback(
                 seq=self._echo, statusword=cia402.statusword(self.state),
                 position_counts=self.position_counts, sync=self.grid,
-                held=min(self.law.remaining(self.grid + 1), 0xFFFF), faults=self.drive_faults,
+                held=min(self.law.remaining(self.grid + 1), 0xFFFF), start=self.law.start,
+                faults=self.drive_faults,
                 samples=self.ring.pending(BACKFILL_MAX))
         return DriveFeedback(seq=self._sync_seq if self._sync_seq is not None else self.seq,
                              statusword=cia402.statusword(self.state),

@@ -14,7 +14,7 @@ runs on CAN FD (64 data bytes, CiA 1301 PDOs) at the node's RPDO2–4 and TPDO2�
 
 Drive → master, the answer of each SYNC the master sent:
 
-    FB_HEAD      0x280 + node  seq, statusword, position, sync, held, faults (as
+    FB_HEAD      0x280 + node  seq, statusword, position, sync, held, start, faults (as
                                DriveHorizonFeedback), then n, the SYNC of the first sample,
                                and layout
     FB_SAMPLES   0x380 + node  index of its first sample, n ≤ 4, then n samples: SYNC − first
@@ -78,8 +78,9 @@ HZ_ELEMENTS_BASE = 0x400   # RPDO3 + node
 HZ_GAINS_BASE = 0x500      # RPDO4 + node
 FB_HEAD_BASE = 0x280       # TPDO2 + node
 FB_SAMPLES_BASE = 0x380    # TPDO3 + node
-LAYOUT = 2                 # this frame layout (2: y_d in 5 nm steps), in each head and as the
-                           # major of the EDS's revision number (0x1018 sub3)
+LAYOUT = 3                 # this frame layout, in each head and as the major of the EDS's
+                           # revision number (0x1018 sub3). 3: the answer carries start;
+                           # 2: y_d in 5 nm steps; 1: y_d as f64
 HELD_SLACK = 32            # elements: a drive holding this many fewer than sent gets a whole one
 SENT_KEPT = 256            # horizons whose end an answer is held against (a late one's too)
 Y_KEPT = 4096              # SYNCs back whose y_d as sent an answer's y_d is read as (1.6 s)
@@ -91,8 +92,8 @@ ELEMENT = struct.Struct("<iffff")        # y_d in Y_STEP_M, ẏ_d, u_a, h, g
 ELEMENTS_PER_FRAME = 3
 Y_STEP_M = 5e-9                          # y_d on the bus: whole steps of this
 HZ_GAINS = struct.Struct("<B7x7d")       # part, then 7 gains (part 1: 6 and a 0.0)
-FB_HEAD = struct.Struct("<HHiQHIBQB")    # seq, statusword, position, sync, held, faults, n,
-                                         # first, layout
+FB_HEAD = struct.Struct("<HHiQHQIBQB")   # seq, statusword, position, sync, held, start,
+                                         # faults, n, first, layout
 FB_SAMPLES = struct.Struct("<BB")        # index of the first sample, n
 SAMPLE = struct.Struct("<HiiiB")         # SYNC − first, position, y_d in Y_STEP_M, u µV, flags
 SAMPLES_PER_FRAME = 4
@@ -143,8 +144,8 @@ def _part(data: bytes | bytearray, layout: struct.Struct, item: struct.Struct, w
 def _layout(layout: int, what: str, reader: str) -> None:
     if layout != LAYOUT:
         raise InconsistentFields(f"{what} of frame layout {layout}; this {reader} reads layout "
-                                 f"{LAYOUT} only (y_d in 5 nm steps): the peer runs another "
-                                 "arcdrive protocol version")
+                                 f"{LAYOUT} only: the peer runs another arcdrive protocol "
+                                 "version")
 
 
 class Ids:
@@ -425,7 +426,7 @@ def answer_frames(fb: DriveHorizonFeedback) -> list[bytes]:
     samples = tuple(s for s in samples if s.sync - first <= 0xFFFF)
     try:
         out = [_pad(FB_HEAD.pack(fb.seq, fb.statusword, fb.position_counts, fb.sync, fb.held,
-                                 int(fb.faults), len(samples), first, LAYOUT))]
+                                 fb.start, int(fb.faults), len(samples), first, LAYOUT))]
         for i in range(0, len(samples), SAMPLES_PER_FRAME):
             part = samples[i:i + SAMPLES_PER_FRAME]
             out.append(_pad(FB_SAMPLES.pack(i, len(part)) + b"".join(
@@ -452,18 +453,18 @@ class AnswerReceiver(_Refusals):
             self.incomplete += 1
         self._head = None
         try:
-            _need(data, FB_HEAD.size, "FB_HEAD")
+            _need(data, FB_HEAD.size, f"FB_HEAD (layout {LAYOUT})")   # layout 2's had 32
             *fields, layout = FB_HEAD.unpack_from(data)
             _layout(layout, "FB_HEAD", "master")
             values = tuple(fields)
-            if values[6] > BACKFILL_MAX:
-                raise InconsistentFields(f"FB_HEAD announces {values[6]} samples; at most "
+            if values[7] > BACKFILL_MAX:
+                raise InconsistentFields(f"FB_HEAD announces {values[7]} samples; at most "
                                          f"{BACKFILL_MAX} are accepted")
         except (DecodeError, struct.error) as err:
             self._refuse(err)
             return None
-        self._head, self._missing = values, values[6]
-        self._samples = [None] * values[6]
+        self._head, self._missing = values, values[7]
+        self._samples = [None] * values[7]
         return self._complete()
 
     def on_samples(self, data: bytes | bytearray) -> DriveHorizonFeedback | None:
@@ -475,7 +476,7 @@ class AnswerReceiver(_Refusals):
                     or any(s is not None for s in self._samples[index:index + n]):
                 raise InconsistentFields(f"FB_SAMPLES {index}+{n} is not among the "
                                          f"{len(self._samples)} samples FB_HEAD announced")
-            first, y_of = head[7], self._y
+            first, y_of = head[8], self._y
             taken = []
             for k in range(n):
                 d, pos, y_d, u, flags = SAMPLE.unpack_from(data, FB_SAMPLES.size + k * SAMPLE.size)
@@ -491,9 +492,9 @@ class AnswerReceiver(_Refusals):
     def _complete(self) -> DriveHorizonFeedback | None:
         if self._head is None or self._missing > 0:
             return None
-        seq, sw, pos, sync, held, faults, n, first = self._head
+        *fields, _, _ = self._head            # n and first: the samples have them
         self._head = None
-        it = iter((seq, sw, pos, sync, held, faults))
+        it = iter(fields)
         try:
             fb = DriveHorizonFeedback(**{f.name: f.take(it, DECODING) for f in _ANSWER.fields},
                                       samples=tuple(self._samples))   # type: ignore[arg-type]

@@ -246,6 +246,12 @@ class HorizonLaw:
     def stopping(self) -> bool:
         return self._stop is not None
 
+    @property
+    def start(self) -> int:
+        """The start (``DriveHorizon.start``) of the trajectory in the elements held: what
+        the drive's answer says it runs (0: a hold, or nothing loaded)."""
+        return self._start
+
     def load(self, first_sync: int, elements: tuple[Element, ...] | list[Element],
              params: FeedbackParams | None = None, start: int = 0, ack: int = 0) -> bool:
         """A command's horizon from ``first_sync`` on; it replaces what the drive held for

@@ -92,6 +92,8 @@ class DriveHorizonFeedback:
     position_counts: int = position_counts("position latched at SYNC sync, 1 count = 1 µm")
     sync: int = integer("Q", "the SYNC this answers")
     held: int = integer("H", "elements the drive holds after SYNC sync")
+    start: int = integer("Q", "DriveHorizon.start of the elements the drive holds (0: a hold, "
+                         "or none loaded): the master hears from it that a trajectory was refused")
     faults: Fault = wire(Flags("I", Fault, "faults the drive raised itself "
                                "(COMMAND_HORIZON_EXHAUSTED)"), Fault.NONE)
     samples: tuple[DriveSample, ...] = wire(Items(

@@ -93,6 +93,7 @@ class AxisCore(SplitAxis):
         self._reset_left = 0
         self._cleared_at = 0                  # the cycle of the last ClearFault
         self._drive_ran = -1                  # split: the newest SYNC the drive said it ran
+        self._started = -1                    # split: the newest start a trajectory was given
         self._drive_held: deque[tuple[int, int]] = deque(maxlen=HELD_KEPT)  # its (SYNC, held)
         self.held_low = 0                     # split: answers of a drive holding < HELD_LOW
         self._unconfirmed: Segment | None = None  # split: a trajectory the drive has not begun

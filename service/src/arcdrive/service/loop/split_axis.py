@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 
 from arcdrive.protocol import messages as m
+from arcdrive.protocol.can import cia402
 from arcdrive.protocol.can.cyclic import SILENCE_S
 from arcdrive.protocol.can.horizon import FeedbackParams, HorizonFrame, gains_of
 from arcdrive.protocol.enums import DriveSampleFlags as DS
@@ -29,6 +30,7 @@ OPEN_HOLD_TOLERANCE_M = 10e-6  # split, axis without force: the hold streamed to
 _OWN_STOP, _D_ENABLED, _D_SATURATED = int(DS.OWN_STOP), int(DS.ENABLED), int(DS.SATURATED)
 _FAULT, _ENABLED, _SATURATED = int(F.FAULT), int(F.ENABLED), int(F.SATURATED)
 _TRAJECTORY_ACTIVE = int(F.TRAJECTORY_ACTIVE)
+ENABLED = DriveState.OPERATION_ENABLED
 
 
 class SplitAxis:
@@ -123,7 +125,7 @@ class SplitAxis:
         t_s = n * self.period_s
         lost_before = split.reassembly.lost
         samples = split.reassembly.take(fb.samples)
-        self._confirm_start(samples, n)
+        self._confirm_start(fb, samples, n)
         e_max = self.cfg.safety.tracking_error_max_m
         for s in samples:                     # flags as ints here: an IntFlag operation
             y, y_d, sync, dflags = s.y_m, s.y_d_m, s.sync, int(s.flags)   # costs µs
@@ -174,20 +176,33 @@ class SplitAxis:
 
     def _split_start(self, n: int) -> int:
         """The SYNC a trajectory accepted at n starts at on a split drive: SILENCE_S after the
-        newest SYNC the drive reported (after that silence it runs on by itself)."""
-        return max(n, self._drive_ran + 1) + math.ceil(SILENCE_S / self.period_s - 1e-9)
+        newest SYNC the drive reported (after that silence it runs on by itself), and after
+        every start given before, so that the drive's answer (``start``) names one trajectory."""
+        start = max(n, self._drive_ran + 1, self._started + 1) \
+            + math.ceil(SILENCE_S / self.period_s - 1e-9)
+        self._started = start
+        return start
 
-    def _confirm_start(self, samples, n: int) -> None:
-        """A new trajectory is begun on the drive once it ran an element of it. When the
-        drive ran the trajectory's first SYNCs with what came before (the command carrying it
-        came after them: a slow cycle, a late frame), the trajectory starts again later, after
-        the newest SYNC the drive ran, so the drive runs it from its start and no y_d jumps."""
+    def _confirm_start(self, fb: m.DriveHorizonFeedback, samples, n: int) -> None:
+        """A new trajectory is begun on the drive once the drive's answer says it holds it
+        (``start``). A drive that ran the trajectory's first SYNC with what came before (the
+        command carrying it came after it: a slow cycle, a late frame) refuses it for good:
+        it starts again later, after the newest SYNC the drive ran, so the drive runs it from
+        its start and no y_d jumps. A hold (start 0 on the wire) the drive never refuses; one
+        that came late, after the drive ran on with what came before, is told by y_d."""
         seg = self._unconfirmed
         if seg is None or seg is not self.segment:
             self._unconfirmed = None
             return
         if seg.start_n is None:
             return                            # not sampled yet: it begins at a later cycle
+        if not isinstance(seg.trajectory, HoldAt):
+            if fb.start == seg.start_n:
+                self._unconfirmed = None      # the drive holds it
+            elif fb.sync >= seg.start_n and cia402.state_of(fb.statusword) is ENABLED:
+                ran = [s for s in samples if s.flags & DS.ENABLED]
+                self._restart(seg, n, ran[-1].y_d_m if ran else fb.y_m)
+            return
         for s in samples:
             if s.sync < seg.start_n or not s.flags & DS.ENABLED:
                 continue
@@ -198,11 +213,12 @@ class SplitAxis:
             if s.y_d_m == new:
                 self._unconfirmed = None      # the drive runs it
                 return
-            # the drive ran what came before (one accepted while the loop was open: whatever
-            # the drive held), so it refused this trajectory: start it later
-            if old is None or s.y_d_m == old:
-                first = seg.start_n
-                seg.restart(self._split_start(n), hold_y_m=s.y_d_m)
-                self._split.replan(seg, first, n, self.period_s)
-                self.restarted_segments += 1
+            if old is None or s.y_d_m == old:  # the drive ran what came before
+                self._restart(seg, n, s.y_d_m)
                 return
+
+    def _restart(self, seg, n: int, hold_y_m: float) -> None:
+        first = seg.start_n
+        seg.restart(self._split_start(n), hold_y_m=hold_y_m)
+        self._split.replan(seg, first, n, self.period_s)
+        self.restarted_segments += 1
