@@ -41,7 +41,7 @@ from typing import Any
 from arcdrive.protocol import keys
 from arcdrive.runtime import realtime
 from arcdrive.runtime.tomlfile import read_toml
-from arcdrive.protocol.errors import ConfigError
+from arcdrive.protocol.errors import ConfigError, DriveFault
 from arcdrive.runtime.settings import declared, read_numbers
 from arcdrive.runtime.table import Table
 from arcdrive.runtime.zenoh_settings import MODES, check_exposure, zenoh_settings
@@ -129,19 +129,29 @@ def load_node_config(source: str | Path | dict) -> tuple[StageParams, Effects, N
     return params, effects, node
 
 
-def _serve_quietly(stop: threading.Event, ready: threading.Event | None) -> None:
+FAILURE_POLL_S = 0.05   # how often serving looks whether its node failed
+
+
+def _serve_quietly(stop: threading.Event, ready: threading.Event | None, node: Any,
+                   axis: str) -> None:
+    """Until ``stop``; DriveFault once ``node`` serves no more (``NodeFailure``)."""
     gc_before = realtime.quiet_gc()       # no full collection stalls an answer
     try:
         if ready is not None:
             ready.set()
-        stop.wait()
+        while not stop.wait(FAILURE_POLL_S):
+            if node.failure is not None:
+                raise DriveFault(f"twin {axis}: the node stopped serving: {node.failure}; its "
+                                 "drive faulted (0 V). Restart the twin; the daemon's axis needs "
+                                 "a ClearFault once it answers again")
     finally:
         realtime.normal_gc(gc_before)
 
 
 def serve(params: StageParams, effects: Effects, node: NodeConfig, stop: threading.Event,
           ready: threading.Event | None = None) -> VirtualDrive:
-    """Serve until ``stop`` is set; ``ready`` is set once the node answers. Returns the drive."""
+    """Serve until ``stop`` is set; ``ready`` is set once the node answers. Returns the drive;
+    DriveFault once the node serves no more (``NodeFailure``: its drive faulted first)."""
     drive = VirtualDrive(Stage(params, effects, x0_m=node.x0_m))
     if node.fifo_priority is not None:     # before zenoh or canopen start their threads
         realtime.apply(None, node.fifo_priority)
@@ -160,8 +170,8 @@ def _serve_on(node: NodeConfig, drive: VirtualDrive, stop: threading.Event,
         from arcdrive.twin.node.zenoh_node import ZenohTwinNode, open_session
         with open_session(zenoh_settings_of(node), node.zenoh_config_file,
                           allow_insecure=node.allow_insecure, axis=node.axis) as session, \
-                ZenohTwinNode(session, node.axis, drive):
-            _serve_quietly(stop, ready)
+                ZenohTwinNode(session, node.axis, drive) as served:
+            _serve_quietly(stop, ready, served, node.axis)
     else:
         import can
 
@@ -174,7 +184,7 @@ def _serve_on(node: NodeConfig, drive: VirtualDrive, stop: threading.Event,
                 session = stack.enter_context(open_session(
                     zenoh_settings_of(node), node.zenoh_config_file,
                     allow_insecure=node.allow_insecure, axis=node.axis))
-            stack.enter_context(CanTwinNode(
+            served = stack.enter_context(CanTwinNode(
                 can.Bus(interface=node.can_interface, channel=node.can_channel, **extra),
                 drive, node.node_id, safety=session, axis=node.axis))
-            _serve_quietly(stop, ready)
+            _serve_quietly(stop, ready, served, node.axis)

@@ -33,6 +33,7 @@ from arcdrive.protocol.errors import DecodeError
 from arcdrive.protocol.messages import DriveHorizonFeedback
 from arcdrive.protocol.messages.horizon import BACKFILL_MAX
 from arcdrive.twin.node.drive import VirtualDrive
+from arcdrive.twin.node.failure import NodeFailure
 from arcdrive.twin.node.safety_input import SafetyInput
 from arcdrive.twin.node.silence import SilenceWatch
 
@@ -70,6 +71,9 @@ class CanTwinNode:
         self.local.add_read_callback(self._read)
         self.network.add_node(self.local)
         self._silence = SilenceWatch(drive, self._io, self._stop)   # before the first SYNC
+        self._failure = NodeFailure(f"axis {axis}: the drive at node {node_id}", drive, self._io,
+                                    self._stop)
+        self.network.listeners.append(_BusWatch(self._failure))   # before connect() uses them
         self.network.subscribe(frames.SYNC_COB_ID, self._on_sync)
         self.network.subscribe(self._rpdo, self._on_rpdo)
         self.network.subscribe(self._ids.hz_head, lambda i, d, t: self.horizons.on_head(d))
@@ -77,6 +81,11 @@ class CanTwinNode:
         self.network.subscribe(self._ids.hz_gains, lambda i, d, t: self.horizons.on_gains(d))
         self.network.connect()        # bus given: only starts the notifier thread
         self.safety = SafetyInput(safety, axis, drive) if safety is not None else None
+
+    @property
+    def failure(self) -> str | None:
+        """Why the node serves no more (its bus failed, a SYNC's handling raised), or None."""
+        return self._failure.reason
 
     def _refused(self) -> dict[str, int]:
         h = self.horizons
@@ -92,12 +101,25 @@ class CanTwinNode:
 
     def _on_rpdo(self, can_id: int, data: bytearray, timestamp: float) -> None:
         try:
-            self.drive.command(frames.decode_rpdo1(data))
+            cmd = frames.decode_rpdo1(data)
         except DecodeError as err:
             self.malformed += 1
             self._rpdo_refused = str(err)
+            return
+        try:
+            self.drive.command(cmd)
+        except Exception as err:  # noqa: BLE001 - canopen would log one line and go on
+            self._failure.fail("RPDO1's handling", err)
 
     def _on_sync(self, can_id: int, data: bytearray, timestamp: float) -> None:
+        if self._stop.is_set():
+            return
+        try:
+            self._sync()
+        except Exception as err:  # noqa: BLE001 - canopen would log one line and go on
+            self._failure.fail("a SYNC's handling", err)
+
+    def _sync(self) -> None:
         horizon = self.horizons.take()
         if horizon is not None:
             self.drive.command(*horizon)
@@ -132,7 +154,11 @@ class CanTwinNode:
         with self._io:
             pass
         self._silence.join(2.0)
-        self.network.disconnect()
+        try:
+            self.network.disconnect()
+        except Exception:             # canopen raises again what ended its notifier's thread,
+            if self._failure.reason is None:   # which the node failed with already
+                raise
         self.refusals.close()
 
     def __enter__(self) -> "CanTwinNode":
@@ -140,3 +166,17 @@ class CanTwinNode:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+class _BusWatch(can.Listener):
+    """The notifier's end: python-can hands the exception that ended its receive thread (the
+    bus failed) to every listener's ``on_error``; the node fails with it."""
+
+    def __init__(self, failure: NodeFailure) -> None:
+        self._failure = failure
+
+    def on_message_received(self, msg: can.Message) -> None:
+        pass
+
+    def on_error(self, exc: Exception) -> None:
+        self._failure.fail("the bus's receive thread", exc)

@@ -29,6 +29,7 @@ from arcdrive.protocol.can.horizon import Element
 from arcdrive.protocol.messages import DriveCommand, DriveHorizon
 from arcdrive.twin.node.claim import DriveClaim
 from arcdrive.twin.node.drive import VirtualDrive
+from arcdrive.twin.node.failure import NodeFailure
 from arcdrive.twin.node.safety_input import SafetyInput
 from arcdrive.twin.node.silence import SilenceWatch
 
@@ -72,6 +73,7 @@ class ZenohTwinNode:
         self._pub = session.declare_publisher(keys.key_drive_feedback(axis), express=True,
                                               priority=zenoh.Priority.REAL_TIME)
         self._silence = SilenceWatch(drive, self._io, self._stop)   # before the receive thread
+        self._failure = NodeFailure(f"axis {axis}: the twin", drive, self._io, self._stop)
         # a blocking receive thread, not a callback: no GIL is held while waiting, and each
         # command is answered from the thread that took it
         self._sub = session.declare_subscriber(keys.key_drive_command(axis),
@@ -84,7 +86,18 @@ class ZenohTwinNode:
         self._thread.start()
         self.safety = SafetyInput(session, axis, drive)
 
+    @property
+    def failure(self) -> str | None:
+        """Why the node serves no more (its receive thread ended on an error), or None."""
+        return self._failure.reason
+
     def _serve(self) -> None:
+        try:
+            self._serve_commands()
+        except Exception as err:  # noqa: BLE001 - any: a dead thread would answer nothing
+            self._failure.fail("the receive thread", err)
+
+    def _serve_commands(self) -> None:
         while not self._stop.is_set():
             try:
                 batch = [self._rx.recv()]
