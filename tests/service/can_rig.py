@@ -6,7 +6,10 @@ Run as a script (inside ``unshare -n``) it prints one JSON line with the results
 from __future__ import annotations
 
 import json
+import socket
 import sys
+import threading
+import time
 
 import can
 import numpy as np
@@ -36,9 +39,25 @@ class WalkingDrive(VirtualDrive):
             self.walk.append(self.state)
 
 
+def send_stray(group: str, port: int, count: int, every_s: float) -> threading.Thread:
+    """``count`` datagrams to the bus's multicast group that are no CAN frame (another
+    program's on the same group and port), ``every_s`` apart, from a thread."""
+    def stray():
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+            s.setsockopt(socket.IPPROTO_IP, socket.IP_MULTICAST_TTL, 1)
+            for k in range(count):
+                time.sleep(every_s)
+                s.sendto(b"\x01\x02 not a frame %d" % k, (group, port))
+    thread = threading.Thread(target=stray, daemon=True)
+    thread.start()
+    return thread
+
+
 def run(interface: str, channel: str, port: int | None, duration_s: float, zenoh_port: int,
-        clock: str = "lockstep", sdo_check=None, on_start=None, wait_s: float = 120.0) -> dict:
-    """``on_start(daemon)``: called once the daemon runs (a test's fault, for instance)."""
+        clock: str = "lockstep", sdo_check=None, on_start=None, wait_s: float = 120.0,
+        stray: int = 0) -> dict:
+    """``on_start(daemon)``: called once the daemon runs (a test's fault, for instance);
+    ``stray``: datagrams that are no frame sent to udp_multicast's group during the run."""
     extra = {"port": port} if port is not None else {}
     drive_cfg = {"backend": "can", "interface": interface, "channel": channel, **extra}
     cfg = load_config({"loop": {"clock": clock},
@@ -53,6 +72,8 @@ def run(interface: str, channel: str, port: int | None, duration_s: float, zenoh
         try:
             if on_start is not None:
                 on_start(d)
+            if stray:
+                send_stray(channel, port, stray, 0.05)
             d.submit("x", m.Enable(), 1)
             d.submit("x", m.Sinusoid(0.05, 4.0, 0.0, duration_s), 2)
             done = sink.wait_for(lambda s: sum(1 for t in s.of("telemetry") for x in t.samples
@@ -78,6 +99,7 @@ def run(interface: str, channel: str, port: int | None, duration_s: float, zenoh
                 "syncs": drive.syncs, "rate_hz": report.rate_hz, "sdo": sdo,
                 "drive_law": None if drive.law is None else {
                     "overtaken": drive.law.overtaken, "discontinuous": drive.law.discontinuous},
+                "drive_bus_errors": node.bus_errors,
                 "drive_horizons": {"malformed": node_horizons.malformed,
                                    "incomplete": node_horizons.incomplete,
                                    "unfilled": node_horizons.unfilled}}
@@ -85,6 +107,7 @@ def run(interface: str, channel: str, port: int | None, duration_s: float, zenoh
 
 if __name__ == "__main__":
     port, zport = int(sys.argv[1]), int(sys.argv[2])
-    result = run("udp_multicast", "239.74.163.2", port, float(sys.argv[3]), zport)
+    stray = int(sys.argv[4]) if len(sys.argv) > 4 else 0
+    result = run("udp_multicast", "239.74.163.2", port, float(sys.argv[3]), zport, stray=stray)
     assert DriveState.OPERATION_ENABLED.name in result["walk"]
     print(json.dumps(result))

@@ -75,7 +75,13 @@ def _unshare_ok() -> str | None:
 
 @pytest.mark.slow
 @pytest.mark.netns
-def test_udp_multicast_in_a_private_namespace():
+@pytest.mark.parametrize("stray", [0, 3])
+def test_udp_multicast_in_a_private_namespace(stray):
+    """The sinusoid over udp_multicast between the daemon's link and the twin's node; with
+    ``stray``, that many datagrams that are no CAN frame come to the bus's group meanwhile
+    (another program on the same group and port). python-can fails a receive for each: the
+    daemon's link and the twin count them and run on, the run the same (the daemon's loop
+    had ended on the first, and the twin's receive thread with it)."""
     reason = _unshare_ok()
     if reason:
         pytest.skip(reason)
@@ -83,7 +89,7 @@ def test_udp_multicast_in_a_private_namespace():
              "ip route add 224.0.0.0/4 dev lo && exec \"$0\" \"$@\"")
     env = dict(os.environ, PYTHONPATH=str(HERE) + os.pathsep + os.environ.get("PYTHONPATH", ""))
     proc = subprocess.Popen(["unshare", "-n", "sh", "-c", setup, sys.executable,
-                             str(HERE / "can_rig.py"), "43100", "17431", "2.0"],
+                             str(HERE / "can_rig.py"), "43100", "17431", "2.0", str(stray)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env,
                             start_new_session=True)
     try:
@@ -93,7 +99,9 @@ def test_udp_multicast_in_a_private_namespace():
             os.killpg(proc.pid, 9)
             proc.communicate()
     assert proc.returncode == 0, err.decode()[-2000:]
-    check(json.loads(out.decode().strip().splitlines()[-1]), 2.0)
+    result = json.loads(out.decode().strip().splitlines()[-1])
+    check(result, 2.0)
+    assert (result["counters"]["bus_errors"], result["drive_bus_errors"]) == (stray, stray), result
 
 
 

@@ -117,8 +117,9 @@ def test_a_failed_can_bus_ends_arcdrive_twin_with_exit_2_and_why(monkeypatch, tm
     err = capsys.readouterr().err
     assert rc == 2 and time.monotonic() - t0 < 10.0, err
     assert "twin x ready on can" in err
-    assert ("arcdrive twin: twin x: the node stopped serving: the bus's receive thread raised "
-            "CanOperationError: the interface went down; its drive faulted (0 V)") in err
+    assert ("arcdrive twin: twin x: the node stopped serving: the bus (its receives failing for "
+            "0.5 s) raised CanOperationError: the interface went down; its drive faulted "
+            "(0 V)") in err
 
 
 def test_a_zenoh_twin_whose_receive_thread_raises_faults_its_drive_and_says_why():

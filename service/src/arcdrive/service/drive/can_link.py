@@ -8,7 +8,10 @@ With ``fd`` (the default) the link carries the split exchange in CAN FD frames
 the drive's answer comes back as FB_HEAD and FB_SAMPLES frames, which ``receive`` puts
 together. ``fd = false`` is for a classic CAN bus: u every SYNC. Answers the link refuses
 (a TPDO1 or a split answer that does not decode, or of another frame layout) are counted
-(``feedback_malformed``, ``feedback_incomplete``) and logged with why (``RefusalReport``)."""
+(``feedback_malformed``, ``feedback_incomplete``) and logged with why (``RefusalReport``), and
+so is a receive the bus itself fails (``bus_errors``: udp_multicast fails one for any datagram
+on its group that is no frame, SocketCAN for an error on the interface): the loop runs on, and
+an axis whose bus stays down faults by its feedback watchdog."""
 from __future__ import annotations
 
 import logging
@@ -32,6 +35,9 @@ def open_bus(interface: str, channel: str, port: int | None = None, **extra) -> 
     return can.Bus(interface=interface, channel=channel, **kwargs)
 
 
+BUS_ERRORS_PER_RECEIVE = 8   # failed receives one receive reads past before it gives up
+
+
 class CanDrive(DriveLink):
     name = "can"
 
@@ -49,14 +55,18 @@ class CanDrive(DriveLink):
         self.bus = bus or open_bus(interface, channel, port, **({"fd": True} if fd else {}))
         self._sync = can.Message(arbitration_id=frames.SYNC_COB_ID, data=b"", is_extended_id=False)
         self.malformed = 0
+        self.bus_errors = 0                   # receives the bus failed
         self._tpdo_refused: str | None = None
+        self._bus_error: str | None = None
         self.frames_sent = 0                  # every frame this link put on the bus
         self._closed = False
         self.refusals = RefusalReport(
             f"CAN {channel}: the answers of the drive at node {node_id}",
             lambda: {"TPDO1 malformed": self.malformed, "split answers malformed":
-                     self._answers.malformed, "split answers incomplete": self._answers.incomplete},
-            lambda: self._answers.refused or self._tpdo_refused, logging.getLogger("arcdrive.drive"))
+                     self._answers.malformed, "split answers incomplete": self._answers.incomplete,
+                     "bus receive errors": self.bus_errors},
+            lambda: self._answers.refused or self._tpdo_refused or self._bus_error,
+            logging.getLogger("arcdrive.drive"))
 
     @classmethod
     def parse_options(cls, t) -> dict:
@@ -80,7 +90,7 @@ class CanDrive(DriveLink):
     def counters(self) -> dict[str, int]:
         return {**super().counters(),
                 "feedback_malformed": self.malformed + self._answers.malformed,
-                "feedback_incomplete": self._answers.incomplete,
+                "feedback_incomplete": self._answers.incomplete, "bus_errors": self.bus_errors,
                 "horizons_sent_whole": self._sender.whole, "frames_sent": self.frames_sent}
 
     def send(self, command: DriveCommand | HorizonFrame) -> None:
@@ -117,10 +127,19 @@ class CanDrive(DriveLink):
     def _receive(self, timeout_s: float,
                  seq: int | None) -> DriveFeedback | DriveHorizonFeedback | None:
         deadline = time.monotonic() + timeout_s
-        newest = None
+        newest, errors = None, 0
         while True:
             wait = max(deadline - time.monotonic(), 0.0)
-            msg = self.bus.recv(timeout=wait if (seq is not None or newest is None) else 0.0)
+            try:
+                msg = self.bus.recv(timeout=wait if (seq is not None or newest is None) else 0.0)
+            except can.CanOperationError as err:
+                self.bus_errors += 1
+                errors += 1
+                cause = f" ({err.__cause__})" if err.__cause__ is not None else ""
+                self._bus_error = f"{err}{cause}"
+                if errors < BUS_ERRORS_PER_RECEIVE:
+                    continue                  # a stray datagram: the answer may be behind it
+                msg = None                    # the bus is down: nothing this time
             if msg is None:
                 return newest if seq is None else None
             if msg.is_remote_frame:

@@ -13,8 +13,10 @@ goes back as FB_HEAD and FB_SAMPLES. While the master sends no SYNC the drive ru
 itself (``SilenceWatch``), as over zenoh. With a zenoh session (``[node.can] safety_input``)
 the drive also takes its axis's safety key itself, as over zenoh (``SafetyInput``): the
 stand-in for a safety input wired to the drive, which no stalled master delays. Frames the
-drive refuses (malformed, a horizon left incomplete or unfilled) are counted and logged with
-the last one's reason (``RefusalReport``).
+drive refuses (malformed, a horizon left incomplete or unfilled) and receives the bus fails
+(a datagram on udp_multicast's group that is no frame) are counted and logged with the last
+one's reason (``RefusalReport``); a bus whose receives keep failing, or a SYNC whose handling
+raises, fails the node (``NodeFailure``).
 """
 from __future__ import annotations
 
@@ -39,6 +41,8 @@ from arcdrive.twin.node.silence import SilenceWatch
 
 log = logging.getLogger("arcdrive.twin")
 BACKFILL_FRAMES = -(-BACKFILL_MAX // fd.SAMPLES_PER_FRAME)   # FB_SAMPLES frames at most
+BUS_DOWN_S = 0.5        # the bus's receives failing this long, no frame between: the bus is down
+BUS_RETRY_S = 1e-3      # between two failed receives in a row
 
 _LIVE = {  # object → (struct format, value getter)
     0x6040: ("<H", lambda d: d.controlword),
@@ -61,9 +65,6 @@ class CanTwinNode:
         self._ids = fd.Ids(node_id)
         self.horizons = fd.HorizonReceiver()
         self._rpdo_refused: str | None = None
-        # before any callback can run: the notifier thread starts with connect() below
-        self.refusals = RefusalReport(f"axis {axis}: the drive at node {node_id}", self._refused,
-                                      self._why, log)
         self._stop = threading.Event()
         self._io = threading.Lock()           # an answer, or the drive running on by itself
         self.network = canopen.Network(bus)
@@ -73,7 +74,11 @@ class CanTwinNode:
         self._silence = SilenceWatch(drive, self._io, self._stop)   # before the first SYNC
         self._failure = NodeFailure(f"axis {axis}: the drive at node {node_id}", drive, self._io,
                                     self._stop)
-        self.network.listeners.append(_BusWatch(self._failure))   # before connect() uses them
+        self._bus = _BusWatch(self._failure, self.network)
+        self.network.listeners.append(self._bus)      # before connect() hands them on
+        # before any callback can run: the notifier thread starts with connect() below
+        self.refusals = RefusalReport(f"axis {axis}: the drive at node {node_id}", self._refused,
+                                      self._why, log)
         self.network.subscribe(frames.SYNC_COB_ID, self._on_sync)
         self.network.subscribe(self._rpdo, self._on_rpdo)
         self.network.subscribe(self._ids.hz_head, lambda i, d, t: self.horizons.on_head(d))
@@ -83,6 +88,11 @@ class CanTwinNode:
         self.safety = SafetyInput(safety, axis, drive) if safety is not None else None
 
     @property
+    def bus_errors(self) -> int:
+        """Receives the bus failed (each counted, the node read on)."""
+        return self._bus.errors
+
+    @property
     def failure(self) -> str | None:
         """Why the node serves no more (its bus failed, a SYNC's handling raised), or None."""
         return self._failure.reason
@@ -90,10 +100,11 @@ class CanTwinNode:
     def _refused(self) -> dict[str, int]:
         h = self.horizons
         return {"RPDO1 malformed": self.malformed, "split frames malformed": h.malformed,
-                "horizons incomplete": h.incomplete, "horizons unfilled": h.unfilled}
+                "horizons incomplete": h.incomplete, "horizons unfilled": h.unfilled,
+                "bus receive errors": self._bus.errors}
 
     def _why(self) -> str | None:
-        return self.horizons.refused or self._rpdo_refused
+        return self.horizons.refused or self._rpdo_refused or self._bus.last
 
     def _read(self, index: int, subindex: int, od) -> int | None:
         live = _LIVE.get(index)
@@ -169,14 +180,32 @@ class CanTwinNode:
 
 
 class _BusWatch(can.Listener):
-    """The notifier's end: python-can hands the exception that ended its receive thread (the
-    bus failed) to every listener's ``on_error``; the node fails with it."""
+    """python-can hands each receive its notifier's thread fails to every listener's
+    ``on_error`` (udp_multicast fails one for any datagram on its group that is no frame,
+    SocketCAN for an error on the interface). Each is counted, with its reason, and the node
+    reads on; receives that fail for ``BUS_DOWN_S`` with no frame between fail the node."""
 
-    def __init__(self, failure: NodeFailure) -> None:
-        self._failure = failure
+    def __init__(self, failure: NodeFailure, network: canopen.Network) -> None:
+        self._failure, self._network = failure, network
+        self.errors = 0
+        self.last: str | None = None
+        self._since: float | None = None      # the first error since the last frame
 
     def on_message_received(self, msg: can.Message) -> None:
-        pass
+        self._since = None
 
     def on_error(self, exc: Exception) -> None:
-        self._failure.fail("the bus's receive thread", exc)
+        self.errors += 1
+        cause = f" ({exc.__cause__})" if exc.__cause__ is not None else ""
+        self.last = f"{exc}{cause}"
+        now = time.monotonic()
+        if self._since is None:
+            self._since = now
+        elif now - self._since >= BUS_DOWN_S:
+            self._failure.fail(f"the bus (its receives failing for {BUS_DOWN_S:g} s)", exc)
+            return
+        else:
+            time.sleep(BUS_RETRY_S)           # a bus that fails every receive does not spin
+        notifier = self._network.notifier     # python-can keeps it, and canopen raises it
+        if notifier is not None and notifier.exception is exc:   # again at its next send
+            notifier.exception = None
