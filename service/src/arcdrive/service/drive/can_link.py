@@ -56,6 +56,8 @@ class CanDrive(DriveLink):
         self._sync = can.Message(arbitration_id=frames.SYNC_COB_ID, data=b"", is_extended_id=False)
         self.malformed = 0
         self.bus_errors = 0                   # receives the bus failed
+        self.send_errors = 0                  # exchanges a frame of which the bus failed to take
+        self._send_error: str | None = None
         self._tpdo_refused: str | None = None
         self._bus_error: str | None = None
         self.frames_sent = 0                  # every frame this link put on the bus
@@ -66,6 +68,10 @@ class CanDrive(DriveLink):
                      self._answers.malformed, "split answers incomplete": self._answers.incomplete,
                      "bus receive errors": self.bus_errors},
             lambda: self._answers.refused or self._tpdo_refused or self._bus_error,
+            logging.getLogger("arcdrive.drive"))
+        self._sends = RefusalReport(
+            f"CAN {channel}: the frames to the drive at node {node_id}",
+            lambda: {"exchanges cut short": self.send_errors}, lambda: self._send_error,
             logging.getLogger("arcdrive.drive"))
 
     @classmethod
@@ -91,26 +97,36 @@ class CanDrive(DriveLink):
         return {**super().counters(),
                 "feedback_malformed": self.malformed + self._answers.malformed,
                 "feedback_incomplete": self._answers.incomplete, "bus_errors": self.bus_errors,
+                "send_errors": self.send_errors,
                 "horizons_sent_whole": self._sender.whole, "frames_sent": self.frames_sent}
 
     def send(self, command: DriveCommand | HorizonFrame) -> None:
-        try:
-            if type(command) is HorizonFrame:
-                gains, head, elements = self._sender.frames(command)
-                ids = self._ids
-                for data in gains:
-                    self.bus.send(self._fd(ids.hz_gains, data))
-                self.bus.send(self._fd(ids.hz_head, head))
-                for data in elements:
-                    self.bus.send(self._fd(ids.hz_elements, data))
-                self.frames_sent += len(gains) + len(elements) + 2
-            else:
-                self.bus.send(can.Message(arbitration_id=self._rpdo, is_extended_id=False,
-                                          data=frames.encode_rpdo1(command)))
-                self.frames_sent += 2
-            self.bus.send(self._sync)
-        except can.CanError as err:
-            raise TransportError(f"CAN send failed: {err}") from err
+        """The command's frames, then SYNC. A frame the bus fails to take (its transmit queue
+        full, the interface down) ends this exchange there, counted (``send_errors``) and
+        logged: the drive goes on as after a lost frame (the horizon it holds, or u; its own
+        clock once the master is silent), and the next exchange sends again."""
+        if type(command) is HorizonFrame:
+            gains, head, elements = self._sender.frames(command)
+            ids = self._ids
+            out = [self._fd(ids.hz_gains, data) for data in gains]
+            out.append(self._fd(ids.hz_head, head))
+            out += [self._fd(ids.hz_elements, data) for data in elements]
+        else:
+            out = [can.Message(arbitration_id=self._rpdo, is_extended_id=False,
+                               data=frames.encode_rpdo1(command))]
+        out.append(self._sync)
+        send = self.bus.send
+        for k, msg in enumerate(out):
+            try:
+                send(msg)
+            except can.CanError as err:
+                self.frames_sent += k
+                self.send_errors += 1
+                self._send_error = f"{err}; {len(out) - k} of the exchange's {len(out)} " \
+                                   "frames not sent"
+                self._sends.check(time.monotonic())
+                return
+        self.frames_sent += len(out)
 
     @staticmethod
     def _fd(can_id: int, data: bytes) -> can.Message:
@@ -171,3 +187,4 @@ class CanDrive(DriveLink):
             self._closed = True
             self.bus.shutdown()
             self.refusals.close()
+            self._sends.close()
