@@ -145,7 +145,8 @@ def test_real_time_split_over_can_fd_rides_through_a_stalled_master():
     # ``discontinuous``; seen 0 or 1 restarts) and at most twice: an answer's y_d read back
     # as anything but the y_d sent made every sample look like another trajectory's (the
     # master restarted it 13 times, then the horizon ran out), and a master that took the
-    # refused sinusoid for begun streamed it until the drive's horizon ran out (CI, 1 run)
+    # refused sinusoid for begun streamed it until the drive's horizon ran out (a loaded
+    # host, 4 of 6 runs beside four busy processes)
     refused = result["drive_law"]["discontinuous"]
     assert result["restarted"] <= (2 if refused else 0), why
     assert result["counters"]["feedback_malformed"] == 0, why

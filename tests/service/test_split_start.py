@@ -70,8 +70,8 @@ def test_a_sinusoid_the_drive_refused_for_coming_late_is_started_again_over_can_
     refuses it for good. The master hears so from the answer's start and begins it again
     after what the drive ran; the drive runs it whole and no horizon runs out. (Told by y_d,
     the master took the hold's 0 for the sinusoid's first step, believed the drive ran it,
-    and streamed the refused sinusoid until COMMAND_HORIZON_EXHAUSTED: the CI failure of the
-    real-time CAN FD test.) On time, the drive takes it as sent, without a restart."""
+    and streamed the refused sinusoid until COMMAND_HORIZON_EXHAUSTED, as the real-time CAN
+    FD test did on a loaded host.) On time, the drive takes it as sent, without a restart."""
     rig = framed_rig()
     drive, core = rig.link.drive, rig.core
     sine = core.cycle(rig.n, rig.link.receive(0.0), [(SINE, 2)])
