@@ -790,3 +790,11 @@ def test_an_answer_head_of_layout_2_is_too_short_and_says_which_layout_is_read()
     assert a.refused == ("FB_HEAD (layout 3) frame has 32 data bytes; at least "
                          f"{fd.FB_HEAD.size} are needed")
     assert answered(a, fd.answer_frames(feedback(2))) == feedback(2)
+
+
+def test_a_horizon_sent_whole_is_whole_frames_frames():
+    """The figure a SocketCAN transmit queue is held against (the daemon's CAN link): a new
+    sender's first horizon of HORIZON_MIN elements goes whole, gains and head included."""
+    from arcdrive.protocol.can.horizon import HORIZON_MIN
+    gains, head, elements = fd.HorizonSender().frames(frame(100, HORIZON_MIN, 0, 1))
+    assert len(gains) + 1 + len(elements) == fd.WHOLE_FRAMES == 87

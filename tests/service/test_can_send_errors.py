@@ -1,7 +1,7 @@
 """A frame the CAN bus fails to take (its transmit queue full, as SocketCAN's is for a burst
 beyond txqueuelen; the interface down) cuts that exchange short, counted and logged, and the
 loop runs on: the drive goes on as after a lost frame. The link raised, and the loop of every
-axis ended on it."""
+axis ended on it. A SocketCAN queue too short for a horizon sent whole is refused at start."""
 from __future__ import annotations
 
 import logging
@@ -13,7 +13,8 @@ import pytest
 
 from arcdrive.protocol.can import cia402, frames
 from arcdrive.protocol.messages import DriveCommand
-from arcdrive.service.drive.can_link import CanDrive
+from arcdrive.protocol.errors import ConfigError
+from arcdrive.service.drive.can_link import CanDrive, check_tx_queue
 
 from can_rig import run
 from netports import free_port
@@ -83,3 +84,30 @@ def test_a_burst_of_refused_frames_mid_sinusoid_is_ridden_through():
     assert result["counters"]["send_errors"] == len(cut), why  # one refused frame per exchange
     assert (result["samples_lost"], result["own_stop_samples"], result["faults"]) == (0, 0, 0), why
     assert result["indices"]["e_M_um"] < 150.0, why
+
+
+@pytest.mark.parametrize("queue, interface, fd, refused", [
+    (10, "socketcan", True, True),          # Linux's default for a CAN interface
+    (87, "socketcan", True, True),          # the horizon, not its SYNC
+    (88, "socketcan", True, False),
+    (1000, "socketcan", True, False),
+    (10, "socketcan", False, False),        # classic CAN: two frames an exchange
+    (10, "udp_multicast", True, False),     # no transmit queue of SocketCAN's
+])
+def test_a_socketcan_queue_shorter_than_a_whole_horizon_is_refused_at_start(
+        tmp_path, queue, interface, fd, refused):
+    (tmp_path / "can0").mkdir()
+    (tmp_path / "can0" / "tx_queue_len").write_text(f"{queue}\n")
+    if not refused:
+        check_tx_queue(interface, "can0", fd, "axes.x.drive", sys_net=tmp_path)
+        return
+    with pytest.raises(ConfigError) as err:
+        check_tx_queue(interface, "can0", fd, "axes.x.drive", sys_net=tmp_path)
+    assert str(err.value) == (
+        f"axes.x.drive: can0 has txqueuelen {queue}; a horizon sent whole is 88 frames with "
+        "its SYNC, and SocketCAN refuses those beyond its queue: raise it (ip link set can0 "
+        "txqueuelen 1000), or set fd = false for u every SYNC on classic CAN")
+
+
+def test_an_interface_the_host_does_not_have_is_left_to_opening_the_bus(tmp_path):
+    check_tx_queue("socketcan", "can7", True, "axes.x.drive", sys_net=tmp_path)

@@ -63,7 +63,7 @@ from collections import deque
 from collections.abc import Iterable
 
 from arcdrive.protocol.can.frames import cob_id
-from arcdrive.protocol.can.horizon import Element, HorizonFrame
+from arcdrive.protocol.can.horizon import HORIZON_MIN, Element, HorizonFrame
 from arcdrive.protocol.checks import DECODING
 from arcdrive.protocol.enums import MessageType
 from arcdrive.protocol.fastpath import RealItemsArray
@@ -99,6 +99,8 @@ SAMPLE = struct.Struct("<HiiiB")         # SYNC − first, position, y_d in Y_ST
 SAMPLES_PER_FRAME = 4
 ELEMENTS_FRAME = HZ_ELEMENTS.size + ELEMENTS_PER_FRAME * ELEMENT.size
 SAMPLES_FRAME = FB_SAMPLES.size + SAMPLES_PER_FRAME * SAMPLE.size
+WHOLE_FRAMES = 2 + 1 + -(-HORIZON_MIN // ELEMENTS_PER_FRAME)   # a horizon sent whole: gains,
+                                                               # head, elements
 FD_LENGTHS = (0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 32, 48, 64)
 
 _GAIN_NAMES = tuple(f.name for f in Record.of(HorizonGains).fields)

@@ -16,13 +16,14 @@ from __future__ import annotations
 
 import logging
 import time
+from pathlib import Path
 
 import can
 
 from arcdrive.protocol.can import fd as fdp
 from arcdrive.protocol.can import frames
 from arcdrive.protocol.can.horizon import HorizonFrame
-from arcdrive.protocol.errors import DecodeError, TransportError
+from arcdrive.protocol.errors import ConfigError, DecodeError, TransportError
 from arcdrive.protocol.messages import DriveCommand, DriveFeedback, DriveHorizonFeedback
 from arcdrive.runtime.refusal_report import RefusalReport
 from arcdrive.service.drive.base import DriveLink
@@ -36,6 +37,26 @@ def open_bus(interface: str, channel: str, port: int | None = None, **extra) -> 
 
 
 BUS_ERRORS_PER_RECEIVE = 8   # failed receives one receive reads past before it gives up
+SYS_NET = Path("/sys/class/net")
+
+
+def check_tx_queue(interface: str, channel: str, fd: bool, where: str,
+                   sys_net: Path = SYS_NET) -> None:
+    """SocketCAN holds the frames it cannot put on the bus yet in the interface's transmit
+    queue (txqueuelen) and refuses the next at once, so a horizon sent whole and its SYNC must
+    fit in it; ConfigError, naming the fix, when they cannot (Linux's default for CAN is 10)."""
+    if interface != "socketcan" or not fd:
+        return
+    try:
+        queue = int((sys_net / channel / "tx_queue_len").read_text())
+    except (OSError, ValueError):
+        return                                # no such interface: opening the bus says so
+    need = fdp.WHOLE_FRAMES + 1
+    if queue < need:
+        raise ConfigError(f"{where}: {channel} has txqueuelen {queue}; a horizon sent whole is "
+                          f"{need} frames with its SYNC, and SocketCAN refuses those beyond its "
+                          f"queue: raise it (ip link set {channel} txqueuelen 1000), or set "
+                          "fd = false for u every SYNC on classic CAN")
 
 
 class CanDrive(DriveLink):
@@ -87,6 +108,7 @@ class CanDrive(DriveLink):
     @classmethod
     def from_axis(cls, axis, *, session=None, plant=None) -> "CanDrive":
         d = axis.drive
+        check_tx_queue(d.interface, d.channel, d.fd, f"axes.{axis.name}.drive")
         try:
             return cls(d.interface, d.channel, d.node_id, port=d.port, fd=d.fd)
         except (OSError, ValueError, ImportError, can.CanError) as err:
