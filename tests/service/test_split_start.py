@@ -95,6 +95,37 @@ def test_a_sinusoid_the_drive_refused_for_coming_late_is_started_again_over_can_
     assert max(abs(r.e_m) for r in moving) < 20e-6
 
 
+@pytest.mark.parametrize("late_ms", [4, 8, 12, 20, 45, 90])
+@pytest.mark.parametrize("what", ["sinusoid", "move"])
+def test_a_trajectory_late_by_any_time_the_horizon_covers_runs_from_its_start(late_ms, what):
+    """However late its command (up to the 94 ms the drive holds ahead), a trajectory runs
+    whole from its start, once: taken as sent while the drive has not reached its start (10
+    ms after the newest SYNC the drive reported), started again once after it, no fault."""
+    rig = framed_rig()
+    drive, core = rig.link.drive, rig.core
+    msg = SINE if what == "sinusoid" else m.Move(0.002, 0.5, 12.0)
+    cmd = core.cycle(rig.n, rig.link.receive(0.0), [(msg, 2)])
+    start = core.segment.start_n
+    samples = drive.run_on(late_ms * 1e-3)            # the time its command took to come
+    assert abs(samples - late_ms * 2.5) <= 1
+    rig.n += samples
+    refused = drive.grid >= start
+    assert refused is (late_ms > 10)                  # SILENCE_S after the drive's newest
+    rig.link.send(cmd)
+    rig.n += core.split_every
+    for _ in range(2_500):
+        rig.cycle()
+    assert not rig.faults(), rig.faults()
+    assert core.restarted_segments == int(refused) and (drive.law.discontinuous > 0) is refused
+    moving = [r for r in rig.rows if r.flags & SampleFlags.TRAJECTORY_ACTIVE]
+    cycles = [r.cycle for r in moving]
+    assert cycles == list(range(cycles[0], cycles[0] + len(cycles)))
+    assert cycles[0] == core.segment.start_n and (cycles[0] > start) is refused
+    assert len(cycles) == (core.segment.n_end - core.segment.start_n if what == "move"
+                           else len(cycles)) and len(cycles) > 60
+    assert abs(moving[0].y_d_m) < 1e-7 and max(abs(r.e_m) for r in moving) < 20e-6
+
+
 def test_trajectories_accepted_before_the_drive_answers_anew_get_starts_of_their_own():
     """The drive ran 30 ms on by itself, ahead of the master, so its answers name the same
     SYNC for a while; a Move and then a Stop accepted in that time each start SILENCE_S
