@@ -157,3 +157,37 @@ def test_trajectories_accepted_before_the_drive_answers_anew_get_starts_of_their
     # y_d's second difference: the Move's 12 m/s² (seen exactly), or the Stop's deceleration
     bound = max(12.0, core.cfg.safety.stop_decel_m_s2) * 0.4e-3 ** 2 * (1 + 1e-6)
     assert max(abs(y_d[i + 1] - 2 * y_d[i] + y_d[i - 1]) for i in range(1, len(y_d) - 1)) <= bound
+
+
+@pytest.mark.parametrize("what", ["stop", "hold"])
+def test_a_late_stop_of_a_moving_axis_begins_from_where_the_drive_got_to(what):
+    """A Stop (or a Hold) mid-move whose command came 30 ms late: the drive ran on with the
+    move past the Stop's start and refused it; started again later, it decelerates (holds)
+    from where the move had got to then, not from where it was at the first start: y_d goes
+    on without a jump. (Started again as first made, y_d jumped 5.5 mm back and the axis
+    faulted with TRACKING_ERROR.)"""
+    rig = framed_rig()
+    drive, core = rig.link.drive, rig.core
+    rig.cycle([(m.Move(0.05, 0.2, 5.0), 2)])
+    for _ in range(150):
+        rig.cycle()
+    assert core.segment.sample(rig.n).v_mps == pytest.approx(0.2)   # at its speed
+    cmd = core.cycle(rig.n, rig.link.receive(0.0), [(m.Stop() if what == "stop" else m.Hold(), 3)])
+    start = core.segment.start_n
+    rig.n += drive.run_on(0.030)
+    assert drive.grid >= start
+    rig.link.send(cmd)
+    rig.n += core.split_every
+    for _ in range(300):
+        rig.cycle()
+    assert core.restarted_segments == 1 and drive.law.discontinuous > 0
+    y_d = [r.y_d_m for r in rig.rows]
+    cycles = [r.cycle for r in rig.rows]
+    assert cycles == list(range(cycles[0], cycles[0] + len(cycles)))
+    step = max(abs(b - a) for a, b in zip(y_d, y_d[1:]))
+    assert step <= 0.2 * 0.4e-3 * (1 + 1e-6), step                # v_max T: no jump
+    if what == "stop":                                            # and no faster than 5 m/s²
+        assert not rig.faults(), rig.faults()
+        bound = max(5.0, core.cfg.safety.stop_decel_m_s2) * 0.4e-3 ** 2 * (1 + 1e-6)
+        assert max(abs(y_d[i + 1] - 2 * y_d[i] + y_d[i - 1]) for i in range(1, len(y_d) - 1)) <= bound
+    assert rig.rows[-1].y_d_m == pytest.approx(core.segment.trajectory.sample(1e3).y_m, abs=1e-12)

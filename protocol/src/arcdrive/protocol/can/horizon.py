@@ -231,7 +231,7 @@ class HorizonLaw:
     def _clear(self) -> None:
         self._first = 0                        # SYNC of _elements[0]
         self._loaded: int | None = None        # first SYNC of the newest command loaded
-        self._start = 0                        # the SYNC its trajectory began at (0: a hold)
+        self._start = 0                        # its trajectory's first SYNC (0: the master's hold)
         self._elements: list[Element] = []
         self._y_prev: float | None = None
         self._sync_prev: int | None = None
@@ -249,7 +249,7 @@ class HorizonLaw:
     @property
     def start(self) -> int:
         """The start (``DriveHorizon.start``) of the trajectory in the elements held: what
-        the drive's answer says it runs (0: a hold, or nothing loaded)."""
+        the drive's answer says it runs (0: the master's own hold, or nothing loaded)."""
         return self._start
 
     def load(self, first_sync: int, elements: tuple[Element, ...] | list[Element],

@@ -57,8 +57,9 @@ class DriveHorizon:
     controlword: int = integer("H", "CiA 402 controlword (0x6040), any value")
     sync: int = integer("Q", "this SYNC on the master's grid: elements[0] is its own")
     ack: int = integer("Q", "the master holds every drive sample before this SYNC")
-    start: int = integer("Q", "the SYNC the trajectory in these elements begins at (0: a hold): "
-                         "the drive refuses one that would begin at a SYNC it ran otherwise")
+    start: int = integer("Q", "the SYNC the trajectory in these elements begins at (0: the "
+                         "master's own hold, taken any time): the drive refuses one that would "
+                         "begin at a SYNC it ran otherwise")
     gains: HorizonGains = wire(Sub(HorizonGains, "the feedback law and the own stop"))
     elements: tuple[HorizonElement, ...] = wire(Items(
         HorizonElement, "B", 1, HORIZON_MAX, "one per SYNC from sync on"))
@@ -92,8 +93,9 @@ class DriveHorizonFeedback:
     position_counts: int = position_counts("position latched at SYNC sync, 1 count = 1 µm")
     sync: int = integer("Q", "the SYNC this answers")
     held: int = integer("H", "elements the drive holds after SYNC sync")
-    start: int = integer("Q", "DriveHorizon.start of the elements the drive holds (0: a hold, "
-                         "or none loaded): the master hears from it that a trajectory was refused")
+    start: int = integer("Q", "DriveHorizon.start of the elements the drive holds (0: the "
+                         "master's own hold, or none loaded): the master hears from it that a "
+                         "trajectory was refused")
     faults: Fault = wire(Flags("I", Fault, "faults the drive raised itself "
                                "(COMMAND_HORIZON_EXHAUSTED)"), Fault.NONE)
     samples: tuple[DriveSample, ...] = wire(Items(

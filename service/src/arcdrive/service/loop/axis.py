@@ -27,7 +27,7 @@ from arcdrive.service.loop.split_axis import SplitAxis
 from arcdrive.service.safety import extension_ranges
 from arcdrive.service.safety.link_fault import LinkFault
 from arcdrive.service.safety.validate import reason_of, reject, validate
-from arcdrive.service.trajectory import MoveSequence, Sine, Stroke
+from arcdrive.service.trajectory import MoveSequence, Sine, Stroke, TrajectorySample
 
 ENABLED, DISABLED = DriveState.OPERATION_ENABLED, DriveState.SWITCH_ON_DISABLED
 RESET_WINDOW_CYCLES = 50   # cycles a drive gets to leave FAULT after a fault reset
@@ -268,11 +268,14 @@ class AxisCore(SplitAxis):
             ref = before.sample(start)
         y_d = ref.y_m if ref is not None else (self.y_m or 0.0)
         moving = ref is not None and (ref.v_mps != 0.0 or ref.a_mps2 != 0.0)
-        if isinstance(msg, m.Hold):
+        anchor = None                         # from the state at its start, and again at a
+        if isinstance(msg, m.Hold):           # later one (Segment.restart)
+            anchor = self._hold_from
             traj = HoldAt(y_d)
         elif isinstance(msg, m.Stop):
-            v = ref.v_mps if ref else 0.0
-            traj = Decel(y_d, v, stop_decel_m_s2(y_d, v, self.stroke, self.cfg.safety))
+            anchor = self._stop_from
+            traj = self._stop_from(ref if ref is not None
+                                   else TrajectorySample(0.0, y_d, 0.0, 0.0, True))
         elif moving:
             raise reject(Reason.BUSY, "the axis is moving; send Stop or Hold before a new trajectory")
         elif isinstance(msg, m.Sinusoid):
@@ -287,8 +290,18 @@ class AxisCore(SplitAxis):
             traj = MoveSequence(y_d, moves, initial_dwell_s=0.0, stroke=self.stroke)
         if before is not None:
             before.begun(n)                   # only its own SYNCs from n on are sampled now
-        self.segment = Segment(traj, self.period_s, start if before else None, before)
+        self.segment = Segment(traj, self.period_s, start if before else None, before, anchor,
+                               commanded=True)
         self._unconfirmed = self.segment      # split (now or once the drive answers): until it runs
+
+    @staticmethod
+    def _hold_from(ref: TrajectorySample) -> HoldAt:
+        return HoldAt(ref.y_m)
+
+    def _stop_from(self, ref: TrajectorySample) -> Decel:
+        """Stop: from y_d and ẏ_d at its start to rest (``stop_decel_m_s2``)."""
+        return Decel(ref.y_m, ref.v_mps,
+                     stop_decel_m_s2(ref.y_m, ref.v_mps, self.stroke, self.cfg.safety))
 
     # ---- the cycle ---------------------------------------------------------------------------
     def cycle(self, n: int, fb: m.DriveFeedback | None,

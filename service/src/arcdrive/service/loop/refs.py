@@ -3,6 +3,7 @@ position, decelerate to rest (Stop), and end a finite trajectory in a hold."""
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from arcdrive.service.trajectory import Trajectory, TrajectorySample
@@ -49,15 +50,23 @@ class Segment:
     """A trajectory that starts at the first cycle that samples it (so one accepted while the
     drive is still being enabled loses no samples), or at ``start_n`` when given; after its
     duration it holds its end. Before ``start_n`` it is the segment ``before`` it (the split
-    exchange's drive already ran those SYNCs: a new trajectory starts after them)."""
+    exchange's drive already ran those SYNCs: a new trajectory starts after them). ``anchor``
+    makes the trajectory from the state of ``before`` at its start, for one that begins from
+    it (a Stop decelerates from where it is and how fast, a Hold holds there): started again
+    later (``restart``), it is made again from that state at its new start. ``commanded``: a
+    client's trajectory (a Hold included), whose start the split exchange's drive is told, as
+    against the loop's own holds (at an Enable, while open), which the drive takes any time."""
 
     def __init__(self, trajectory: Trajectory, period_s: float, start_n: int | None = None,
-                 before: Segment | None = None) -> None:
-        self.trajectory, self.period_s = trajectory, period_s
+                 before: Segment | None = None,
+                 anchor: Callable[[TrajectorySample], Trajectory] | None = None,
+                 commanded: bool = False) -> None:
+        self.trajectory, self.period_s, self.commanded = trajectory, period_s, commanded
         self.start_n: int | None = None
         self.n_end: int | None = None
         self._end: TrajectorySample | None = None
         self._before = before
+        self._anchor = anchor
         if start_n is not None:
             self._begin(start_n)
 
@@ -86,9 +95,12 @@ class Segment:
 
     def restart(self, n: int, hold_y_m: float | None = None) -> None:
         """Start at SYNC n instead (the drive ran the SYNCs before it with what came before);
-        a segment with nothing before it holds ``hold_y_m`` until then, where the drive was."""
+        a segment with nothing before it holds ``hold_y_m`` until then, where the drive was;
+        one with an ``anchor`` is made again from what came before at SYNC n."""
         if self._before is None and hold_y_m is not None:
             self._before = Segment(HoldAt(hold_y_m), self.period_s)
+        elif self._before is not None and self._anchor is not None:
+            self.trajectory, self._end = self._anchor(self._before.sample(n)), None
         self._begin(n)
 
     def begun(self, n: int) -> None:

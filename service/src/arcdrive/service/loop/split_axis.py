@@ -108,7 +108,7 @@ class SplitAxis:
         prm = FeedbackParams(law.config.k1_per_s, law.config.robust, safety.u_limit_v,
                              self.period_s, self.stroke.min_m, self.stroke.max_m,
                              safety.stop_decel_m_s2, safety.a_max_m_s2)
-        start = segment.start_n or 0 if not isinstance(segment.trajectory, HoldAt) else 0
+        start = (segment.start_n or 0) if segment.commanded else 0   # 0: the loop's own hold
         head = m.DriveHorizon(seq=n & 0xFFFF, controlword=self._controlword(), sync=n,
                               ack=self._split.ack, start=start, gains=self._gains(prm),
                               elements=())
@@ -184,41 +184,23 @@ class SplitAxis:
         return start
 
     def _confirm_start(self, fb: m.DriveHorizonFeedback, samples, n: int) -> None:
-        """A new trajectory is begun on the drive once the drive's answer says it holds it
-        (``start``). A drive that ran the trajectory's first SYNC with what came before (the
-        command carrying it came after it: a slow cycle, a late frame) refuses it for good:
-        it starts again later, after the newest SYNC the drive ran, so the drive runs it from
-        its start and no y_d jumps. A hold (start 0 on the wire) the drive never refuses; one
-        that came late, after the drive ran on with what came before, is told by y_d."""
+        """A new trajectory (a Hold included) is begun on the drive once the drive's answer
+        says it holds it (``start``). A drive that ran the trajectory's first SYNC with what
+        came before (the command carrying it came after it: a slow cycle, a late frame)
+        refuses it for good: it starts again later, after the newest SYNC the drive ran (made
+        again from where what came before got to, for a Stop or a Hold), so the drive runs it
+        from its start and no y_d jumps."""
         seg = self._unconfirmed
         if seg is None or seg is not self.segment:
             self._unconfirmed = None
             return
         if seg.start_n is None:
             return                            # not sampled yet: it begins at a later cycle
-        if not isinstance(seg.trajectory, HoldAt):
-            if fb.start == seg.start_n:
-                self._unconfirmed = None      # the drive holds it
-            elif fb.sync >= seg.start_n and cia402.state_of(fb.statusword) is ENABLED:
-                ran = [s for s in samples if s.flags & DS.ENABLED]
-                self._restart(seg, n, ran[-1].y_d_m if ran else fb.y_m)
-            return
-        for s in samples:
-            if s.sync < seg.start_n or not s.flags & DS.ENABLED:
-                continue
-            new, old = seg.sample(s.sync).y_m, seg.before_y_m(s.sync)
-            if new == (old if old is not None else seg.sample(seg.start_n).y_m):
-                continue                      # both agree here (or it has not left its
-                                              # start, where the drive may hold): not yet told apart
-            if s.y_d_m == new:
-                self._unconfirmed = None      # the drive runs it
-                return
-            if old is None or s.y_d_m == old:  # the drive ran what came before
-                self._restart(seg, n, s.y_d_m)
-                return
-
-    def _restart(self, seg, n: int, hold_y_m: float) -> None:
-        first = seg.start_n
-        seg.restart(self._split_start(n), hold_y_m=hold_y_m)
-        self._split.replan(seg, first, n, self.period_s)
-        self.restarted_segments += 1
+        if fb.start == seg.start_n:
+            self._unconfirmed = None          # the drive holds it
+        elif fb.sync >= seg.start_n and cia402.state_of(fb.statusword) is ENABLED:
+            ran = [s for s in samples if s.flags & DS.ENABLED]
+            first = seg.start_n
+            seg.restart(self._split_start(n), hold_y_m=ran[-1].y_d_m if ran else fb.y_m)
+            self._split.replan(seg, first, n, self.period_s)
+            self.restarted_segments += 1
