@@ -136,10 +136,12 @@ def test_real_time_split_over_can_fd_rides_through_a_stalled_master():
            f"drive law {result['drive_law']}; drive frames {result['drive_horizons']}")
     assert result["done"] and stalled and stalled[0] >= 0.030, why
     assert result["split"] and result["drive_split"], why
-    # whole horizons: at the start, for each new trajectory, after the stall (seen 3-7); an
-    # answer read late had asked for one each time, and a loaded host sent them by the
-    # hundred (102-128 in 3 s, each then 128 frames, tracking 72-81 µm off)
-    assert 1 <= result["counters"]["horizons_sent_whole"] <= 12, why
+    # whole horizons: at the start, for each new trajectory, after the stall (seen 3-7), and
+    # for a trajectory started again, its refused horizons and the fresh ones after it (seen
+    # 15-16 with one restart, beside four busy processes); an answer read late had asked for
+    # one each time, and a loaded host sent them by the hundred (102-128 in 3 s, each then
+    # 128 frames, tracking 72-81 µm off)
+    assert 1 <= result["counters"]["horizons_sent_whole"] <= 12 + 8 * result["restarted"], why
     # the sinusoid begins on the drive as on the master. It starts again only when its
     # command reached the drive after its start (a loaded host: the drive refused it,
     # ``discontinuous``; seen 0 or 1 restarts) and at most twice: an answer's y_d read back
