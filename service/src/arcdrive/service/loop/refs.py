@@ -89,10 +89,6 @@ class Segment:
             return self._end._replace(t_s=t)
         return self.trajectory.sample(t)
 
-    def before_y_m(self, n: int) -> float | None:
-        """y_d of SYNC n by the segment before this one, while this one keeps it."""
-        return self._before.sample(n).y_m if self._before is not None else None
-
     def restart(self, n: int, hold_y_m: float | None = None) -> None:
         """Start at SYNC n instead (the drive ran the SYNCs before it with what came before);
         a segment with nothing before it holds ``hold_y_m`` until then, where the drive was;
