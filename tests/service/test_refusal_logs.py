@@ -22,15 +22,7 @@ from arcdrive.twin.node.zenoh_node import ZenohTwinNode
 
 from helpers import zconf
 from netports import free_port
-
-
-def _until(cond, timeout_s: float) -> bool:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if cond():
-            return True
-        time.sleep(0.01)
-    return cond()
+from zenoh_peer import until
 
 
 def _warnings(caplog) -> list[str]:
@@ -86,7 +78,7 @@ def test_the_can_drive_logs_a_bad_rpdo1_and_a_bad_split_frame_with_why(caplog):
                                     is_extended_id=False))
             master.send(can.Message(arbitration_id=frames.SYNC_COB_ID, data=b"",
                                     is_extended_id=False))
-            assert _until(lambda: _warnings(caplog), 5.0)
+            assert until(lambda: _warnings(caplog), 5.0)
             assert _warnings(caplog) == [
                 "axis x: the drive at node 1 refused: RPDO1 malformed 1, split frames malformed "
                 f"1; the last: HZ_HEAD frame has 20 data bytes; at least {fd.HZ_HEAD.size} are "
@@ -106,7 +98,7 @@ def test_the_zenoh_drive_logs_what_is_no_drive_command_with_why(caplog):
             zenoh.open(zconf(connect=[f"tcp/127.0.0.1:{port}"])) as client:
         with ZenohTwinNode(twin_session, "x", VirtualDrive(Stage())) as node:
             pub = client.declare_publisher(keys.key_drive_command("x"))
-            assert _until(lambda: pub.put(codec.encode(m.Enable(), 1)) or node.malformed, 5.0)
+            assert until(lambda: pub.put(codec.encode(m.Enable(), 1)) or node.malformed, 5.0)
             assert _warnings(caplog)[0].startswith(
                 "axis x: the drive refused: commands malformed ")
             assert _warnings(caplog)[0].endswith(
@@ -130,7 +122,7 @@ def test_the_daemon_link_logs_an_answer_of_another_frame_layout_with_why(caplog)
         head[fd.FB_HEAD.size - 1] = 1                    # the f64 layout's number
         drive.send(can.Message(arbitration_id=ids.fb_head, data=bytes(head), is_fd=True,
                                is_extended_id=False))
-        assert _until(lambda: link.receive(0.0) is None and link.counters()["feedback_malformed"], 5.0)
+        assert until(lambda: link.receive(0.0) is None and link.counters()["feedback_malformed"], 5.0)
         lines = [r.getMessage() for r in caplog.records if r.name == "arcdrive.drive"]
         assert lines == [f"CAN {channel}: the answers of the drive at node 1 refused: split answers "
                          "malformed 1; the last: FB_HEAD of frame layout 1; this master reads layout "
@@ -182,7 +174,7 @@ def test_the_zenoh_twin_answers_commands_that_come_while_it_is_still_starting(mo
         try:
             with ZenohTwinNode(twin_session, "x", VirtualDrive(Stage())):
                 seen = len(answers)
-                assert _until(lambda: len(answers) > seen + 20, 5.0), len(answers)
+                assert until(lambda: len(answers) > seen + 20, 5.0), len(answers)
         finally:
             done.set()
             sender.join(2.0)

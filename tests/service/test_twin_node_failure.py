@@ -25,7 +25,7 @@ from arcdrive.twin.node.drive import VirtualDrive
 from arcdrive.twin.node.zenoh_node import ZenohTwinNode
 
 from netports import free_port
-from zenoh_peer import zconf
+from zenoh_peer import until, zconf
 
 SYNC = can.Message(arbitration_id=frames.SYNC_COB_ID, data=b"", is_extended_id=False)
 
@@ -42,15 +42,6 @@ class BrokenDrive(VirtualDrive):
         if self.calls == 3:
             raise ZeroDivisionError("float division by zero")
         return super().sync()
-
-
-def _until(predicate, timeout_s: float) -> bool:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(0.01)
-    return predicate()
 
 
 def _enable(send) -> None:
@@ -70,7 +61,7 @@ def test_a_sync_whose_handling_raises_faults_the_can_drive_and_stops_its_answers
                                         data=frames.encode_rpdo1(cmd)))
                 master.send(SYNC)
             _enable(send)
-            assert _until(lambda: node.failure is not None, 5.0), drive.calls
+            assert until(lambda: node.failure is not None, 5.0), drive.calls
             answers = []
             while (msg := master.recv(0.2)) is not None:
                 answers.append(msg.arbitration_id)
@@ -138,7 +129,7 @@ def test_a_zenoh_twin_whose_receive_thread_raises_faults_its_drive_and_says_why(
                 pub.put(codec.encode(cmd, seq))
                 time.sleep(0.05)
             _enable(send)
-            assert _until(lambda: node.failure is not None, 5.0), drive.calls
+            assert until(lambda: node.failure is not None, 5.0), drive.calls
             assert node.failure == ("the receive thread raised ZeroDivisionError: float "
                                     "division by zero")
             assert drive.state is DriveState.FAULT

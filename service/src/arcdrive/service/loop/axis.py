@@ -268,14 +268,12 @@ class AxisCore(SplitAxis):
             ref = before.sample(start)
         y_d = ref.y_m if ref is not None else (self.y_m or 0.0)
         moving = ref is not None and (ref.v_mps != 0.0 or ref.a_mps2 != 0.0)
-        anchor = None                         # from the state at its start, and again at a
-        if isinstance(msg, m.Hold):           # later one (Segment.restart)
-            anchor = self._hold_from
-            traj = HoldAt(y_d)
-        elif isinstance(msg, m.Stop):
-            anchor = self._stop_from
-            traj = self._stop_from(ref if ref is not None
-                                   else TrajectorySample(0.0, y_d, 0.0, 0.0, True))
+        # a Hold and a Stop begin from the state at their start (again at a later one:
+        # Segment.restart)
+        anchor = self._hold_from if isinstance(msg, m.Hold) else \
+            self._stop_from if isinstance(msg, m.Stop) else None
+        if anchor is not None:
+            traj = anchor(ref if ref is not None else TrajectorySample(0.0, y_d, 0.0, 0.0, True))
         elif moving:
             raise reject(Reason.BUSY, "the axis is moving; send Stop or Hold before a new trajectory")
         elif isinstance(msg, m.Sinusoid):

@@ -30,7 +30,6 @@ OPEN_HOLD_TOLERANCE_M = 10e-6  # split, axis without force: the hold streamed to
 _OWN_STOP, _D_ENABLED, _D_SATURATED = int(DS.OWN_STOP), int(DS.ENABLED), int(DS.SATURATED)
 _FAULT, _ENABLED, _SATURATED = int(F.FAULT), int(F.ENABLED), int(F.SATURATED)
 _TRAJECTORY_ACTIVE = int(F.TRAJECTORY_ACTIVE)
-ENABLED = DriveState.OPERATION_ENABLED
 
 
 class SplitAxis:
@@ -198,9 +197,10 @@ class SplitAxis:
             return                            # not sampled yet: it begins at a later cycle
         if fb.start == seg.start_n:
             self._unconfirmed = None          # the drive holds it
-        elif fb.sync >= seg.start_n and cia402.state_of(fb.statusword) is ENABLED:
-            ran = [s for s in samples if s.flags & DS.ENABLED]
+        elif fb.sync >= seg.start_n \
+                and cia402.state_of(fb.statusword) is DriveState.OPERATION_ENABLED:
+            held = next((s.y_d_m for s in reversed(samples) if s.flags & DS.ENABLED), fb.y_m)
             first = seg.start_n
-            seg.restart(self._split_start(n), hold_y_m=ran[-1].y_d_m if ran else fb.y_m)
+            seg.restart(self._split_start(n), hold_y_m=held)
             self._split.replan(seg, first, n, self.period_s)
             self.restarted_segments += 1
