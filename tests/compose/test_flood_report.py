@@ -1,8 +1,10 @@
 """The flood benchmark's drive figures, sans-IO: trials matched to the twin's log lines by
 session and seq (not by order), zenoh's one-way latency from probes, the drive's target
-judged per phase, and a table that says "missed" when it is."""
+judged per phase with one estimator on equal samples and strictly against the baseline, and a
+table that says "missed" when it is."""
 from arcdrive.clients.compose.flood_report import (
-    MET, MISSED, UNMEASURED, all_met, drive_columns, drive_ms, format_table, one_way_ms, verdict)
+    MET, MISSED, UNMEASURED, all_met, drive_columns, drive_ms, format_table, one_way_ms, pct,
+    pct_at, strict, verdict)
 from arcdrive.twin.node import safety_record
 from arcdrive.twin.node.safety_record import SafetyApplied
 
@@ -76,7 +78,8 @@ def test_the_target_is_the_one_way_p99_plus_one_cycle():
 def test_the_table_and_the_exit_say_missed():
     one_way = [0.0003] * 200
     good = [_row("baseline", [0.0005] * 5, one_way), _row("sessions", [0.0002] * 5, one_way)]
-    assert all_met(good) and verdict(good).endswith(f"each phase: {MET}")
+    assert all_met(good) and verdict(good).splitlines()[-2].endswith(f"each phase: {MET}")
+    assert verdict(good).endswith(f"+ one cycle: {MET}")
     rows = good + [_row("safety", [0.0005] * 4 + [0.0012], one_way)]
     table = format_table(rows, 65_536)
     assert not all_met(rows)
@@ -84,9 +87,42 @@ def test_the_table_and_the_exit_say_missed():
     assert "drive ms p50/p99/max" in head and "1-way ms p50/p99" in head and len(rule) == len(head)
     assert "pre-put ms" in head
     safety = next(line for line in body if line.startswith("safety"))
-    assert safety.split()[-1] == MISSED and "0.5/1.2/1.2" in safety and "0.3/0.3" in safety
+    assert safety.split()[-1] == MISSED and "0.5/1.2/1.2" in safety and "0.3/0.3/0.3" in safety
     assert "0.25/4.5" in safety           # the client's own time before the put, p50/p99
     assert "5/5" in safety
-    assert table.splitlines()[-1].startswith("the drive applies every E-stop") \
+    assert table.splitlines()[-2].startswith("the drive applies every E-stop") \
         and "missed: safety missed (5 of 5 applied, p99 1.2 ms against 0.3 + 0.4 ms)" in table
+    assert table.splitlines()[-1].endswith("missed: safety 4 of 5 within 0.7 ms")
     assert "session table at the first trial: 0 of 65536" in table
+
+
+def test_the_p99_of_equal_samples_by_hand():
+    v = [1.0, 2.0, 3.0, 4.0]
+    # a draw of 2: its p99 is its maximum; P(max <= 2) = C(2,2)/C(4,2) = 1/6, P(max <= 3) = 3/6
+    assert pct_at(v, 0.99, 2) == 3.0
+    assert pct_at(v, 0.99, 1) == 2.0          # a draw of 1: P(<= 2) = 2/4, the median
+    assert pct_at(v, 0.99, 4) == pct(v, 0.99) == 4.0 and pct_at(v, 0.99, 9) == 4.0
+    assert pct_at([], 0.99, 5) is None and pct_at(v, 0.99, 0) is None
+    ranks = [float(k) for k in range(1, 1001)]
+    # the maximum of 100 of 1,000 ranks: its median is where (k/1000)^100 = 1/2, k = 993.1
+    assert pct(ranks, 0.99) == 991.0 and pct_at(ranks, 0.99, 100) in (993.0, 994.0)
+    # pct at 0.5 of 100 is the 51st smallest; its median of 1,000 ranks is close to
+    # 1001·(51 − 1/3)/(100 + 1/3) = 505.7
+    assert pct_at(ranks, 0.5, 100) in (505.0, 506.0)
+
+
+def test_each_flood_is_held_strictly_to_the_baselines_one_way_p99():
+    """A drive that keeps up with its own flooded phase's probes (met per phase) but is later
+    than the baseline's one-way p99 + one cycle: strictly missed, and the exit says so."""
+    base = _row("baseline", [0.0005] * 5, [0.0003] * 200)          # bound 0.3 + 0.4 ms
+    flood = _row("safety", [0.0005] * 3 + [0.0009, None], [0.005] * 200)
+    stopped = _row("daemon_stopped", [0.0011] * 5, [0.001] * 200)  # its own: 1.0 + 0.4 ms
+    assert base["drive_target"] == MET and stopped["drive_target"] == MET
+    assert flood["drive_target"] == MISSED                 # one stop never applied
+    got = {phase: (within, put, round(bound, 6)) for phase, within, put, bound
+           in strict([base, flood, stopped])}
+    assert got == {"baseline": (5, 5, 0.7), "safety": (3, 5, 0.7), "daemon_stopped": (5, 5, 1.4)}
+    assert not all_met([base, stopped, flood]) and all_met([base, stopped])
+    assert verdict([base, flood]).endswith("missed: safety 3 of 5 within 0.7 ms")
+    assert strict([_row("other_axis", [0.0001] * 5, [])]) == []
+    assert not all_met([_row("other_axis", [0.0001] * 5, [])])

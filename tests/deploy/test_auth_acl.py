@@ -19,6 +19,7 @@ from arcdrive.protocol import codec, keys
 from arcdrive.protocol import messages as m
 from arcdrive.protocol.enums import DriveState, EventKind, SampleFlags
 from arcdrive.protocol.errors import TransportError, TransportTimeout
+from arcdrive.twin.node import safety_record
 from deploy_rig import (Proc, client_json5, daemon_toml, router_json5, run_cli, twin_toml,
                       write_json)
 
@@ -91,7 +92,7 @@ def rig(router, tmp_path):
         with Proc("twin", "--config", str(twin_toml(tmp_path / "twin.toml", "x",
                                                     f'mode = "client"\nconfig_file = "{twin_cfg}"'))) as twin:
             twin.wait_line("twin x ready", 30)
-            yield router
+            yield router, twin
             assert serve.terminate() == 0, serve.lines[-5:]   # the daemon first: safe stop
             twin.terminate()
 
@@ -102,6 +103,7 @@ def _client(tmp_path, who, endpoint):
 
 
 def test_viewer_watches_but_cannot_command_operator_can(rig, tmp_path):
+    rig, twin = rig
     events: list[m.Event] = []
     telemetry: list[m.Telemetry] = []
     got_telemetry = threading.Event()
@@ -122,10 +124,13 @@ def test_viewer_watches_but_cannot_command_operator_can(rig, tmp_path):
         # ... and raw puts on them, valid or not, are dropped by the router
         for key, payload in ((keys.key_cmd_control("x"), codec.encode(m.Enable(), 1)),
                              (keys.key_cmd_trajectory("x"), codec.encode(m.Move(0.01, 0.1, 1.0), 2)),
-                             (keys.key_cmd_control("x"), b"\x00garbage")):
+                             (keys.key_cmd_control("x"), b"\x00garbage"),
+                             # the drive's own safety input: a stop there would fault the drive
+                             (keys.key_drive_safety("x"), codec.encode(m.EmergencyStop(), 3))):
             viewer.session.put(key, payload)
         time.sleep(1.0)  # bounded: the daemon answers every command it receives within a cycle
         assert events == [], f"the daemon saw the viewer's commands: {events}"
+        assert safety_record.parse(list(twin.lines)) == [], "the drive took the viewer's stop"
         assert operator.status().state is DriveState.SWITCH_ON_DISABLED
         n = len(telemetry)
         assert not any(s.flags & SampleFlags.ENABLED for t in telemetry[:n] for s in t.samples)

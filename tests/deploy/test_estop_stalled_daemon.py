@@ -1,7 +1,7 @@
 """An EmergencyStop reaches the drive while the daemon is stopped: the shipped routed deployment
 (router, axis-xy.toml, twin-x-routed.toml, the operator's identity), the daemon held with
-SIGSTOP, the stop put on the axis's safety key. The twin takes that key itself, through the
-router, so it applies the stop and logs it with no daemon running; the operator's CLI exits 4,
+SIGSTOP, the stop put on the axis's safety keys. The twin takes ``drive/safety`` itself, through
+the router, so it applies the stop and logs it with no daemon running; the operator's CLI exits 4,
 since no daemon answered, and says so. Once the daemon runs again it finds the stop among what
 came and raises EMERGENCY_STOP. Each trial is timed from the put to the twin's record of it."""
 from __future__ import annotations

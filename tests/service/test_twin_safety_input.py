@@ -1,5 +1,6 @@
 """The drive's own safety input: the twin node takes EmergencyStop and Disable from the axis's
-safety key itself, with no daemon and no SYNC in between, and a stopped drive applies no force
+``drive/safety`` key itself, with no daemon and no SYNC in between, and no flood of the
+daemon's ``cmd/safety`` reaches it, and a stopped drive applies no force
 over the samples a silent master leaves behind; a flood of the key cannot push a stop out
 of the node's sight, and each stop it applies is logged with when and which command."""
 from __future__ import annotations
@@ -71,7 +72,7 @@ def test_the_twin_node_applies_the_safety_key_with_no_daemon(command, state):
     with zenoh.open(zconf(listen=[f"tcp/127.0.0.1:{port}"])) as twin_session, \
             zenoh.open(zconf(connect=[f"tcp/127.0.0.1:{port}"])) as client, \
             ZenohTwinNode(twin_session, "x", drive) as node:
-        pub = client.declare_publisher(keys.key_cmd_safety("x"))
+        pub = client.declare_publisher(keys.key_drive_safety("x"))
         # the node must be in sight first: publish until a well-formed non-safety payload is
         # counted, then the safety command
         assert _until(lambda: pub.put(b"\x00garbage") or node.safety.refused > 0, 5.0)
@@ -98,7 +99,7 @@ def test_a_can_drive_takes_the_safety_key_with_no_master_on_the_bus(command, sta
             zenoh.open(zconf(connect=[f"tcp/127.0.0.1:{port}"])) as client, \
             CanTwinNode(bus, drive, 1, safety=twin_session, axis="y") as node:
         assert node.safety is not None
-        pub = client.declare_publisher(keys.key_cmd_safety("y"))
+        pub = client.declare_publisher(keys.key_drive_safety("y"))
         assert _until(lambda: pub.put(b"\x00garbage") or node.safety.refused > 0, 5.0)
         assert drive.state is DriveState.OPERATION_ENABLED
         syncs = drive.syncs
@@ -142,9 +143,9 @@ def test_an_emergency_stop_among_a_burst_is_applied_while_the_safety_thread_is_h
             zenoh.open(zconf(connect=[f"tcp/127.0.0.1:{port}"])) as client, \
             ZenohTwinNode(twin_session, "x", drive) as node:
         seen = []
-        counter = twin_session.declare_subscriber(keys.key_cmd_safety("x"),
+        counter = twin_session.declare_subscriber(keys.key_drive_safety("x"),
                                                   lambda s: seen.append(1))
-        pub = client.declare_publisher(keys.key_cmd_safety("x"),
+        pub = client.declare_publisher(keys.key_drive_safety("x"),
                                        congestion_control=zenoh.CongestionControl.BLOCK)
         assert _until(lambda: pub.put(b"\x00garbage") or node.safety.refused > 0, 5.0)
         pub.put(codec.encode(m.Disable(), 1))
@@ -212,7 +213,7 @@ def test_a_flood_of_emergency_stops_applies_the_first_and_records_the_rest_spari
             zenoh.open(zconf(listen=[f"tcp/127.0.0.1:{port}"])) as twin_session, \
             zenoh.open(zconf(connect=[f"tcp/127.0.0.1:{port}"])) as client, \
             ZenohTwinNode(twin_session, "x", drive) as node:
-        pub = client.declare_publisher(keys.key_cmd_safety("x"),
+        pub = client.declare_publisher(keys.key_drive_safety("x"),
                                        congestion_control=zenoh.CongestionControl.BLOCK)
         assert _until(lambda: pub.put(b"\x00garbage") or node.safety.refused > 0, 5.0)
         t0 = time.monotonic()
@@ -245,7 +246,7 @@ def test_arcdrive_twin_on_can_serves_its_safety_input_as_configured():
     try:
         assert ready.wait(10.0)
         with zenoh.open(zconf(connect=[f"tcp/127.0.0.1:{port}"])) as client:
-            pub = client.declare_publisher(keys.key_cmd_safety("y"))
+            pub = client.declare_publisher(keys.key_drive_safety("y"))
             time.sleep(0.5)                       # the twin's subscriber in sight
             for seq in range(1, 6):               # repeated: a put before it is seen is lost
                 pub.put(codec.encode(m.EmergencyStop(), seq))
@@ -254,3 +255,88 @@ def test_arcdrive_twin_on_can_serves_its_safety_input_as_configured():
         stop.set()
         thread.join(10.0)
     assert served and served[0].state is DriveState.FAULT, served
+
+
+def test_a_flood_of_the_daemons_safety_key_never_reaches_the_drive_and_the_clients_stop_does():
+    """20,000 payloads on ``cmd/safety`` (non-stops and Stops, a runaway operator script) go
+    to the daemon's subscriber alone: the drive's receiver is given none of them. Then
+    ``DriveClient``'s EmergencyStop reaches the drive on ``drive/safety``; the stand-in
+    daemon subscribes but never answers, so the client reports the missing answer."""
+    from arcdrive.clients.api import DriveClient, ZenohOptions
+    from arcdrive.protocol.errors import TransportTimeout
+    port, flood = free_port(), 20_000
+    drive = VirtualDrive(Stage())
+    _enabled(drive)
+    daemon_seen = []
+    with zenoh.open(zconf(listen=[f"tcp/127.0.0.1:{port}"])) as twin_session, \
+            zenoh.open(zconf(connect=[f"tcp/127.0.0.1:{port}"])) as flooder, \
+            ZenohTwinNode(twin_session, "x", drive) as node:
+        daemon = twin_session.declare_subscriber(keys.key_cmd_safety("x"),
+                                                 lambda s: daemon_seen.append(1))
+        probe = flooder.declare_publisher(keys.key_drive_safety("x"))
+        assert _until(lambda: probe.put(b"\x00garbage") or node.safety.refused > 0, 5.0)
+        refused0 = node.safety.refused
+        pub = flooder.declare_publisher(keys.key_cmd_safety("x"),
+                                        congestion_control=zenoh.CongestionControl.BLOCK)
+        stop, other = codec.encode(m.Stop(), 1), codec.encode(m.ResetEstimates(), 2)
+        for i in range(flood):
+            pub.put(stop if i % 8 == 0 else other)
+        assert _until(lambda: len(daemon_seen) >= flood, 20.0), len(daemon_seen)
+        time.sleep(0.2)
+        assert node.safety.refused == refused0 and node.safety.applied == 0
+        assert drive.state is DriveState.OPERATION_ENABLED
+        with DriveClient("x", ZenohOptions.resolve([f"tcp/127.0.0.1:{port}"], env={}),
+                         reply_timeout_s=1.0) as client:
+            with pytest.raises(TransportTimeout, match="EMERGENCY_STOP"):
+                client.command(m.EmergencyStop())
+        assert drive.wait_for(lambda d: d.state is DriveState.FAULT, 5.0), drive.state
+        assert node.safety.applied == 1
+        daemon.undeclare()
+
+
+def test_the_twin_serves_with_the_gil_switch_interval_its_config_gives():
+    """A stop arriving while the SYNC thread computes waits for the GIL at most the switch
+    interval: Python's default 5 ms unless ``[node] gil_switch_s`` (default 0.1 ms) is held."""
+    import sys
+
+    from arcdrive.twin.config import load_twin_config
+    from arcdrive.twin.node.app import parse_node, serve
+    assert parse_node({}).gil_switch_s == 1e-4
+    params, effects = load_twin_config({})
+    port = free_port()
+    node = parse_node({"transport": "zenoh", "axis": "x", "gil_switch_s": 0.0023,
+                       "zenoh": {"listen": [f"tcp/127.0.0.1:{port}"]}})
+    before = sys.getswitchinterval()
+    stop, ready, seen = threading.Event(), threading.Event(), []
+    thread = threading.Thread(target=lambda: serve(params, effects, node, stop, ready))
+    thread.start()
+    try:
+        assert ready.wait(10.0)
+        seen.append(sys.getswitchinterval())
+    finally:
+        stop.set()
+        thread.join(10.0)
+        sys.setswitchinterval(before)
+    assert seen == [pytest.approx(0.0023)]
+
+
+def test_with_no_daemon_the_clients_stop_still_reaches_the_drive_and_the_error_says_so():
+    from arcdrive.clients.api import DriveClient, ZenohOptions
+    from arcdrive.protocol.errors import TransportTimeout
+    port = free_port()
+    drive = VirtualDrive(Stage())
+    _enabled(drive)
+    with zenoh.open(zconf(listen=[f"tcp/127.0.0.1:{port}"])) as twin_session, \
+            ZenohTwinNode(twin_session, "x", drive) as node, \
+            DriveClient("x", ZenohOptions.resolve([f"tcp/127.0.0.1:{port}"], env={}),
+                        reply_timeout_s=1.0) as client:
+        with pytest.raises(TransportTimeout, match="no daemon subscribes to arcdrive/x/cmd/safety"
+                           r".*it was put on arcdrive/x/drive/safety, which a drive takes itself"):
+            client.command(m.EmergencyStop())
+        assert drive.wait_for(lambda d: d.state is DriveState.FAULT, 5.0), drive.state
+        assert node.safety.applied == 1
+    with zenoh.open(zconf(listen=[f"tcp/127.0.0.1:{port}"])), \
+            DriveClient("x", ZenohOptions.resolve([f"tcp/127.0.0.1:{port}"], env={}),
+                        reply_timeout_s=0.5) as client:
+        with pytest.raises(TransportTimeout, match="no drive subscribes to arcdrive/x/drive/safety"):
+            client.command(m.Disable())

@@ -16,7 +16,8 @@ AXIS_PATTERN = re.compile(r"[a-z0-9_-]{1,32}")
 class KeySpec(NamedTuple):
     suffix: str
     role: str  # "pub" (daemon publishes), "sub" (daemon subscribes), "queryable" (daemon
-    # answers), "liveliness" (a zenoh liveliness token, no payload)
+    # answers), "liveliness" (a zenoh liveliness token, no payload), "drive" (clients publish,
+    # the drive subscribes, the daemon does neither)
     types: frozenset[T]  # message types allowed as payload (requests, for a queryable)
     replies: frozenset[T] = frozenset()  # for a queryable: the typed replies it may send
 
@@ -43,6 +44,10 @@ KEYS: dict[str, KeySpec] = {
                                                                 T.DRIVE_HORIZON})),
     "drive_feedback": KeySpec("drive/feedback", "sub", frozenset({T.DRIVE_FEEDBACK,
                                                                   T.DRIVE_HORIZON_FEEDBACK})),
+    # the drive's own safety input: clients put each command of SAFETY here as well as on
+    # cmd/safety, and only the drive subscribes, so no flood of the daemon's keys (cmd/safety
+    # included) reaches the drive's receiver, as safe torque off is wired apart from the bus
+    "drive_safety": KeySpec("drive/safety", "drive", SAFETY),
     # the root of the owner tokens arcdrive/<axis>/owner/<role>/<holder> (``key_owner``): one
     # daemon and one drive per axis; a second daemon is refused, a second drive faults the axis
     "owner": KeySpec("owner", "liveliness", frozenset()),
@@ -153,6 +158,10 @@ def key_cmd_control(axis: str) -> str:
 
 def key_cmd_safety(axis: str) -> str:
     return key("cmd_safety", axis)
+
+
+def key_drive_safety(axis: str) -> str:
+    return key("drive_safety", axis)
 
 
 def key_query(axis: str) -> str:

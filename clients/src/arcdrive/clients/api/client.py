@@ -51,7 +51,7 @@ from arcdrive.clients.api.watch import TELEMETRY_STALE_S, Watch
 REPLY_TIMEOUT_S = 2.0  # default wait for an Event or a query reply
 DRIVE_POLL_S = 0.1     # wait_drive: between two status queries
 _TRAJECTORY_TYPES = keys.KEYS["cmd_trajectory"].types
-_COMMAND_KEYS = ("cmd_safety", "cmd_trajectory", "cmd_control")
+_COMMAND_KEYS = ("cmd_safety", "cmd_trajectory", "cmd_control", "drive_safety")
 _EXPECTED_STREAM = {"telemetry": Telemetry, "estimates": Estimates, "events": Event,
                     "status": Status}
 
@@ -69,10 +69,10 @@ def command_qos(name: str) -> dict[str, object]:
     """How a command key is published. Never dropped on the way out: zenoh's default for a
     put is to drop it when its priority's queue (2 batches) has had no room for 1 ms, which a
     loaded machine or a stalled CPU makes happen to the third of three quick puts; a command
-    then waits for room instead (``BLOCK``, up to zenoh's ``wait_before_close``). The safety key
-    also goes first and unbatched."""
+    then waits for room instead (``BLOCK``, up to zenoh's ``wait_before_close``). The safety keys
+    (the daemon's and the drive's own) also go first and unbatched."""
     qos: dict[str, object] = {"congestion_control": zenoh.CongestionControl.BLOCK}
-    if name == "cmd_safety":
+    if name in ("cmd_safety", "drive_safety"):
         qos |= {"priority": zenoh.Priority.REAL_TIME, "express": True}
     return qos
 
@@ -190,9 +190,20 @@ class DriveClient:
         pub, matched = self._publishers[name]
         deadline = time.monotonic() + timeout_s
         if not matched.event.wait(timeout_s):
+            drive = ""
+            if name == "cmd_safety":          # no daemon to answer: the drive may still act
+                drive_pub, drive_matched = self._publishers["drive_safety"]
+                if drive_matched.event.is_set():
+                    self.put_monotonic_s = time.monotonic()
+                    drive_pub.put(encode(dataclasses.replace(
+                        message, origin=Origin(0, self.session_id)), self._next_seq("command")))
+                    drive = f"; it was put on {drive_pub.key_expr}, which a drive takes itself"
+                else:
+                    drive = f"; no drive subscribes to {drive_pub.key_expr} either"
             raise TransportTimeout(
                 f"no daemon subscribes to {pub.key_expr} (waited {timeout_s:g} s): is "
-                f"`arcdrive serve` running for axis {self.axis!r} on the endpoint you connect to?")
+                f"`arcdrive serve` running for axis {self.axis!r} on the endpoint you connect "
+                f"to?{drive}")
         if self.daemon_id is None and name != "cmd_safety":
             self.status(max(deadline - time.monotonic(), 0.05))
         message = dataclasses.replace(message, origin=Origin(self.daemon_id or 0, self.session_id))
@@ -202,6 +213,8 @@ class DriveClient:
         stop = self._listen_events(q)
         try:
             self.put_monotonic_s = time.monotonic()
+            if name == "cmd_safety":          # the drive's own safety input first: it acts
+                self._publishers["drive_safety"][0].put(payload)   # on it, with no daemon
             pub.put(payload)
             while True:
                 remaining = deadline - time.monotonic()

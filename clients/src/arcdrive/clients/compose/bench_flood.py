@@ -5,7 +5,8 @@ Daemon (axes x, y, real time, the [loop] settings of ``realtime_settings``) and 
 processes on loopback. Phases, each with its flooder process (``flooders``) running through
 all of its trials:
 - ``baseline``: no flood;
-- ``safety``: non-stops and copies of one captured Stop on y's own safety key;
+- ``safety``: non-stops and copies of one captured Stop on y's own safety key (the daemon's);
+- ``drive_safety``: the same on y's ``drive/safety``, the drive's own safety input;
 - ``sessions``: refused Moves on x, each from a new session id; the trials start once the
   daemon's session table is full (``[intake] sessions_max``, as shipped), so every new session makes an eviction;
 - ``viewer``: Status queries on y with invented session ids, 64 waiting for answers at once;
@@ -21,14 +22,16 @@ loop's t = 0, which the daemon's "ready" line gives on this host's monotonic clo
 time from the call of ``command`` until its answer came back (p50/p99/max), and the client's
 own time from that call to the put (p50/p99: building the stop, in a process that meanwhile
 decodes every event of the axis). The drive's side, per phase: the twin of y takes the E-stop
-from the safety key itself and logs when it applied it (``arcdrive.twin.node.safety_record``);
+from its own safety input (``drive/safety``) and logs when it applied it (``safety_record``);
 each trial is matched to that line by its session and seq, and the drive latency is its time
 minus the put. Zenoh's one-way latency in the same phase, while its flood runs: probes from
-the trials' session to a receiver placed as the drive's safety input is (``probe``), at least
+the trials' session to a receiver placed as the drive's safety input is (``probe``: a key of
+its own, which no flood reaches, as none but ``drive_safety``'s reaches the drive's), at least
 200 a phase, spread over its trials, each timed from the instant before its put as well. The
-drive's target (``flood_report``): every E-stop applied by the drive, and its p99 within the
-one-way p99 plus one cycle; the last lines say met or missed, and the exit code is 0 only if
-every target is met.
+drive's targets (``flood_report``): every E-stop applied by the drive, and its p99 within the
+phase's one-way p99 (of a sample as large as the trials') plus one cycle; and strictly, each
+trial within the one-way p99 of a phase without a flood plus one cycle. The last lines say met
+or missed, and the exit code is 0 only if every target is met.
 The watchdog is set to 4 s (and the following-error window to 20 mm) so the figures run to
 the end on a shared host; the deployed watchdog would trip on the twins' starvation.
 """
@@ -53,7 +56,8 @@ from arcdrive.protocol.errors import ArcdriveError
 from arcdrive.protocol.messages import EmergencyStop
 from arcdrive.twin.node import safety_record
 
-PHASES = {"baseline": None, "safety": ("safety", "y"), "sessions": ("sessions", "x"),
+PHASES = {"baseline": None, "safety": ("safety", "y"), "drive_safety": ("drive_safety", "y"),
+          "sessions": ("sessions", "x"),
           "viewer": ("viewer", "y"), "other_axis": ("control", "x")}
 SESSIONS_FULL = 65_536        # the daemon's session table as shipped ([intake] sessions_max)
 FILL_S_MAX = 300.0            # the sessions phase starts its trials after this at the latest

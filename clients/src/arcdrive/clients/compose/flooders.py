@@ -12,6 +12,7 @@ than the daemon's (SCHED_FIFO), and what a trial then measures is the host's sch
 
 - ``safety``: on ``AXIS/cmd/safety``, payloads that are not stops (a ResetEstimates) and, one
   in 8, a copy of one captured Stop — what a runaway operator script puts there;
+- ``drive_safety``: the same payloads on ``AXIS/drive/safety``, the drive's own safety input;
 - ``sessions``: refused Moves (v_max 50 m/s) on ``AXIS/cmd/trajectory``, each from a new,
   invented session id — what filled the daemon's session table;
 - ``viewer``: Status queries on ``AXIS/query``, each with an invented session id, up to
@@ -36,7 +37,7 @@ from arcdrive.protocol import messages as m
 from arcdrive.protocol.enums import QueryTopic
 from arcdrive.runtime.stop_signals import StopSignals
 
-KINDS = ("safety", "sessions", "viewer", "control")
+KINDS = ("safety", "drive_safety", "sessions", "viewer", "control")
 NICE = 19
 IN_FLIGHT = 64          # viewer queries waiting for their answer at once (a viewer so reaches
                         # 1,300 a second)
@@ -45,10 +46,11 @@ BATCH = 4096            # payloads encoded ahead
 
 def _payloads(kind: str, c: DriveClient) -> tuple[str, list[bytes]]:
     axis, o = c.axis, m.Origin(c.daemon_id, c.session_id)
-    if kind == "safety":
+    if kind in ("safety", "drive_safety"):
         stop = codec.encode(m.Stop(o), 1)
         other = [codec.encode(m.ResetEstimates(o), s) for s in range(2, BATCH + 2)]
-        return keys.key("cmd_safety", axis), [stop if i % 8 == 0 else p for i, p in enumerate(other)]
+        return keys.key("cmd_safety" if kind == "safety" else "drive_safety", axis), \
+            [stop if i % 8 == 0 else p for i, p in enumerate(other)]
     if kind == "sessions":
         move = m.Move(0.001, 50.0, 1.0)
         return keys.key("cmd_trajectory", axis), [codec.encode(dataclasses.replace(

@@ -9,6 +9,9 @@ effects: see ``arcdrive.twin.config``) plus a [node] table saying how it is serv
                                    # so the answer to each SYNC waits for no other process
     cpu_latency_us = 0             # optional: hold every CPU's wake-up latency at this while
                                    # serving (/dev/cpu_dma_latency; not permitted: a log line)
+    gil_switch_s = 0.0001          # sys.setswitchinterval: an E-stop arriving while the SYNC
+                                   # thread computes waits at most this for the GIL (Python's
+                                   # default, 5 ms, is twelve cycles)
     [node.zenoh]                   # every key optional; none given = peer, no endpoints
     mode = "peer"                  # or "client" (behind a router: routers do not broker peers)
     listen = ["tcp/127.0.0.1:17400"]
@@ -22,7 +25,7 @@ effects: see ``arcdrive.twin.config``) plus a [node] table saying how it is serv
     channel = "arcdrive"
     port = 43100                   # udp_multicast only
     node_id = 1
-    safety_input = false           # true: also take cmd/safety over [node.zenoh], the drive's
+    safety_input = false           # true: also take drive/safety over [node.zenoh], the drive's
                                    # own safety input apart from the bus
 
 The twin has no clock of its own: every drive command is the daemon's SYNC, and says whether
@@ -33,6 +36,7 @@ only, never in the daemon's config.
 from __future__ import annotations
 
 import contextlib
+import sys
 import threading
 from dataclasses import dataclass
 from pathlib import Path
@@ -63,6 +67,7 @@ class NodeConfig:
     x0_m: float = _N["x0_m"].default
     fifo_priority: int | None = None       # SCHED_FIFO for the node's threads, zenoh's included
     cpu_latency_us: int | None = None      # PM QoS CPU wake-up latency held while serving
+    gil_switch_s: float = _N["gil_switch_s"].default
     zenoh_mode: str | None = None          # None = not given ("peer", or the config file's)
     listen: tuple[str, ...] | None = None
     connect: tuple[str, ...] | None = None
@@ -153,6 +158,7 @@ def serve(params: StageParams, effects: Effects, node: NodeConfig, stop: threadi
     """Serve until ``stop`` is set; ``ready`` is set once the node answers. Returns the drive;
     DriveFault once the node serves no more (``NodeFailure``: its drive faulted first)."""
     drive = VirtualDrive(Stage(params, effects, x0_m=node.x0_m))
+    sys.setswitchinterval(node.gil_switch_s)
     if node.fifo_priority is not None:     # before zenoh or canopen start their threads
         realtime.apply(None, node.fifo_priority)
     latency = realtime.hold_cpu_latency(node.cpu_latency_us)

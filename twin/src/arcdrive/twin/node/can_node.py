@@ -57,7 +57,7 @@ _LIVE = {  # object → (struct format, value getter)
 class CanTwinNode:
     def __init__(self, bus: can.BusABC, drive: VirtualDrive, node_id: int = 1, *,
                  safety: zenoh.Session | None = None, axis: str = "x") -> None:
-        """``safety``: a zenoh session on which the drive takes its axis's ``cmd/safety`` key
+        """``safety``: a zenoh session on which the drive takes its axis's ``drive/safety`` key
         itself (``SafetyInput``), apart from the bus."""
         self.drive, self.node_id = drive, node_id
         self.malformed = 0

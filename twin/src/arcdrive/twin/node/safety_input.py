@@ -1,17 +1,20 @@
-"""The drive's safety input: the twin subscribes to the axis's ``cmd/safety`` key itself and
-applies EmergencyStop and Disable to the drive the moment they arrive (``CyclicDrive.safety``),
-so a stalled daemon or a flood of the daemon's keys cannot delay them. What that key carries
-can only take force away, so the input takes any well-formed safety command; the daemon
-applies the same command to its own state when it reads it. The zenoh node always has one;
-the CAN node has one when its config gives it a zenoh session (``[node.can] safety_input``),
-as a drive on a fieldbus has its safe-torque-off input wired apart from the bus.
+"""The drive's safety input: the twin subscribes to the axis's ``drive/safety`` key, where
+clients put EmergencyStop, Stop and Disable as well as on the daemon's ``cmd/safety``, and
+applies EmergencyStop and Disable to the drive the moment they arrive (``CyclicDrive.safety``).
+Only the drive subscribes to that key, so neither a stalled daemon nor a flood of the daemon's
+keys, its safety key included, reaches this receiver: zenoh routes a key's payloads only to its
+subscribers, and every payload a receiver is given costs it a Python call (BENCHMARKS.md,
+bench-flood). What the key carries can only take force away, so the input takes any well-formed
+safety command; the daemon applies the same command to its own state when it reads it. The
+zenoh node always has one; the CAN node has one when its config gives it a zenoh session
+(``[node.can] safety_input``), as a drive on a fieldbus has its safe-torque-off input wired
+apart from the bus.
 
-A flood of the safety key cannot hide a stop from it: each payload is sorted on zenoh's thread
-as it arrives, by its first byte only (``arcdrive.protocol.safety``). A well-formed
+A flood of this key itself cannot hide a stop from it: each payload is sorted on zenoh's
+thread as it arrives, by its first byte only (``arcdrive.protocol.safety``). A well-formed
 EmergencyStop is applied there and then, on zenoh's thread, with no other thread to wake
 (with one, the drive's p99 under a flood of the other axis was 16.4–16.6 ms, against
-5.8–6.2 ms so; under a flood of this key itself the Python call per flooded payload ahead of
-the stop is the tail either way: BENCHMARKS.md, bench-flood). Another
+5.8–6.2 ms so). Another
 stop goes to the queue of its kind (the newest ``SAFETY_KEPT`` of each), anything else is
 counted and dropped there, and the safety thread, woken by a stop, applies the strongest
 well-formed one of those queued, and writes the records of the EmergencyStops applied.
@@ -46,7 +49,7 @@ class SafetyInput:
         self.drive = drive
         self._applied_queued = 0              # stops the safety thread applied that changed
         self._applied_at_once = 0             # EmergencyStops zenoh's thread applied that changed
-        self.refused = 0                      # payloads on the safety key that were not one
+        self.refused = 0                      # payloads on drive/safety that were not one
         self._skipped_queued = 0              # stops a stronger one of the same batch subsumed
         self._skipped_at_once = 0             # EmergencyStops that changed nothing, not recorded
         self._unchanged_logged_s = -UNCHANGED_LOG_S   # zenoh's thread: last one to be recorded
@@ -54,7 +57,7 @@ class SafetyInput:
         self._stops = safety.StopQueues(SAFETY_KEPT)
         self._estops: deque = deque()         # applied on zenoh's thread, to be recorded
         self._safety_wake = threading.Event()
-        self._safety_sub = session.declare_subscriber(keys.key_cmd_safety(axis),
+        self._safety_sub = session.declare_subscriber(keys.key_drive_safety(axis),
                                                       self._on_safety)
         self._safety_thread = threading.Thread(target=self._safety_input, name="twin-safety",
                                                daemon=True)

@@ -20,6 +20,9 @@ class NodeTable:
                                         "when permitted", lo=1, hi=99)
     cpu_latency_us: int | None = setting(None, "hold every CPU's wake-up latency at this while "
                                          "serving (/dev/cpu_dma_latency)", lo=0, hi=1_000_000)
+    gil_switch_s: float = setting(1e-4, "sys.setswitchinterval: how long another thread may hold "
+                                  "the GIL before the safety input's or the answer's gets it",
+                                  lo=1e-6, hi=0.1)
 
 
 @dataclass(frozen=True, slots=True)
@@ -43,7 +46,7 @@ class NodeCanTable:
     channel: str = setting("arcdrive", "the bus channel")
     port: int | None = setting(None, "udp_multicast only: the UDP port", lo=1, hi=65535)
     node_id: int = setting(1, "the CiA 402 node id", lo=1, hi=127)
-    safety_input: bool = setting(False, "also take the axis's cmd/safety key over zenoh "
+    safety_input: bool = setting(False, "also take the axis's drive/safety key over zenoh "
                                  "([node.zenoh]), as a drive's safety input wired apart from "
                                  "the bus: a stalled master delays no stop")
 

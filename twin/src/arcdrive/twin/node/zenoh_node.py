@@ -6,7 +6,7 @@ clock of its own (``arcdrive.protocol.can.cyclic``: synchronous or lockstep, as 
 controlword asks). The plant's time is the master's grid, so a pause of either process never
 slows the stage's clock.
 
-The drive's safety input is the axis's ``cmd/safety`` key, which the node takes itself
+The drive's safety input is the axis's ``drive/safety`` key, which only the drive takes
 (``safety_input.SafetyInput``), so a stalled daemon or a flood of the daemon's keys
 cannot delay a stop. A command that does not decode, or is no drive command, is counted and
 logged with why (``RefusalReport``).
