@@ -1,5 +1,5 @@
 """The flood benchmark's last phase, ``daemon_stopped``: EmergencyStops put while the daemon is
-held with SIGSTOP, which only a drive that takes the safety key itself can apply.
+held with SIGSTOP, which only a drive that takes its own safety key (``drive/safety``) can apply.
 
 The other phases route everything through the daemon's own zenoh peer, so a stopped daemon
 would stop the stop's route with it. This phase runs the routed deployment's shape instead,

@@ -11,7 +11,7 @@ The split exchange comes as CAN FD frames (``arcdrive.protocol.can.fd``): HZ_GAI
 and HZ_ELEMENTS put a horizon together, which the next SYNC loads before it runs; the answer
 goes back as FB_HEAD and FB_SAMPLES. While the master sends no SYNC the drive runs on by
 itself (``SilenceWatch``), as over zenoh. With a zenoh session (``[node.can] safety_input``)
-the drive also takes its axis's safety key itself, as over zenoh (``SafetyInput``): the
+the drive also takes its axis's drive/safety key itself, as over zenoh (``SafetyInput``): the
 stand-in for a safety input wired to the drive, which no stalled master delays. Frames the
 drive refuses (malformed, a horizon left incomplete or unfilled) and receives the bus fails
 (a datagram on udp_multicast's group that is no frame) are counted and logged with the last
