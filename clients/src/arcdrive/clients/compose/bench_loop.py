@@ -45,10 +45,12 @@ NETNS_SETUP = ("ip link set lo up && ip link set lo multicast on && "
 
 def _twin(tmp: Path, transport: str, loop: dict) -> subprocess.Popen:
     """``arcdrive twin`` in its own session, with the daemon's process policy: its
-    ``process_fifo_priority`` as the twin's SCHED_FIFO priority, and its ``cpu_latency_us``."""
-    policy = "".join(f"{key} = {loop[src]}\n" for key, src in (
-        ("fifo_priority", "process_fifo_priority"), ("cpu_latency_us", "cpu_latency_us"))
-        if loop.get(src) is not None)
+    ``process_fifo_priority`` + ``TWIN_ABOVE_SERVICE`` as the twin's SCHED_FIFO priority (as
+    ``realtime_settings`` and the shipped twin configs), and its ``cpu_latency_us``."""
+    twin = {"fifo_priority": None if loop.get("process_fifo_priority") is None else
+            loop["process_fifo_priority"] + realtime_settings.TWIN_ABOVE_SERVICE,
+            "cpu_latency_us": loop.get("cpu_latency_us")}
+    policy = "".join(f"{key} = {v}\n" for key, v in twin.items() if v is not None)
     node = (f'[node]\naxis = "x"\ntransport = "zenoh"\n{policy}'
             f'[node.zenoh]\nconnect = ["tcp/127.0.0.1:{ZENOH_PORT}"]\n') if transport == "zenoh" \
         else (f'[node]\naxis = "x"\ntransport = "can"\n{policy}[node.can]\ninterface = "udp_multicast"\n'

@@ -2,8 +2,13 @@
 declared once; ``deploy/axis-x.toml`` ships the same [loop] keys (a test holds them equal).
 
 - the loop thread pinned to CPU 1 at SCHED_FIFO 50;
-- the daemon's other threads and the twin's process, zenoh's threads included, at SCHED_FIFO
-  10 (the client's recorder and rerun monitor, and whatever else runs, cannot delay an answer);
+- the daemon's other threads, zenoh's included, at SCHED_FIFO 10 (the client's recorder and
+  rerun monitor, and whatever else runs, cannot delay an answer);
+- the twin's process, zenoh's threads included, at SCHED_FIFO 20: above the daemon's other
+  threads, so a drive's safety path does not wait for the controller's housekeeping. At 10, a
+  stop reaching the twin during a flood of the daemon's safety key waited behind the daemon's
+  threads busy with it: the drive's p90 was 1.40-1.61 times the probes', against 0.97-1.12
+  at 20 (BENCHMARKS.md, bench-flood);
 - the last 0.1 ms before each deadline busy-waited, so the cycle starts on its deadline
   (the plain exchange only);
 - the split exchange every 8th period (the drive runs the SYNCs between from its horizon);
@@ -17,7 +22,8 @@ from __future__ import annotations
 
 LOOP = {"cpu": 1, "fifo_priority": 50, "process_fifo_priority": 10, "spin_s": 0.0001,
         "cpu_latency_us": 0, "split_every": 8}
-TWIN_FIFO_PRIORITY = LOOP["process_fifo_priority"]
+TWIN_ABOVE_SERVICE = 10      # the twin's SCHED_FIFO priority over the daemon's other threads
+TWIN_FIFO_PRIORITY = LOOP["process_fifo_priority"] + TWIN_ABOVE_SERVICE
 TWIN_CPU_LATENCY_US = LOOP["cpu_latency_us"]
 
 

@@ -5,8 +5,9 @@ effects: see ``arcdrive.twin.config``) plus a [node] table saying how it is serv
     axis = "x"                     # the protocol's <axis>
     transport = "zenoh"            # or "can"
     x0_m = 0.0                     # initial position
-    fifo_priority = 10             # optional: SCHED_FIFO for the node's threads (zenoh's too),
-                                   # so the answer to each SYNC waits for no other process
+    fifo_priority = 20             # optional: SCHED_FIFO for the node's threads (zenoh's too),
+                                   # so the answer to each SYNC and a stop wait for no other
+                                   # process (above the daemon's other threads, 10)
     cpu_latency_us = 0             # optional: hold every CPU's wake-up latency at this while
                                    # serving (/dev/cpu_dma_latency; not permitted: a log line)
     gil_switch_s = 0.0001          # sys.setswitchinterval: an E-stop arriving while the SYNC
