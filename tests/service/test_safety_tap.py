@@ -190,3 +190,37 @@ def test_a_refused_stop_lets_the_next_in_and_those_beyond_the_cycles_admissions_
     finally:
         tap.close()
         hub.close()
+
+
+class _Session:
+    """Stands in for zenoh: ``deliver`` is what its receiving thread does with a payload."""
+
+    def declare_subscriber(self, key_expr, callback):
+        self.deliver = lambda data: callback(type("S", (), {"payload": type(
+            "P", (), {"to_bytes": lambda _self: data})()})())
+        return type("Sub", (), {"undeclare": lambda _self: None})()
+
+
+def test_a_payload_that_arrives_while_a_cycle_answers_waits_for_the_next_cycle():
+    """zenoh's thread appends while the loop thread answers this cycle's non-stops: the
+    newcomer is answered at the next call, not dropped with what the cycle left unanswered
+    (so a malformed payload put among a client's stops went without its refusal, in a bare
+    clone under the suite's load)."""
+    session, seen = _Session(), []
+    late = b"\x00\x00\x00"                                  # not even a header
+
+    def admit(data):
+        seen.append(data)
+        if len(seen) == 1:
+            session.deliver(late)             # arrives during this cycle's answers
+        return None
+    tap = SafetyTap(session, keys.key("cmd_safety", "x"), admit)
+    enable = codec.encode(m.Enable(m.Origin(D, 9)), 6)
+    session.deliver(enable)
+    assert tap() == [] and seen == [enable]
+    assert tap() == [] and seen == [enable, late]          # the next cycle answers it
+    assert tap.read == 2 and tap.skipped == 0
+    for s in range(5):                                     # beyond REFUSALS_ANSWERED a
+        session.deliver(codec.encode(m.Enable(m.Origin(D, 9)), 10 + s))   # cycle: counted
+    assert tap() == [] and len(seen) == 2 + REFUSALS_ANSWERED
+    assert tap.skipped == 5 - REFUSALS_ANSWERED and tap() == [] and tap.skipped == 5 - REFUSALS_ANSWERED

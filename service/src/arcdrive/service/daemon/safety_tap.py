@@ -13,7 +13,8 @@ A flood of the safety key cannot hide a stop:
   second: zenoh delivers a congested link's backlog in bursts of thousands, and each burst
   pushed the oldest payloads out, a stop among them, between two cycles;
 - the non-stops are counted (``skipped``); the newest ``OTHERS_KEPT`` wait, and the first
-  ``REFUSALS_ANSWERED`` of a cycle are decoded far enough to answer them;
+  ``REFUSALS_ANSWERED`` of a cycle are decoded far enough to answer them (one that arrives
+  while a cycle answers the others waits for the next cycle, rather than go unanswered);
 - of the stops, the strongest kind is admitted first (EmergencyStop, then Disable, then Stop;
   in arrival order within a kind), at most ``ADMITS_PER_CYCLE``; the loop applies them in that
   order, so the strongest takes effect in that cycle and latches (an EmergencyStop is a fault
@@ -57,10 +58,13 @@ class SafetyTap:
         arrived = self._queues.arrived        # before taking: what comes meanwhile is the next's
         looked = 0                            # payloads decoded here (answered or admitted)
         others = self._queues.others
-        for _ in range(min(len(others), REFUSALS_ANSWERED)):
+        waiting = len(others)                 # zenoh's thread appends on meanwhile: what comes
+        answered = min(waiting, REFUSALS_ANSWERED)   # after this count waits for the next call
+        for _ in range(answered):
             self._admit(others.popleft())     # refused on its header, and answered
             looked += 1
-        others.clear()
+        for _ in range(waiting - answered):   # the rest of those waiting: only counted
+            others.popleft()
         taken: list[tuple[object, int]] = []
         for data in self._queues.take():      # strongest kind first, each in arrival order
             if len(taken) >= ADMITS_PER_CYCLE:
