@@ -190,25 +190,14 @@ class DriveClient:
         pub, matched = self._publishers[name]
         deadline = time.monotonic() + timeout_s
         if not matched.event.wait(timeout_s):
-            drive = ""
-            if name == "cmd_safety":          # no daemon to answer: the drive may still act
-                drive_pub, drive_matched = self._publishers["drive_safety"]
-                if drive_matched.event.is_set():
-                    self.put_monotonic_s = time.monotonic()
-                    drive_pub.put(encode(dataclasses.replace(
-                        message, origin=Origin(0, self.session_id)), self._next_seq("command")))
-                    drive = f"; it was put on {drive_pub.key_expr}, which a drive takes itself"
-                else:
-                    drive = f"; no drive subscribes to {drive_pub.key_expr} either"
+            drive = self._stop_the_drive_alone(message) if name == "cmd_safety" else ""
             raise TransportTimeout(
                 f"no daemon subscribes to {pub.key_expr} (waited {timeout_s:g} s): is "
                 f"`arcdrive serve` running for axis {self.axis!r} on the endpoint you connect "
                 f"to?{drive}")
         if self.daemon_id is None and name != "cmd_safety":
             self.status(max(deadline - time.monotonic(), 0.05))
-        message = dataclasses.replace(message, origin=Origin(self.daemon_id or 0, self.session_id))
-        seq = self._next_seq("command")
-        payload = encode(message, seq)
+        seq, payload = self._encoded(message)
         q: queue.Queue = queue.Queue()
         stop = self._listen_events(q)
         try:
@@ -233,6 +222,23 @@ class DriveClient:
                 f"the daemon rejected {type_id.name} (seq {seq}): {item.reason.name}"
                 + (f": {item.text}" if item.text else ""), reason=item.reason.name)
         return seq, item
+
+    def _encoded(self, message: Any) -> tuple[int, bytes]:
+        """The command from this session, with the next seq: ``(seq, payload)``."""
+        seq = self._next_seq("command")
+        return seq, encode(dataclasses.replace(
+            message, origin=Origin(self.daemon_id or 0, self.session_id)), seq)
+
+    def _stop_the_drive_alone(self, message: Any) -> str:
+        """No daemon subscribes: a safety command still goes to the drive's own input, when a
+        drive subscribes to it; what happened, for the error."""
+        pub, matched = self._publishers["drive_safety"]
+        if not matched.event.is_set():
+            return f"; no drive subscribes to {pub.key_expr} either"
+        payload = self._encoded(message)[1]
+        self.put_monotonic_s = time.monotonic()
+        pub.put(payload)
+        return f"; it was put on {pub.key_expr}, which a drive takes itself"
 
     def _next_seq(self, name: str) -> int:
         with self._seq_lock:
