@@ -10,7 +10,7 @@ DURATION ?= 120
 MODULES ?=
 MUT_STAMP := $(VENV)/.arcdrive-mutation
 
-.PHONY: install demo test bench bench-loop bench-tls bench-flood soak mutation clean
+.PHONY: install demo test bench bench-loop bench-tls bench-flood bench-routed soak mutation clean
 
 $(STAMP): Makefile constraints.txt $(foreach p,$(PKGS),$(p)/pyproject.toml)
 	$(PYTHON) -m venv $(VENV)
@@ -46,6 +46,9 @@ bench-tls: $(STAMP)
 
 bench-flood: $(STAMP)
 	$(PY) -m arcdrive.clients.compose.bench_flood 100
+
+bench-routed: $(STAMP)
+	$(PY) -m arcdrive.clients.compose.bench_routed 20 2
 
 soak: $(STAMP)
 	$(VENV)/bin/arcdrive soak --duration-s $(DURATION)

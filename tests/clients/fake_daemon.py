@@ -67,7 +67,9 @@ class FakeDaemon:
     batch_n: int = 50
     estimates_every: int = 2  # one Estimates per this many Telemetry batches
     pace_s: float = 0.005  # wall time per batch in the loop thread (4× faster than real time)
-    query_mode: str = "answer"  # "answer", "error" (ErrorReply), or "silent" (never replies)
+    query_mode: str = "answer"  # "answer", "error" (ErrorReply), "silent" (never replies), or
+                                # "timeout" (zenoh's error reply a router gives a get nothing
+                                # answered in time)
     commands: list = field(default_factory=list)  # decoded commands, in arrival order
     origins: list = field(default_factory=list)  # (Origin, header seq) of each command
     published_estimates: list = field(default_factory=list)  # (seq, Estimates)
@@ -255,6 +257,9 @@ class FakeDaemon:
     # -- queries ----------------------------------------------------------------------------
     def _on_query(self, query: zenoh.Query) -> None:
         if self.query_mode == "silent":
+            return
+        if self.query_mode == "timeout":
+            query.reply_err(b"Timeout")
             return
         try:
             env = decode(query.payload.to_bytes() if query.payload is not None else b"")

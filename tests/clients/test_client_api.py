@@ -64,6 +64,15 @@ def test_status_timeout_is_a_transport_timeout(daemon, endpoint):
         drive.status()
 
 
+def test_zenohs_timeout_reply_is_a_transport_timeout_not_a_rejection(daemon, endpoint):
+    """Through a router, a get nothing answers in time ends in zenoh's error reply "Timeout":
+    the daemon refused nothing, so it is a timeout like the one without a router."""
+    daemon.query_mode = "timeout"
+    with client(endpoint, reply_timeout_s=0.5) as drive, \
+            pytest.raises(TransportTimeout, match="no reply to the STATUS query .* within 0.5 s"):
+        drive.status()
+
+
 def test_no_daemon_is_a_transport_error(port):
     with pytest.raises(TransportError, match=rf"cannot reach a zenoh peer at tcp/127.0.0.1:{port}:.*"
                                              r"Is `arcdrive serve` running"):

@@ -13,6 +13,7 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
+from arcdrive.clients.compose import shipped_deploy
 from arcdrive.clients.compose.processes import end_group
 
 REPO = Path(__file__).resolve().parents[2]
@@ -169,17 +170,22 @@ _REALTIME = re.compile(r"^(cpu|fifo_priority|process_fifo_priority|spin_s|cpu_la
                        re.M)
 
 
-def shipped(name: str, tmp: Path, port: int, certs: Path) -> Path:
-    """deploy/<name> with this host's paths and port; the real-time keys left out."""
-    text = (DEPLOY / name).read_text()
-    for old, new in (("/etc/arcdrive/certs/", f"{certs}/"), ("/etc/arcdrive/zenoh/", f"{tmp}/zenoh/"),
-                     ("/var/lib/arcdrive/", f"{tmp}/var/"),
-                     ("tls/arcdrive-router:7447", f"tls/localhost:{port}"),
-                     ("tls/0.0.0.0:7447", f"tls/127.0.0.1:{port}")):
-        text = text.replace(old, new)
-    out = tmp / name
-    out.parent.mkdir(parents=True, exist_ok=True)
-    # lockstep: the twins answer each SYNC before the next, so a loaded test host cannot fault
-    # the 50 ms watchdog (real time is BENCHMARKS.md's, measured on a quiet host)
-    out.write_text(_REALTIME.sub("", text).replace('clock = "realtime"', 'clock = "lockstep"'))
+def shipped(name: str, tmp: Path, port: int, certs: Path, realtime: bool = False) -> Path:
+    """deploy/<name> with this host's paths and port (``shipped_deploy.localized``); the
+    real-time keys left out and the clock lockstep, unless ``realtime`` (then as shipped)."""
+    out = shipped_deploy.localized(name, tmp, port, certs)
+    if not realtime:
+        # lockstep: the twins answer each SYNC before the next, so a loaded test host cannot
+        # fault the 50 ms watchdog (real time is BENCHMARKS.md's, measured on a quiet host)
+        out.write_text(_REALTIME.sub("", out.read_text())
+                       .replace('clock = "realtime"', 'clock = "lockstep"'))
     return out
+
+
+unit_exec = shipped_deploy.unit_args
+
+
+def unit_value(name: str, key: str) -> str:
+    """The value of ``key=`` in deploy/<name>."""
+    return next(x.split("=", 1)[1] for x in (DEPLOY / name).read_text().splitlines()
+                if x.startswith(f"{key}="))

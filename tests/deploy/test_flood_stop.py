@@ -150,8 +150,8 @@ USERS = {"daemon": "d-pw", "twin-x": "tx-pw", "twin-y": "ty-pw", "operator": "o-
 @contextlib.contextmanager
 def _routed(tmp_path, port, acl, axes=("x",)):
     """Router (shipped ACL), daemon and twins as its clients; yields (identity configs, the
-    operator's client of the last axis). The watchdog is 10 s: the router relaying the
-    feedback is an ordinary process beside the flooders on this shared host."""
+    operator's client of the last axis). The router runs as its unit does (SCHED_FIFO at the
+    twins' priority); the watchdog is 10 s, for a shared test host with the flooders on it."""
     ep = f"tcp/127.0.0.1:{port}"
     users = tmp_path / "users.txt"
     users.write_text("".join(f"{u}:{p}\n" for u, p in USERS.items()))
@@ -163,7 +163,7 @@ def _routed(tmp_path, port, acl, axes=("x",)):
     cfg.write_text(cfg.read_text().replace("watchdog_s = 4.0", "watchdog_s = 10.0"))
     twins = [_twin(tmp_path / f"t{a}.toml", a, f'mode = "client"\nconfig_file = "{who[f"twin-{a}"]}"')
              for a in axes]
-    with Proc("router", "--config", str(router)) as r:
+    with Proc("router", "--config", str(router), *realtime_settings.router_args()) as r:
         r.wait_line('"msg": "router ready"', 30)
         with contextlib.ExitStack() as stack:
             serve = stack.enter_context(Proc("serve", "--config", str(cfg)))

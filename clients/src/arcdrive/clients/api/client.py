@@ -65,6 +65,9 @@ class MoveResult:
     report: MoveReport | None = None  # None unless waited for
 
 
+ZENOH_QUERY_TIMEOUT = b"Timeout"    # the error reply zenoh gives a get that nothing answered in time
+
+
 def command_qos(name: str) -> dict[str, object]:
     """How a command key is published. Never dropped on the way out: zenoh's default for a
     put is to drop it when its priority's queue (2 batches) has had no room for 1 ms, which a
@@ -351,6 +354,9 @@ class DriveClient:
         try:
             message = decode(raw.to_bytes()).message
         except DecodeError as err:
+            if reply.ok is None and raw.to_bytes() == ZENOH_QUERY_TIMEOUT:
+                raise TransportTimeout(f"no reply to the {topic.name} query on {key_expr} within "
+                                       f"{timeout_s:g} s (zenoh's timeout reply)") from None
             if reply.ok is None:
                 raise CommandRejected(f"the {topic.name} query failed: "
                                       f"{raw.to_bytes()[:200]!r}", "internal") from err

@@ -6,6 +6,13 @@ router mode, logs one JSON line per event, tells systemd READY=1 (then WATCHDOG=
 session is open) and ends cleanly on SIGTERM or SIGINT. Like the daemon, it refuses to listen
 beyond loopback unless the config authenticates (usrpwd dictionary or mutual TLS), or
 ``--allow-insecure`` is given.
+
+``--fifo-priority N``: SCHED_FIFO for the router's threads, zenoh's included, when the machine
+permits it (else a log line, and SCHED_OTHER). A router through which the daemon reaches its
+drives carries every exchange and every drive's safety input; on SCHED_OTHER beside a
+real-time daemon and real-time twins it waits for whatever CPU they leave, and on a 2-core
+host the routed X-Y deployment stopped answering once a fault made the exchange run late
+(BENCHMARKS.md, "Routed deployment"). The shipped unit runs it where the twins run.
 """
 from __future__ import annotations
 
@@ -30,6 +37,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--config", required=True, help="zenoh JSON5 config, see deploy/router.json5")
     p.add_argument("--allow-insecure", action="store_true",
                    help="listen beyond loopback without authentication (isolated networks only)")
+    p.add_argument("--fifo-priority", type=int, default=None, metavar="N",
+                   help="SCHED_FIFO priority 1-99 for the router's threads when permitted "
+                        "(the shipped unit: 20, the twins' priority)")
     p.add_argument("--log-level", default="INFO", choices=("DEBUG", "INFO", "WARNING", "ERROR"))
     p.set_defaults(func=main)
 
@@ -64,9 +74,16 @@ def main(args: argparse.Namespace) -> int:
     from arcdrive.service.daemon import jsonlog
     from arcdrive.service.daemon.notify import Notifier
 
+    from arcdrive.protocol.errors import ConfigError
+    from arcdrive.runtime import realtime
+
     jsonlog.setup(getattr(logging, args.log_level))
+    if args.fifo_priority is not None and not 1 <= args.fifo_priority <= 99:
+        raise ConfigError(f"--fifo-priority {args.fifo_priority}: SCHED_FIFO priorities are 1 "
+                          "to 99 (the shipped unit gives 20)")
     zenoh.init_log_from_env_or(ZENOH_LOG)
     conf = router_config(args.config, args.allow_insecure)
+    fifo = args.fifo_priority is not None and realtime.apply(None, args.fifo_priority)["fifo"]
     with StopSignals() as stop, closing(Notifier()) as notifier:
         try:
             session = zenoh.open(conf)
@@ -82,7 +99,7 @@ def main(args: argparse.Namespace) -> int:
                 "listen": json.loads(conf.get_json("listen/endpoints")),
                 "usrpwd": json.loads(conf.get_json("transport/auth/usrpwd/dictionary_file")) is not None,
                 "mtls": bool(json.loads(conf.get_json("transport/link/tls/enable_mtls"))),
-                "access_control": bool(acl)})
+                "access_control": bool(acl), "fifo_priority": args.fifo_priority if fifo else None})
             notifier.ready()
             while not stop.wait(PING_S):
                 if session.is_closed():

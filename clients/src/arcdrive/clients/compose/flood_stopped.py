@@ -92,7 +92,8 @@ def stopped_phase(work: Path, trials: int, new_session: NewSession) -> dict:
     ep = f"tcp/127.0.0.1:{free_port()}"
     router, daemon, twin = _configs(work, ep)
     twin_log = work / "ty-routed.log"
-    with ManagedProcess(["router", "--config", str(router)], work / "router.log",
+    with ManagedProcess(["router", "--config", str(router), *realtime_settings.router_args()],
+                        work / "router.log",
                         '"msg": "router ready"'), \
             ManagedProcess(["serve", "--config", str(daemon)], work / "serve-routed.log",
                            '"msg": "ready"') as serve, \

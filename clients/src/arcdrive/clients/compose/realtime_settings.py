@@ -9,6 +9,11 @@ declared once; ``deploy/axis-x.toml`` ships the same [loop] keys (a test holds t
   stop reaching the twin during a flood of the daemon's safety key waited behind the daemon's
   threads busy with it: the drive's p90 was 1.40-1.61 times the probes', against 0.97-1.12
   at 20 (BENCHMARKS.md, bench-flood);
+- a router's threads (``arcdrive router --fifo-priority``, as ``deploy/arcdrive-router.service``
+  runs it) at the twin's priority: every exchange and every drive's safety input of a routed
+  deployment passes through it. On SCHED_OTHER it got what CPU the real-time daemon and twins
+  left, and on a 2-core host the routed X-Y deployment stopped answering commands within
+  seconds of the first EmergencyStop (BENCHMARKS.md, "Routed deployment");
 - the last 0.1 ms before each deadline busy-waited, so the cycle starts on its deadline
   (the plain exchange only);
 - the split exchange every 8th period (the drive runs the SYNCs between from its horizon);
@@ -25,11 +30,18 @@ LOOP = {"cpu": 1, "fifo_priority": 50, "process_fifo_priority": 10, "spin_s": 0.
 TWIN_ABOVE_SERVICE = 10      # the twin's SCHED_FIFO priority over the daemon's other threads
 TWIN_FIFO_PRIORITY = LOOP["process_fifo_priority"] + TWIN_ABOVE_SERVICE
 TWIN_CPU_LATENCY_US = LOOP["cpu_latency_us"]
+ROUTER_FIFO_PRIORITY = TWIN_FIFO_PRIORITY    # the router carries the drives' link: it runs
+                                             # where the drives do
 
 
 def loop_toml(loop: dict | None = None) -> str:
     """The [loop] keys as TOML lines (no table header)."""
     return "".join(f"{k} = {v!r}\n" for k, v in (LOOP if loop is None else loop).items())
+
+
+def router_args() -> list[str]:
+    """The router's real-time arguments, as the shipped unit gives them."""
+    return ["--fifo-priority", str(ROUTER_FIFO_PRIORITY)]
 
 
 def node_toml() -> str:
