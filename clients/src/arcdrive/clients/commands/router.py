@@ -11,7 +11,7 @@ beyond loopback unless the config authenticates (usrpwd dictionary or mutual TLS
 permits it (else a log line, and SCHED_OTHER). A router through which the daemon reaches its
 drives carries every exchange and every drive's safety input; on SCHED_OTHER beside a
 real-time daemon and real-time twins it waits for whatever CPU they leave, and on a 2-core
-host the routed X-Y deployment stopped answering once a fault made the exchange run late
+host the routed X-Y deployment then left commands and Status queries unanswered
 (BENCHMARKS.md, "Routed deployment"). The shipped unit runs it where the twins run.
 """
 from __future__ import annotations
@@ -73,7 +73,6 @@ def main(args: argparse.Namespace) -> int:
     from arcdrive.runtime.stop_signals import StopSignals
     from arcdrive.service.daemon import jsonlog
     from arcdrive.service.daemon.notify import Notifier
-
     from arcdrive.protocol.errors import ConfigError
     from arcdrive.runtime import realtime
 

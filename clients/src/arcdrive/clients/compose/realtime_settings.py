@@ -12,8 +12,8 @@ declared once; ``deploy/axis-x.toml`` ships the same [loop] keys (a test holds t
 - a router's threads (``arcdrive router --fifo-priority``, as ``deploy/arcdrive-router.service``
   runs it) at the twin's priority: every exchange and every drive's safety input of a routed
   deployment passes through it. On SCHED_OTHER it got what CPU the real-time daemon and twins
-  left, and on a 2-core host the routed X-Y deployment stopped answering commands within
-  seconds of the first EmergencyStop (BENCHMARKS.md, "Routed deployment");
+  left, and on a 2-core host the routed X-Y deployment left commands and Status queries
+  unanswered (BENCHMARKS.md, "Routed deployment");
 - the last 0.1 ms before each deadline busy-waited, so the cycle starts on its deadline
   (the plain exchange only);
 - the split exchange every 8th period (the drive runs the SYNCs between from its horizon);
