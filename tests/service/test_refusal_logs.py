@@ -216,3 +216,12 @@ def test_the_can_twin_answers_syncs_that_come_while_it_is_still_starting(monkeyp
         done.set()
         sender.join(2.0)
         master.shutdown()
+
+
+def test_the_drives_own_stop_says_where_and_what_it_refused_since_it_started():
+    drive = VirtualDrive(Stage())
+    drive.grid = 4_217
+    drive._refused_before = (2, 3)                        # as two earlier laws left them
+    assert drive.own_stop_text() == (
+        "the drive ran its horizon out and stopped the axis itself (COMMAND_HORIZON_EXHAUSTED) "
+        "at SYNC 4217; horizon commands refused since start: 2 overtaken, 3 discontinuous")

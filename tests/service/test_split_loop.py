@@ -479,3 +479,33 @@ def test_an_axis_disabled_while_moving_enables_where_it_came_to_rest():
         rig.cycle()
     assert not rig.faults(), rig.faults()
     assert rig.core.state is DriveState.OPERATION_ENABLED
+
+
+def test_the_drives_refusal_counts_survive_a_new_master():
+    """The counts of horizon commands the drive refused (the log line of its own stop gives
+    them) are the drive's since it started: a new master, whose first horizon starts a new
+    law on the drive, leaves the refusal of the old master's move counted."""
+    rig = Rig(True)
+    drive, core = rig.link.drive, rig.core
+    for _ in range(5):
+        rig.cycle()
+    rig.cycle([(m.Enable(), 1), (m.Move(0.002, 0.5, 12.0), 2)])
+    while not core.closed:
+        cmd = core.cycle(rig.n, rig.link.receive(0.0), [])
+        if core.closed:
+            drive.run_on(0.030)                          # refused: the drive ran on already
+            rig.n += 75
+        rig.link.send(cmd)
+        rig.n += 1
+        assert rig.n < 1_000
+    for _ in range(200):
+        rig.cycle()
+    old_law = drive.law
+    assert old_law.discontinuous == 1 and drive.refused == (old_law.overtaken, 1)
+    drive.run_on(0.5)                                  # the old master is gone
+    new = Rig(True)
+    new.link = rig.link                                # same drive, a new master from SYNC 0
+    for _ in range(30):
+        new.cycle()
+    assert drive.law is not old_law and drive.law.discontinuous == 0
+    assert drive.refused == (old_law.overtaken + drive.law.overtaken, 1)

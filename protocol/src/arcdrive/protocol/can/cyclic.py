@@ -96,6 +96,7 @@ class CyclicDrive:
         self._ahead = 0                    # samples already stepped past the latched SYNC
         self.enabled_seen = False          # OPERATION_ENABLED was reached at least once
         self.law: HorizonLaw | None = None # the split exchange's drive half, once asked for
+        self._refused_before = (0, 0)      # overtaken, discontinuous: by the laws replaced
         self.ring: SampleRing[DriveSample] = SampleRing()
         self.split = False                 # the last command was a DriveHorizon
         self.grid: int | None = None       # its SYNC on the master's grid
@@ -106,6 +107,13 @@ class CyclicDrive:
         self._cmd_sync: int | None = None  # SYNC of the newest DriveHorizon taken
         self._own = 0                      # samples run on the drive's own clock since a SYNC
         self._echo = 0                     # seq of the last DriveHorizon: its answer echoes it
+
+    @property
+    def refused(self) -> tuple[int, int]:
+        """Horizon commands refused since this drive started, (overtaken, discontinuous):
+        those of every split law it has run, the one it runs included."""
+        a, b = self._refused_before
+        return (a, b) if self.law is None else (a + self.law.overtaken, b + self.law.discontinuous)
 
     def command(self, cmd: DriveCommand | DriveHorizon,
                 elements: list[Element] | None = None) -> None:
@@ -160,6 +168,7 @@ class CyclicDrive:
         # were late (they come in order, and load as the same master's)
         restart = self._cmd_sync is not None and cmd.sync + OVERTAKEN_WINDOW < self._cmd_sync
         if not self.split or self.law is None or self.grid is None or restart:
+            self._refused_before = self.refused
             self.law, self.ring, self._ahead = HorizonLaw(params_of(cmd.gains)), SampleRing(), 0
             self.grid, self._own = cmd.sync - 1, 0          # a new master: its grid from here
         if restart or self._cmd_sync is None or cmd.sync > self._cmd_sync:

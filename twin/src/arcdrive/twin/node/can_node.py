@@ -145,8 +145,7 @@ class CanTwinNode:
             before = self.drive.drive_faults
             fb = self.drive.feedback() if holding else self.drive.sync()
             if self.drive.drive_faults & ~before:
-                log.warning("the drive ran its horizon out and stopped the axis itself "
-                            "(COMMAND_HORIZON_EXHAUSTED) at SYNC %s", self.drive.grid)
+                log.warning("%s", self.drive.own_stop_text())
             if type(fb) is DriveHorizonFeedback:
                 bus = self.network.bus
                 ids = (self._ids.fb_head,) + (self._ids.fb_samples,) * BACKFILL_FRAMES

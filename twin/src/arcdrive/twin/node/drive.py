@@ -33,6 +33,14 @@ class VirtualDrive(CyclicDrive):
         with self.changed:
             return super().exchange(cmd)
 
+    def own_stop_text(self) -> str:
+        """What the log says of the drive's own stop (COMMAND_HORIZON_EXHAUSTED): where, and
+        the horizon commands it refused since it started (each front-end adds its own)."""
+        overtaken, discontinuous = self.refused
+        return (f"the drive ran its horizon out and stopped the axis itself "
+                f"(COMMAND_HORIZON_EXHAUSTED) at SYNC {self.grid}; horizon commands refused "
+                f"since start: {overtaken} overtaken, {discontinuous} discontinuous")
+
     def prepare(self) -> None:
         with self.changed:
             super().prepare()

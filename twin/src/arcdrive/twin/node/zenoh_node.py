@@ -139,14 +139,10 @@ class ZenohTwinNode:
             before = self.drive.drive_faults
             fb = self.drive.sync()
             if self.drive.drive_faults & ~before:
-                law = self.drive.law
-                log.warning("the drive ran its horizon out and stopped the axis itself "
-                            "(COMMAND_HORIZON_EXHAUSTED) at SYNC %s: %.1f ms since the "
-                            "daemon's previous command, %d commands in this batch, the newest "
-                            "for SYNC %s; commands refused: %d overtaken, %d discontinuous",
-                            self.drive.grid, gap_s * 1e3, len(samples), newest[0].sync
-                            if hasattr(newest[0], "sync") else "-", law.overtaken if law else 0,
-                            law.discontinuous if law else 0)
+                log.warning("%s; %.1f ms since the daemon's previous command, %d commands "
+                            "in this batch, the newest for SYNC %s", self.drive.own_stop_text(),
+                            gap_s * 1e3, len(samples),
+                            newest[0].sync if hasattr(newest[0], "sync") else "-")
             self._seq = (self._seq + 1) & 0xFFFF_FFFF
             self._pub.put(codec.encode(fb, self._seq), attachment=self._claim.attachment)
             self.drive.prepare()          # the next sample's integration, off the answer's path
