@@ -2,6 +2,8 @@
 never collides with another folder's conftest when the whole suite runs at once."""
 from __future__ import annotations
 
+import contextlib
+import dataclasses
 import json
 import os
 import queue
@@ -189,3 +191,42 @@ def unit_value(name: str, key: str) -> str:
     """The value of ``key=`` in deploy/<name>."""
     return next(x.split("=", 1)[1] for x in (DEPLOY / name).read_text().splitlines()
                 if x.startswith(f"{key}="))
+
+
+@dataclasses.dataclass
+class Routed:
+    router: Proc
+    serve: Proc
+    twin_x: Proc
+    twin_y: Proc
+    operator: Path      # the operator's zenoh config
+
+
+@contextlib.contextmanager
+def routed_xy(tmp: Path, port: int, certs: Path):
+    """The routed X-Y deployment in real time as shipped (router.json5 and the router as its
+    unit runs it, axis-xy.toml, twin-x-routed.toml, twin-y.toml), once both twins hold their
+    axes (SWITCH_ON_DISABLED, as the operator's Status shows it)."""
+    from arcdrive.clients.api import DriveClient, ZenohOptions
+    from arcdrive.protocol.enums import DriveState
+
+    zenoh_cfgs = {who: shipped(f"zenoh/{who}.json5", tmp, port, certs)
+                  for who in shipped_deploy.IDENTITIES}
+    router = shipped("router.json5", tmp, port, certs)
+    daemon = shipped("axis-xy.toml", tmp, port, certs, realtime=True)
+    twins = [shipped(n, tmp, port, certs, realtime=True) for n in ("twin-x-routed.toml", "twin-y.toml")]
+    with Proc("router", *shipped_deploy.router_unit_args(router)) as r:
+        r.wait_line('"msg": "router ready"', 30)
+        with Proc("serve", "--config", str(daemon)) as serve, \
+                Proc("twin", "--config", str(twins[0])) as tx, \
+                Proc("twin", "--config", str(twins[1])) as ty:
+            serve.wait_line('"msg": "ready"', 30)
+            tx.wait_line("twin x ready", 30)
+            ty.wait_line("twin y ready", 30)
+            opts = ZenohOptions.resolve(config_file=zenoh_cfgs["operator"], env={},
+                                        connect_timeout_s=10.0)
+            for axis in ("x", "y"):
+                with DriveClient(axis, opts, reply_timeout_s=2.0) as c:
+                    assert until(lambda c=c: c.status(2.0).state is DriveState.SWITCH_ON_DISABLED,
+                                 20), f"axis {axis} not held by its twin"
+            yield Routed(r, serve, tx, ty, zenoh_cfgs["operator"])

@@ -9,15 +9,12 @@ than the horizon covers (tests/host_watch.py).
 """
 from __future__ import annotations
 
-import contextlib
 import json
 import time
 
 import pytest
 
-from arcdrive.clients.api import DriveClient, ZenohOptions
-from arcdrive.protocol.enums import DriveState
-from deploy_rig import Proc, run_cli, shipped, unit_exec, until
+from deploy_rig import routed_xy, run_cli
 from host_watch import HostWatch, blame_host
 from staller import Staller
 
@@ -26,33 +23,6 @@ pytestmark = pytest.mark.slow
 HORIZON_MS = 90.0        # the drive holds at least 94 ms ahead (protocol.can.horizon)
 SINE = ("move", "sine", "--axis", "y", "--amplitude-m", "0.05", "--omega-rad-s", "4",
         "--duration-s", "12")
-
-
-@contextlib.contextmanager
-def _routed(tmp_path, port, certs):
-    """Router (as its unit runs it), daemon and both twins, shipped; yields (router, daemon,
-    the operator's zenoh config)."""
-    for who in ("daemon", "twin-x", "twin-y", "viewer"):
-        shipped(f"zenoh/{who}.json5", tmp_path, port, certs)
-    operator = shipped("zenoh/operator.json5", tmp_path, port, certs)
-    router = shipped("router.json5", tmp_path, port, certs)
-    args = unit_exec("arcdrive-router.service")[1:]
-    args[args.index("--config") + 1] = str(router)
-    daemon = shipped("axis-xy.toml", tmp_path, port, certs, realtime=True)
-    twins = [shipped(n, tmp_path, port, certs, realtime=True)
-             for n in ("twin-x-routed.toml", "twin-y.toml")]
-    with Proc("router", *args) as r:
-        r.wait_line('"msg": "router ready"', 30)
-        with Proc("serve", "--config", str(daemon)) as serve, \
-                Proc("twin", "--config", str(twins[0])) as tx, \
-                Proc("twin", "--config", str(twins[1])) as ty:
-            serve.wait_line('"msg": "ready"', 30)
-            tx.wait_line("twin x ready", 30)
-            ty.wait_line("twin y ready", 30)
-            opts = ZenohOptions.resolve(config_file=operator, env={}, connect_timeout_s=10.0)
-            with DriveClient("y", opts, reply_timeout_s=2.0) as y:
-                assert until(lambda: y.status(2.0).state is DriveState.SWITCH_ON_DISABLED, 20)
-            yield r, serve, ty, operator
 
 
 def _cli(operator, *args):
@@ -67,7 +37,8 @@ def _faults(serve) -> list[dict]:
 def test_ten_ms_stalls_of_the_router_change_nothing(tmp_path, port, certs):
     """Six 10 ms SIGSTOPs of the router, 1.5 s apart, during the paper's kind of sinusoid on
     y: the move ends within 10 µm and no fault is raised."""
-    with HostWatch() as host, _routed(tmp_path, port, certs) as (router, serve, _, operator):
+    with HostWatch() as host, routed_xy(tmp_path, port, certs) as d:
+        router, serve, operator = d.router, d.serve, d.operator
         t0 = time.monotonic()
         try:
             staller = Staller(router.proc.pid, 0.010, 6)
@@ -88,7 +59,8 @@ def test_a_300_ms_stall_of_the_router_ends_in_the_drives_own_named_stop(tmp_path
     """The drive of y runs its horizon out and stops the axis itself inside the stroke
     (COMMAND_HORIZON_EXHAUSTED, no STROKE_LIMIT); `move --wait` exits 5; after `stop --wait
     --disable` and the fault's clear, a new enable and move work."""
-    with HostWatch() as host, _routed(tmp_path, port, certs) as (router, serve, ty, operator):
+    with HostWatch() as host, routed_xy(tmp_path, port, certs) as d:
+        router, serve, ty, operator = d.router, d.serve, d.twin_y, d.operator
         t0 = time.monotonic()
         try:
             staller = Staller(router.proc.pid, 0.300, 1, first_s=3.0)

@@ -406,15 +406,10 @@ def test_a_trajectory_whose_command_came_after_its_start_begins_later_on_the_dri
     _moved_from_its_start(rig, _move_after(False))
 
 
-@pytest.mark.parametrize("answered", [True, False])
-def test_a_trajectory_accepted_with_the_enable_is_started_again_when_the_drive_refused_it(answered):
-    """Enable and Move in one cycle: the move has no segment before it (the loop was open)
-    and begins when the loop closes. That cycle's command came 30 ms late, after the drive,
-    just enabled, had run its first SYNCs on by itself with the hold it held, so it refused
-    the move. The master hears it from the samples and starts the move again after them,
-    holding where the drive was until then: the move runs from its start and no horizon
-    runs out (it did: the master streamed the refused move until COMMAND_HORIZON_EXHAUSTED),
-    whether the drive had answered before the Enable or not."""
+def _move_refused_after_enable(answered: bool) -> Rig:
+    """Enable and Move in one cycle (after 5 answered cycles, or before any); the command
+    that begins the move arrives 30 ms late, after the drive has run its first SYNCs on by
+    itself, so the drive refuses it (``discontinuous``)."""
     rig = Rig(True)
     drive, core = rig.link.drive, rig.core
     for _ in range(5 if answered else 0):   # not answered: before the exchange has split
@@ -428,6 +423,20 @@ def test_a_trajectory_accepted_with_the_enable_is_started_again_when_the_drive_r
         rig.link.send(cmd)
         rig.n += 1
         assert rig.n < 1_000
+    return rig
+
+
+@pytest.mark.parametrize("answered", [True, False])
+def test_a_trajectory_accepted_with_the_enable_is_started_again_when_the_drive_refused_it(answered):
+    """Enable and Move in one cycle: the move has no segment before it (the loop was open)
+    and begins when the loop closes. That cycle's command came 30 ms late, after the drive,
+    just enabled, had run its first SYNCs on by itself with the hold it held, so it refused
+    the move. The master hears it from the samples and starts the move again after them,
+    holding where the drive was until then: the move runs from its start and no horizon
+    runs out (it did: the master streamed the refused move until COMMAND_HORIZON_EXHAUSTED),
+    whether the drive had answered before the Enable or not."""
+    rig = _move_refused_after_enable(answered)
+    drive, core = rig.link.drive, rig.core
     for _ in range(2_000):
         rig.cycle()
     assert (drive.law.discontinuous, core.restarted_segments, rig.faults()) == (1, 1, [])
@@ -485,19 +494,8 @@ def test_the_drives_refusal_counts_survive_a_new_master():
     """The counts of horizon commands the drive refused (the log line of its own stop gives
     them) are the drive's since it started: a new master, whose first horizon starts a new
     law on the drive, leaves the refusal of the old master's move counted."""
-    rig = Rig(True)
-    drive, core = rig.link.drive, rig.core
-    for _ in range(5):
-        rig.cycle()
-    rig.cycle([(m.Enable(), 1), (m.Move(0.002, 0.5, 12.0), 2)])
-    while not core.closed:
-        cmd = core.cycle(rig.n, rig.link.receive(0.0), [])
-        if core.closed:
-            drive.run_on(0.030)                          # refused: the drive ran on already
-            rig.n += 75
-        rig.link.send(cmd)
-        rig.n += 1
-        assert rig.n < 1_000
+    rig = _move_refused_after_enable(True)
+    drive = rig.link.drive
     for _ in range(200):
         rig.cycle()
     old_law = drive.law

@@ -33,13 +33,12 @@ from arcdrive.clients.api import DriveClient, ZenohOptions
 from arcdrive.clients.compose.demo import free_port
 from arcdrive.clients.compose.flood_report import pct
 from arcdrive.clients.compose.processes import ManagedProcess
-from arcdrive.clients.compose.shipped_deploy import localized, make_certs, unit_args
+from arcdrive.clients.compose.shipped_deploy import (IDENTITIES, localized, make_certs,
+                                                     router_unit_args)
 from arcdrive.protocol.enums import DriveState, Fault
 from arcdrive.protocol.errors import ArcdriveError, CommandRejected
 from arcdrive.protocol.messages import EmergencyStop
 
-UNIT = "arcdrive-router.service"
-IDENTITIES = ("daemon", "twin-x", "twin-y", "operator", "viewer")
 ROUNDS_MAX = 5000             # a run ends after SECONDS or this many rounds
 MISSED_MAX = 0.01             # the target: at most this share of y's exchanges missed
 HELD_S = 30.0                 # each twin's axis is waited for this long
@@ -47,13 +46,12 @@ HELD_S = 30.0                 # each twin's axis is waited for this long
 
 def router_settings(config: Path) -> dict[str, list[str]]:
     """The router's arguments per setting: bare, and as the unit gives them."""
-    shipped = unit_args(UNIT)[1:]
-    shipped[shipped.index("--config") + 1] = str(config)
-    return {"SCHED_OTHER": ["--config", str(config)], "shipped": shipped}
+    return {"SCHED_OTHER": ["--config", str(config)], "shipped": router_unit_args(config)}
 
 
-def _round(y: DriveClient) -> dict:
-    """One operator's round; its times, or why it failed."""
+def operator_round(y: DriveClient) -> dict:
+    """One operator's round, as a new CLI call makes it: a new session clears, enables, stops
+    y and asks Status; its times, or why it failed (``why``, None if it did not)."""
     y.session_id, y.daemon_id = secrets.randbits(64) | 1, None
     t0, refused = time.monotonic(), False
     try:
@@ -122,7 +120,7 @@ def run_once(setting: str, router_args: list[str], files: dict[str, Path], ep_po
             s0 = _stats(y)
             t_end = time.monotonic() + seconds
             while time.monotonic() < t_end and len(rounds) < ROUNDS_MAX:
-                rounds.append(_round(y))
+                rounds.append(operator_round(y))
             s1 = _stats(y)
         time.sleep(0.2)                        # the log of the last rounds, before the ends
         faults = _faults(work / f"serve-{tag}.log")   # the teardown's own faults left out

@@ -16,6 +16,8 @@ from pathlib import Path
 from arcdrive.protocol.errors import ConfigError
 
 DEPLOY_ENV = "ARCDRIVE_DEPLOY"
+ROUTER_UNIT = "arcdrive-router.service"
+IDENTITIES = ("daemon", "twin-x", "twin-y", "operator", "viewer")   # deploy/zenoh/<identity>.json5
 _CHECKOUT = Path(__file__).resolve().parents   # …/clients/src/arcdrive/clients/compose/<this>
 
 
@@ -55,6 +57,14 @@ def unit_args(unit: str) -> list[str]:
         if line.startswith("ExecStart="):
             return line.split()[1:]
     raise ConfigError(f"deploy/{unit} has no ExecStart= line")
+
+
+def router_unit_args(config: Path) -> list[str]:
+    """The router's arguments as its unit gives them (after ``arcdrive router``), with
+    ``config`` for the unit's config file."""
+    args = unit_args(ROUTER_UNIT)[1:]
+    args[args.index("--config") + 1] = str(config)
+    return args
 
 
 def make_certs(out: Path) -> Path:
